@@ -1,0 +1,254 @@
+"""FlightRecord: one manoeuvre's time histories, in SI, on a uniform time base.
+
+Canonical signal names (``../DESIGN.md``): inputs ``lat lon ped col`` [fraction of full deflection,
+-1..1]; ``u v w`` [m/s]; ``p q r`` [rad/s]; ``phi theta psi`` [rad]; ``ax ay az`` [m/s², body-axis
+specific force].  Other names are allowed; every signal carries an SI unit string from
+:data:`minirotor.units.SI_UNITS`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Literal
+
+import numpy as np
+import scipy.signal
+
+from .._typing import FloatArray, readonly
+from ..errors import RecordError
+from ..units import SI_UNITS
+
+__all__ = ["FlightRecord", "CANONICAL_UNITS", "INPUT_NAMES", "concatenate"]
+
+INPUT_NAMES: tuple[str, ...] = ("lat", "lon", "ped", "col")
+"""Canonical pilot-input names, in the order of Fig. 4's input vector."""
+
+CANONICAL_UNITS: Mapping[str, str] = MappingProxyType(
+    {
+        "lat": "1", "lon": "1", "ped": "1", "col": "1",
+        "u": "m/s", "v": "m/s", "w": "m/s",
+        "p": "rad/s", "q": "rad/s", "r": "rad/s",
+        "phi": "rad", "theta": "rad", "psi": "rad",
+        "ax": "m/s^2", "ay": "m/s^2", "az": "m/s^2",
+    }
+)
+"""SI unit of every canonical signal name."""
+
+UNIFORM_RTOL = 1e-3
+"""Largest allowed relative deviation of any time step from the mean step (jitter of logged clocks)."""
+
+
+@dataclass(frozen=True, slots=True)
+class FlightRecord:
+    """Time histories of one manoeuvre on a uniform time base, all in SI.
+
+    Parameters
+    ----------
+    time : FloatArray
+        Sample times [s], strictly increasing and uniform to within :data:`UNIFORM_RTOL`.
+    signals : Mapping[str, FloatArray]
+        Signal name to samples, each of the length of ``time`` and finite.
+    units : Mapping[str, str]
+        Signal name to SI unit string.  Canonical names may be omitted (their unit is implied by
+        :data:`CANONICAL_UNITS`); other names must be given.
+    metadata : Mapping[str, Any]
+        Free-form provenance: source file, manoeuvre, input normalisation, ...
+    name : str
+        A short label (e.g. ``"sweep_lat_1"``).
+
+    Raises
+    ------
+    RecordError
+        On a bad time base, mismatched lengths, non-finite values, or a unit that is not SI.
+    """
+
+    time: FloatArray
+    signals: Mapping[str, FloatArray]
+    units: Mapping[str, str] = field(default_factory=dict)
+    metadata: Mapping[str, Any] = field(default_factory=dict)
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        time = np.asarray(self.time, dtype=float)
+        if time.ndim != 1:
+            raise RecordError(f"time must be one-dimensional, got shape {time.shape}")
+        if time.size < 2:
+            raise RecordError(f"a flight record needs at least 2 samples, got {time.size}")
+        if not np.all(np.isfinite(time)):
+            bad = int(np.flatnonzero(~np.isfinite(time))[0])
+            raise RecordError(f"time is not finite at sample {bad} (value {time[bad]!r})")
+        step = np.diff(time)
+        if np.any(step <= 0):
+            bad = int(np.flatnonzero(step <= 0)[0])
+            kind = "duplicated" if step[bad] == 0 else "decreasing"
+            raise RecordError(
+                f"time is not strictly increasing: {kind} timestamp at sample {bad + 1} "
+                f"(t={time[bad]!r} then t={time[bad + 1]!r})"
+            )
+        dt = (time[-1] - time[0]) / (time.size - 1)
+        dev = np.abs(step - dt) / dt
+        if np.max(dev) > UNIFORM_RTOL:
+            bad = int(np.argmax(dev))
+            raise RecordError(
+                f"time is not uniformly sampled: step {step[bad]!r} s at sample {bad + 1} differs from the "
+                f"mean step {dt!r} s by {100 * dev[bad]:.2g} % (allowed {100 * UNIFORM_RTOL:g} %); "
+                "resample the log first (minirotor.flight.resample)"
+            )
+        signals: dict[str, np.ndarray] = {}
+        units: dict[str, str] = {}
+        given_units = dict(self.units)
+        for key, values in self.signals.items():
+            arr = np.asarray(values, dtype=float)
+            if arr.shape != time.shape:
+                raise RecordError(
+                    f"signal {key!r} has shape {arr.shape}, expected {time.shape} (one value per time sample)"
+                )
+            if not np.all(np.isfinite(arr)):
+                bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+                raise RecordError(
+                    f"signal {key!r} is not finite at sample {bad} (t={time[bad]:.6g} s, value {arr[bad]!r})"
+                )
+            unit = given_units.pop(key, CANONICAL_UNITS.get(key))
+            if unit is None:
+                raise RecordError(f"signal {key!r} has no unit; give one of {sorted(SI_UNITS)}")
+            if unit not in SI_UNITS:
+                raise RecordError(
+                    f"signal {key!r} has unit {unit!r}, which is not SI; convert it with minirotor.units.to_si"
+                )
+            expected = CANONICAL_UNITS.get(key)
+            if expected is not None and unit != expected:
+                raise RecordError(f"canonical signal {key!r} must be in {expected!r}, got {unit!r}")
+            signals[key] = readonly(arr)
+            units[key] = unit
+        if given_units:
+            raise RecordError(f"units given for signals that are not in the record: {sorted(given_units)}")
+        object.__setattr__(self, "time", readonly(time))
+        object.__setattr__(self, "signals", MappingProxyType(signals))
+        object.__setattr__(self, "units", MappingProxyType(units))
+        object.__setattr__(self, "metadata", MappingProxyType(dict(self.metadata)))
+
+    # ----------------------------------------------------------------------------------------- access
+    @property
+    def dt(self) -> float:
+        """Mean sample interval [s]."""
+        return float((self.time[-1] - self.time[0]) / (self.time.size - 1))
+
+    @property
+    def fs(self) -> float:
+        """Sample rate [Hz]."""
+        return 1.0 / self.dt
+
+    @property
+    def duration(self) -> float:
+        """Length of the record, ``n * dt`` [s]."""
+        return float(self.time.size * self.dt)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Signal names in insertion order."""
+        return tuple(self.signals)
+
+    def __len__(self) -> int:
+        return int(self.time.size)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.signals
+
+    def __getitem__(self, name: str) -> FloatArray:
+        try:
+            return self.signals[name]
+        except KeyError:
+            raise RecordError(
+                f"signal {name!r} is not in record {self.name or '(unnamed)'}; it has {list(self.signals)}"
+            ) from None
+
+    def matrix(self, names: Sequence[str]) -> FloatArray:
+        """Stack the named signals into an array of shape (len(names), n)."""
+        return np.stack([self[n] for n in names]) if names else np.empty((0, len(self)))
+
+    # -------------------------------------------------------------------------------------- changes
+    def with_signals(
+        self, signals: Mapping[str, FloatArray], units: Mapping[str, str] | None = None
+    ) -> FlightRecord:
+        """Return a record with ``signals`` added or replaced."""
+        merged = dict(self.signals)
+        merged.update(signals)
+        all_units = {k: v for k, v in self.units.items()}
+        all_units.update(units or {})
+        for k in signals:
+            if k not in (units or {}) and k in CANONICAL_UNITS:
+                all_units[k] = CANONICAL_UNITS[k]
+        return FlightRecord(self.time, merged, all_units, self.metadata, self.name)
+
+    def select(self, names: Iterable[str]) -> FlightRecord:
+        """Return a record with only the named signals (each must exist)."""
+        keep = list(names)
+        for n in keep:
+            self[n]  # raises RecordError naming the missing signal
+        return FlightRecord(
+            self.time, {n: self.signals[n] for n in keep}, {n: self.units[n] for n in keep}, self.metadata, self.name
+        )
+
+    def rename(self, mapping: Mapping[str, str]) -> FlightRecord:
+        """Return a record with signals renamed (``old -> new``)."""
+        for old in mapping:
+            self[old]
+        sig = {mapping.get(k, k): v for k, v in self.signals.items()}
+        uni = {mapping.get(k, k): v for k, v in self.units.items()}
+        return FlightRecord(self.time, sig, uni, self.metadata, self.name)
+
+    def segment(self, start: float, stop: float) -> FlightRecord:
+        """Return the samples with ``start <= time < stop`` [s]."""
+        mask = (self.time >= start) & (self.time < stop)
+        if mask.sum() < 2:
+            raise RecordError(
+                f"segment [{start}, {stop}) s holds {int(mask.sum())} samples of record spanning "
+                f"[{self.time[0]:.6g}, {self.time[-1]:.6g}] s"
+            )
+        return FlightRecord(
+            self.time[mask], {k: v[mask] for k, v in self.signals.items()}, self.units, self.metadata, self.name
+        )
+
+    def detrend(self, kind: Literal["linear", "constant"] = "linear") -> FlightRecord:
+        """Remove the mean (``"constant"``) or the least-squares line (``"linear"``) from every signal.
+
+        Tischler & Remple pre-process each record this way before concatenation (sysid-method §1).
+        """
+        if kind not in ("linear", "constant"):
+            raise ValueError(f"kind={kind!r}; expected 'linear' or 'constant'")
+        if not self.signals:
+            return self
+        data = scipy.signal.detrend(self.matrix(self.names), axis=-1, type=kind)
+        return FlightRecord(self.time, dict(zip(self.names, data, strict=True)), self.units, self.metadata, self.name)
+
+    def with_metadata(self, **items: Any) -> FlightRecord:
+        """Return a record with metadata items added or replaced."""
+        meta = dict(self.metadata)
+        meta.update(items)
+        return FlightRecord(self.time, self.signals, self.units, meta, self.name)
+
+
+def concatenate(records: Sequence[FlightRecord], *, name: str = "") -> FlightRecord:
+    """Join records of one axis end to end on a continuous time base.
+
+    All records must share the sample interval (to :data:`UNIFORM_RTOL`) and the signal names.  The
+    joins are not smoothed: detrend each record first, as CIFER does, so that the jumps are small.
+    """
+    if not records:
+        raise RecordError("concatenate needs at least one record, got none")
+    first = records[0]
+    for rec in records[1:]:
+        if set(rec.names) != set(first.names):
+            raise RecordError(
+                f"cannot concatenate records with different signals: {sorted(first.names)} vs {sorted(rec.names)}"
+            )
+        if abs(rec.dt - first.dt) > UNIFORM_RTOL * first.dt:
+            raise RecordError(f"cannot concatenate records with different sample intervals: {first.dt} vs {rec.dt} s")
+    n = sum(len(r) for r in records)
+    time = first.time[0] + first.dt * np.arange(n)
+    signals = {k: np.concatenate([r[k] for r in records]) for k in first.names}
+    meta = {"concatenated_from": [r.name or r.metadata.get("source", "") for r in records],
+            "segment_lengths": [len(r) for r in records]}
+    return FlightRecord(time, signals, dict(first.units), meta, name or "+".join(r.name for r in records))
