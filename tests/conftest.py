@@ -1,0 +1,37 @@
+"""Shared test fixtures: seeded random generators and the real-data folder."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+
+
+def real_data_dir() -> Path | None:
+    """The folder of real flight logs: ``<project>/../shared/data/real`` or ``$MINIROTOR_REAL_DATA``."""
+    candidates = [PROJECT_ROOT.parent / "shared" / "data" / "real"]
+    if os.environ.get("MINIROTOR_REAL_DATA"):
+        candidates.insert(0, Path(os.environ["MINIROTOR_REAL_DATA"]))
+    for c in candidates:
+        if c.is_dir():
+            return c
+    return None
+
+
+@pytest.fixture
+def real_data() -> Path:
+    """Path of the real-data folder; skips the test when it is absent."""
+    folder = real_data_dir()
+    if folder is None:
+        pytest.skip("real flight logs not found: ../shared/data/real beside the checkout (or $MINIROTOR_REAL_DATA)")
+    return folder
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    """A seeded generator: every random test is reproducible."""
+    return np.random.default_rng(20040101)
