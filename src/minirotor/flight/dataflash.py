@@ -1,0 +1,580 @@
+"""ArduPilot DataFlash (``.bin``) logs: messages, units from the log's own metadata, FlightRecords.
+
+pymavlink (an optional extra, ``pip install pymavlink``) finds the messages and their formats
+(``FMT``), the unit and multiplier tables (``UNIT``, ``MULT``) and the parameters (``PARM``).  The fields
+are then decoded for all messages of a type at once with a numpy structured view of the bytes.
+
+Units come from the log: ``FMTU`` gives each field a unit id and a multiplier id, ``UNIT`` names the unit
+(``deg``, ``deg/s``, ``m/s/s``, ...) and ``MULT`` gives the factor (``B`` = 0.01 turns centi-degrees into
+degrees, ``F`` = 1e-6 turns ``TimeUS`` into seconds).  A value in the named unit is
+``raw * multiplier``; the format characters ``c C e E L`` carry the same factor when ``FMTU`` has none.
+Logs older than ``FMTU`` (ArduPilot < 3.6) get units from :data:`LEGACY_UNITS`, a table of ArduPilot's
+documented conventions for the few messages used in identification, and the record says so.  A field
+with no known unit is refused unless the caller gives one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from ..errors import LogFormatError, MissingDependencyError, RecordError
+from ..units import to_si
+from .record import FlightRecord
+from .resample import GAP_FACTOR, OnGap, RawSignal, find_gaps, native_rate, resample
+
+__all__ = [
+    "MessageFormat",
+    "DataFlashLog",
+    "open_dataflash",
+    "read_dataflash",
+    "DEFAULT_SIGNALS",
+    "LEGACY_UNITS",
+    "AP_UNITS",
+]
+
+# format character -> (numpy type, intrinsic multiplier)
+_FORMAT_TYPES: Mapping[str, tuple[str, float | None]] = {
+    "a": ("(32,)<i2", None),
+    "b": ("i1", None),
+    "B": ("u1", None),
+    "h": ("<i2", None),
+    "H": ("<u2", None),
+    "i": ("<i4", None),
+    "I": ("<u4", None),
+    "f": ("<f4", None),
+    "d": ("<f8", None),
+    "g": ("<f2", None),
+    "n": ("S4", None),
+    "N": ("S16", None),
+    "Z": ("S64", None),
+    "c": ("<i2", 0.01),
+    "C": ("<u2", 0.01),
+    "e": ("<i4", 0.01),
+    "E": ("<u4", 0.01),
+    "L": ("<i4", 1e-7),
+    "M": ("u1", None),
+    "q": ("<i8", None),
+    "Q": ("<u8", None),
+}
+
+AP_UNITS: Mapping[str, str] = MappingProxyType(
+    {
+        "s": "s",
+        "deg": "deg",
+        "degheading": "deg",
+        "deg/s": "deg/s",
+        "deg/s/s": "deg/s^2",
+        "rad": "rad",
+        "rad/s": "rad/s",
+        "rad/s/s": "rad/s^2",
+        "m": "m",
+        "m/s": "m/s",
+        "m/s/s": "m/s^2",
+        "Hz": "Hz",
+        "V": "V",
+        "A": "A",
+        "Pa": "Pa",
+        "degC": "degC",
+        "%": "%",
+        "rpm": "rpm",
+        "": "1",
+    }
+)
+"""ArduPilot ``UNIT`` labels that minirotor converts to SI (``""`` is the dimensionless id ``-``)."""
+
+LEGACY_UNITS: Mapping[str, Mapping[str, str]] = MappingProxyType(
+    {
+        **{
+            imu: {
+                "GyrX": "rad/s",
+                "GyrY": "rad/s",
+                "GyrZ": "rad/s",
+                "AccX": "m/s/s",
+                "AccY": "m/s/s",
+                "AccZ": "m/s/s",
+            }
+            for imu in ("IMU", "IMU2", "IMU3")
+        },
+        "ATT": {
+            "DesRoll": "deg",
+            "Roll": "deg",
+            "DesPitch": "deg",
+            "Pitch": "deg",
+            "DesYaw": "degheading",
+            "Yaw": "degheading",
+        },
+        "AHR2": {"Roll": "deg", "Pitch": "deg", "Yaw": "degheading"},
+        "RATE": {
+            "RDes": "deg/s",
+            "R": "deg/s",
+            "ROut": "",
+            "PDes": "deg/s",
+            "P": "deg/s",
+            "POut": "",
+            "YDes": "deg/s",
+            "Y": "deg/s",
+            "YOut": "",
+            "AOut": "",
+        },
+        "SIDD": {
+            "Time": "s",
+            "F": "Hz",
+            "Gx": "deg/s",
+            "Gy": "deg/s",
+            "Gz": "deg/s",
+            "Ax": "m/s/s",
+            "Ay": "m/s/s",
+            "Az": "m/s/s",
+        },
+        "SIDS": {"FSt": "Hz", "FSp": "Hz", "TFin": "s", "TC": "s", "TR": "s", "TFout": "s"},
+    }
+)
+"""Units of ArduPilot's documented fields, used only for logs that carry no ``FMTU`` messages."""
+
+DEFAULT_SIGNALS: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {
+        "p": ("IMU.GyrX",),
+        "q": ("IMU.GyrY",),
+        "r": ("IMU.GyrZ",),
+        "ax": ("IMU.AccX",),
+        "ay": ("IMU.AccY",),
+        "az": ("IMU.AccZ",),
+        "phi": ("ATT.Roll",),
+        "theta": ("ATT.Pitch",),
+        "psi": ("ATT.Yaw",),
+        "lat": ("RATE.ROut",),
+        "lon": ("RATE.POut",),
+        "ped": ("RATE.YOut",),
+    }
+)
+"""Canonical name -> candidate fields, used when no ``signals`` are given (the first present wins)."""
+
+_TIME_FIELDS = (("TimeUS", 1e-6), ("TimeMS", 1e-3))
+_HEADING_UNITS = frozenset({"degheading"})
+
+
+def _pymavlink_reader() -> Any:
+    try:
+        from pymavlink import DFReader
+    except ImportError:
+        raise MissingDependencyError(
+            "reading ArduPilot DataFlash logs needs pymavlink: pip install pymavlink "
+            "(or pip install 'minirotor[logs]')"
+        ) from None
+    return DFReader
+
+
+@dataclass(frozen=True, slots=True)
+class MessageFormat:
+    """The layout and units of one DataFlash message type (from ``FMT`` and ``FMTU``)."""
+
+    type_id: int
+    name: str
+    length: int
+    format: str
+    columns: tuple[str, ...]
+    unit_labels: tuple[str | None, ...]
+    multipliers: tuple[float | None, ...]
+    instance_field: str | None = None
+    units_from: str = "FMTU"
+
+    @property
+    def dtype(self) -> np.dtype:
+        """Packed little-endian numpy dtype of the message body (without the 3-byte header)."""
+        return np.dtype([(c, _FORMAT_TYPES[f][0]) for c, f in zip(self.columns, self.format, strict=True)])
+
+    def scale(self, column: str) -> float:
+        """Factor from the stored value to the value in :meth:`unit_label` units."""
+        i = self.columns.index(column)
+        mult = self.multipliers[i]
+        if mult is not None:
+            return mult
+        intrinsic = _FORMAT_TYPES[self.format[i]][1]
+        return 1.0 if intrinsic is None else intrinsic
+
+    def unit_label(self, column: str) -> str | None:
+        """The ArduPilot unit label of a field, ``None`` when unknown."""
+        return self.unit_labels[self.columns.index(column)]
+
+
+@dataclass(frozen=True, slots=True)
+class DataFlashLog:
+    """A parsed DataFlash log: raw bytes, formats, message offsets and parameters.
+
+    Build one with :func:`open_dataflash`.  :meth:`message` decodes every message of a type.
+    """
+
+    path: str
+    data: bytes = field(repr=False)
+    formats: Mapping[str, MessageFormat]
+    offsets: Mapping[str, np.ndarray] = field(repr=False)
+    params: Mapping[str, float]
+    parser_notes: tuple[str, ...] = ()
+    truncated_bytes: int = 0
+
+    @property
+    def message_names(self) -> tuple[str, ...]:
+        """Names of the message types that occur in the log, in type-id order."""
+        return tuple(n for n in self.formats if self.offsets.get(n) is not None and self.offsets[n].size)
+
+    def count(self, name: str) -> int:
+        """Number of complete messages of a type."""
+        offs = self.offsets.get(name)
+        return 0 if offs is None else int(offs.size)
+
+    def message(self, name: str) -> np.ndarray:
+        """All messages of type ``name`` as a structured array of stored (unscaled) values."""
+        fmt = self._format(name)
+        offs = self.offsets.get(name)
+        if offs is None or offs.size == 0:
+            raise RecordError(f"{self.path}: message {name!r} does not occur in the log")
+        return _decode(self.data, fmt, offs)
+
+    def _format(self, name: str) -> MessageFormat:
+        try:
+            return self.formats[name]
+        except KeyError:
+            present = ", ".join(self.message_names)
+            raise RecordError(f"{self.path}: no message {name!r} in the log; it has {present}") from None
+
+    def time(self, name: str, rows: np.ndarray | None = None) -> np.ndarray:
+        """Time stamps [s] of a message type (from ``TimeUS`` or ``TimeMS``)."""
+        fmt = self._format(name)
+        rows = self.message(name) if rows is None else rows
+        for col, default in _TIME_FIELDS:
+            if col in fmt.columns:
+                mult = fmt.multipliers[fmt.columns.index(col)]
+                return rows[col].astype(float) * (default if mult is None else mult)
+        raise RecordError(
+            f"{self.path}: message {name!r} has no time field (TimeUS or TimeMS); {fmt.columns}"
+        )
+
+    def field(
+        self, spec: str, *, unit: str | None = None
+    ) -> tuple[np.ndarray, np.ndarray, str, dict[str, Any]]:
+        """Time [s], values in SI, SI unit and notes of one field, ``"MSG.Field"`` or ``"MSG[i].Field"``.
+
+        ``unit`` overrides the log's unit for the field (needed when the log gives none).
+        """
+        name, instance, column = parse_field_spec(spec)
+        fmt = self._format(name)
+        if column not in fmt.columns:
+            raise RecordError(
+                f"{self.path}: message {name!r} has no field {column!r}; it has {list(fmt.columns)}"
+            )
+        rows = self.message(name)
+        notes: dict[str, Any] = {}
+        if fmt.instance_field is not None:
+            inst = rows[fmt.instance_field]
+            wanted = 0 if instance is None else instance
+            present = sorted(int(v) for v in np.unique(inst))
+            if wanted not in present:
+                raise RecordError(
+                    f"{self.path}: {name} has instances {present}, not {wanted} (asked {spec!r})"
+                )
+            rows = rows[inst == wanted]
+            notes["instance"] = wanted
+        elif instance is not None and instance != 0:
+            raise RecordError(
+                f"{self.path}: message {name!r} has no instance field; {spec!r} asks instance {instance}"
+            )
+        t = self.time(name, rows)
+        raw = rows[column].astype(float) * fmt.scale(column)
+        label = fmt.unit_label(column)
+        if unit is None:
+            if label is None or label not in AP_UNITS:
+                raise RecordError(
+                    f"{self.path}: field {spec!r} has unit {label!r} in the log ({fmt.units_from}), "
+                    f"which cannot be converted to SI; give its unit explicitly "
+                    f"(e.g. units={{'{spec}': 'deg/s'}}); "
+                    f"convertible labels: {sorted(AP_UNITS)}"
+                )
+            unit = AP_UNITS[label]
+            notes["unit_from"] = f"{fmt.units_from}: {label or '-'} x {fmt.scale(column):g}"
+        else:
+            notes["unit_from"] = f"given: {unit}"
+        values, si = to_si(raw, unit)
+        if label in _HEADING_UNITS or (unit in ("deg", "rad") and column.lower() == "yaw"):
+            values = np.unwrap(values)
+            notes["unwrapped"] = True
+        return t, values, si, notes
+
+
+def parse_field_spec(spec: str) -> tuple[str, int | None, str]:
+    """Split ``"MSG.Field"`` / ``"MSG[1].Field"`` into (message, instance or None, field)."""
+    if not isinstance(spec, str) or spec.count(".") != 1:
+        raise ValueError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
+    msg, column = spec.split(".")
+    instance = None
+    if msg.endswith("]") and "[" in msg:
+        msg, _, idx = msg[:-1].partition("[")
+        if not idx.isdigit():
+            raise ValueError(f"field spec {spec!r}: instance {idx!r} is not a non-negative integer")
+        instance = int(idx)
+    if not msg or not column:
+        raise ValueError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
+    return msg, instance, column
+
+
+def _decode(data: bytes, fmt: MessageFormat, offs: np.ndarray) -> np.ndarray:
+    buf = np.frombuffer(data, dtype=np.uint8)
+    rows = buf[offs[:, None] + 3 + np.arange(fmt.length - 3)]
+    return np.ascontiguousarray(rows).view(fmt.dtype).ravel()
+
+
+def _text(b: bytes) -> str:
+    return b.split(b"\0", 1)[0].decode("ascii", errors="replace")
+
+
+def open_dataflash(path: str | Path) -> DataFlashLog:
+    """Parse a DataFlash ``.bin`` log (formats, units, parameters, message offsets).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    LogFormatError
+        If the file is empty, is not a DataFlash log, or is too damaged to hold any message.
+    MissingDependencyError
+        If pymavlink is not installed.
+    """
+    path = Path(path)
+    DFReader = _pymavlink_reader()
+    data = path.read_bytes()  # FileNotFoundError / IsADirectoryError propagate as they are
+    if not data:
+        raise LogFormatError(f"{path}: the file is empty (0 bytes); expected an ArduPilot DataFlash log")
+    if data[:2] != b"\xa3\x95":
+        raise LogFormatError(
+            f"{path}: not an ArduPilot DataFlash log (starts with {data[:4]!r}, "
+            "expected the header 0xA3 0x95)"
+        )
+    notes = io.StringIO()
+    try:
+        # pymavlink reports damaged bytes on stdout/stderr; keep them as notes instead.
+        with contextlib.redirect_stderr(notes), contextlib.redirect_stdout(notes):
+            reader = DFReader.DFReader_binary(str(path), zero_time_base=True)
+    except Exception as exc:  # pymavlink raises bare Exception, struct.error, IndexError... on damage
+        raise LogFormatError(f"{path}: not a readable DataFlash log ({type(exc).__name__}: {exc})") from exc
+    try:
+        raw_formats = dict(reader.formats)
+        offsets_by_id = {t: np.asarray(reader.offsets[t], dtype=np.int64) for t in range(256)}
+        unit_lookup = dict(reader.unit_lookup)
+        mult_lookup = dict(reader.mult_lookup)
+        params = {str(k): float(v) for k, v in reader.params.items()}
+    finally:
+        with contextlib.suppress(Exception):
+            reader.close()
+
+    formats: dict[str, MessageFormat] = {}
+    offsets: dict[str, np.ndarray] = {}
+    truncated = 0
+    for type_id, f in raw_formats.items():
+        if not isinstance(type_id, int) or not f.name:
+            continue
+        fmt_chars = f.format.split("\0", 1)[0] if isinstance(f.format, str) else ""
+        columns = tuple(c for c in f.columns)
+        if any(c not in _FORMAT_TYPES for c in fmt_chars) or len(columns) != len(fmt_chars):
+            continue  # a damaged or unsupported FMT: its messages cannot be decoded
+        try:
+            size = np.dtype([(f"f{i}", _FORMAT_TYPES[c][0]) for i, c in enumerate(fmt_chars)]).itemsize
+        except (TypeError, ValueError):
+            continue
+        if size + 3 != f.len or len(set(columns)) != len(columns):
+            continue
+        offs = offsets_by_id.get(type_id, np.empty(0, np.int64))
+        complete = offs + f.len <= len(data)
+        truncated += int((~complete).sum())
+        offsets[f.name] = offs[complete]
+        formats[f.name] = MessageFormat(
+            type_id, f.name, f.len, fmt_chars, columns, (None,) * len(columns), (None,) * len(columns)
+        )
+    if not any(o.size for n, o in offsets.items() if n != "FMT"):
+        raise LogFormatError(f"{path}: no complete DataFlash message found (damaged or truncated log)")
+
+    formats = _apply_units(data, formats, offsets, unit_lookup, mult_lookup)
+    tail = 0
+    if truncated:
+        last_end = max(int(o[-1]) + formats[n].length for n, o in offsets.items() if o.size)
+        tail = len(data) - last_end
+    lines = tuple(line for line in notes.getvalue().splitlines() if line.strip())
+    return DataFlashLog(
+        str(path),
+        data,
+        MappingProxyType(formats),
+        MappingProxyType(offsets),
+        MappingProxyType(params),
+        lines,
+        tail,
+    )
+
+
+def _apply_units(
+    data: bytes,
+    formats: dict[str, MessageFormat],
+    offsets: dict[str, np.ndarray],
+    unit_lookup: Mapping[str, str],
+    mult_lookup: Mapping[str, float],
+) -> dict[str, MessageFormat]:
+    """Attach units and multipliers from FMTU (or the legacy table) to every format."""
+    fmtu: dict[int, tuple[str, str]] = {}
+    if "FMTU" in formats and offsets["FMTU"].size:
+        f = formats["FMTU"]
+        if {"FmtType", "UnitIds", "MultIds"} <= set(f.columns):
+            rows = _decode(data, f, offsets["FMTU"])
+            for r in rows:
+                fmtu[int(r["FmtType"])] = (_text(r["UnitIds"]), _text(r["MultIds"]))
+    out: dict[str, MessageFormat] = {}
+    for name, f in formats.items():
+        if f.type_id in fmtu:
+            unit_ids, mult_ids = fmtu[f.type_id]
+            labels: list[str | None] = []
+            mults: list[float | None] = []
+            instance = None
+            for i, col in enumerate(f.columns):
+                uid = unit_ids[i] if i < len(unit_ids) else "?"
+                mid = mult_ids[i] if i < len(mult_ids) else "?"
+                if uid == "#":
+                    instance = col
+                label = unit_lookup.get(uid) if uid not in ("?", "#") else None
+                labels.append("" if uid == "-" else label)
+                m = mult_lookup.get(mid)
+                # '-' (logged as 0) means "no multiplier"; '?' means unknown: fall back to the format char
+                mults.append(
+                    None if mid in ("-", "?") or m is None or m == 0 or not math.isfinite(m) else float(m)
+                )
+            out[name] = MessageFormat(
+                f.type_id, name, f.length, f.format, f.columns, tuple(labels), tuple(mults), instance, "FMTU"
+            )
+        else:
+            legacy = LEGACY_UNITS.get(name, {})
+            labels = [legacy.get(c) for c in f.columns]
+            out[name] = MessageFormat(
+                f.type_id,
+                name,
+                f.length,
+                f.format,
+                f.columns,
+                tuple(labels),
+                (None,) * len(f.columns),
+                None,
+                "minirotor table of ArduPilot units (the log has no FMTU)",
+            )
+    return out
+
+
+def read_dataflash(
+    path: str | Path | DataFlashLog,
+    signals: Mapping[str, str] | None = None,
+    *,
+    units: Mapping[str, str] | None = None,
+    fs: float | None = None,
+    start: float | None = None,
+    stop: float | None = None,
+    on_gap: OnGap = "warn",
+    gap_factor: float = GAP_FACTOR,
+) -> FlightRecord:
+    """Read an ArduPilot DataFlash log into a FlightRecord in SI on a uniform time base.
+
+    Parameters
+    ----------
+    path : str, Path or DataFlashLog
+        The ``.bin`` file (or an already opened log).
+    signals : Mapping[str, str], optional
+        Record name -> field spec (``{"p": "IMU.GyrX", "lat": "RATE.ROut"}``).  Default: every entry of
+        :data:`DEFAULT_SIGNALS` whose field is in the log.
+    units : Mapping[str, str], optional
+        Field spec -> unit, for fields whose unit the log does not give.
+    fs, start, stop, on_gap, gap_factor
+        Passed to :func:`minirotor.flight.resample.resample`: base rate [Hz] (default the slowest
+        signal's), time window [s] (seconds since boot), and the gap policy.
+
+    Returns
+    -------
+    FlightRecord
+        Time in seconds since boot; ``metadata`` holds the source, every field's unit origin and the
+        resampling notes.
+
+    Raises
+    ------
+    LogFormatError
+        The file is not a readable DataFlash log.
+    RecordError
+        A requested field is missing or has no convertible unit, or its time stamps are bad.
+    """
+    log = path if isinstance(path, DataFlashLog) else open_dataflash(path)
+    units = dict(units or {})
+    if signals is None:
+        chosen: dict[str, str] = {}
+        for name, candidates in DEFAULT_SIGNALS.items():
+            for spec in candidates:
+                msg, _, col = parse_field_spec(spec)
+                if log.count(msg) >= 2 and col in log.formats[msg].columns:
+                    chosen[name] = spec
+                    break
+        if not chosen:
+            raise RecordError(
+                f"{log.path}: none of the default signals "
+                f"({', '.join(c[0] for c in DEFAULT_SIGNALS.values())}) is in the log; name the fields "
+                f"with signals={{...}}; messages: {', '.join(log.message_names)}"
+            )
+    else:
+        chosen = dict(signals)
+        if not chosen:
+            raise RecordError("signals is empty; name at least one field")
+    raw: list[RawSignal] = []
+    for name, spec in chosen.items():
+        t, values, si, notes = log.field(spec, unit=units.get(spec))
+        raw.append(RawSignal(name, t, values, si, spec, notes))
+    meta = {
+        "source": log.path,
+        "format": "ArduPilot DataFlash",
+        "time_origin": "seconds since boot",
+        "signals": dict(chosen),
+    }
+    if log.truncated_bytes:
+        meta["truncated_bytes"] = log.truncated_bytes
+    return resample(
+        raw,
+        fs=fs,
+        start=start,
+        stop=stop,
+        on_gap=on_gap,
+        gap_factor=gap_factor,
+        metadata=meta,
+        name=Path(log.path).stem,
+    )
+
+
+def message_table(log: DataFlashLog) -> list[dict[str, Any]]:
+    """Per message type: count, median rate [Hz], first/last time [s], number of gaps, fields, units."""
+    rows = []
+    for name in log.message_names:
+        fmt = log.formats[name]
+        entry: dict[str, Any] = {
+            "name": name,
+            "count": log.count(name),
+            "fields": list(fmt.columns),
+            "units": [u if u is not None else "?" for u in fmt.unit_labels],
+            "rate_hz": float("nan"),
+            "start": float("nan"),
+            "stop": float("nan"),
+            "gaps": 0,
+        }
+        if any(c in fmt.columns for c, _ in _TIME_FIELDS):
+            t = log.time(name)
+            if t.size:
+                entry["start"], entry["stop"] = float(t[0]), float(t[-1])
+            if t.size >= 3 and np.all(np.diff(t) > 0):
+                entry["rate_hz"] = native_rate(t)
+                entry["gaps"] = len(find_gaps(t, name=name))
+        rows.append(entry)
+    return rows
