@@ -358,10 +358,17 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
             "expected the header 0xA3 0x95)"
         )
     notes = io.StringIO()
+
+    class _Index(DFReader.DFReader_binary):  # type: ignore[misc,name-defined]
+        """pymavlink's indexer without its clock search, which parses every message of a log without GPS."""
+
+        def init_clock(self) -> None:
+            self.clock = None
+
     try:
         # pymavlink reports damaged bytes on stdout/stderr; keep them as notes instead.
         with contextlib.redirect_stderr(notes), contextlib.redirect_stdout(notes):
-            reader = DFReader.DFReader_binary(str(path), zero_time_base=True)
+            reader = _Index(str(path), zero_time_base=True)
     except Exception as exc:  # pymavlink raises bare Exception, struct.error, IndexError... on damage
         raise LogFormatError(f"{path}: not a readable DataFlash log ({type(exc).__name__}: {exc})") from exc
     try:
@@ -369,7 +376,6 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
         offsets_by_id = {t: np.asarray(reader.offsets[t], dtype=np.int64) for t in range(256)}
         unit_lookup = dict(reader.unit_lookup)
         mult_lookup = dict(reader.mult_lookup)
-        params = {str(k): float(v) for k, v in reader.params.items()}
     finally:
         with contextlib.suppress(Exception):
             reader.close()
@@ -401,6 +407,12 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
         raise LogFormatError(f"{path}: no complete DataFlash message found (damaged or truncated log)")
 
     formats = _apply_units(data, formats, offsets, unit_lookup, mult_lookup)
+    params: dict[str, float] = {}
+    parm = formats.get("PARM")
+    if parm is not None and {"Name", "Value"} <= set(parm.columns) and offsets["PARM"].size:
+        rows = _decode(data, parm, offsets["PARM"])
+        for name, value in zip(rows["Name"], rows["Value"], strict=True):
+            params[_text(name)] = float(value)  # the last value logged wins, as in ArduPilot's tools
     tail = 0
     if truncated:
         last_end = max(int(o[-1]) + formats[n].length for n, o in offsets.items() if o.size)
