@@ -43,6 +43,8 @@ UNITS = {
     "k": "deg/s",
     "E": "rad/s",
     "o": "m/s/s",
+    "n": "m/s",
+    "m": "m",
     "z": "Hz",
     "h": "degheading",
     "Y": "us",
