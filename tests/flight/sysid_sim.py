@@ -40,9 +40,16 @@ def plant(gain_l: float, coupling: float) -> scipy.signal.StateSpace:
 
 
 def plant_response(gain_l: float, coupling: float, omega: np.ndarray) -> np.ndarray:
-    """Exact rate/input frequency response of :func:`plant`, Lb B/tau_f / (s^2 + s/tau_f + Lb)."""
-    s = 1j * omega
-    return gain_l * coupling / TAU_F / (s * s + s / TAU_F + gain_l)
+    """Rate/input frequency response of the simulated plant: :func:`plant` held by a zero-order hold.
+
+    The continuous response is Lb B/tau_f / (s^2 + s/tau_f + Lb); the simulation holds each input for
+    one step, which adds about half a step of delay (1.25 ms, 4 deg at 9 Hz), so the exact response of
+    what was simulated is the discrete one at z = exp(j omega dt).
+    """
+    sys = plant(gain_l, coupling)
+    num, den = scipy.signal.ss2tf(*scipy.signal.cont2discrete((sys.A, sys.B, sys.C, sys.D), DT, method="zoh")[:4])
+    _, h = scipy.signal.freqz(num[0], den, worN=omega * DT)
+    return h
 
 
 @dataclass
@@ -58,8 +65,10 @@ def _simulate(sys: scipy.signal.StateSpace, chirp: np.ndarray, rng: np.random.Ge
     y = np.empty(n)
     noise = GYRO_NOISE * rng.standard_normal(n)
     for k in range(n):
+        # the loop feeds back the noise-free rate, so the H1 estimate has no closed-loop noise bias: these
+        # tests check the log reader, not the estimator's handling of feedback
         y[k] = x[0] + noise[k]
-        u[k] = chirp[k] - KP * y[k]
+        u[k] = chirp[k] - KP * x[0]
         x = ad @ x + bd[:, 0] * u[k]
     return u, y
 
