@@ -1,0 +1,61 @@
+"""Input normalisation: PWM and stick units to fractions of full deflection, trim removed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from minirotor.errors import RecordError, SaturationWarning
+from minirotor.flight.normalise import InputMapping, normalise_inputs, servo_mapping
+from minirotor.flight.record import FlightRecord
+
+
+def _record(raw):
+    return FlightRecord(np.arange(len(raw)) * 0.01, {"lat": np.asarray(raw, float)}, {"lat": "1"})
+
+
+def test_pwm_maps_piecewise_about_the_trim():
+    m = InputMapping(1000.0, 1400.0, 2000.0)  # asymmetric trim, as ArduPilot's norm_input allows
+    np.testing.assert_allclose(m.to_fraction([1000, 1200, 1400, 1700, 2000]), [-1, -0.5, 0, 0.5, 1])
+    np.testing.assert_allclose(InputMapping(1000, 1500, 2000, reversed=True).to_fraction([1750]), [-0.5])
+
+
+def test_normalised_record_keeps_its_mapping_in_metadata():
+    rec = normalise_inputs(_record([1500, 1600, 1400, 1550]), {"lat": InputMapping(1100, 1500, 1900)})
+    np.testing.assert_allclose(rec["lat"], [0, 0.25, -0.25, 0.125])
+    meta = rec.metadata["input_normalisation"]["lat"]
+    assert meta["trim"] == 1500 and meta["minimum"] == 1100 and meta["saturated_fraction"] == 0.0
+
+
+def test_saturated_input_warns_with_its_share_and_time():
+    raw = [1500, 1900, 1900, 1600]
+    with pytest.warns(SaturationWarning, match=r"'lat' is at full deflection in 50 % .*t=0.01 s"):
+        rec = normalise_inputs(_record(raw), {"lat": InputMapping(1100, 1500, 1900)})
+    assert rec["lat"][1] == 1.0  # reported, not clipped or dropped
+
+
+def test_mapping_from_the_log_parameters():
+    params = {"SERVO2_MIN": 1000.0, "SERVO2_TRIM": 1520.0, "SERVO2_MAX": 2000.0, "SERVO2_REVERSED": 1.0}
+    m = servo_mapping(params, 2)
+    assert (m.minimum, m.trim, m.maximum, m.reversed) == (1000.0, 1520.0, 2000.0, True)
+    assert "SERVO2" in m.source
+    with pytest.raises(RecordError, match=r"SERVO3_MIN"):
+        servo_mapping(params, 3)
+
+
+@pytest.mark.parametrize("limits", [(1500, 1500, 2000), (2000, 1500, 1000), (np.nan, 1500, 2000)])
+def test_impossible_mapping_is_refused(limits):
+    with pytest.raises(RecordError, match="minimum < trim < maximum"):
+        InputMapping(*limits)
+
+
+@pytest.mark.realdata
+def test_arduplane_servo_outputs_normalise_with_the_logs_own_trims(real_data):
+    from minirotor.flight.dataflash import open_dataflash, read_dataflash
+
+    log = open_dataflash(real_data / "arduplane_short.bin")
+    rec = read_dataflash(log, {"lat": "RCOU.C1", "lon": "RCOU.C2"}, units={"RCOU.C1": "1", "RCOU.C2": "1"})
+    out = normalise_inputs(rec, {"lat": servo_mapping(log.params, 1), "lon": servo_mapping(log.params, 2)})
+    m = servo_mapping(log.params, 1)
+    np.testing.assert_allclose(out["lat"], m.to_fraction(rec["lat"]))
+    assert np.all(np.abs(out["lat"]) <= 1) and out.units["lat"] == "1"
