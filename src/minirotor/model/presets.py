@@ -1,0 +1,238 @@
+"""Vehicle presets: a structure, a parameter set and physical data, stored as editable TOML.
+
+Built-in presets live in ``minirotor/model/presets/*.toml``; :func:`load_preset` takes a built-in
+name (``"r50-hover"``, ``"xcell-hover"``) or the path of a user's file in the same format::
+
+    [preset]
+    name = "r50-hover"
+    title = "Yamaha R-50, hover"
+    notes = "..."
+
+    [structure]            # a built-in base, changed without code ...
+    base = "hover"
+    remove = ["F[p,w]"]
+    add = ["F[u,v] = Xv"]
+    # ... or from scratch: states = [...], inputs = [...], outputs = [...], entries = ["F[p,b] = Lb", ...]
+    # keep_states / keep_inputs / keep_outputs cut a base down (e.g. a roll-only model)
+
+    [parameters]
+    Lb = { value = 166.0, unit = "1/s^2", free = true, lower = 0.0, source = "seed Table 1" }
+    tau_f_lon = { value = 0.046, unit = "s", tie = "tau_f" }
+
+    [physical]
+    Ixx = { value = 5.98, unit = "kg*m^2", source = "seed Table 2" }
+
+Every parameter the structure uses needs a value, and every value must be used by the structure.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+from ..errors import ModelError, ParameterError
+from .hover import hover_structure
+from .linear import LinearModel
+from .parameters import Parameter, ParameterSet
+from .structure import ModelStructure
+
+__all__ = ["PhysicalQuantity", "Preset", "load_preset", "list_presets", "BASE_STRUCTURES"]
+
+BASE_STRUCTURES = {"hover": hover_structure}
+"""Built-in structures a preset's ``[structure] base`` may name."""
+
+_PARAMETER_KEYS = {"value", "unit", "free", "lower", "upper", "tie", "source", "note"}
+
+
+@dataclass(frozen=True, slots=True)
+class PhysicalQuantity:
+    """A measured or published physical value (not a model parameter), with its unit and source."""
+
+    value: float
+    unit: str
+    source: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Preset:
+    """A named vehicle model: structure, parameters, physical data and notes."""
+
+    name: str
+    title: str
+    structure: ModelStructure
+    parameters: ParameterSet
+    physical: Mapping[str, PhysicalQuantity] = field(default_factory=dict)
+    notes: str = ""
+    structure_table: Mapping[str, Any] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        used = set(self.structure.parameter_names)
+        given = set(self.parameters)
+        missing = [p for p in self.structure.parameter_names if p not in given]
+        if missing:
+            raise ParameterError(f"preset {self.name!r}: the structure uses parameters with no value: {missing}")
+        unused = [p for p in self.parameters if p not in used and not self.parameters.tied_to(p)]
+        if unused:
+            raise ParameterError(
+                f"preset {self.name!r}: unknown parameters {unused} (not used by the structure; its parameters "
+                f"are {sorted(used)})"
+            )
+        object.__setattr__(self, "physical", MappingProxyType(dict(self.physical)))
+        if not self.structure_table:
+            object.__setattr__(self, "structure_table", MappingProxyType(self.structure.to_dict()))
+
+    def model(self) -> LinearModel:
+        """The LinearModel of this preset."""
+        return LinearModel.from_parameters(self.structure, self.parameters, name=self.name)
+
+    def with_parameters(self, parameters: ParameterSet, *, name: str | None = None, notes: str | None = None) -> Preset:
+        """Return the preset with another parameter set (e.g. identified values)."""
+        return Preset(name or self.name, self.title, self.structure, parameters, self.physical,
+                      self.notes if notes is None else notes, self.structure_table)
+
+    # ---------------------------------------------------------------------------------------- TOML
+    @classmethod
+    def from_file(cls, path: str | Path) -> Preset:
+        """Read a preset TOML file."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise FileNotFoundError(f"model file {str(path)!r} does not exist") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ModelError(f"model file {str(path)!r} is not valid TOML: {exc}") from None
+        return cls.from_dict(data, origin=str(path))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, origin: str = "") -> Preset:
+        """Build a preset from the parsed TOML tables."""
+        where = f" in {origin!r}" if origin else ""
+        unknown = sorted(set(data) - {"preset", "structure", "parameters", "physical"})
+        if unknown:
+            raise ModelError(f"unknown tables {unknown}{where}; expected preset, structure, parameters, physical")
+        head = dict(data.get("preset", {}))
+        table = dict(data.get("structure", {"base": "hover"}))
+        base_name = table.get("base")
+        base = None
+        if base_name is not None:
+            if base_name not in BASE_STRUCTURES:
+                raise ModelError(f"unknown base structure {base_name!r}{where}; built-in: {sorted(BASE_STRUCTURES)}")
+            base = BASE_STRUCTURES[base_name]()
+        structure = ModelStructure.from_dict(table, base=base)
+        params = []
+        for pname, spec in dict(data.get("parameters", {})).items():
+            if not isinstance(spec, Mapping):
+                spec = {"value": spec}
+            bad = sorted(set(spec) - _PARAMETER_KEYS)
+            if bad:
+                raise ParameterError(
+                    f"parameter {pname!r}{where} has unknown keys {bad}; known: {sorted(_PARAMETER_KEYS)}"
+                )
+            if "value" not in spec:
+                raise ParameterError(f"parameter {pname!r}{where} has no value")
+            params.append(Parameter(
+                pname, spec["value"], spec.get("unit", "1"), bool(spec.get("free", True)),
+                float(spec.get("lower", -math.inf)), float(spec.get("upper", math.inf)),
+                spec.get("tie"), spec.get("source", ""), spec.get("note", ""),
+            ))
+        physical = {}
+        for qname, spec in dict(data.get("physical", {})).items():
+            if not isinstance(spec, Mapping) or "value" not in spec:
+                raise ModelError(f"physical quantity {qname!r}{where} needs a table with a value")
+            physical[qname] = PhysicalQuantity(float(spec["value"]), str(spec.get("unit", "1")),
+                                               str(spec.get("source", "")))
+        return cls(str(head.get("name", Path(origin).stem if origin else "model")), str(head.get("title", "")),
+                   structure, ParameterSet(params), physical, str(head.get("notes", "")), table)
+
+    def to_toml(self) -> str:
+        """The preset as TOML text (readable by :meth:`from_file`)."""
+        lines = ["[preset]", f"name = {_str(self.name)}", f"title = {_str(self.title)}"]
+        if self.notes:
+            lines.append(f"notes = {_str(self.notes)}")
+        lines += ["", "[structure]"]
+        for key, value in self.structure_table.items():
+            lines.append(f"{key} = {_value(value)}")
+        lines += ["", "[parameters]"]
+        for _, p in self.parameters.items():
+            items = [f"value = {_num(p.value)}", f"unit = {_str(p.unit)}"]
+            if not p.free:
+                items.append("free = false")
+            if p.lower != -math.inf:
+                items.append(f"lower = {_num(p.lower)}")
+            if p.upper != math.inf:
+                items.append(f"upper = {_num(p.upper)}")
+            if p.tie:
+                items.append(f"tie = {_str(p.tie)}")
+            if p.source:
+                items.append(f"source = {_str(p.source)}")
+            if p.note:
+                items.append(f"note = {_str(p.note)}")
+            lines.append(f"{p.name} = {{ {', '.join(items)} }}")
+        if self.physical:
+            lines += ["", "[physical]"]
+            for qname, q in self.physical.items():
+                fields = f"value = {_num(q.value)}, unit = {_str(q.unit)}, source = {_str(q.source)}"
+                lines.append(f"{qname} = {{ {fields} }}")
+        return "\n".join(lines) + "\n"
+
+    def write(self, path: str | Path) -> Path:
+        """Write :meth:`to_toml` to ``path``."""
+        path = Path(path)
+        path.write_text(self.to_toml(), encoding="utf-8")
+        return path
+
+
+def _str(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def _num(x: float) -> str:
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return repr(float(x))
+
+
+def _value(v: Any) -> str:
+    if isinstance(v, str):
+        return _str(v)
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return _num(v)
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{k} = {_value(x)}" for k, x in v.items()) + " }"
+    return "[" + ", ".join(_value(x) for x in v) + "]"
+
+
+def _preset_dir() -> Path:
+    return Path(str(resources.files("minirotor.model") / "presets"))
+
+
+def list_presets() -> tuple[str, ...]:
+    """Names of the built-in presets."""
+    return tuple(sorted(p.stem for p in _preset_dir().glob("*.toml")))
+
+
+def load_preset(name_or_path: str | Path) -> Preset:
+    """Load a built-in preset by name, or a preset file by path.
+
+    Raises
+    ------
+    ModelError
+        For an unknown name that is not a file either.
+    """
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        return Preset.from_file(path)
+    builtin = _preset_dir() / f"{name_or_path}.toml"
+    if builtin.exists():
+        return Preset.from_file(builtin)
+    raise ModelError(f"no preset or model file {str(name_or_path)!r}; built-in presets: {list(list_presets())}")
