@@ -158,13 +158,13 @@ def _check_time(sig: RawSignal) -> None:
         raise RecordError(f"{label} has {t.size} sample(s); at least 2 are needed")
     if not np.all(np.isfinite(t)):
         bad = int(np.flatnonzero(~np.isfinite(t))[0])
-        raise RecordError(f"{label}: time stamp {bad} is {t[bad]!r}; time must be finite")
+        raise RecordError(f"{label}: time stamp {bad} is {float(t[bad])!r}; time must be finite")
     step = np.diff(t)
     if np.any(step <= 0):
         bad = int(np.flatnonzero(step <= 0)[0])
         kind = "duplicated" if step[bad] == 0 else "decreasing (non-monotone)"
         raise RecordError(
-            f"{label}: {kind} time stamp at sample {bad + 1} (t={t[bad]!r} s then t={t[bad + 1]!r} s); "
+            f"{label}: {kind} time stamp at sample {bad + 1} (t={t[bad]:.9g} s then t={t[bad + 1]:.9g} s); "
             "time must be strictly increasing"
         )
     if not np.all(np.isfinite(sig.values)):
@@ -172,7 +172,7 @@ def _check_time(sig: RawSignal) -> None:
         bad = int(np.flatnonzero(bad_mask)[0])
         raise RecordError(
             f"{label}: {int(bad_mask.sum())} non-finite value(s), the first at t={t[bad]:.6g} s "
-            f"(value {sig.values[bad]!r}); minirotor does not drop or fill samples"
+            f"(value {float(sig.values[bad])!r}); minirotor does not drop or fill samples"
         )
 
 
