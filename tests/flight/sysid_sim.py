@@ -47,7 +47,9 @@ def plant_response(gain_l: float, coupling: float, omega: np.ndarray) -> np.ndar
     what was simulated is the discrete one at z = exp(j omega dt).
     """
     sys = plant(gain_l, coupling)
-    num, den = scipy.signal.ss2tf(*scipy.signal.cont2discrete((sys.A, sys.B, sys.C, sys.D), DT, method="zoh")[:4])
+    num, den = scipy.signal.ss2tf(
+        *scipy.signal.cont2discrete((sys.A, sys.B, sys.C, sys.D), DT, method="zoh")[:4]
+    )
     _, h = scipy.signal.freqz(num[0], den, worN=omega * DT)
     return h
 

@@ -97,7 +97,9 @@ def test_row03_wrong_format(tmp_path):
 
 def test_row04_unknown_column(tmp_path):
     path = _att_log(tmp_path, np.arange(10) * 10_000)
-    with pytest.raises(RecordError, match=r"message 'ATT' has no field 'Rol'; it has \['TimeUS', 'Roll', 'Pitch'\]"):
+    with pytest.raises(
+        RecordError, match=r"message 'ATT' has no field 'Rol'; it has \['TimeUS', 'Roll', 'Pitch'\]"
+    ):
         read_dataflash(path, {"phi": "ATT.Rol"})
 
 
@@ -118,7 +120,9 @@ def test_row06_nan_or_inf(tmp_path):
     rolls = np.zeros(50)
     rolls[[20, 30]] = [np.nan, np.inf]
     path = _att_log(tmp_path, np.arange(50) * 10_000, rolls)
-    with pytest.raises(RecordError, match=r"'phi' \(ATT.Roll\): 2 non-finite value\(s\), the first at t=0.2 s"):
+    with pytest.raises(
+        RecordError, match=r"'phi' \(ATT.Roll\): 2 non-finite value\(s\), the first at t=0.2 s"
+    ):
         read_dataflash(path, {"phi": "ATT.Roll"})
     with pytest.raises(RecordError, match="signal 'p' is not finite at sample 1"):
         FlightRecord(np.arange(3.0), {"p": [0.0, np.nan, 0.0]})
@@ -128,7 +132,9 @@ def test_row07_non_monotone_time(tmp_path):
     t = np.arange(50) * 10_000
     t[25] = t[23]  # steps back
     path = _att_log(tmp_path, t)
-    with pytest.raises(RecordError, match=r"decreasing \(non-monotone\) time stamp at sample 25 \(t=0.24 s then t=0.23 s\)"):
+    with pytest.raises(
+        RecordError, match=r"decreasing \(non-monotone\) time stamp at sample 25 \(t=0.24 s then t=0.23 s\)"
+    ):
         read_dataflash(path, {"phi": "ATT.Roll"})
 
 
@@ -179,7 +185,9 @@ def test_row15_units_that_cannot_be_converted(tmp_path):
     for k in range(20):
         w.msg("VIBE", 10_000 * k, 0.1)
     path = w.write(tmp_path / "vibe.bin")
-    with pytest.raises(RecordError, match=r"'VIBE.VibeX' has unit None in the log \(FMTU\).*cannot be converted"):
+    with pytest.raises(
+        RecordError, match=r"'VIBE.VibeX' has unit None in the log \(FMTU\).*cannot be converted"
+    ):
         read_dataflash(path, {"vibe": "VIBE.VibeX"})
     with pytest.raises(ValueError, match="unit 'furlong' cannot be converted to SI"):
         to_si(1.0, "furlong")

@@ -20,7 +20,7 @@ def _imu_log(tmp_path, *, with_units=True, n=200, fs=100.0):
     w.define("ATT", 71, "Qcc", "TimeUS,Roll,Pitch", "sdd", "FBB")
     w.define("CTUN", 72, "Qh", "TimeUS,CRt", "sn", "FB")
     t = np.arange(n) / fs
-    for k, tk in enumerate(t):
+    for _k, tk in enumerate(t):
         us = int(1_000_000 + tk * 1e6)
         w.msg("IMU", us, 0, 0.1 * np.sin(2 * np.pi * tk), 0.0, 0.0, 0.0, 0.0, -9.81)
         w.msg("IMU", us + 300, 1, 99.0, 0.0, 0.0, 0.0, 0.0, -9.81)
@@ -31,7 +31,9 @@ def _imu_log(tmp_path, *, with_units=True, n=200, fs=100.0):
 
 def test_units_come_from_fmtu_unit_and_mult(tmp_path):
     path, t = _imu_log(tmp_path)
-    rec = read_dataflash(path, {"p": "IMU.GyrX", "phi": "ATT.Roll", "theta": "ATT.Pitch", "climb": "CTUN.CRt"})
+    rec = read_dataflash(
+        path, {"p": "IMU.GyrX", "phi": "ATT.Roll", "theta": "ATT.Pitch", "climb": "CTUN.CRt"}
+    )
     assert rec.units == {"p": "rad/s", "phi": "rad", "theta": "rad", "climb": "m/s"}
     assert rec.fs == pytest.approx(100.0, rel=1e-9)
     np.testing.assert_allclose(rec["theta"], -2.5 * DEG, rtol=1e-12)  # -250 cdeg

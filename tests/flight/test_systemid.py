@@ -12,8 +12,15 @@ from minirotor.units import DEG
 
 from .sysid_sim import DELAY, FS, SETTINGS, plant_response, write_sysid_log
 
-CHIRP = dict(magnitude=2.0, f_start_hz=0.5, f_stop_hz=8.0, t_record=20.0, t_fade_in=4.0, t_fade_out=2.0,
-             t_const_freq=4.0)
+CHIRP = dict(
+    magnitude=2.0,
+    f_start_hz=0.5,
+    f_stop_hz=8.0,
+    t_record=20.0,
+    t_fade_in=4.0,
+    t_fade_out=2.0,
+    t_const_freq=4.0,
+)
 
 
 def test_chirp_matches_the_c_formula_at_chosen_times():
@@ -28,7 +35,9 @@ def test_chirp_matches_the_c_formula_at_chosen_times():
         fade_in_1 * 2.0 * np.sin(w_min * 1.0 - w_min * 4.0),
         1.0 * 2.0 * np.sin(w_min * 4.0 - w_min * 4.0),  # window is 1 at the end of the fade-in
         2.0 * np.sin(w_min * 16.0 / b * (np.exp(b * 6.0 / 16.0) - 1)),
-        (0.5 - 0.5 * np.cos(np.pi * 1.0 / 2.0 + np.pi)) * 2.0 * np.sin(w_min * 16.0 / b * (np.exp(b * 15.0 / 16.0) - 1)),
+        (0.5 - 0.5 * np.cos(np.pi * 1.0 / 2.0 + np.pi))
+        * 2.0
+        * np.sin(w_min * 16.0 / b * (np.exp(b * 15.0 / 16.0) - 1)),
         0.0,  # the fade-out window reaches 0 at t_record
         0.0,
     ]
@@ -62,10 +71,14 @@ def test_segments_are_found_with_their_settings(sysid_log):
     assert [s.axis_name for s in segments] == ["mix_roll", "mix_pitch"]
     for seg, sim in zip(segments, truth.segments, strict=True):
         assert seg.axis == sim["axis"]
-        assert seg.start == pytest.approx(sim["start"], abs=1e-6) and seg.stop == pytest.approx(sim["stop"], abs=1e-6)
+        assert seg.start == pytest.approx(sim["start"], abs=1e-6) and seg.stop == pytest.approx(
+            sim["stop"], abs=1e-6
+        )
         assert seg.rate_hz == pytest.approx(FS, rel=1e-9)
         assert seg.magnitude == pytest.approx(SETTINGS["magnitude"], rel=1e-7)  # float32 in the log
-        assert seg.t_const_freq == pytest.approx(2 / SETTINGS["f_start_hz"], rel=1e-6)  # two cycles of f_start
+        assert seg.t_const_freq == pytest.approx(
+            2 / SETTINGS["f_start_hz"], rel=1e-6
+        )  # two cycles of f_start
         # the waveform is non-zero over (DELAY, DELAY + t_record] of waveform time: t_record long
         # (the fade-out window is 0 at t_record itself, so the last non-zero sample is up to 2 steps before)
         assert seg.duration == pytest.approx(SETTINGS["t_record"], abs=3 / FS)

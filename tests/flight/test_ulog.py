@@ -18,8 +18,14 @@ def test_quaternion_to_euler_recovers_a_3_2_1_rotation():
     cx, sx = np.cos(phi / 2), np.sin(phi / 2)
     cy, sy = np.cos(theta / 2), np.sin(theta / 2)
     cz, sz = np.cos(psi / 2), np.sin(psi / 2)
-    q = np.array([[cz * cy * cx + sz * sy * sx], [cz * cy * sx - sz * sy * cx],
-                  [cz * sy * cx + sz * cy * sx], [sz * cy * cx - cz * sy * sx]])
+    q = np.array(
+        [
+            [cz * cy * cx + sz * sy * sx],
+            [cz * cy * sx - sz * sy * cx],
+            [cz * sy * cx + sz * cy * sx],
+            [sz * cy * cx - cz * sy * sx],
+        ]
+    )
     roll, pitch, yaw = quaternion_to_euler(2.0 * q)  # not normalised: the function normalises
     np.testing.assert_allclose([roll[0], pitch[0], yaw[0]], [phi, theta, psi], atol=1e-12)
 
@@ -50,7 +56,21 @@ def test_bench_log_attitude_agrees_with_gravity_in_the_accelerometer(real_data):
     log = open_ulog(real_data / "px4_bench_disarmed.ulg")
     with pytest.warns(DataGapWarning):
         rec = read_ulog(log)
-    assert set(rec.names) == {"p", "q", "r", "ax", "ay", "az", "phi", "theta", "psi", "lat", "lon", "ped", "col"}
+    assert set(rec.names) == {
+        "p",
+        "q",
+        "r",
+        "ax",
+        "ay",
+        "az",
+        "phi",
+        "theta",
+        "psi",
+        "lat",
+        "lon",
+        "ped",
+        "col",
+    }
     assert rec.fs == pytest.approx(50.0, rel=1e-3)  # actuator_controls_0 is the slowest selected topic
     assert rec.metadata["resampling"]["p"]["native_fs"] == pytest.approx(250.0, rel=1e-6)
     assert "anti_alias" in rec.metadata["resampling"]["p"]
@@ -59,7 +79,7 @@ def test_bench_log_attitude_agrees_with_gravity_in_the_accelerometer(real_data):
     phi, theta = np.mean(rec["phi"]), np.mean(rec["theta"])
     assert np.mean(rec["ax"]) == pytest.approx(G0 * np.sin(theta), abs=0.1)
     assert np.mean(rec["ay"]) == pytest.approx(-G0 * np.sin(phi) * np.cos(theta), abs=0.1)
-    assert 0 <= np.min(rec["col"]) and np.max(np.abs(rec["lat"])) <= 1  # PX4 normalised commands
+    assert np.min(rec["col"]) >= 0 and np.max(np.abs(rec["lat"])) <= 1  # PX4 normalised commands
     assert len(rec.metadata["dropouts"]) == 4
 
 

@@ -18,7 +18,11 @@ from __future__ import annotations
 import contextlib
 import io
 import math
-from collections.abc import Mapping
+import os
+import re
+import sys
+import tempfile
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -160,6 +164,40 @@ DEFAULT_SIGNALS: Mapping[str, tuple[str, ...]] = MappingProxyType(
 
 _TIME_FIELDS = (("TimeUS", 1e-6), ("TimeMS", 1e-3))
 _HEADING_UNITS = frozenset({"degheading"})
+
+
+@contextlib.contextmanager
+def _captured_output(notes: io.StringIO) -> Iterator[None]:
+    """Collect what pymavlink prints while it indexes, from Python and from its C indexer (fd 2)."""
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as tmp:
+        saved = os.dup(2)
+        os.dup2(tmp.fileno(), 2)
+        try:
+            with contextlib.redirect_stderr(notes), contextlib.redirect_stdout(notes):
+                yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            notes.write(tmp.read().decode("ascii", errors="replace"))
+
+
+_BAD_HEADER = re.compile(r"bad header .* at (\d+)")
+
+
+def _summarise_notes(text: str) -> tuple[str, ...]:
+    """pymavlink's per-byte complaints about damage, as a few lines."""
+    lines = [line for line in text.splitlines() if line.strip()]
+    offsets = [int(m.group(1)) for line in lines if (m := _BAD_HEADER.search(line))]
+    other = [line for line in lines if not _BAD_HEADER.search(line)]
+    out = []
+    if offsets:
+        out.append(
+            f"{len(set(offsets))} damaged bytes skipped (no message header), the first at offset {min(offsets)}"
+        )
+    out.extend(dict.fromkeys(other))  # unique, in order
+    return tuple(out)
 
 
 def _pymavlink_reader() -> Any:
@@ -367,7 +405,7 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
 
     try:
         # pymavlink reports damaged bytes on stdout/stderr; keep them as notes instead.
-        with contextlib.redirect_stderr(notes), contextlib.redirect_stdout(notes):
+        with _captured_output(notes):
             reader = _Index(str(path), zero_time_base=True)
     except Exception as exc:  # pymavlink raises bare Exception, struct.error, IndexError... on damage
         raise LogFormatError(f"{path}: not a readable DataFlash log ({type(exc).__name__}: {exc})") from exc
@@ -417,7 +455,7 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     if truncated:
         last_end = max(int(o[-1]) + formats[n].length for n, o in offsets.items() if o.size)
         tail = len(data) - last_end
-    lines = tuple(line for line in notes.getvalue().splitlines() if line.strip())
+    lines = _summarise_notes(notes.getvalue())
     return DataFlashLog(
         str(path),
         data,
@@ -554,6 +592,8 @@ def read_dataflash(
     }
     if log.truncated_bytes:
         meta["truncated_bytes"] = log.truncated_bytes
+    if log.parser_notes:
+        meta["parser_notes"] = list(log.parser_notes)
     return resample(
         raw,
         fs=fs,
