@@ -102,3 +102,31 @@ def test_arduplane_bench_log_reads_and_reports_its_gaps(real_data):
     assert log.formats["ATT"].unit_label("Roll") == "deg" and log.formats["ATT"].scale("Roll") == 0.01
     with pytest.raises(RecordError, match="message 'IMU' does not occur"):
         read_dataflash(log, {"p": "IMU.GyrX"})
+
+
+def test_missing_pymavlink_names_the_pip_command(tmp_path, monkeypatch):
+    import sys
+
+    from minirotor.errors import MissingDependencyError
+
+    path, _ = _imu_log(tmp_path)
+    monkeypatch.setitem(sys.modules, "pymavlink", None)  # makes "import pymavlink" fail
+    with pytest.raises(MissingDependencyError, match="pip install pymavlink"):
+        open_dataflash(path)
+
+
+def test_read_log_dispatches_on_the_suffix(tmp_path):
+    from minirotor.flight.readers import log_format, read_log
+
+    path, _ = _imu_log(tmp_path)
+    direct = read_dataflash(path, {"phi": "ATT.Roll"})
+    via = read_log(path, {"phi": "ATT.Roll"})
+    np.testing.assert_array_equal(via["phi"], direct["phi"])
+    assert [log_format(p) for p in ("a.ULG", "b.bin", "c.csv", "d.parquet")] == [
+        "ulog",
+        "dataflash",
+        "csv",
+        "parquet",
+    ]
+    with pytest.raises(TypeError, match="apply to CSV/Parquet"):
+        read_log(path, delimiter=";")

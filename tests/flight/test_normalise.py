@@ -59,3 +59,16 @@ def test_arduplane_servo_outputs_normalise_with_the_logs_own_trims(real_data):
     m = servo_mapping(log.params, 1)
     np.testing.assert_allclose(out["lat"], m.to_fraction(rec["lat"]))
     assert np.all(np.abs(out["lat"]) <= 1) and out.units["lat"] == "1"
+
+
+@pytest.mark.realdata
+def test_arduplane_stick_inputs_use_the_rc_calibration(real_data):
+    from minirotor.flight.dataflash import open_dataflash, read_dataflash
+
+    log = open_dataflash(real_data / "arduplane_short.bin")
+    rec = read_dataflash(log, {"lat": "RCIN.C1"}, units={"RCIN.C1": "1"})
+    m = servo_mapping(log.params, 1, prefix="RC")
+    assert m.trim == log.params["RC1_TRIM"] and m.source == "PARM RC1_MIN/TRIM/MAX"
+    out = normalise_inputs(rec, {"lat": m})
+    # the stick rests at its trim on the ground: within 2 % of full deflection (1-2 us of PWM noise)
+    assert np.max(np.abs(out["lat"])) < 0.02

@@ -105,3 +105,13 @@ def test_unknown_topic_field_and_unit_are_named(real_data):
 def test_a_dataflash_file_is_not_a_ulog(real_data):
     with pytest.raises(LogFormatError, match="not a PX4 ULog"):
         open_ulog(real_data / "arduplane_short.bin")
+
+
+def test_missing_pyulog_names_the_pip_command(real_data, monkeypatch):
+    import sys
+
+    from minirotor.errors import MissingDependencyError
+
+    monkeypatch.setitem(sys.modules, "pyulog", None)
+    with pytest.raises(MissingDependencyError, match="pip install pyulog"):
+        open_ulog(real_data / "px4_bench_disarmed.ulg")

@@ -1,5 +1,38 @@
 """Flight records, readers and writers, manoeuvres and simulated flight tests."""
 
+from .dataflash import DataFlashLog, open_dataflash, read_dataflash
+from .normalise import InputMapping, normalise_inputs, servo_mapping
+from .readers import LogSummary, MessageSummary, describe_log, read_log
 from .record import CANONICAL_UNITS, INPUT_NAMES, FlightRecord, concatenate
+from .resample import Gap, RawSignal, find_gaps, resample
+from .systemid import SysIdSegment, ardupilot_chirp, find_segments, read_sysid
+from .ulog import ULogFile, open_ulog, read_ulog
 
-__all__ = ["CANONICAL_UNITS", "INPUT_NAMES", "FlightRecord", "concatenate"]
+__all__ = [
+    "CANONICAL_UNITS",
+    "INPUT_NAMES",
+    "FlightRecord",
+    "concatenate",
+    # log readers (pyulog and pymavlink are imported only when a log is opened)
+    "read_log",
+    "describe_log",
+    "LogSummary",
+    "MessageSummary",
+    "open_ulog",
+    "read_ulog",
+    "ULogFile",
+    "open_dataflash",
+    "read_dataflash",
+    "DataFlashLog",
+    "find_segments",
+    "read_sysid",
+    "SysIdSegment",
+    "ardupilot_chirp",
+    "resample",
+    "RawSignal",
+    "Gap",
+    "find_gaps",
+    "InputMapping",
+    "normalise_inputs",
+    "servo_mapping",
+]
