@@ -130,3 +130,13 @@ def test_read_log_dispatches_on_the_suffix(tmp_path):
     ]
     with pytest.raises(TypeError, match="apply to CSV/Parquet"):
         read_log(path, delimiter=";")
+
+
+def test_message_table_lists_each_instance(tmp_path):
+    from minirotor.flight.dataflash import message_table
+
+    path, _ = _imu_log(tmp_path)
+    rows = {r["name"]: r for r in message_table(open_dataflash(path))}
+    assert rows["IMU[0]"]["count"] == rows["IMU[1]"]["count"] == 200
+    assert rows["IMU[1]"]["rate_hz"] == pytest.approx(100.0) and rows["ATT"]["gaps"] == 0
+    assert rows["ATT"]["units"] == ["s", "deg", "deg"]

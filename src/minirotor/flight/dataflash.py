@@ -607,26 +607,36 @@ def read_dataflash(
 
 
 def message_table(log: DataFlashLog) -> list[dict[str, Any]]:
-    """Per message type: count, median rate [Hz], first/last time [s], number of gaps, fields, units."""
+    """Per message type (and instance, ``"IMU[1]"``): count, median rate [Hz], first/last time [s], gaps."""
     rows = []
     for name in log.message_names:
         fmt = log.formats[name]
-        entry: dict[str, Any] = {
-            "name": name,
-            "count": log.count(name),
-            "fields": list(fmt.columns),
-            "units": [u if u is not None else "?" for u in fmt.unit_labels],
-            "rate_hz": float("nan"),
-            "start": float("nan"),
-            "stop": float("nan"),
-            "gaps": 0,
-        }
-        if any(c in fmt.columns for c, _ in _TIME_FIELDS):
-            t = log.time(name)
-            if t.size:
-                entry["start"], entry["stop"] = float(t[0]), float(t[-1])
-            if t.size >= 3 and np.all(np.diff(t) > 0):
-                entry["rate_hz"] = native_rate(t)
-                entry["gaps"] = len(find_gaps(t, name=name))
-        rows.append(entry)
+        timed = any(c in fmt.columns for c, _ in _TIME_FIELDS)
+        records = log.message(name)
+        groups: list[tuple[str, np.ndarray]] = [(name, np.ones(records.size, dtype=bool))]
+        if fmt.instance_field is not None:
+            values = records[fmt.instance_field]
+            instances = np.unique(values)
+            if instances.size > 1:
+                groups = [(f"{name}[{int(i)}]", values == i) for i in instances]
+        t_all = log.time(name, records) if timed else None
+        for label, mask in groups:
+            entry: dict[str, Any] = {
+                "name": label,
+                "count": int(mask.sum()),
+                "fields": list(fmt.columns),
+                "units": [u if u is not None else "?" for u in fmt.unit_labels],
+                "rate_hz": float("nan"),
+                "start": float("nan"),
+                "stop": float("nan"),
+                "gaps": 0,
+            }
+            if t_all is not None:
+                t = t_all[mask]
+                if t.size:
+                    entry["start"], entry["stop"] = float(t[0]), float(t[-1])
+                if t.size >= 3 and np.all(np.diff(t) > 0):
+                    entry["rate_hz"] = native_rate(t)
+                    entry["gaps"] = len(find_gaps(t, name=label))
+            rows.append(entry)
     return rows
