@@ -145,3 +145,19 @@ def test_every_axis_has_its_default_fields():
     assert {a.input for a in AXES.values()} == {"RATE.ROut", "RATE.POut", "RATE.YOut", "RATE.AOut"}
     assert AXES[10].output == "SIDD.Gx" and AXES[13].output_name == "az"
     assert DELAY == 1.0
+
+
+def test_a_test_without_sids_is_found_with_an_unknown_axis(tmp_path):
+    from .dfwriter import DataFlashWriter
+
+    w = DataFlashWriter()
+    w.define("SIDS", 65, "QBfffffff", "TimeUS,Ax,Mag,FSt,FSp,TFin,TC,TR,TFout", "s--ssssss", "F--------")
+    w.define("SIDD", 66, "Qfffffffff", "TimeUS,Time,Targ,F,Gx,Gy,Gz,Ax,Ay,Az", "ss-zkkkooo", "F---------")
+    w.msg("SIDS", 900, 8, 10.0, 1.0, 5.0, 1.0, 2.0, 10.0, 1.0)
+    for start in (1000, 5_000_000):  # two runs, 4 s apart; only the first has a SIDS
+        for k in range(1, 400):
+            w.msg("SIDD", start + 2500 * k, 0.0025 * k, np.sin(0.05 * k), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -9.8)
+    segments = find_segments(w.write(tmp_path / "two.bin"))
+    assert [(s.axis, s.axis_name) for s in segments] == [(8, "rate_pitch"), (0, "unknown")]
+    with pytest.raises(RecordError, match="axis is unknown; give the input field"):
+        read_sysid(tmp_path / "two.bin", segments=[1])

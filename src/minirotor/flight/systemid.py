@@ -221,15 +221,19 @@ def find_segments(
         sids = log.message("SIDS")
         setups = list(zip(log.time("SIDS"), sids, strict=True))
     segments: list[SysIdSegment] = []
+    previous_end = -np.inf
     for run in runs:
+        run_start, run_end = t[run[0]], t[run[-1]]
         active = run[targ[run] != 0]
+        # the SIDS written when this run's mode started: after the previous run, before this one
+        setup = None
+        for ts, s in setups:
+            if previous_end < ts <= run_start + median:
+                setup = s
+        previous_end = run_end
         if active.size < 2:
             continue  # the mode was entered but no waveform was injected
         t0, t1 = float(t[active[0]]), float(t[active[-1]])
-        setup = None
-        for ts, s in setups:
-            if ts <= t[run[0]] + median:
-                setup = s
         seg_rate = native_rate(t[active])
         if setup is None:
             segments.append(SysIdSegment(len(segments), 0, "unknown", t0, t1, int(active.size), seg_rate))
