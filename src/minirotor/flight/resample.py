@@ -297,6 +297,9 @@ def resample(
         if native > fs * (1 + RATE_TOLERANCE) and sig.time.size > 3 * (2 * ANTI_ALIAS_ORDER + 1):
             t, y, extra = _anti_alias(sig, native, fs)
             info.update(extra)
+        elif native > fs * (1 + RATE_TOLERANCE):
+            t, y = sig.time, sig.values
+            info["anti_alias"] = f"none: {sig.time.size} samples are too few for the filter's edge padding"
         else:
             t, y = sig.time, sig.values
             if native < fs * (1 - RATE_TOLERANCE):
