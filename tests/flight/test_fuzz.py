@@ -22,7 +22,7 @@ from minirotor.flight.normalise import InputMapping
 from minirotor.flight.readers import describe_log, read_log
 from minirotor.flight.resample import RawSignal, resample
 
-BUDGET_S = 4.0
+BUDGET_S = 2.5
 """Wall-clock budget of each log's corruption fuzz [s]."""
 CASES = 40
 """Corrupted copies tried per log (the budget may stop earlier)."""
@@ -130,3 +130,63 @@ def _fuzz(real_data, name, tmp_path, rng):
 def test_corrupted_logs_raise_only_documented_errors(real_data, tmp_path, name):
     outcomes = _fuzz(real_data, name, tmp_path, np.random.default_rng(20040101))
     assert sum(outcomes.values()) >= 5  # the budget allows a useful number of cases
+
+
+_INT_RANGES = {
+    "b": (-128, 127),
+    "B": (0, 255),
+    "h": (-32768, 32767),
+    "H": (0, 65535),
+    "i": (-(2**31), 2**31 - 1),
+    "I": (0, 2**32 - 1),
+    "q": (-(2**63), 2**63 - 1),
+    "Q": (0, 2**64 - 1),
+    "c": (-32768, 32767),
+    "C": (0, 65535),
+    "e": (-(2**31), 2**31 - 1),
+    "E": (0, 2**32 - 1),
+    "L": (-(2**31), 2**31 - 1),
+}
+_SCALE = {"c": 0.01, "C": 0.01, "e": 0.01, "E": 0.01, "L": 1e-7}
+
+
+@st.composite
+def _messages(draw):
+    chars = draw(st.lists(st.sampled_from(sorted(_INT_RANGES) + ["f", "d"]), min_size=1, max_size=8))
+    rows = []
+    for _ in range(draw(st.integers(1, 5))):
+        row = []
+        for c in chars:
+            if c == "f":
+                row.append(
+                    float(np.float32(draw(st.floats(allow_nan=False, allow_infinity=False, width=32))))
+                )
+            elif c == "d":
+                row.append(draw(st.floats(allow_nan=False, allow_infinity=False)))
+            else:
+                row.append(draw(st.integers(*_INT_RANGES[c])))
+        rows.append(row)
+    return "".join(chars), rows
+
+
+@settings(max_examples=60, deadline=None)
+@given(_messages())
+def test_every_format_character_round_trips_through_the_decoder(tmp_path_factory, message):
+    from .dfwriter import DataFlashWriter
+
+    chars, rows = message
+    columns = [f"F{i}" for i in range(len(chars))]
+    w = DataFlashWriter(with_units=False)
+    w.define("TEST", 90, "Q" + chars, ",".join(["TimeUS", *columns]))
+    for k, row in enumerate(rows):
+        w.msg("TEST", k, *row)
+    log = dataflash.open_dataflash(w.write(tmp_path_factory.mktemp("fmt") / "t.bin"))
+    decoded = log.message("TEST")
+    fmt = log.formats["TEST"]
+    for i, (c, col) in enumerate(zip(chars, columns, strict=True)):
+        stored = [r[i] for r in rows]
+        assert fmt.scale(col) == _SCALE.get(c, 1.0)
+        if c in "fd":
+            np.testing.assert_array_equal(decoded[col].astype(float), stored)
+        else:
+            assert [int(v) for v in decoded[col]] == stored

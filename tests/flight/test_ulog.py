@@ -9,8 +9,6 @@ from minirotor.errors import DataGapWarning, LogFormatError, RecordError
 from minirotor.flight.ulog import field_unit, open_ulog, quaternion_to_euler, read_ulog
 from minirotor.units import G0
 
-pytestmark = pytest.mark.realdata
-
 
 def test_quaternion_to_euler_recovers_a_3_2_1_rotation():
     # q = q_z(psi) q_y(theta) q_x(phi) (Hamilton, scalar first), built independently of the code
@@ -37,6 +35,7 @@ def test_px4_field_units_follow_px4_names():
     assert field_unit("some_topic", "temperature") is None
 
 
+@pytest.mark.realdata
 def test_s250_flight_is_read_at_the_gyro_rate_and_its_gap_reported(real_data):
     path = real_data / "px4_s250_quad_flight.ulg"
     with pytest.warns(DataGapWarning, match=r"33.6 ms at t=20.47"):
@@ -52,6 +51,7 @@ def test_s250_flight_is_read_at_the_gyro_rate_and_its_gap_reported(real_data):
     assert clean.metadata["resampling"]["p"]["source"] == "sensor_gyro.x"
 
 
+@pytest.mark.realdata
 def test_bench_log_attitude_agrees_with_gravity_in_the_accelerometer(real_data):
     log = open_ulog(real_data / "px4_bench_disarmed.ulg")
     with pytest.warns(DataGapWarning):
@@ -83,6 +83,7 @@ def test_bench_log_attitude_agrees_with_gravity_in_the_accelerometer(real_data):
     assert len(rec.metadata["dropouts"]) == 4
 
 
+@pytest.mark.realdata
 def test_accelerometer_uses_its_own_relative_time_stamp(real_data):
     log = open_ulog(real_data / "px4_bench_disarmed.ulg")
     t, _, unit, notes = log.field("sensor_combined.accelerometer_m_s2[2]")
@@ -90,6 +91,7 @@ def test_accelerometer_uses_its_own_relative_time_stamp(real_data):
     np.testing.assert_allclose(t, log.time("sensor_combined"))  # relative stamp is 0 in this log
 
 
+@pytest.mark.realdata
 def test_unknown_topic_field_and_unit_are_named(real_data):
     log = open_ulog(real_data / "px4_bench_disarmed.ulg")
     with pytest.raises(RecordError, match="no topic 'vehicle_angular_velocity'"):
@@ -102,11 +104,13 @@ def test_unknown_topic_field_and_unit_are_named(real_data):
     assert rec.units["load"] == "1"
 
 
+@pytest.mark.realdata
 def test_a_dataflash_file_is_not_a_ulog(real_data):
     with pytest.raises(LogFormatError, match="not a PX4 ULog"):
         open_ulog(real_data / "arduplane_short.bin")
 
 
+@pytest.mark.realdata
 def test_missing_pyulog_names_the_pip_command(real_data, monkeypatch):
     import sys
 
