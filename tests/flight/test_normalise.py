@@ -54,7 +54,7 @@ def test_arduplane_servo_outputs_normalise_with_the_logs_own_trims(real_data):
     from minirotor.flight.dataflash import open_dataflash, read_dataflash
 
     log = open_dataflash(real_data / "arduplane_short.bin")
-    rec = read_dataflash(log, {"lat": "RCOU.C1", "lon": "RCOU.C2"}, units={"RCOU.C1": "1", "RCOU.C2": "1"})
+    rec = read_dataflash(log, {"lat": "RCOU.C1", "lon": "RCOU.C2"})  # PWM [us], read raw
     out = normalise_inputs(rec, {"lat": servo_mapping(log.params, 1), "lon": servo_mapping(log.params, 2)})
     m = servo_mapping(log.params, 1)
     np.testing.assert_allclose(out["lat"], m.to_fraction(rec["lat"]))
@@ -66,9 +66,32 @@ def test_arduplane_stick_inputs_use_the_rc_calibration(real_data):
     from minirotor.flight.dataflash import open_dataflash, read_dataflash
 
     log = open_dataflash(real_data / "arduplane_short.bin")
-    rec = read_dataflash(log, {"lat": "RCIN.C1"}, units={"RCIN.C1": "1"})
+    rec = read_dataflash(log, {"lat": "RCIN.C1"})
     m = servo_mapping(log.params, 1, prefix="RC")
     assert m.trim == log.params["RC1_TRIM"] and m.source == "PARM RC1_MIN/TRIM/MAX"
     out = normalise_inputs(rec, {"lat": m})
     # the stick rests at its trim on the ground: within 2 % of full deflection (1-2 us of PWM noise)
     assert np.max(np.abs(out["lat"])) < 0.02
+
+
+def test_pwm_fields_are_read_raw_for_normalisation(tmp_path):
+    from minirotor.flight.dataflash import read_dataflash
+
+    from .dfwriter import DataFlashWriter
+
+    w = DataFlashWriter()
+    w.define("RCOU", 75, "QHH", "TimeUS,C1,C2", "sYY", "F--")  # 'Y': PWM pulse width [us]
+    w.define("PARM", 64, "QNf", "TimeUS,Name,Value", "s--", "F--")
+    for k, v in enumerate(("MIN", "TRIM", "MAX")):
+        w.msg("PARM", k, f"SERVO1_{v}".encode(), (1100.0, 1500.0, 1900.0)[k])
+    for k in range(50):
+        w.msg("RCOU", 10_000 * (k + 1), 1500 + 4 * k, 1500)
+    path = w.write(tmp_path / "pwm.bin")
+    from minirotor.flight.dataflash import open_dataflash
+
+    log = open_dataflash(path)
+    rec = read_dataflash(log, {"lat": "RCOU.C1"})
+    assert rec.units["lat"] == "1" and "PWM" in rec.metadata["resampling"]["lat"]["unit_from"]
+    out = normalise_inputs(rec, {"lat": servo_mapping(log.params, 1)})
+    np.testing.assert_allclose(out["lat"], (rec["lat"] - 1500) / 400)
+    assert out["lat"][-1] == pytest.approx(4 * 49 / 400)

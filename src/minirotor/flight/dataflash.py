@@ -95,6 +95,9 @@ AP_UNITS: Mapping[str, str] = MappingProxyType(
 )
 """ArduPilot ``UNIT`` labels that minirotor converts to SI (``""`` is the dimensionless id ``-``)."""
 
+PWM_LABEL = "us"
+"""ArduPilot's label of unit id ``Y``: a PWM pulse width in microseconds (read raw, dimensionless)."""
+
 LEGACY_UNITS: Mapping[str, Mapping[str, str]] = MappingProxyType(
     {
         **{
@@ -139,6 +142,8 @@ LEGACY_UNITS: Mapping[str, Mapping[str, str]] = MappingProxyType(
             "Ay": "m/s/s",
             "Az": "m/s/s",
         },
+        "RCIN": {f"C{i}": "us" for i in range(1, 17)},
+        "RCOU": {f"C{i}": "us" for i in range(1, 17)},
         "SIDS": {"FSt": "Hz", "FSp": "Hz", "TFin": "s", "TC": "s", "TR": "s", "TFout": "s"},
     }
 )
@@ -328,7 +333,13 @@ class DataFlashLog:
         t = self.time(name, rows)
         raw = rows[column].astype(float) * fmt.scale(column)
         label = fmt.unit_label(column)
-        if unit is None:
+        if unit is None and label == PWM_LABEL:
+            # ArduPilot's unit id 'Y': a servo or RC pulse width, not a time; kept raw for normalise_inputs
+            unit = "1"
+            notes["unit_from"] = (
+                f"{fmt.units_from}: PWM pulse width [us], raw; see minirotor.flight.normalise"
+            )
+        elif unit is None:
             if label is None or label not in AP_UNITS:
                 raise RecordError(
                     f"{self.path}: field {spec!r} has unit {label!r} in the log ({fmt.units_from}), "
