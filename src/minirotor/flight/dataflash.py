@@ -45,126 +45,49 @@ __all__ = [
     "AP_UNITS",
 ]
 
-# format character -> (numpy type, intrinsic multiplier)
+# fmt: off
+# format character -> (numpy type, intrinsic multiplier) (AP_Logger LogStructure.h "Format characters")
 _FORMAT_TYPES: Mapping[str, tuple[str, float | None]] = {
-    "a": ("(32,)<i2", None),
-    "b": ("i1", None),
-    "B": ("u1", None),
-    "h": ("<i2", None),
-    "H": ("<u2", None),
-    "i": ("<i4", None),
-    "I": ("<u4", None),
-    "f": ("<f4", None),
-    "d": ("<f8", None),
-    "g": ("<f2", None),
-    "n": ("S4", None),
-    "N": ("S16", None),
-    "Z": ("S64", None),
-    "c": ("<i2", 0.01),
-    "C": ("<u2", 0.01),
-    "e": ("<i4", 0.01),
-    "E": ("<u4", 0.01),
-    "L": ("<i4", 1e-7),
-    "M": ("u1", None),
-    "q": ("<i8", None),
+    "a": ("(32,)<i2", None), "b": ("i1", None), "B": ("u1", None), "h": ("<i2", None), "H": ("<u2", None),
+    "i": ("<i4", None), "I": ("<u4", None), "f": ("<f4", None), "d": ("<f8", None), "g": ("<f2", None),
+    "n": ("S4", None), "N": ("S16", None), "Z": ("S64", None), "c": ("<i2", 0.01), "C": ("<u2", 0.01),
+    "e": ("<i4", 0.01), "E": ("<u4", 0.01), "L": ("<i4", 1e-7), "M": ("u1", None), "q": ("<i8", None),
     "Q": ("<u8", None),
 }
 
-AP_UNITS: Mapping[str, str] = MappingProxyType(
-    {
-        "s": "s",
-        "deg": "deg",
-        "degheading": "deg",
-        "deg/s": "deg/s",
-        "deg/s/s": "deg/s^2",
-        "rad": "rad",
-        "rad/s": "rad/s",
-        "rad/s/s": "rad/s^2",
-        "m": "m",
-        "m/s": "m/s",
-        "m/s/s": "m/s^2",
-        "Hz": "Hz",
-        "V": "V",
-        "A": "A",
-        "Pa": "Pa",
-        "degC": "degC",
-        "%": "%",
-        "rpm": "rpm",
-        "": "1",
-    }
-)
+AP_UNITS: Mapping[str, str] = MappingProxyType({
+    "s": "s", "deg": "deg", "degheading": "deg", "deg/s": "deg/s", "deg/s/s": "deg/s^2", "rad": "rad",
+    "rad/s": "rad/s", "rad/s/s": "rad/s^2", "m": "m", "m/s": "m/s", "m/s/s": "m/s^2", "Hz": "Hz", "V": "V",
+    "A": "A", "Pa": "Pa", "degC": "degC", "%": "%", "rpm": "rpm", "": "1",
+})
 """ArduPilot ``UNIT`` labels that minirotor converts to SI (``""`` is the dimensionless id ``-``)."""
 
 PWM_LABEL = "us"
 """ArduPilot's label of unit id ``Y``: a PWM pulse width in microseconds (read raw, dimensionless)."""
 
-LEGACY_UNITS: Mapping[str, Mapping[str, str]] = MappingProxyType(
-    {
-        **{
-            imu: {
-                "GyrX": "rad/s",
-                "GyrY": "rad/s",
-                "GyrZ": "rad/s",
-                "AccX": "m/s/s",
-                "AccY": "m/s/s",
-                "AccZ": "m/s/s",
-            }
-            for imu in ("IMU", "IMU2", "IMU3")
-        },
-        "ATT": {
-            "DesRoll": "deg",
-            "Roll": "deg",
-            "DesPitch": "deg",
-            "Pitch": "deg",
-            "DesYaw": "degheading",
-            "Yaw": "degheading",
-        },
-        "AHR2": {"Roll": "deg", "Pitch": "deg", "Yaw": "degheading"},
-        "RATE": {
-            "RDes": "deg/s",
-            "R": "deg/s",
-            "ROut": "",
-            "PDes": "deg/s",
-            "P": "deg/s",
-            "POut": "",
-            "YDes": "deg/s",
-            "Y": "deg/s",
-            "YOut": "",
-            "AOut": "",
-        },
-        "SIDD": {
-            "Time": "s",
-            "F": "Hz",
-            "Gx": "deg/s",
-            "Gy": "deg/s",
-            "Gz": "deg/s",
-            "Ax": "m/s/s",
-            "Ay": "m/s/s",
-            "Az": "m/s/s",
-        },
-        "RCIN": {f"C{i}": "us" for i in range(1, 17)},
-        "RCOU": {f"C{i}": "us" for i in range(1, 17)},
-        "SIDS": {"FSt": "Hz", "FSp": "Hz", "TFin": "s", "TC": "s", "TR": "s", "TFout": "s"},
-    }
-)
+_IMU = {"GyrX": "rad/s", "GyrY": "rad/s", "GyrZ": "rad/s", "AccX": "m/s/s", "AccY": "m/s/s", "AccZ": "m/s/s"}
+LEGACY_UNITS: Mapping[str, Mapping[str, str]] = MappingProxyType({
+    "IMU": _IMU, "IMU2": _IMU, "IMU3": _IMU,
+    "ATT": {"DesRoll": "deg", "Roll": "deg", "DesPitch": "deg", "Pitch": "deg", "DesYaw": "degheading",
+            "Yaw": "degheading"},
+    "AHR2": {"Roll": "deg", "Pitch": "deg", "Yaw": "degheading"},
+    "RATE": {"RDes": "deg/s", "R": "deg/s", "ROut": "", "PDes": "deg/s", "P": "deg/s", "POut": "",
+             "YDes": "deg/s", "Y": "deg/s", "YOut": "", "AOut": ""},
+    "SIDD": {"Time": "s", "F": "Hz", "Gx": "deg/s", "Gy": "deg/s", "Gz": "deg/s", "Ax": "m/s/s", "Ay": "m/s/s",
+             "Az": "m/s/s"},
+    "SIDS": {"FSt": "Hz", "FSp": "Hz", "TFin": "s", "TC": "s", "TR": "s", "TFout": "s"},
+    "RCIN": {f"C{i}": "us" for i in range(1, 17)},
+    "RCOU": {f"C{i}": "us" for i in range(1, 17)},
+})
 """Units of ArduPilot's documented fields, used only for logs that carry no ``FMTU`` messages."""
 
-DEFAULT_SIGNALS: Mapping[str, tuple[str, ...]] = MappingProxyType(
-    {
-        "p": ("IMU.GyrX",),
-        "q": ("IMU.GyrY",),
-        "r": ("IMU.GyrZ",),
-        "ax": ("IMU.AccX",),
-        "ay": ("IMU.AccY",),
-        "az": ("IMU.AccZ",),
-        "phi": ("ATT.Roll",),
-        "theta": ("ATT.Pitch",),
-        "psi": ("ATT.Yaw",),
-        "lat": ("RATE.ROut",),
-        "lon": ("RATE.POut",),
-        "ped": ("RATE.YOut",),
-    }
-)
+DEFAULT_SIGNALS: Mapping[str, tuple[str, ...]] = MappingProxyType({
+    "p": ("IMU.GyrX",), "q": ("IMU.GyrY",), "r": ("IMU.GyrZ",),
+    "ax": ("IMU.AccX",), "ay": ("IMU.AccY",), "az": ("IMU.AccZ",),
+    "phi": ("ATT.Roll",), "theta": ("ATT.Pitch",), "psi": ("ATT.Yaw",),
+    "lat": ("RATE.ROut",), "lon": ("RATE.POut",), "ped": ("RATE.YOut",),
+})
+# fmt: on
 """Canonical name -> candidate fields, used when no ``signals`` are given (the first present wins)."""
 
 _TIME_FIELDS = (("TimeUS", 1e-6), ("TimeMS", 1e-3))
