@@ -14,8 +14,30 @@ from .angular import (
     scaling_ratio,
     stiffness_ratio,
 )
+from .bandwidth import (
+    GAIN_MARGIN_DB,
+    PHASE_MARGIN,
+    RATE_SENSITIVITY_OMEGA,
+    Bandwidth,
+    bandwidth,
+    crossing,
+    phase_bandwidth,
+    phase_delay,
+    rate_sensitivity,
+    unwrapped_phase,
+)
 
 __all__ = [
+    "GAIN_MARGIN_DB",
+    "PHASE_MARGIN",
+    "RATE_SENSITIVITY_OMEGA",
+    "Bandwidth",
+    "bandwidth",
+    "crossing",
+    "phase_bandwidth",
+    "phase_delay",
+    "rate_sensitivity",
+    "unwrapped_phase",
     "METRICS",
     "AxisQualities",
     "ComparisonRow",

@@ -1,0 +1,334 @@
+"""Frequency-domain handling-qualities metrics: rate sensitivity, phase bandwidth, ADS-33 bandwidth.
+
+Everything here works on a frequency response given as arrays, ``omega`` [rad/s] and complex ``H``
+(from a model or measured), so the same code serves the identified model and the flight data of the
+seed's Figs. 5–6:
+
+* rate sensitivity: |p/δ_lat| at 1 rad/s for a full-deflection input (Figs. 5–6);
+* phase bandwidth: the first frequency at which the phase falls through −135° (Figs. 5–6);
+* ADS-33E-PRF bandwidth of the attitude response (rate/s): ω_180, the phase-limited ω_BW,phase
+  (−135°, 45° phase margin), the gain-limited ω_BW,gain (the first frequency below ω_180 at which the
+  gain falls to 6 dB above the gain at ω_180, conservative when a resonance re-crosses it), their
+  minimum for rate-response types (ω_BW,phase alone for attitude-command/attitude-hold), and the
+  phase delay τ_p = −(φ(2ω_180) + 180°) / (2ω_180) (``sysid-method.md`` §7).
+
+Measured phase is not monotone.  Every crossing is therefore the *first* crossing in frequency order,
+located by linear interpolation against log ω (a monotone-phase table lookup such as
+``interp1(phase, omega, -180)`` is wrong on flight data).  Phases are unwrapped along frequency with
+the branch fixed by the lowest frequency (the attitude phase there lies in (−270°, 90°]); a response of
+negative sense (a rate that opposes the stick, phase near ±180° at low frequency) must be negated first.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .._typing import ComplexArray, FloatArray
+
+__all__ = [
+    "Bandwidth",
+    "GAIN_MARGIN_DB",
+    "PHASE_MARGIN",
+    "RATE_SENSITIVITY_OMEGA",
+    "bandwidth",
+    "crossing",
+    "phase_bandwidth",
+    "phase_delay",
+    "rate_sensitivity",
+    "unwrapped_phase",
+]
+
+ResponseKind = Literal["rate", "attitude"]
+ResponseType = Literal["rate", "acah"]
+
+GAIN_MARGIN_DB = 6.0
+"""Gain margin defining ω_BW,gain [dB] (ADS-33E-PRF; ``sysid-method.md`` §7)."""
+PHASE_MARGIN = math.pi / 4.0
+"""Phase margin defining ω_BW,phase [rad] (45°: the attitude phase −135°)."""
+RATE_SENSITIVITY_OMEGA = 1.0
+"""Frequency at which the seed reads the rate sensitivity off Figs. 5–6 [rad/s]."""
+
+
+def _check(omega: FloatArray, H: ComplexArray) -> tuple[FloatArray, ComplexArray]:
+    omega = np.asarray(omega, dtype=float)
+    H = np.asarray(H, dtype=complex)
+    if omega.ndim != 1 or omega.size < 2:
+        raise ValueError(f"omega must be a 1-D array of at least 2 frequencies, got shape {omega.shape}")
+    if H.shape != omega.shape:
+        raise ValueError(f"H has shape {H.shape}; expected {omega.shape}, one value per frequency in omega")
+    if not np.all(np.isfinite(omega)) or omega[0] <= 0.0:
+        raise ValueError(f"omega must be positive and finite [rad/s]; got minimum {omega.min()!r}")
+    if np.any(np.diff(omega) <= 0.0):
+        i = int(np.argmax(np.diff(omega) <= 0.0))
+        raise ValueError(f"omega must increase strictly; omega[{i + 1}]={omega[i + 1]!r} <= {omega[i]!r}")
+    if not np.all(np.isfinite(H)) or np.any(H == 0.0):
+        i = int(np.argmax(~np.isfinite(H) | (H == 0.0)))
+        raise ValueError(f"H must be finite and non-zero; H[{i}]={H[i]!r} at omega={omega[i]!r} rad/s")
+    return omega, H
+
+
+def unwrapped_phase(H: ComplexArray, *, branch_start: float = -math.pi) -> FloatArray:
+    """Phase of ``H`` unwrapped along frequency [rad], the first value in (start − π, start + π].
+
+    Parameters
+    ----------
+    H : complex array (n_omega,)
+        Frequency response in increasing frequency order.
+    branch_start : float
+        Centre of the branch for the lowest frequency [rad] (−π/2 for an attitude response).
+    """
+    phase = np.unwrap(np.angle(np.asarray(H, dtype=complex)))
+    turns = np.ceil((phase[0] - branch_start - math.pi) / (2.0 * math.pi))
+    return phase - 2.0 * math.pi * turns
+
+
+def crossing(omega: FloatArray, values: FloatArray, level: float, *,
+             direction: Literal["down", "up"] = "down") -> float:
+    """First frequency at which ``values`` crosses ``level``, interpolated against log ω [rad/s].
+
+    Parameters
+    ----------
+    omega : array (n,)
+        Increasing frequencies [rad/s].
+    values : array (n,)
+        Phase [rad] or gain [dB] at ``omega``.
+    level : float
+        Level to cross (same unit as ``values``).
+    direction : {"down", "up"}
+        ``"down"``: values go from ≥ level to < level (phase and gain falling with frequency).
+
+    Returns
+    -------
+    float
+        The crossing frequency, or NaN when ``values`` never crosses ``level`` in that direction.
+
+    Examples
+    --------
+    >>> crossing(np.array([1.0, 10.0]), np.array([0.0, -2.0]), -1.0)  # halfway in log ω
+    3.1622776601683795
+    """
+    omega = np.asarray(omega, dtype=float)
+    v = np.asarray(values, dtype=float) - level
+    if direction == "up":
+        v = -v
+    elif direction != "down":
+        raise ValueError(f"direction {direction!r} is not 'down' or 'up'")
+    hits = np.flatnonzero((v[:-1] >= 0.0) & (v[1:] < 0.0))
+    if hits.size == 0:
+        return math.nan
+    i = int(hits[0])
+    lw = np.log(omega[i : i + 2])
+    fraction = v[i] / (v[i] - v[i + 1])  # v[i] >= 0 > v[i+1], so 0 <= fraction < 1
+    return float(np.exp(lw[0] + fraction * (lw[1] - lw[0])))
+
+
+def _at(omega: FloatArray, values: FloatArray, target: float) -> float:
+    """``values`` interpolated linearly against log ω at ``target``; NaN outside the data."""
+    if not omega[0] <= target <= omega[-1]:
+        return math.nan
+    return float(np.interp(math.log(target), np.log(omega), values))
+
+
+def rate_sensitivity(omega: FloatArray, H: ComplexArray, *, at: float = RATE_SENSITIVITY_OMEGA) -> float:
+    """Rate response magnitude at ``at`` rad/s for a full-deflection input (seed Figs. 5–6).
+
+    The magnitude is interpolated as log |H| against log ω between the bracketing frequencies.
+
+    Parameters
+    ----------
+    omega : array (n,)
+        Increasing frequencies [rad/s], spanning ``at``.
+    H : complex array (n,)
+        Rate response, e.g. p/δ_lat [rad/s per full deflection].
+    at : float
+        Frequency [rad/s]; 1 rad/s as in the seed.
+
+    Returns
+    -------
+    float
+        |H(j·at)| [rad/s per full deflection].
+    """
+    omega, H = _check(omega, H)
+    if not omega[0] <= at <= omega[-1]:
+        raise ValueError(f"at={at!r} rad/s lies outside the response's range [{omega[0]!r}, {omega[-1]!r}]")
+    return math.exp(_at(omega, np.log(np.abs(H)), at))
+
+
+def phase_bandwidth(omega: FloatArray, H: ComplexArray, *, phase: float = -3.0 * math.pi / 4.0,
+                    branch_start: float = 0.0) -> float:
+    """First frequency at which the phase of ``H`` falls through ``phase`` [rad/s].
+
+    With the defaults this is the −135° phase bandwidth the seed marks on the *rate* responses of
+    Figs. 5–6 (the ADS-33 phase bandwidth is the same level on the attitude response, see
+    :func:`bandwidth`).
+
+    Parameters
+    ----------
+    omega : array (n,)
+        Increasing frequencies [rad/s].
+    H : complex array (n,)
+        Frequency response.
+    phase : float
+        Phase level [rad]; −3π/4 (−135°) by default.
+    branch_start : float
+        Branch centre of the lowest-frequency phase [rad] (0 for a rate response).
+
+    Returns
+    -------
+    float
+        The frequency [rad/s], or NaN when the phase stays above ``phase`` over the data.
+    """
+    omega, H = _check(omega, H)
+    return crossing(omega, unwrapped_phase(H, branch_start=branch_start), phase)
+
+
+def phase_delay(omega: FloatArray, phase: FloatArray, omega_180: float) -> tuple[float, float]:
+    """ADS-33 phase delay from the attitude phase, two-point formula (``sysid-method.md`` §7).
+
+    τ_p = Δφ_2ω180 / (2 ω_180),  Δφ_2ω180 = −(φ(2 ω_180) + π)   [φ in rad]
+
+    Parameters
+    ----------
+    omega : array (n,)
+        Increasing frequencies [rad/s].
+    phase : array (n,)
+        Unwrapped attitude phase [rad].
+    omega_180 : float
+        Frequency of −180° phase [rad/s].
+
+    Returns
+    -------
+    (tau_p, delta_phase)
+        Phase delay [s] and Δφ_2ω180 [rad]; both NaN when 2 ω_180 lies beyond the data.
+    """
+    target = 2.0 * omega_180
+    phi = _at(np.asarray(omega, dtype=float), np.asarray(phase, dtype=float), target)
+    delta = -(phi + math.pi)
+    return delta / target, delta
+
+
+@dataclass(frozen=True, slots=True)
+class Bandwidth:
+    """ADS-33E-PRF bandwidth and phase delay of an attitude response (``sysid-method.md`` §7).
+
+    Attributes
+    ----------
+    omega_180 : float
+        Frequency of −180° attitude phase [rad/s]; NaN when not reached.
+    omega_bw_phase : float
+        Frequency of −135° attitude phase (45° phase margin) [rad/s].
+    omega_bw_gain : float
+        Frequency at which the gain is 6 dB above the gain at ω_180 [rad/s]; NaN without ω_180.
+    omega_bw : float
+        The bandwidth: min(ω_BW,gain, ω_BW,phase) for rate response types, ω_BW,phase for ACAH [rad/s].
+    limited_by : {"phase", "gain"}
+        Which of the two sets ``omega_bw``.
+    phase_delay : float
+        τ_p [s]; NaN when 2 ω_180 lies beyond the data.
+    delta_phase_2w180 : float
+        Δφ_2ω180 = −(φ(2ω_180) + 180°) [rad].
+    response_type : {"rate", "acah"}
+        Rate-response or attitude-command/attitude-hold type.
+    notes : tuple of str
+        Why a value is NaN, and the ACAH flag (ω_BW,gain < ω_BW,phase).
+    """
+
+    omega_180: float
+    omega_bw_phase: float
+    omega_bw_gain: float
+    omega_bw: float
+    limited_by: Literal["phase", "gain"]
+    phase_delay: float
+    delta_phase_2w180: float
+    response_type: ResponseType
+    notes: tuple[str, ...]
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain mapping of every field, for JSON output."""
+        return {f: getattr(self, f) for f in self.__slots__}  # type: ignore[attr-defined]
+
+
+def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "rate",
+              response_type: ResponseType = "rate") -> Bandwidth:
+    """ADS-33E-PRF bandwidth and phase delay from a rate or attitude frequency response.
+
+    Parameters
+    ----------
+    omega : array (n,)
+        Increasing frequencies [rad/s]; to reach the phase delay they must extend to 2 ω_180.
+    H : complex array (n,)
+        The response, measured or from a model.
+    response : {"rate", "attitude"}
+        What ``H`` is: a rate response (p/δ, divided by jω here to give the attitude) or already
+        the attitude response (φ/δ).
+    response_type : {"rate", "acah"}
+        Selection rule: min(gain, phase) bandwidth for rate response types, phase bandwidth for
+        attitude-command/attitude-hold.
+
+    Returns
+    -------
+    Bandwidth
+
+    Raises
+    ------
+    ValueError
+        When the attitude phase never falls through −135° over the data (no bandwidth).
+
+    Examples
+    --------
+    The golden case of ``sysid-method.md`` §7, θ/δ = e^(−0.05 s) / (s (0.1 s + 1)):
+
+    >>> w = np.geomspace(0.1, 100.0, 2000)
+    >>> s = 1j * w
+    >>> bw = bandwidth(w, np.exp(-0.05 * s) / (s * (0.1 * s + 1)), response="attitude")
+    >>> round(bw.omega_180, 2), round(bw.omega_bw, 2), round(bw.phase_delay, 3)
+    (13.07, 5.56, 0.036)
+    """
+    omega, H = _check(omega, H)
+    if response == "rate":
+        H = H / (1j * omega)  # attitude = rate / s
+    elif response != "attitude":
+        raise ValueError(f"response {response!r} is not 'rate' or 'attitude'")
+    if response_type not in ("rate", "acah"):
+        raise ValueError(f"response_type {response_type!r} is not 'rate' or 'acah'")
+    phase = unwrapped_phase(H, branch_start=-math.pi / 2.0)
+    gain_db = 20.0 * np.log10(np.abs(H))
+    notes: list[str] = []
+
+    w_phase = crossing(omega, phase, -math.pi + PHASE_MARGIN)
+    if math.isnan(w_phase):
+        raise ValueError(
+            f"the attitude phase never falls through -135 deg over omega = [{omega[0]:.4g}, "
+            f"{omega[-1]:.4g}] rad/s (from {math.degrees(phase[0]):.1f} to {math.degrees(phase[-1]):.1f} "
+            "deg): no bandwidth; extend the frequency range"
+        )
+    w180 = crossing(omega, phase, -math.pi)
+    if math.isnan(w180):
+        notes.append(f"phase does not reach -180 deg below {omega[-1]:.4g} rad/s: no omega_180, "
+                     "gain bandwidth or phase delay; bandwidth is phase-limited")
+        w_gain = tau = delta = math.nan
+    else:
+        level = _at(omega, gain_db, w180) + GAIN_MARGIN_DB
+        below = omega < w180  # the search ends at omega_180, where the gain is level - 6 dB
+        w_gain = crossing(np.append(omega[below], w180), np.append(gain_db[below], level - GAIN_MARGIN_DB),
+                          level)
+        tau, delta = phase_delay(omega, phase, w180)
+        if math.isnan(tau):
+            notes.append(f"2*omega_180 = {2 * w180:.4g} rad/s lies beyond the data "
+                         f"(up to {omega[-1]:.4g} rad/s): no phase delay")
+    if response_type == "rate" and not math.isnan(w_gain) and w_gain < w_phase:
+        w_bw, limited = w_gain, "gain"
+    else:
+        w_bw, limited = w_phase, "phase"
+        if response_type == "acah" and not math.isnan(w_gain) and w_gain < w_phase:
+            notes.append(f"ACAH response with omega_BW,gain = {w_gain:.4g} < omega_BW,phase = "
+                         f"{w_phase:.4g} rad/s (ADS-33: flag, the gain bandwidth is not used)")
+    return Bandwidth(
+        omega_180=w180, omega_bw_phase=w_phase, omega_bw_gain=w_gain, omega_bw=w_bw,
+        limited_by=limited, phase_delay=tau, delta_phase_2w180=delta, response_type=response_type,
+        notes=tuple(notes),
+    )
