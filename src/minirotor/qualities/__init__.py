@@ -1,4 +1,11 @@
-"""Flying qualities and physical validation (seed Eqs. 2–16, Tables 1–3 and 7, Figs. 5–9)."""
+"""Flying qualities and physical validation (seed Eqs. 2–16, Tables 1–3 and 7, Figs. 5–9).
+
+* :mod:`.angular`: quasi-steady angular flying qualities (Table 3, Eqs. 13–16) and the Table 7
+  comparison of two vehicles with Froude and Mach expectations.
+* :mod:`.bandwidth`: rate sensitivity, phase bandwidth, ADS-33 bandwidth and phase delay.
+* :mod:`.physics`: analytic derivatives from physical data (Eqs. 4, 6–8).
+* :mod:`.lab`: the laboratory tests that supply those data.
+"""
 
 from __future__ import annotations
 
@@ -26,18 +33,30 @@ from .bandwidth import (
     rate_sensitivity,
     unwrapped_phase,
 )
+from .lab import (
+    SlopeFit,
+    bifilar_pendulum_inertia,
+    compound_pendulum_inertia,
+    fit_slope,
+    mixer_gain,
+    rotor_stiffness,
+    torsion_stiffness,
+    torsional_pendulum_inertia,
+)
+from .physics import (
+    AIR_DENSITY,
+    TEETERING_ROTOR_CONSTANT,
+    PhysicsComparison,
+    Prediction,
+    flapping_spring,
+    flapping_time_constant,
+    lock_number,
+    physical_predictions,
+    stabilizer_coupling,
+)
 
 __all__ = [
-    "GAIN_MARGIN_DB",
-    "PHASE_MARGIN",
-    "RATE_SENSITIVITY_OMEGA",
-    "Bandwidth",
-    "bandwidth",
-    "crossing",
-    "phase_bandwidth",
-    "phase_delay",
-    "rate_sensitivity",
-    "unwrapped_phase",
+    # angular
     "METRICS",
     "AxisQualities",
     "ComparisonRow",
@@ -48,4 +67,34 @@ __all__ = [
     "flying_qualities",
     "scaling_ratio",
     "stiffness_ratio",
+    # bandwidth
+    "GAIN_MARGIN_DB",
+    "PHASE_MARGIN",
+    "RATE_SENSITIVITY_OMEGA",
+    "Bandwidth",
+    "bandwidth",
+    "crossing",
+    "phase_bandwidth",
+    "phase_delay",
+    "rate_sensitivity",
+    "unwrapped_phase",
+    # physics
+    "AIR_DENSITY",
+    "TEETERING_ROTOR_CONSTANT",
+    "PhysicsComparison",
+    "Prediction",
+    "flapping_spring",
+    "flapping_time_constant",
+    "lock_number",
+    "physical_predictions",
+    "stabilizer_coupling",
+    # lab
+    "SlopeFit",
+    "bifilar_pendulum_inertia",
+    "compound_pendulum_inertia",
+    "fit_slope",
+    "mixer_gain",
+    "rotor_stiffness",
+    "torsion_stiffness",
+    "torsional_pendulum_inertia",
 ]

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from ..errors import ParameterError
+from ._table import render as _render
 from ._values import parameter_values, physical_values, require
 
 __all__ = [
@@ -449,26 +450,3 @@ def _fmt(value: float) -> str:
     if not math.isfinite(value):
         return "n/a"
     return format(value, ".3g")
-
-
-def _render(title: str, header: list[str], rows: list[list[str]], foot: list[str],
-            format: str) -> str:
-    if format == "markdown":
-        lines = [f"**{title}**", "", "| " + " | ".join(header) + " |",
-                 "|" + "|".join("---" for _ in header) + "|"]
-        lines += ["| " + " | ".join(r) + " |" for r in rows]
-        lines += [""] + [f"- {f}" for f in foot]
-        return "\n".join(lines)
-    if format != "text":
-        raise ValueError(f"format {format!r} is not 'text' or 'markdown'")
-    cells = [header] + rows
-    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-
-    def line(r: list[str]) -> str:  # labels left-aligned, numbers right-aligned
-        pairs = enumerate(zip(r, widths, strict=True))
-        return "  ".join(c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in pairs)
-
-    out = [title, "", line(header), "  ".join("-" * w for w in widths)]
-    out += [line(r) for r in rows]
-    out += [""] + foot
-    return "\n".join(out)

@@ -1,0 +1,29 @@
+"""Shared internal: fixed-format text and Markdown tables for the results' ``summary()``."""
+
+from __future__ import annotations
+
+__all__ = ["render"]
+
+
+def render(title: str, header: list[str], rows: list[list[str]], foot: list[str],
+           format: str) -> str:
+    """A titled table with footnotes as plain text (aligned columns) or Markdown."""
+    if format == "markdown":
+        lines = [f"**{title}**", "", "| " + " | ".join(header) + " |",
+                 "|" + "|".join("---" for _ in header) + "|"]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        lines += [""] + [f"- {f}" for f in foot]
+        return "\n".join(lines)
+    if format != "text":
+        raise ValueError(f"format {format!r} is not 'text' or 'markdown'")
+    cells = [header] + rows
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+
+    def line(r: list[str]) -> str:  # labels left-aligned, numbers right-aligned
+        pairs = enumerate(zip(r, widths, strict=True))
+        return "  ".join(c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in pairs)
+
+    out = [title, "", line(header), "  ".join("-" * w for w in widths)]
+    out += [line(r) for r in rows]
+    out += [""] + foot
+    return "\n".join(out)
