@@ -165,3 +165,16 @@ def test_summary_has_table7_layout(table7):
     with pytest.raises(ValueError, match="format"):
         table7.summary("html")  # type: ignore[arg-type]
     assert table7.as_dict()["rows"][1]["model"] == pytest.approx(320 * (0.42 + 1.15 * 0.11))
+
+
+def test_presets_give_the_same_qualities_as_table1(r50, xcell):
+    from minirotor.model import load_preset
+
+    for preset_name, table1 in (("r50-hover", r50), ("xcell-hover", xcell)):
+        preset = load_preset(preset_name)
+        from_preset = flying_qualities(preset)
+        assert from_preset.name == preset_name
+        assert from_preset.roll == flying_qualities(table1).roll
+        assert from_preset.pitch == flying_qualities(table1).pitch
+        assert not math.isnan(from_preset.stiffness_ratio)  # k_beta, T, h from the preset's physical data
+        assert flying_qualities(preset.parameters).roll == from_preset.roll  # a ParameterSet works too

@@ -132,3 +132,14 @@ def test_eq7_time_constant_and_eq6_spring():
 def test_bad_physical_values_are_rejected(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_preset_physical_data_give_the_same_predictions(r50, r50_physical):
+    from minirotor.model import load_preset
+
+    preset = load_preset("r50-hover")
+    table = physical_predictions(preset)
+    local = physical_predictions(r50, physical=r50_physical)
+    assert table.name == "r50-hover"
+    assert [(r.symbol, r.predicted) for r in table.rows] == [(r.symbol, r.predicted) for r in local.rows]
+    assert any("K_c" in n for n in table.notes)  # the presets carry no mixer gain

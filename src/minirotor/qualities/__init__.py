@@ -5,6 +5,7 @@
 * :mod:`.bandwidth`: rate sensitivity, phase bandwidth, ADS-33 bandwidth and phase delay.
 * :mod:`.physics`: analytic derivatives from physical data (Eqs. 4, 6–8).
 * :mod:`.lab`: the laboratory tests that supply those data.
+* :mod:`.quasisteady`: the quasi-steady reduction (Eqs. 9–12) and general residualisation.
 """
 
 from __future__ import annotations
@@ -22,12 +23,15 @@ from .angular import (
     stiffness_ratio,
 )
 from .bandwidth import (
+    DEFAULT_OMEGA,
     GAIN_MARGIN_DB,
     PHASE_MARGIN,
     RATE_SENSITIVITY_OMEGA,
     Bandwidth,
+    FrequencyMetrics,
     bandwidth,
     crossing,
+    frequency_metrics,
     phase_bandwidth,
     phase_delay,
     rate_sensitivity,
@@ -54,6 +58,7 @@ from .physics import (
     physical_predictions,
     stabilizer_coupling,
 )
+from .quasisteady import DEFAULT_FAST_STATES, departure_frequency, quasi_steady_model, residualize
 
 __all__ = [
     # angular
@@ -68,12 +73,15 @@ __all__ = [
     "scaling_ratio",
     "stiffness_ratio",
     # bandwidth
+    "DEFAULT_OMEGA",
     "GAIN_MARGIN_DB",
     "PHASE_MARGIN",
     "RATE_SENSITIVITY_OMEGA",
     "Bandwidth",
+    "FrequencyMetrics",
     "bandwidth",
     "crossing",
+    "frequency_metrics",
     "phase_bandwidth",
     "phase_delay",
     "rate_sensitivity",
@@ -88,6 +96,11 @@ __all__ = [
     "lock_number",
     "physical_predictions",
     "stabilizer_coupling",
+    # quasi-steady
+    "DEFAULT_FAST_STATES",
+    "departure_frequency",
+    "quasi_steady_model",
+    "residualize",
     # lab
     "SlopeFit",
     "bifilar_pendulum_inertia",

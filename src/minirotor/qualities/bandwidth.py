@@ -31,11 +31,14 @@ from .._typing import ComplexArray, FloatArray
 
 __all__ = [
     "Bandwidth",
+    "DEFAULT_OMEGA",
+    "FrequencyMetrics",
     "GAIN_MARGIN_DB",
     "PHASE_MARGIN",
     "RATE_SENSITIVITY_OMEGA",
     "bandwidth",
     "crossing",
+    "frequency_metrics",
     "phase_bandwidth",
     "phase_delay",
     "rate_sensitivity",
@@ -222,7 +225,9 @@ class Bandwidth:
     omega_bw_phase : float
         Frequency of −135° attitude phase (45° phase margin) [rad/s].
     omega_bw_gain : float
-        Frequency at which the gain is 6 dB above the gain at ω_180 [rad/s]; NaN without ω_180.
+        First frequency (in increasing order, below ω_180) at which the gain falls to 6 dB above the
+        gain at ω_180 [rad/s]; NaN without ω_180.  When a resonance lifts the gain back above that
+        level before ω_180 the first crossing is kept (conservative) and ``notes`` gives the last.
     omega_bw : float
         The bandwidth: min(ω_BW,gain, ω_BW,phase) for rate response types, ω_BW,phase for ACAH [rad/s].
     limited_by : {"phase", "gain"}
@@ -314,8 +319,13 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
     else:
         level = _at(omega, gain_db, w180) + GAIN_MARGIN_DB
         below = omega < w180  # the search ends at omega_180, where the gain is level - 6 dB
-        w_gain = crossing(np.append(omega[below], w180), np.append(gain_db[below], level - GAIN_MARGIN_DB),
-                          level)
+        searched = (np.append(omega[below], w180), np.append(gain_db[below], level - GAIN_MARGIN_DB))
+        w_gain = crossing(*searched, level)
+        # scanning down from omega_180 finds the last crossing below it; a resonance makes them differ
+        last = crossing(searched[0][::-1], searched[1][::-1], level, direction="up")
+        if not math.isnan(w_gain) and not math.isclose(last, w_gain, rel_tol=1e-9):
+            notes.append(f"the gain returns above the 6 dB level below omega_180 (a resonance): "
+                         f"omega_BW,gain is the first crossing, {w_gain:.4g} rad/s; the last is {last:.4g} rad/s")
         tau, delta = phase_delay(omega, phase, w180)
         if math.isnan(tau):
             notes.append(f"2*omega_180 = {2 * w180:.4g} rad/s lies beyond the data "
@@ -331,4 +341,81 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
         omega_180=w180, omega_bw_phase=w_phase, omega_bw_gain=w_gain, omega_bw=w_bw,
         limited_by=limited, phase_delay=tau, delta_phase_2w180=delta, response_type=response_type,
         notes=tuple(notes),
+    )
+
+
+DEFAULT_OMEGA = np.geomspace(0.01, 1000.0, 3000)
+"""Frequency grid for model responses [rad/s]: 5 decades, 600 points a decade (interpolation error in
+the crossings below 1e-5 relative)."""
+DEFAULT_OMEGA.setflags(write=False)
+
+
+@dataclass(frozen=True, slots=True)
+class FrequencyMetrics:
+    """Frequency-domain handling-qualities metrics of one rate response (seed Figs. 5–6, ADS-33).
+
+    Attributes
+    ----------
+    output, input : str
+        The response, e.g. ``"p"`` per ``"lat"``.
+    rate_sensitivity : float
+        |H| at 1 rad/s [rad/s per full deflection].
+    phase_bandwidth : float
+        First −135° crossing of the rate response's phase [rad/s] (Figs. 5–6); NaN if not reached.
+    ads33 : Bandwidth
+        Bandwidth and phase delay of the attitude response (rate/s).
+    """
+
+    output: str
+    input: str
+    rate_sensitivity: float
+    phase_bandwidth: float
+    ads33: Bandwidth
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain mapping of every value, for JSON output."""
+        return {"output": self.output, "input": self.input, "rate_sensitivity": self.rate_sensitivity,
+                "phase_bandwidth": self.phase_bandwidth, "ads33": self.ads33.as_dict()}
+
+
+def frequency_metrics(source: object, output: str, input: str, *, omega: FloatArray | None = None,
+                      response_type: ResponseType = "rate") -> FrequencyMetrics:
+    """Rate sensitivity, −135° phase bandwidth and ADS-33 bandwidth of a rate response.
+
+    Parameters
+    ----------
+    source : LinearModel or FrequencyResponse or tuple (omega, H)
+        A model (evaluated on ``omega``, by default :data:`DEFAULT_OMEGA`), a measured
+        ``FrequencyResponse`` (its ``output``/``input`` pair on its own frequencies), or the arrays
+        of one rate response.
+    output, input : str
+        The rate and the control, e.g. ``"p"``, ``"lat"``.
+    omega : array, optional
+        Frequencies for a model [rad/s].
+    response_type : {"rate", "acah"}
+        ADS-33 bandwidth selection rule.
+    """
+    from ..model import LinearModel
+
+    if isinstance(source, LinearModel):
+        w = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
+        H = source.frequency_response(w, [output], [input])[0, 0]
+    elif isinstance(source, tuple) and len(source) == 2:
+        w, H = source
+    else:
+        try:
+            from ..ident.response import FrequencyResponse
+        except ImportError:  # pragma: no cover - the ident layer is built on another branch
+            FrequencyResponse = None  # type: ignore[assignment,misc]
+        if FrequencyResponse is None or not isinstance(source, FrequencyResponse):
+            raise TypeError(f"source of type {type(source).__name__} is not a LinearModel, "
+                            "FrequencyResponse or (omega, H) tuple")
+        w, H = source.omega, source.pair(output, input)[0]
+    w, H = _check(w, H)
+    return FrequencyMetrics(
+        output=output,
+        input=input,
+        rate_sensitivity=rate_sensitivity(w, H),
+        phase_bandwidth=phase_bandwidth(w, H),
+        ads33=bandwidth(w, H, response="rate", response_type=response_type),
     )
