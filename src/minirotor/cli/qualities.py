@@ -1,0 +1,98 @@
+"""``minirotor qualities NAME|FILE``: angular flying qualities (Tables 3 and 7), bandwidths, Figs. 8-9."""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "angular flying qualities (seed Table 3/7), rate sensitivity and ADS-33 bandwidth of a model"
+
+_PAIRS = (("p", "lat"), ("q", "lon"))
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("model", help="built-in preset name (r50-hover, xcell-hover) or a preset TOML file")
+    parser.add_argument("--compare", metavar="NAME|FILE",
+                        help="a second (smaller) vehicle: Table 7 layout with Froude and Mach ratios")
+    parser.add_argument("--scale-factor", type=float, metavar="N",
+                        help="N = R_model/R_compare for --compare (default: from the rotor radii R)")
+    parser.add_argument("--axis", choices=("roll", "pitch"), default="roll",
+                        help="axis of the --compare table (the seed's Table 7 is roll)")
+    parser.add_argument("--plot", metavar="DIR",
+                        help="write Fig. 8/9-style PNGs (full vs quasi-steady Bode) into DIR")
+
+
+def _frequency_rows(metrics) -> list[tuple]:
+    rows = []
+    for m in metrics:
+        bw = m.ads33
+        rows.append((f"{m.output}/{m.input}", m.rate_sensitivity, m.phase_bandwidth, bw.omega_180,
+                     bw.omega_bw, bw.limited_by, bw.phase_delay))
+    return rows
+
+
+def _scale_factor(reference, model, given: float | None) -> float:
+    if given is not None:
+        return given
+    try:
+        return reference.physical["R"].value / model.physical["R"].value
+    except KeyError:
+        raise ValueError(
+            f"the rotor radius R is missing from the physical data of {reference.name!r} or {model.name!r}; "
+            "give --scale-factor N"
+        ) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..model import load_preset
+    from ..qualities import compare_qualities, flying_qualities, frequency_metrics
+    from ._output import Progress, print_json, table
+
+    progress = Progress(args.quiet or args.json)
+    presets = [load_preset(args.model)]
+    if args.compare:
+        presets.append(load_preset(args.compare))
+    results = []
+    for preset in presets:
+        model = preset.model()
+        results.append((preset, model, flying_qualities(preset),
+                        [frequency_metrics(model, o, i) for o, i in _PAIRS]))
+    comparison = None
+    if args.compare:
+        comparison = compare_qualities(results[0][2], results[1][2], axis=args.axis,
+                                       scale_factor=_scale_factor(presets[0], presets[1], args.scale_factor))
+    written = []
+    if args.plot:
+        from ..plotting.qualities import quasi_steady_plot
+        from ..qualities import quasi_steady_model, residualize
+
+        folder = Path(args.plot)
+        folder.mkdir(parents=True, exist_ok=True)
+        for preset, model, _, _ in results:
+            fig = quasi_steady_plot(model, [residualize(model, name="residualised a,b,c,d"),
+                                            quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
+            path = folder / f"{preset.name}-quasi-steady.png"
+            fig.savefig(path, dpi=120)
+            written.append(str(path))
+            progress(f"wrote {path}")
+    if args.json:
+        print_json({
+            "vehicles": [{"qualities": fq.as_dict(), "frequency": [m.as_dict() for m in fm]}
+                         for _, _, fq, fm in results],
+            "comparison": None if comparison is None else comparison.as_dict(),
+            "plots": written,
+        })
+        return 0
+    for _, _, fq, fm in results:
+        print(fq.summary())
+        print()
+        print(table(["response", "|H(1 rad/s)| [rad/s]", "-135 deg rate [rad/s]", "omega_180 [rad/s]",
+                     "ADS-33 BW [rad/s]", "limited by", "tau_p [s]"], _frequency_rows(fm)))
+        for m in fm:
+            for note in m.ads33.notes:
+                print(f"  {m.output}/{m.input}: {note}")
+        print()
+    if comparison is not None:
+        print(comparison.summary())
+    return 0

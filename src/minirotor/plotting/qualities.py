@@ -1,0 +1,150 @@
+"""Flying-qualities plots: full vs quasi-steady Bode (seed Figs. 8–9) and rate responses with their
+rate sensitivity and −135° phase bandwidth marked (Figs. 5–6).
+
+Degrees, dB and the figure live only here; the numbers come from :mod:`minirotor.qualities`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from .. import units  # noqa: E402
+from .._typing import ComplexArray, FloatArray  # noqa: E402
+from ..model import LinearModel  # noqa: E402
+from ..qualities.bandwidth import RATE_SENSITIVITY_OMEGA, FrequencyMetrics  # noqa: E402
+from ..qualities.quasisteady import departure_frequency  # noqa: E402
+
+__all__ = ["quasi_steady_plot", "rate_response_plot"]
+
+_LABELS = {"lat": r"\delta_{lat}", "lon": r"\delta_{lon}", "ped": r"\delta_{ped}", "col": r"\delta_{col}"}
+_STYLES = ("--", "-.", ":")
+
+
+def _axes_grid(ax: Sequence[Axes] | np.ndarray | None, n_columns: int) -> tuple[Figure, np.ndarray]:
+    if ax is None:
+        fig, grid = plt.subplots(2, n_columns, sharex="col", figsize=(5.2 * n_columns, 6.4), squeeze=False,
+                                 layout="constrained")
+        return fig, grid
+    grid = np.asarray(ax, dtype=object).reshape(2, n_columns)
+    return grid[0, 0].figure, grid
+
+
+def _unwrapped_deg(H: ComplexArray) -> FloatArray:
+    phase = np.unwrap(np.angle(H))
+    phase -= 2 * np.pi * np.round(phase[0] / (2 * np.pi))  # lowest-frequency phase in [-180, 180]
+    return units.deg(phase)
+
+
+def quasi_steady_plot(full: LinearModel, reduced: LinearModel | Sequence[LinearModel], *,
+                      pairs: Sequence[tuple[str, str]] = (("p", "lat"), ("q", "lon")),
+                      omega: FloatArray | None = None, tolerance_db: float = 1.0,
+                      ax: Sequence[Axes] | np.ndarray | None = None) -> Figure:
+    """Bode plots of the full-order and quasi-steady models, as the seed's Figs. 8–9.
+
+    One column per (output, input) pair: magnitude [dB] above, phase [deg] below, against ω
+    [rad/s].  A vertical line marks where each reduced model parts from the full one
+    (:func:`~minirotor.qualities.departure_frequency`, ``tolerance_db`` or 10°).
+
+    Parameters
+    ----------
+    full : LinearModel
+        The full-order model (e.g. the 13-state preset or identified model).
+    reduced : LinearModel or sequence of LinearModel
+        Quasi-steady models (``quasi_steady_model``, ``residualize``), labelled by their names.
+    pairs : sequence of (output, input)
+        Responses to draw; default p/δ_lat and q/δ_lon.
+    omega : array, optional
+        Frequencies [rad/s]; default 0.1–100 rad/s.
+    tolerance_db : float
+        Magnitude tolerance of the departure marker [dB].
+    ax : array of Axes, optional
+        2 × len(pairs) axes to draw in (magnitude row, phase row); new figure when None.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    models = [reduced] if isinstance(reduced, LinearModel) else list(reduced)
+    w = np.geomspace(0.1, 100.0, 600) if omega is None else np.asarray(omega, dtype=float)
+    fig, grid = _axes_grid(ax, len(pairs))
+    for column, (output, inp) in enumerate(pairs):
+        mag_ax, phase_ax = grid[0, column], grid[1, column]
+        H = full.frequency_response(w, [output], [inp])[0, 0]
+        mag_ax.semilogx(w, units.db(H), "k-", lw=1.6, label=f"full order ({len(full.states)} states)")
+        phase_ax.semilogx(w, _unwrapped_deg(H), "k-", lw=1.6)
+        for k, model in enumerate(models):
+            style = _STYLES[k % len(_STYLES)]
+            Hr = model.frequency_response(w, [output], [inp])[0, 0]
+            try:
+                departs = departure_frequency(full, model, output, inp, omega=w, tolerance_db=tolerance_db)
+            except ValueError:  # never within tolerance: no band of agreement to mark
+                departs = math.nan
+            where = f", parts at {departs:.2g} rad/s" if math.isfinite(departs) else ""
+            (line,) = mag_ax.semilogx(w, units.db(Hr), style, lw=1.4,
+                                      label=f"{model.name or 'reduced'} ({len(model.states)} states){where}")
+            phase_ax.semilogx(w, _unwrapped_deg(Hr), style, lw=1.4, color=line.get_color())
+            if math.isfinite(departs):
+                for a in (mag_ax, phase_ax):
+                    a.axvline(departs, color=line.get_color(), ls=":", lw=1.0)
+        label = _LABELS.get(inp, inp)
+        mag_ax.set_title(f"${output}/{label}$", fontsize=11)
+        mag_ax.set_ylabel("magnitude [dB]")
+        phase_ax.set_ylabel("phase [deg]")
+        phase_ax.set_xlabel(r"frequency $\omega$ [rad/s]")
+        for a in (mag_ax, phase_ax):
+            a.grid(True, which="both", alpha=0.3)
+        mag_ax.legend(fontsize=8, loc="best")
+    fig.suptitle(f"{full.name or 'model'}: full order vs quasi-steady (seed Figs. 8-9)", fontsize=11)
+    return fig
+
+
+def rate_response_plot(omega: FloatArray, H: ComplexArray, metrics: FrequencyMetrics, *,
+                       label: str = "", ax: Sequence[Axes] | np.ndarray | None = None) -> Figure:
+    """A rate response with its rate sensitivity at 1 rad/s and −135° phase bandwidth marked (Figs. 5–6).
+
+    Parameters
+    ----------
+    omega : array (n,)
+        Frequencies [rad/s].
+    H : complex array (n,)
+        Rate response, e.g. p/δ_lat [rad/s per full deflection].
+    metrics : FrequencyMetrics
+        From :func:`~minirotor.qualities.frequency_metrics` for the same response.
+    label : str
+        Legend label of the curve.
+    ax : pair of Axes, optional
+        (magnitude, phase) axes; new figure when None.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, grid = _axes_grid(None if ax is None else np.asarray(ax, dtype=object).reshape(2, 1), 1)
+    mag_ax, phase_ax = grid[0, 0], grid[1, 0]
+    (line,) = mag_ax.semilogx(omega, units.db(H), lw=1.6, label=label or f"{metrics.output}/{metrics.input}")
+    phase_ax.semilogx(omega, _unwrapped_deg(H), lw=1.6, color=line.get_color())
+    sens = metrics.rate_sensitivity
+    mag_ax.plot([RATE_SENSITIVITY_OMEGA], [units.db(sens)], "o", color=line.get_color())
+    mag_ax.annotate(f"rate sensitivity {sens:.2g} rad/s at 1 rad/s", (RATE_SENSITIVITY_OMEGA, float(units.db(sens))),
+                    textcoords="offset points", xytext=(6, 6), fontsize=8)
+    if math.isfinite(metrics.phase_bandwidth):
+        phase_ax.plot([metrics.phase_bandwidth], [-135.0], "o", color=line.get_color())
+        phase_ax.annotate(f"-135 deg at {metrics.phase_bandwidth:.3g} rad/s", (metrics.phase_bandwidth, -135.0),
+                          textcoords="offset points", xytext=(6, 6), fontsize=8)
+    phase_ax.axhline(-135.0, color="0.5", ls=":", lw=1.0)
+    mag_ax.set_ylabel("magnitude [dB]")
+    phase_ax.set_ylabel("phase [deg]")
+    phase_ax.set_xlabel(r"frequency $\omega$ [rad/s]")
+    for a in (mag_ax, phase_ax):
+        a.grid(True, which="both", alpha=0.3)
+    mag_ax.legend(fontsize=8)
+    return fig
