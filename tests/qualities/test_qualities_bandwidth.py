@@ -156,3 +156,28 @@ def test_crossing_and_unwrap_helpers():
 def test_bad_arrays_are_rejected(omega, H, message):
     with pytest.raises(ValueError, match=message):
         bandwidth(omega, H)
+
+
+def test_negative_sense_response_is_rejected_with_a_hint():
+    # A rate that opposes the stick has its rate phase near +-180 deg at low frequency: the -135 deg
+    # crossing would be meaningless, so it is an error that says to negate H (the negated one works).
+    w = np.geomspace(0.1, 100.0, 400)
+    with pytest.raises(ValueError, match="negative sense"):
+        bandwidth(w, -golden(w), response="attitude")
+    assert bandwidth(w, -(-golden(w)), response="attitude").omega_180 == pytest.approx(13.065, rel=1e-3)
+
+
+def test_resonance_above_the_gain_level_is_noted():
+    # Attitude response with a lightly damped mode that lifts the gain back above the 6 dB level before
+    # omega_180: the first crossing is kept (conservative), and the note gives the last one.
+    w = np.geomspace(0.1, 100.0, 4000)
+    s = 1j * w
+    wn, zeta = 10.0, 0.03
+    H = np.exp(-0.02 * s) / s * wn**2 / (s**2 + 2 * zeta * wn * s + wn**2) * (s / 2.0 + 1.0)
+    bw = bandwidth(w, H, response="attitude")
+    assert any("resonance" in n for n in bw.notes)
+    first = bw.omega_bw_gain
+    level = 20 * np.log10(abs(np.interp(bw.omega_180, w, np.abs(H)))) + 6.0
+    gain = 20 * np.log10(np.abs(H))
+    between = (w > first * 1.05) & (w < bw.omega_180)
+    assert np.any(gain[between] > level)  # the gain does return above the level

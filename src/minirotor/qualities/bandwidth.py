@@ -15,8 +15,8 @@ seed's Figs. 5–6:
 Measured phase is not monotone.  Every crossing is therefore the *first* crossing in frequency order,
 located by linear interpolation against log ω (a monotone-phase table lookup such as
 ``interp1(phase, omega, -180)`` is wrong on flight data).  Phases are unwrapped along frequency with
-the branch fixed by the lowest frequency (the attitude phase there lies in (−270°, 90°]); a response of
-negative sense (a rate that opposes the stick, phase near ±180° at low frequency) must be negated first.
+the branch fixed by the lowest frequency, where the attitude phase must lie in (−180°, 0°]; a response of
+negative sense (a rate that opposes the stick, phase near ±180° at low frequency) is an error: negate it.
 """
 
 from __future__ import annotations
@@ -281,7 +281,8 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
     Raises
     ------
     ValueError
-        When the attitude phase never falls through −135° over the data (no bandwidth).
+        When the attitude phase never falls through −135° over the data (no bandwidth), or starts
+        past −180° (a response of negative sense, or data that begin above ω_180).
 
     Examples
     --------
@@ -304,6 +305,12 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
     gain_db = 20.0 * np.log10(np.abs(H))
     notes: list[str] = []
 
+    if not -math.pi < phase[0] <= 0.0:  # positive sense: -90 deg +- 90 at low frequency
+        raise ValueError(
+            f"the attitude phase at the lowest frequency, {omega[0]:.4g} rad/s, is "
+            f"{math.degrees(phase[0]):.1f} deg, outside (-180, 0] deg: either the response has negative "
+            "sense (the output opposes the input; negate H) or the data start above omega_180"
+        )
     w_phase = crossing(omega, phase, -math.pi + PHASE_MARGIN)
     if math.isnan(w_phase):
         raise ValueError(
