@@ -162,9 +162,10 @@ def test_negative_sense_response_is_rejected_with_a_hint():
     # A rate that opposes the stick has its rate phase near +-180 deg at low frequency: the -135 deg
     # crossing would be meaningless, so it is an error that says to negate H (the negated one works).
     w = np.geomspace(0.1, 100.0, 400)
+    reversed_sense = -golden(w)
     with pytest.raises(ValueError, match="negative sense"):
-        bandwidth(w, -golden(w), response="attitude")
-    assert bandwidth(w, -(-golden(w)), response="attitude").omega_180 == pytest.approx(13.065, rel=1e-3)
+        bandwidth(w, reversed_sense, response="attitude")
+    assert bandwidth(w, -reversed_sense, response="attitude").omega_180 == pytest.approx(13.065, rel=1e-3)
 
 
 def test_resonance_above_the_gain_level_is_noted():

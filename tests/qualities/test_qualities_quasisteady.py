@@ -102,3 +102,18 @@ def test_bad_fast_states_are_rejected(r50_model):
         residualize(r50_model, ["a", "a"])
     with pytest.raises(ModelError, match="singular"):
         residualize(r50_model, ["phi"])  # an integrator (phi' = p) has no steady state
+
+
+def test_residualisation_equals_python_control_matchdc(r50_model):
+    # python-control's modred(method="matchdc") is the same singular perturbation.
+    import warnings
+
+    import control
+
+    sys = control.ss(r50_model.A, r50_model.B, r50_model.C, r50_model.D)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # "System is unstable": the R-50 hover is
+        ref = control.modred(sys, [r50_model.states.index(s) for s in "abcd"], method="matchdc")
+    ours = residualize(r50_model)
+    for a, b in ((ours.A, ref.A), (ours.B, ref.B), (ours.C, ref.C), (ours.D, ref.D)):
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)

@@ -6,6 +6,7 @@ import math
 from collections.abc import Iterable, Mapping
 
 from ..errors import ParameterError
+from ..model import ParameterSet, Preset
 
 __all__ = ["parameter_values", "physical_values", "require"]
 
@@ -31,12 +32,6 @@ def parameter_values(source: object) -> tuple[dict[str, float], Mapping[str, flo
     (its parameters, physical data and name) or any result carrying a ``parameters`` ParameterSet
     (an identification result).
     """
-    try:  # the model layer is below qualities
-        from ..model.parameters import ParameterSet
-        from ..model.presets import Preset
-    except ImportError:  # pragma: no cover - until the model layer is merged
-        ParameterSet = Preset = type("_Absent", (), {})  # type: ignore[assignment,misc]
-
     physical: Mapping[str, float] | None = None
     name = ""
     if isinstance(source, Preset):
