@@ -182,3 +182,29 @@ def test_resonance_above_the_gain_level_is_noted():
     gain = 20 * np.log10(np.abs(H))
     between = (w > first * 1.05) & (w < bw.omega_180)
     assert np.any(gain[between] > level)  # the gain does return above the level
+
+
+def test_frequency_metrics_from_arrays_warn_where_coherence_is_low():
+    from minirotor.errors import LowCoherenceWarning
+    from minirotor.qualities import frequency_metrics
+
+    w = np.geomspace(0.1, 100.0, 800)
+    rate = golden(w) * 1j * w
+    coherence = np.where((w > 4.0) & (w < 7.0), 0.4, 0.95)  # poor around omega_BW = 5.56 rad/s only
+    with pytest.warns(LowCoherenceWarning, match="omega_BW") as record:
+        m = frequency_metrics((w, rate, coherence), "theta_dot", "lon")
+    assert len(record) == 1 and len(m.notes) == 1 and "0.40" in m.notes[0]
+    clean = frequency_metrics((w, rate), "q", "lon")
+    assert clean.notes == () and clean.ads33 == m.ads33
+    assert clean.rate_sensitivity == pytest.approx(1 / math.hypot(1, T1), rel=1e-4)  # |1/(0.1j+1)|
+
+
+def test_frequency_metrics_note_missing_1_rad_s_instead_of_failing():
+    from minirotor.qualities import frequency_metrics
+
+    w = np.geomspace(2.0, 100.0, 400)  # measured data often start above 1 rad/s
+    m = frequency_metrics((w, golden(w) * 1j * w), "q", "lon")
+    assert math.isnan(m.rate_sensitivity) and "1 rad/s lies outside" in m.notes[0]
+    assert m.ads33.omega_180 == pytest.approx(13.065, rel=1e-3)
+    with pytest.raises(TypeError, match="LinearModel"):
+        frequency_metrics([w, w], "q", "lon")

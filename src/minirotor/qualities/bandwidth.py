@@ -21,16 +21,20 @@ negative sense (a rate that opposes the stick, phase near ±180° at low frequen
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from .._typing import ComplexArray, FloatArray
+from ..errors import LowCoherenceWarning
 
 __all__ = [
     "Bandwidth",
+    "COHERENCE_GUIDELINE",
     "DEFAULT_OMEGA",
     "FrequencyMetrics",
     "GAIN_MARGIN_DB",
@@ -357,6 +361,10 @@ the crossings below 1e-5 relative)."""
 DEFAULT_OMEGA.setflags(write=False)
 
 
+COHERENCE_GUIDELINE = 0.6
+"""Coherence γ² below which a measured point is unreliable (CIFER guideline; ``sysid-method.md`` §2)."""
+
+
 @dataclass(frozen=True, slots=True)
 class FrequencyMetrics:
     """Frequency-domain handling-qualities metrics of one rate response (seed Figs. 5–6, ADS-33).
@@ -366,11 +374,13 @@ class FrequencyMetrics:
     output, input : str
         The response, e.g. ``"p"`` per ``"lat"``.
     rate_sensitivity : float
-        |H| at 1 rad/s [rad/s per full deflection].
+        |H| at 1 rad/s [rad/s per full deflection]; NaN when 1 rad/s lies outside the data.
     phase_bandwidth : float
         First −135° crossing of the rate response's phase [rad/s] (Figs. 5–6); NaN if not reached.
     ads33 : Bandwidth
         Bandwidth and phase delay of the attitude response (rate/s).
+    notes : tuple of str
+        Values not available, and metrics read where the coherence is below the guideline.
     """
 
     output: str
@@ -378,11 +388,13 @@ class FrequencyMetrics:
     rate_sensitivity: float
     phase_bandwidth: float
     ads33: Bandwidth
+    notes: tuple[str, ...] = ()
 
     def as_dict(self) -> dict[str, object]:
         """Plain mapping of every value, for JSON output."""
         return {"output": self.output, "input": self.input, "rate_sensitivity": self.rate_sensitivity,
-                "phase_bandwidth": self.phase_bandwidth, "ads33": self.ads33.as_dict()}
+                "phase_bandwidth": self.phase_bandwidth, "ads33": self.ads33.as_dict(),
+                "notes": list(self.notes)}
 
 
 def frequency_metrics(source: object, output: str, input: str, *, omega: FloatArray | None = None,
@@ -391,24 +403,35 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
 
     Parameters
     ----------
-    source : LinearModel or FrequencyResponse or tuple (omega, H)
-        A model (evaluated on ``omega``, by default :data:`DEFAULT_OMEGA`), a measured
-        ``FrequencyResponse`` (its ``output``/``input`` pair on its own frequencies), or the arrays
-        of one rate response.
+    source : LinearModel or FrequencyResponse or tuple
+        A model (evaluated on ``omega``, by default :data:`DEFAULT_OMEGA`); a measured
+        ``FrequencyResponse`` (its ``output``/``input`` pair, with its coherence); or the arrays of one
+        rate response, ``(omega, H)`` or ``(omega, H, coherence)``.
     output, input : str
         The rate and the control, e.g. ``"p"``, ``"lat"``.
     omega : array, optional
         Frequencies for a model [rad/s].
     response_type : {"rate", "acah"}
         ADS-33 bandwidth selection rule.
+
+    Returns
+    -------
+    FrequencyMetrics
+
+    Warns
+    -----
+    LowCoherenceWarning
+        When a metric is read at a frequency where the coherence γ² is below 0.6.
     """
     from ..model import LinearModel
 
+    coherence = None
     if isinstance(source, LinearModel):
         w = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
         H = source.frequency_response(w, [output], [input])[0, 0]
-    elif isinstance(source, tuple) and len(source) == 2:
-        w, H = source
+    elif isinstance(source, tuple) and len(source) in (2, 3):
+        w, H = source[0], source[1]
+        coherence = None if len(source) == 2 else np.asarray(source[2], dtype=float)
     else:
         try:
             from ..ident.response import FrequencyResponse
@@ -416,13 +439,40 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
             FrequencyResponse = None  # type: ignore[assignment,misc]
         if FrequencyResponse is None or not isinstance(source, FrequencyResponse):
             raise TypeError(f"source of type {type(source).__name__} is not a LinearModel, "
-                            "FrequencyResponse or (omega, H) tuple")
-        w, H = source.omega, source.pair(output, input)[0]
+                            "FrequencyResponse or (omega, H[, coherence]) tuple")
+        w = source.omega
+        H, coherence = source.pair(output, input)
     w, H = _check(w, H)
-    return FrequencyMetrics(
-        output=output,
-        input=input,
-        rate_sensitivity=rate_sensitivity(w, H),
-        phase_bandwidth=phase_bandwidth(w, H),
-        ads33=bandwidth(w, H, response="rate", response_type=response_type),
-    )
+    notes: list[str] = []
+    if w[0] <= RATE_SENSITIVITY_OMEGA <= w[-1]:
+        sensitivity = rate_sensitivity(w, H)
+    else:
+        sensitivity = math.nan
+        notes.append(f"1 rad/s lies outside the data [{w[0]:.4g}, {w[-1]:.4g}] rad/s: no rate sensitivity")
+    metrics = FrequencyMetrics(output, input, sensitivity, phase_bandwidth(w, H),
+                               bandwidth(w, H, response="rate", response_type=response_type))
+    if coherence is not None:
+        notes += _coherence_notes(w, np.asarray(coherence, dtype=float), metrics)
+    return dataclasses.replace(metrics, notes=tuple(notes))
+
+
+def _coherence_notes(omega: FloatArray, coherence: FloatArray, m: FrequencyMetrics) -> list[str]:
+    """Warn (and note) for each metric read where γ² < COHERENCE_GUIDELINE."""
+    if coherence.shape != omega.shape:
+        raise ValueError(f"coherence has shape {coherence.shape}; expected {omega.shape}")
+    where = {
+        "rate sensitivity (1 rad/s)": RATE_SENSITIVITY_OMEGA,
+        "-135 deg phase bandwidth": m.phase_bandwidth,
+        "omega_BW": m.ads33.omega_bw,
+        "omega_180": m.ads33.omega_180,
+        "2 omega_180 (phase delay)": 2.0 * m.ads33.omega_180,
+    }
+    notes = []
+    for label, freq in where.items():
+        gamma2 = _at(omega, coherence, freq) if math.isfinite(freq) else math.nan
+        if gamma2 < COHERENCE_GUIDELINE:
+            note = (f"{m.output}/{m.input}: {label} read at {freq:.4g} rad/s where the coherence is "
+                    f"{gamma2:.2f} < {COHERENCE_GUIDELINE}")
+            warnings.warn(note, LowCoherenceWarning, stacklevel=3)
+            notes.append(note)
+    return notes
