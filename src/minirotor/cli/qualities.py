@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         print(table(["response", "|H(1 rad/s)| [rad/s]", "-135 deg rate [rad/s]", "omega_180 [rad/s]",
                      "ADS-33 BW [rad/s]", "limited by", "tau_p [s]"], _frequency_rows(fm)))
         for m in fm:
-            for note in m.ads33.notes:
+            for note in (*m.ads33.notes, *m.notes):
                 print(f"  {m.output}/{m.input}: {note}")
         print()
     if comparison is not None:
