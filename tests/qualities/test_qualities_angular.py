@@ -66,7 +66,8 @@ def test_table7_time_constant_row_follows_eq16_and_its_ratio_uses_rounded_entrie
     # 1/|(L_p)_e|: 1/47.71 = 0.0210, 1/97.6 = 0.0102, 1/7.636 = 0.131, 1/16.64 = 0.0601 (the last printed
     # with one figure, 0.06).  The ratio column is not: the exact ratio is 1/2.046 = 0.489 (it must be the
     # reciprocal of the damping ratio), which prints 0.49; the seed's 0.48 is the ratio of its rounded
-    # entries, 0.010/0.021 = 0.476.
+    # entries, 0.010/0.021 = 0.476.  (The seed writes this time constant tau_p, the symbol ADS-33 uses
+    # for the phase delay; minirotor calls them time_constant and phase_delay.)
     row = table7.row("time_constant")
     damping = table7.row("damping")
     for tau, lp in ((row.reference, damping.reference), (row.model, damping.model),

@@ -39,7 +39,7 @@ PRINTED = {"Lb": (135.0, 145.0), "Ma": (84.15, 84.25), "tau_f": (0.0475, 0.0485)
 def test_lb_and_tau_f_follow_from_table2_within_input_rounding():
     # Eq. 6 with k_beta 471, T 680, h 0.57, I_xx 5.98: L_b = 858.6/5.98 = 143.6, range 143.2-143.9
     lb = interval(flapping_spring, "471", "680", "0.57", "5.98")
-    assert overlaps(lb, PRINTED["Lb"]) and f"{flapping_spring(471, 680, 0.57, 5.98):.2g}" == "1.4e+02"
+    assert overlaps(lb, PRINTED["Lb"]) and round(flapping_spring(471, 680, 0.57, 5.98), -1) == 140.0
     # Eq. 7 with gamma_f 3.8 (Table 2) and Omega 89 rad/s (Table 5): 16/338.2 = 0.0473, range
     # 0.0464-0.0482, which contains the printed 0.048
     tau_f = interval(flapping_time_constant, "3.8", "89")
