@@ -179,3 +179,10 @@ def test_presets_give_the_same_qualities_as_table1(r50, xcell):
         assert from_preset.pitch == flying_qualities(table1).pitch
         assert not math.isnan(from_preset.stiffness_ratio)  # k_beta, T, h from the preset's physical data
         assert flying_qualities(preset.parameters).roll == from_preset.roll  # a ParameterSet works too
+
+
+def test_non_numeric_values_are_rejected_by_name(r50):
+    with pytest.raises(ParameterError, match="'T'"):
+        flying_qualities(r50, physical={"T": "heavy", "h": 0.57, "k_beta": 471.0})
+    with pytest.raises(TypeError, match="ParameterSet"):
+        flying_qualities([1.0, 2.0])

@@ -52,11 +52,10 @@ def parameter_values(source: object) -> tuple[dict[str, float], Mapping[str, flo
 
 
 def physical_values(physical: Mapping[str, object] | None) -> dict[str, float] | None:
-    """Validate a mapping of physical data (numbers only; non-numeric entries such as notes skipped)."""
+    """Validate a mapping of physical data: numbers, or PhysicalQuantity objects carrying ``.value``."""
     if physical is None:
         return None
-    numbers = {k: v for k, v in physical.items() if not isinstance(v, str)}
-    return _float_mapping(numbers, "physical value")
+    return _float_mapping(physical, "physical value")
 
 
 def require(values: Mapping[str, float], names: Iterable[str], *, what: str = "") -> list[float]:
