@@ -32,8 +32,9 @@ def test_qualities_compare_gives_table7_in_json(capsys):
 
 def test_qualities_plot_writes_pngs(tmp_path, capsys):
     assert main(["qualities", "xcell-hover", "--plot", str(tmp_path), "--quiet"]) == 0
-    png = tmp_path / "xcell-hover-quasi-steady.png"
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for kind in ("quasi-steady", "rate-responses"):
+        png = tmp_path / f"xcell-hover-{kind}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_qualities_scale_factor_override_and_unknown_model(capsys):

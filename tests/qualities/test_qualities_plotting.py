@@ -50,3 +50,12 @@ def test_rate_response_plot_marks_rate_sensitivity_and_phase_bandwidth(r50):
     fig = rate_response_plot(w, model.frequency_response(w, ["p"], ["lat"])[0, 0], metrics)
     texts = [t.get_text() for ax in fig.get_axes() for t in ax.texts]
     assert any("at 1 rad/s" in t for t in texts) and any("-135 deg" in t for t in texts)
+
+
+def test_rate_responses_plot_has_one_column_per_pair(r50):
+    from minirotor.plotting.qualities import rate_responses_plot
+
+    fig = rate_responses_plot(r50.model())
+    assert len(fig.get_axes()) == 4
+    titles = [ax.get_title() for ax in fig.get_axes()[:2]]
+    assert "p/" in titles[0] and "q/" in titles[1]

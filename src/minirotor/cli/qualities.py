@@ -18,7 +18,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--axis", choices=("roll", "pitch"), default="roll",
                         help="axis of the --compare table (the seed's Table 7 is roll)")
     parser.add_argument("--plot", metavar="DIR",
-                        help="write Fig. 8/9-style PNGs (full vs quasi-steady Bode) into DIR")
+                        help="write PNGs into DIR: full vs quasi-steady Bode (Figs. 8-9) and rate "
+                             "responses with their markers (Figs. 5-6)")
 
 
 def _frequency_rows(metrics) -> list[tuple]:
@@ -64,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
                                        scale_factor=_scale_factor(presets[0], presets[1], args.scale_factor))
     written = []
     if args.plot:
-        from ..plotting.qualities import quasi_steady_plot
+        from ..plotting.qualities import quasi_steady_plot, rate_responses_plot
         from ..qualities import quasi_steady_model, residualize
 
         folder = Path(args.plot)
@@ -72,10 +73,12 @@ def run(args: argparse.Namespace) -> int:
         for preset, model, _, _ in results:
             fig = quasi_steady_plot(model, [residualize(model, name="residualised a,b,c,d"),
                                             quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
-            path = folder / f"{preset.name}-quasi-steady.png"
-            fig.savefig(path, dpi=120)
-            written.append(str(path))
-            progress(f"wrote {path}")
+            figures = {"quasi-steady": fig, "rate-responses": rate_responses_plot(model)}
+            for kind, figure in figures.items():
+                path = folder / f"{preset.name}-{kind}.png"
+                figure.savefig(path, dpi=120)
+                written.append(str(path))
+                progress(f"wrote {path}")
     if args.json:
         print_json({
             "vehicles": [{"qualities": fq.as_dict(), "frequency": [m.as_dict() for m in fm]}

@@ -23,7 +23,7 @@ from ..model import LinearModel  # noqa: E402
 from ..qualities.bandwidth import RATE_SENSITIVITY_OMEGA, FrequencyMetrics  # noqa: E402
 from ..qualities.quasisteady import departure_frequency  # noqa: E402
 
-__all__ = ["quasi_steady_plot", "rate_response_plot"]
+__all__ = ["quasi_steady_plot", "rate_response_plot", "rate_responses_plot"]
 
 _LABELS = {"lat": r"\delta_{lat}", "lon": r"\delta_{lon}", "ped": r"\delta_{ped}", "col": r"\delta_{col}"}
 _STYLES = ("--", "-.", ":")
@@ -147,4 +147,38 @@ def rate_response_plot(omega: FloatArray, H: ComplexArray, metrics: FrequencyMet
     for a in (mag_ax, phase_ax):
         a.grid(True, which="both", alpha=0.3)
     mag_ax.legend(fontsize=8)
+    return fig
+
+
+def rate_responses_plot(model: LinearModel, *, pairs: Sequence[tuple[str, str]] = (("p", "lat"), ("q", "lon")),
+                        omega: FloatArray | None = None,
+                        ax: Sequence[Axes] | np.ndarray | None = None) -> Figure:
+    """A model's rate responses side by side with their Figs. 5–6 markers (one column per pair).
+
+    Parameters
+    ----------
+    model : LinearModel
+        A preset or identified model.
+    pairs : sequence of (output, input)
+        Rate responses; default p/δ_lat and q/δ_lon.
+    omega : array, optional
+        Frequencies to draw [rad/s]; default 0.3–60 rad/s.  The metrics use the dense default grid.
+    ax : array of Axes, optional
+        2 × len(pairs) axes; new figure when None.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..qualities.bandwidth import frequency_metrics
+
+    w = np.geomspace(0.3, 60.0, 400) if omega is None else np.asarray(omega, dtype=float)
+    fig, grid = _axes_grid(ax, len(pairs))
+    for column, (output, inp) in enumerate(pairs):
+        H = model.frequency_response(w, [output], [inp])[0, 0]
+        rate_response_plot(w, H, frequency_metrics(model, output, inp), ax=grid[:, column],
+                           label=f"{model.name or 'model'} {output}/{inp}")
+        grid[0, column].set_title(f"${output}/{_LABELS.get(inp, inp)}$", fontsize=11)
+    fig.suptitle(f"{model.name or 'model'}: rate responses, rate sensitivity and -135 deg bandwidth "
+                 "(seed Figs. 5-6)", fontsize=11)
     return fig
