@@ -12,7 +12,6 @@ from collections.abc import Sequence
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
@@ -31,8 +30,9 @@ _STYLES = ("--", "-.", ":")
 
 def _axes_grid(ax: Sequence[Axes] | np.ndarray | None, n_columns: int) -> tuple[Figure, np.ndarray]:
     if ax is None:
-        fig, grid = plt.subplots(2, n_columns, sharex="col", figsize=(5.2 * n_columns, 6.4), squeeze=False,
-                                 layout="constrained")
+        # a Figure outside pyplot's registry: nothing accumulates when scripts make many plots
+        fig = Figure(figsize=(5.2 * n_columns, 6.4), layout="constrained")
+        grid = fig.subplots(2, n_columns, sharex="col", squeeze=False)
         return fig, grid
     grid = np.asarray(ax, dtype=object).reshape(2, n_columns)
     return grid[0, 0].figure, grid
