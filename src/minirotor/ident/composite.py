@@ -1,0 +1,183 @@
+"""COMPOSITE (sysid-method §4): one response from the estimates of several window lengths.
+
+CIFER chooses, at each frequency, the composite spectra (G_xx,c, G_yy,c, Re G_xy,c, Im G_xy,c) that
+minimise
+
+    J(ω) = Σ_i W_i [ ((G_xx,c - G_xx,i)/Ḡ_xx)² + ((G_yy,c - G_yy,i)/Ḡ_yy)²
+                     + ((Re G_xy,c - Re G_xy,i)/|Ḡ_xy|)² + ((Im G_xy,c - Im G_xy,i)/|Ḡ_xy|)²
+                     + 5 ((γ²_c - γ²_i)/γ̄²)² ],     γ²_c = |G_xy,c|²/(G_xx,c G_yy,c),
+
+with weights ``W_i = (ε_i/ε_min)^-4`` from each window's random error and reference values
+``Ḡ = Σ W_i² G_i / Σ W_i²`` (the form of pyAircraftIden ``CompositeWindow.py``; constants [U]).
+Deviation, documented as §4 advises: the real and imaginary cross-spectrum terms are normalised by
+|Ḡ_xy| instead of Re Ḡ_xy and Im Ḡ_xy, which vanish at phases of 0°, ±90°, 180°.
+
+The minimisation is a 4-unknown nonlinear least-squares problem per frequency and pair.  Here all of
+them are solved together: damped Gauss–Newton steps whose 4×4 normal equations are assembled and
+solved as one batched ``numpy.linalg.solve`` over every (pair, frequency), with step halving where
+the cost does not fall.  There is no Python loop over frequencies or pairs, and no optimiser call per
+point.  Windows are used only above their lowest usable frequency (2 cycles in the window).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._typing import ComplexArray, FloatArray, readonly
+
+__all__ = ["CompositeSpectra", "composite", "WEIGHT_POWER", "COHERENCE_WEIGHT"]
+
+WEIGHT_POWER = 4.0
+"""Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in sysid-method §4)."""
+COHERENCE_WEIGHT = 5.0
+"""Relative weight of the coherence term in J (sysid-method §4 step 4)."""
+_MAX_ITER = 60
+_TOL = 1e-12
+
+
+@dataclass(frozen=True, slots=True)
+class CompositeSpectra:
+    """Composite spectra, response, coherence and random error, shaped like one window's input."""
+
+    H: ComplexArray
+    Gxx: FloatArray
+    Gyy: FloatArray
+    Gxy: ComplexArray
+    coherence: FloatArray
+    random_error: FloatArray
+    weights: FloatArray
+    """W_i per window (n_windows, ..., n_ω), zero where a window is not used."""
+    iterations: int
+
+
+def _cost(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    gxx, gyy, re, im, g2, sx, sy, sr, sg = data
+    a, b, c, d = theta
+    g2c = (c * c + d * d) / (a * b)
+    r = (
+        ((a - gxx) / sx) ** 2 + ((b - gyy) / sy) ** 2 + ((c - re) / sr) ** 2 + ((d - im) / sr) ** 2
+        + COHERENCE_WEIGHT * ((g2c - g2) / sg) ** 2
+    )
+    return np.sum(w * r, axis=0), g2c
+
+
+def composite(
+    Gxx: FloatArray,
+    Gyy: FloatArray,
+    Gxy: ComplexArray,
+    coherence: FloatArray,
+    error: FloatArray,
+    usable: np.ndarray,
+    *,
+    c_epsilon: FloatArray,
+    n_dof: FloatArray,
+) -> CompositeSpectra:
+    """Merge per-window spectra into the composite of sysid-method §4, for all pairs and ω at once.
+
+    Parameters
+    ----------
+    Gxx, Gyy : FloatArray
+        Input and output auto-spectra per window, shape (n_windows, ..., n_ω) (conditioned ones for
+        MISO responses).
+    Gxy : ComplexArray
+        Cross-spectra, same shape.
+    coherence : FloatArray
+        (Partial) coherence γ² per window, same shape.
+    error : FloatArray
+        Random error ε_i per window (fraction), same shape.
+    usable : numpy.ndarray
+        Boolean (n_windows, n_ω) or broadcastable: where window i may enter the composite.  Every ω
+        must have at least one usable window.
+    c_epsilon : FloatArray
+        Overlap constant C_ε of each window (n_windows,).
+    n_dof : FloatArray
+        Degrees of freedom ``n_d - q`` of each window (n_windows,).
+
+    Returns
+    -------
+    CompositeSpectra
+        With ``H = G_xy,c/G_xx,c``, the composite coherence γ²_c and the random error of the window
+        that dominates the weights at each point, evaluated with γ²_c:
+        ε_c = C_ε √(1-γ²_c)/(|γ_c| √(2 (n_d - q))) of that window (a choice; [U] in §4).
+    """
+    gxx = np.asarray(Gxx, dtype=float)
+    gyy = np.asarray(Gyy, dtype=float)
+    gxy = np.asarray(Gxy, dtype=complex)
+    g2 = np.asarray(coherence, dtype=float)
+    use = np.broadcast_to(np.asarray(usable, dtype=bool), gxx.shape)
+    if not np.all(np.any(use, axis=0)):
+        raise ValueError("composite: some frequencies have no usable window")
+    eps = np.where(use, np.nan_to_num(np.asarray(error, dtype=float), nan=np.inf), np.inf)
+    # where every usable window has zero coherence (ε = ∞), weigh the usable windows equally
+    eps = np.where(np.all(~np.isfinite(eps), axis=0) & use, 1.0, eps)
+    eps_min = np.min(eps, axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.where(np.isfinite(eps), (eps / eps_min) ** -WEIGHT_POWER, 0.0)
+    w2 = w**2
+    w2sum = np.sum(w2, axis=0)
+    ref_xx = np.sum(w2 * gxx, axis=0) / w2sum
+    ref_yy = np.sum(w2 * gyy, axis=0) / w2sum
+    ref_xy = np.sum(w2 * gxy, axis=0) / w2sum
+    ref_g2 = np.abs(ref_xy) ** 2 / (ref_xx * ref_yy)
+    tiny = np.finfo(float).tiny
+    sr = np.maximum(np.abs(ref_xy), tiny)
+    sg = np.maximum(ref_g2, 1e-6)
+    data = (gxx, gyy, gxy.real, gxy.imag, g2, ref_xx, ref_yy, sr, sg)
+    theta = np.stack([ref_xx, ref_yy, ref_xy.real, ref_xy.imag])  # start at the reference values
+    wsum = np.sum(w, axis=0)
+    cost, g2c = _cost(theta, data, w)
+    iterations = 0
+    scales = np.stack([ref_xx, ref_yy, sr, sr])
+    for iterations in range(1, _MAX_ITER + 1):  # noqa: B007 - loop over iterations, not frequencies
+        a, b, c, d = theta
+        grad_g = np.stack([-g2c / a, -g2c / b, 2 * c / (a * b), 2 * d / (a * b)])  # ∂γ²_c/∂θ
+        res_g = np.sum(w * (g2c - g2), axis=0)
+        lin = np.stack([
+            np.sum(w * (a - gxx), axis=0), np.sum(w * (b - gyy), axis=0),
+            np.sum(w * (c - gxy.real), axis=0), np.sum(w * (d - gxy.imag), axis=0),
+        ]) / scales**2
+        grad = lin + COHERENCE_WEIGHT * res_g * grad_g / sg**2
+        normal = (COHERENCE_WEIGHT * wsum / sg**2)[..., None, None] * np.einsum("i...,j...->...ij", grad_g, grad_g)
+        diag = wsum[..., None] / np.moveaxis(scales, 0, -1) ** 2
+        normal = normal + diag[..., None, :] * np.eye(4)
+        step = -np.moveaxis(np.linalg.solve(normal, np.moveaxis(grad, 0, -1)[..., None])[..., 0], -1, 0)
+        alpha = np.ones_like(cost)
+        accepted = np.zeros(cost.shape, dtype=bool)
+        new_theta, new_cost, new_g2c = theta, cost, g2c
+        for _ in range(30):  # step halving where the cost does not fall
+            trial = theta + alpha * step
+            ok_sign = (trial[0] > 0) & (trial[1] > 0)
+            safe = np.where(ok_sign, trial, theta)
+            t_cost, t_g2c = _cost(safe, data, w)
+            good = ok_sign & (t_cost <= cost) & ~accepted
+            new_theta = np.where(good, trial, new_theta)
+            new_cost = np.where(good, t_cost, new_cost)
+            new_g2c = np.where(good, t_g2c, new_g2c)
+            accepted |= good
+            if np.all(accepted):
+                break
+            alpha = np.where(accepted, alpha, alpha / 2)
+        change = np.max(np.abs(new_theta - theta) / scales)
+        theta, cost, g2c = new_theta, new_cost, new_g2c
+        if change < _TOL:
+            break
+    a, b, c, d = theta
+    gxy_c = c + 1j * d
+    g2c = np.clip(g2c, 0.0, 1.0)
+    best = np.argmin(eps, axis=0)
+    c_eps = np.asarray(c_epsilon, dtype=float)[best]
+    dof = np.asarray(n_dof, dtype=float)[best]
+    with np.errstate(divide="ignore"):
+        err = c_eps * np.sqrt(1.0 - g2c) / (np.sqrt(g2c) * np.sqrt(2.0 * dof))
+    return CompositeSpectra(
+        H=readonly(gxy_c / a),
+        Gxx=readonly(a),
+        Gyy=readonly(b),
+        Gxy=readonly(gxy_c),
+        coherence=readonly(g2c),
+        random_error=readonly(err),
+        weights=readonly(w),
+        iterations=int(iterations),
+    )

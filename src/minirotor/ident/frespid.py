@@ -1,0 +1,256 @@
+"""The frequency-response pipeline: FRESPID → MISOSA → COMPOSITE (sysid-method §0–4).
+
+``estimate_frequency_responses(records, inputs, outputs)`` detrends each record, forms the spectral
+matrix of every channel for each window length in one segmentation pass per window
+(:func:`~minirotor.ident.spectra.spectral_matrix`), conditions every output on all inputs per window
+(:func:`~minirotor.ident.conditioning.condition`), and merges the windows
+(:func:`~minirotor.ident.composite.composite`).
+
+Bookkeeping (sysid-method §0, Tischler & Remple §13.5): for n_c controls, n_o outputs, n_w windows
+and n_a records (one per axis) the database holds n_a·n_w·(n_c n_o + n_c(n_c-1)/2) SISO responses
+(each record's own spectra: control→output and control→control), n_w·n_c n_o conditioned (MISO)
+responses over the pooled records, and n_c n_o composites: 840/180/36 for 4 records, 4 controls,
+9 outputs and 5 windows.  :attr:`SpectralDatabase.counts` reports them.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from ..errors import EstimationError, RecordError, WindowWarning
+from ..flight.record import UNIFORM_RTOL, FlightRecord
+from .composite import WEIGHT_POWER, composite
+from .conditioning import ConditionedSpectra, condition
+from .response import FrequencyResponse
+from .spectra import SpectralMatrix, coherence_of, log_omega, random_error, spectral_matrix
+from .windows import OVERLAP, check_windows, choose_windows, lowest_frequency
+
+__all__ = ["SpectralDatabase", "spectral_database", "estimate_frequency_responses", "DEFAULT_BAND", "N_OMEGA"]
+
+DEFAULT_BAND = (0.3, 40.0)
+"""Default band [rad/s]: about 0.05–6 Hz, the handling-qualities range of sysid-method §1 widened."""
+N_OMEGA = 200
+"""Default number of log-spaced frequencies."""
+
+Conditioning = Literal["miso", "siso"]
+
+
+@dataclass(frozen=True, slots=True)
+class SpectralDatabase:
+    """Per-window spectra and conditioned spectra of one flight test: everything COMPOSITE needs."""
+
+    spectra: tuple[SpectralMatrix, ...]
+    conditioned: tuple[ConditionedSpectra, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    records: tuple[str, ...]
+    overlap: float
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Frequencies [rad/s]."""
+        return self.spectra[0].omega
+
+    @property
+    def windows(self) -> tuple[float, ...]:
+        """Window lengths [s]."""
+        return tuple(s.window for s in self.spectra)
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Responses in the database: ``siso``, ``miso``, ``composite`` (sysid-method §0, test 10)."""
+        n_c, n_o, n_w, n_a = len(self.inputs), len(self.outputs), len(self.spectra), len(self.records)
+        return {"siso": n_a * n_w * (n_c * n_o + n_c * (n_c - 1) // 2), "miso": n_w * n_c * n_o,
+                "composite": n_c * n_o}
+
+    def siso(self, k: int, record: int | None = None) -> FrequencyResponse:
+        """Ordinary (unconditioned) H1 responses of window ``k``, pooled or of one record."""
+        s = self.spectra[k]
+        G = s.G if record is None else s.record_G[record]
+        ii, oo = s.index(self.inputs), s.index(self.outputs)
+        g2 = coherence_of(G)[np.ix_(oo, ii)]
+        gxx = np.real(np.einsum("iik->ik", G))[ii]
+        H = G[np.ix_(ii, oo)].transpose(1, 0, 2) / gxx[None, :, :]
+        n_d = s.n_independent if record is None else s.n_independent * s.n_segments[record] / sum(s.n_segments)
+        err = random_error(g2, n_d, s.c_epsilon)
+        return FrequencyResponse(s.omega, H, np.clip(g2, 0, 1), err, self.outputs, self.inputs, "window-siso",
+                                 {"window": s.window, "record": record})
+
+    def miso(self, k: int) -> FrequencyResponse:
+        """Conditioned responses of window ``k`` with partial coherence and conditioned random error."""
+        s, c = self.spectra[k], self.conditioned[k]
+        err = random_error(c.coherence, s.n_independent, s.c_epsilon, c.n_conditioning)
+        return FrequencyResponse(s.omega, c.H, c.coherence, err, self.outputs, self.inputs, "window-conditioned",
+                                 {"window": s.window})
+
+
+def _prepare(records: FlightRecord | Sequence[FlightRecord], channels: Sequence[str],
+             inputs: Sequence[str]) -> tuple[list[np.ndarray], float, list[str]]:
+    recs = [records] if isinstance(records, FlightRecord) else list(records)
+    if not recs:
+        raise EstimationError("no flight records given")
+    dt = recs[0].dt
+    for r in recs[1:]:
+        if abs(r.dt - dt) > UNIFORM_RTOL * dt:
+            raise RecordError(f"record {r.name!r} has dt={r.dt!r} s; the first has {dt!r} s: resample first")
+    data = [r.detrend("linear").matrix(channels) for r in recs]
+    joined = np.concatenate(data, axis=1)
+    for i, name in enumerate(inputs):
+        raw = np.concatenate([r[name] for r in recs])
+        if np.sqrt(np.mean(joined[i] ** 2)) <= 1e-12 * max(1.0, float(np.max(np.abs(raw)))):
+            raise EstimationError(
+                f"input {name!r} has no excitation: after detrending it is constant in every record "
+                f"({', '.join(r.name or '(unnamed)' for r in recs)})"
+            )
+    return data, dt, [r.name for r in recs]
+
+
+def spectral_database(
+    records: FlightRecord | Sequence[FlightRecord],
+    inputs: Sequence[str],
+    outputs: Sequence[str],
+    *,
+    windows: Sequence[float] | None = None,
+    band: tuple[float, float] = DEFAULT_BAND,
+    omega: np.ndarray | None = None,
+    n_omega: int = N_OMEGA,
+    overlap: float = OVERLAP,
+) -> SpectralDatabase:
+    """Spectra of every window and their multi-input conditioning (FRESPID + MISOSA).
+
+    Parameters are those of :func:`estimate_frequency_responses`.
+    """
+    inputs, outputs = tuple(inputs), tuple(outputs)
+    if not inputs or not outputs:
+        raise EstimationError(f"need at least one input and one output, got {inputs=} {outputs=}")
+    both = set(inputs) & set(outputs)
+    if both or len(set(inputs)) < len(inputs) or len(set(outputs)) < len(outputs):
+        raise EstimationError(f"inputs {inputs} and outputs {outputs} must be distinct names")
+    omega = log_omega(band[0], band[1], n_omega) if omega is None else np.asarray(omega, dtype=float)
+    channels = inputs + outputs
+    data, dt, names = _prepare(records, channels, inputs)
+    durations = [d.shape[1] * dt for d in data]
+    windows = choose_windows(durations, float(omega[-1])) if windows is None else tuple(float(w) for w in windows)
+    check_windows(windows, durations)
+    nyquist = np.pi / dt
+    if omega[-1] >= nyquist:
+        raise EstimationError(f"band top {omega[-1]:.4g} rad/s is at or above the Nyquist frequency {nyquist:.4g} rad/s")
+    spectra = tuple(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap) for w in sorted(windows))
+    conditioned = tuple(condition(s, inputs, outputs) for s in spectra)
+    return SpectralDatabase(spectra, conditioned, inputs, outputs, tuple(names), overlap)
+
+
+def estimate_frequency_responses(
+    records: FlightRecord | Sequence[FlightRecord],
+    inputs: Sequence[str],
+    outputs: Sequence[str],
+    *,
+    windows: Sequence[float] | None = None,
+    band: tuple[float, float] = DEFAULT_BAND,
+    omega: np.ndarray | None = None,
+    n_omega: int = N_OMEGA,
+    overlap: float = OVERLAP,
+    conditioning: Conditioning = "miso",
+) -> FrequencyResponse:
+    """Composite, conditioned frequency responses of ``outputs`` to ``inputs`` from flight records.
+
+    Parameters
+    ----------
+    records : FlightRecord or Sequence[FlightRecord]
+        The manoeuvres (e.g. 2–3 sweeps per axis, all axes), each on a uniform time base with the same
+        sample interval.  Each is detrended (linear); segments never straddle two records.
+    inputs, outputs : Sequence[str]
+        Signal names of the controls and of the responses.
+    windows : Sequence[float], optional
+        Window lengths [s]; by default five chosen by the guidelines of sysid-method §2
+        (:func:`~minirotor.ident.windows.choose_windows`).
+    band : tuple[float, float]
+        Frequency band [rad/s] of the log-spaced grid (ignored when ``omega`` is given).
+    omega : numpy.ndarray, optional
+        Explicit frequency grid [rad/s].
+    n_omega : int
+        Number of log-spaced frequencies.
+    overlap : float
+        Segment overlap (0.8, the CIFER default).
+    conditioning : {"miso", "siso"}
+        ``"miso"`` conditions each output on all inputs (H = G_xx⁻¹G_xy, partial coherence);
+        ``"siso"`` uses ordinary single-input spectra (biased when the inputs are correlated).
+
+    Returns
+    -------
+    FrequencyResponse
+        Composite H, (partial) coherence γ² and random error, method ``"composite-conditioned"`` or
+        ``"composite-siso"``, provenance with windows, segments, C_ε and the bookkeeping counts.
+
+    Raises
+    ------
+    EstimationError
+        Window longer than a record, an input without excitation, singular inputs, bad band.
+    RecordError
+        A missing signal, or records of different sample intervals.
+
+    Warns
+    -----
+    WindowWarning
+        Where the band reaches below the lowest usable frequency (2 cycles) of the longest window,
+        or a window fits fewer than 5 times in the data.
+    PoorConditioningWarning
+        When an input is too correlated with the others to separate.
+    """
+    if conditioning not in ("miso", "siso"):
+        raise EstimationError(f"conditioning={conditioning!r}; expected 'miso' or 'siso'")
+    db = spectral_database(records, inputs, outputs, windows=windows, band=band, omega=omega, n_omega=n_omega,
+                           overlap=overlap)
+    w = db.omega
+    lows = np.array([lowest_frequency(s.window) for s in db.spectra])
+    usable = w[None, :] >= lows[:, None]
+    uncovered = ~np.any(usable, axis=0)
+    if np.any(uncovered):
+        warnings.warn(
+            f"below {lows.min():.3g} rad/s (2 cycles of the longest window, {db.windows[-1]:.3g} s) only the "
+            f"longest window is used, with low-frequency bias: {int(uncovered.sum())} of {w.size} points",
+            WindowWarning,
+            stacklevel=2,
+        )
+        usable[-1] |= uncovered
+    if conditioning == "miso":
+        q = db.conditioned[0].n_conditioning
+        gxx = np.stack([c.Gxx for c in db.conditioned])
+        gyy = np.stack([c.Gyy for c in db.conditioned])
+        gxy = np.stack([c.Gxy for c in db.conditioned])
+        g2 = np.stack([c.coherence for c in db.conditioned])
+    else:
+        q = 0
+        parts = []
+        for s in db.spectra:
+            ii, oo = s.index(db.inputs), s.index(db.outputs)
+            auto = np.real(np.einsum("iik->ik", s.G))
+            parts.append((np.broadcast_to(auto[ii][None], (len(oo), len(ii), w.size)),
+                          np.broadcast_to(auto[oo][:, None], (len(oo), len(ii), w.size)),
+                          s.G[np.ix_(ii, oo)].transpose(1, 0, 2)))
+        gxx, gyy, gxy = (np.stack(p) for p in zip(*parts, strict=True))
+        g2 = np.clip(np.abs(gxy) ** 2 / (gxx * gyy), 0.0, 1.0)
+    c_eps = np.array([s.c_epsilon for s in db.spectra])
+    n_dof = np.array([s.n_independent - q for s in db.spectra])
+    err = np.stack([random_error(g2[k], db.spectra[k].n_independent, c_eps[k], q) for k in range(len(db.spectra))])
+    comp = composite(gxx, gyy, gxy, g2, err, usable[:, None, None, :], c_epsilon=c_eps, n_dof=n_dof)
+    provenance = {
+        "records": list(db.records),
+        "windows": list(db.windows),
+        "overlap": overlap,
+        "taper": "hann",
+        "c_epsilon": c_eps.tolist(),
+        "segments": [list(s.n_segments) for s in db.spectra],
+        "independent_windows": [s.n_independent for s in db.spectra],
+        "conditioning": conditioning,
+        "composite": f"cifer-spectral (W=(eps/eps_min)^-{WEIGHT_POWER:g}, Gxy normalised by |Gxy|)",
+        "composite_iterations": comp.iterations,
+        "counts": db.counts,
+    }
+    method = "composite-conditioned" if conditioning == "miso" else "composite-siso"
+    return FrequencyResponse(w, comp.H, comp.coherence, comp.random_error, db.outputs, db.inputs, method, provenance)

@@ -1,0 +1,263 @@
+"""Auto and cross spectra of every channel from one segmentation pass (FRESPID, sysid-method §2).
+
+For a window of N samples the records are cut into Hann-tapered segments overlapping by 80 %, each
+segment is Fourier transformed at the frequencies ω_k of an arbitrary (usually log-spaced) grid,
+
+    X(ω) = Δt Σ_n w[n] x[n] e^{-jωnΔt}                              (§2 step 3)
+
+and the one-sided densities are averaged over the segments of all records,
+
+    G_xy(ω) = 2/(U T_win) · mean_segments( X*(ω) Y(ω) ),   U = (1/N) Σ w²  (§2 steps 4–5).
+
+The transform is the chirp-z transform's sum evaluated directly: one BLAS product of the segment
+matrix with the tapered Fourier kernel ``Δt w[n] e^{-jω_k nΔt}`` (N × n_ω).  For the 100–300 points
+of a log-spaced grid this is exact at every ω_k and faster than a CZT (whose contour must be
+equally spaced, so a log grid would need one CZT per point band); :func:`zoom_transform` computes
+the same sum with ``scipy.signal.ZoomFFT`` on an equally spaced grid, and the tests check that both
+agree.  All channels and segments go through the product at once; the full spectral matrix
+G (n_ch × n_ch × n_ω) comes out of the same pass, so every SISO, MISO and composite quantity is
+derived from it without touching the time histories again.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.signal
+
+from .._typing import ComplexArray, FloatArray, readonly
+from ..errors import EstimationError
+from .windows import OVERLAP, hann, overlap_error_factor, segment_starts, window_power
+
+__all__ = [
+    "SpectralMatrix",
+    "log_omega",
+    "fourier_kernel",
+    "zoom_transform",
+    "spectral_matrix",
+    "coherence_of",
+    "random_error",
+    "coherence_random_error",
+]
+
+_BLOCK_VALUES = 1 << 21
+"""Segment samples transformed per BLAS call (bounds peak memory to a few tens of MB)."""
+
+
+def log_omega(omega_min: float, omega_max: float, num: int = 200) -> FloatArray:
+    """Log-spaced frequency grid [rad/s] from ``omega_min`` to ``omega_max`` inclusive."""
+    if not 0 < omega_min < omega_max:
+        raise EstimationError(f"band ({omega_min}, {omega_max}) rad/s must satisfy 0 < min < max")
+    if num < 2:
+        raise EstimationError(f"{num=} frequency points; need at least 2")
+    return np.geomspace(omega_min, omega_max, num)
+
+
+@dataclass(frozen=True, slots=True)
+class SpectralMatrix:
+    """One window length's auto and cross spectra of every channel, averaged over all segments.
+
+    Attributes
+    ----------
+    omega : FloatArray
+        Frequencies (n_ω,) [rad/s].
+    G : ComplexArray
+        Spectral matrix (n_ch, n_ch, n_ω), ``G[i, j] = G_{x_i x_j}`` = 2/(U T_win)·mean(X_i* X_j)
+        [unit_i·unit_j/Hz], one-sided.  Hermitian in (i, j).
+    record_G : ComplexArray
+        The same per record (n_records, n_ch, n_ch, n_ω); ``G`` is their segment-weighted mean.
+    channels : tuple[str, ...]
+        Channel names, in the order of G's first two axes.
+    window : float
+        Window length ``T_win = N Δt`` [s].
+    n_samples : int
+        Samples per window, N.
+    n_segments : tuple[int, ...]
+        Segments per record (n_r of §2 step 1).
+    n_independent : float
+        Independent windows ``n_d = T_rec/T_win`` over all records (§2 step 7).
+    c_epsilon : float
+        Overlap constant C_ε of the random error (:func:`~minirotor.ident.windows.overlap_error_factor`).
+    """
+
+    omega: FloatArray
+    G: ComplexArray
+    record_G: ComplexArray
+    channels: tuple[str, ...]
+    window: float
+    n_samples: int
+    n_segments: tuple[int, ...]
+    n_independent: float
+    c_epsilon: float
+
+    def index(self, names: Sequence[str]) -> list[int]:
+        """Positions of ``names`` among the channels (raises naming a missing one)."""
+        missing = [n for n in names if n not in self.channels]
+        if missing:
+            raise EstimationError(f"channels {missing} are not in the spectra; have {list(self.channels)}")
+        return [self.channels.index(n) for n in names]
+
+    def coherence(self) -> FloatArray:
+        """Ordinary coherence γ²_ij = |G_ij|²/(G_ii G_jj) of every channel pair (n_ch, n_ch, n_ω)."""
+        return coherence_of(self.G)
+
+
+def coherence_of(G: ComplexArray) -> FloatArray:
+    """Ordinary coherence γ² = |G_ij|²/(G_ii G_jj) of a spectral matrix (n, n, n_ω) (§2 step 6)."""
+    auto = np.real(np.einsum("iik->ik", G))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.abs(G) ** 2 / (auto[:, None, :] * auto[None, :, :])
+
+
+def fourier_kernel(n_window: int, dt: float, omega: FloatArray) -> FloatArray:
+    """Tapered Fourier kernel as a real matrix ``[Δt w cos(ωnΔt) | Δt w sin(ωnΔt)]`` (N, 2 n_ω).
+
+    ``segments @ kernel`` gives ``[Re X, -Im X]`` of §2 step 3 for every segment and frequency.
+    """
+    taper = hann(n_window) * dt
+    phase = np.outer(np.arange(n_window) * dt, omega)
+    return np.concatenate([taper[:, None] * np.cos(phase), taper[:, None] * np.sin(phase)], axis=1)
+
+
+def zoom_transform(segments: FloatArray, dt: float, omega_first: float, omega_last: float, num: int) -> ComplexArray:
+    """Tapered transform X(ω) on an equally spaced grid by ``scipy.signal.ZoomFFT`` (chirp-z).
+
+    Parameters
+    ----------
+    segments : FloatArray
+        Segments (..., N) [any unit].
+    dt : float
+        Sample interval [s].
+    omega_first, omega_last : float
+        First and last frequency [rad/s] (both included).
+    num : int
+        Number of frequencies.
+
+    Returns
+    -------
+    ComplexArray
+        X (..., num), equal to ``segments @ fourier_kernel`` (as complex) at those frequencies.
+    """
+    n_window = segments.shape[-1]
+    fs = 1.0 / dt
+    zoom = scipy.signal.ZoomFFT(
+        n_window, [omega_first / (2 * math.pi), omega_last / (2 * math.pi)], num, fs=fs, endpoint=True
+    )
+    return dt * zoom(segments * hann(n_window))
+
+
+def spectral_matrix(
+    records: Sequence[FloatArray],
+    dt: float,
+    window: float,
+    omega: FloatArray,
+    *,
+    channels: Sequence[str],
+    overlap: float = OVERLAP,
+) -> SpectralMatrix:
+    """Auto and cross spectra of all channels for one window length, from one segmentation pass.
+
+    Parameters
+    ----------
+    records : Sequence[FloatArray]
+        One array (n_ch, n_samples) per record, channels in the order of ``channels``, already
+        detrended.  Segments never straddle two records (no join enters the spectra).
+    dt : float
+        Sample interval [s], common to all records.
+    window : float
+        Window length [s]; rounded to ``N = round(window/dt)`` samples.
+    omega : FloatArray
+        Frequencies [rad/s] (any spacing).
+    channels : Sequence[str]
+        Channel names.
+    overlap : float
+        Overlap fraction r of consecutive segments (0.8, the CIFER default).
+
+    Returns
+    -------
+    SpectralMatrix
+
+    Raises
+    ------
+    EstimationError
+        If the window is longer than a record or the channel count does not match.
+    """
+    omega = np.asarray(omega, dtype=float)
+    n_window = round(window / dt)
+    kernel = fourier_kernel(n_window, dt, omega)
+    scale = 2.0 / (window_power(hann(n_window)) * n_window * dt)  # 2/(U T_win), §2 step 4
+    n_ch = len(channels)
+    n_w = omega.size
+    record_G = np.empty((len(records), n_ch, n_ch, n_w), dtype=complex)
+    counts: list[int] = []
+    total = 0
+    for r, data in enumerate(records):
+        data = np.ascontiguousarray(data, dtype=float)
+        if data.ndim != 2 or data.shape[0] != n_ch:
+            raise EstimationError(f"record {r} has shape {data.shape}; expected ({n_ch}, n_samples)")
+        if n_window > data.shape[1]:
+            raise EstimationError(
+                f"window {window:.6g} s ({n_window} samples) is longer than record {r} "
+                f"({data.shape[1] * dt:.6g} s, {data.shape[1]} samples)"
+            )
+        starts = segment_starts(data.shape[1], n_window, overlap)
+        view = np.lib.stride_tricks.sliding_window_view(data, n_window, axis=1)  # (n_ch, n_pos, N)
+        acc = np.zeros((n_w, n_ch, n_ch), dtype=complex)
+        block = max(1, _BLOCK_VALUES // (n_window * n_ch))
+        for b in range(0, starts.size, block):
+            seg = view[:, starts[b:b + block], :]  # (n_ch, n_seg, N), a copy
+            prod = seg.reshape(-1, n_window) @ kernel  # one BLAS call for all channels and segments
+            x = (prod[:, :n_w] - 1j * prod[:, n_w:]).reshape(n_ch, -1, n_w)
+            xk = np.transpose(x, (2, 0, 1))  # (n_w, n_ch, n_seg)
+            acc += np.conj(xk) @ np.transpose(xk, (0, 2, 1))  # Σ_s X_i* X_j
+        record_G[r] = np.transpose(acc, (1, 2, 0)) * (scale / starts.size)
+        counts.append(int(starts.size))
+        total += data.shape[1]
+    weights = np.asarray(counts, dtype=float) / sum(counts)
+    G = np.tensordot(weights, record_G, axes=1)
+    t_win = n_window * dt
+    return SpectralMatrix(
+        omega=readonly(omega),
+        G=readonly(G),
+        record_G=readonly(record_G),
+        channels=tuple(channels),
+        window=float(t_win),
+        n_samples=int(n_window),
+        n_segments=tuple(counts),
+        n_independent=float(total * dt / t_win),
+        c_epsilon=overlap_error_factor(n_window, overlap),
+    )
+
+
+def random_error(
+    coherence: FloatArray, n_independent: float, c_epsilon: float, n_conditioning: int = 0
+) -> FloatArray:
+    """Normalised random error of |H| (fraction) and of ∠H [rad] (sysid-method §2 step 7).
+
+    ``ε_r = C_ε √(1-γ²) / (|γ| √(2 (n_d - q)))``, with |γ| = √γ², n_d the independent windows and q
+    the number of conditioning inputs (§3, Bendat & Piersol).
+
+    Examples
+    --------
+    >>> round(float(random_error(0.6, 5, 1.0)), 3)
+    0.258
+    """
+    dof = n_independent - n_conditioning
+    if dof <= 0:
+        raise EstimationError(
+            f"{n_independent=:.3g} independent windows leave no degrees of freedom after conditioning on "
+            f"{n_conditioning} inputs; use shorter windows or more data"
+        )
+    g2 = np.clip(np.asarray(coherence, dtype=float), 0.0, 1.0)
+    with np.errstate(divide="ignore"):
+        return c_epsilon * np.sqrt(1.0 - g2) / (np.sqrt(g2) * math.sqrt(2.0 * dof))
+
+
+def coherence_random_error(coherence: FloatArray, n_independent: float, n_conditioning: int = 0) -> FloatArray:
+    """Normalised random error of γ²: ``√2 (1-γ²)/(|γ| √(n_d - q))`` (sysid-method §2 step 7)."""
+    g2 = np.clip(np.asarray(coherence, dtype=float), 0.0, 1.0)
+    with np.errstate(divide="ignore"):
+        return math.sqrt(2.0) * (1.0 - g2) / (np.sqrt(g2) * math.sqrt(n_independent - n_conditioning))

@@ -1,0 +1,127 @@
+"""The FRESPID → MISOSA → COMPOSITE pipeline (sysid-method §11 tests 2 and 10, bad records)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from minirotor.errors import EstimationError, RecordError, WindowWarning
+from minirotor.flight.record import FlightRecord
+from minirotor.ident.frespid import estimate_frequency_responses, spectral_database
+from minirotor.ident.windows import choose_windows
+
+FS = 100.0
+WN, ZETA, TAU = 6.0, 0.3, 0.05
+WINDOWS = (10.0, 20.0, 30.0, 45.0, 60.0)
+
+
+def _plant(omega):
+    s = 1j * omega
+    return WN**2 / (s**2 + 2 * ZETA * WN * s + WN**2) * np.exp(-s * TAU)
+
+
+@pytest.fixture(scope="module")
+def sweep_record():
+    """§11 test 2: ω_n = 6 rad/s, ζ = 0.3, 0.05 s delay, 270 s log sweep 0.05–3 Hz, 2 % output noise."""
+    rng = np.random.default_rng(7)
+    t = np.arange(int(270 * FS)) / FS
+    x = scipy.signal.chirp(t, 0.05, t[-1], 3.0, method="logarithmic")
+    y = scipy.signal.lsim(([WN**2], [1, 2 * ZETA * WN, WN**2]), x, t)[1]
+    lag = round(TAU * FS)
+    y = np.concatenate([np.zeros(lag), y[:-lag]])
+    y = y + 0.02 * np.std(y) * rng.standard_normal(y.size)
+    return FlightRecord(t, {"x": x, "y": y}, {"x": "1", "y": "1"}, name="sweep")
+
+
+def test_composite_matches_the_known_plant_and_removes_short_window_bias(sweep_record):
+    band = (0.5, 15.0)  # inside the sweep (0.31–18.8 rad/s)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WindowWarning)  # 60 s fits 4.5 times in 270 s (guideline 5)
+        fr = estimate_frequency_responses(sweep_record, ["x"], ["y"], windows=WINDOWS, band=band)
+        db = spectral_database(sweep_record, ["x"], ["y"], windows=WINDOWS, band=band)
+    exact = _plant(fr.omega)
+    H, g2 = fr.pair("y", "x")
+    good = g2 >= 0.6
+    assert good.mean() > 0.95
+    err_db = 20 * np.log10(np.abs(H / exact))
+    err_deg = np.degrees(np.angle(H / exact))
+    assert np.max(np.abs(err_db[good])) < 0.5  # §11 test 2 tolerance
+    assert np.max(np.abs(err_deg[good])) < 3.0
+    # the 10 s window is biased low at the resonance (§2: -0.33 dB measured), the composite is not
+    k = np.argmin(np.abs(fr.omega - WN))
+    short, g2_short = db.siso(0).pair("y", "x")
+    bias_short = 20 * np.log10(np.abs(short[k] / exact[k]))
+    assert -0.45 < bias_short < -0.2
+    assert g2_short[k] == pytest.approx(0.953, abs=0.01)  # §2: γ² at the peak 0.953 (10 s)
+    assert abs(err_db[k]) < 0.1
+    assert fr.method == "composite-conditioned"
+    assert fr.provenance["windows"] == list(WINDOWS)
+
+
+def test_bookkeeping_counts_840_180_36():
+    """§0 / §11 test 10: 4 records (one per axis), 4 controls, 9 outputs, 5 windows."""
+    rng = np.random.default_rng(3)
+    t = np.arange(6000) / FS
+    inputs = ("lat", "lon", "ped", "col")
+    outputs = ("u", "v", "w", "p", "q", "r", "phi", "theta", "az")
+    records = []
+    for axis in range(4):
+        sig = {n: 0.1 * rng.standard_normal(t.size) * (1.0 if i == axis else 0.3) for i, n in enumerate(inputs)}
+        for j, o in enumerate(outputs):
+            sig[o] = sig[inputs[j % 4]] + 0.02 * rng.standard_normal(t.size)
+        records.append(FlightRecord(t, sig, name=f"sweep_{inputs[axis]}"))
+    fr = estimate_frequency_responses(records, inputs, outputs, windows=(2, 4, 6, 8, 10), band=(4.0, 60.0),
+                                      n_omega=40)
+    assert fr.provenance["counts"] == {"siso": 840, "miso": 180, "composite": 36}
+    assert fr.H.shape == (9, 4, 40)
+    # y = x_k + noise with independent inputs: the conditioned response is 1 to each own input, 0 else
+    expected = np.array([[1.0 if i == j % 4 else 0.0 for i in range(4)] for j in range(9)])
+    np.testing.assert_allclose(np.abs(fr.H).mean(axis=-1), expected, atol=0.08)
+
+
+def test_window_guidelines_choose_five_windows():
+    """§2: T_min = 20 cycles of ω_max, T_max = min(T_shortest/2, T_total/5), evenly spread."""
+    w = choose_windows([90.0, 90.0, 90.0], 12.566)
+    assert len(w) == 5
+    assert w[0] == pytest.approx(20 * 2 * np.pi / 12.566)
+    assert w[-1] == pytest.approx(45.0)
+    assert choose_windows([100.0], 20.0)[-1] == pytest.approx(20.0)
+    with pytest.raises(EstimationError, match="records too short"):
+        choose_windows([10.0], 1.0)
+
+
+def _record(n=3000, **overrides):
+    rng = np.random.default_rng(1)
+    t = np.arange(n) / FS
+    sig = {"lat": rng.standard_normal(n), "p": rng.standard_normal(n)}
+    sig.update(overrides)
+    return FlightRecord(t, sig)
+
+
+def test_bad_records_raise_errors_that_name_the_problem():
+    t = np.arange(3000) / FS
+    with pytest.raises(RecordError, match="'p' is not finite at sample 5"):
+        FlightRecord(t, {"p": np.where(np.arange(3000) == 5, np.nan, 1.0)})
+    with pytest.raises(RecordError, match="not strictly increasing"):
+        FlightRecord(t[::-1], {"p": np.zeros(3000)})
+    jitter = t.copy()
+    jitter[100:] += 0.003
+    with pytest.raises(RecordError, match="not uniformly sampled"):
+        FlightRecord(jitter, {"p": np.zeros(3000)})
+    with pytest.raises(EstimationError, match="window 40 s is longer than the shortest record"):
+        estimate_frequency_responses(_record(), ["lat"], ["p"], windows=[5, 40])
+    with pytest.raises(EstimationError, match="input 'lat' has no excitation"):
+        estimate_frequency_responses(_record(lat=np.full(3000, 0.2)), ["lat"], ["p"])
+    with pytest.raises(RecordError, match="signal 'q' is not in record"):
+        estimate_frequency_responses(_record(), ["lat"], ["q"])
+    with pytest.raises(EstimationError, match="Nyquist"):
+        estimate_frequency_responses(_record(), ["lat"], ["p"], band=(1.0, 400.0), windows=[5])
+
+
+def test_band_below_the_longest_window_warns(sweep_record):
+    with pytest.warns(WindowWarning, match="only the longest window"):
+        estimate_frequency_responses(sweep_record, ["x"], ["y"], windows=(10.0, 20.0), band=(0.2, 10.0),
+                                     n_omega=50)

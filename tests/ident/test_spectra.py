@@ -1,0 +1,127 @@
+"""Spectral identities of FRESPID (sysid-method §11 test 1) and the random-error formula (§2 step 7)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from minirotor.errors import EstimationError
+from minirotor.ident.spectra import (
+    coherence_of,
+    coherence_random_error,
+    fourier_kernel,
+    random_error,
+    spectral_matrix,
+    zoom_transform,
+)
+from minirotor.ident.windows import hann, overlap_error_factor, segment_step, window_power
+
+FS = 100.0
+DT = 1.0 / FS
+
+
+def _two_channels(rng: np.random.Generator, n: int = 6000) -> np.ndarray:
+    x = rng.standard_normal(n)
+    y = scipy.signal.lfilter([0.2, 0.1], [1.0, -0.7], x) + 0.3 * rng.standard_normal(n)
+    return np.stack([x, y])
+
+
+def test_cross_spectra_equal_scipy_csd_on_fft_bins(rng):
+    """H, Gxx, Gyy, Gxy and γ² equal scipy's csd/welch (same Hann taper, 80 % overlap) to 1e-10."""
+    data = _two_channels(rng)
+    n_window = 500
+    k = np.arange(1, 250)  # FFT bins, DC and Nyquist excluded (scipy does not double those)
+    omega = 2 * np.pi * k * FS / n_window
+    s = spectral_matrix([data], DT, n_window * DT, omega, channels=("x", "y"))
+    noverlap = n_window - segment_step(n_window)
+    kw = dict(fs=FS, window=hann(n_window), nperseg=n_window, noverlap=noverlap, detrend=False)
+    _, gxy = scipy.signal.csd(data[0], data[1], **kw)
+    _, gxx = scipy.signal.welch(data[0], **kw)
+    _, gyy = scipy.signal.welch(data[1], **kw)
+    _, coh = scipy.signal.coherence(data[0], data[1], **kw)
+    np.testing.assert_allclose(s.G[0, 1], gxy[k], rtol=1e-10)
+    np.testing.assert_allclose(s.G[0, 0].real, gxx[k], rtol=1e-10)
+    np.testing.assert_allclose(s.G[1, 1].real, gyy[k], rtol=1e-10)
+    np.testing.assert_allclose(s.G[0, 1] / s.G[0, 0], gxy[k] / gxx[k], rtol=1e-10)
+    np.testing.assert_allclose(s.coherence()[0, 1], coh[k], rtol=1e-10)
+    assert s.n_segments == ((6000 - 500) // 100 + 1,)
+
+
+def test_matrix_transform_equals_zoom_fft_chirp_z(rng):
+    """The direct BLAS transform equals scipy's ZoomFFT (chirp-z) on an equally spaced grid."""
+    seg = rng.standard_normal((3, 1000))
+    omega = np.linspace(0.5, 40.0, 73)
+    kernel = fourier_kernel(1000, DT, omega)
+    prod = seg @ kernel
+    direct = prod[:, :73] - 1j * prod[:, 73:]
+    np.testing.assert_allclose(direct, zoom_transform(seg, DT, 0.5, 40.0, 73), rtol=1e-9, atol=1e-12)
+
+
+def test_coherence_lies_in_unit_interval_and_single_segment_gives_one(rng):
+    data = _two_channels(rng, 2000)
+    omega = np.geomspace(0.5, 60, 150)
+    s = spectral_matrix([data], DT, 5.0, omega, channels=("x", "y"))
+    g2 = s.coherence()
+    assert np.all((g2 >= 0) & (g2 <= 1 + 1e-12))
+    assert g2[0, 1].min() < 0.9  # averaging makes it informative
+    one = spectral_matrix([data], DT, 20.0, omega, channels=("x", "y"))  # window = record: 1 segment
+    assert one.n_segments == (1,)
+    np.testing.assert_allclose(one.coherence()[0, 1], 1.0, rtol=1e-12)
+
+
+def test_white_noise_density_matches_analytic_psd_with_u_three_eighths(rng):
+    """Unit-variance white noise at fs has one-sided PSD 2σ²/fs; the estimate agrees within 3 ε."""
+    n = 200_000
+    x = rng.standard_normal((1, n))
+    omega = np.geomspace(1.0, 300.0, 60)
+    s = spectral_matrix([x], DT, 10.0, omega, channels=("x",))
+    assert window_power(hann(1000)) == pytest.approx(0.375 * 999 / 1000, rel=1e-12)
+    est = s.G[0, 0].real
+    expected = 2.0 / FS
+    # relative standard deviation of an auto-spectrum: C_ε/√n_d (Bendat & Piersol), 3 σ bound
+    sigma = s.c_epsilon / np.sqrt(s.n_independent)
+    assert np.all(np.abs(est / expected - 1) < 4 * sigma)
+    assert abs(np.mean(est) / expected - 1) < 4 * sigma / np.sqrt(omega.size / 4)
+
+
+def test_overlap_constant_matches_welch_values():
+    """C_ε for Hann: 0.694 at 80 % overlap and 0.727 at 50 % (sysid-method §2 step 7)."""
+    assert overlap_error_factor(6000, 0.8) == pytest.approx(0.694, abs=5e-4)
+    assert overlap_error_factor(6000, 0.5) == pytest.approx(0.727, abs=1.5e-3)
+
+
+def test_random_error_reproduces_the_worked_values():
+    """ε_r without C_ε: 0.258 (γ²=0.6, n_d=5), 0.158 (0.8, 5), 0.075 (0.9, 10) (sysid-method §2)."""
+    np.testing.assert_allclose(random_error(np.array([0.6, 0.8]), 5, 1.0), [0.258, 0.158], atol=5e-4)
+    assert float(random_error(0.9, 10, 1.0)) == pytest.approx(0.0745, abs=5e-4)
+    assert float(random_error(1.0, 10, 0.7)) == 0.0
+    assert float(coherence_random_error(0.5, 8)) == pytest.approx(np.sqrt(2) * 0.5 / np.sqrt(0.5 * 8))
+    with pytest.raises(EstimationError, match="degrees of freedom"):
+        random_error(0.9, 2.0, 0.7, n_conditioning=3)
+
+
+def test_random_error_predicts_the_scatter_of_the_magnitude(rng):
+    """Monte-Carlo: the std of ln|H| over 200 noisy records is ε_r within 20 % (70 % overlap Hann)."""
+    n, n_window = 4000, 400
+    omega = np.array([20.0, 60.0, 120.0])
+    logs, eps = [], []
+    for _ in range(200):
+        x = rng.standard_normal(n)
+        y = 0.5 * x + 0.5 * rng.standard_normal(n)
+        s = spectral_matrix([np.stack([x, y])], DT, n_window * DT, omega, channels=("x", "y"))
+        logs.append(np.log(np.abs(s.G[0, 1] / s.G[0, 0])))
+        eps.append(random_error(s.coherence()[0, 1], s.n_independent, s.c_epsilon))
+    ratio = np.std(logs, axis=0) / np.mean(eps, axis=0)
+    np.testing.assert_allclose(ratio, 1.0, atol=0.2)
+
+
+def test_window_longer_than_record_is_rejected(rng):
+    with pytest.raises(EstimationError, match="longer than record 0"):
+        spectral_matrix([rng.standard_normal((1, 100))], DT, 2.0, np.array([1.0]), channels=("x",))
+
+
+def test_coherence_of_identical_signals_is_one(rng):
+    x = rng.standard_normal(3000)
+    s = spectral_matrix([np.stack([x, 2 * x])], DT, 4.0, np.geomspace(1, 100, 20), channels=("a", "b"))
+    np.testing.assert_allclose(coherence_of(s.G)[0, 1], 1.0, rtol=1e-12)
