@@ -33,8 +33,9 @@ WEIGHT_POWER = 4.0
 """Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in sysid-method §4)."""
 COHERENCE_WEIGHT = 5.0
 """Relative weight of the coherence term in J (sysid-method §4 step 4)."""
-_MAX_ITER = 60
-_TOL = 1e-12
+_MAX_ITER = 50
+_MAX_HALVINGS = 12
+_TOL = 1e-10
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,6 +62,48 @@ def _cost(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray) -> tup
         + COHERENCE_WEIGHT * ((g2c - g2) / sg) ** 2
     )
     return np.sum(w * r, axis=0), g2c
+
+
+def _gauss_newton(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray) -> tuple[np.ndarray, int]:
+    """Minimise J at every point (columns) at once; only points not yet converged are iterated."""
+    theta = theta.copy()
+    active = np.arange(theta.shape[1])
+    iterations = 0
+    for iterations in range(1, _MAX_ITER + 1):  # noqa: B007 - a loop over iterations, not frequencies
+        th = theta[:, active]
+        dat = tuple(x[..., active] for x in data)
+        wa = w[:, active]
+        gxx, gyy, re, im, g2, sx, sy, sr, sg = dat
+        cost, g2c = _cost(th, dat, wa)
+        a, b, c, d = th
+        scales = np.stack([sx, sy, sr, sr])
+        wsum = np.sum(wa, axis=0)
+        grad_g = np.stack([-g2c / a, -g2c / b, 2 * c / (a * b), 2 * d / (a * b)])  # ∂γ²_c/∂θ
+        res_g = np.sum(wa * (g2c - g2), axis=0)
+        lin = np.stack([np.sum(wa * (a - gxx), axis=0), np.sum(wa * (b - gyy), axis=0),
+                        np.sum(wa * (c - re), axis=0), np.sum(wa * (d - im), axis=0)]) / scales**2
+        grad = lin + COHERENCE_WEIGHT * res_g * grad_g / sg**2  # ½ ∂J/∂θ
+        normal = (COHERENCE_WEIGHT * wsum / sg**2)[:, None, None] * np.einsum("ik,jk->kij", grad_g, grad_g)
+        normal += (wsum / scales**2).T[:, None, :] * np.eye(4)  # Gauss–Newton ½ ∂²J/∂θ²
+        step = -np.linalg.solve(normal, grad.T[:, :, None])[:, :, 0].T
+        alpha = np.ones(active.size)
+        done = np.zeros(active.size, dtype=bool)
+        for _ in range(_MAX_HALVINGS):  # step halving where the cost does not fall
+            trial = th + alpha * step
+            ok = (trial[0] > 0) & (trial[1] > 0)
+            t_cost, _ = _cost(np.where(ok, trial, th), dat, wa)
+            good = ok & (t_cost <= cost) & ~done
+            th = np.where(good, trial, th)
+            done |= good
+            if np.all(done):
+                break
+            alpha = np.where(done, alpha, alpha / 2)
+        change = np.max(np.abs(alpha * step) / scales, axis=0)
+        theta[:, active] = th
+        active = active[done & (change > _TOL)]  # points whose step failed or is tiny have converged
+        if active.size == 0:
+            break
+    return theta, iterations
 
 
 def composite(
@@ -124,45 +167,20 @@ def composite(
     tiny = np.finfo(float).tiny
     sr = np.maximum(np.abs(ref_xy), tiny)
     sg = np.maximum(ref_g2, 1e-6)
-    data = (gxx, gyy, gxy.real, gxy.imag, g2, ref_xx, ref_yy, sr, sg)
-    theta = np.stack([ref_xx, ref_yy, ref_xy.real, ref_xy.imag])  # start at the reference values
-    wsum = np.sum(w, axis=0)
-    cost, g2c = _cost(theta, data, w)
-    iterations = 0
-    scales = np.stack([ref_xx, ref_yy, sr, sr])
-    for iterations in range(1, _MAX_ITER + 1):  # noqa: B007 - loop over iterations, not frequencies
-        a, b, c, d = theta
-        grad_g = np.stack([-g2c / a, -g2c / b, 2 * c / (a * b), 2 * d / (a * b)])  # ∂γ²_c/∂θ
-        res_g = np.sum(w * (g2c - g2), axis=0)
-        lin = np.stack([
-            np.sum(w * (a - gxx), axis=0), np.sum(w * (b - gyy), axis=0),
-            np.sum(w * (c - gxy.real), axis=0), np.sum(w * (d - gxy.imag), axis=0),
-        ]) / scales**2
-        grad = lin + COHERENCE_WEIGHT * res_g * grad_g / sg**2
-        normal = (COHERENCE_WEIGHT * wsum / sg**2)[..., None, None] * np.einsum("i...,j...->...ij", grad_g, grad_g)
-        diag = wsum[..., None] / np.moveaxis(scales, 0, -1) ** 2
-        normal = normal + diag[..., None, :] * np.eye(4)
-        step = -np.moveaxis(np.linalg.solve(normal, np.moveaxis(grad, 0, -1)[..., None])[..., 0], -1, 0)
-        alpha = np.ones_like(cost)
-        accepted = np.zeros(cost.shape, dtype=bool)
-        new_theta, new_cost, new_g2c = theta, cost, g2c
-        for _ in range(30):  # step halving where the cost does not fall
-            trial = theta + alpha * step
-            ok_sign = (trial[0] > 0) & (trial[1] > 0)
-            safe = np.where(ok_sign, trial, theta)
-            t_cost, t_g2c = _cost(safe, data, w)
-            good = ok_sign & (t_cost <= cost) & ~accepted
-            new_theta = np.where(good, trial, new_theta)
-            new_cost = np.where(good, t_cost, new_cost)
-            new_g2c = np.where(good, t_g2c, new_g2c)
-            accepted |= good
-            if np.all(accepted):
-                break
-            alpha = np.where(accepted, alpha, alpha / 2)
-        change = np.max(np.abs(new_theta - theta) / scales)
-        theta, cost, g2c = new_theta, new_cost, new_g2c
-        if change < _TOL:
-            break
+    shape = ref_xx.shape
+    n_win = gxx.shape[0]
+
+    def flat(x: np.ndarray, per_window: bool) -> np.ndarray:
+        x = np.broadcast_to(x, (n_win, *shape) if per_window else shape)
+        return x.reshape(n_win, -1) if per_window else x.reshape(-1)
+
+    data = tuple(flat(x, True) for x in (gxx, gyy, gxy.real, gxy.imag, g2)) + tuple(
+        flat(x, False) for x in (ref_xx, ref_yy, sr, sg))
+    wf = flat(w, True)
+    theta = np.stack([ref_xx.reshape(-1), ref_yy.reshape(-1), ref_xy.real.reshape(-1), ref_xy.imag.reshape(-1)])
+    theta, iterations = _gauss_newton(theta, data, wf)
+    theta = theta.reshape(4, *shape)
+    g2c = (theta[2] ** 2 + theta[3] ** 2) / (theta[0] * theta[1])
     a, b, c, d = theta
     gxy_c = c + 1j * d
     g2c = np.clip(g2c, 0.0, 1.0)

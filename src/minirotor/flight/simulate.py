@@ -1,0 +1,310 @@
+"""Simulated flight tests: the records a user would collect, from a LinearModel.
+
+For each axis, 2–3 frequency sweeps (dwell then exponential sweep, Tischler & Remple ch. 5; band and
+amplitude per axis) are flown while a simulated pilot holds all axes near trim with feedback, so the
+inputs are correlated as in real flight (sysid-method §1, §3).  The pilot sees the true motion
+(u v w p q r φ θ) after a reaction delay; the commands reach the rotor after an actuator delay; the
+recorded inputs are the actuator positions (bare-airframe identification, sysid-method §1); sensor
+noise at a given signal-to-noise ratio is added to the recorded outputs; Dryden turbulence is
+optional.  Doublets and 3-2-1-1s are flown the same way for verification.  Everything is
+reproducible from ``seed``.
+
+The pilot is a linear-quadratic regulator on the perceived states, detuned to a loop time constant
+of about a second, as a real pilot holds a hover: the R-50 hover model is unstable at low frequency
+(eigenvalues +0.31 ± 0.09j, the coupled u–v mode), so an open-loop sweep would diverge.
+
+Integration is exact for inputs that vary linearly between samples (first-order hold, matrix
+exponential), so the recorded 100 Hz samples relate to the outputs with no half-sample ZOH lag.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.linalg
+import scipy.signal
+
+from .._typing import FloatArray
+from ..errors import ModelError
+from ..model import manoeuvres
+from ..model.linear import LinearModel
+from .record import CANONICAL_UNITS, INPUT_NAMES, FlightRecord
+
+__all__ = [
+    "Turbulence",
+    "SweepPlan",
+    "SWEEP_PLANS",
+    "PERCEIVED_STATES",
+    "pilot_gains",
+    "simulate_manoeuvre",
+    "simulate_flight_test",
+]
+
+Manoeuvre = Literal["sweep", "doublet", "3211"]
+
+PERCEIVED_STATES: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "phi", "theta")
+"""States the simulated pilot perceives and feeds back."""
+RECORDED_OUTPUTS: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
+"""Canonical outputs written to the record (when the model has them)."""
+PILOT_WEIGHTS = {"u": 1.0, "v": 1.0, "w": 0.01, "r": 0.1, "phi": 4.0, "theta": 4.0, "p": 0.1, "q": 0.1}
+"""LQR state weights of the pilot (per rad, rad/s, m/s); control weight :data:`PILOT_EFFORT`."""
+PILOT_EFFORT = 10.0
+"""LQR control weight: large enough that the pilot's loop stays slow (time constant ≈ 1 s)."""
+
+
+@dataclass(frozen=True, slots=True)
+class SweepPlan:
+    """Sweep settings of one axis: band [rad/s], amplitude [fraction], duration [s] of each sweep."""
+
+    omega_min: float
+    omega_max: float
+    amplitude: float
+    durations: tuple[float, ...] = (90.0, 100.0, 110.0)
+
+
+SWEEP_PLANS: dict[str, SweepPlan] = {
+    "lat": SweepPlan(0.4, 30.0, 0.06),
+    "lon": SweepPlan(0.4, 30.0, 0.06),
+    "ped": SweepPlan(0.4, 30.0, 0.10),
+    "col": SweepPlan(0.4, 30.0, 0.06),
+}
+"""Per-axis sweep plans (0.06–2 Hz... 4.8 Hz, ≥ 90 s each, 3 sweeps: sysid-method §1)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Turbulence:
+    """Dryden turbulence (MIL-F-8785C forms) of gust velocities u_g, v_g, w_g [m/s].
+
+    ``H_u(s) = σ √(2L/(πV)) / (1 + (L/V)s)``; ``H_v = H_w = σ √(L/(πV)) (1 + √3 (L/V)s)/(1 + (L/V)s)²``.
+    In hover the frozen-turbulence convection speed V is the wind over the rotor (default 2 m/s).
+    """
+
+    sigma: float = 0.5
+    """RMS gust velocity [m/s]."""
+    length: float = 10.0
+    """Scale length L [m] (low altitude)."""
+    airspeed: float = 2.0
+    """Convection speed V [m/s]."""
+
+    def sample(self, n: int, dt: float, rng: np.random.Generator) -> FloatArray:
+        """Gust velocities (3, n) [m/s] from white noise through the Dryden filters."""
+        tau = self.length / self.airspeed
+        # white noise of one-sided PSD 1 per rad/s (two-sided π per Hz), so that the output PSD is
+        # Φ(ω) = |H(jω)|² with ∫_0^∞ Φ dω = σ² (MIL-F-8785C normalisation)
+        white = rng.standard_normal((3, n)) * math.sqrt(math.pi / dt)
+        t = np.arange(n) * dt
+        k_u = self.sigma * math.sqrt(2 * self.length / (math.pi * self.airspeed))
+        k_v = self.sigma * math.sqrt(self.length / (math.pi * self.airspeed))
+        filters = [([k_u], [tau, 1.0]), ([k_v * math.sqrt(3) * tau, k_v], [tau**2, 2 * tau, 1.0])]
+        out = np.empty((3, n))
+        for i, f in enumerate((filters[0], filters[1], filters[1])):
+            out[i] = scipy.signal.lsim(f, white[i], t)[1]
+        return out
+
+
+def pilot_gains(model: LinearModel, *, effort: float = PILOT_EFFORT) -> FloatArray:
+    """Feedback gains K (n_inputs, n_states) of the simulated pilot, zero on unperceived states.
+
+    An LQR design on the full state with the weights :data:`PILOT_WEIGHTS`, whose columns for states
+    the pilot cannot see (flapping, stabilizer bar, yaw damper) are then set to zero.
+    """
+    states = list(model.states)
+    q = np.zeros((len(states), len(states)))
+    for name, weight in PILOT_WEIGHTS.items():
+        if name in states:
+            q[states.index(name), states.index(name)] = weight
+    r = effort * np.eye(len(model.inputs))
+    p = scipy.linalg.solve_continuous_are(model.A, model.B, q, r)
+    gains = np.linalg.solve(r, model.B.T @ p)
+    seen = np.array([s in PERCEIVED_STATES for s in states])
+    gains[:, ~seen] = 0.0
+    return gains
+
+
+def _foh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Φ, Γ0, Γ1 with x_{k+1} = Φ x_k + Γ0 u_k + Γ1 (u_{k+1} - u_k) for linearly varying u."""
+    nx, nu = b.shape
+    big = np.zeros((nx + 2 * nu, nx + 2 * nu))
+    big[:nx, :nx] = a * dt
+    big[:nx, nx:nx + nu] = b * dt
+    big[nx:nx + nu, nx + nu:] = np.eye(nu)
+    e = scipy.linalg.expm(big)
+    return e[:nx, :nx], e[:nx, nx:nx + nu], e[:nx, nx + nu:]
+
+
+def _samples(delay: float, dt: float, what: str) -> int:
+    k = round(delay / dt)
+    if delay < 0 or abs(k * dt - delay) > 1e-6 * max(dt, delay):
+        raise ModelError(f"{what}={delay!r} s must be a non-negative multiple of the sample interval {dt} s")
+    return k
+
+
+def _excitation(axis: str, manoeuvre: Manoeuvre, time: FloatArray, index: int, lead: float,
+                plan: SweepPlan, length: float) -> FloatArray:
+    if manoeuvre == "sweep":
+        return manoeuvres.frequency_sweep(time, amplitude=plan.amplitude, omega_min=plan.omega_min,
+                                          omega_max=plan.omega_max, duration=length, start=lead)
+    width = 1.0 if axis in ("lat", "lon") else 1.5
+    if manoeuvre == "doublet":
+        return manoeuvres.doublet(time, amplitude=plan.amplitude, start=lead, pulse_width=width)
+    if manoeuvre == "3211":
+        return manoeuvres.multistep_3211(time, amplitude=plan.amplitude, start=lead, unit_width=width / 2)
+    raise ModelError(f"manoeuvre={manoeuvre!r}; expected 'sweep', 'doublet' or '3211'")
+
+
+def simulate_manoeuvre(
+    model: LinearModel,
+    axis: str,
+    manoeuvre: Manoeuvre = "sweep",
+    *,
+    index: int = 0,
+    seed: int = 0,
+    fs: float = 100.0,
+    duration: float | None = None,
+    plan: SweepPlan | None = None,
+    pilot_delay: float = 0.2,
+    actuator_delay: float = 0.02,
+    snr_db: float = 30.0,
+    turbulence: Turbulence | None = None,
+    lead: float = 3.0,
+) -> FlightRecord:
+    """Fly one manoeuvre on ``axis`` with the simulated pilot holding trim on all axes.
+
+    Parameters
+    ----------
+    model : LinearModel
+        The airframe (inputs ``lat lon ped col``; states incl. u v w p q r phi theta).
+    axis : str
+        Excited input, one of the model's inputs.
+    manoeuvre : {"sweep", "doublet", "3211"}
+        Frequency sweep (verification inputs otherwise).
+    index : int
+        Which sweep of the axis plan (0, 1, 2: durations 90, 100, 110 s by default).
+    seed : int
+        Seed of the sensor noise and turbulence; the same seed gives the same record.
+    fs : float
+        Sample rate [Hz].
+    duration : float, optional
+        Length of the excitation [s] (default: the plan's, or 10 s for doublets and 3-2-1-1s).
+    plan : SweepPlan, optional
+        Band and amplitude (default :data:`SWEEP_PLANS`).
+    pilot_delay, actuator_delay : float
+        Pilot reaction and actuator delays [s], multiples of 1/fs.
+    snr_db : float
+        Output signal-to-noise ratio [dB]: noise rms = signal rms × 10^(-snr/20) per output.
+        ``inf`` gives noise-free outputs.
+    turbulence : Turbulence, optional
+        Dryden gusts (off by default: they correlate the pilot's inputs with the disturbance).
+    lead : float
+        Quiet time before and after the excitation [s].
+
+    Returns
+    -------
+    FlightRecord
+        Inputs (actuator positions) and the canonical outputs the model has, in SI; metadata holds
+        every setting.
+    """
+    if axis not in model.inputs:
+        raise ModelError(f"axis {axis!r} is not an input of the model; inputs are {model.inputs}")
+    dt = 1.0 / fs
+    plan = plan or SWEEP_PLANS.get(axis) or SWEEP_PLANS["lat"]
+    if duration is None:
+        duration = plan.durations[index % len(plan.durations)] if manoeuvre == "sweep" else 10.0
+    n = round((duration + 2 * lead) * fs)
+    time = np.arange(n) * dt
+    rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), ("sweep", "doublet", "3211").index(manoeuvre)])
+    ext = np.zeros((len(model.inputs), n))
+    ext[model.inputs.index(axis)] = _excitation(axis, manoeuvre, time, index, lead, plan, duration)
+
+    d_p = _samples(pilot_delay, dt, "pilot_delay")
+    d_a = _samples(actuator_delay, dt, "actuator_delay")
+    d_m = [_samples(t, dt, f"model delay of {u!r}") for u, t in zip(model.inputs, model.delays, strict=True)]
+    if d_p + d_a < 1:
+        raise ModelError("pilot_delay + actuator_delay must be at least one sample (causal feedback loop)")
+    gains = pilot_gains(model)
+    a, b, c, d = model.A, model.B, model.C, model.D
+    nx, nu = b.shape
+    states = list(model.states)
+    gust_cols = [states.index(s) for s in ("u", "v", "w") if s in states]
+    if turbulence is not None and gust_cols:
+        gust = turbulence.sample(n, dt, rng)[: len(gust_cols)]
+        e = -a[:, gust_cols]  # forces depend on the velocity relative to the air, u - u_g
+        h1 = model.matrices.H1 if model.matrices is not None else np.zeros((c.shape[0], nx))
+        d_gust = h1 @ e if h1.shape == (c.shape[0], nx) else np.zeros((c.shape[0], len(gust_cols)))
+    else:
+        gust = np.zeros((0, n))
+        e = np.zeros((nx, 0))
+        d_gust = np.zeros((c.shape[0], 0))
+    phi, g0, g1 = _foh(a, np.hstack([b, e]), dt)
+
+    x = np.zeros((n, nx))
+    cmd = np.zeros((nu, n))  # pilot command
+    act = np.zeros((nu, n))  # actuator position (recorded input)
+    plant = np.zeros((nu + gust.shape[0], n))  # what the rotor sees, incl. the model's own delays
+    plant[nu:] = gust
+    xk = np.zeros(nx)
+    for k in range(n):
+        x[k] = xk
+        # commands for the sample the actuator will reach next: they need x up to k + 1 - d_p - d_a
+        j = k + 1 - d_a
+        if 0 <= j < n:
+            fb = x[j - d_p] if j - d_p >= 0 else np.zeros(nx)
+            cmd[:, j] = ext[:, j] - gains @ fb
+        if k + 1 < n:
+            act[:, k + 1] = cmd[:, k + 1 - d_a] if k + 1 - d_a >= 0 else 0.0
+            for i in range(nu):
+                src = k + 1 - d_m[i]
+                plant[i, k + 1] = act[i, src] if src >= 0 else 0.0
+            xk = phi @ xk + g0 @ plant[:, k] + g1 @ (plant[:, k + 1] - plant[:, k])
+    y = c @ x.T + d @ plant[:nu] + d_gust @ gust
+    outputs = [o for o in RECORDED_OUTPUTS if o in model.outputs]
+    signals: dict[str, np.ndarray] = {u: act[i] for i, u in enumerate(model.inputs)}
+    noise_rms = {}
+    for o in outputs:
+        clean = y[model.outputs.index(o)]
+        rms = float(np.sqrt(np.mean(np.square(clean - clean.mean()))))
+        sd = 0.0 if math.isinf(snr_db) else rms * 10 ** (-snr_db / 20)
+        noise_rms[o] = sd
+        signals[o] = clean + sd * rng.standard_normal(n)
+    units = {k: CANONICAL_UNITS.get(k, "1") for k in signals}
+    meta = {
+        "source": "minirotor.flight.simulate", "model": model.name, "axis": axis, "manoeuvre": manoeuvre,
+        "index": index, "seed": seed, "fs": fs, "duration": duration, "lead": lead,
+        "band": [plan.omega_min, plan.omega_max] if manoeuvre == "sweep" else None,
+        "amplitude": plan.amplitude, "pilot_delay": pilot_delay, "actuator_delay": actuator_delay,
+        "snr_db": snr_db, "noise_rms": noise_rms, "inputs_recorded_at": "actuator",
+        "turbulence": None if turbulence is None else
+        {"sigma": turbulence.sigma, "length": turbulence.length, "airspeed": turbulence.airspeed},
+    }
+    name = f"{manoeuvre}_{axis}_{index + 1}"
+    return FlightRecord(time, signals, units, meta, name)
+
+
+def simulate_flight_test(
+    model: LinearModel,
+    *,
+    axes: Sequence[str] = INPUT_NAMES,
+    sweeps_per_axis: int = 3,
+    verification: bool = False,
+    seed: int = 0,
+    fs: float = 100.0,
+    snr_db: float = 30.0,
+    turbulence: Turbulence | None = None,
+    actuator_delay: float = 0.02,
+) -> tuple[FlightRecord, ...]:
+    """A whole flight test: ``sweeps_per_axis`` sweeps on each axis, plus (optionally) a doublet and
+    a 3-2-1-1 per axis for verification (sysid-method §1).
+
+    Returns the sweeps first (axis by axis), then the verification records.
+    """
+    if not 1 <= sweeps_per_axis <= 3:
+        raise ModelError(f"{sweeps_per_axis=}; the plan has 2–3 sweeps per axis (sysid-method §1)")
+    kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
+    records = [simulate_manoeuvre(model, ax, "sweep", index=i, **kw) for ax in axes for i in range(sweeps_per_axis)]
+    if verification:
+        records += [simulate_manoeuvre(model, ax, m, **kw) for ax in axes for m in ("doublet", "3211")]
+    return tuple(records)
