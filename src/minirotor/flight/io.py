@@ -1,0 +1,347 @@
+"""Read and write flight records: the canonical CSV and Parquet, and a column/unit mapping for others.
+
+Canonical CSV (``../DESIGN.md``): optional ``#`` comment lines (``# name: ...``, ``# metadata: {json}``),
+then a header row and one row per sample.  The header names the columns: ``time`` [s] first, then
+canonical signals (``lat lon ped col u v w p q r phi theta psi ax ay az``) in their SI units, and
+any other signal as ``name [unit]``.  A canonical name may also carry a unit (``p [deg/s]``); it is
+converted to SI through :mod:`minirotor.units`.
+
+Other layouts are read through a :class:`ColumnMapping`, usually a small TOML file::
+
+    header = false              # the file has no header row: columns are numbered from 0
+    delimiter = ","
+    resample = "linear"         # optional: interpolate a jittered time base onto a uniform one
+    [columns]
+    time = { column = 0, unit = "s" }
+    lat  = { column = 1, unit = "1" }
+    p    = { column = 2, unit = "deg/s" }
+
+Every problem (missing column, unknown unit, NaN, non-monotone or non-uniform time) raises a
+:class:`~minirotor.errors.RecordError` that names it; nothing is dropped or guessed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Literal
+
+import numpy as np
+
+from ..errors import LogFormatError, MissingDependencyError, RecordError
+from ..units import to_si
+from .record import CANONICAL_UNITS, FlightRecord
+
+__all__ = [
+    "Column",
+    "ColumnMapping",
+    "read_csv",
+    "write_csv",
+    "read_parquet",
+    "write_parquet",
+    "read_record",
+    "write_record",
+]
+
+_HEADER_UNIT = re.compile(r"^\s*(?P<name>[^\[\]]+?)\s*(\[(?P<unit>[^\]]*)\])?\s*$")
+
+
+@dataclass(frozen=True, slots=True)
+class Column:
+    """Where a signal is in the file and in which unit: ``si = value · scale`` converted from ``unit``."""
+
+    column: str | int
+    unit: str
+    scale: float = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class ColumnMapping:
+    """How to read a non-canonical table: signal name → :class:`Column`; ``time`` is required.
+
+    Parameters
+    ----------
+    columns : Mapping[str, Column]
+        Must contain ``"time"``.
+    header : bool
+        Whether the first non-comment row holds column names (else columns are 0-based indices).
+    delimiter : str
+        Field separator.
+    resample : {"none", "linear"}
+        ``"linear"`` interpolates every signal onto a uniform time base with the mean step (for logs
+        whose timestamps jitter by more than :data:`~minirotor.flight.record.UNIFORM_RTOL`);
+        recorded in the metadata.  Time must still be strictly increasing.
+    """
+
+    columns: Mapping[str, Column]
+    header: bool = True
+    delimiter: str = ","
+    resample: Literal["none", "linear"] = "none"
+    source: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        if "time" not in self.columns:
+            raise RecordError(f"column mapping {self.source or ''} has no 'time' column; it maps {list(self.columns)}")
+        if self.resample not in ("none", "linear"):
+            raise RecordError(f"resample={self.resample!r}; expected 'none' or 'linear'")
+        for name, col in self.columns.items():
+            if isinstance(col.column, int) and self.header:
+                raise RecordError(f"column of {name!r} is the index {col.column} but the mapping says header = true")
+            to_si(0.0, col.unit)  # raises naming an unknown unit
+        object.__setattr__(self, "columns", MappingProxyType(dict(self.columns)))
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> ColumnMapping:
+        """Read a mapping file (see the module docstring)."""
+        path = Path(path)
+        try:
+            doc = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise RecordError(f"column mapping {path} is not valid TOML: {exc}") from None
+        return cls.from_dict(doc, source=str(path))
+
+    @classmethod
+    def from_dict(cls, doc: Mapping[str, Any], *, source: str = "") -> ColumnMapping:
+        """Build a mapping from the parsed TOML document."""
+        unknown = set(doc) - {"header", "delimiter", "resample", "columns"}
+        if unknown:
+            raise RecordError(f"column mapping {source}: unknown keys {sorted(unknown)}")
+        cols = {}
+        for name, spec in dict(doc.get("columns", {})).items():
+            if not isinstance(spec, Mapping) or "column" not in spec or "unit" not in spec:
+                raise RecordError(f"column mapping {source}: {name!r} needs {{ column = ..., unit = ... }}, got {spec!r}")
+            cols[name] = Column(spec["column"], str(spec["unit"]), float(spec.get("scale", 1.0)))
+        return cls(cols, bool(doc.get("header", True)), str(doc.get("delimiter", ",")),
+                   doc.get("resample", "none"), source)
+
+
+# ------------------------------------------------------------------------------------------- CSV
+def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | None, np.ndarray, dict[str, str]]:
+    comments: dict[str, str] = {}
+    head: list[str] | None = None
+    skip = 0
+    with path.open() as f:
+        for line in f:
+            if line.startswith("#"):
+                key, _, value = line[1:].partition(":")
+                comments[key.strip()] = value.strip()
+                skip += 1
+                continue
+            if not line.strip():
+                skip += 1
+                continue
+            if header:
+                head = [c.strip() for c in line.rstrip("\n").split(delimiter)]
+                skip += 1
+            break
+    try:
+        data = np.loadtxt(path, delimiter=delimiter, skiprows=skip, comments="#", ndmin=2)
+    except ValueError as exc:
+        raise LogFormatError(f"{path}: cannot parse the numbers: {exc}") from None
+    if data.size == 0:
+        raise LogFormatError(f"{path}: no data rows")
+    if head is not None and data.shape[1] != len(head):
+        raise LogFormatError(f"{path}: header has {len(head)} columns but the rows have {data.shape[1]}")
+    return head, data, comments
+
+
+def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], units: dict[str, str],
+                 meta: dict[str, Any], name: str, resample: str) -> FlightRecord:
+    bad = ~np.isfinite(time)
+    if bad.any():
+        raise RecordError(f"{path}: time is not finite at row {int(np.flatnonzero(bad)[0])}")
+    for key, values in signals.items():
+        nan = ~np.isfinite(values)
+        if nan.any():
+            k = int(np.flatnonzero(nan)[0])
+            raise RecordError(f"{path}: signal {key!r} is not finite at row {k} (t={time[k]:.6g} s, value {values[k]!r})")
+    if resample == "linear":
+        step = np.diff(time)
+        if np.any(step <= 0):
+            k = int(np.flatnonzero(step <= 0)[0])
+            raise RecordError(f"{path}: time is not strictly increasing at row {k + 1} (t={time[k]!r} then {time[k + 1]!r})")
+        dt = (time[-1] - time[0]) / (time.size - 1)
+        jitter = float(np.max(np.abs(step - dt)) / dt)
+        uniform = time[0] + dt * np.arange(time.size)
+        signals = {k: np.interp(uniform, time, v) for k, v in signals.items()}
+        meta = {**meta, "resampled": {"method": "linear", "dt": dt, "max_step_deviation": jitter}}
+        time = uniform
+    try:
+        return FlightRecord(time, signals, units, meta, name)
+    except RecordError as exc:
+        hint = ""
+        if "uniformly" in str(exc):
+            hint = " (set resample = \"linear\" in a column mapping to interpolate a jittered log)"
+        raise RecordError(f"{path}: {exc}{hint}") from None
+
+
+def read_csv(path: str | Path, *, mapping: ColumnMapping | str | Path | None = None, name: str | None = None) -> FlightRecord:
+    """Read a flight record from a canonical CSV file, or from any table through ``mapping``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+    mapping : ColumnMapping or path of a TOML mapping, optional
+        Column names/indices and units of a non-canonical layout.
+    name : str, optional
+        Record name (default: the ``# name:`` comment, else the file stem).
+
+    Raises
+    ------
+    RecordError
+        Missing column, unknown unit, non-finite values, bad time base.
+    """
+    path = Path(path)
+    if mapping is not None and not isinstance(mapping, ColumnMapping):
+        mapping = ColumnMapping.from_toml(mapping)
+    delimiter = mapping.delimiter if mapping else ","
+    head, data, comments = _read_table(path, delimiter, mapping.header if mapping else True)
+    meta: dict[str, Any] = {}
+    if "metadata" in comments:
+        try:
+            meta = json.loads(comments["metadata"])
+        except json.JSONDecodeError as exc:
+            raise LogFormatError(f"{path}: '# metadata:' line is not JSON: {exc}") from None
+    meta.setdefault("source", str(path))
+    rec_name = name or comments.get("name") or path.stem
+    signals: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+    time = None
+    if mapping is None:
+        if head is None or not head:
+            raise LogFormatError(f"{path}: no header row")
+        for j, label in enumerate(head):
+            m = _HEADER_UNIT.match(label)
+            if m is None:
+                raise LogFormatError(f"{path}: column header {label!r} is not 'name' or 'name [unit]'")
+            key, unit = m.group("name"), m.group("unit")
+            if unit is None:
+                unit = "s" if key == "time" else CANONICAL_UNITS.get(key)
+                if unit is None:
+                    raise RecordError(f"{path}: column {key!r} is not canonical and has no unit; write it as "
+                                      f"'{key} [unit]'")
+            values, si = to_si(data[:, j], unit)
+            if key == "time":
+                if si != "s":
+                    raise RecordError(f"{path}: time column has unit {unit!r}, not a time unit")
+                time = values
+            else:
+                if key in signals:
+                    raise RecordError(f"{path}: column {key!r} appears twice")
+                signals[key], units[key] = values, si
+        if time is None:
+            raise RecordError(f"{path}: no 'time' column; columns are {head}")
+        resample = "none"
+    else:
+        for key, col in mapping.columns.items():
+            if isinstance(col.column, int):
+                if not 0 <= col.column < data.shape[1]:
+                    raise RecordError(f"{path}: {key!r} maps to column {col.column} but the file has {data.shape[1]}")
+                j = col.column
+            else:
+                if head is None or col.column not in head:
+                    raise RecordError(f"{path}: {key!r} maps to column {col.column!r}, which is not in {head}")
+                j = head.index(col.column)
+            values, si = to_si(data[:, j] * col.scale, col.unit)
+            if key == "time":
+                time = values
+            else:
+                signals[key], units[key] = values, si
+        resample = mapping.resample
+        meta["mapping"] = mapping.source or "inline"
+    return _make_record(path, time, signals, units, meta, rec_name, resample)
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return str(obj)
+    return obj
+
+
+def write_csv(record: FlightRecord, path: str | Path) -> Path:
+    """Write ``record`` as canonical CSV (SI units; full float precision; name and metadata comments)."""
+    path = Path(path)
+    names = list(record.names)
+    header = ["time"] + [n if CANONICAL_UNITS.get(n) == record.units[n] else f"{n} [{record.units[n]}]"
+                         for n in names]
+    table = np.column_stack([record.time] + [record[n] for n in names])
+    with path.open("w") as f:
+        f.write(f"# name: {record.name}\n")
+        f.write(f"# metadata: {json.dumps(_jsonable(dict(record.metadata)))}\n")
+        f.write(",".join(header) + "\n")
+        np.savetxt(f, table, delimiter=",", fmt="%.17g")
+    return path
+
+
+# --------------------------------------------------------------------------------------- Parquet
+def _pyarrow() -> Any:
+    try:
+        import pyarrow
+        import pyarrow.parquet
+    except ImportError:
+        raise MissingDependencyError("Parquet needs pyarrow: pip install 'minirotor[parquet]'") from None
+    return pyarrow
+
+
+def write_parquet(record: FlightRecord, path: str | Path) -> Path:
+    """Write ``record`` as Parquet: one float64 column per signal, units/name/metadata in the schema."""
+    pa = _pyarrow()
+    path = Path(path)
+    cols = {"time": record.time, **{n: record[n] for n in record.names}}
+    info = {"name": record.name, "units": dict(record.units), "metadata": _jsonable(dict(record.metadata))}
+    table = pa.table(cols).replace_schema_metadata({b"minirotor": json.dumps(info).encode()})
+    pa.parquet.write_table(table, path)
+    return path
+
+
+def read_parquet(path: str | Path) -> FlightRecord:
+    """Read a Parquet flight record (as written by :func:`write_parquet`, or with canonical columns)."""
+    pa = _pyarrow()
+    path = Path(path)
+    try:
+        table = pa.parquet.read_table(path)
+    except (OSError, pa.ArrowInvalid) as exc:
+        raise LogFormatError(f"{path}: not a readable Parquet file: {exc}") from None
+    raw = (table.schema.metadata or {}).get(b"minirotor")
+    info = json.loads(raw) if raw else {}
+    if "time" not in table.column_names:
+        raise RecordError(f"{path}: no 'time' column; columns are {table.column_names}")
+    signals = {n: table.column(n).to_numpy().astype(float) for n in table.column_names if n != "time"}
+    meta = dict(info.get("metadata", {}))
+    meta.setdefault("source", str(path))
+    return _make_record(path, table.column("time").to_numpy().astype(float), signals, info.get("units", {}), meta,
+                        info.get("name") or path.stem, "none")
+
+
+def read_record(path: str | Path, *, mapping: ColumnMapping | str | Path | None = None) -> FlightRecord:
+    """Read a record by file suffix: ``.parquet``/``.pq`` as Parquet, anything else as CSV."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"flight record {path} does not exist")
+    if path.suffix.lower() in (".parquet", ".pq"):
+        if mapping is not None:
+            raise RecordError("a column mapping applies to CSV files only")
+        return read_parquet(path)
+    return read_csv(path, mapping=mapping)
+
+
+def write_record(record: FlightRecord, path: str | Path) -> Path:
+    """Write a record by file suffix (``.parquet``/``.pq`` or CSV)."""
+    path = Path(path)
+    return write_parquet(record, path) if path.suffix.lower() in (".parquet", ".pq") else write_csv(record, path)
+

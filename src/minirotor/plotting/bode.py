@@ -1,0 +1,115 @@
+"""Bode plots of frequency responses with a coherence panel and an optional model overlay.
+
+Magnitude in dB, phase in degrees (unwrapped), coherence γ² with the 0.6 guideline line, frequency
+in rad/s on a log axis (sysid-method §2 step 6, §5.2).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..errors import EstimationError  # noqa: E402
+from ..units import db, deg  # noqa: E402
+
+__all__ = ["bode_plot", "COHERENCE_GUIDELINE"]
+
+COHERENCE_GUIDELINE = 0.6
+"""γ² below which data are not used for fitting (sysid-method §5.2, Tischler Eq. 7.54)."""
+
+_UNIT_LABELS = {"rad/s": "rad/s", "rad": "rad", "m/s": "m/s", "m/s^2": "m/s²", "1": "-"}
+
+
+def bode_plot(
+    response: Any,
+    output: str | None = None,
+    input: str | None = None,
+    *,
+    model: Any = None,
+    ax: Sequence[Any] | None = None,
+    title: str | None = None,
+    units: tuple[str, str] | None = None,
+) -> Any:
+    """Draw magnitude, phase and coherence of one output/input pair; return the figure.
+
+    Parameters
+    ----------
+    response : FrequencyResponse
+        Estimated (or model) responses.
+    output, input : str, optional
+        The pair to draw (default: the first output and input).
+    model : FrequencyResponse or LinearModel, optional
+        Overlaid as a dashed line on the magnitude and phase panels (evaluated on ``response.omega``).
+    ax : sequence of three matplotlib Axes, optional
+        Magnitude, phase and coherence axes to draw into (default: a new figure).
+    title : str, optional
+        Figure title (default ``"output / input"`` with the method).
+    units : (output_unit, input_unit), optional
+        Shown in the magnitude label.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    output = output or response.outputs[0]
+    input = input or response.inputs[0]
+    H, g2 = response.pair(output, input)
+    omega = response.omega
+    if ax is None:
+        fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.5, 7.5),
+                                 gridspec_kw={"height_ratios": [3, 3, 1.6]}, constrained_layout=True)
+    else:
+        axes = list(ax)
+        if len(axes) != 3:
+            raise EstimationError(f"bode_plot needs three axes (magnitude, phase, coherence), got {len(axes)}")
+        fig = axes[0].figure
+    a_mag, a_ph, a_coh = axes
+    good = g2 >= COHERENCE_GUIDELINE
+    phase = deg(np.unwrap(np.angle(H)))
+    # choose the 360° branch that puts the median phase of the coherent data in [-180°, 180°]
+    centre = np.median(phase[good]) if good.any() else np.median(phase)
+    phase = phase - 360.0 * np.round(centre / 360.0)
+    mag = db(H)
+    # the whole estimate faint, the part with γ² ≥ 0.6 solid
+    a_mag.semilogx(omega, mag, color="C0", alpha=0.3, lw=1)
+    a_mag.semilogx(omega, np.where(good, mag, np.nan), color="C0", lw=1.8, label=f"estimate ({response.method})")
+    a_ph.semilogx(omega, phase, color="C0", alpha=0.3, lw=1)
+    a_ph.semilogx(omega, np.where(good, phase, np.nan), color="C0", lw=1.8)
+    if model is not None:
+        if hasattr(model, "pair"):
+            Hm = np.interp(np.log(omega), np.log(model.omega), model.pair(output, input)[0].real) + 1j * np.interp(
+                np.log(omega), np.log(model.omega), model.pair(output, input)[0].imag)
+        else:
+            Hm = model.frequency_response(omega, outputs=[output], inputs=[input])[0, 0]
+        ph_m = deg(np.unwrap(np.angle(Hm)))
+        # put the model's phase on the same 360° branch as the estimate where it is good
+        ref = np.flatnonzero(good)
+        if ref.size:
+            k = ref[0]
+            ph_m = ph_m + 360.0 * np.round((phase[k] - ph_m[k]) / 360.0)
+        a_mag.semilogx(omega, db(Hm), "--", color="C3", lw=1.5, label="model")
+        a_ph.semilogx(omega, ph_m, "--", color="C3", lw=1.5)
+    a_coh.semilogx(omega, g2, color="C2", lw=1.5)
+    a_coh.axhline(COHERENCE_GUIDELINE, color="0.4", ls=":", lw=1)
+    a_coh.text(omega[0], COHERENCE_GUIDELINE + 0.03, f"γ² = {COHERENCE_GUIDELINE}", fontsize=8, color="0.3")
+    a_mag.set_ylabel(f"|{output}/{input}| [dB]")
+    a_ph.set_ylabel("phase [deg]")
+    a_coh.set_ylabel("coherence γ²")
+    a_coh.set_ylim(0, 1.05)
+    a_coh.set_xlabel("frequency ω [rad/s]")
+    a_coh.set_xlim(omega[0], omega[-1])
+    for a in axes:
+        a.grid(True, which="both", alpha=0.3)
+    a_mag.legend(loc="best", fontsize=9)
+    if title is None:
+        title = f"{output} / {input}"
+        if units:
+            title = f"{output} [{_UNIT_LABELS.get(units[0], units[0])}] / {input} [{_UNIT_LABELS.get(units[1], units[1])}]"
+    fig.suptitle(title)
+    return fig
