@@ -249,3 +249,9 @@ def test_r22_manual_chord_cannot_give_the_printed_reynolds_number():
     re = tip_reynolds(53.5, 4.005, np.array([7.2, 7.7]) * 0.0254)
     assert np.all(re < 3.05e6 - 0.1e6)
     assert "chord" in load_vehicle("R22").derived
+
+
+def test_vehicle_files_mark_exactly_the_irreproducible_cells():
+    marked = {(n, k) for n in VEHICLES for k, note in load_vehicle(n).printed_notes.items()
+              if note.startswith(("not reproducible", "printed R22 and R-50 values are swapped"))}
+    assert marked == set(IRREPRODUCIBLE)

@@ -31,6 +31,7 @@ from .performance import (
     vehicle_characteristics,
 )
 from .rotor import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY, SPEED_OF_SOUND, speed_of_sound_bounds
+from .tables import Comparison, table4, table5, table6
 from .vehicles import Quantity, Vehicle, load_vehicle, scale_vehicle, vehicle_names
 
 __all__ = [
@@ -70,6 +71,10 @@ __all__ = [
     "GRAVITY",
     "SPEED_OF_SOUND",
     "speed_of_sound_bounds",
+    "Comparison",
+    "table4",
+    "table5",
+    "table6",
     "Quantity",
     "Vehicle",
     "load_vehicle",

@@ -9,6 +9,7 @@ other numbers rather than measured or published)::
 
     name = "R-50"
     title = "Yamaha R-50, empty weight"
+    preset = "r50-hover"       # optional: the model preset of this vehicle
 
     [weight]
     value = 431.0
@@ -103,8 +104,12 @@ class Vehicle:
     printed : Mapping[str, float]
         The seed's printed computed characteristics (Tables 5, 6) where the vehicle is one of the
         seed's; empty otherwise. For comparison only: nothing is computed from them.
+    printed_notes : Mapping[str, str]
+        Why a printed value cannot be reproduced from the seed's inputs (``[printed.notes]``).
     notes : str
         Free text.
+    preset : str
+        Name of the model preset of this vehicle (``minirotor.model.load_preset``), or "".
     """
 
     name: str
@@ -112,6 +117,8 @@ class Vehicle:
     quantities: MappingProxyType[str, Quantity]
     printed: MappingProxyType[str, float] = field(default_factory=lambda: MappingProxyType({}))
     notes: str = ""
+    preset: str = ""
+    printed_notes: MappingProxyType[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
     def __post_init__(self) -> None:
         for key in _REQUIRED:
@@ -125,6 +132,7 @@ class Vehicle:
                 raise ValueError(f"vehicle {self.name!r}: {key} = {q.value!r} must be positive and finite")
         object.__setattr__(self, "quantities", MappingProxyType(dict(self.quantities)))
         object.__setattr__(self, "printed", MappingProxyType(dict(self.printed)))
+        object.__setattr__(self, "printed_notes", MappingProxyType(dict(self.printed_notes)))
 
     def get(self, key: str) -> float | None:
         """Value of quantity ``key`` in SI units, or None when the file does not give it."""
@@ -175,7 +183,7 @@ class Vehicle:
             raise ValueError(f"{origin}: a vehicle file needs a 'name'")
         quantities: dict[str, Quantity] = {}
         for key, entry in data.items():
-            if key in ("name", "title", "notes", "printed"):
+            if key in ("name", "title", "notes", "printed", "preset"):
                 continue
             if key not in QUANTITY_UNITS:
                 raise ValueError(f"{origin}: unknown entry {key!r}; "
@@ -189,15 +197,20 @@ class Vehicle:
                 derived=bool(entry.get("derived", False)),
                 note=str(entry.get("note", "")),
             )
-        printed = {k: float(v) for k, v in data.get("printed", {}).items() if k != "source"}
+        printed_table = dict(data.get("printed", {}))
+        printed_notes = {str(k): str(v) for k, v in printed_table.pop("notes", {}).items()}
+        printed = {k: float(v) for k, v in printed_table.items() if k != "source"}
         return cls(str(data["name"]), str(data.get("title", data["name"])), MappingProxyType(quantities),
-                   MappingProxyType(printed), str(data.get("notes", "")))
+                   MappingProxyType(printed), str(data.get("notes", "")), str(data.get("preset", "")),
+                   MappingProxyType(printed_notes))
 
     def to_toml(self) -> str:
         """The vehicle as a vehicle-file text (SI units), readable by :meth:`from_file`."""
         lines = [f"name = {_q(self.name)}", f"title = {_q(self.title)}"]
         if self.notes:
             lines.append(f"notes = {_q(self.notes)}")
+        if self.preset:
+            lines.append(f"preset = {_q(self.preset)}")
         for key, q in self.quantities.items():
             lines += ["", f"[{key}]", f"value = {q.value!r}", f"unit = {_q(q.unit)}",
                       f"source = {_q(q.source)}"]
@@ -207,6 +220,8 @@ class Vehicle:
                 lines.append(f"note = {_q(q.note)}")
         if self.printed:
             lines += ["", "[printed]"] + [f"{k} = {v!r}" for k, v in self.printed.items()]
+        if self.printed_notes:
+            lines += ["", "[printed.notes]"] + [f"{k} = {_q(v)}" for k, v in self.printed_notes.items()]
         return "\n".join(lines) + "\n"
 
 
@@ -300,4 +315,4 @@ def scale_vehicle(vehicle: Vehicle, scaling_law: ScalingLaw | str, scale: float)
                                            source=f"{where} (x N^{e:g}); prototype: {q.source}")
         else:
             out[key] = q
-    return Vehicle(f"{vehicle.name} {lw.name} N={n:g}", where, MappingProxyType(out))
+    return Vehicle(f"{vehicle.name} {lw.name} N={n:g}", where, MappingProxyType(out), preset=vehicle.preset)

@@ -1,0 +1,83 @@
+"""``minirotor tables``: seed Tables 4, 5 and 6 computed by minirotor, beside the printed values."""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "print seed Tables 4, 5 and 6 as computed by minirotor, with the printed values and the difference"
+
+_LABELS = {
+    "scale_ratio": "N",
+    "froude_number": "Froude",
+    "tip_mach": "Mach",
+    "thrust_to_weight_max": "T_max/W",
+    "thrust_coefficient": "c_T",
+    "disc_loading": "DL [N/m^2]",
+    "induced_velocity": "v_i [m/s]",
+    "inflow_ratio": "lambda_i",
+    "tip_reynolds": "Re_tip",
+}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--plot", metavar="DIR", help="also write Fig. 11 (fig11.png) into DIR")
+
+
+def _rows(comparisons, notes):
+    rows = []
+    for c in comparisons:
+        mark = ""
+        if c.note:
+            notes.append(f"[{len(notes) + 1}] {c.row} {_LABELS.get(c.quantity, c.quantity)}: {c.note}")
+            mark = f"[{len(notes)}]"
+        rows.append((c.row, _LABELS.get(c.quantity, c.quantity), c.computed, c.printed,
+                     f"{100 * c.relative_difference:+.1f} %" if c.printed else f"{c.difference:+.3g}", mark))
+    return rows
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..scaling import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY, SPEED_OF_SOUND, table4, table5, table6
+    from ._output import print_json, table
+
+    tables = {"table4": table4(), "table5": table5(), "table6": table6()}
+    constants = {"air_density_kg_m3": AIR_DENSITY, "gravity_m_s2": GRAVITY, "speed_of_sound_m_s": SPEED_OF_SOUND,
+                 "dynamic_viscosity_Pa_s": DYNAMIC_VISCOSITY}
+    figure = None
+    if args.plot:
+        from ..plotting.scaling import fig11_plot
+
+        out = Path(args.plot)
+        out.mkdir(parents=True, exist_ok=True)
+        figure = out / "fig11.png"
+        fig11_plot().savefig(figure, dpi=120)
+    if args.json:
+        print_json({
+            "constants": constants,
+            **{name: [{"row": c.row, "quantity": c.quantity, "computed": c.computed, "printed": c.printed,
+                       "difference": c.difference, "note": c.note} for c in rows] for name, rows in tables.items()},
+            "table7": None,
+            "table7_note": "Table 7 needs the flying-qualities layer (minirotor.qualities), not yet available",
+            "figures": [str(figure)] if figure else [],
+        })
+        return 0
+    print("Table 4  Froude and Mach scaling rules: exponent e in X_m = X_p N^e")
+    print(table(["quantity", "law", "minirotor", "seed", "difference"],
+                [(c.row, c.quantity, f"{c.computed:g}", f"{c.printed:g}", f"{c.difference:+g}")
+                 for c in tables["table4"]]))
+    notes: list[str] = []
+    header = ["vehicle", "quantity", "minirotor", "seed", "difference", "note"]
+    print("\nTable 5  computed characteristics (N against the R-50)")
+    print(table(header, _rows(tables["table5"], notes)))
+    print("\nTable 6  rotor aerodynamic parameters near hover")
+    print(table(header, _rows(tables["table6"], notes)))
+    print()
+    print("\n".join(notes))
+    print(f"\nrho {AIR_DENSITY} kg/m^3, g {GRAVITY} m/s^2, speed of sound {SPEED_OF_SOUND} m/s (recovered from "
+          f"Table 5's Mach column), mu {DYNAMIC_VISCOSITY} Pa s.  Inputs: seed Table 5; blade data as labelled "
+          "in the vehicle files (minirotor.scaling.vehicles).")
+    print("Table 7 is not printed: it needs the flying-qualities layer (minirotor.qualities).")
+    if figure:
+        print(f"wrote {figure}")
+    return 0
