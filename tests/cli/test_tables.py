@@ -110,3 +110,18 @@ def test_agility_text_and_plot(capsys, tmp_path):
     text = capsys.readouterr().out
     assert "Eq. 27" in text and "rho_min" in text
     assert (tmp_path / "turn_radius.png").stat().st_size > 1000
+
+
+def test_tables_prints_table7_once_the_qualities_layer_is_present(capsys):
+    pytest.importorskip("minirotor.qualities.angular", reason="flying-qualities layer not on this branch yet")
+    out = _json(capsys, ["tables", "--json"])
+    rows = {(r["row"], r["quantity"]): r for r in out["table7"]}
+    assert len(rows) == 4 * 7  # four roll metrics x seven columns
+    # the expected-ratio columns follow Table 3 exactly; the seed prints them to 1-2 figures
+    for metric in ("damping", "control_sensitivity", "rate_sensitivity", "time_constant"):
+        for law in ("Froude", "Mach"):
+            r = rows[(metric, law)]
+            assert round(r["computed"], 1) == pytest.approx(r["printed"], abs=1e-9)
+    # identified-model columns (qualities layer): within 3 % of the printed 2-3 figures
+    for key in [("damping", "R-50 w/"), ("control_sensitivity", "X-Cell w/"), ("rate_sensitivity", "ratio w/")]:
+        assert rows[key]["computed"] == pytest.approx(rows[key]["printed"], rel=0.03)

@@ -108,3 +108,36 @@ def test_general_law_and_bad_scale(preset):
     assert s.ratio("Lb") == pytest.approx(2**1.5)
     with pytest.raises(ValueError, match="positive"):
         scale_parameters(preset.parameters, MACH, 0.0)
+
+
+def test_predict_at_scale_bundles_vehicle_characteristics_and_model():
+    from minirotor.scaling import predict_at_scale
+
+    s = predict_at_scale("CMU R-50", MACH, 2.0)
+    assert s.preset.name == "r50-hover"
+    assert s.ratio("tip_mach") == pytest.approx(1.0) and s.ratio("thrust_coefficient") == pytest.approx(0.5)
+    assert math.isnan(s.ratio("climb_velocity_max"))  # no collective range in the file: not computed
+    np.testing.assert_allclose(np.linalg.eigvals(s.model().A).size, 13)
+    text = s.summary()
+    assert "Mach law" in text and "T_max/W" in text and "Lb" in text
+    assert s.summary("markdown").splitlines()[0].startswith("### ")
+    none = predict_at_scale("UH-1H", FROUDE, 0.5)
+    assert none.parameters is None
+    with pytest.raises(ValueError, match="no model preset"):
+        none.model()
+    with pytest.raises(ValueError, match="unknown characteristic"):
+        s.ratio("colour")
+
+
+def test_cli_scale_reports_flying_quality_ratios_when_qualities_is_available(capsys):
+    pytest.importorskip("minirotor.qualities.angular", reason="flying-qualities layer not on this branch yet")
+    import json
+
+    from minirotor.cli import main
+
+    assert main(["scale", "R-50", "--factor", "2", "--law", "mach", "--json"]) == 0
+    fq = json.loads(capsys.readouterr().out)["model"]["flying_qualities"]
+    got = {r["metric"]: r["scaled"] / r["prototype"] for r in fq if r["stabilizer"]}
+    assert got == pytest.approx(
+        {"damping": 2.0, "control_sensitivity": 4.0, "rate_sensitivity": 2.0, "time_constant": 0.5}, rel=1e-12
+    )

@@ -6,8 +6,6 @@ import argparse
 
 HELP = "predict a vehicle (and its model preset) at scale N by the Froude, Mach or rotor-speed law"
 
-_VEHICLE_KEYS = ("weight", "radius", "rotor_speed", "chord", "blade_area")
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("vehicle", help="shipped vehicle name (R-50, X-Cell, ...) or a vehicle TOML file")
@@ -26,10 +24,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plot", metavar="DIR", help="write the design-space chart (design_space.png) into DIR")
 
 
+def _qualities(scaled):
+    """Roll flying qualities of prototype and scaled model, when minirotor.qualities is available."""
+    try:
+        from ..qualities import flying_qualities
+    except ImportError:
+        return None
+    sp = scaled.parameters
+    proto, model = flying_qualities(sp.prototype), flying_qualities(sp.parameters)
+    rows = []
+    for stab in (True, False):
+        a, b = proto.axis("roll", stabilizer=stab), model.axis("roll", stabilizer=stab)
+        for key in ("damping", "control_sensitivity", "rate_sensitivity", "time_constant"):
+            rows.append({"metric": key, "stabilizer": stab, "prototype": a.metric(key), "scaled": b.metric(key)})
+    return rows
+
+
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from ..scaling import CHARACTERISTICS, ScalingLaw, law, load_vehicle, scale_vehicle, vehicle_characteristics
+    from ..scaling import CHARACTERISTICS, ScalingLaw, law, predict_at_scale
     from ._output import print_json, table
 
     if args.rotor_speed_exponent is not None:
@@ -40,23 +54,10 @@ def run(args: argparse.Namespace) -> int:
         lw = law(args.law)
     if args.characteristic not in CHARACTERISTICS:
         raise ValueError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
-    proto = load_vehicle(args.vehicle)
-    scaled = scale_vehicle(proto, lw, args.factor)
-    c0 = vehicle_characteristics(proto, reference=None).as_dict()
-    c1 = vehicle_characteristics(scaled, reference=None).as_dict()
-    chars = [(k, CHARACTERISTICS[k], float(c0[k]), float(c1[k])) for k in CHARACTERISTICS
-             if c0.get(k) is not None and c1.get(k) is not None]
-
-    preset_name = proto.preset if args.preset is None else ("" if args.preset == "none" else args.preset)
-    model = None
-    if preset_name:
-        from ..model import load_preset
-        from ..scaling import scale_preset
-
-        preset = load_preset(preset_name)
-        sp, scaled_model = scale_preset(preset, lw, args.factor)
-        model = {"preset": preset.name, "scaled": sp, "modes": scaled_model.modes(),
-                 "prototype_modes": preset.model().modes()}
+    preset = "auto" if args.preset is None else (None if args.preset == "none" else args.preset)
+    s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    fq = _qualities(s) if s.parameters is not None else None
+    modes = s.model().modes() if s.parameters is not None else ()
 
     figure = None
     if args.plot:
@@ -65,48 +66,44 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.plot)
         out.mkdir(parents=True, exist_ok=True)
         figure = out / "design_space.png"
-        design_space_plot(proto, args.characteristic).savefig(figure, dpi=120)
+        design_space_plot(s.prototype, args.characteristic).savefig(figure, dpi=120)
 
     if args.json:
+        c0, c1 = s.prototype_characteristics.as_dict(), s.characteristics.as_dict()
         payload = {
-            "vehicle": proto.name, "law": lw.name, "rotor_speed_exponent": lw.rotor_speed_exponent,
-            "factor": args.factor,
+            "vehicle": s.prototype.name, "law": lw.name, "rotor_speed_exponent": lw.rotor_speed_exponent,
+            "factor": s.scale,
             "scaled_vehicle": {k: {"value": q.value, "unit": q.unit, "source": q.source}
-                               for k, q in scaled.quantities.items()},
-            "characteristics": {k: {"prototype": a, "scaled": b, "unit": lab[1]} for k, lab, a, b in chars},
+                               for k, q in s.vehicle.quantities.items()},
+            "characteristics": {k: {"prototype": c0[k], "scaled": c1[k], "unit": CHARACTERISTICS[k][1]}
+                                for k in CHARACTERISTICS if c0[k] is not None and c1[k] is not None},
             "figures": [str(figure)] if figure else [],
         }
-        if model:
-            sp = model["scaled"]
+        if s.parameters is not None:
+            sp = s.parameters
             payload["model"] = {
-                "preset": model["preset"], "held": sp.held,
+                "preset": s.preset.name, "held": sp.held,
                 "parameters": {k: {"prototype": sp.prototype[k].value, "scaled": sp.parameters[k].value,
                                    "unit": sp.parameters[k].unit, "exponent": sp.exponents[k]}
                                for k in sp.parameters.names},
                 "modes": [{"eigenvalue": m.eigenvalue, "frequency_rad_s": m.frequency, "damping": m.damping}
-                          for m in model["modes"]],
+                          for m in modes],
+                "flying_qualities": fq,
             }
         print_json(payload)
         return 0
 
-    print(f"{proto.title} at N = {args.factor:g} by the {lw.title or lw.name} law "
-          f"(rotor speed ~ N^{lw.rotor_speed_exponent:g}, Table 4)\n")
-    print(table(["quantity", "prototype", "scaled", "unit"],
-                [(k, proto[k], scaled[k], proto.quantities[k].unit) for k in _VEHICLE_KEYS if k in scaled.quantities]))
-    print()
-    print(table(["characteristic", "prototype", "scaled", "ratio", "unit"],
-                [(lab[0], a, b, b / a if a else float("nan"), lab[1]) for _, lab, a, b in chars]))
-    if model:
-        sp = model["scaled"]
-        print(f"\nModel preset {model['preset']} scaled (each derivative x N^e by its unit; "
-              f"held at the hover trim value: {', '.join(sp.held) or 'none'})")
-        print(table(["parameter", "unit", "e", "prototype", "scaled"],
-                    [(k, sp.parameters[k].unit, f"{sp.exponents[k]:g}", sp.prototype[k].value, sp.parameters[k].value)
-                     for k in sp.parameters.names]))
+    print(s.summary())
+    if modes:
         print("\nModes of the scaled model")
         print(table(["eigenvalue [1/s]", "omega_n [rad/s]", "zeta", "dominant states"],
                     [(f"{m.eigenvalue:.4g}", m.frequency, m.damping, " ".join(m.dominant_states[:3]))
-                     for m in model["modes"]]))
+                     for m in modes]))
+    if fq:
+        print("\nRoll flying qualities (Table 3, Eqs. 13-16)")
+        print(table(["metric", "stabilizer bar", "prototype", "scaled", "ratio"],
+                    [(r["metric"], "with" if r["stabilizer"] else "without", r["prototype"], r["scaled"],
+                      r["scaled"] / r["prototype"]) for r in fq]))
     if figure:
         print(f"\nwrote {figure}")
     return 0

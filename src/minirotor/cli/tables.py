@@ -35,6 +35,25 @@ def _rows(comparisons, notes):
     return rows
 
 
+def _table7():
+    """Table 7 from the identified R-50 and X-Cell presets via minirotor.qualities, or None without it."""
+    try:
+        from ..qualities import compare_qualities, flying_qualities
+    except ImportError:
+        return None
+    from ..model import load_preset
+    from ..scaling.tables import SEED_TABLE7, TABLE7_COLUMNS, Comparison
+
+    cmp = compare_qualities(flying_qualities(load_preset("r50-hover")), flying_qualities(load_preset("xcell-hover")),
+                            scale_factor=2.0, axis="roll")
+    rows = []
+    for r in cmp.rows:
+        computed = (r.reference, r.model, r.reference_bare, r.model_bare, r.ratio, r.froude, r.mach)
+        for column, a, b in zip(TABLE7_COLUMNS, computed, SEED_TABLE7[r.metric], strict=True):
+            rows.append(Comparison(r.metric, column, float(a), b))
+    return tuple(rows)
+
+
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -42,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import print_json, table
 
     tables = {"table4": table4(), "table5": table5(), "table6": table6()}
+    table7 = _table7()
     constants = {"air_density_kg_m3": AIR_DENSITY, "gravity_m_s2": GRAVITY, "speed_of_sound_m_s": SPEED_OF_SOUND,
                  "dynamic_viscosity_Pa_s": DYNAMIC_VISCOSITY}
     figure = None
@@ -57,8 +77,9 @@ def run(args: argparse.Namespace) -> int:
             "constants": constants,
             **{name: [{"row": c.row, "quantity": c.quantity, "computed": c.computed, "printed": c.printed,
                        "difference": c.difference, "note": c.note} for c in rows] for name, rows in tables.items()},
-            "table7": None,
-            "table7_note": "Table 7 needs the flying-qualities layer (minirotor.qualities), not yet available",
+            "table7": None if table7 is None else [
+                {"row": c.row, "quantity": c.quantity, "computed": c.computed, "printed": c.printed,
+                 "difference": c.difference} for c in table7],
             "figures": [str(figure)] if figure else [],
         })
         return 0
@@ -77,7 +98,13 @@ def run(args: argparse.Namespace) -> int:
     print(f"\nrho {AIR_DENSITY} kg/m^3, g {GRAVITY} m/s^2, speed of sound {SPEED_OF_SOUND} m/s (recovered from "
           f"Table 5's Mach column), mu {DYNAMIC_VISCOSITY} Pa s.  Inputs: seed Table 5; blade data as labelled "
           "in the vehicle files (minirotor.scaling.vehicles).")
-    print("Table 7 is not printed: it needs the flying-qualities layer (minirotor.qualities).")
+    if table7 is None:
+        print("Table 7 is not printed: it needs the flying-qualities layer (minirotor.qualities).")
+    else:
+        print("\nTable 7  roll flying qualities, X-Cell vs R-50 (presets r50-hover, xcell-hover), N = 2")
+        print(table(["metric", "column", "minirotor", "seed", "difference"],
+                    [(c.row, c.quantity, c.computed, c.printed, f"{100 * c.relative_difference:+.1f} %")
+                     for c in table7]))
     if figure:
         print(f"wrote {figure}")
     return 0

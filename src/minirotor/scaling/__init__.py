@@ -30,6 +30,7 @@ from .performance import (
     thrust_to_weight_curve,
     vehicle_characteristics,
 )
+from .prediction import ScaledVehicle, predict_at_scale
 from .rotor import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY, SPEED_OF_SOUND, speed_of_sound_bounds
 from .tables import Comparison, table4, table5, table6
 from .vehicles import Quantity, Vehicle, load_vehicle, scale_vehicle, vehicle_names
@@ -66,6 +67,8 @@ __all__ = [
     "scaled_characteristics",
     "thrust_to_weight_curve",
     "vehicle_characteristics",
+    "ScaledVehicle",
+    "predict_at_scale",
     "AIR_DENSITY",
     "DYNAMIC_VISCOSITY",
     "GRAVITY",

@@ -15,7 +15,8 @@ from .performance import vehicle_characteristics
 from .rotor import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY, SPEED_OF_SOUND
 from .vehicles import load_vehicle
 
-__all__ = ["Comparison", "TABLE5_QUANTITIES", "TABLE6_QUANTITIES", "SEED_VEHICLES", "table4", "table5",
+__all__ = ["Comparison", "TABLE5_QUANTITIES", "TABLE6_QUANTITIES", "SEED_VEHICLES", "SEED_TABLE7", "TABLE7_COLUMNS",
+           "table4", "table5",
            "table6"]
 
 SEED_VEHICLES: tuple[str, ...] = ("UH-1H", "R22", "R-50", "CMU R-50", "X-Cell", "MIT X-Cell")
@@ -98,3 +99,16 @@ def table6(*, air_density: float = AIR_DENSITY, gravity: float = GRAVITY, speed_
     """Table 6 (c_T, DL, v_i, λ_i, Re_tip in hover) for the six vehicles."""
     return _vehicle_table(TABLE6_QUANTITIES, air_density=air_density, gravity=gravity,
                           speed_of_sound=speed_of_sound, dynamic_viscosity=dynamic_viscosity)
+
+
+SEED_TABLE7: dict[str, tuple[float, float, float, float, float, float, float]] = {
+    "damping": (-48.0, -98.0, -7.6, -17.0, 2.0, 1.4, 2.0),
+    "control_sensitivity": (27.5, 175.0, 11.5, 134.0, 6.4, 2.0, 4.0),
+    "rate_sensitivity": (0.58, 1.8, 1.5, 8.1, 3.1, 1.4, 2.0),
+    "time_constant": (0.021, 0.010, 0.13, 0.06, 0.48, 0.7, 0.5),
+}
+"""Seed Table 7 as printed, per roll metric: R-50 and X-Cell with the stabilizer bar, both without it,
+the X-Cell/R-50 ratio with the bar, and the Froude and Mach ratios expected at N = 2."""
+
+TABLE7_COLUMNS: tuple[str, ...] = ("R-50 w/", "X-Cell w/", "R-50 w/o", "X-Cell w/o", "ratio w/", "Froude", "Mach")
+"""Column labels of :data:`SEED_TABLE7` (w/ = with the stabilizer bar)."""
