@@ -85,3 +85,21 @@ def test_fig11_curves_pass_through_the_xcells():
     assert float(thrust_to_weight_curve(1.12, MACH, 2.0)) == pytest.approx(2.14, rel=0.10)
     assert float(thrust_to_weight_curve(1.75, FROUDE, 2.0)) == 1.75
     assert float(thrust_to_weight_curve(1.75, CONSTANT_ROTOR_SPEED, 2.0)) == pytest.approx(0.875)
+
+
+def test_characteristics_broadcast_over_a_grid_of_designs():
+    from minirotor.scaling import rotor_characteristics
+
+    w = np.array([[400.0], [600.0], [800.0]])
+    r = np.array([1.0, 1.5, 2.0, 2.5])
+    c = rotor_characteristics(w, r, 90.0, blade_area=0.3, chord=0.1, blade_loading_max=0.1, reference_radius=1.52)
+    for key, value in c.as_dict().items():
+        if value is not None:
+            assert value.shape == (3, 4), key
+            assert not value.flags.writeable, key
+    # each element equals the scalar computation
+    one = rotor_characteristics(600.0, 2.0, 90.0, blade_area=0.3, chord=0.1, blade_loading_max=0.1)
+    assert c.thrust_to_weight_max[1, 2] == pytest.approx(float(one.thrust_to_weight_max), rel=1e-15)
+    assert c.climb_velocity_max is None
+    with pytest.raises(ValueError, match="radius must be positive"):
+        rotor_characteristics(400.0, [1.0, -1.0], 90.0)

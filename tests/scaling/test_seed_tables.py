@@ -252,6 +252,10 @@ def test_r22_manual_chord_cannot_give_the_printed_reynolds_number():
 
 
 def test_vehicle_files_mark_exactly_the_irreproducible_cells():
-    marked = {(n, k) for n in VEHICLES for k, note in load_vehicle(n).printed_notes.items()
-              if note.startswith(("not reproducible", "printed R22 and R-50 values are swapped"))}
+    marked = {
+        (n, k)
+        for n in VEHICLES
+        for k, note in load_vehicle(n).printed_notes.items()
+        if note.startswith(("not reproducible", "printed R22 and R-50 values are swapped"))
+    }
     assert marked == set(IRREPRODUCIBLE)

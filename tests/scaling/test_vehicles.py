@@ -81,3 +81,11 @@ def test_mach_scaled_r50_is_an_xcell_sized_rotor():
     c0, c1 = vehicle_characteristics("R-50"), vehicle_characteristics(x)
     assert float(c1.tip_mach) == pytest.approx(float(c0.tip_mach))
     assert float(c1.thrust_to_weight_max) == pytest.approx(2 * float(c0.thrust_to_weight_max))
+
+
+def test_shipped_vehicle_round_trips_through_to_toml(tmp_path):
+    v = load_vehicle("R-50")
+    p = tmp_path / "r50.toml"
+    p.write_text(v.to_toml())
+    w = Vehicle.from_file(p)
+    assert (w.quantities, w.printed, w.printed_notes, w.preset) == (v.quantities, v.printed, v.printed_notes, v.preset)

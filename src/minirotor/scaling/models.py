@@ -80,8 +80,8 @@ class ScaledParameters:
         Parameters held at their prototype value as physical constants.
     """
 
-    parameters: Any
-    prototype: Any
+    parameters: ParameterSet
+    prototype: ParameterSet
     law: ScalingLaw
     scale: float
     exponents: MappingProxyType[str, float]

@@ -199,14 +199,19 @@ def rotor_characteristics(
     ct = thrust_coefficient(w, r, om, air_density=air_density)
     dl = disc_loading(w, r)
     vi = induced_velocity(dl, air_density=air_density)
-    shape = np.broadcast_shapes(w.shape, r.shape, om.shape)
+    optional = [np.shape(x) for x in (blade_area, chord, blade_loading_max, collective_max) if x is not None]
+    shape = np.broadcast_shapes(w.shape, r.shape, om.shape, *optional)
 
     def full(x: FloatArray) -> FloatArray:
         return np.broadcast_to(x, shape)
 
     tmax = None
     if blade_area is not None and blade_loading_max is not None:
-        tmax = max_thrust(blade_loading_max, blade_area, om, r, air_density=air_density)
+        tmax = full(max_thrust(blade_loading_max, blade_area, om, r, air_density=air_density))
+    reynolds = None if chord is None else full(tip_reynolds(
+        om, r, chord, air_density=air_density, dynamic_viscosity=dynamic_viscosity))
+    loading = None if blade_area is None else full(blade_loading(w, blade_area, om, r, air_density=air_density))
+    climb = None if collective_max is None else full(max_climb_velocity(om, r, collective_max))
     return RotorCharacteristics(
         scale_ratio=None if reference_radius is None else _ro(full(float(reference_radius) / r)),
         froude_number=_ro(full(froude_number(om, r, gravity=gravity))),
@@ -217,13 +222,11 @@ def rotor_characteristics(
         induced_velocity=_ro(full(vi)),
         inflow_ratio=_ro(full(inflow_ratio(ct))),
         induced_power=_ro(full(induced_power(w, vi))),
-        tip_reynolds=None if chord is None else _ro(full(tip_reynolds(
-            om, r, chord, air_density=air_density, dynamic_viscosity=dynamic_viscosity))),
-        blade_loading=None if blade_area is None else _ro(full(blade_loading(
-            w, blade_area, om, r, air_density=air_density))),
+        tip_reynolds=_ro(reynolds),
+        blade_loading=_ro(loading),
         thrust_max=_ro(tmax),
         thrust_to_weight_max=None if tmax is None else _ro(tmax / w),
-        climb_velocity_max=None if collective_max is None else _ro(max_climb_velocity(om, r, collective_max)),
+        climb_velocity_max=_ro(climb),
     )
 
 
