@@ -103,6 +103,16 @@ def test_mach_scaled_model_is_not_similar_because_g_does_not_scale(preset):
     assert not np.allclose(_eigenvalues(physical), n * proto, rtol=1e-3)
 
 
+def test_scale_model_from_structure_and_parameters(preset):
+    from minirotor.model import hover_structure
+    from minirotor.scaling import scale_model
+
+    sp, model = scale_model(hover_structure(), preset.parameters, MACH, 2.0)
+    _, same = scale_preset(preset, MACH, 2.0)
+    np.testing.assert_allclose(model.A, same.A, rtol=0, atol=0)
+    assert sp.ratio("tau_f") == 0.5
+
+
 def test_general_law_and_bad_scale(preset):
     s = scale_parameters(preset.parameters, ScalingLaw.general(0.75), 2.0)
     assert s.ratio("Lb") == pytest.approx(2**1.5)

@@ -19,7 +19,7 @@ from .agility import (
     turn_space,
 )
 from .laws import CONSTANT_ROTOR_SPEED, FROUDE, LAWS, MACH, QUANTITIES, ScalingLaw, law
-from .models import HOVER_TRIM_CONSTANTS, ScaledParameters, scale_parameters, scale_preset, unit_exponent
+from .models import HOVER_TRIM_CONSTANTS, ScaledParameters, scale_model, scale_parameters, scale_preset, unit_exponent
 from .performance import (
     CHARACTERISTICS,
     RotorCharacteristics,
@@ -56,6 +56,7 @@ __all__ = [
     "law",
     "HOVER_TRIM_CONSTANTS",
     "ScaledParameters",
+    "scale_model",
     "scale_parameters",
     "scale_preset",
     "unit_exponent",

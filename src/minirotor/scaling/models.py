@@ -41,7 +41,8 @@ from .laws import law as _law
 if TYPE_CHECKING:  # the model layer is imported lazily: scaling stays importable on its own
     from ..model.parameters import ParameterSet
 
-__all__ = ["HOVER_TRIM_CONSTANTS", "ScaledParameters", "unit_exponent", "scale_parameters", "scale_preset"]
+__all__ = ["HOVER_TRIM_CONSTANTS", "ScaledParameters", "unit_exponent", "scale_parameters", "scale_model",
+           "scale_preset"]
 
 HOVER_TRIM_CONSTANTS: tuple[str, ...] = ("Xa", "Yb", "g")
 """Parameters whose hover value is ∓g (T = W) at every scale; held by default (see module notes)."""
@@ -142,6 +143,32 @@ def scale_parameters(parameters: ParameterSet, scaling_law: ScalingLaw | str, sc
     return ScaledParameters(ParameterSet(scaled), parameters, lw, n, MappingProxyType(exponents), held)
 
 
+def scale_model(structure: Any, parameters: ParameterSet, scaling_law: ScalingLaw | str, scale: float, *,
+                hold: tuple[str, ...] | None = None) -> tuple[ScaledParameters, Any]:
+    """Scale a model given as structure and parameters, and build the scaled LinearModel.
+
+    A bare LinearModel is not scaled directly: its A matrix mixes aerodynamic derivatives with
+    gravity terms (``-g`` at ``F[u,theta]``, ``Xa``) that a Mach model must keep, and only the structure
+    says which entry is which.
+
+    Parameters
+    ----------
+    structure : ModelStructure
+        E.g. ``minirotor.model.hover_structure()`` (Fig. 4).
+    parameters : ParameterSet
+    scaling_law, scale, hold
+        As for :func:`scale_parameters`.
+
+    Returns
+    -------
+    (ScaledParameters, LinearModel)
+    """
+    from ..model import LinearModel
+
+    sp = scale_parameters(parameters, scaling_law, scale, hold=hold)
+    return sp, LinearModel.from_parameters(structure, sp.parameters)
+
+
 def scale_preset(preset: Any, scaling_law: ScalingLaw | str, scale: float, *,
                  hold: tuple[str, ...] | None = None) -> tuple[ScaledParameters, Any]:
     """Scale a model preset (``minirotor.model.load_preset(...)``) and build its LinearModel.
@@ -151,7 +178,4 @@ def scale_preset(preset: Any, scaling_law: ScalingLaw | str, scale: float, *,
     (ScaledParameters, LinearModel)
         The scaled parameters and ``LinearModel.from_parameters(preset.structure, scaled)``.
     """
-    from ..model import LinearModel
-
-    sp = scale_parameters(preset.parameters, scaling_law, scale, hold=hold)
-    return sp, LinearModel.from_parameters(preset.structure, sp.parameters)
+    return scale_model(preset.structure, preset.parameters, scaling_law, scale, hold=hold)
