@@ -104,11 +104,14 @@ def test_table5_and_table6_within_rounding_of_printed_values(name, key):
 
 @pytest.mark.parametrize("name", VEHICLES)
 def test_scale_ratio_against_the_r50(name):
-    # N = R_R50 / R; printed to 2 decimals (0.21, 0.38) or exact (1, 2): tolerance half a unit + radius rounding
+    # N = R_R50 / R.  The seed prints 0.21 and 0.38 (half unit 0.005; the radius rounding adds far less,
+    # 0.3 %); 1 and 2 are exact ratios of the printed radii (1.52 / 0.76), so they must hold to round-off.
     n = float(vehicle_characteristics(name, reference="R-50").scale_ratio)
     printed = load_vehicle(name).printed["scale_ratio"]
-    tol = 0.005 if printed < 1 else 1e-12
-    assert n == pytest.approx(printed, abs=tol + n * 2 * RADIUS_HALF_UNIT / 1.52 * (printed < 1))
+    if printed < 1:
+        assert abs(n - printed) <= 0.005
+    else:
+        assert n == pytest.approx(printed, rel=1e-12)
 
 
 def test_uh1h_froude_and_disc_loading_follow_the_published_24_ft_radius():
