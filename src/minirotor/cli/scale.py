@@ -1,0 +1,109 @@
+"""``minirotor scale NAME|FILE --factor N --law mach|froude|rotor-speed``: a design at another scale."""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "predict a vehicle (and its model preset) at scale N by the Froude, Mach or rotor-speed law"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("vehicle", help="shipped vehicle name (R-50, X-Cell, ...) or a vehicle TOML file")
+    parser.add_argument("--factor", type=float, required=True, metavar="N",
+                        help="scale factor N (R_model = R_prototype / N; N > 1 is smaller)")
+    parser.add_argument("--law", choices=("froude", "mach", "rotor-speed"), default="mach",
+                        help="scaling law (default mach); rotor-speed keeps the rotor speed unless "
+                             "--rotor-speed-exponent is given")
+    parser.add_argument("--rotor-speed-exponent", type=float, metavar="K",
+                        help="with --law rotor-speed: a general law Omega_m = Omega_p N^K")
+    parser.add_argument("--preset", metavar="NAME|FILE",
+                        help="model preset to scale (default: the vehicle's own preset, if it names one); "
+                             "'none' to skip the model")
+    parser.add_argument("--characteristic", default="thrust_to_weight_max",
+                        help="characteristic of the --plot design-space chart (default thrust_to_weight_max)")
+    parser.add_argument("--plot", metavar="DIR", help="write the design-space chart (design_space.png) into DIR")
+
+
+def _qualities(scaled):
+    """Roll flying qualities of prototype and scaled model, when minirotor.qualities is available."""
+    try:
+        from ..qualities import flying_qualities
+    except ImportError:
+        return None
+    sp = scaled.parameters
+    proto, model = flying_qualities(sp.prototype), flying_qualities(sp.parameters)
+    rows = []
+    for stab in (True, False):
+        a, b = proto.axis("roll", stabilizer=stab), model.axis("roll", stabilizer=stab)
+        for key in ("damping", "control_sensitivity", "rate_sensitivity", "time_constant"):
+            rows.append({"metric": key, "stabilizer": stab, "prototype": a.metric(key), "scaled": b.metric(key)})
+    return rows
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..scaling import CHARACTERISTICS, ScalingLaw, law, predict_at_scale
+    from ._output import print_json, table
+
+    if args.rotor_speed_exponent is not None:
+        if args.law != "rotor-speed":
+            raise ValueError(f"--rotor-speed-exponent goes with --law rotor-speed, not --law {args.law}")
+        lw = ScalingLaw.general(args.rotor_speed_exponent)
+    else:
+        lw = law(args.law)
+    if args.characteristic not in CHARACTERISTICS:
+        raise ValueError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
+    preset = "auto" if args.preset is None else (None if args.preset == "none" else args.preset)
+    s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    fq = _qualities(s) if s.parameters is not None else None
+    modes = s.model().modes() if s.parameters is not None else ()
+
+    figure = None
+    if args.plot:
+        from ..plotting.scaling import design_space_plot
+
+        out = Path(args.plot)
+        out.mkdir(parents=True, exist_ok=True)
+        figure = out / "design_space.png"
+        design_space_plot(s.prototype, args.characteristic).savefig(figure, dpi=120)
+
+    if args.json:
+        c0, c1 = s.prototype_characteristics.as_dict(), s.characteristics.as_dict()
+        payload = {
+            "vehicle": s.prototype.name, "law": lw.name, "rotor_speed_exponent": lw.rotor_speed_exponent,
+            "factor": s.scale,
+            "scaled_vehicle": {k: {"value": q.value, "unit": q.unit, "source": q.source}
+                               for k, q in s.vehicle.quantities.items()},
+            "characteristics": {k: {"prototype": c0[k], "scaled": c1[k], "unit": CHARACTERISTICS[k][1]}
+                                for k in CHARACTERISTICS if c0[k] is not None and c1[k] is not None},
+            "figures": [str(figure)] if figure else [],
+        }
+        if s.parameters is not None:
+            sp = s.parameters
+            payload["model"] = {
+                "preset": s.preset.name, "held": sp.held,
+                "parameters": {k: {"prototype": sp.prototype[k].value, "scaled": sp.parameters[k].value,
+                                   "unit": sp.parameters[k].unit, "exponent": sp.exponents[k]}
+                               for k in sp.parameters.names},
+                "modes": [{"eigenvalue": m.eigenvalue, "frequency_rad_s": m.frequency, "damping": m.damping}
+                          for m in modes],
+                "flying_qualities": fq,
+            }
+        print_json(payload)
+        return 0
+
+    print(s.summary())
+    if modes:
+        print("\nModes of the scaled model")
+        print(table(["eigenvalue [1/s]", "omega_n [rad/s]", "zeta", "dominant states"],
+                    [(f"{m.eigenvalue:.4g}", m.frequency, m.damping, " ".join(m.dominant_states[:3]))
+                     for m in modes]))
+    if fq:
+        print("\nRoll flying qualities (Table 3, Eqs. 13-16)")
+        print(table(["metric", "stabilizer bar", "prototype", "scaled", "ratio"],
+                    [(r["metric"], "with" if r["stabilizer"] else "without", r["prototype"], r["scaled"],
+                      r["scaled"] / r["prototype"]) for r in fq]))
+    if figure:
+        print(f"\nwrote {figure}")
+    return 0
