@@ -128,8 +128,8 @@ def test_read_log_dispatches_on_the_suffix(tmp_path):
         "csv",
         "parquet",
     ]
-    with pytest.raises(TypeError, match="apply to CSV/Parquet"):
-        read_log(path, delimiter=";")
+    with pytest.raises(TypeError, match="mapping= applies to CSV tables"):
+        read_log(path, mapping="columns.toml")
 
 
 def test_message_table_lists_each_instance(tmp_path):

@@ -8,6 +8,7 @@ and ``RecordError`` (docs/bad-inputs.md).
 
 from __future__ import annotations
 
+import contextlib
 import time
 import warnings
 
@@ -190,3 +191,88 @@ def test_every_format_character_round_trips_through_the_decoder(tmp_path_factory
             np.testing.assert_array_equal(decoded[col].astype(float), stored)
         else:
             assert [int(v) for v in decoded[col]] == stored
+
+
+# ----------------------------------------------------------------------------- CSV and column mappings
+_CANONICAL = ("lat", "lon", "ped", "col", "u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
+
+
+@st.composite
+def _records(draw):
+    from minirotor.flight.record import FlightRecord
+
+    n = draw(st.integers(2, 40))
+    dt = draw(st.sampled_from([0.0025, 0.01, 0.02, 1 / 3]))
+    t0 = draw(st.floats(-1e3, 1e3, allow_nan=False))
+    names = draw(st.lists(st.sampled_from(_CANONICAL), min_size=1, max_size=5, unique=True))
+    values = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
+    signals = {k: np.array(draw(st.lists(values, min_size=n, max_size=n))) for k in names}
+    return FlightRecord(t0 + dt * np.arange(n), signals, name="fuzz")
+
+
+@settings(max_examples=60, deadline=None)
+@given(_records())
+def test_canonical_csv_round_trips_through_read_log(tmp_path_factory, record):
+    from minirotor.flight.io import write_csv
+
+    path = write_csv(record, tmp_path_factory.mktemp("csv") / "rec.csv")
+    back = read_log(path)
+    np.testing.assert_array_equal(back.time, record.time)  # %.17g text keeps every bit
+    for k in record.names:
+        np.testing.assert_array_equal(back[k], record[k])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.permutations(["t", "roll_rate", "stick"]),
+    st.sampled_from([("deg/s", np.pi / 180), ("rad/s", 1.0), ("rpm", np.pi / 30)]),
+    st.floats(0.1, 10.0),
+    st.booleans(),
+)
+def test_column_mapping_reads_any_layout_in_si(tmp_path_factory, order, rate_unit, scale, header):
+    from minirotor.flight.io import ColumnMapping
+
+    unit, factor = rate_unit
+    n = 20
+    data = {"t": 0.01 * np.arange(n), "roll_rate": np.linspace(-5, 5, n), "stick": np.linspace(1100, 1900, n)}
+    folder = tmp_path_factory.mktemp("map")
+    lines = ([";".join(order)] if header else []) + [
+        ";".join(repr(float(data[c][i])) for c in order) for i in range(n)
+    ]
+    (folder / "log.csv").write_text("\n".join(lines) + "\n")
+    where = {c: (c if header else order.index(c)) for c in order}
+    mapping = ColumnMapping.from_dict(
+        {
+            "header": header,
+            "delimiter": ";",
+            "columns": {
+                "time": {"column": where["t"], "unit": "s"},
+                "p": {"column": where["roll_rate"], "unit": unit, "scale": scale},
+                "lat": {"column": where["stick"], "unit": "1"},
+            },
+        }
+    )
+    rec = read_log(folder / "log.csv", mapping=mapping)
+    np.testing.assert_allclose(rec["p"], data["roll_rate"] * scale * factor, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(rec["lat"], data["stick"])
+    assert rec.units["p"] == "rad/s"
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.text(alphabet="0123456789.,-e\n#time pqr[]deg/s nan", max_size=200))
+def test_arbitrary_csv_text_is_read_or_refused_with_a_documented_error(tmp_path_factory, text):
+    path = tmp_path_factory.mktemp("txt") / "any.csv"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # numpy warns on empty input; the error follows
+        with contextlib.suppress(LogFormatError, RecordError):
+            read_log(path)
+
+
+def test_options_of_autopilot_logs_are_refused_for_tables(tmp_path):
+    from minirotor.flight.io import write_csv
+    from minirotor.flight.record import FlightRecord
+
+    path = write_csv(FlightRecord(np.arange(3.0), {"p": np.zeros(3)}), tmp_path / "r.csv")
+    with pytest.raises(TypeError, match=r"\['fs'\] apply to autopilot logs"):
+        read_log(path, fs=100.0)

@@ -12,8 +12,12 @@ from minirotor.flight.record import FlightRecord
 
 def _record(rng, n=500):
     t = 0.25 + np.arange(n) * 0.01
-    sig = {"lat": 0.1 * rng.standard_normal(n), "p": rng.standard_normal(n), "az": rng.standard_normal(n),
-           "rpm_main": 150 + rng.standard_normal(n)}
+    sig = {
+        "lat": 0.1 * rng.standard_normal(n),
+        "p": rng.standard_normal(n),
+        "az": rng.standard_normal(n),
+        "rpm_main": 150 + rng.standard_normal(n),
+    }
     return FlightRecord(t, sig, {"rpm_main": "rad/s"}, {"axis": "lat", "snr_db": 30.0}, name="sweep_lat_1")
 
 
@@ -55,9 +59,11 @@ def test_mapping_reads_a_headerless_log_and_resamples_on_request(tmp_path):
     path = tmp_path / "chirp.csv"
     np.savetxt(path, np.column_stack([t, np.sin(t), 10 * np.cos(t)]), delimiter=",")
     toml = tmp_path / "map.toml"
-    toml.write_text('header = false\n[columns]\ntime = { column = 0, unit = "s" }\n'
-                    'lat = { column = 1, unit = "1" }\np = { column = 2, unit = "deg/s" }\n')
-    with pytest.raises(RecordError, match="not uniformly sampled.*resample = \"linear\""):
+    toml.write_text(
+        'header = false\n[columns]\ntime = { column = 0, unit = "s" }\n'
+        'lat = { column = 1, unit = "1" }\np = { column = 2, unit = "deg/s" }\n'
+    )
+    with pytest.raises(RecordError, match='not uniformly sampled.*resample = "linear"'):
         read_csv(path, mapping=toml)
     toml.write_text(toml.read_text().replace("header = false", 'header = false\nresample = "linear"'))
     rec = read_csv(path, mapping=toml)

@@ -45,8 +45,13 @@ def test_pilot_holds_the_unstable_hover_near_trim_with_correlated_inputs(r50):
     assert np.max(np.abs(rec["theta"])) < np.radians(2)
     assert np.max(np.abs(rec["u"])) < 1.0 and np.max(np.abs(rec["v"])) < 2.0  # [m/s]
     # the off-axis inputs are the pilot's feedback: non-zero and coherent with the swept input
-    s = spectral_matrix([rec.detrend().matrix(["lat", "lon", "ped"])], rec.dt, 20.0,
-                        np.geomspace(1.0, 20.0, 30), channels=("lat", "lon", "ped"))
+    s = spectral_matrix(
+        [rec.detrend().matrix(["lat", "lon", "ped"])],
+        rec.dt,
+        20.0,
+        np.geomspace(1.0, 20.0, 30),
+        channels=("lat", "lon", "ped"),
+    )
     assert np.std(rec["lon"]) > 0.1 * np.std(rec["lat"])
     assert np.max(s.coherence()[0, 1]) > 0.5
     k = pilot_gains(r50)
@@ -69,9 +74,24 @@ def test_verification_manoeuvres_and_the_whole_plan(r50):
     m = recs[3]["col"]
     start = round(3.0 * recs[3].fs)
     # 3-2-1-1 with unit width 0.75 s: + for 2.25 s, - for 1.5 s, + 0.75 s, - 0.75 s (plus feedback)
-    assert np.mean(m[start + 10:start + 200]) > 0.04 and np.mean(m[start + 240:start + 360]) < -0.04
-    assert set(recs[0].names) >= {"lat", "lon", "ped", "col", "u", "v", "w", "p", "q", "r", "phi", "theta",
-                                  "ax", "ay", "az"}
+    assert np.mean(m[start + 10 : start + 200]) > 0.04 and np.mean(m[start + 240 : start + 360]) < -0.04
+    assert set(recs[0].names) >= {
+        "lat",
+        "lon",
+        "ped",
+        "col",
+        "u",
+        "v",
+        "w",
+        "p",
+        "q",
+        "r",
+        "phi",
+        "theta",
+        "ax",
+        "ay",
+        "az",
+    }
     with pytest.raises(ModelError, match="axis 'yaw'"):
         simulate_manoeuvre(r50, "yaw")
 

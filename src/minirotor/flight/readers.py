@@ -10,13 +10,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from ..errors import LogFormatError
 from .record import FlightRecord
 from .resample import GAP_FACTOR, OnGap
+
+if TYPE_CHECKING:
+    from .io import ColumnMapping
 
 __all__ = ["read_log", "describe_log", "log_format", "LogSummary", "MessageSummary", "SUFFIXES"]
 
@@ -57,44 +60,52 @@ def read_log(
     stop: float | None = None,
     on_gap: OnGap = "warn",
     gap_factor: float = GAP_FACTOR,
-    **table_options: Any,
+    mapping: ColumnMapping | str | Path | None = None,
 ) -> FlightRecord:
     """Read any supported log into a FlightRecord in SI on a uniform time base.
 
     Parameters
     ----------
     path : str or Path
-        ``.ulg``, ``.bin``, ``.csv`` or ``.parquet``.
+        ``.ulg``, ``.bin``, ``.csv`` or ``.parquet``/``.pq``.
     signals : Mapping[str, str], optional
-        Record name -> field (``"IMU.GyrX"``, ``"sensor_combined.gyro_rad[0]"``); default the canonical
-        signals the log holds.
+        Autopilot logs: record name -> field (``"IMU.GyrX"``, ``"sensor_combined.gyro_rad[0]"``);
+        default the canonical signals the log holds.
     units : Mapping[str, str], optional
-        Field -> unit, for fields whose unit the log does not give.
+        Autopilot logs: field -> unit, for fields whose unit the log does not give.
     fs, start, stop, on_gap, gap_factor
-        Resampling of the autopilot logs (:func:`minirotor.flight.resample.resample`).
-    **table_options
-        Passed to the CSV/Parquet reader of :mod:`minirotor.flight.io`.
+        Autopilot logs: resampling (:func:`minirotor.flight.resample.resample`).
+    mapping : ColumnMapping or path of a TOML mapping, optional
+        CSV tables: the column layout (:class:`minirotor.flight.io.ColumnMapping`).
+
+    Raises
+    ------
+    LogFormatError
+        Unknown suffix, or a file that is not of its suffix's format.
+    TypeError
+        An option that does not apply to the file's format (never ignored silently).
     """
     kind = log_format(path)
-    if kind in ("ulog", "dataflash") and table_options:
-        raise TypeError(f"options {sorted(table_options)} apply to CSV/Parquet tables, not to a {kind} log")
-    common = dict(units=units, fs=fs, start=start, stop=stop, on_gap=on_gap, gap_factor=gap_factor)
-    if kind == "ulog":
-        from .ulog import read_ulog
+    if kind in ("ulog", "dataflash"):
+        if mapping is not None:
+            raise TypeError(f"mapping= applies to CSV tables, not to a {kind} log; name fields with signals=")
+        common = dict(units=units, fs=fs, start=start, stop=stop, on_gap=on_gap, gap_factor=gap_factor)
+        if kind == "ulog":
+            from .ulog import read_ulog
 
-        return read_ulog(path, signals, **common)
-    if kind == "dataflash":
+            return read_ulog(path, signals, **common)
         from .dataflash import read_dataflash
 
         return read_dataflash(path, signals, **common)
-    try:
-        from . import io as table_io
-    except ImportError:
-        raise LogFormatError(
-            f"{path}: CSV/Parquet tables are read by minirotor.flight.io, which this installation lacks"
-        ) from None
-    reader = table_io.read_csv if kind == "csv" else table_io.read_parquet
-    return reader(path, **table_options)
+    given = {"signals": signals, "units": units, "fs": fs, "start": start, "stop": stop}
+    misplaced = sorted(k for k, v in given.items() if v is not None)
+    if on_gap != "warn" or gap_factor != GAP_FACTOR:
+        misplaced.append("on_gap/gap_factor")
+    if misplaced:
+        raise TypeError(f"options {misplaced} apply to autopilot logs (.ulg, .bin), not to a {kind} table")
+    from .io import read_record
+
+    return read_record(path, mapping=mapping)
 
 
 @dataclass(frozen=True, slots=True)
