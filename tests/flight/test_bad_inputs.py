@@ -233,3 +233,57 @@ def test_row18_unstable_model_in_simulation():
     time = np.arange(0, 60, 0.01)
     with pytest.warns(UnstableModelWarning, match="is unstable"):
         model.simulate(time, {"lat": np.zeros_like(time)})
+
+
+# ---------------------------------------------------------------------------- frequency layer rows
+def _noise_record(rng, *, constant_input=False, duration=60.0):
+    t = np.arange(0, duration, 0.01)
+    lat = np.full(t.size, 0.1) if constant_input else rng.standard_normal(t.size)
+    return FlightRecord(t, {"lat": lat, "p": rng.standard_normal(t.size)}, name="noise")
+
+
+def test_row11_constant_input(rng, tmp_path):
+    from minirotor.errors import EstimationError
+    from minirotor.flight.io import write_csv
+    from minirotor.ident.frespid import estimate_frequency_responses
+
+    rec = _noise_record(rng, constant_input=True)
+    with pytest.raises(EstimationError, match="input 'lat' has no excitation"):
+        estimate_frequency_responses(rec, ["lat"], ["p"])
+    path = write_csv(rec, tmp_path / "constant.csv")
+    out = tmp_path / "fr.csv"
+    assert _cli_fails("frequency", str(path), "--inputs", "lat", "--outputs", "p", "-o", str(out))
+
+
+def test_row13_record_shorter_than_the_analysis_window(rng, tmp_path):
+    from minirotor.errors import EstimationError
+    from minirotor.flight.io import write_csv
+    from minirotor.ident.frespid import estimate_frequency_responses
+
+    rec = _noise_record(rng, duration=30.0)
+    with pytest.raises(EstimationError, match=r"window 45 s is longer than the shortest record \(30 s\)"):
+        estimate_frequency_responses(rec, ["lat"], ["p"], windows=[45.0])
+    path = write_csv(rec, tmp_path / "short.csv")
+    out = tmp_path / "fr.csv"
+    assert _cli_fails(
+        "frequency", str(path), "--inputs", "lat", "--outputs", "p", "--windows", "45", "-o", str(out)
+    )
+
+
+def test_row20_all_coherence_below_threshold(rng):
+    from minirotor.errors import LowCoherenceWarning
+    from minirotor.ident.frespid import estimate_frequency_responses
+    from minirotor.qualities.bandwidth import frequency_metrics
+
+    from .sysid_sim import LB, plant_response
+
+    # an output independent of the input: the estimate reports its low coherence, it does not hide it
+    fr = estimate_frequency_responses(_noise_record(rng), ["lat"], ["p"], band=(1.1, 40.0))
+    _, coherence = fr.pair("p", "lat")
+    assert np.all(coherence < 0.6)
+    # metrics read from a response with that coherence are each flagged (the response itself is the
+    # rotor-body roll model, so that every metric exists: Lb = 166 1/s^2, tau_f = 0.046 s)
+    response = plant_response(LB, 1.0, fr.omega)
+    with pytest.warns(LowCoherenceWarning, match=r"p/lat: .* where the coherence is 0\.\d\d < 0.6"):
+        metrics = frequency_metrics((fr.omega, response, coherence), "p", "lat")
+    assert len(metrics.notes) == 5  # every metric is flagged
