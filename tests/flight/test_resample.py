@@ -9,20 +9,27 @@ from minirotor.errors import DataGapWarning, RecordError
 from minirotor.flight.resample import RawSignal, find_gaps, native_rate, resample
 
 
-def _jittered(rng, fs, duration, jitter=0.05):
+def _jittered(rng, fs, duration, jitter):
     n = int(duration * fs)
     return np.arange(n) / fs + rng.uniform(-jitter, jitter, n) / fs
 
 
-def test_cubic_interpolation_keeps_a_tone_at_fs_over_5_within_0_1_db(rng):
-    # jittered 100 Hz samples of a 20 Hz tone (fs/5): linear interpolation would lose up to 1.8 dB
-    t = _jittered(rng, 100.0, 10.0)
-    sig = RawSignal("p", t, np.sin(2 * np.pi * 20.0 * t), "rad/s")
-    rec = resample([sig], fs=100.0)
-    truth = np.sin(2 * np.pi * 20.0 * rec.time)
-    core = slice(10, -10)
-    gain = np.dot(rec["p"][core], truth[core]) / np.dot(truth[core], truth[core])
-    assert 20 * np.log10(gain) == pytest.approx(0.0, abs=0.1)
+def test_cubic_interpolation_keeps_a_tone_at_fs_over_5_within_0_1_db():
+    # worst case: the base falls half a step between the samples (a second signal, offset by half a
+    # step, starts the base).  Linear interpolation would scale a 20 Hz tone at 100 Hz by
+    # cos(pi f / fs) = -1.84 dB there; the cubic spline loses 0.08 dB and no phase.
+    fs, f = 100.0, 20.0
+    ta, tb = np.arange(1000) / fs, (np.arange(1000) + 0.5) / fs
+    rec = resample(
+        [RawSignal("p", ta, np.sin(2 * np.pi * f * ta), "rad/s"), RawSignal("q", tb, 0 * tb, "rad/s")]
+    )
+    assert rec.time[0] == pytest.approx(0.5 / fs)
+    core = slice(20, -20)
+    tt = rec.time[core]
+    basis = np.stack([np.sin(2 * np.pi * f * tt), np.cos(2 * np.pi * f * tt)])
+    (a, b), *_ = np.linalg.lstsq(basis.T, rec["p"][core], rcond=None)
+    assert 20 * np.log10(np.hypot(a, b)) == pytest.approx(0.0, abs=0.1)
+    assert np.degrees(np.arctan2(b, a)) == pytest.approx(0.0, abs=1e-6)
 
 
 def test_anti_alias_removes_what_would_fold_and_keeps_the_phase_in_band(rng):
