@@ -276,3 +276,28 @@ def test_options_of_autopilot_logs_are_refused_for_tables(tmp_path):
     path = write_csv(FlightRecord(np.arange(3.0), {"p": np.zeros(3)}), tmp_path / "r.csv")
     with pytest.raises(TypeError, match=r"\['fs'\] apply to autopilot logs"):
         read_log(path, fs=100.0)
+
+
+def test_corrupted_systemid_logs_raise_only_documented_errors(tmp_path):
+    from minirotor.flight.systemid import find_segments, read_sysid
+
+    from .sysid_sim import write_sysid_log
+
+    write_sysid_log(tmp_path / "sysid.bin", np.random.default_rng(3))
+    data = (tmp_path / "sysid.bin").read_bytes()
+    path = tmp_path / "bad.bin"
+    rng = np.random.default_rng(20040101)
+    start, outcomes = time.perf_counter(), {"read": 0, "refused": 0}
+    for case in _corruptions(data, rng):
+        if time.perf_counter() - start > BUDGET_S:
+            break
+        path.write_bytes(case)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MinirotorWarning)
+            try:
+                find_segments(path)
+                read_sysid(path)
+                outcomes["read"] += 1
+            except (LogFormatError, RecordError):
+                outcomes["refused"] += 1
+    assert outcomes["read"] >= 2 and outcomes["refused"] >= 2  # both outcomes are exercised
