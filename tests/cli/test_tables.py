@@ -112,8 +112,7 @@ def test_agility_text_and_plot(capsys, tmp_path):
     assert (tmp_path / "turn_radius.png").stat().st_size > 1000
 
 
-def test_tables_prints_table7_once_the_qualities_layer_is_present(capsys):
-    pytest.importorskip("minirotor.qualities.angular", reason="flying-qualities layer not on this branch yet")
+def test_tables_prints_table7_from_the_qualities_layer(capsys):
     out = _json(capsys, ["tables", "--json"])
     rows = {(r["row"], r["quantity"]): r for r in out["table7"]}
     assert len(rows) == 4 * 7  # four roll metrics x seven columns

@@ -139,8 +139,7 @@ def test_predict_at_scale_bundles_vehicle_characteristics_and_model():
         s.ratio("colour")
 
 
-def test_cli_scale_reports_flying_quality_ratios_when_qualities_is_available(capsys):
-    pytest.importorskip("minirotor.qualities.angular", reason="flying-qualities layer not on this branch yet")
+def test_cli_scale_reports_flying_quality_ratios(capsys):
     import json
 
     from minirotor.cli import main

@@ -25,11 +25,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _qualities(scaled):
-    """Roll flying qualities of prototype and scaled model, when minirotor.qualities is available."""
-    try:
-        from ..qualities import flying_qualities
-    except ImportError:
-        return None
+    """Roll flying qualities of prototype and scaled model (Table 3, Eqs. 13-16)."""
+    from ..qualities import flying_qualities
+
     sp = scaled.parameters
     proto, model = flying_qualities(sp.prototype), flying_qualities(sp.parameters)
     rows = []

@@ -1,10 +1,10 @@
-"""``minirotor tables``: seed Tables 4, 5 and 6 computed by minirotor, beside the printed values."""
+"""``minirotor tables``: seed Tables 4, 5, 6 and 7 computed by minirotor, beside the printed values."""
 
 from __future__ import annotations
 
 import argparse
 
-HELP = "print seed Tables 4, 5 and 6 as computed by minirotor, with the printed values and the difference"
+HELP = "print seed Tables 4-7 as computed by minirotor, with the printed values and the difference"
 
 _LABELS = {
     "scale_ratio": "N",
@@ -36,12 +36,9 @@ def _rows(comparisons, notes):
 
 
 def _table7():
-    """Table 7 from the identified R-50 and X-Cell presets via minirotor.qualities, or None without it."""
-    try:
-        from ..qualities import compare_qualities, flying_qualities
-    except ImportError:
-        return None
+    """Table 7 from the identified R-50 and X-Cell presets (minirotor.qualities, Eqs. 13-16)."""
     from ..model import load_preset
+    from ..qualities import compare_qualities, flying_qualities
     from ..scaling.tables import SEED_TABLE7, TABLE7_COLUMNS, Comparison
 
     cmp = compare_qualities(flying_qualities(load_preset("r50-hover")), flying_qualities(load_preset("xcell-hover")),
@@ -77,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
             "constants": constants,
             **{name: [{"row": c.row, "quantity": c.quantity, "computed": c.computed, "printed": c.printed,
                        "difference": c.difference, "note": c.note} for c in rows] for name, rows in tables.items()},
-            "table7": None if table7 is None else [
+            "table7": [
                 {"row": c.row, "quantity": c.quantity, "computed": c.computed, "printed": c.printed,
                  "difference": c.difference} for c in table7],
             "figures": [str(figure)] if figure else [],
@@ -98,13 +95,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"\nrho {AIR_DENSITY} kg/m^3, g {GRAVITY} m/s^2, speed of sound {SPEED_OF_SOUND} m/s (recovered from "
           f"Table 5's Mach column), mu {DYNAMIC_VISCOSITY} Pa s.  Inputs: seed Table 5; blade data as labelled "
           "in the vehicle files (minirotor.scaling.vehicles).")
-    if table7 is None:
-        print("Table 7 is not printed: it needs the flying-qualities layer (minirotor.qualities).")
-    else:
-        print("\nTable 7  roll flying qualities, X-Cell vs R-50 (presets r50-hover, xcell-hover), N = 2")
-        print(table(["metric", "column", "minirotor", "seed", "difference"],
-                    [(c.row, c.quantity, c.computed, c.printed, f"{100 * c.relative_difference:+.1f} %")
-                     for c in table7]))
+    print("\nTable 7  roll flying qualities, X-Cell vs R-50 (presets r50-hover, xcell-hover), N = 2; "
+          "w/ = with the stabilizer bar")
+    print(table(["metric", "column", "minirotor", "seed", "difference"],
+                [(c.row, c.quantity, c.computed, c.printed, f"{100 * c.relative_difference:+.1f} %")
+                 for c in table7]))
     if figure:
         print(f"wrote {figure}")
     return 0

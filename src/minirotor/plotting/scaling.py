@@ -7,7 +7,6 @@ from collections.abc import Sequence
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
@@ -32,8 +31,9 @@ SEED_VEHICLES = ("UH-1H", "R22", "R-50", "CMU R-50", "X-Cell", "MIT X-Cell")
 
 def _axes(ax: Axes | None) -> tuple[Figure, Axes]:
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7.0, 4.5), layout="constrained")
-        return fig, ax
+        # a Figure outside pyplot's registry: nothing accumulates when scripts make many plots
+        fig = Figure(figsize=(7.0, 4.5), layout="constrained")
+        return fig, fig.subplots()
     return ax.figure, ax  # type: ignore[return-value]
 
 
@@ -73,7 +73,7 @@ def fig11_plot(vehicles: Sequence[Vehicle | str] = SEED_VEHICLES, *,
     fig, ax = _axes(ax)
     n = np.geomspace(0.15, 3.0, 200) if scale is None else np.asarray(scale, dtype=float)
     r50 = load_vehicle("R-50")
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colours = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, ref in enumerate(references):
         rv = _vehicle(ref)
         c = vehicle_characteristics(rv, reference=r50)

@@ -1,4 +1,5 @@
-"""Seed Tables 4, 5 and 6 as computed by minirotor, beside the values the seed prints.
+"""Seed Tables 4, 5 and 6 as computed by minirotor, beside the values the seed prints (and Table 7's
+printed values, which ``minirotor tables`` compares with :mod:`minirotor.qualities`).
 
 Each table is a tuple of :class:`Comparison` rows (one per vehicle and quantity); the CLI and the
 tests format and check them.  Nothing here is tuned to the printed values: they come from the vehicle
