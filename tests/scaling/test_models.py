@@ -150,3 +150,17 @@ def test_cli_scale_reports_flying_quality_ratios(capsys):
     assert got == pytest.approx(
         {"damping": 2.0, "control_sensitivity": 4.0, "rate_sensitivity": 2.0, "time_constant": 0.5}, rel=1e-12
     )
+
+
+@pytest.mark.parametrize(("scaling_law", "column"), [(MACH, "mach"), (FROUDE, "froude")])
+def test_scaled_preset_flying_qualities_match_table3_expectations_via_the_qualities_layer(preset, scaling_law, column):
+    # minirotor.qualities' own Table 3 expectations (its compare_qualities columns) against the
+    # flying qualities of the scaled preset, with and without the stabilizer bar; exact to round-off.
+    from minirotor.qualities import compare_qualities, flying_qualities
+
+    s = scale_parameters(preset.parameters, scaling_law, 2.0)
+    cmp = compare_qualities(flying_qualities(preset.parameters), flying_qualities(s.parameters), scale_factor=2.0)
+    for row in cmp.rows:
+        expected = getattr(row, column)
+        assert row.ratio == pytest.approx(expected, rel=1e-12), row.metric
+        assert row.model_bare / row.reference_bare == pytest.approx(expected, rel=1e-12), row.metric
