@@ -64,7 +64,8 @@ def test_off_axis_inputs_of_a_single_axis_test_warn_poor_conditioning(sweeps, tm
     from minirotor.errors import PoorConditioningWarning
 
     with pytest.warns(PoorConditioningWarning, match="'ped' on 100 %"):
-        main(["frequency", str(sweeps[0]), "--outputs", "p", "--band", "1", "40", "--quiet", "-o", str(tmp_path / "r.csv")])
+        main(["frequency", str(sweeps[0]), "--outputs", "p", "--band", "1", "40", "--quiet",
+              "-o", str(tmp_path / "r.csv")])
 
 
 def test_frequency_rejects_an_input_without_excitation(tmp_path, capsys):

@@ -44,7 +44,7 @@ def test_roll_rate_response_and_coherence_without_tuning(chirp, tmp_path):
     # roll-rate gain of a ±0.09 mixer input: about 20-31 dB (rad/s per unit) across 3-20 rad/s
     gain_db = 20 * np.log10(np.abs(H))
     band = (w >= 3.0) & (w <= 20.0)
-    assert 15.0 < gain_db[band].min() and gain_db[band].max() < 35.0
+    assert gain_db[band].min() > 15.0 and gain_db[band].max() < 35.0
     # random error (C_ε = 0.694, n_d = 5-50 windows) below 10 % wherever γ² is high
     assert np.all(fr.random_error[0, 0][mid] < 0.1)
     fig = bode_plot(fr, "p", "lat", units=("rad/s", "1"), title="TradHeli X8: roll rate / roll mixer")

@@ -56,9 +56,9 @@ def run(args: argparse.Namespace) -> int:
                          "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi})
     plots = []
     if args.plot:
-        from ..plotting.bode import bode_plot
-
         import matplotlib.pyplot as plt
+
+        from ..plotting.bode import bode_plot
 
         folder = Path(args.plot)
         folder.mkdir(parents=True, exist_ok=True)

@@ -115,7 +115,9 @@ class ColumnMapping:
         cols = {}
         for name, spec in dict(doc.get("columns", {})).items():
             if not isinstance(spec, Mapping) or "column" not in spec or "unit" not in spec:
-                raise RecordError(f"column mapping {source}: {name!r} needs {{ column = ..., unit = ... }}, got {spec!r}")
+                raise RecordError(
+                    f"column mapping {source}: {name!r} needs {{ column = ..., unit = ... }}, got {spec!r}"
+                )
             cols[name] = Column(spec["column"], str(spec["unit"]), float(spec.get("scale", 1.0)))
         return cls(cols, bool(doc.get("header", True)), str(doc.get("delimiter", ",")),
                    doc.get("resample", "none"), source)
@@ -160,12 +162,16 @@ def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], u
         nan = ~np.isfinite(values)
         if nan.any():
             k = int(np.flatnonzero(nan)[0])
-            raise RecordError(f"{path}: signal {key!r} is not finite at row {k} (t={time[k]:.6g} s, value {values[k]!r})")
+            raise RecordError(
+                f"{path}: signal {key!r} is not finite at row {k} (t={time[k]:.6g} s, value {values[k]!r})"
+            )
     if resample == "linear":
         step = np.diff(time)
         if np.any(step <= 0):
             k = int(np.flatnonzero(step <= 0)[0])
-            raise RecordError(f"{path}: time is not strictly increasing at row {k + 1} (t={time[k]!r} then {time[k + 1]!r})")
+            raise RecordError(
+                f"{path}: time is not strictly increasing at row {k + 1} (t={time[k]!r} then {time[k + 1]!r})"
+            )
         dt = (time[-1] - time[0]) / (time.size - 1)
         jitter = float(np.max(np.abs(step - dt)) / dt)
         uniform = time[0] + dt * np.arange(time.size)
@@ -181,7 +187,9 @@ def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], u
         raise RecordError(f"{path}: {exc}{hint}") from None
 
 
-def read_csv(path: str | Path, *, mapping: ColumnMapping | str | Path | None = None, name: str | None = None) -> FlightRecord:
+def read_csv(
+    path: str | Path, *, mapping: ColumnMapping | str | Path | None = None, name: str | None = None
+) -> FlightRecord:
     """Read a flight record from a canonical CSV file, or from any table through ``mapping``.
 
     Parameters

@@ -45,6 +45,7 @@ __all__ = [
 ]
 
 Manoeuvre = Literal["sweep", "doublet", "3211"]
+MANOEUVRES: tuple[str, ...] = ("sweep", "doublet", "3211")
 
 PERCEIVED_STATES: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "phi", "theta")
 """States the simulated pilot perceives and feeds back."""
@@ -210,13 +211,15 @@ def simulate_manoeuvre(
     """
     if axis not in model.inputs:
         raise ModelError(f"axis {axis!r} is not an input of the model; inputs are {model.inputs}")
+    if manoeuvre not in MANOEUVRES:
+        raise ModelError(f"manoeuvre={manoeuvre!r}; expected one of {MANOEUVRES}")
     dt = 1.0 / fs
     plan = plan or SWEEP_PLANS.get(axis) or SWEEP_PLANS["lat"]
     if duration is None:
         duration = plan.durations[index % len(plan.durations)] if manoeuvre == "sweep" else 10.0
     n = round((duration + 2 * lead) * fs)
     time = np.arange(n) * dt
-    rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), ("sweep", "doublet", "3211").index(manoeuvre)])
+    rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), MANOEUVRES.index(manoeuvre)])
     ext = np.zeros((len(model.inputs), n))
     ext[model.inputs.index(axis)] = _excitation(axis, manoeuvre, time, index, lead, plan, duration)
 

@@ -139,7 +139,9 @@ def spectral_database(
     check_windows(windows, durations)
     nyquist = np.pi / dt
     if omega[-1] >= nyquist:
-        raise EstimationError(f"band top {omega[-1]:.4g} rad/s is at or above the Nyquist frequency {nyquist:.4g} rad/s")
+        raise EstimationError(
+            f"band top {omega[-1]:.4g} rad/s is at or above the Nyquist frequency {nyquist:.4g} rad/s"
+        )
     spectra = tuple(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap) for w in sorted(windows))
     conditioned = tuple(condition(s, inputs, outputs) for s in spectra)
     return SpectralDatabase(spectra, conditioned, inputs, outputs, tuple(names), overlap)

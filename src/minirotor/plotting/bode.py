@@ -110,6 +110,7 @@ def bode_plot(
     if title is None:
         title = f"{output} / {input}"
         if units:
-            title = f"{output} [{_UNIT_LABELS.get(units[0], units[0])}] / {input} [{_UNIT_LABELS.get(units[1], units[1])}]"
+            out_unit, in_unit = (_UNIT_LABELS.get(u, u) for u in units)
+            title = f"{output} [{out_unit}] / {input} [{in_unit}]"
     fig.suptitle(title)
     return fig
