@@ -23,6 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mapping", help="TOML column/unit mapping for non-canonical CSV files")
     parser.add_argument("-o", "--output", required=True, help="responses CSV to write")
     parser.add_argument("--plot", metavar="DIR", help="write one Bode PNG (with coherence) per pair into DIR")
+    parser.add_argument("--model", help="overlay this preset (name or TOML file) on the Bode plots")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -63,9 +64,15 @@ def run(args: argparse.Namespace) -> int:
         folder = Path(args.plot)
         folder.mkdir(parents=True, exist_ok=True)
         units = records[0].units
+        overlay = None
+        if args.model:
+            from ..model import load_preset
+
+            overlay = load_preset(args.model).model()
         for o in fr.outputs:
             for name in fr.inputs:
-                fig = bode_plot(fr, o, name, units=(units[o], units[name]))
+                has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
+                fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
                 png = folder / f"bode_{o}_{name}.png"
                 fig.savefig(png, dpi=110)
                 plt.close(fig)

@@ -98,7 +98,7 @@ def _prepare(records: FlightRecord | Sequence[FlightRecord], channels: Sequence[
     for r in recs[1:]:
         if abs(r.dt - dt) > UNIFORM_RTOL * dt:
             raise RecordError(f"record {r.name!r} has dt={r.dt!r} s; the first has {dt!r} s: resample first")
-    data = [r.detrend("linear").matrix(channels) for r in recs]
+    data = [r.select(channels).detrend("linear").matrix(channels) for r in recs]
     joined = np.concatenate(data, axis=1)
     for i, name in enumerate(inputs):
         raw = np.concatenate([r[name] for r in recs])
