@@ -125,3 +125,31 @@ def test_coherence_of_identical_signals_is_one(rng):
     x = rng.standard_normal(3000)
     s = spectral_matrix([np.stack([x, 2 * x])], DT, 4.0, np.geomspace(1, 100, 20), channels=("a", "b"))
     np.testing.assert_allclose(coherence_of(s.G)[0, 1], 1.0, rtol=1e-12)
+
+
+def test_zoom_fft_response_equals_csd_response_on_fft_bins(rng):
+    """§11 test 1 literally: H from ZoomFFT segments equals H from scipy.signal.csd/welch to 1e-10."""
+    data = _two_channels(rng, 3000)
+    n_window = 400
+    step = segment_step(n_window)
+    starts = np.arange((3000 - n_window) // step + 1) * step
+    segs = np.stack([data[:, s:s + n_window] for s in starts], axis=1)  # (2, n_seg, N)
+    k = np.arange(2, 120)
+    x = zoom_transform(segs, DT, 2 * np.pi * k[0] * FS / n_window, 2 * np.pi * k[-1] * FS / n_window, k.size)
+    h_zoom = np.mean(np.conj(x[0]) * x[1], axis=0) / np.mean(np.abs(x[0]) ** 2, axis=0)
+    kw = dict(fs=FS, window=hann(n_window), nperseg=n_window, noverlap=n_window - step, detrend=False)
+    h_scipy = scipy.signal.csd(data[0], data[1], **kw)[1][k] / scipy.signal.welch(data[0], **kw)[1][k]
+    np.testing.assert_allclose(h_zoom, h_scipy, rtol=1e-10)
+
+
+def test_records_are_pooled_by_segment_count_without_straddling_the_join(rng):
+    a, b = _two_channels(rng, 3000), _two_channels(rng, 2000) + 5.0  # a jump between the records
+    omega = np.geomspace(1.0, 40.0, 30)
+    both = spectral_matrix([a, b], DT, 5.0, omega, channels=("x", "y"))
+    sa = spectral_matrix([a], DT, 5.0, omega, channels=("x", "y"))
+    sb = spectral_matrix([b], DT, 5.0, omega, channels=("x", "y"))
+    na, nb = sa.n_segments[0], sb.n_segments[0]
+    assert both.n_segments == (na, nb) == (26, 16)
+    np.testing.assert_allclose(both.G, (na * sa.G + nb * sb.G) / (na + nb), rtol=1e-12)
+    np.testing.assert_allclose(both.record_G[1], sb.G, rtol=1e-12)
+    assert both.n_independent == pytest.approx(50.0 / 5.0)

@@ -68,12 +68,13 @@ class SweepPlan:
 
 
 SWEEP_PLANS: dict[str, SweepPlan] = {
-    "lat": SweepPlan(0.4, 30.0, 0.06),
-    "lon": SweepPlan(0.4, 30.0, 0.06),
-    "ped": SweepPlan(0.4, 30.0, 0.10),
-    "col": SweepPlan(0.4, 30.0, 0.06),
+    "lat": SweepPlan(0.4, 35.0, 0.06),  # roll/flapping mode near 12 rad/s: sweep to 3× it
+    "lon": SweepPlan(0.4, 30.0, 0.06),  # pitch/flapping mode near 8 rad/s
+    "ped": SweepPlan(0.5, 30.0, 0.10),  # yaw-damper mode near 10 rad/s; the damper needs more pedal
+    "col": SweepPlan(0.4, 25.0, 0.06),  # first-order heave (0.6 1/s): az flat above a few rad/s
 }
-"""Per-axis sweep plans (0.06–2 Hz... 4.8 Hz, ≥ 90 s each, 3 sweeps: sysid-method §1)."""
+"""Per-axis sweep plans: 2 dwell cycles at ω_min, exponential sweep to ω_max, ≥ 90 s, 3 sweeps
+(sysid-method §1: test from ½ ω_BW to 2 ω_180 and beyond the main rotor-body modes)."""
 
 
 @dataclass(frozen=True, slots=True)
