@@ -102,7 +102,11 @@ def test_random_error_reproduces_the_worked_values():
 
 
 def test_random_error_predicts_the_scatter_of_the_magnitude(rng):
-    """Monte-Carlo: the std of ln|H| over 200 noisy records is ε_r within 20 % (70 % overlap Hann)."""
+    """Monte-Carlo: the std of ln|H| over 200 records is ε_r (C_ε = 0.694, 80 % overlap) to 20 %.
+
+    Measured 1.05–1.10 (ε_r is first order and uses the upward-biased estimate of γ²); the std of a
+    std from 200 samples is 5 %, and C_ε = 0.5 or 1.0 would give 1.4 or 0.75.
+    """
     n, n_window = 4000, 400
     omega = np.array([20.0, 60.0, 120.0])
     logs, eps = [], []
