@@ -57,8 +57,6 @@ def run(args: argparse.Namespace) -> int:
                          "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi})
     plots = []
     if args.plot:
-        import matplotlib.pyplot as plt
-
         from ..plotting.bode import bode_plot
 
         folder = Path(args.plot)
@@ -75,7 +73,6 @@ def run(args: argparse.Namespace) -> int:
                 fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
                 png = folder / f"bode_{o}_{name}.png"
                 fig.savefig(png, dpi=110)
-                plt.close(fig)
                 plots.append(str(png))
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:

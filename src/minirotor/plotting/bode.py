@@ -12,8 +12,8 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from ..errors import EstimationError  # noqa: E402
 from ..units import db, deg  # noqa: E402
@@ -62,8 +62,9 @@ def bode_plot(
     H, g2 = response.pair(output, input)
     omega = response.omega
     if ax is None:
-        fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.5, 7.5),
-                                 gridspec_kw={"height_ratios": [3, 3, 1.6]}, constrained_layout=True)
+        # a Figure outside pyplot's registry: nothing accumulates when a script draws many pairs
+        fig = Figure(figsize=(7.5, 7.5), layout="constrained")
+        axes = fig.subplots(3, 1, sharex=True, gridspec_kw={"height_ratios": [3, 3, 1.6]})
     else:
         axes = list(ax)
         if len(axes) != 3:
