@@ -125,3 +125,26 @@ def test_band_below_the_longest_window_warns(sweep_record):
     with pytest.warns(WindowWarning, match="only the longest window"):
         estimate_frequency_responses(sweep_record, ["x"], ["y"], windows=(10.0, 20.0), band=(0.2, 10.0),
                                      n_omega=50)
+
+
+def test_per_record_siso_responses_of_the_database(sweep_record):
+    """The SISO part of the database per record: each half of the sweep on its own and pooled."""
+    half = len(sweep_record) // 2
+    first = FlightRecord(sweep_record.time[:half], {k: v[:half] for k, v in sweep_record.signals.items()},
+                         sweep_record.units, name="a")
+    second = FlightRecord(sweep_record.time[half:], {k: v[half:] for k, v in sweep_record.signals.items()},
+                          sweep_record.units, name="b")
+    db = spectral_database([first, second], ["x"], ["y"], windows=(10.0, 20.0), band=(2.0, 15.0), n_omega=30)
+    assert db.counts == {"siso": 2 * 2 * 1, "miso": 2, "composite": 1}
+    assert db.spectra[0].record_independent == pytest.approx((13.5, 13.5))
+    pooled = db.siso(0)
+    a, b = db.siso(0, record=0), db.siso(0, record=1)
+    n = db.spectra[0].n_segments
+    # the pooled cross-spectrum is the segment-weighted mean of the records' (Gxx is common here)
+    # half the data: √2 the random error (n_d 13.5 vs 27), to the extent the coherences agree
+    assert np.median(a.random_error / pooled.random_error) == pytest.approx(np.sqrt(2), rel=0.15)
+    assert np.all(np.isfinite(a.H)) and np.all(np.isfinite(b.H))
+    np.testing.assert_allclose(db.spectra[0].G, (n[0] * db.spectra[0].record_G[0] + n[1] * db.spectra[0].record_G[1])
+                               / sum(n), rtol=1e-12)
+    exact = _plant(pooled.omega)
+    assert np.max(np.abs(20 * np.log10(np.abs(pooled.pair("y", "x")[0] / exact)))) < 0.5

@@ -73,10 +73,11 @@ class SpectralDatabase:
         s = self.spectra[k]
         G = s.G if record is None else s.record_G[record]
         ii, oo = s.index(self.inputs), s.index(self.outputs)
-        g2 = coherence_of(G)[np.ix_(oo, ii)]
-        gxx = np.real(np.einsum("iik->ik", G))[ii]
-        H = G[np.ix_(ii, oo)].transpose(1, 0, 2) / gxx[None, :, :]
-        n_d = s.n_independent if record is None else s.n_independent * s.n_segments[record] / sum(s.n_segments)
+        with np.errstate(divide="ignore", invalid="ignore"):  # an input idle in this record gives NaN
+            g2 = coherence_of(G)[np.ix_(oo, ii)]
+            gxx = np.real(np.einsum("iik->ik", G))[ii]
+            H = G[np.ix_(ii, oo)].transpose(1, 0, 2) / gxx[None, :, :]
+        n_d = s.n_independent if record is None else s.record_independent[record]
         err = random_error(g2, n_d, s.c_epsilon)
         return FrequencyResponse(s.omega, H, np.clip(g2, 0, 1), err, self.outputs, self.inputs, "window-siso",
                                  {"window": s.window, "record": record})

@@ -79,6 +79,8 @@ class SpectralMatrix:
         Segments per record (n_r of §2 step 1).
     n_independent : float
         Independent windows ``n_d = T_rec/T_win`` over all records (§2 step 7).
+    record_independent : tuple[float, ...]
+        The same for each record.
     c_epsilon : float
         Overlap constant C_ε of the random error (:func:`~minirotor.ident.windows.overlap_error_factor`).
     """
@@ -91,6 +93,7 @@ class SpectralMatrix:
     n_samples: int
     n_segments: tuple[int, ...]
     n_independent: float
+    record_independent: tuple[float, ...]
     c_epsilon: float
 
     def index(self, names: Sequence[str]) -> list[int]:
@@ -193,6 +196,7 @@ def spectral_matrix(
     n_w = omega.size
     record_G = np.empty((len(records), n_ch, n_ch, n_w), dtype=complex)
     counts: list[int] = []
+    lengths: list[int] = []
     total = 0
     for r, data in enumerate(records):
         data = np.ascontiguousarray(data, dtype=float)
@@ -215,6 +219,7 @@ def spectral_matrix(
             acc += np.conj(xk) @ np.transpose(xk, (0, 2, 1))  # Σ_s X_i* X_j
         record_G[r] = np.transpose(acc, (1, 2, 0)) * (scale / starts.size)
         counts.append(int(starts.size))
+        lengths.append(data.shape[1])
         total += data.shape[1]
     weights = np.asarray(counts, dtype=float) / sum(counts)
     G = np.tensordot(weights, record_G, axes=1)
@@ -228,6 +233,7 @@ def spectral_matrix(
         n_samples=int(n_window),
         n_segments=tuple(counts),
         n_independent=float(total * dt / t_win),
+        record_independent=tuple(float(n * dt / t_win) for n in lengths),
         c_epsilon=overlap_error_factor(n_window, overlap),
     )
 
