@@ -141,8 +141,9 @@ def test_per_record_siso_responses_of_the_database(sweep_record):
     a, b = db.siso(0, record=0), db.siso(0, record=1)
     n = db.spectra[0].n_segments
     # the pooled cross-spectrum is the segment-weighted mean of the records' (Gxx is common here)
-    # half the data: √2 the random error (n_d 13.5 vs 27), to the extent the coherences agree
-    assert np.median(a.random_error / pooled.random_error) == pytest.approx(np.sqrt(2), rel=0.15)
+    # the log sweep reaches 2.4 rad/s at half time: only the second record is coherent above it
+    upper = pooled.omega >= 4.0
+    assert np.median(b.coherence[0, 0][upper]) > 0.95 > 0.5 > np.median(a.coherence[0, 0][upper])
     assert np.all(np.isfinite(a.H)) and np.all(np.isfinite(b.H))
     np.testing.assert_allclose(db.spectra[0].G, (n[0] * db.spectra[0].record_G[0] + n[1] * db.spectra[0].record_G[1])
                                / sum(n), rtol=1e-12)
