@@ -74,3 +74,14 @@ def test_frequency_rejects_an_input_without_excitation(tmp_path, capsys):
     path.write_text("time,lat,ped,p\n" + "\n".join(f"{a:.2f},{np.sin(3 * a):.6f},0.1,{np.cos(a):.6f}" for a in t))
     assert main(["frequency", str(path), "--outputs", "p", "-o", str(tmp_path / "r.csv")]) == 2
     assert "input 'ped' has no excitation" in capsys.readouterr().err
+
+
+def test_simulate_all_axes_writes_sweeps_and_verification_records(tmp_path, capsys):
+    folder = tmp_path / "test"
+    assert main(["simulate", "xcell-hover", "--axis", "all", "--sweeps", "1", "--seed", "3", "--json",
+                 "-o", str(folder)]) == 0
+    names = [r["name"] for r in json.loads(capsys.readouterr().out)["records"]]
+    assert names == [f"sweep_{a}_1" for a in ("lat", "lon", "ped", "col")] + [
+        f"{m}_{a}_1" for a in ("lat", "lon", "ped", "col") for m in ("doublet", "3211")]
+    assert sorted(p.name for p in folder.iterdir()) == sorted(f"{n}.csv" for n in names)
+    assert main(["simulate", "xcell-hover", "--axis", "all", "--sweeps", "4", "-o", str(folder)]) == 2

@@ -87,3 +87,14 @@ def test_turbulence_disturbs_the_flight(r50):
     gusty = simulate_manoeuvre(r50, "lat", duration=40.0, snr_db=np.inf, turbulence=Turbulence())
     assert np.std(gusty["v"] - calm["v"]) > 0.02  # σ = 0.5 m/s gusts, pilot holding v
     assert gusty.metadata["turbulence"]["sigma"] == 0.5
+
+
+def test_pilot_loop_is_checked_for_stability_before_flying(r50):
+    """Both presets are held with the default 0.22 s loop delay; a 2 s delay cannot hold the R-50."""
+    from minirotor.flight.simulate import closed_loop_radius
+
+    xcell = load_preset("xcell-hover").model()
+    for model in (r50, xcell):
+        assert closed_loop_radius(model, pilot_gains(model), 0.01, 22) < 0.996  # ≈ 2 s loop time constant
+    with pytest.raises(ModelError, match="cannot hold model"):
+        simulate_manoeuvre(r50, "lat", pilot_delay=2.0)

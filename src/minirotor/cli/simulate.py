@@ -15,7 +15,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="excited input; 'all' flies every axis and writes one file per record into -o DIR")
     parser.add_argument("--manoeuvre", default="sweep", choices=("sweep", "doublet", "3211"))
     parser.add_argument("--index", type=int, default=1, help="which sweep of the axis plan, 1-3 (default 1)")
-    parser.add_argument("--sweeps", type=int, default=3, help="sweeps per axis with --axis all (2-3)")
+    parser.add_argument("--sweeps", type=int, default=3,
+                        help="sweeps per axis with --axis all (1-3; 2-3 recommended, default 3)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise and turbulence (default 0)")
     parser.add_argument("--fs", type=float, default=100.0, help="sample rate [Hz] (default 100)")
     parser.add_argument("--duration", type=float, help="excitation length [s] (default: 90/100/110 s sweeps, 10 s)")

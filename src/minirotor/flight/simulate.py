@@ -9,9 +9,11 @@ noise at a given signal-to-noise ratio is added to the recorded outputs; Dryden 
 optional.  Doublets and 3-2-1-1s are flown the same way for verification.  Everything is
 reproducible from ``seed``.
 
-The pilot is a linear-quadratic regulator on the perceived states, detuned to a loop time constant
-of about a second, as a real pilot holds a hover: the R-50 hover model is unstable at low frequency
-(eigenvalues +0.31 ± 0.09j, the coupled u–v mode), so an open-loop sweep would diverge.
+The pilot is a linear-quadratic regulator on the perceived states, seen through a 0.2 s first-order
+lag and a 0.2 s reaction delay, detuned to a loop time constant of about two seconds, as a real pilot
+holds a hover (:func:`closed_loop_radius` checks that the loop is stable before flying).  The R-50
+hover model is unstable at low frequency (eigenvalues +0.31 ± 0.09j, the coupled u–v mode), so an
+open-loop sweep would diverge.
 
 Integration is exact for inputs that vary linearly between samples (first-order hold, matrix
 exponential), so the recorded 100 Hz samples relate to the outputs with no half-sample ZOH lag.
@@ -40,6 +42,7 @@ __all__ = [
     "SWEEP_PLANS",
     "PERCEIVED_STATES",
     "pilot_gains",
+    "closed_loop_radius",
     "simulate_manoeuvre",
     "simulate_flight_test",
 ]
@@ -53,8 +56,11 @@ RECORDED_OUTPUTS: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "phi", "theta
 """Canonical outputs written to the record (when the model has them)."""
 PILOT_WEIGHTS = {"u": 1.0, "v": 1.0, "w": 0.01, "r": 0.1, "phi": 4.0, "theta": 4.0, "p": 0.1, "q": 0.1}
 """LQR state weights of the pilot (per rad, rad/s, m/s); control weight :data:`PILOT_EFFORT`."""
-PILOT_EFFORT = 10.0
-"""LQR control weight: large enough that the pilot's loop stays slow (time constant ≈ 1 s)."""
+PILOT_EFFORT = 300.0
+"""LQR control weight: large enough that the pilot's loop stays slow (time constant ≈ 2 s)."""
+PILOT_LAG = 0.2
+"""First-order perception lag of the pilot [s]: the pilot does not respond to the lightly damped
+rotor–body modes near 15–25 rad/s (without it the X-Cell's would be destabilised by the delay)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,6 +131,34 @@ def pilot_gains(model: LinearModel, *, effort: float = PILOT_EFFORT) -> FloatArr
     seen = np.array([s in PERCEIVED_STATES for s in states])
     gains[:, ~seen] = 0.0
     return gains
+
+
+def closed_loop_radius(
+    model: LinearModel, gains: FloatArray, dt: float, delay_samples: int, lag: float = PILOT_LAG
+) -> float:
+    """Spectral radius of the sampled pilot–airframe loop (< 1: the pilot holds trim).
+
+    ZOH-sampled airframe, the pilot's first-order perception lag ``x_f[k+1] = α x_f[k] + (1-α) x[k]``
+    (α = e^{-dt/lag}) and the feedback ``u[k] = -K x_f[k - d]`` through a shift register of d input
+    vectors: the loop that :func:`simulate_manoeuvre` flies (which holds inputs first-order).
+    """
+    nx, nu = model.B.shape
+    big = np.zeros((nx + nu, nx + nu))
+    big[:nx, :nx] = model.A * dt
+    big[:nx, nx:] = model.B * dt
+    e = scipy.linalg.expm(big)
+    alpha = math.exp(-dt / lag) if lag > 0 else 0.0
+    d = max(1, delay_samples)
+    n = 2 * nx + nu * d
+    loop = np.zeros((n, n))
+    loop[:nx, :nx] = e[:nx, :nx]
+    loop[:nx, 2 * nx + nu * (d - 1):] = e[:nx, nx:]  # the oldest command drives the airframe
+    loop[nx:2 * nx, :nx] = (1 - alpha) * np.eye(nx)  # perception lag
+    loop[nx:2 * nx, nx:2 * nx] = alpha * np.eye(nx)
+    loop[2 * nx:2 * nx + nu, nx:2 * nx] = -gains  # the newest command
+    for i in range(1, d):
+        loop[2 * nx + nu * i:2 * nx + nu * (i + 1), 2 * nx + nu * (i - 1):2 * nx + nu * i] = np.eye(nu)
+    return float(np.max(np.abs(np.linalg.eigvals(loop))))
 
 
 def _foh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -230,6 +264,13 @@ def simulate_manoeuvre(
     if d_p + d_a < 1:
         raise ModelError("pilot_delay + actuator_delay must be at least one sample (causal feedback loop)")
     gains = pilot_gains(model)
+    radius = closed_loop_radius(model, gains, dt, d_p + d_a + max(d_m, default=0))
+    if radius >= 1.0:
+        raise ModelError(
+            f"the simulated pilot cannot hold model {model.name or '(unnamed)'} near trim with a loop delay of "
+            f"{pilot_delay + actuator_delay:g} s (closed-loop spectral radius {radius:.4f} ≥ 1); "
+            "shorten the delays"
+        )
     a, b, c, d = model.A, model.B, model.C, model.D
     nx, nu = b.shape
     states = list(model.states)
@@ -251,12 +292,16 @@ def simulate_manoeuvre(
     plant = np.zeros((nu + gust.shape[0], n))  # what the rotor sees, incl. the model's own delays
     plant[nu:] = gust
     xk = np.zeros(nx)
+    xf = np.zeros((n, nx))  # what the pilot perceives: x through the first-order lag
+    alpha = math.exp(-dt / PILOT_LAG)
     for k in range(n):
         x[k] = xk
+        if k + 1 < n:
+            xf[k + 1] = alpha * xf[k] + (1 - alpha) * xk
         # commands for the sample the actuator will reach next: they need x up to k + 1 - d_p - d_a
         j = k + 1 - d_a
         if 0 <= j < n:
-            fb = x[j - d_p] if j - d_p >= 0 else np.zeros(nx)
+            fb = xf[j - d_p] if j - d_p >= 0 else np.zeros(nx)
             cmd[:, j] = ext[:, j] - gains @ fb
         if k + 1 < n:
             act[:, k + 1] = cmd[:, k + 1 - d_a] if k + 1 - d_a >= 0 else 0.0
@@ -306,7 +351,7 @@ def simulate_flight_test(
     Returns the sweeps first (axis by axis), then the verification records.
     """
     if not 1 <= sweeps_per_axis <= 3:
-        raise ModelError(f"{sweeps_per_axis=}; the plan has 2–3 sweeps per axis (sysid-method §1)")
+        raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, sysid-method §1)")
     kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
     records = [simulate_manoeuvre(model, ax, "sweep", index=i, **kw) for ax in axes for i in range(sweeps_per_axis)]
     if verification:
