@@ -90,11 +90,16 @@ def test_turbulence_disturbs_the_flight(r50):
 
 
 def test_pilot_loop_is_checked_for_stability_before_flying(r50):
-    """Both presets are held with the default 0.22 s loop delay; a 2 s delay cannot hold the R-50."""
+    """Both presets are held with the default 0.22 s loop delay; an airframe made unstable by +2 1/s
+    on every mode (time to double 0.35 s) cannot be held through that delay, and is refused."""
     from minirotor.flight.simulate import closed_loop_radius
+    from minirotor.model import LinearModel
 
     xcell = load_preset("xcell-hover").model()
     for model in (r50, xcell):
         assert closed_loop_radius(model, pilot_gains(model), 0.01, 22) < 0.996  # ≈ 2 s loop time constant
-    with pytest.raises(ModelError, match="cannot hold model"):
-        simulate_manoeuvre(r50, "lat", pilot_delay=2.0)
+    wild = LinearModel(r50.A + 2.0 * np.eye(13), r50.B, r50.C, r50.D, r50.states, r50.inputs, r50.outputs,
+                       name="r50+2")
+    assert closed_loop_radius(wild, pilot_gains(wild), 0.01, 22) > 1.02
+    with pytest.raises(ModelError, match="cannot hold model r50\\+2"):
+        simulate_manoeuvre(wild, "lat", duration=40.0)

@@ -104,13 +104,14 @@ class Turbulence:
         # white noise of one-sided PSD 1 per rad/s (two-sided π per Hz), so that the output PSD is
         # Φ(ω) = |H(jω)|² with ∫_0^∞ Φ dω = σ² (MIL-F-8785C normalisation)
         white = rng.standard_normal((3, n)) * math.sqrt(math.pi / dt)
-        t = np.arange(n) * dt
         k_u = self.sigma * math.sqrt(2 * self.length / (math.pi * self.airspeed))
         k_v = self.sigma * math.sqrt(self.length / (math.pi * self.airspeed))
         filters = [([k_u], [tau, 1.0]), ([k_v * math.sqrt(3) * tau, k_v], [tau**2, 2 * tau, 1.0])]
         out = np.empty((3, n))
-        for i, f in enumerate((filters[0], filters[1], filters[1])):
-            out[i] = scipy.signal.lsim(f, white[i], t)[1]
+        for i, (num, den) in enumerate((filters[0], filters[1], filters[1])):
+            # the filter discretised with the noise held over each step (ZOH), run as an IIR filter
+            bz, az, _ = scipy.signal.cont2discrete((num, den), dt, method="zoh")
+            out[i] = scipy.signal.lfilter(np.ravel(bz), az, white[i])
         return out
 
 
