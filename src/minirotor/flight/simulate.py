@@ -9,9 +9,11 @@ noise at a given signal-to-noise ratio is added to the recorded outputs; Dryden 
 optional.  Doublets and 3-2-1-1s are flown the same way for verification.  Everything is
 reproducible from ``seed``.
 
-The pilot is a linear-quadratic regulator on the perceived states, detuned to a loop time constant
-of about a second, as a real pilot holds a hover: the R-50 hover model is unstable at low frequency
-(eigenvalues +0.31 ± 0.09j, the coupled u–v mode), so an open-loop sweep would diverge.
+The pilot is a linear-quadratic regulator on the perceived states, seen through a 0.2 s first-order
+lag and a 0.2 s reaction delay, detuned to a loop time constant of about two seconds, as a real pilot
+holds a hover (:func:`closed_loop_radius` checks that the loop is stable before flying).  The R-50
+hover model is unstable at low frequency (eigenvalues +0.31 ± 0.09j, the coupled u–v mode), so an
+open-loop sweep would diverge.
 
 Integration is exact for inputs that vary linearly between samples (first-order hold, matrix
 exponential), so the recorded 100 Hz samples relate to the outputs with no half-sample ZOH lag.
@@ -40,11 +42,13 @@ __all__ = [
     "SWEEP_PLANS",
     "PERCEIVED_STATES",
     "pilot_gains",
+    "closed_loop_radius",
     "simulate_manoeuvre",
     "simulate_flight_test",
 ]
 
 Manoeuvre = Literal["sweep", "doublet", "3211"]
+MANOEUVRES: tuple[str, ...] = ("sweep", "doublet", "3211")
 
 PERCEIVED_STATES: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "phi", "theta")
 """States the simulated pilot perceives and feeds back."""
@@ -52,8 +56,11 @@ RECORDED_OUTPUTS: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "phi", "theta
 """Canonical outputs written to the record (when the model has them)."""
 PILOT_WEIGHTS = {"u": 1.0, "v": 1.0, "w": 0.01, "r": 0.1, "phi": 4.0, "theta": 4.0, "p": 0.1, "q": 0.1}
 """LQR state weights of the pilot (per rad, rad/s, m/s); control weight :data:`PILOT_EFFORT`."""
-PILOT_EFFORT = 10.0
-"""LQR control weight: large enough that the pilot's loop stays slow (time constant ≈ 1 s)."""
+PILOT_EFFORT = 300.0
+"""LQR control weight: large enough that the pilot's loop stays slow (time constant ≈ 2 s)."""
+PILOT_LAG = 0.2
+"""First-order perception lag of the pilot [s]: the pilot does not respond to the lightly damped
+rotor–body modes near 15–25 rad/s (without it the X-Cell's would be destabilised by the delay)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,12 +74,13 @@ class SweepPlan:
 
 
 SWEEP_PLANS: dict[str, SweepPlan] = {
-    "lat": SweepPlan(0.4, 30.0, 0.06),
-    "lon": SweepPlan(0.4, 30.0, 0.06),
-    "ped": SweepPlan(0.4, 30.0, 0.10),
-    "col": SweepPlan(0.4, 30.0, 0.06),
+    "lat": SweepPlan(0.4, 35.0, 0.06),  # roll/flapping mode near 12 rad/s: sweep to 3× it
+    "lon": SweepPlan(0.4, 30.0, 0.06),  # pitch/flapping mode near 8 rad/s
+    "ped": SweepPlan(0.5, 30.0, 0.10),  # yaw-damper mode near 10 rad/s; the damper needs more pedal
+    "col": SweepPlan(0.4, 25.0, 0.06),  # first-order heave (0.6 1/s): az flat above a few rad/s
 }
-"""Per-axis sweep plans (0.06–2 Hz... 4.8 Hz, ≥ 90 s each, 3 sweeps: sysid-method §1)."""
+"""Per-axis sweep plans: 2 dwell cycles at ω_min, exponential sweep to ω_max, ≥ 90 s, 3 sweeps
+(sysid-method §1: test from ½ ω_BW to 2 ω_180 and beyond the main rotor-body modes)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,13 +104,14 @@ class Turbulence:
         # white noise of one-sided PSD 1 per rad/s (two-sided π per Hz), so that the output PSD is
         # Φ(ω) = |H(jω)|² with ∫_0^∞ Φ dω = σ² (MIL-F-8785C normalisation)
         white = rng.standard_normal((3, n)) * math.sqrt(math.pi / dt)
-        t = np.arange(n) * dt
         k_u = self.sigma * math.sqrt(2 * self.length / (math.pi * self.airspeed))
         k_v = self.sigma * math.sqrt(self.length / (math.pi * self.airspeed))
         filters = [([k_u], [tau, 1.0]), ([k_v * math.sqrt(3) * tau, k_v], [tau**2, 2 * tau, 1.0])]
         out = np.empty((3, n))
-        for i, f in enumerate((filters[0], filters[1], filters[1])):
-            out[i] = scipy.signal.lsim(f, white[i], t)[1]
+        for i, (num, den) in enumerate((filters[0], filters[1], filters[1])):
+            # the filter discretised with the noise held over each step (ZOH), run as an IIR filter
+            bz, az, _ = scipy.signal.cont2discrete((num, den), dt, method="zoh")
+            out[i] = scipy.signal.lfilter(np.ravel(bz), az, white[i])
         return out
 
 
@@ -123,6 +132,34 @@ def pilot_gains(model: LinearModel, *, effort: float = PILOT_EFFORT) -> FloatArr
     seen = np.array([s in PERCEIVED_STATES for s in states])
     gains[:, ~seen] = 0.0
     return gains
+
+
+def closed_loop_radius(
+    model: LinearModel, gains: FloatArray, dt: float, delay_samples: int, lag: float = PILOT_LAG
+) -> float:
+    """Spectral radius of the sampled pilot–airframe loop (< 1: the pilot holds trim).
+
+    ZOH-sampled airframe, the pilot's first-order perception lag ``x_f[k+1] = α x_f[k] + (1-α) x[k]``
+    (α = e^{-dt/lag}) and the feedback ``u[k] = -K x_f[k - d]`` through a shift register of d input
+    vectors: the loop that :func:`simulate_manoeuvre` flies (which holds inputs first-order).
+    """
+    nx, nu = model.B.shape
+    big = np.zeros((nx + nu, nx + nu))
+    big[:nx, :nx] = model.A * dt
+    big[:nx, nx:] = model.B * dt
+    e = scipy.linalg.expm(big)
+    alpha = math.exp(-dt / lag) if lag > 0 else 0.0
+    d = max(1, delay_samples)
+    n = 2 * nx + nu * d
+    loop = np.zeros((n, n))
+    loop[:nx, :nx] = e[:nx, :nx]
+    loop[:nx, 2 * nx + nu * (d - 1):] = e[:nx, nx:]  # the oldest command drives the airframe
+    loop[nx:2 * nx, :nx] = (1 - alpha) * np.eye(nx)  # perception lag
+    loop[nx:2 * nx, nx:2 * nx] = alpha * np.eye(nx)
+    loop[2 * nx:2 * nx + nu, nx:2 * nx] = -gains  # the newest command
+    for i in range(1, d):
+        loop[2 * nx + nu * i:2 * nx + nu * (i + 1), 2 * nx + nu * (i - 1):2 * nx + nu * i] = np.eye(nu)
+    return float(np.max(np.abs(np.linalg.eigvals(loop))))
 
 
 def _foh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -210,13 +247,15 @@ def simulate_manoeuvre(
     """
     if axis not in model.inputs:
         raise ModelError(f"axis {axis!r} is not an input of the model; inputs are {model.inputs}")
+    if manoeuvre not in MANOEUVRES:
+        raise ModelError(f"manoeuvre={manoeuvre!r}; expected one of {MANOEUVRES}")
     dt = 1.0 / fs
     plan = plan or SWEEP_PLANS.get(axis) or SWEEP_PLANS["lat"]
     if duration is None:
         duration = plan.durations[index % len(plan.durations)] if manoeuvre == "sweep" else 10.0
     n = round((duration + 2 * lead) * fs)
     time = np.arange(n) * dt
-    rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), ("sweep", "doublet", "3211").index(manoeuvre)])
+    rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), MANOEUVRES.index(manoeuvre)])
     ext = np.zeros((len(model.inputs), n))
     ext[model.inputs.index(axis)] = _excitation(axis, manoeuvre, time, index, lead, plan, duration)
 
@@ -226,6 +265,13 @@ def simulate_manoeuvre(
     if d_p + d_a < 1:
         raise ModelError("pilot_delay + actuator_delay must be at least one sample (causal feedback loop)")
     gains = pilot_gains(model)
+    radius = closed_loop_radius(model, gains, dt, d_p + d_a + max(d_m, default=0))
+    if radius >= 1.0:
+        raise ModelError(
+            f"the simulated pilot cannot hold model {model.name or '(unnamed)'} near trim with a loop delay of "
+            f"{pilot_delay + actuator_delay:g} s (closed-loop spectral radius {radius:.4f} ≥ 1); "
+            "shorten the delays"
+        )
     a, b, c, d = model.A, model.B, model.C, model.D
     nx, nu = b.shape
     states = list(model.states)
@@ -247,12 +293,16 @@ def simulate_manoeuvre(
     plant = np.zeros((nu + gust.shape[0], n))  # what the rotor sees, incl. the model's own delays
     plant[nu:] = gust
     xk = np.zeros(nx)
+    xf = np.zeros((n, nx))  # what the pilot perceives: x through the first-order lag
+    alpha = math.exp(-dt / PILOT_LAG)
     for k in range(n):
         x[k] = xk
+        if k + 1 < n:
+            xf[k + 1] = alpha * xf[k] + (1 - alpha) * xk
         # commands for the sample the actuator will reach next: they need x up to k + 1 - d_p - d_a
         j = k + 1 - d_a
         if 0 <= j < n:
-            fb = x[j - d_p] if j - d_p >= 0 else np.zeros(nx)
+            fb = xf[j - d_p] if j - d_p >= 0 else np.zeros(nx)
             cmd[:, j] = ext[:, j] - gains @ fb
         if k + 1 < n:
             act[:, k + 1] = cmd[:, k + 1 - d_a] if k + 1 - d_a >= 0 else 0.0
@@ -302,7 +352,7 @@ def simulate_flight_test(
     Returns the sweeps first (axis by axis), then the verification records.
     """
     if not 1 <= sweeps_per_axis <= 3:
-        raise ModelError(f"{sweeps_per_axis=}; the plan has 2–3 sweeps per axis (sysid-method §1)")
+        raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, sysid-method §1)")
     kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
     records = [simulate_manoeuvre(model, ax, "sweep", index=i, **kw) for ax in axes for i in range(sweeps_per_axis)]
     if verification:
