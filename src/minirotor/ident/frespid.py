@@ -73,10 +73,11 @@ class SpectralDatabase:
         s = self.spectra[k]
         G = s.G if record is None else s.record_G[record]
         ii, oo = s.index(self.inputs), s.index(self.outputs)
-        g2 = coherence_of(G)[np.ix_(oo, ii)]
-        gxx = np.real(np.einsum("iik->ik", G))[ii]
-        H = G[np.ix_(ii, oo)].transpose(1, 0, 2) / gxx[None, :, :]
-        n_d = s.n_independent if record is None else s.n_independent * s.n_segments[record] / sum(s.n_segments)
+        with np.errstate(divide="ignore", invalid="ignore"):  # an input idle in this record gives NaN
+            g2 = coherence_of(G)[np.ix_(oo, ii)]
+            gxx = np.real(np.einsum("iik->ik", G))[ii]
+            H = G[np.ix_(ii, oo)].transpose(1, 0, 2) / gxx[None, :, :]
+        n_d = s.n_independent if record is None else s.record_independent[record]
         err = random_error(g2, n_d, s.c_epsilon)
         return FrequencyResponse(s.omega, H, np.clip(g2, 0, 1), err, self.outputs, self.inputs, "window-siso",
                                  {"window": s.window, "record": record})
@@ -98,7 +99,7 @@ def _prepare(records: FlightRecord | Sequence[FlightRecord], channels: Sequence[
     for r in recs[1:]:
         if abs(r.dt - dt) > UNIFORM_RTOL * dt:
             raise RecordError(f"record {r.name!r} has dt={r.dt!r} s; the first has {dt!r} s: resample first")
-    data = [r.detrend("linear").matrix(channels) for r in recs]
+    data = [r.select(channels).detrend("linear").matrix(channels) for r in recs]
     joined = np.concatenate(data, axis=1)
     for i, name in enumerate(inputs):
         raw = np.concatenate([r[name] for r in recs])
@@ -139,7 +140,9 @@ def spectral_database(
     check_windows(windows, durations)
     nyquist = np.pi / dt
     if omega[-1] >= nyquist:
-        raise EstimationError(f"band top {omega[-1]:.4g} rad/s is at or above the Nyquist frequency {nyquist:.4g} rad/s")
+        raise EstimationError(
+            f"band top {omega[-1]:.4g} rad/s is at or above the Nyquist frequency {nyquist:.4g} rad/s"
+        )
     spectra = tuple(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap) for w in sorted(windows))
     conditioned = tuple(condition(s, inputs, outputs) for s in spectra)
     return SpectralDatabase(spectra, conditioned, inputs, outputs, tuple(names), overlap)
