@@ -1,0 +1,245 @@
+"""Accuracy of identified parameters: Cramér–Rao bounds, insensitivities, correlations.
+
+Convention (sysid-method §5.4).  With the residual vector r of :mod:`minirotor.ident.cost`
+(Σ r² = J, the CIFER cost including its 20/n_ω and W_g, W_p, W_γ weights) and its Jacobian
+S = ∂r/∂θ, the default Hessian is the Gauss–Newton form
+
+    H = Sᵀ S = (20/n_ω) Σ_l Σ_k W_γ (∂ε/∂θ)ᵀ W (∂ε/∂θ)   (= ½ ∂²J/∂θ² at a zero-residual minimum)
+
+so that ΔJ ≈ Δθᵀ H Δθ and the ΔJ = 1 ellipsoid is Δθᵀ H Δθ = 1.  Then
+
+    CR_i = sqrt((H⁻¹)_ii),   I_i = 1/sqrt(H_ii),   ρ_ij = C_ij / sqrt(C_ii C_jj) with C = H⁻¹,
+
+and CR_i ≥ I_i always.  Whether CIFER's own H carries the factor 2 or a residual-variance scale is not
+known (§5.4 "convention risk"), so the convention is a switch:
+
+* ``"gauss-newton"`` (default): H = SᵀS, as above;
+* ``"full"``: H = 2 SᵀS = ∂²J/∂θ² (bounds smaller by √2);
+* ``"residual-variance"``: H = SᵀS / s² with s² = J/(m − n), the statistical covariance of
+  weighted least squares (as lmfit and ``scipy.optimize.curve_fit`` report).
+
+The guidelines (sysid-method §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .._typing import FloatArray, readonly
+from ..errors import IdentificationError
+
+__all__ = [
+    "HessianConvention",
+    "CR_PERCENT_MAX",
+    "INSENSITIVITY_PERCENT_MAX",
+    "HIGH_CORRELATION",
+    "SINGULAR_RCOND",
+    "Accuracy",
+    "gauss_newton_hessian",
+    "parameter_accuracy",
+]
+
+HessianConvention = Literal["gauss-newton", "full", "residual-variance"]
+
+CR_PERCENT_MAX = 20.0
+"""Guideline for the Cramér–Rao bound [%] (sysid-method §5.4, [OH58D])."""
+INSENSITIVITY_PERCENT_MAX = 10.0
+"""Guideline for the insensitivity [%] (sysid-method §5.4, [OH58D])."""
+HIGH_CORRELATION = 0.9
+"""|ρ| above which a pair of parameters is reported as strongly correlated."""
+SINGULAR_RCOND = 1e-12
+"""Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
+
+
+def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
+    """H = Sᵀ S from the residual Jacobian S = ∂r/∂θ, shape (m, n) (sysid-method §5.4)."""
+    s = np.asarray(jacobian, dtype=float)
+    if s.ndim != 2:
+        raise ValueError(f"jacobian must be two-dimensional (residuals × parameters), got shape {s.shape}")
+    return s.T @ s
+
+
+@dataclass(frozen=True, slots=True)
+class Accuracy:
+    """Cramér–Rao bounds, insensitivities and correlations of a set of estimates (§5.4).
+
+    Parameters
+    ----------
+    names : tuple[str, ...]
+        Parameter names, in the order of every array.
+    values : FloatArray
+        Estimates θ̂ [their units].
+    hessian : FloatArray
+        H under ``convention`` [1/(unit_i unit_j)].
+    covariance : FloatArray
+        C = H⁻¹; rows/columns of unidentifiable parameters are ``inf`` on the diagonal.
+    cramer_rao : FloatArray
+        CR_i = sqrt(C_ii) [unit of θ_i]; ``inf`` when H is singular along θ_i.
+    insensitivity : FloatArray
+        I_i = 1/sqrt(H_ii) [unit of θ_i]; ``inf`` when J does not depend on θ_i.
+    correlation : FloatArray
+        ρ_ij; ``nan`` where undefined.
+    convention : HessianConvention
+    """
+
+    names: tuple[str, ...]
+    values: FloatArray
+    hessian: FloatArray
+    covariance: FloatArray
+    cramer_rao: FloatArray
+    insensitivity: FloatArray
+    correlation: FloatArray
+    convention: HessianConvention
+
+    def __post_init__(self) -> None:
+        for name in ("values", "hessian", "covariance", "cramer_rao", "insensitivity", "correlation"):
+            object.__setattr__(self, name, readonly(np.asarray(getattr(self, name), dtype=float)))
+
+    @property
+    def cramer_rao_percent(self) -> FloatArray:
+        """CR_i% = 100 CR_i / |θ_i| (``inf`` for a zero estimate)."""
+        return _percent(self.cramer_rao, self.values)
+
+    @property
+    def insensitivity_percent(self) -> FloatArray:
+        """I_i% = 100 I_i / |θ_i| (``inf`` for a zero estimate)."""
+        return _percent(self.insensitivity, self.values)
+
+    def index(self, name: str) -> int:
+        """Position of parameter ``name``."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise KeyError(f"parameter {name!r} is not among the estimated {list(self.names)}") from None
+
+    def max_correlation(self, name: str) -> tuple[str, float]:
+        """The parameter most correlated with ``name`` and ρ (``("", nan)`` when alone)."""
+        i = self.index(name)
+        row = np.abs(np.where(np.isfinite(self.correlation[i]), self.correlation[i], 0.0))
+        row[i] = -1.0
+        if len(self.names) < 2:
+            return "", float("nan")
+        j = int(np.argmax(row))
+        return self.names[j], float(self.correlation[i, j])
+
+    def strong_correlations(self, threshold: float = HIGH_CORRELATION) -> list[tuple[str, str, float]]:
+        """Pairs with |ρ| ≥ ``threshold``, strongest first."""
+        out = []
+        n = len(self.names)
+        for i in range(n):
+            for j in range(i + 1, n):
+                rho = self.correlation[i, j]
+                if np.isfinite(rho) and abs(rho) >= threshold:
+                    out.append((self.names[i], self.names[j], float(rho)))
+        return sorted(out, key=lambda t: -abs(t[2]))
+
+    def failures(
+        self, cr_max: float = CR_PERCENT_MAX, insensitivity_max: float = INSENSITIVITY_PERCENT_MAX
+    ) -> list[str]:
+        """Human-readable list of the guideline failures (empty when every parameter passes)."""
+        out = []
+        for n, cr, ins in zip(self.names, self.cramer_rao_percent, self.insensitivity_percent, strict=True):
+            if ins > insensitivity_max:
+                out.append(f"{n}: I = {ins:.3g} % > {insensitivity_max:g} %")
+            if cr > cr_max:
+                out.append(f"{n}: CR = {cr:.3g} % > {cr_max:g} %")
+        return out
+
+
+def _percent(bound: FloatArray, values: FloatArray) -> FloatArray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pct = 100.0 * bound / np.abs(values)
+    return np.where(np.abs(values) > 0, pct, np.inf)
+
+
+def parameter_accuracy(
+    jacobian: FloatArray,
+    values: FloatArray | Sequence[float],
+    names: Sequence[str],
+    *,
+    cost: float | None = None,
+    convention: HessianConvention = "gauss-newton",
+) -> Accuracy:
+    """Cramér–Rao bounds, insensitivities and correlations from the residual Jacobian (§5.4).
+
+    Parameters
+    ----------
+    jacobian : FloatArray
+        S = ∂r/∂θ at the optimum, shape (m residuals, n parameters), of the residuals of
+        :mod:`minirotor.ident.cost` (Σ r² = J).
+    values : FloatArray
+        The estimates θ̂.
+    names : sequence of str
+        Their names.
+    cost : float, optional
+        J at the optimum; needed for ``convention="residual-variance"``.
+    convention : {"gauss-newton", "full", "residual-variance"}
+        Hessian convention (module docstring).  Default ``"gauss-newton"``: H = SᵀS = ½ ∂²J/∂θ².
+
+    Returns
+    -------
+    Accuracy
+
+    Notes
+    -----
+    The inverse is taken on the scaled Hessian D⁻¹HD⁻¹ (D = sqrt(diag H)) by eigen-decomposition.
+    Directions with eigenvalue below :data:`SINGULAR_RCOND` times the largest are unidentifiable: each
+    parameter with a component along them gets CR = ``inf`` rather than a meaningless finite number.
+    """
+    s = np.asarray(jacobian, dtype=float)
+    theta = np.asarray(values, dtype=float)
+    names = tuple(names)
+    m, n = s.shape if s.ndim == 2 else (0, -1)
+    if s.ndim != 2 or theta.shape != (n,) or len(names) != n:
+        raise ValueError(
+            f"jacobian shape {s.shape}, values shape {theta.shape} and {len(names)} names do not agree"
+        )
+    if n == 0:
+        raise IdentificationError("no free parameter: nothing to assess")
+    hessian = gauss_newton_hessian(s)
+    if convention == "full":
+        hessian = 2.0 * hessian
+    elif convention == "residual-variance":
+        if cost is None:
+            raise ValueError("convention='residual-variance' needs the cost J at the optimum")
+        if m <= n:
+            raise IdentificationError(f"residual variance needs more residuals ({m}) than parameters ({n})")
+        hessian = hessian / (cost / (m - n))
+    elif convention != "gauss-newton":
+        raise ValueError(f"{convention=} is not one of 'gauss-newton', 'full', 'residual-variance'")
+
+    diag = np.diag(hessian).copy()
+    with np.errstate(divide="ignore"):
+        insensitivity = np.where(diag > 0, 1.0 / np.sqrt(np.where(diag > 0, diag, 1.0)), np.inf)
+    d = np.sqrt(np.where(diag > 0, diag, 1.0))
+    scaled = hessian / np.outer(d, d)
+    lam, vec = np.linalg.eigh(scaled)
+    good = lam > SINGULAR_RCOND * max(lam.max(), 0.0)
+    inv_scaled = (vec[:, good] / lam[good]) @ vec[:, good].T
+    covariance = inv_scaled / np.outer(d, d)
+    unidentified = (np.abs(vec[:, ~good]) > 1e-6).any(axis=1) | (diag <= 0)
+    var = np.diag(covariance).copy()
+    var[unidentified] = np.inf
+    cramer_rao = np.sqrt(var)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sd = np.sqrt(np.diag(covariance))
+        correlation = covariance / np.outer(sd, sd)
+    correlation[unidentified, :] = np.nan
+    correlation[:, unidentified] = np.nan
+    np.fill_diagonal(correlation, 1.0)
+    cov_out = covariance.copy()
+    cov_out[np.diag_indices(n)] = var
+    return Accuracy(
+        names=names,
+        values=theta,
+        hessian=hessian,
+        covariance=cov_out,
+        cramer_rao=cramer_rao,
+        insensitivity=insensitivity,
+        correlation=correlation,
+        convention=convention,
+    )

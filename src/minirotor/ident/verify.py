@@ -1,0 +1,341 @@
+"""VERIFY: time-domain check of an identified model on dissimilar manoeuvres (sysid-method §6).
+
+The identified model is simulated with the measured inputs of manoeuvres it was not fitted to
+(doublets, 3-2-1-1, pulses).  Its derivatives and time delays stay frozen; only nuisance parameters
+are estimated:
+
+* a constant bias b_j per output, and
+* a constant reference shift u₀_k per input (trim mismatch).
+
+The prediction is linear in them, ŷ_j(t) = y_j(t) + b_j + Σ_k u₀_k s_jk(t), where s_jk is the response
+of output j to a unit step on input k, so they follow from one weighted linear least-squares solve.
+
+The fit is judged by
+
+    J_rms = sqrt( (1/(n_t n_o)) Σ_i (y(t_i) − ŷ(t_i))ᵀ W (y(t_i) − ŷ(t_i)) )       (guideline ≤ 1–2)
+
+with W diagonal and unity in the units deg, deg/s, ft/s, ft/s² (:data:`VERIFY_UNITS`), and per output by
+Theil's inequality coefficient TIC = rms(y − ŷ) / (rms(y) + rms(ŷ)) (guideline ≤ 0.25–0.30).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from .._typing import FloatArray, readonly
+from ..errors import IdentificationError, RecordError
+from ..units import DEG, FOOT
+
+__all__ = [
+    "VERIFY_UNITS",
+    "J_RMS_MAX",
+    "TIC_MAX",
+    "VerificationResult",
+    "estimate_offsets",
+    "rms_cost",
+    "theil_inequality",
+    "unit_weights",
+    "verify",
+]
+
+VERIFY_UNITS: Mapping[str, tuple[str, float]] = MappingProxyType(
+    {
+        "rad": ("deg", DEG),
+        "rad/s": ("deg/s", DEG),
+        "m/s": ("ft/s", FOOT),
+        "m/s^2": ("ft/s^2", FOOT),
+    }
+)
+"""SI unit -> (unit in which J_rms weights an output by 1, its size in SI) (sysid-method §6)."""
+J_RMS_MAX = 2.0
+"""Upper end of the J_rms guideline 1.0–2.0 (sysid-method §6)."""
+TIC_MAX = 0.3
+"""Upper end of the TIC guideline 0.25–0.30 (Jategaonkar, via sysid-method §6)."""
+
+
+def unit_weights(units: Sequence[str]) -> FloatArray:
+    """Diagonal of W for outputs in SI ``units``: 1 per (deg, deg/s, ft/s, ft/s²)², 1 otherwise."""
+    return np.array([1.0 / VERIFY_UNITS[u][1] ** 2 if u in VERIFY_UNITS else 1.0 for u in units])
+
+
+def rms_cost(measured: FloatArray, predicted: FloatArray, weights: FloatArray | None = None) -> float:
+    """J_rms of outputs ``measured`` and ``predicted`` of shape (n_o, n_t) (sysid-method §6).
+
+    Parameters
+    ----------
+    measured, predicted : FloatArray
+        Shape (n_outputs, n_time), in SI.
+    weights : FloatArray, optional
+        Diagonal of W, shape (n_outputs,) (default ones).
+    """
+    y = np.atleast_2d(np.asarray(measured, dtype=float))
+    yh = np.atleast_2d(np.asarray(predicted, dtype=float))
+    if y.shape != yh.shape:
+        raise ValueError(f"measured shape {y.shape} and predicted shape {yh.shape} differ")
+    w = np.ones(y.shape[0]) if weights is None else np.asarray(weights, dtype=float)
+    e = y - yh
+    return float(np.sqrt(np.sum(w[:, None] * e**2) / e.size))
+
+
+def theil_inequality(measured: FloatArray, predicted: FloatArray) -> FloatArray:
+    """Theil's inequality coefficient per output (0 perfect, 1 worst) (sysid-method §6).
+
+    TIC = sqrt(mean((y − ŷ)²)) / (sqrt(mean(y²)) + sqrt(mean(ŷ²))), along the last axis.
+    """
+    y = np.atleast_2d(np.asarray(measured, dtype=float))
+    yh = np.atleast_2d(np.asarray(predicted, dtype=float))
+    if y.shape != yh.shape:
+        raise ValueError(f"measured shape {y.shape} and predicted shape {yh.shape} differ")
+    rms = lambda x: np.sqrt(np.mean(x**2, axis=-1))  # noqa: E731
+    den = rms(y) + rms(yh)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, rms(y - yh) / np.where(den > 0, den, 1.0), 0.0)
+
+
+def estimate_offsets(
+    measured: FloatArray,
+    simulated: FloatArray,
+    step_responses: FloatArray | None,
+    *,
+    weights: FloatArray | None = None,
+    estimate_bias: bool = True,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Output biases and input reference shifts by weighted linear least squares (sysid-method §6).
+
+    Parameters
+    ----------
+    measured : FloatArray
+        y, shape (n_o, n_t).
+    simulated : FloatArray
+        Model outputs for the measured inputs, shape (n_o, n_t).
+    step_responses : FloatArray or None
+        s_jk(t), the response of output j to a unit step on input k, shape (n_u, n_o, n_t); ``None``
+        (or n_u = 0) estimates no shift.
+    weights : FloatArray, optional
+        Diagonal of W, shape (n_o,).
+    estimate_bias : bool
+        Estimate the output biases (default) or hold them at 0.
+
+    Returns
+    -------
+    bias : FloatArray
+        b_j, shape (n_o,) [output units].
+    shift : FloatArray
+        u₀_k, shape (n_u,) [input units].
+    predicted : FloatArray
+        ŷ = y_sim + b + Σ_k u₀_k s_k, shape (n_o, n_t).
+    """
+    y = np.atleast_2d(np.asarray(measured, dtype=float))
+    ys = np.atleast_2d(np.asarray(simulated, dtype=float))
+    if y.shape != ys.shape:
+        raise ValueError(f"measured shape {y.shape} and simulated shape {ys.shape} differ")
+    n_o, n_t = y.shape
+    s = np.zeros((0, n_o, n_t)) if step_responses is None else np.asarray(step_responses, dtype=float)
+    if s.shape[1:] != (n_o, n_t):
+        raise ValueError(f"step_responses has shape {s.shape}, expected (n_inputs, {n_o}, {n_t})")
+    n_u = s.shape[0]
+    w = np.ones(n_o) if weights is None else np.asarray(weights, dtype=float)
+    sw = np.sqrt(w)[:, None]
+    columns = []
+    if estimate_bias:
+        for j in range(n_o):
+            col = np.zeros((n_o, n_t))
+            col[j] = 1.0
+            columns.append(col)
+    columns.extend(s[k] for k in range(n_u))
+    bias = np.zeros(n_o)
+    shift = np.zeros(n_u)
+    if columns:
+        design = np.stack([(sw * c).ravel() for c in columns], axis=1)
+        target = (sw * (y - ys)).ravel()
+        coef, *_ = np.linalg.lstsq(design, target, rcond=None)
+        if estimate_bias:
+            bias, shift = coef[:n_o], coef[n_o:]
+        else:
+            shift = coef
+    predicted = ys + bias[:, None] + np.tensordot(shift, s, axes=(0, 0))
+    return bias, shift, predicted
+
+
+@dataclass(frozen=True, slots=True)
+class VerificationResult:
+    """Measured against predicted outputs of one manoeuvre, with nuisance estimates and costs (§6).
+
+    Parameters
+    ----------
+    name : str
+        The manoeuvre (record name).
+    time : FloatArray
+        Sample times [s].
+    outputs, inputs : tuple[str, ...]
+        Compared outputs and the model's inputs.
+    units : tuple[str, ...]
+        SI unit of each output.
+    measured, predicted : FloatArray
+        Shape (n_o, n_t), SI; ``predicted`` includes bias and shift.
+    bias : FloatArray
+        Output biases, shape (n_o,) [SI].
+    shift : FloatArray
+        Input reference shifts, shape (n_u,) [fraction of full deflection].
+    weights : FloatArray
+        Diagonal of W used in J_rms.
+    j_rms : float
+        J_rms.
+    tic : FloatArray
+        Theil's inequality coefficient per output.
+    """
+
+    name: str
+    time: FloatArray
+    outputs: tuple[str, ...]
+    inputs: tuple[str, ...]
+    units: tuple[str, ...]
+    measured: FloatArray
+    predicted: FloatArray
+    bias: FloatArray
+    shift: FloatArray
+    weights: FloatArray
+    j_rms: float
+    tic: FloatArray
+
+    def __post_init__(self) -> None:
+        for f in ("time", "measured", "predicted", "bias", "shift", "weights", "tic"):
+            object.__setattr__(self, f, readonly(np.asarray(getattr(self, f), dtype=float)))
+
+    @property
+    def is_acceptable(self) -> bool:
+        """J_rms ≤ :data:`J_RMS_MAX` and every TIC ≤ :data:`TIC_MAX`."""
+        return bool(self.j_rms <= J_RMS_MAX and np.all(self.tic <= TIC_MAX))
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain summary (costs and nuisance estimates) for JSON output."""
+        return {
+            "name": self.name,
+            "j_rms": self.j_rms,
+            "tic": dict(zip(self.outputs, self.tic.tolist(), strict=True)),
+            "bias": dict(zip(self.outputs, self.bias.tolist(), strict=True)),
+            "shift": dict(zip(self.inputs, self.shift.tolist(), strict=True)),
+            "units": dict(zip(self.outputs, self.units, strict=True)),
+        }
+
+    def summary(self) -> str:
+        """Fixed-format text: J_rms, then TIC and bias per output, shift per input."""
+        lines = [
+            f"[[Verification: {self.name or 'record'}]]",
+            f"    J_rms = {self.j_rms:.4g}   (guideline <= {J_RMS_MAX:g}; "
+            "unit weights in deg, deg/s, ft/s, ft/s^2)",
+        ]
+        for o, u, t, b in zip(self.outputs, self.units, self.tic, self.bias, strict=True):
+            shown, factor = VERIFY_UNITS.get(u, (u, 1.0))
+            lines.append(f"    {o:<8s} TIC = {t:6.3f}   bias = {b / factor:+.4g} {shown}")
+        for i, s in zip(self.inputs, self.shift, strict=True):
+            lines.append(f"    {i:<8s} reference shift = {s:+.4g}")
+        return "\n".join(lines)
+
+    def plot(self, ax: Any = None) -> Any:
+        """Measured against predicted time histories (delegates to :mod:`minirotor.plotting.fit`)."""
+        from ..plotting.fit import verification_plot
+
+        return verification_plot(self, ax=ax)
+
+
+def verify(
+    model: Any,
+    record: Any,
+    *,
+    outputs: Sequence[str] | None = None,
+    estimate_bias: bool = True,
+    estimate_shift: bool = True,
+    weights: Mapping[str, float] | None = None,
+) -> VerificationResult:
+    """Simulate ``model`` with the inputs of ``record`` and compare with its outputs (sysid-method §6).
+
+    Parameters
+    ----------
+    model : LinearModel
+        The identified model; its derivatives and delays are not changed.
+    record : FlightRecord
+        A manoeuvre not used in the fit; it must hold every model input.
+    outputs : sequence of str, optional
+        Outputs to compare (default: every model output the record holds).
+    estimate_bias, estimate_shift : bool
+        Estimate the output biases and input reference shifts (both by default).
+    weights : mapping output -> W_jj, optional
+        Override the default unit weights of :func:`unit_weights`.
+
+    Returns
+    -------
+    VerificationResult
+
+    Raises
+    ------
+    RecordError
+        If the record lacks a model input or holds none of the requested outputs.
+    """
+    missing = [u for u in model.inputs if u not in record.signals]
+    if missing:
+        raise RecordError(
+            f"record {record.name!r} lacks the model inputs {missing}; it holds {sorted(record.signals)}"
+        )
+    if outputs is None:
+        outputs = [y for y in model.outputs if y in record.signals]
+        if not outputs:
+            raise RecordError(
+                f"record {record.name!r} holds none of the model outputs {list(model.outputs)}"
+            )
+    else:
+        bad = [y for y in outputs if y not in model.outputs or y not in record.signals]
+        if bad:
+            raise RecordError(
+                f"outputs {bad} are not both model outputs and signals of record {record.name!r}"
+            )
+    outputs = tuple(outputs)
+    idx = [list(model.outputs).index(y) for y in outputs]
+    time = np.asarray(record.time, dtype=float)
+    t0 = time - time[0]
+    u = np.stack([np.asarray(record.signals[k], dtype=float) for k in model.inputs])
+    measured = np.stack([np.asarray(record.signals[y], dtype=float) for y in outputs])
+    simulated = np.asarray(model.simulate(t0, u).outputs)[idx]
+    steps = None
+    if estimate_shift:
+        steps = np.stack(
+            [np.asarray(model.simulate(t0, np.eye(len(model.inputs))[:, [k]] * np.ones_like(t0)).outputs)[idx]
+             for k in range(len(model.inputs))]
+        )
+    if not np.all(np.isfinite(simulated)) or (steps is not None and not np.all(np.isfinite(steps))):
+        raise IdentificationError(
+            f"the simulation of record {record.name!r} overflows ({record.duration:.3g} s): the model is "
+            "unstable; verify on shorter records (about 10–20 s)"
+        )
+    units = tuple(record.units[y] for y in outputs)
+    w = unit_weights(units)
+    for name, value in (weights or {}).items():
+        if name not in outputs:
+            raise ValueError(
+                f"a weight is given for {name!r}, which is not among the outputs {list(outputs)}"
+            )
+        w[outputs.index(name)] = float(value)
+    bias, shift, predicted = estimate_offsets(
+        measured, simulated, steps, weights=w, estimate_bias=estimate_bias
+    )
+    if not estimate_shift:
+        shift = np.zeros(len(model.inputs))
+    return VerificationResult(
+        name=record.name,
+        time=time,
+        outputs=outputs,
+        inputs=tuple(model.inputs),
+        units=units,
+        measured=measured,
+        predicted=predicted,
+        bias=bias,
+        shift=shift,
+        weights=w,
+        j_rms=rms_cost(measured, predicted, w),
+        tic=theil_inequality(measured, predicted),
+    )

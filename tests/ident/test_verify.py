@@ -1,0 +1,60 @@
+"""VERIFY maths (sysid-method §6; §11 test 8): bias and shift recovered, J_rms and TIC by hand."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from minirotor.ident.verify import estimate_offsets, rms_cost, theil_inequality, unit_weights
+from minirotor.units import DEG
+
+
+def test_rms_cost_and_tic_match_hand_computation():
+    y = np.array([[1.0, -1.0, 1.0, -1.0]])
+    yh = np.array([[0.5, -0.5, 0.5, -0.5]])
+    assert rms_cost(y, yh) == pytest.approx(0.5)  # every error is 0.5
+    assert theil_inequality(y, yh)[0] == pytest.approx(0.5 / (1.0 + 0.5))
+    # two outputs, weights 1 and 4: sqrt((4·0.25 + 4·4·0.25)/8) = sqrt(5/8)
+    y2 = np.vstack([y, y])
+    assert rms_cost(y2, np.vstack([yh, yh]), [1.0, 4.0]) == pytest.approx(np.sqrt(5 / 8))
+    assert theil_inequality(y, y)[0] == 0.0 and theil_inequality(y, -y)[0] == pytest.approx(1.0)
+
+
+def test_unit_weights_are_unity_in_degrees_and_feet():
+    w = unit_weights(["rad/s", "m/s", "1"])
+    assert w[0] == pytest.approx(1 / DEG**2)
+    assert w[1] == pytest.approx(1 / 0.3048**2)
+    assert w[2] == 1.0
+
+
+def test_bias_and_reference_shift_recovered(rng):
+    # a hand-made 2-input, 2-output first-order system on a doublet
+    t = np.arange(0, 10, 0.01)
+    a, b = [[-2.0, 0.0], [1.0, -0.5]], [[3.0, 0.0], [0.0, 1.0]]
+    sys = scipy.signal.StateSpace(a, b, np.eye(2), np.zeros((2, 2)))
+    u = np.stack([np.where((t > 1) & (t < 2), 0.1, 0.0) - np.where((t > 2) & (t < 3), 0.1, 0.0),
+                  np.where((t > 5) & (t < 6), 0.05, 0.0)])
+    _, y_sim, _ = scipy.signal.lsim(sys, u.T, t)
+    steps = np.stack([scipy.signal.lsim(sys, np.stack([np.ones_like(t), 0 * t], 1), t)[1].T,
+                      scipy.signal.lsim(sys, np.stack([0 * t, np.ones_like(t)], 1), t)[1].T])
+    bias = np.array([0.02, -0.3])
+    shift = np.array([0.004, -0.01])
+    _, y_true, _ = scipy.signal.lsim(sys, (u + shift[:, None]).T, t)
+    measured = y_true.T + bias[:, None]
+    b, s, predicted = estimate_offsets(measured, y_sim.T, steps)
+    np.testing.assert_allclose(b, bias, atol=1e-9)
+    np.testing.assert_allclose(s, shift, atol=1e-9)
+    assert rms_cost(measured, predicted) < 1e-9
+    # with measurement noise the estimates stay within a few standard errors
+    noisy = measured + rng.normal(scale=1e-3, size=measured.shape)
+    b, s, _ = estimate_offsets(noisy, y_sim.T, steps)
+    np.testing.assert_allclose(b, bias, atol=2e-4)
+    np.testing.assert_allclose(s, shift, atol=2e-4)
+
+
+def test_bias_only_when_no_step_responses():
+    y = np.array([[1.0, 2.0, 3.0]])
+    b, s, yh = estimate_offsets(y + 0.5, y, None)
+    assert b[0] == pytest.approx(0.5) and s.size == 0
+    np.testing.assert_allclose(yh, y + 0.5)
