@@ -1,0 +1,145 @@
+"""``minirotor identify``: frequency responses from flight records, then the DERIVID fit."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+HELP = "identify model parameters from flight records (CIFER-style frequency-domain fit)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``identify``."""
+    parser.add_argument("records", nargs="+", metavar="FLIGHT.csv",
+                        help="flight records (one manoeuvre per file), or frequency-response CSV files with "
+                             "--responses")
+    parser.add_argument("--start", required=True, metavar="NAME|FILE",
+                        help="starting model: a preset name (e.g. r50-hover) or a preset/structure TOML file")
+    parser.add_argument("--free", nargs="+", default=[], metavar="NAME", help="parameters to free")
+    parser.add_argument("--fix", nargs="+", default=[], metavar="NAME[=VALUE]",
+                        help="parameters to fix (at VALUE, in SI, if given)")
+    parser.add_argument("--reduce", action=argparse.BooleanOptionalAction, default=True,
+                        help="run the structure-reduction loop (default on)")
+    parser.add_argument("--responses", action="store_true",
+                        help="the files are frequency-response CSV files (FrequencyResponse.to_csv)")
+    parser.add_argument("--map", metavar="FILE", default=None,
+                        help="column-mapping TOML file for the flight records (names, units, time column)")
+    parser.add_argument("--columns", default=None, metavar="NAME[:UNIT],...",
+                        help="names (and units) of the columns of header-less CSV files, e.g. "
+                             "'time:s,lat:fraction,p:deg/s'")
+    parser.add_argument("--inputs", nargs="+", default=None, metavar="NAME", help="inputs to fit (default all)")
+    parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to fit (default all)")
+    parser.add_argument("--band", action="append", default=[], metavar="OUT/IN=LO:HI",
+                        help="frequency band of one pair [rad/s], e.g. p/lat=2:40 (repeatable)")
+    parser.add_argument("--coherence-min", type=float, default=0.6, help="coherence threshold γ² (default 0.6)")
+    parser.add_argument("--starts", type=int, default=1, help="number of starts (±30 %% perturbations)")
+    parser.add_argument("--hessian", choices=["gauss-newton", "full", "residual-variance"], default="gauss-newton",
+                        help="Hessian convention of the CR bounds (default gauss-newton, H = ½∂²J/∂θ²)")
+    parser.add_argument("-o", "--output", metavar="model.toml", default=None,
+                        help="write the identified model (preset TOML format)")
+    parser.add_argument("--report", metavar="DIR", default=None, help="write an HTML report into DIR")
+
+
+def _parse_band(text: str) -> tuple[tuple[str, str], tuple[float, float]]:
+    try:
+        pair, rng = text.split("=")
+        out, inp = pair.split("/")
+        lo, hi = (float(x) for x in rng.split(":"))
+    except ValueError:
+        raise ValueError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
+    return (out.strip(), inp.strip()), (lo, hi)
+
+
+def load_start(spec: str) -> Any:
+    """A preset from its name or TOML file."""
+    from pathlib import Path
+
+    from ..model import Preset, load_preset
+
+    path = Path(spec)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise FileNotFoundError(f"start model file {spec!r} not found")
+        return Preset.from_file(path)
+    return load_preset(spec)
+
+
+def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
+    """Free and fix parameters as the command line asks."""
+    for item in fix:
+        name, _, value = item.partition("=")
+        if value:
+            parameters = parameters.with_values(**{name: float(value)})
+        parameters = parameters.fix(name)
+    for name in free:
+        parameters = parameters.free(name)
+    return parameters
+
+
+def read_records(paths: list[str], mapping: str | None, columns: str | None) -> list[Any]:
+    """Flight records from CSV files, with an optional column mapping."""
+    from ..flight.io import read_csv
+
+    kwargs: dict[str, Any] = {}
+    if mapping is not None:
+        kwargs["mapping"] = mapping
+    if columns is not None:
+        kwargs["columns"] = columns
+    return [read_csv(p, **kwargs) for p in paths]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Estimate frequency responses, fit, reduce, write the model and report."""
+    from ..ident.fit import FitOptions, fit_parameters
+    from ..ident.reduction import reduce_structure
+    from ._output import Progress, print_json
+
+    progress = Progress(args.quiet)
+    preset = load_start(args.start)
+    structure = preset.structure
+    start = apply_free_fix(preset.parameters, args.free, args.fix)
+    bands = dict(_parse_band(b) for b in args.band)
+    if args.responses:
+        from ..ident.response import FrequencyResponse
+
+        responses = [FrequencyResponse.from_csv(p) for p in args.records]
+        progress(f"read {len(responses)} frequency-response files")
+    else:
+        from ..ident.frespid import estimate_frequency_responses
+
+        records = read_records(args.records, args.map, args.columns)
+        present = set.intersection(*(set(r.signals) for r in records))
+        inputs = [u for u in (args.inputs or structure.inputs) if u in present]
+        outputs = [y for y in (args.outputs or structure.outputs) if y in present]
+        if not inputs or not outputs:
+            raise ValueError(
+                f"the records hold inputs {inputs} and outputs {outputs} of the model; need at least one each "
+                f"(records have {sorted(present)})"
+            )
+        progress(f"estimating frequency responses of {outputs} to {inputs} from {len(records)} records")
+        responses = [estimate_frequency_responses(records, inputs, outputs)]
+    options = FitOptions(coherence_min=args.coherence_min, bands=bands, n_starts=args.starts,
+                         convention=args.hessian)
+    sel_out = args.outputs or structure.outputs
+    sel_in = args.inputs or structure.inputs
+    responses = [r.select([y for y in r.outputs if y in sel_out], [u for u in r.inputs if u in sel_in])
+                 for r in responses]
+    progress(f"fitting {len(start.free_names)} free parameters")
+    fit = fit_parameters(structure, responses, start, options=options, warn=False)
+    progress(f"converged: J_ave = {fit.average_cost:.4g} ({fit.n_evaluations} evaluations, {fit.elapsed:.2f} s)")
+    if args.reduce:
+        fit = reduce_structure(fit, progress=progress, warn=False)
+        progress(f"reduced: J_ave = {fit.average_cost:.4g}, {len(fit.accuracy.names)} free parameters")
+    if args.output:
+        fit.to_toml(args.output, name=f"{preset.name}-identified")
+        progress(f"wrote {args.output}")
+    if args.report:
+        from ..report.html import write_identification_report
+
+        path = write_identification_report(args.report, fit)
+        progress(f"wrote {path}")
+    if args.json:
+        print_json(fit.as_dict())
+    else:
+        print(fit.summary().as_text())
+    return 0

@@ -1,0 +1,127 @@
+"""Model-structure reduction: remove unidentifiable parameters one at a time (sysid-method §5.5).
+
+Starting from a converged fit of a fully populated structure, each step
+
+1. runs the accuracy analysis (:mod:`minirotor.ident.accuracy`);
+2. picks the single most **insensitive** free parameter (largest I %, when above the I guideline),
+   else the most **correlated** one (largest CR %, when above the CR guideline);
+3. removes it by fixing it at 0 (which deletes its term from M, F, G, H₀, H₁ or its delay) and
+   reconverges.  When a zero would break the model (a singular M, or a fitted pair losing its only
+   path) it is fixed at its current estimate instead, and the log says so;
+4. stops when every CR % ≤ 20 % and I % ≤ 10 %, or when a removal raises J_ave by more than the
+   allowance (that step is undone and logged as rejected).
+
+Every step is logged in :attr:`FitResult.reduction` (parameter, reason, I %, CR %, J_ave before
+and after).  The book's "no significant rise in J_ave" criterion is not public (§5.5, [U]); the
+allowance defaults to a few units of J_ave per removed parameter, :data:`J_AVE_RISE_MAX`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from ..errors import IdentificationError, ModelError
+from .accuracy import CR_PERCENT_MAX, INSENSITIVITY_PERCENT_MAX
+from .fit import fit_cost_data
+from .results import FitResult, ReductionStep
+
+__all__ = ["J_AVE_RISE_MAX", "reduce_structure"]
+
+J_AVE_RISE_MAX = 3.0
+"""Largest accepted rise of J_ave per removed parameter ('a few units', sysid-method §5.5 [U])."""
+
+
+def _candidate(fit: FitResult, cr_max: float, insensitivity_max: float) -> tuple[str, str] | None:
+    acc = fit.accuracy
+    ins = np.asarray(acc.insensitivity_percent)
+    cr = np.asarray(acc.cramer_rao_percent)
+    if np.any(ins > insensitivity_max):
+        return acc.names[int(np.argmax(np.where(np.isfinite(ins), ins, np.finfo(float).max)))], "insensitive"
+    if np.any(cr > cr_max):
+        return acc.names[int(np.argmax(np.where(np.isfinite(cr), cr, np.finfo(float).max)))], "correlated"
+    return None
+
+
+def reduce_structure(
+    fit: FitResult,
+    *,
+    cr_max: float = CR_PERCENT_MAX,
+    insensitivity_max: float = INSENSITIVITY_PERCENT_MAX,
+    j_ave_rise_max: float = J_AVE_RISE_MAX,
+    max_steps: int = 50,
+    progress: Any = None,
+    warn: bool = True,
+) -> FitResult:
+    """Remove insensitive and correlated parameters until the guidelines hold (sysid-method §5.5).
+
+    Parameters
+    ----------
+    fit : FitResult
+        A converged fit of the full structure.
+    cr_max, insensitivity_max : float
+        Guidelines [%] (default 20 and 10).
+    j_ave_rise_max : float
+        Largest accepted rise of J_ave for one removal (default :data:`J_AVE_RISE_MAX`).
+    max_steps : int
+        Upper limit on removals.
+    progress : callable(str), optional
+        Called with one line per step (the CLI prints it on stderr).
+    warn : bool
+        Warn with :class:`~minirotor.errors.AccuracyWarning` if the final fit still fails a guideline.
+
+    Returns
+    -------
+    FitResult
+        The reduced fit, with the log of every step in ``reduction`` (earlier steps of ``fit``
+        included).
+    """
+    log = list(fit.reduction)
+    current = fit
+    options = replace(fit.options, n_starts=1)
+    for _ in range(max_steps):
+        pick = _candidate(current, cr_max, insensitivity_max)
+        if pick is None or len(current.accuracy.names) <= 1:
+            break
+        name, reason = pick
+        acc = current.accuracy
+        i = acc.index(name)
+        partner, rho = acc.max_correlation(name)
+        estimate = float(acc.values[i])
+        trial = None
+        for value in (0.0, estimate):
+            start = current.parameters.with_values(**{name: value}).fix(name)
+            try:
+                trial = fit_cost_data(
+                    current.structure, start, current.data, options=options, responses=current.responses, warn=False
+                )
+                break
+            except (ModelError, IdentificationError):
+                trial = None
+        if trial is None:
+            raise IdentificationError(f"removing {name!r} leaves a model that cannot be fitted")
+        rise = trial.average_cost - current.average_cost
+        step = ReductionStep(
+            parameter=name,
+            reason=reason,
+            insensitivity_percent=float(acc.insensitivity_percent[i]),
+            cramer_rao_percent=float(acc.cramer_rao_percent[i]),
+            correlated_with=partner if reason == "correlated" else "",
+            correlation=rho if reason == "correlated" else float("nan"),
+            value=value,
+            j_ave_before=current.average_cost,
+            j_ave_after=trial.average_cost,
+            accepted=rise <= j_ave_rise_max,
+        )
+        log.append(step)
+        if progress is not None:
+            progress(f"reduction step {len(log)}: {step.describe()}")
+        if not step.accepted:
+            break
+        current = trial
+    result = replace(current, reduction=tuple(log), elapsed=current.elapsed)
+    if warn:
+        result.warn_guidelines(stacklevel=2)
+    return result

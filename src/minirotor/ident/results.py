@@ -1,0 +1,404 @@
+"""Identification results: FitResult, the reduction log, and a fixed-format Report.
+
+``FitResult.summary()`` reads like lmfit's ``fit_report``: fit statistics, the cost per pair, each
+estimate ± its Cramér–Rao bound with CR % and I %, the strong correlations and the structure-reduction
+log, with the guideline flags of sysid-method §5.2 and §5.4.
+"""
+
+from __future__ import annotations
+
+import html
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._typing import ComplexArray, FloatArray, readonly
+from ..errors import AccuracyWarning
+from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
+from .cost import CostData
+
+__all__ = [
+    "J_AVE_MAX",
+    "J_AVE_EXCELLENT",
+    "J_PAIR_MAX",
+    "Section",
+    "Report",
+    "ReductionStep",
+    "FitResult",
+]
+
+J_AVE_MAX = 100.0
+"""Guideline J_ave ≤ 100: acceptable for flight-dynamics modelling (sysid-method §5.2)."""
+J_AVE_EXCELLENT = 50.0
+"""J_ave ≤ 50: nearly indistinguishable from the data (sysid-method §5.2)."""
+J_PAIR_MAX = 200.0
+"""An individual J_l ≤ 150–200 is tolerable when J_ave ≤ 100; the upper end (sysid-method §5.2)."""
+
+_CONVENTION_TEXT = {
+    "gauss-newton": "gauss-newton, H = S'S = 1/2 d2J/dtheta2",
+    "full": "full, H = 2 S'S = d2J/dtheta2",
+    "residual-variance": "residual-variance, H = S'S / (J/(m-n))",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Section:
+    """One titled block of a report: key–value lines and/or a table."""
+
+    title: str
+    lines: tuple[str, ...] = ()
+    header: tuple[str, ...] = ()
+    rows: tuple[tuple[str, ...], ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Report:
+    """A fixed-layout report in text, Markdown and HTML."""
+
+    title: str
+    sections: tuple[Section, ...]
+
+    def as_text(self) -> str:
+        """Plain text in the style of lmfit's ``fit_report``."""
+        out = [f"[[{self.title}]]"]
+        for sec in self.sections:
+            out.append(f"[[{sec.title}]]")
+            out.extend(f"    {line}" for line in sec.lines)
+            if sec.rows:
+                widths = [max(len(r[i]) for r in (sec.header, *sec.rows)) for i in range(len(sec.header))]
+                fmt = lambda r: "    " + "  ".join(  # noqa: E731
+                    c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths, strict=True))
+                ).rstrip()
+                out.append(fmt(sec.header))
+                out.extend(fmt(r) for r in sec.rows)
+        return "\n".join(out)
+
+    def as_markdown(self) -> str:
+        """GitHub-flavoured Markdown."""
+        out = [f"## {self.title}"]
+        for sec in self.sections:
+            out += ["", f"### {sec.title}"]
+            out.extend(f"- {line}" for line in sec.lines)
+            if sec.rows:
+                out += ["", "| " + " | ".join(sec.header) + " |", "|" + "---|" * len(sec.header)]
+                out.extend("| " + " | ".join(r) + " |" for r in sec.rows)
+        return "\n".join(out)
+
+    def as_html(self) -> str:
+        """An HTML fragment (no page head)."""
+        e = html.escape
+        out = [f"<h2>{e(self.title)}</h2>"]
+        for sec in self.sections:
+            out.append(f"<h3>{e(sec.title)}</h3>")
+            if sec.lines:
+                out.append("<ul>" + "".join(f"<li>{e(x)}</li>" for x in sec.lines) + "</ul>")
+            if sec.rows:
+                head = "".join(f"<th>{e(h)}</th>" for h in sec.header)
+                body = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in sec.rows)
+                out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+        return "\n".join(out)
+
+    def _repr_html_(self) -> str:
+        return self.as_html()
+
+    def __str__(self) -> str:
+        return self.as_text()
+
+
+@dataclass(frozen=True, slots=True)
+class ReductionStep:
+    """One step of the structure-reduction loop (sysid-method §5.5).
+
+    Parameters
+    ----------
+    parameter : str
+        The parameter removed (fixed at ``value``).
+    reason : str
+        ``"insensitive"`` or ``"correlated"``.
+    insensitivity_percent, cramer_rao_percent : float
+        Its I % and CR % before removal.
+    correlated_with : str
+        The parameter it was most correlated with ('' if not applicable), and ``correlation`` ρ.
+    value : float
+        The value it was fixed at (0 removes the term).
+    j_ave_before, j_ave_after : float
+        J_ave before removal and after reconvergence.
+    accepted : bool
+        False when the rise in J_ave exceeded the allowance and the step was undone.
+    """
+
+    parameter: str
+    reason: str
+    insensitivity_percent: float
+    cramer_rao_percent: float
+    correlated_with: str
+    correlation: float
+    value: float
+    j_ave_before: float
+    j_ave_after: float
+    accepted: bool
+
+    def describe(self) -> str:
+        """One line: what was removed, why, and the J_ave change."""
+        why = (
+            f"insensitive, I = {self.insensitivity_percent:.3g} %"
+            if self.reason == "insensitive"
+            else f"correlated, CR = {self.cramer_rao_percent:.3g} %, rho({self.correlated_with}) = "
+            f"{self.correlation:+.3f}"
+        )
+        verdict = "" if self.accepted else "  REJECTED (J_ave rose too much; step undone)"
+        return (
+            f"fix {self.parameter} = {self.value:.4g} ({why}): J_ave {self.j_ave_before:.4g} -> "
+            f"{self.j_ave_after:.4g}{verdict}"
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class FitResult:
+    """The outcome of a frequency-domain parameter fit (sysid-method §5).
+
+    Parameters
+    ----------
+    structure : ModelStructure
+    parameters : ParameterSet
+        Identified set (free parameters at their estimates; fixed and tied as given).
+    start : ParameterSet
+        The starting set.
+    data : CostData
+        The fitted pairs and points.
+    model_responses : tuple of ComplexArray
+        The identified model's response at each pair's points.
+    pair_costs : FloatArray
+        J_l per pair.
+    accuracy : Accuracy
+        CR bounds, insensitivities and correlations of the free parameters.
+    responses : tuple of FrequencyResponse
+        The data responses (for plots), possibly empty.
+    n_evaluations : int
+        Cost evaluations over all starts.
+    message : str
+        The optimiser's final message.
+    elapsed : float
+        Wall time [s].
+    start_costs : FloatArray
+        Final J_ave of each start.
+    options : FitOptions
+    reduction : tuple of ReductionStep
+        The reduction log (empty when no reduction was run).
+    """
+
+    structure: Any
+    parameters: Any
+    start: Any
+    data: CostData
+    model_responses: tuple[ComplexArray, ...]
+    pair_costs: FloatArray
+    accuracy: Accuracy
+    responses: tuple[Any, ...]
+    n_evaluations: int
+    message: str
+    elapsed: float
+    start_costs: FloatArray
+    options: Any
+    reduction: tuple[ReductionStep, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "pair_costs", readonly(np.asarray(self.pair_costs, dtype=float)))
+        object.__setattr__(self, "start_costs", readonly(np.asarray(self.start_costs, dtype=float)))
+        object.__setattr__(self, "model_responses", tuple(readonly(np.asarray(t)) for t in self.model_responses))
+
+    # ---- costs -------------------------------------------------------------------------------
+    @property
+    def cost(self) -> float:
+        """J = Σ_l J_l."""
+        return float(np.sum(self.pair_costs))
+
+    @property
+    def average_cost(self) -> float:
+        """J_ave = J / n_TF (sysid-method §5.2)."""
+        return float(np.mean(self.pair_costs))
+
+    @property
+    def pair_labels(self) -> tuple[str, ...]:
+        """``"output/input"`` of each fitted pair."""
+        return tuple(p.label for p in self.data.pairs)
+
+    # ---- models and exports -----------------------------------------------------------------
+    @property
+    def model(self) -> Any:
+        """The identified LinearModel."""
+        from ..model import LinearModel
+
+        return LinearModel.from_parameters(self.structure, self.parameters)
+
+    def to_control(self) -> Any:
+        """The identified model as a python-control ``StateSpace`` (delays as in ``LinearModel``)."""
+        return self.model.to_control()
+
+    def to_preset(self, *, name: str = "identified", title: str = "") -> Any:
+        """The identified model as a :class:`~minirotor.model.Preset`, provenance in each parameter."""
+        from ..model import Preset
+        from ..model.parameters import Parameter, ParameterSet
+
+        params = []
+        acc = self.accuracy
+        for p in self.parameters:
+            if p.name in acc.names:
+                i = acc.index(p.name)
+                note = f"CR {acc.cramer_rao_percent[i]:.3g} %, I {acc.insensitivity_percent[i]:.3g} %"
+                params.append(replace(p, source="identified (minirotor DERIVID)", note=note))
+            else:
+                params.append(p)
+        notes = (
+            f"identified by minirotor: J_ave = {self.average_cost:.4g} over {self.data.n_pairs} pairs "
+            f"({', '.join(self.pair_labels)})"
+        )
+        return Preset(
+            name=name,
+            title=title or f"identified model ({name})",
+            structure=self.structure,
+            parameters=ParameterSet(params) if not isinstance(params, ParameterSet) else params,
+            physical={},
+            notes=notes,
+        )
+
+    def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "") -> Path:
+        """Write the identified model in the preset TOML format; returns the path."""
+        path = Path(path)
+        self.to_preset(name=name, title=title).to_toml(path)
+        return path
+
+    # ---- guidelines --------------------------------------------------------------------------
+    def guideline_failures(self) -> list[str]:
+        """Every failed guideline: CR ≤ 20 %, I ≤ 10 % (§5.4), J_ave ≤ 100, J_l ≤ 200 (§5.2)."""
+        out = self.accuracy.failures()
+        if self.average_cost > J_AVE_MAX:
+            out.append(f"J_ave = {self.average_cost:.4g} > {J_AVE_MAX:g}")
+        for label, j in zip(self.pair_labels, self.pair_costs, strict=True):
+            if j > J_PAIR_MAX:
+                out.append(f"J({label}) = {j:.4g} > {J_PAIR_MAX:g}")
+        return out
+
+    @property
+    def meets_guidelines(self) -> bool:
+        """True when no guideline fails."""
+        return not self.guideline_failures()
+
+    def warn_guidelines(self, stacklevel: int = 2) -> None:
+        """Warn with :class:`AccuracyWarning` listing the failed guidelines (if any)."""
+        fails = self.guideline_failures()
+        if fails:
+            warnings.warn(
+                "identification guidelines not met: " + "; ".join(fails), AccuracyWarning, stacklevel=stacklevel + 1
+            )
+
+    # ---- report ------------------------------------------------------------------------------
+    def summary(self) -> Report:
+        """The fit report: statistics, costs per pair, estimates, correlations, reduction log."""
+        acc = self.accuracy
+        start_values = self.start.values()
+        j_flag = "ok" if self.average_cost <= J_AVE_EXCELLENT else (
+            "acceptable" if self.average_cost <= J_AVE_MAX else "FAILS")
+        stats = Section(
+            "Fit Statistics",
+            lines=(
+                f"# pairs (n_TF)      = {self.data.n_pairs}",
+                f"# frequency points  = {self.data.n_residuals // 2}",
+                f"# free parameters   = {len(acc.names)}",
+                f"# evaluations       = {self.n_evaluations}"
+                + (f" over {self.start_costs.size} starts" if self.start_costs.size > 1 else ""),
+                f"J_ave               = {self.average_cost:.4g}  "
+                f"({j_flag}: <= {J_AVE_EXCELLENT:g} excellent, <= {J_AVE_MAX:g} acceptable)",
+                f"J (sum)             = {self.cost:.4g}",
+                f"Hessian convention  = {_CONVENTION_TEXT[acc.convention]}",
+                f"optimiser           = {self.message}",
+                f"time                = {self.elapsed:.3g} s",
+            ),
+        )
+        cost_rows = tuple(
+            (
+                p.label,
+                f"{j:.4g}",
+                str(p.n_points),
+                f"{p.band[0]:.3g}-{p.band[1]:.3g}",
+                "" if j <= J_PAIR_MAX else f"> {J_PAIR_MAX:g}",
+            )
+            for p, j in zip(self.data.pairs, self.pair_costs, strict=True)
+        )
+        costs = Section(
+            "Costs per pair",
+            header=("pair", "J", "n_w", "band [rad/s]", "flag"),
+            rows=cost_rows,
+            lines=tuple(f"excluded {o}/{i}: {why}" for o, i, why in self.data.excluded),
+        )
+        rows = []
+        for p in self.parameters:
+            if p.name in acc.names:
+                i = acc.index(p.name)
+                cr, ins = acc.cramer_rao_percent[i], acc.insensitivity_percent[i]
+                flag = " ".join(
+                    f for f, bad in (("CR", cr > CR_PERCENT_MAX), ("I", ins > INSENSITIVITY_PERCENT_MAX)) if bad
+                )
+                rows.append((
+                    p.name, f"{p.value:.5g}", f"+/- {acc.cramer_rao[i]:.3g}", f"{cr:.3g}", f"{ins:.3g}",
+                    f"{start_values[p.name]:.4g}", p.unit, flag,
+                ))
+            else:
+                status = f"tied to {p.tie}" if p.tie else "fixed"
+                rows.append((p.name, f"{self.parameters.value(p.name):.5g}", f"({status})", "", "", "", p.unit, ""))
+        params = Section(
+            "Parameters",
+            header=("name", "value", "CR bound", "CR %", "I %", "start", "unit", "flag"),
+            rows=tuple(rows),
+        )
+        strong = acc.strong_correlations(HIGH_CORRELATION)
+        corr = Section(
+            f"Correlations (unreported |rho| < {HIGH_CORRELATION:g})",
+            lines=tuple(f"C({a}, {b}) = {rho:+.4f}" for a, b, rho in strong) or ("none",),
+        )
+        sections = [stats, costs, params, corr]
+        if self.reduction:
+            sections.append(
+                Section("Structure reduction", lines=tuple(f"{k + 1}. {s.describe()}" for k, s in
+                                                           enumerate(self.reduction)))
+            )
+        fails = self.guideline_failures()
+        sections.append(Section("Guidelines", lines=tuple(fails) or ("all met (CR <= 20 %, I <= 10 %, "
+                                                                   "J_ave <= 100, J <= 200 per pair)",)))
+        return Report("Frequency-domain fit (DERIVID)", tuple(sections))
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain values for JSON output."""
+        acc = self.accuracy
+        return {
+            "j_ave": self.average_cost,
+            "j": self.cost,
+            "pairs": {lab: float(j) for lab, j in zip(self.pair_labels, self.pair_costs, strict=True)},
+            "parameters": {
+                n: {
+                    "value": float(v),
+                    "cramer_rao": float(acc.cramer_rao[i]),
+                    "cramer_rao_percent": float(acc.cramer_rao_percent[i]),
+                    "insensitivity_percent": float(acc.insensitivity_percent[i]),
+                }
+                for i, (n, v) in enumerate(zip(acc.names, acc.values, strict=True))
+            },
+            "fixed": {p.name: self.parameters.value(p.name) for p in self.parameters if p.name not in acc.names},
+            "hessian_convention": acc.convention,
+            "reduction": [s.describe() for s in self.reduction],
+            "guideline_failures": self.guideline_failures(),
+            "evaluations": self.n_evaluations,
+            "elapsed_s": self.elapsed,
+        }
+
+    def plot(self, output: str | None = None, input: str | None = None, ax: Any = None) -> Any:
+        """Bode overlay of data and model for one pair (default the first); see plotting.fit."""
+        from ..plotting.fit import fit_bode_plot
+
+        return fit_bode_plot(self, output=output, input=input, ax=ax)
+
+

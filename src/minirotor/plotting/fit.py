@@ -1,0 +1,164 @@
+"""Plots of identification results: Bode overlays with coherence, CR/I bars, verification histories.
+
+Presentation units only here: dB, degrees, deg/s, ft/s (through :mod:`minirotor.units`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .. import units  # noqa: E402
+
+__all__ = ["fit_bode_plot", "accuracy_plot", "verification_plot"]
+
+_DATA = "#1f4e79"
+_MODEL = "#c0392b"
+_POINTS = "#e6a817"
+
+
+def _axes(ax: Any, n: int, figsize: tuple[float, float], heights: Sequence[float] | None = None) -> list[Any]:
+    if ax is None:
+        fig, axs = plt.subplots(
+            n, 1, figsize=figsize, sharex=True, squeeze=False,
+            gridspec_kw={"height_ratios": list(heights)} if heights else None,
+        )
+        return list(axs[:, 0])
+    axs = list(np.ravel(ax)) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
+    if len(axs) != n:
+        raise ValueError(f"this plot needs {n} axes, got {len(axs)}")
+    return axs
+
+
+def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = None, ax: Any = None) -> Any:
+    """Data against identified model for one pair: magnitude, phase and coherence.
+
+    Parameters
+    ----------
+    fit : FitResult
+    output, input : str, optional
+        The pair (default: the first fitted pair).
+    ax : sequence of 3 Axes, optional
+        Axes for magnitude [dB], phase [deg] and coherence γ².
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    pair = fit.data.pairs[0] if output is None and input is None else fit.data.pair(output, input)
+    mag_ax, ph_ax, coh_ax = _axes(ax, 3, (7.0, 6.5), (3, 3, 1.4))
+    omega_data = h_data = g2_data = None
+    for fr in fit.responses:
+        if pair.output in fr.outputs and pair.input in fr.inputs:
+            h_data, g2_data = fr.pair(pair.output, pair.input)
+            omega_data = np.asarray(fr.omega)
+            break
+    lo, hi = pair.band
+    if omega_data is not None:
+        lo, hi = float(omega_data[0]), float(omega_data[-1])
+    omega = np.geomspace(lo, hi, 400)
+    model = fit.model
+    t = model.frequency_response(omega, outputs=[pair.output], inputs=[pair.input])[0, 0]
+    if omega_data is not None:
+        mag_ax.semilogx(omega_data, units.db(h_data), color=_DATA, lw=1.2, label="flight data")
+        ph_ax.semilogx(omega_data, units.deg(np.unwrap(np.angle(h_data))), color=_DATA, lw=1.2)
+        coh_ax.semilogx(omega_data, g2_data, color=_DATA, lw=1.2)
+    # the model phase is aligned with the data phase branch at the first fitted point
+    ph_model = units.deg(np.unwrap(np.angle(t)))
+    ref = np.interp(np.log(pair.omega[0]), np.log(omega), ph_model)
+    ph_model += 360.0 * np.round((pair.phase_deg[0] - ref) / 360.0)
+    mag_ax.semilogx(omega, units.db(t), color=_MODEL, lw=1.4, ls="--", label="identified model")
+    ph_ax.semilogx(omega, ph_model, color=_MODEL, lw=1.4, ls="--")
+    mag_ax.plot(pair.omega, pair.magnitude_db, "o", ms=4, color=_POINTS, label="fitted points")
+    ph_ax.plot(pair.omega, pair.phase_deg, "o", ms=4, color=_POINTS)
+    coh_ax.plot(pair.omega, pair.coherence, "o", ms=3, color=_POINTS)
+    coh_ax.axhline(fit.options.coherence_min, color="0.5", lw=0.8, ls=":")
+    j = float(fit.pair_costs[fit.pair_labels.index(pair.label)])
+    mag_ax.set_title(f"{pair.output} / {pair.input}    J = {j:.3g}")
+    mag_ax.set_ylabel("magnitude [dB]")
+    ph_ax.set_ylabel("phase [deg]")
+    coh_ax.set_ylabel("coherence γ²")
+    coh_ax.set_ylim(0, 1.05)
+    coh_ax.set_xlabel("frequency [rad/s]")
+    for a in (mag_ax, ph_ax, coh_ax):
+        a.grid(True, which="both", lw=0.4, alpha=0.5)
+    mag_ax.legend(loc="best", fontsize=8)
+    fig = mag_ax.figure
+    fig.tight_layout()
+    return fig
+
+
+def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
+    """Cramér–Rao bounds and insensitivities [%] of the free parameters, with the guidelines.
+
+    Parameters
+    ----------
+    fit : FitResult
+    ax : Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    acc = fit.accuracy
+    n = len(acc.names)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.0, 0.9 + 0.26 * n))
+    y = np.arange(n)
+    cap = 1e4
+    cr = np.minimum(np.asarray(acc.cramer_rao_percent), cap)
+    ins = np.minimum(np.asarray(acc.insensitivity_percent), cap)
+    ax.barh(y - 0.2, cr, height=0.38, color="#5b8cc0", label="Cramér–Rao bound [%]")
+    ax.barh(y + 0.2, ins, height=0.38, color="#e39b3b", label="insensitivity [%]")
+    ax.axvline(20.0, color="#5b8cc0", ls="--", lw=1, label="CR guideline 20 %")
+    ax.axvline(10.0, color="#e39b3b", ls="--", lw=1, label="I guideline 10 %")
+    ax.set_yticks(y, acc.names)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.set_xlim(max(min(float(np.min(ins[ins > 0], initial=1.0)), 0.1) / 2, max(100.0, float(np.max(cr)) * 2)))
+    ax.set_xlabel("percent of the estimate")
+    ax.set_title(f"Parameter accuracy ({acc.convention} Hessian)")
+    ax.grid(True, axis="x", which="both", lw=0.4, alpha=0.5)
+    ax.legend(loc="lower right", fontsize=7)
+    fig = ax.figure
+    fig.tight_layout()
+    return fig
+
+
+def verification_plot(result: Any, *, ax: Any = None) -> Any:
+    """Measured against predicted time histories of a verification manoeuvre (sysid-method §6).
+
+    Parameters
+    ----------
+    result : VerificationResult
+    ax : sequence of Axes, optional
+        One per compared output.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..ident.verify import VERIFY_UNITS
+
+    n = len(result.outputs)
+    axs = _axes(ax, n, (7.0, 1.2 + 1.7 * n))
+    t = result.time - result.time[0]
+    for k, (a, name, unit) in enumerate(zip(axs, result.outputs, result.units, strict=True)):
+        shown, factor = VERIFY_UNITS.get(unit, (unit, 1.0))
+        a.plot(t, result.measured[k] / factor, color=_DATA, lw=1.2, label="measured")
+        a.plot(t, result.predicted[k] / factor, color=_MODEL, lw=1.2, ls="--", label="predicted")
+        a.set_ylabel(f"{name} [{shown}]")
+        a.text(0.99, 0.95, f"TIC {result.tic[k]:.3f}", transform=a.transAxes, ha="right", va="top", fontsize=8)
+        a.grid(True, lw=0.4, alpha=0.5)
+    axs[0].set_title(f"Verification: {result.name or 'record'}    J_rms = {result.j_rms:.3g}")
+    axs[0].legend(loc="lower right", fontsize=8)
+    axs[-1].set_xlabel("time [s]")
+    fig = axs[0].figure
+    fig.tight_layout()
+    return fig
