@@ -82,7 +82,8 @@ class Accuracy:
     insensitivity : FloatArray
         I_i = 1/sqrt(H_ii) [unit of θ_i]; ``inf`` when J does not depend on θ_i.
     correlation : FloatArray
-        ρ_ij; ``nan`` where undefined.
+        ρ_ij; ``nan`` for a parameter J does not depend on at all.  For parameters along an
+        unidentifiable direction it comes from a ridge-regularised inverse and tends to ±1.
     convention : HessianConvention
     """
 
@@ -225,11 +226,17 @@ def parameter_accuracy(
     var = np.diag(covariance).copy()
     var[unidentified] = np.inf
     cramer_rao = np.sqrt(var)
+    # correlations from a ridge-regularised inverse: finite along unidentifiable directions, where they
+    # tend to ±1 between the parameters that share the direction (equal to the plain inverse elsewhere)
+    if np.any(~good):
+        ridge = (vec / (np.maximum(lam, 0.0) + SINGULAR_RCOND * max(lam.max(), 1e-300))) @ vec.T
+    else:
+        ridge = inv_scaled
     with np.errstate(divide="ignore", invalid="ignore"):
-        sd = np.sqrt(np.diag(covariance))
-        correlation = covariance / np.outer(sd, sd)
-    correlation[unidentified, :] = np.nan
-    correlation[:, unidentified] = np.nan
+        sd = np.sqrt(np.diag(ridge))
+        correlation = ridge / np.outer(sd, sd)
+    correlation[diag <= 0, :] = np.nan
+    correlation[:, diag <= 0] = np.nan
     np.fill_diagonal(correlation, 1.0)
     cov_out = covariance.copy()
     cov_out[np.diag_indices(n)] = var

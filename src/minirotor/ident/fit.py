@@ -230,6 +230,10 @@ class ModelResponse:
 
 
 def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
+    m = evaluator.structure.matrices(evaluator.values(theta)).M
+    if np.linalg.cond(m) > 1e12:
+        zero = [n for n, v in evaluator.values(theta).items() if v == 0 and evaluator.structure.sensitivity(n).M.any()]
+        raise ModelError(f"M is singular at the start values (zero M parameters: {zero}); A = M⁻¹F does not exist")
     t, _ = evaluator.evaluate(theta, derivatives=False)
     for p, part in zip(evaluator.data.pairs, evaluator.split(t), strict=True):
         if np.any(np.abs(part) == 0) or not np.all(np.isfinite(part)):
@@ -256,7 +260,7 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
         jac=lambda th: both(th)[1],
         bounds=(lower, upper),
         method="trf",
-        x_scale="jac",
+        x_scale=np.where(np.abs(theta0) > 0, np.abs(theta0), 1.0),  # relative steps: θ spans 1e-3..1e2
         ftol=options.tolerance,
         xtol=options.tolerance,
         gtol=options.tolerance,

@@ -80,6 +80,7 @@ def reduce_structure(
     """
     log = list(fit.reduction)
     current = fit
+    elapsed = fit.elapsed
     options = replace(fit.options, n_starts=1)
     for _ in range(max_steps):
         pick = _candidate(current, cr_max, insensitivity_max)
@@ -102,6 +103,7 @@ def reduce_structure(
                 trial = None
         if trial is None:
             raise IdentificationError(f"removing {name!r} leaves a model that cannot be fitted")
+        elapsed += trial.elapsed
         rise = trial.average_cost - current.average_cost
         step = ReductionStep(
             parameter=name,
@@ -121,7 +123,7 @@ def reduce_structure(
         if not step.accepted:
             break
         current = trial
-    result = replace(current, reduction=tuple(log), elapsed=current.elapsed)
+    result = replace(current, start=fit.start, reduction=tuple(log), elapsed=elapsed)
     if warn:
         result.warn_guidelines(stacklevel=2)
     return result

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import html
 import warnings
-from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -55,6 +54,11 @@ class Section:
     rows: tuple[tuple[str, ...], ...] = ()
 
 
+def _row(cells: tuple[str, ...], widths: list[int]) -> str:
+    text = "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths, strict=True)))
+    return "    " + text.rstrip()
+
+
 @dataclass(frozen=True, slots=True)
 class Report:
     """A fixed-layout report in text, Markdown and HTML."""
@@ -70,11 +74,7 @@ class Report:
             out.extend(f"    {line}" for line in sec.lines)
             if sec.rows:
                 widths = [max(len(r[i]) for r in (sec.header, *sec.rows)) for i in range(len(sec.header))]
-                fmt = lambda r: "    " + "  ".join(  # noqa: E731
-                    c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths, strict=True))
-                ).rstrip()
-                out.append(fmt(sec.header))
-                out.extend(fmt(r) for r in sec.rows)
+                out.extend(_row(r, widths) for r in (sec.header, *sec.rows))
         return "\n".join(out)
 
     def as_markdown(self) -> str:
@@ -241,12 +241,11 @@ class FitResult:
 
     def to_preset(self, *, name: str = "identified", title: str = "") -> Any:
         """The identified model as a :class:`~minirotor.model.Preset`, provenance in each parameter."""
-        from ..model import Preset
-        from ..model.parameters import Parameter, ParameterSet
+        from ..model import ParameterSet, Preset
 
         params = []
         acc = self.accuracy
-        for p in self.parameters:
+        for _, p in self.parameters.items():
             if p.name in acc.names:
                 i = acc.index(p.name)
                 note = f"CR {acc.cramer_rao_percent[i]:.3g} %, I {acc.insensitivity_percent[i]:.3g} %"
@@ -261,7 +260,7 @@ class FitResult:
             name=name,
             title=title or f"identified model ({name})",
             structure=self.structure,
-            parameters=ParameterSet(params) if not isinstance(params, ParameterSet) else params,
+            parameters=ParameterSet(params),
             physical={},
             notes=notes,
         )
@@ -269,8 +268,7 @@ class FitResult:
     def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "") -> Path:
         """Write the identified model in the preset TOML format; returns the path."""
         path = Path(path)
-        self.to_preset(name=name, title=title).to_toml(path)
-        return path
+        return self.to_preset(name=name, title=title).write(path)
 
     # ---- guidelines --------------------------------------------------------------------------
     def guideline_failures(self) -> list[str]:
@@ -336,7 +334,7 @@ class FitResult:
             lines=tuple(f"excluded {o}/{i}: {why}" for o, i, why in self.data.excluded),
         )
         rows = []
-        for p in self.parameters:
+        for _, p in self.parameters.items():
             if p.name in acc.names:
                 i = acc.index(p.name)
                 cr, ins = acc.cramer_rao_percent[i], acc.insensitivity_percent[i]
@@ -387,7 +385,7 @@ class FitResult:
                 }
                 for i, (n, v) in enumerate(zip(acc.names, acc.values, strict=True))
             },
-            "fixed": {p.name: self.parameters.value(p.name) for p in self.parameters if p.name not in acc.names},
+            "fixed": {n: self.parameters.value(n) for n in self.parameters.names if n not in acc.names},
             "hessian_convention": acc.convention,
             "reduction": [s.describe() for s in self.reduction],
             "guideline_failures": self.guideline_failures(),

@@ -11,7 +11,7 @@ import base64
 import html
 import io
 from collections.abc import Sequence
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -80,7 +80,7 @@ def identification_html(
         '<html lang="en"><head><meta charset="utf-8">',
         f"<title>{e(title)}</title><style>{_STYLE}</style></head><body>",
         f"<h1>{e(title)}</h1>",
-        f'<p class="note">generated {datetime.now(timezone.utc):%Y-%m-%d %H:%M UTC} by minirotor; cost and '
+        f'<p class="note">generated {datetime.now(UTC):%Y-%m-%d %H:%M UTC} by minirotor; cost and '
         "accuracy conventions of CIFER (J per pair with W_g = 1, W_p = 0.01745, coherence weighting; "
         f"Hessian convention: {e(fit.accuracy.convention)}).</p>",
         extra,

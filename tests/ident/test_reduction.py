@@ -1,0 +1,65 @@
+"""Structure reduction (sysid-method §5.5; §11 test 6): a redundant parameter is flagged and removed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from ident_synthetic import longitudinal_structure, noisy, responses_of
+
+from minirotor.errors import AccuracyWarning
+from minirotor.ident.fit import fit_parameters
+from minirotor.ident.reduction import reduce_structure
+from minirotor.model import Parameter
+
+OMEGA = np.geomspace(0.3, 30, 200)
+
+
+def test_redundant_parameter_flagged_and_removed(rng):
+    structure, truth = longitudinal_structure(redundant=True)
+    fr = noisy(responses_of(structure, truth, omega=OMEGA), rng)
+    fit = fit_parameters(structure, fr, truth.with_values(Xq=0.05), warn=False)
+    acc = fit.accuracy
+    i = acc.index("Xq")
+    # §11 test 6: the CR % and I % of the deliberately redundant parameter exceed 20 % and 10 %
+    assert acc.cramer_rao_percent[i] > 20 and acc.insensitivity_percent[i] > 10
+    lines = []
+    reduced = reduce_structure(fit, progress=lines.append)
+    first = reduced.reduction[0]
+    assert first.parameter == "Xq" and first.reason == "insensitive" and first.accepted
+    assert first.value == 0.0 and reduced.parameters.value("Xq") == 0.0
+    assert "Xq" not in reduced.accuracy.names
+    # J_ave rises by no more than "a few units" (§11 test 6); here the term carries only noise
+    assert first.j_ave_after - first.j_ave_before < 1.0
+    assert reduced.meets_guidelines
+    assert lines and "Xq" in lines[0]
+    assert "fix Xq = 0" in reduced.summary().as_text()
+
+
+def test_correlated_parameter_removed_when_none_is_insensitive(rng):
+    # two entries at one position, G[q,lon] = Mlon + Mlon2: only their sum is identifiable
+    base, truth = longitudinal_structure()
+    structure = base.with_entries(add=["G[q,lon] = Mlon2"])
+    truth = truth.with_values(Mlon=20.0).add(Parameter("Mlon2", 5.0, "1/s^2"))
+    fr = noisy(responses_of(structure, truth, omega=OMEGA), rng)
+    fit = fit_parameters(structure, fr, truth, warn=False)
+    assert np.isinf(fit.accuracy.cramer_rao[fit.accuracy.index("Mlon")])
+    reduced = reduce_structure(fit)
+    step = reduced.reduction[0]
+    assert step.reason == "correlated" and step.parameter in ("Mlon", "Mlon2")
+    other = "Mlon2" if step.parameter == "Mlon" else "Mlon"
+    assert step.correlated_with == other
+    total = reduced.parameters.value("Mlon") + reduced.parameters.value("Mlon2")
+    assert total == pytest.approx(25.0, rel=0.02)  # the sum is what the data determine
+    assert reduced.meets_guidelines
+
+
+def test_rejected_step_is_undone_and_logged(rng):
+    structure, truth = longitudinal_structure(redundant=True)
+    fr = noisy(responses_of(structure, truth, omega=OMEGA), rng)
+    fit = fit_parameters(structure, fr, truth.with_values(Xq=0.05), warn=False)
+    # an allowance of -1 rejects every removal: the log shows the attempt, the fit is unchanged
+    with pytest.warns(AccuracyWarning, match="Xq"):
+        reduced = reduce_structure(fit, j_ave_rise_max=-1.0)
+    assert len(reduced.reduction) == 1 and not reduced.reduction[0].accepted
+    assert "Xq" in reduced.accuracy.names
+    assert "REJECTED" in reduced.summary().as_text()
