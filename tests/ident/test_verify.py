@@ -58,3 +58,73 @@ def test_bias_only_when_no_step_responses():
     b, s, yh = estimate_offsets(y + 0.5, y, None)
     assert b[0] == pytest.approx(0.5) and s.size == 0
     np.testing.assert_allclose(yh, y + 0.5)
+
+
+def _doublet_record(model, t, shift, bias, name="doublet"):
+    from minirotor.flight.record import FlightRecord
+    from minirotor.model.manoeuvres import doublet
+
+    lon = doublet(t, amplitude=0.05, start=1.0, pulse_width=1.0)
+    y = model.simulate(t, (lon + shift)[None, :]).outputs
+    signals = {"lon": lon}
+    for k, name_k in enumerate(model.outputs):
+        signals[name_k] = y[k] + bias[k]
+    return FlightRecord(t, signals, name=name)
+
+
+def test_verify_recovers_shift_and_bias_of_a_linear_model():
+    from ident_synthetic import longitudinal_structure
+
+    from minirotor.ident.verify import verify
+    from minirotor.model import LinearModel
+
+    structure, truth = longitudinal_structure()
+    model = LinearModel.from_parameters(structure, truth)  # unstable phugoid, +0.039 1/s: 10 s is fine
+    t = np.arange(0.0, 10.0, 0.01)
+    bias = np.array([0.3, 0.01, -0.02])  # u [m/s], q [rad/s], θ [rad]
+    record = _doublet_record(model, t, shift=0.004, bias=bias)
+    res = verify(model, record)
+    np.testing.assert_allclose(res.bias, bias, atol=1e-9)
+    assert res.shift[0] == pytest.approx(0.004, abs=1e-10)
+    assert res.j_rms < 1e-6 and np.all(res.tic < 1e-6)
+    assert res.units == ("m/s", "rad/s", "rad")
+    # without the nuisance fit the offsets show: J_rms with unit weights in ft/s, deg/s, deg (§6)
+    raw = verify(model, record, estimate_bias=False, estimate_shift=False)
+    assert raw.j_rms == pytest.approx(rms_cost(raw.measured, raw.predicted, unit_weights(raw.units)), rel=1e-12)
+    assert raw.j_rms > 1.0
+    assert "J_rms" in res.summary() and res.as_dict()["shift"]["lon"] == pytest.approx(0.004, abs=1e-10)
+
+
+def test_verify_of_a_wrong_model_reports_theil_inequality():
+    from ident_synthetic import longitudinal_structure
+
+    from minirotor.ident.verify import verify
+    from minirotor.model import LinearModel
+
+    structure, truth = longitudinal_structure()
+    model = LinearModel.from_parameters(structure, truth)
+    wrong = LinearModel.from_parameters(structure, truth.with_values(Mlon=20.0, Xlon=1.6))
+    t = np.arange(0.0, 10.0, 0.01)
+    record = _doublet_record(model, t, shift=0.0, bias=np.zeros(3))
+    res = verify(wrong, record, outputs=["q"], estimate_shift=False, estimate_bias=False)
+    q = record.signals["q"]
+    q_hat = wrong.simulate(t, record.signals["lon"][None, :]).outputs[1]
+    expected = np.sqrt(np.mean((q - q_hat) ** 2)) / (np.sqrt(np.mean(q**2)) + np.sqrt(np.mean(q_hat**2)))
+    assert res.tic[0] == pytest.approx(expected, rel=1e-12)
+    # B scaled by 0.8: q̂ = 0.8 q at every instant, so TIC = 0.2/1.8 exactly
+    assert res.tic[0] == pytest.approx(0.2 / 1.8, rel=1e-9)
+
+
+def test_verify_names_missing_inputs():
+    from ident_synthetic import longitudinal_structure
+
+    from minirotor.errors import RecordError
+    from minirotor.flight.record import FlightRecord
+    from minirotor.ident.verify import verify
+    from minirotor.model import LinearModel
+
+    structure, truth = longitudinal_structure()
+    model = LinearModel.from_parameters(structure, truth)
+    t = np.arange(0.0, 1.0, 0.01)
+    with pytest.raises(RecordError, match="lon"):
+        verify(model, FlightRecord(t, {"q": 0 * t}))

@@ -1,0 +1,87 @@
+"""FitResult: summary layout, preset-format export, python-control export, HTML report, plots."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from ident_synthetic import longitudinal_structure, noisy, responses_of
+
+from minirotor.ident.fit import fit_parameters
+from minirotor.ident.reduction import reduce_structure
+from minirotor.model import Preset
+
+OMEGA = np.geomspace(0.3, 30, 200)
+
+
+@pytest.fixture
+def fit(rng):
+    structure, truth = longitudinal_structure(redundant=True)
+    fr = noisy(responses_of(structure, truth, omega=OMEGA), rng)
+    return reduce_structure(fit_parameters(structure, fr, truth.with_values(Xq=0.05), warn=False))
+
+
+def test_summary_has_fixed_sections_and_numbers(fit):
+    text = fit.summary().as_text()
+    for heading in ("[[Fit Statistics]]", "[[Costs per pair]]", "[[Parameters]]", "[[Correlations",
+                    "[[Structure reduction]]", "[[Guidelines]]"):
+        assert heading in text
+    assert f"J_ave               = {fit.average_cost:.4g}" in text
+    acc = fit.accuracy
+    i = acc.index("Mlon")
+    row = next(line for line in text.splitlines() if line.strip().startswith("Mlon"))
+    assert f"{fit.parameters.value('Mlon'):.5g}" in row and f"{acc.cramer_rao_percent[i]:.3g}" in row
+    assert "(fixed)" in next(line for line in text.splitlines() if line.strip().startswith("Xq"))
+    md = fit.summary().as_markdown()
+    assert "| name | value |" in md
+    assert "<table>" in fit.summary()._repr_html_()
+
+
+def test_export_to_preset_toml_round_trips(fit, tmp_path):
+    path = fit.to_toml(tmp_path / "model.toml", name="long3-identified")
+    back = Preset.from_file(path)
+    assert back.name == "long3-identified"
+    for name in fit.parameters.names:
+        assert back.parameters.value(name) == pytest.approx(fit.parameters.value(name), rel=1e-15)
+    assert "CR" in back.parameters["Mlon"].note and not back.parameters["Xq"].free
+    np.testing.assert_allclose(back.model().A, fit.model.A, rtol=1e-14)
+
+
+def test_export_to_python_control(fit):
+    import control
+
+    sys = fit.to_control()
+    w = np.array([0.5, 2.0, 8.0])
+    h = control.frequency_response(sys, w)
+    ours = fit.model.frequency_response(w)
+    np.testing.assert_allclose(np.asarray(h.complex).reshape(ours.shape), ours, rtol=1e-10)
+
+
+def test_as_dict_is_json_ready(fit):
+    from minirotor.cli._output import to_jsonable
+
+    d = json.loads(json.dumps(to_jsonable(fit.as_dict())))
+    assert d["j_ave"] == pytest.approx(fit.average_cost)
+    assert set(d["parameters"]) == set(fit.accuracy.names)
+    assert d["reduction"][0].startswith("fix Xq = 0")
+
+
+def test_html_report_is_self_contained(fit, tmp_path):
+    from minirotor.report.html import write_identification_report
+
+    path = write_identification_report(tmp_path / "rep", fit, title="long3")
+    text = path.read_text()
+    assert text.count("data:image/png;base64,") == fit.data.n_pairs + 1  # Bode per pair + CR/I chart
+    assert 'src="http' not in text and "<link" not in text
+    assert "Structure reduction" in text
+
+
+def test_plots_return_figures(fit):
+    from matplotlib.figure import Figure
+
+    from minirotor.plotting.fit import accuracy_plot, fit_bode_plot
+
+    assert isinstance(fit_bode_plot(fit, output="q", input="lon"), Figure)
+    assert isinstance(accuracy_plot(fit), Figure)
+    assert isinstance(fit.plot(), Figure)
