@@ -47,6 +47,8 @@ __all__ = [
     "residuals",
     "residual_jacobian",
     "pair_costs",
+    "stacked_residuals",
+    "stacked_jacobian",
 ]
 
 MAGNITUDE_WEIGHT = 1.0
@@ -167,6 +169,10 @@ class CostData:
 
     pairs: tuple[FitPair, ...]
     excluded: tuple[tuple[str, str, str], ...] = ()
+    magnitude_db: FloatArray = field(init=False, repr=False)
+    phase_deg: FloatArray = field(init=False, repr=False)
+    magnitude_scale: FloatArray = field(init=False, repr=False)
+    phase_scale: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not self.pairs:
@@ -177,6 +183,12 @@ class CostData:
         dup = {x for x in labels if labels.count(x) > 1}
         if dup:
             raise IdentificationError(f"pairs given twice: {sorted(dup)}")
+        # every point of every pair, stacked (the fit's fast path): data and sqrt((20/n_ω) W_γ W_g|p)
+        root_w = np.sqrt(np.concatenate([p.weight for p in self.pairs]))
+        object.__setattr__(self, "magnitude_db", readonly(np.concatenate([p.magnitude_db for p in self.pairs])))
+        object.__setattr__(self, "phase_deg", readonly(np.concatenate([p.phase_deg for p in self.pairs])))
+        object.__setattr__(self, "magnitude_scale", readonly(root_w * math.sqrt(MAGNITUDE_WEIGHT)))
+        object.__setattr__(self, "phase_scale", readonly(root_w * math.sqrt(PHASE_WEIGHT)))
 
     @property
     def n_pairs(self) -> int:
@@ -436,3 +448,23 @@ def residual_jacobian(
 def pair_costs(data: CostData, responses: Sequence[ComplexArray]) -> FloatArray:
     """J_l of every pair (§5.2); their mean is J_ave."""
     return np.array([p.cost(np.asarray(t)) for p, t in zip(data.pairs, responses, strict=True)])
+
+
+def stacked_residuals(data: CostData, response: ComplexArray) -> FloatArray:
+    """r for the model response at every point of every pair, stacked in pair order.
+
+    Layout: the n magnitude residuals of all points, then the n phase residuals; Σ r² = J as for
+    :func:`residuals` (which orders the blocks pair by pair).
+    """
+    d_db = data.magnitude_db - DB_PER_NEPER * np.log(np.abs(response))
+    d_deg = wrap_phase_deg(data.phase_deg - np.degrees(np.angle(response)))
+    return np.concatenate([data.magnitude_scale * d_db, data.phase_scale * d_deg])
+
+
+def stacked_jacobian(data: CostData, response: ComplexArray, derivatives: ComplexArray) -> FloatArray:
+    """∂r/∂θ in the layout of :func:`stacked_residuals`; ``derivatives`` has shape (n_points, n_θ)."""
+    ratio = np.asarray(derivatives) / np.asarray(response)[:, None]
+    return np.concatenate([
+        -(data.magnitude_scale * DB_PER_NEPER)[:, None] * ratio.real,
+        -np.degrees(data.phase_scale)[:, None] * ratio.imag,
+    ])

@@ -31,9 +31,11 @@ import scipy.optimize
 from .._typing import ComplexArray, FloatArray
 from ..errors import ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
-from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, pair_costs, residual_jacobian, residuals
+from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, pair_costs, stacked_jacobian, stacked_residuals
 
 __all__ = ["FitOptions", "ModelResponse", "fit_parameters", "fit_cost_data"]
+
+_MATRICES = ("M", "F", "G", "H0", "H1")
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,7 +90,10 @@ class ModelResponse:
     """Frequency response of a structure at the fitted points, and its exact parameter derivatives.
 
     An internal evaluator of :func:`fit_parameters`, public for tests and benchmarks.  It stacks
-    every fitted point of every pair and evaluates them with two batched solves.
+    every fitted point of every pair and evaluates them with two batched solves.  The parameter
+    derivatives use the nonzero entries of the constant sensitivity matrices: an entry ∂F/∂θ_p at
+    (r, c) contributes y_r x_c to ∂T/∂θ_p, one at ∂M contributes −s y_r x_c, one at ∂G[r, j]
+    contributes y_r, one at ∂H₀[i, c] contributes x_c and one at ∂H₁[i, c] contributes s x_c.
 
     Parameters
     ----------
@@ -120,46 +125,65 @@ class ModelResponse:
         if not self.free:
             raise IdentificationError("no free parameter to fit")
         n_x = len(states)
-        zeros = {n: 0.0 for n in names}
-        base = structure.matrices(zeros)
-        self._base = {m: np.asarray(getattr(base, m), dtype=float) for m in ("M", "F", "G", "H0", "H1")}
-        # the parameters that enter the matrices, and their constant sensitivities
-        delay_of = {inp: structure.delays[inp] for inp in getattr(structure, "delays", {}) or {}}
+        base = structure.matrices({n: 0.0 for n in names})
+        self._base = {m: np.asarray(getattr(base, m), dtype=float) for m in _MATRICES}
+        delay_of = dict(structure.delays)
         delay_names = set(delay_of.values())
         matrix_names = [n for n in structure.parameter_names if n not in delay_names]
-        self._matrix_names = matrix_names
-        sens = [structure.sensitivity(n) for n in matrix_names]
-        self._dM = np.array([s.M for s in sens], dtype=float).reshape(len(sens), n_x, n_x)
-        self._dF = np.array([s.F for s in sens], dtype=float).reshape(len(sens), n_x, n_x)
-        self._dG = np.array([s.G for s in sens], dtype=float).reshape(len(sens), n_x, len(inputs))
-        self._dH0 = np.array([s.H0 for s in sens], dtype=float).reshape(len(sens), len(outputs), n_x)
-        self._dH1 = np.array([s.H1 for s in sens], dtype=float).reshape(len(sens), len(outputs), n_x)
-        # stacked points
-        self._s = 1j * np.concatenate([p.omega for p in data.pairs])
-        self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
-        self._inp = np.concatenate([[inputs.index(p.input)] * p.n_points for p in data.pairs])
-        self._splits = np.cumsum([p.n_points for p in data.pairs])[:-1]
-        self._delay_name = [delay_of.get(inputs[j]) for j in range(len(inputs))]
         # d(structure parameter)/d(free parameter): ties make one free parameter drive several
         self._map = np.zeros((len(names), len(self.free)))
         for a, n in enumerate(names):
             root = self._root(n)
             if root in self.free:
                 self._map[a, self.free.index(root)] = 1.0
-        self._matrix_rows = [names.index(n) for n in matrix_names]
         resolved = parameters.values()
         self._fixed = np.array([0.0 if self._map[a].any() else float(resolved[n]) for a, n in enumerate(names)])
+        # nonzero sensitivity entries: per matrix (rows, cols, coefficients, parameter index in names)
+        self._entries: dict[str, tuple[np.ndarray, ...]] = {}
+        sens = {n: structure.sensitivity(n) for n in matrix_names}
+        for m in _MATRICES:
+            rows, cols, coefs, owners = [], [], [], []
+            for n in matrix_names:
+                mat = np.asarray(getattr(sens[n], m))
+                r, c = np.nonzero(mat)
+                rows.append(r)
+                cols.append(c)
+                coefs.append(mat[r, c])
+                owners.append(np.full(r.size, names.index(n)))
+            self._entries[m] = tuple(np.concatenate(x) if x else np.zeros(0) for x in (rows, cols, coefs, owners))
+        # stacked points
+        self._s = 1j * np.concatenate([p.omega for p in data.pairs])
+        self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
+        self._inp = np.concatenate([[inputs.index(p.input)] * p.n_points for p in data.pairs])
+        self._splits = np.cumsum([p.n_points for p in data.pairs])[:-1]
+        self._delay_index = np.array([names.index(delay_of[u]) if u in delay_of else -1 for u in inputs])
+        self._point_delay = self._delay_index[self._inp]
+        # one-hot masks of the stacked points for G (input) and H (output) entries
+        r, c, _, _ = self._entries["G"]
+        self._g_mask = self._inp[:, None] == c[None, :].astype(int)
+        self._h_mask = {
+            m: self._out[:, None] == self._entries[m][0][None, :].astype(int) for m in ("H0", "H1")
+        }
+        # every entry's contribution, then entries -> structure parameters -> free parameters
+        owner = np.concatenate([self._entries[m][3] for m in _MATRICES]).astype(int)
+        to_names = np.zeros((owner.size, len(names)))
+        to_names[np.arange(owner.size), owner] = 1.0
+        self._to_free = to_names @ self._map  # (n_entries, n_free)
+        delay_cols = np.zeros((len(inputs), len(self.free)))
+        for j, k in enumerate(self._delay_index):
+            if k >= 0:
+                delay_cols[j] = self._map[k]
+        self._delay_to_free = delay_cols[self._inp]  # (N, n_free)
+        self._n_x = n_x
+        # pairs share frequencies: solve once per distinct frequency for every input and used output
+        omega_all = np.concatenate([p.omega for p in data.pairs])
+        uniq, self._w_index = np.unique(omega_all, return_inverse=True)
+        self._s_unique = 1j * uniq
+        self._outs_used, self._out_pos = np.unique(self._out, return_inverse=True)
 
     def _root(self, name: str) -> str:
-        seen = set()
-        while True:
-            tie = self.parameters[name].tie
-            if not tie:
-                return name
-            if name in seen:
-                raise IdentificationError(f"parameter ties form a loop through {name!r}")
-            seen.add(name)
-            name = tie
+        tie = self.parameters[name].tie
+        return tie if tie else name
 
     def full_vector(self, theta: FloatArray) -> FloatArray:
         """Values of every parameter (order :attr:`names`, ties resolved) for the free vector ``theta``."""
@@ -169,64 +193,71 @@ class ModelResponse:
         """All parameter values (ties resolved) for the free vector ``theta``."""
         return dict(zip(self.names, self.full_vector(theta).tolist(), strict=True))
 
+    def _matrices(self, full: FloatArray) -> dict[str, FloatArray]:
+        out = {}
+        for m in _MATRICES:
+            r, c, coef, owner = self._entries[m]
+            mat = self._base[m].copy()
+            np.add.at(mat, (r.astype(int), c.astype(int)), coef * full[owner.astype(int)])
+            out[m] = mat
+        return out
+
     def evaluate(self, theta: FloatArray, *, derivatives: bool = True) -> tuple[ComplexArray, ComplexArray | None]:
-        """T at every stacked point, and ∂T/∂θ_free of shape (n_free, n_points) when asked."""
+        """T at every stacked point, and ∂T/∂θ_free of shape (n_points, n_free) when asked."""
         full = self.full_vector(theta)
-        v = full[self._matrix_rows]
-        m = self._base["M"] + np.tensordot(v, self._dM, axes=1)
-        f = self._base["F"] + np.tensordot(v, self._dF, axes=1)
-        g = self._base["G"] + np.tensordot(v, self._dG, axes=1)
-        h0 = self._base["H0"] + np.tensordot(v, self._dH0, axes=1)
-        h1 = self._base["H1"] + np.tensordot(v, self._dH1, axes=1)
+        mats = self._matrices(full)
         s = self._s
-        a = s[:, None, None] * m - f  # (N, n_x, n_x)
-        c = h0[self._out] + s[:, None] * h1[self._out]  # (N, n_x): output rows c_i(s)
-        gj = g[:, self._inp].T  # (N, n_x): input columns g_j
+        su = self._s_unique
+        a = su[:, None, None] * mats["M"] - mats["F"]  # (U, n_x, n_x) at the distinct frequencies
+        cu = mats["H0"][self._outs_used] + su[:, None, None] * mats["H1"][self._outs_used]  # (U, n_o, n_x)
+        w, o = self._w_index, self._out_pos
         try:
-            x = np.linalg.solve(a, gj[..., None])[..., 0]
-            y = np.linalg.solve(np.swapaxes(a, 1, 2), c[..., None])[..., 0] if derivatives else None
+            xu = np.linalg.solve(a, np.broadcast_to(mats["G"], (su.size, *mats["G"].shape)))  # A⁻¹ G
+            x = xu[w, :, self._inp]  # (N, n_x): A⁻¹ g_j at each point
+            if derivatives:
+                yu = np.linalg.solve(np.swapaxes(a, 1, 2), np.swapaxes(cu, 1, 2))  # A⁻ᵀ c_iᵀ
+                y = yu[w, :, o]
         except np.linalg.LinAlgError:
             raise ModelError(
                 "s M − F is singular at a fitted frequency (M singular, or a pole on the jω axis)"
             ) from None
-        tau = np.array([full[self.names.index(d)] if d else 0.0 for d in self._delay_name])[self._inp]
+        c = cu[w, o, :]  # output rows c_i(s), (N, n_x)
+        tau = np.where(self._point_delay >= 0, full[self._point_delay], 0.0)
         delay = np.exp(-s * tau)
         t = np.einsum("kn,kn->k", c, x) * delay
         if not derivatives:
             return t, None
-        n_pts = s.size
-        z = (y[:, :, None] * x[:, None, :]).reshape(n_pts, -1)  # y ⊗ x, (N, n_x²)
-        n_p = len(self._matrix_names)
-        d_m = self._dM.reshape(n_p, -1).T
-        d_f = self._dF.reshape(n_p, -1).T
-        dt = -(s[:, None] * (z @ d_m)) + z @ d_f  # −yᵀ(s dM − dF)x, (N, n_p)
-        dt += np.einsum("kn,pnk->kp", y, self._dG[:, :, self._inp])
-        dt += np.einsum("pkn,kn->kp", self._dH0[:, self._out, :], x)
-        dt += s[:, None] * np.einsum("pkn,kn->kp", self._dH1[:, self._out, :], x)
-        dt *= delay[:, None]
-        d_full = np.zeros((n_pts, len(self.names)), dtype=complex)
-        d_full[:, self._matrix_rows] = dt
-        for j, d in enumerate(self._delay_name):
-            if d:
-                col = self.names.index(d)
-                sel = self._inp == j
-                d_full[sel, col] += -s[sel] * t[sel]
-        return t, (d_full @ self._map).T
+        parts = []
+        for m in _MATRICES:
+            r, cc, coef, _ = self._entries[m]
+            r, cc = r.astype(int), cc.astype(int)
+            if m == "M":
+                parts.append(-s[:, None] * coef * y[:, r] * x[:, cc])
+            elif m == "F":
+                parts.append(coef * y[:, r] * x[:, cc])
+            elif m == "G":
+                parts.append(self._g_mask * (coef * y[:, r]))
+            elif m == "H0":
+                parts.append(self._h_mask[m] * (coef * x[:, cc]))
+            else:
+                parts.append(self._h_mask[m] * (s[:, None] * coef * x[:, cc]))
+        contrib = np.concatenate(parts, axis=1)  # (N, n_entries)
+        dt = (contrib @ self._to_free) * delay[:, None] - (s * t)[:, None] * self._delay_to_free
+        return t, dt
 
     def split(self, stacked: ComplexArray) -> list[ComplexArray]:
         """Split a stacked array (last axis over points) into one array per pair."""
         return np.split(stacked, self._splits, axis=-1)
 
     def residuals(self, theta: FloatArray) -> FloatArray:
-        """The cost's residual vector r(θ) (Σ r² = J)."""
+        """The cost's residual vector r(θ) (Σ r² = J), in the stacked layout of the cost module."""
         t, _ = self.evaluate(theta, derivatives=False)
-        return residuals(self.data, self.split(t))
+        return stacked_residuals(self.data, t)
 
     def jacobian(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """r(θ) and the exact ∂r/∂θ, shape (n_residuals, n_free)."""
         t, dt = self.evaluate(theta)
-        parts = self.split(t)
-        return residuals(self.data, parts), residual_jacobian(self.data, parts, self.split(dt))
+        return stacked_residuals(self.data, t), stacked_jacobian(self.data, t, dt)
 
 
 def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
@@ -245,19 +276,16 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
 
 def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, upper: FloatArray,
            options: FitOptions) -> scipy.optimize.OptimizeResult:
-    cache: dict[bytes, tuple[FloatArray, FloatArray]] = {}
+    def fun(theta: FloatArray) -> FloatArray:
+        return evaluator.residuals(theta)
 
-    def both(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
-        key = theta.tobytes()
-        if key not in cache:
-            cache.clear()
-            cache[key] = evaluator.jacobian(theta)
-        return cache[key]
+    def jac(theta: FloatArray) -> FloatArray:
+        return evaluator.jacobian(theta)[1]
 
     return scipy.optimize.least_squares(
-        lambda th: both(th)[0],
+        fun,
         theta0,
-        jac=lambda th: both(th)[1],
+        jac=jac,
         bounds=(lower, upper),
         method="trf",
         x_scale=np.where(np.abs(theta0) > 0, np.abs(theta0), 1.0),  # relative steps: θ spans 1e-3..1e2

@@ -45,6 +45,29 @@ def _candidate(fit: FitResult, cr_max: float, insensitivity_max: float) -> tuple
     return None
 
 
+def _predicted_start(fit: FitResult, name: str, value: float) -> Any:
+    """Parameters with ``name`` fixed at ``value`` and the others moved to the quadratic-model optimum.
+
+    With ΔJ ≈ Δθᵀ H Δθ and Δθ_p = δ held, the others minimise at Δθ_o = −H_oo⁺ H_op δ: a removed
+    parameter's correlated partners take over its effect before reconvergence starts (without this
+    a partner may have to cross zero, where |T| = 0 is a barrier of the dB cost).
+    """
+    acc = fit.accuracy
+    i = acc.index(name)
+    others = [k for k in range(len(acc.names)) if k != i]
+    delta = value - float(acc.values[i])
+    h = np.asarray(acc.hessian)
+    step = -np.linalg.pinv(h[np.ix_(others, others)], rcond=1e-12) @ h[others, i] * delta
+    lower, upper = fit.parameters.bounds()
+    free = list(fit.parameters.free_names)
+    moved = {}
+    for k, d in zip(others, step, strict=True):
+        n = acc.names[k]
+        j = free.index(n)
+        moved[n] = float(np.clip(acc.values[k] + d, lower[j], upper[j]))
+    return fit.parameters.with_values(**moved, **{name: value}).fix(name)
+
+
 def reduce_structure(
     fit: FitResult,
     *,
@@ -93,7 +116,7 @@ def reduce_structure(
         estimate = float(acc.values[i])
         trial = None
         for value in (0.0, estimate):
-            start = current.parameters.with_values(**{name: value}).fix(name)
+            start = _predicted_start(current, name, value)
             try:
                 trial = fit_cost_data(
                     current.structure, start, current.data, options=options, responses=current.responses, warn=False
