@@ -1,39 +1,194 @@
-"""``minirotor demo``: the built-in R-50 example (a first form: model, modes, simulated doublet)."""
+"""``minirotor demo``: the whole identification pipeline on the simulated R-50 flight test.
+
+Simulated flight test (3 sweeps per axis, pilot in the loop, 30 dB SNR) → composite, conditioned
+frequency responses → DERIVID fit from a start with every free parameter perturbed ±30 % →
+structure reduction → VERIFY on doublets and 3-2-1-1s → flying qualities of the identified model
+(when ``minirotor.qualities`` is installed) → self-contained HTML report.  Prints the identified
+parameters beside the true ones and checks the seed's Table 1 angular parameters.
+"""
 
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
-HELP = "run the built-in R-50 example: model, modes and a simulated lateral doublet"
+HELP = "run the whole identification pipeline on the simulated R-50 flight test and write a report"
+
+INPUTS = ("lat", "lon", "ped", "col")
+OUTPUTS = ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
+PAIRS = (
+    ("p", "lat"), ("q", "lat"), ("v", "lat"), ("ay", "lat"), ("r", "lat"),
+    ("p", "lon"), ("q", "lon"), ("u", "lon"), ("ax", "lon"),
+    ("r", "ped"), ("w", "col"), ("r", "col"),
+)
+"""The fitted pairs: on-axis and main coupled responses, one specific force per cyclic axis."""
+BAND_MIN = 0.6
+"""Lowest fitted frequency [rad/s]: below it the longest windows carry a visible bias (±2 dB at 0.3)."""
+SPEED_BAND_MAX = 6.0
+"""Speed responses u/lon, v/lat are fitted up to here [rad/s] (speed derivatives act at low frequency;
+above, lightly damped zeros near 8–12 rad/s leave biased points with γ² just above 0.6)."""
+TABLE1 = ("tau_f", "tau_s", "Lb", "Ma", "Ab", "Ba", "Ac", "Bd", "Alat", "Alon", "Blat", "Blon", "Clon", "Dlat")
+"""The angular parameters of the seed's Table 1 (R-50 column)."""
+TABLE1_TOLERANCE = 0.10
+"""Done-when criterion: each Table 1 parameter within 10 % of the truth ..."""
+TABLE1_CR_MULTIPLE = 3.0
+"""... and within 3 Cramér–Rao bounds."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--preset", default="r50-hover", help="preset to use (default r50-hover)")
+    """Options of ``demo``."""
+    parser.add_argument("--seed", type=int, default=1, help="seed of the flight test and of the start (default 1)")
+    parser.add_argument("--spread", type=float, default=0.3,
+                        help="relative perturbation of the start values (default 0.3 = ±30 %%)")
+    parser.add_argument("--reduce", action=argparse.BooleanOptionalAction, default=True,
+                        help="run the structure-reduction loop (default on)")
+    parser.add_argument("--report", metavar="DIR", default="minirotor-demo",
+                        help="directory of the HTML report (default ./minirotor-demo)")
+    parser.add_argument("--no-report", action="store_true", help="do not write the report")
+
+
+def _bands(fr: Any) -> dict[tuple[str, str], tuple[float, float]]:
+    import numpy as np
+
+    from ..ident.cost import COHERENCE_MIN
+
+    bands = {}
+    for out, inp in PAIRS:
+        _, g2 = fr.pair(out, inp)
+        coherent = np.asarray(fr.omega)[(np.asarray(g2) >= COHERENCE_MIN) & (np.asarray(fr.omega) >= BAND_MIN)]
+        top = SPEED_BAND_MAX if (out, inp) in (("u", "lon"), ("v", "lat")) else float(coherent[-1])
+        bands[(out, inp)] = (BAND_MIN, min(top, float(coherent[-1])))
+    return bands
+
+
+def _comparison_html(rows: list[dict[str, Any]]) -> str:
+    import html
+
+    head = "<tr><th>parameter</th><th>true</th><th>identified</th><th>error %</th><th>CR %</th><th>|error|/CR</th></tr>"
+    body = "".join(
+        f"<tr><td>{html.escape(r['name'])}{' (Table 1)' if r['table1'] else ''}</td><td>{r['true']:.4g}</td>"
+        f"<td>{r['identified']:.4g}</td><td>{r['error_percent']:+.2f}</td><td>{r['cramer_rao_percent']:.3g}</td>"
+        f"<td>{r['error_in_cr']:.2f}</td></tr>"
+        for r in rows
+    )
+    return ("<h2>Identified against true parameters (simulated R-50)</h2>"
+            f"<table><thead>{head}</thead><tbody>{body}</tbody></table>")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the pipeline, print the comparison, write the report."""
+    import math
+    import time
+
     import numpy as np
 
+    from ..flight.simulate import simulate_flight_test
+    from ..ident.fit import FitOptions, fit_parameters
+    from ..ident.frespid import estimate_frequency_responses
+    from ..ident.reduction import reduce_structure
+    from ..ident.verify import verify
     from ..model import load_preset
-    from ..model.manoeuvres import doublet
-    from ..units import deg
-    from ._output import print_json, table
-    from .model import modes_rows
+    from ._output import Progress, print_json, table
 
-    preset = load_preset(args.preset)
-    model = preset.model()
-    time = np.arange(0.0, 4.0, 0.01)
-    lat = doublet(time, amplitude=0.1, start=0.5, pulse_width=0.5)
-    sim = model.simulate(time, {"lat": lat})
-    peaks = {name: float(np.max(np.abs(sim.output(name)))) for name in ("p", "phi", "q", "v")}
+    progress = Progress(args.quiet or args.json)
+    t0 = time.perf_counter()
+    preset = load_preset("r50-hover")
+    truth_model = preset.model()
+    # Kr and Nrfb only act through the product Kr·Nrfb (r_fb is not measured): Kr stays fixed
+    truth = preset.parameters.fix("Kr")
+    records = simulate_flight_test(truth_model, seed=args.seed, verification=True)
+    sweeps = [r for r in records if r.name.startswith("sweep")]
+    checks = [r for r in records if not r.name.startswith("sweep")]
+    progress(f"simulated flight test: {len(sweeps)} sweeps, {len(checks)} verification manoeuvres "
+             f"({sum(r.duration for r in records):.0f} s of flight, {time.perf_counter() - t0:.1f} s)")
+    fr = estimate_frequency_responses(sweeps, INPUTS, OUTPUTS, band=(0.3, 40.0))
+    progress(f"frequency responses: {len(OUTPUTS)} outputs x {len(INPUTS)} inputs, windows "
+             f"{', '.join(f'{w:.3g}' for w in fr.provenance['windows'])} s ({time.perf_counter() - t0:.1f} s)")
+    rng = np.random.default_rng(args.seed)
+    theta = truth.vector()
+    start = truth.with_vector(theta * (1.0 + rng.uniform(-args.spread, args.spread, theta.size)),
+                              source="perturbed start (demo)")
+    options = FitOptions(pairs=PAIRS, bands=_bands(fr))
+    fit = fit_parameters(preset.structure, fr, start, options=options, warn=False)
+    progress(f"fit: {len(fit.accuracy.names)} free parameters, J_ave = {fit.average_cost:.4g} "
+             f"({fit.n_evaluations} evaluations, {time.perf_counter() - t0:.1f} s)")
+    if args.reduce:
+        fit = reduce_structure(fit, progress=progress, warn=False)
+        progress(f"reduced: {len(fit.accuracy.names)} free parameters, J_ave = {fit.average_cost:.4g}")
+    model = fit.model
+    verifications = [verify(model, r) for r in checks]
+    progress(f"verification: J_rms {', '.join(f'{v.j_rms:.3g}' for v in verifications)} "
+             f"({time.perf_counter() - t0:.1f} s)")
+    qualities = None
+    try:
+        from ..qualities import flying_qualities
+    except ImportError:
+        progress("flying qualities: minirotor.qualities is not installed; skipped")
+    else:
+        qualities = flying_qualities(fit.parameters, name="R-50 (identified)")
+
+    acc = fit.accuracy
+    rows = []
+    for name in truth.free_names:
+        est, true = fit.parameters.value(name), truth.value(name)
+        if name in acc.names:
+            i = acc.index(name)
+            cr, cr_pct = float(acc.cramer_rao[i]), float(acc.cramer_rao_percent[i])
+        else:
+            cr, cr_pct = math.nan, math.nan
+        rows.append({
+            "name": name, "true": true, "identified": est, "table1": name in TABLE1,
+            "error_percent": 100.0 * (est - true) / abs(true) if true else math.nan,
+            "cramer_rao_percent": cr_pct,
+            "error_in_cr": abs(est - true) / cr if cr > 0 else math.nan,
+            "free": name in acc.names,
+        })
+    table1_ok = all(
+        r["free"] and abs(r["error_percent"]) <= 100 * TABLE1_TOLERANCE and r["error_in_cr"] <= TABLE1_CR_MULTIPLE
+        for r in rows if r["table1"]
+    )
+    if not args.no_report:
+        from ..report.html import write_identification_report
+
+        path = write_identification_report(
+            args.report, fit, verifications=verifications, qualities=qualities,
+            title="minirotor demo: identification of the simulated Yamaha R-50 in hover",
+            extra=_comparison_html(rows),
+        )
+        progress(f"report: {path}")
+    elapsed = time.perf_counter() - t0
     if args.json:
-        print_json({"preset": preset.name, "modes": [m.eigenvalue for m in model.modes()], "doublet_peaks": peaks})
+        print_json({
+            "j_ave": fit.average_cost,
+            "pair_costs": dict(zip(fit.pair_labels, fit.pair_costs.tolist(), strict=True)),
+            "parameters": rows,
+            "table1_recovered": table1_ok,
+            "reduction": [s.describe() for s in fit.reduction],
+            "verification": [v.as_dict() for v in verifications],
+            "qualities": qualities.as_dict() if qualities is not None else None,
+            "elapsed_s": elapsed,
+        })
         return 0
-    print(f"{preset.title}: modes of the 13-state hover model (seed Fig. 4)")
-    print(table(["eigenvalue [1/s]", "ω_n [rad/s]", "ζ", "T [s]", "dominant states"], modes_rows(model)))
-    print("\nLateral doublet, 10 % of full deflection, 0.5 s pulses: peak responses")
-    print(f"  roll rate p   {deg(peaks['p']):7.2f} deg/s")
-    print(f"  roll angle φ  {deg(peaks['phi']):7.2f} deg")
-    print(f"  pitch rate q  {deg(peaks['q']):7.2f} deg/s  (off-axis)")
-    print(f"  side speed v  {peaks['v']:7.3f} m/s")
+    print(f"{preset.title}: identification from a simulated flight test (seed {args.seed})\n")
+    print(table(
+        ("parameter", "true", "identified", "error %", "CR %", "|err|/CR", ""),
+        [(r["name"], f"{r['true']:.4g}", f"{r['identified']:.4g}", f"{r['error_percent']:+.2f}",
+          f"{r['cramer_rao_percent']:.3g}" if r["free"] else "(removed)",
+          f"{r['error_in_cr']:.2f}" if r["free"] else "", "Table 1" if r["table1"] else "")
+         for r in rows],
+    ))
+    print(f"\nJ_ave = {fit.average_cost:.4g} over {fit.data.n_pairs} pairs (guideline <= 50 excellent, <= 100)")
+    verdict = "recovered" if table1_ok else "NOT all recovered"
+    print(f"Table 1 angular parameters within {100 * TABLE1_TOLERANCE:g} % and {TABLE1_CR_MULTIPLE:g} CR bounds: "
+          f"{verdict}")
+    for step in fit.reduction:
+        print(f"  reduction: {step.describe()}")
+    print("\nVerification (doublets and 3-2-1-1s, bias and input shift estimated):")
+    print(table(("manoeuvre", "J_rms", "TIC per output"),
+                [(v.name, f"{v.j_rms:.3g}", ", ".join(f"{o} {t:.3f}" for o, t in zip(v.outputs, v.tic, strict=True)))
+                 for v in verifications]))
+    if qualities is not None:
+        print()
+        print(qualities.summary())
+    print(f"\ntotal time {elapsed:.1f} s")
     return 0
