@@ -8,8 +8,9 @@ Starting from a converged fit of a fully populated structure, each step
 3. removes it by fixing it at 0 (which deletes its term from M, F, G, H₀, H₁ or its delay) and
    reconverges.  When a zero would break the model (a singular M, or a fitted pair losing its only
    path) it is fixed at its current estimate instead, and the log says so;
-4. stops when every CR % ≤ 20 % and I % ≤ 10 %, or when a removal raises J_ave by more than the
-   allowance (that step is undone and logged as rejected).
+4. a removal that raises J_ave by more than the allowance is undone, logged as rejected, and the
+   parameter is kept for good; the loop goes on with the next candidate;
+5. stops when every remaining candidate meets CR % ≤ 20 % and I % ≤ 10 % (or has been kept).
 
 Every step is logged in :attr:`FitResult.reduction` (parameter, reason, I %, CR %, J_ave before
 and after).  The book's "no significant rise in J_ave" criterion is not public (§5.5, [U]); the
@@ -34,14 +35,18 @@ J_AVE_RISE_MAX = 3.0
 """Largest accepted rise of J_ave per removed parameter ('a few units', sysid-method §5.5 [U])."""
 
 
-def _candidate(fit: FitResult, cr_max: float, insensitivity_max: float) -> tuple[str, str] | None:
+def _candidate(
+    fit: FitResult, cr_max: float, insensitivity_max: float, kept: set[str]
+) -> tuple[str, str] | None:
     acc = fit.accuracy
-    ins = np.asarray(acc.insensitivity_percent)
-    cr = np.asarray(acc.cramer_rao_percent)
+    allowed = np.array([n not in kept for n in acc.names])
+    big = np.finfo(float).max
+    ins = np.where(allowed, np.nan_to_num(np.asarray(acc.insensitivity_percent), posinf=big), -1.0)
+    cr = np.where(allowed, np.nan_to_num(np.asarray(acc.cramer_rao_percent), posinf=big), -1.0)
     if np.any(ins > insensitivity_max):
-        return acc.names[int(np.argmax(np.where(np.isfinite(ins), ins, np.finfo(float).max)))], "insensitive"
+        return acc.names[int(np.argmax(ins))], "insensitive"
     if np.any(cr > cr_max):
-        return acc.names[int(np.argmax(np.where(np.isfinite(cr), cr, np.finfo(float).max)))], "correlated"
+        return acc.names[int(np.argmax(cr))], "correlated"
     return None
 
 
@@ -105,8 +110,9 @@ def reduce_structure(
     current = fit
     elapsed = fit.elapsed
     options = replace(fit.options, n_starts=1)
+    kept: set[str] = set()  # parameters whose removal was rejected: they stay in the model
     for _ in range(max_steps):
-        pick = _candidate(current, cr_max, insensitivity_max)
+        pick = _candidate(current, cr_max, insensitivity_max, kept)
         if pick is None or len(current.accuracy.names) <= 1:
             break
         name, reason = pick
@@ -144,7 +150,8 @@ def reduce_structure(
         if progress is not None:
             progress(f"reduction step {len(log)}: {step.describe()}")
         if not step.accepted:
-            break
+            kept.add(name)
+            continue
         current = trial
     result = replace(current, start=fit.start, reduction=tuple(log), elapsed=elapsed)
     if warn:
