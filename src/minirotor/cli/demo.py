@@ -42,6 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="relative perturbation of the start values (default 0.3 = ±30 %%)")
     parser.add_argument("--reduce", action=argparse.BooleanOptionalAction, default=True,
                         help="run the structure-reduction loop (default on)")
+    parser.add_argument("--max-rise", type=float, default=None, metavar="DJ",
+                        help="largest accepted rise of J_ave per removed parameter (default "
+                             "minirotor.ident.reduction.J_AVE_RISE_MAX)")
     parser.add_argument("--report", metavar="DIR", default="minirotor-demo",
                         help="directory of the HTML report (default ./minirotor-demo)")
     parser.add_argument("--no-report", action="store_true", help="do not write the report")
@@ -73,6 +76,10 @@ def _comparison_html(rows: list[dict[str, Any]]) -> str:
     )
     return ("<h2>Identified against true parameters (simulated R-50)</h2>"
             f"<table><thead>{head}</thead><tbody>{body}</tbody></table>")
+
+
+def _rise(args: argparse.Namespace) -> dict[str, float]:
+    return {} if args.max_rise is None else {"j_ave_rise_max": args.max_rise}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -113,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     progress(f"fit: {len(fit.accuracy.names)} free parameters, J_ave = {fit.average_cost:.4g} "
              f"({fit.n_evaluations} evaluations, {time.perf_counter() - t0:.1f} s)")
     if args.reduce:
-        fit = reduce_structure(fit, progress=progress, warn=False)
+        fit = reduce_structure(fit, progress=progress, warn=False, **_rise(args))
         progress(f"reduced: {len(fit.accuracy.names)} free parameters, J_ave = {fit.average_cost:.4g}")
     model = fit.model
     verifications = [verify(model, r) for r in checks]

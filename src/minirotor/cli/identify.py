@@ -20,6 +20,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="parameters to fix (at VALUE, in SI, if given)")
     parser.add_argument("--reduce", action=argparse.BooleanOptionalAction, default=True,
                         help="run the structure-reduction loop (default on)")
+    parser.add_argument("--max-rise", type=float, default=None, metavar="DJ",
+                        help="largest accepted rise of J_ave per removed parameter (default "
+                             "minirotor.ident.reduction.J_AVE_RISE_MAX)")
     parser.add_argument("--responses", action="store_true",
                         help="the files are frequency-response CSV files (FrequencyResponse.to_csv)")
     parser.add_argument("--map", metavar="FILE", default=None,
@@ -88,6 +91,10 @@ def read_records(paths: list[str], mapping: str | None, columns: str | None) -> 
     return [read_csv(p, **kwargs) for p in paths]
 
 
+def _rise(args: argparse.Namespace) -> dict[str, float]:
+    return {} if args.max_rise is None else {"j_ave_rise_max": args.max_rise}
+
+
 def run(args: argparse.Namespace) -> int:
     """Estimate frequency responses, fit, reduce, write the model and report."""
     from ..ident.fit import FitOptions, fit_parameters
@@ -128,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     fit = fit_parameters(structure, responses, start, options=options, warn=False)
     progress(f"converged: J_ave = {fit.average_cost:.4g} ({fit.n_evaluations} evaluations, {fit.elapsed:.2f} s)")
     if args.reduce:
-        fit = reduce_structure(fit, progress=progress, warn=False)
+        fit = reduce_structure(fit, progress=progress, warn=False, **_rise(args))
         progress(f"reduced: J_ave = {fit.average_cost:.4g}, {len(fit.accuracy.names)} free parameters")
     if args.output:
         fit.to_toml(args.output, name=f"{preset.name}-identified")
