@@ -25,15 +25,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "minirotor.ident.reduction.J_AVE_RISE_MAX)")
     parser.add_argument("--responses", action="store_true",
                         help="the files are frequency-response CSV files (FrequencyResponse.to_csv)")
-    parser.add_argument("--map", metavar="FILE", default=None,
-                        help="column-mapping TOML file for the flight records (names, units, time column)")
-    parser.add_argument("--columns", default=None, metavar="NAME[:UNIT],...",
-                        help="names (and units) of the columns of header-less CSV files, e.g. "
-                             "'time:s,lat:fraction,p:deg/s'")
+    parser.add_argument("--mapping", metavar="FILE", default=None,
+                        help="TOML column/unit mapping for non-canonical CSV files (e.g. header-less logs)")
+    parser.add_argument("--band-all", nargs=2, type=float, metavar=("MIN", "MAX"), default=(0.3, 40.0),
+                        help="band [rad/s] of the frequency-response estimate (default 0.3 40)")
     parser.add_argument("--inputs", nargs="+", default=None, metavar="NAME", help="inputs to fit (default all)")
     parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to fit (default all)")
     parser.add_argument("--band", action="append", default=[], metavar="OUT/IN=LO:HI",
-                        help="frequency band of one pair [rad/s], e.g. p/lat=2:40 (repeatable)")
+                        help="fitted band of one pair [rad/s], e.g. p/lat=2:40 (repeatable)")
     parser.add_argument("--coherence-min", type=float, default=0.6, help="coherence threshold γ² (default 0.6)")
     parser.add_argument("--starts", type=int, default=1, help="number of starts (±30 %% perturbations)")
     parser.add_argument("--hessian", choices=["gauss-newton", "full", "residual-variance"], default="gauss-newton",
@@ -79,16 +78,11 @@ def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
     return parameters
 
 
-def read_records(paths: list[str], mapping: str | None, columns: str | None) -> list[Any]:
-    """Flight records from CSV files, with an optional column mapping."""
-    from ..flight.io import read_csv
+def read_records(paths: list[str], mapping: str | None) -> list[Any]:
+    """Flight records (canonical CSV/Parquet, or any CSV through a column mapping)."""
+    from ..flight.io import read_record
 
-    kwargs: dict[str, Any] = {}
-    if mapping is not None:
-        kwargs["mapping"] = mapping
-    if columns is not None:
-        kwargs["columns"] = columns
-    return [read_csv(p, **kwargs) for p in paths]
+    return [read_record(p, mapping=mapping) for p in paths]
 
 
 def _rise(args: argparse.Namespace) -> dict[str, float]:
@@ -114,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         from ..ident.frespid import estimate_frequency_responses
 
-        records = read_records(args.records, args.map, args.columns)
+        records = read_records(args.records, args.mapping)
         present = set.intersection(*(set(r.signals) for r in records))
         inputs = [u for u in (args.inputs or structure.inputs) if u in present]
         outputs = [y for y in (args.outputs or structure.outputs) if y in present]
@@ -124,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
                 f"(records have {sorted(present)})"
             )
         progress(f"estimating frequency responses of {outputs} to {inputs} from {len(records)} records")
-        responses = [estimate_frequency_responses(records, inputs, outputs)]
+        responses = [estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band_all))]
     options = FitOptions(coherence_min=args.coherence_min, bands=bands, n_starts=args.starts,
                          convention=args.hessian)
     sel_out = args.outputs or structure.outputs

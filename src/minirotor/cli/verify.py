@@ -11,9 +11,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``verify``."""
     parser.add_argument("model", metavar="MODEL", help="a preset name or a model TOML file (e.g. from identify)")
     parser.add_argument("records", nargs="+", metavar="FLIGHT.csv", help="manoeuvres not used in the fit")
-    parser.add_argument("--map", metavar="FILE", default=None, help="column-mapping TOML file for the records")
-    parser.add_argument("--columns", default=None, metavar="NAME[:UNIT],...",
-                        help="names (and units) of the columns of header-less CSV files")
+    parser.add_argument("--mapping", metavar="FILE", default=None,
+                        help="TOML column/unit mapping for non-canonical CSV files")
     parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to compare")
     parser.add_argument("--no-bias", action="store_true", help="do not estimate output biases")
     parser.add_argument("--no-shift", action="store_true", help="do not estimate input reference shifts")
@@ -30,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
 
     progress = Progress(args.quiet)
     model = load_start(args.model).model()
-    records = read_records(args.records, args.map, args.columns)
+    records = read_records(args.records, args.mapping)
     results = []
     for rec, path in zip(records, args.records, strict=True):
         progress(f"simulating {path} ({rec.duration:.3g} s)")

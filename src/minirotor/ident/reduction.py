@@ -14,7 +14,7 @@ Starting from a converged fit of a fully populated structure, each step
 
 Every step is logged in :attr:`FitResult.reduction` (parameter, reason, I %, CR %, J_ave before
 and after).  The book's "no significant rise in J_ave" criterion is not public (§5.5, [U]); the
-allowance defaults to a few units of J_ave per removed parameter, :data:`J_AVE_RISE_MAX`.
+allowance defaults to one unit of J_ave per removed parameter, :data:`J_AVE_RISE_MAX`.
 """
 
 from __future__ import annotations
@@ -31,8 +31,13 @@ from .results import FitResult, ReductionStep
 
 __all__ = ["J_AVE_RISE_MAX", "reduce_structure"]
 
-J_AVE_RISE_MAX = 3.0
-"""Largest accepted rise of J_ave per removed parameter ('a few units', sysid-method §5.5 [U])."""
+J_AVE_RISE_MAX = 1.0
+"""Largest accepted rise of J_ave per removed parameter (sysid-method §5.5 says 'a few units' [U]).
+
+With the Gauss–Newton convention of §5.4, fixing θ_i at 0 raises J (the sum over pairs) by about
+(θ_i/CR_i)² = (100/CR_i%)², so J_ave by that over n_TF.  One unit of J_ave per removal accepts the
+removal of a parameter lying within about sqrt(n_TF) Cramér–Rao bounds of zero (3.5 for 12 pairs);
+'a few units' (3) removed real speed derivatives of the simulated R-50 and biased the angular ones."""
 
 
 def _candidate(
