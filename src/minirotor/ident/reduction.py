@@ -126,8 +126,12 @@ def reduce_structure(
         partner, rho = acc.max_correlation(name)
         estimate = float(acc.values[i])
         trial = None
-        for value in (0.0, estimate):
-            start = _predicted_start(current, name, value)
+        # zero from the quadratic-model start, else zero from the current values, else the estimate
+        for value, start in (
+            (0.0, _predicted_start(current, name, 0.0)),
+            (0.0, current.parameters.with_values(**{name: 0.0}).fix(name)),
+            (estimate, current.parameters.fix(name)),
+        ):
             try:
                 trial = fit_cost_data(
                     current.structure, start, current.data, options=options, responses=current.responses, warn=False
