@@ -6,34 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from minirotor.ident.response import FrequencyResponse
 from minirotor.model import LinearModel, Parameter, ParameterSet, load_preset
 from minirotor.model.structure import ModelStructure
-
-try:
-    from minirotor.ident.response import FrequencyResponse
-except ImportError:  # the frequency branch is not merged yet: same fields, same pair() contract
-    from dataclasses import dataclass
-
-    @dataclass(frozen=True)
-    class FrequencyResponse:  # type: ignore[no-redef]
-        omega: np.ndarray
-        H: np.ndarray
-        coherence: np.ndarray
-        random_error: np.ndarray
-        outputs: tuple[str, ...]
-        inputs: tuple[str, ...]
-        method: str = "model"
-
-        def pair(self, output, input):
-            i, j = self.outputs.index(output), self.inputs.index(input)
-            return self.H[i, j], self.coherence[i, j]
-
-        @classmethod
-        def from_model(cls, model, omega, outputs=None, inputs=None):
-            outputs = tuple(outputs or model.outputs)
-            inputs = tuple(inputs or model.inputs)
-            h = model.frequency_response(omega, outputs=outputs, inputs=inputs)
-            return cls(np.asarray(omega), h, np.ones(h.shape), np.zeros(h.shape), outputs, inputs)
 
 R50_PAIRS = (
     ("p", "lat"), ("q", "lat"), ("v", "lat"), ("ay", "lat"), ("r", "lat"),

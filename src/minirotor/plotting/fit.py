@@ -11,8 +11,8 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from .. import units  # noqa: E402
 
@@ -25,9 +25,10 @@ _POINTS = "#e6a817"
 
 def _axes(ax: Any, n: int, figsize: tuple[float, float], heights: Sequence[float] | None = None) -> list[Any]:
     if ax is None:
-        fig, axs = plt.subplots(
-            n, 1, figsize=figsize, sharex=True, squeeze=False,
-            gridspec_kw={"height_ratios": list(heights)} if heights else None,
+        # a Figure outside pyplot's registry: reports draw many, nothing accumulates
+        fig = Figure(figsize=figsize)
+        axs = fig.subplots(
+            n, 1, sharex=True, squeeze=False, gridspec_kw={"height_ratios": list(heights)} if heights else None
         )
         return list(axs[:, 0])
     axs = list(np.ravel(ax)) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
@@ -109,7 +110,7 @@ def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
     acc = fit.accuracy
     n = len(acc.names)
     if ax is None:
-        _, ax = plt.subplots(figsize=(7.0, 0.9 + 0.26 * n))
+        ax = Figure(figsize=(7.0, 0.9 + 0.26 * n)).subplots()
     y = np.arange(n)
     cap = 1e4
     cr = np.minimum(np.asarray(acc.cramer_rao_percent), cap)

@@ -35,12 +35,9 @@ pre { background: #f6f6f6; padding: .6em; overflow-x: auto; }
 
 
 def figure_to_data_uri(fig: Any, *, dpi: int = 110) -> str:
-    """PNG of a matplotlib figure as a ``data:image/png;base64,...`` URI; closes the figure."""
-    import matplotlib.pyplot as plt
-
+    """PNG of a matplotlib figure as a ``data:image/png;base64,...`` URI."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    plt.close(fig)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
