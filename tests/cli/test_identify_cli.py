@@ -1,0 +1,138 @@
+"""``minirotor identify``, ``verify`` and ``demo``: exit codes, outputs, files, real data."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from minirotor.cli import main
+from minirotor.flight.io import write_csv
+from minirotor.model import Preset
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.fixture(scope="module")
+def long3_files(tmp_path_factory):
+    """A 3-state model file, its noisy sweep records and a doublet record (SI canonical CSV)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ident"))
+    from ident_synthetic import longitudinal_structure
+
+    from minirotor.flight.record import FlightRecord
+    from minirotor.model import LinearModel
+    from minirotor.model.manoeuvres import doublet, frequency_sweep
+
+    folder = tmp_path_factory.mktemp("long3")
+    structure, truth = longitudinal_structure()
+    truth = truth.with_values(Mu=0.1)  # a stable phugoid (-0.094 ± 0.55j): open-loop sweeps stay stationary
+    Preset("long3", "3-state test model", structure, truth).write(folder / "truth.toml")
+    Preset("long3", "3-state test model", structure,
+           truth.with_values(Mu=0.08, Mq=-2.5, Mlon=20.0, Xu=-0.2, Xlon=2.4)).write(folder / "start.toml")
+    model = LinearModel.from_parameters(structure, truth)
+    rng = np.random.default_rng(5)
+    t = np.arange(0.0, 90.0, 0.005)  # 200 Hz: the ZOH half-sample lag is 0.14° per rad/s
+    paths = []
+    for k in range(2):
+        lon = frequency_sweep(t, amplitude=0.02, omega_min=0.8, omega_max=15.0, duration=90.0) + 0.002 * rng.standard_normal(t.size)
+        y = model.simulate(t, lon[None, :]).outputs
+        sig = {"lon": lon, **{n: y[i] + 1e-3 * np.std(y[i]) * rng.standard_normal(t.size)
+                              for i, n in enumerate(model.outputs)}}
+        paths.append(write_csv(FlightRecord(t, sig, name=f"sweep_{k}"), folder / f"sweep_{k}.csv"))
+    td = np.arange(0.0, 10.0, 0.02)
+    lon = doublet(td, amplitude=0.05, start=1.0, pulse_width=1.0)
+    y = model.simulate(td, lon[None, :]).outputs
+    check = write_csv(FlightRecord(td, {"lon": lon, **dict(zip(model.outputs, y, strict=True))}, name="doublet"),
+                      folder / "doublet.csv")
+    return folder, paths, check, truth
+
+
+def test_identify_writes_model_and_report(long3_files, capsys):
+    folder, paths, _, truth = long3_files
+    out = folder / "identified.toml"
+    code = main(["identify", *map(str, paths), "--start", str(folder / "start.toml"), "-o", str(out),
+                 "--report", str(folder / "rep"), "--quiet", "--band-all", "1.0", "15"])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "[[Parameters]]" in text and "J_ave" in text
+    model = Preset.from_file(out)
+    for name in ("Mlon", "Mq"):  # on-axis pitch dynamics to a few per cent from 2 sweeps (1-15 rad/s)
+        assert model.parameters.value(name) == pytest.approx(truth.value(name), rel=0.05), name
+    assert (folder / "rep" / "index.html").stat().st_size > 20_000
+
+
+def test_identify_json_and_progress(long3_files, capsys):
+    folder, paths, _, _ = long3_files
+    code = main(["identify", *map(str, paths), "--start", str(folder / "start.toml"), "--json", "--no-reduce",
+                 "--band-all", "1.0", "15"])
+    assert code == 0
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["j_ave"] < 50 and set(data["parameters"]) == {"Xu", "Xlon", "Mu", "Mq", "Mlon"}
+    assert "fitting 5 free parameters" in captured.err and data["reduction"] == []
+
+
+def test_identify_bad_input_is_exit_2(long3_files, capsys):
+    folder, paths, _, _ = long3_files
+    assert main(["identify", str(paths[0]), "--start", "no-such-preset"]) == 2
+    assert "no-such-preset" in capsys.readouterr().err
+    assert main(["identify", str(paths[0]), "--start", str(folder / "start.toml"), "--band", "q-lon=1:2"]) == 2
+    assert "OUT/IN=LO:HI" in capsys.readouterr().err
+
+
+def test_verify_reports_j_rms_and_tic(long3_files, capsys):
+    folder, _, check, _ = long3_files
+    assert main(["verify", str(folder / "truth.toml"), str(check), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    rec = data["records"][0]
+    assert rec["j_rms"] < 1e-6 and max(rec["tic"].values()) < 1e-6  # the true model, noise-free doublet
+    assert main(["verify", str(folder / "start.toml"), str(check)]) == 0
+    text = capsys.readouterr().out
+    assert "J_rms" in text and "TIC" in text
+
+
+@pytest.mark.realdata
+def test_identify_tradheli_roll_structure_from_real_chirp(real_data, tmp_path, capsys):
+    # Done-when: a roll-only structure (p, b, d, phi, v) identified from the real TradHeli chirp with the
+    # CLI, reported as it is.  Below ~3 rad/s the roll-mixer signal carries the rate loop's feedback
+    # (phase near +170°), so the fit uses 3–50 rad/s.
+    path = real_data / "tradheli_x8_roll_mixer_chirp.csv"
+    if not path.exists():
+        pytest.skip(f"{path} not found")
+    out = tmp_path / "x8.toml"
+    code = main(["identify", str(path), "--start", str(EXAMPLES / "tradheli_x8_roll.toml"),
+                 "--mapping", str(EXAMPLES / "tradheli_x8_roll_mapping.toml"), "--band-all", "1", "60",
+                 "--band", "p/lat=3:50", "--no-reduce", "--starts", "5", "--json", "-o", str(out)])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    # measured: J_ave = 41.0 (acceptable, <= 50) on one pair of 20 points.  One output cannot separate
+    # the six rotor/bar parameters (the b and d lags can even swap roles): H is singular, CR = inf, and
+    # only combinations are determined, e.g. the high-frequency asymptote p/δ → Lb·Blat/(τ_f s²),
+    # 3.51e3 rad/s³ from every start (±1 %).
+    assert data["j_ave"] < 50
+    p = {k: v["value"] for k, v in data["parameters"].items()}
+    assert p["Lb"] * p["Blat"] / p["tau_f"] == pytest.approx(3507.0, rel=0.02)
+    lb = data["parameters"]["Lb"]
+    assert Preset.from_file(out).parameters.value("Lb") == pytest.approx(lb["value"])
+
+
+@pytest.mark.slow
+def test_demo_recovers_table1_parameters(tmp_path, capsys):
+    # Done-when: every Table 1 angular parameter within 10 % and 3 CR bounds, J_ave <= 50, VERIFY reported
+    code = main(["demo", "--json", "--report", str(tmp_path / "demo")])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["table1_recovered"] and data["j_ave"] <= 50
+    table1 = [r for r in data["parameters"] if r["table1"]]
+    assert len(table1) == 14
+    for r in table1:
+        assert abs(r["error_percent"]) <= 10 and r["error_in_cr"] <= 3, r["name"]
+    assert len(data["verification"]) == 8 and all(v["j_rms"] < 2 for v in data["verification"])
+    assert data["elapsed_s"] < 60
+    html = (tmp_path / "demo" / "index.html").read_text()
+    assert "Identified against true parameters" in html and "Time-domain verification" in html
+    assert "Angular flying qualities" in html
