@@ -38,7 +38,8 @@ def long3_files(tmp_path_factory):
     t = np.arange(0.0, 90.0, 0.005)  # 200 Hz: the ZOH half-sample lag is 0.14° per rad/s
     paths = []
     for k in range(2):
-        lon = frequency_sweep(t, amplitude=0.02, omega_min=0.8, omega_max=15.0, duration=90.0) + 0.002 * rng.standard_normal(t.size)
+        lon = frequency_sweep(t, amplitude=0.02, omega_min=0.8, omega_max=15.0, duration=90.0)
+        lon = lon + 0.002 * rng.standard_normal(t.size)
         y = model.simulate(t, lon[None, :]).outputs
         sig = {"lon": lon, **{n: y[i] + 1e-3 * np.std(y[i]) * rng.standard_normal(t.size)
                               for i, n in enumerate(model.outputs)}}

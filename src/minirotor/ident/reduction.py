@@ -124,13 +124,12 @@ def reduce_structure(
         acc = current.accuracy
         i = acc.index(name)
         partner, rho = acc.max_correlation(name)
-        estimate = float(acc.values[i])
         trial = None
         # zero from the quadratic-model start, else zero from the current values, else the estimate
-        for value, start in (
-            (0.0, _predicted_start(current, name, 0.0)),
-            (0.0, current.parameters.with_values(**{name: 0.0}).fix(name)),
-            (estimate, current.parameters.fix(name)),
+        for start in (
+            _predicted_start(current, name, 0.0),
+            current.parameters.with_values(**{name: 0.0}).fix(name),
+            current.parameters.fix(name),  # at the estimate
         ):
             try:
                 trial = fit_cost_data(
@@ -141,6 +140,7 @@ def reduce_structure(
                 trial = None
         if trial is None:
             raise IdentificationError(f"removing {name!r} leaves a model that cannot be fitted")
+        value = trial.parameters.value(name)
         elapsed += trial.elapsed
         rise = trial.average_cost - current.average_cost
         step = ReductionStep(
