@@ -150,9 +150,10 @@ def test_singular_mass_matrix_is_refused():
 @pytest.mark.slow
 def test_twenty_random_starts_reach_the_same_minimum():
     # Done-when criterion: from 20 starts, every free parameter perturbed ±30 %, ≥ 19 reach one minimum
+    # on noisy data (2 % magnitude, 1° phase errors, γ² = 0.9), so the common minimum is not the truth
     structure, truth = r50_truth()
-    fr = responses_of(structure, truth)
     rng = np.random.default_rng(6)
+    fr = noisy(responses_of(structure, truth), rng)
     finals = []
     for _ in range(20):
         fit = fit_parameters(structure, fr, perturbed(truth, rng), options=R50_OPTIONS, warn=False)

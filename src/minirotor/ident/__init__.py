@@ -1,14 +1,34 @@
 """Frequency responses (FRESPID, MISOSA, COMPOSITE) and, on top of them, parameter identification."""
 
+from .accuracy import Accuracy, parameter_accuracy
 from .composite import CompositeSpectra, composite
 from .conditioning import ConditionedSpectra, condition
+from .cost import CostData, FitPair, coherence_weight, cost_data
+from .fit import FitOptions, fit_parameters
 from .frespid import SpectralDatabase, estimate_frequency_responses, spectral_database
+from .reduction import reduce_structure
 from .response import FrequencyResponse
+from .results import FitResult, ReductionStep, Report
 from .spectra import SpectralMatrix, log_omega, random_error, spectral_matrix
+from .verify import VerificationResult, verify
 from .windows import choose_windows, overlap_error_factor
 
 __all__ = [
+    "Accuracy",
     "CompositeSpectra",
+    "CostData",
+    "FitOptions",
+    "FitPair",
+    "FitResult",
+    "ReductionStep",
+    "Report",
+    "VerificationResult",
+    "coherence_weight",
+    "cost_data",
+    "fit_parameters",
+    "parameter_accuracy",
+    "reduce_structure",
+    "verify",
     "ConditionedSpectra",
     "FrequencyResponse",
     "SpectralDatabase",
