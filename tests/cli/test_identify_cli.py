@@ -137,3 +137,20 @@ def test_demo_recovers_table1_parameters(tmp_path, capsys):
     html = (tmp_path / "demo" / "index.html").read_text()
     assert "Identified against true parameters" in html and "Time-domain verification" in html
     assert "Angular flying qualities" in html
+
+
+def test_identify_from_frequency_response_files(long3_files, tmp_path, capsys):
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ident"))
+    from ident_synthetic import responses_of
+
+    folder, _, _, truth = long3_files
+    start = Preset.from_file(folder / "start.toml")
+    path = responses_of(start.structure, truth, omega=np.geomspace(0.5, 20, 191)).to_csv(tmp_path / "fr.csv")
+    code = main(["identify", str(path), "--responses", "--start", str(folder / "start.toml"), "--json", "--quiet",
+                 "--hessian", "full"])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["hessian_convention"] == "full" and data["j_ave"] < 1e-3  # exact responses, exact grid
+    assert data["parameters"]["Mlon"]["value"] == pytest.approx(25.0, rel=1e-4)

@@ -85,3 +85,23 @@ def test_plots_return_figures(fit):
     assert isinstance(fit_bode_plot(fit, output="q", input="lon"), Figure)
     assert isinstance(accuracy_plot(fit), Figure)
     assert isinstance(fit.plot(), Figure)
+
+
+def test_verification_plot_returns_figure():
+    from matplotlib.figure import Figure
+
+    from minirotor.flight.record import FlightRecord
+    from minirotor.ident.verify import verify
+    from minirotor.model import LinearModel
+    from minirotor.model.manoeuvres import doublet
+    from minirotor.plotting.fit import verification_plot
+
+    structure, truth = longitudinal_structure()
+    model = LinearModel.from_parameters(structure, truth)
+    t = np.arange(0.0, 5.0, 0.01)
+    lon = doublet(t, amplitude=0.05, start=1.0, pulse_width=0.5)
+    y = model.simulate(t, lon[None, :]).outputs
+    res = verify(model, FlightRecord(t, {"lon": lon, "q": y[1], "theta": y[2]}, name="doublet"))
+    fig = verification_plot(res)
+    assert isinstance(fig, Figure) and len(fig.axes) == 2
+    assert isinstance(res.plot(), Figure)
