@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "ident"))
 
 from ident_synthetic import R50_BANDS, R50_PAIRS, noisy, perturbed, r50_truth, responses_of  # noqa: E402
 
+import minirotor.ident.fit as fit_module  # noqa: E402
 from minirotor.ident.cost import cost_data, residuals  # noqa: E402
 from minirotor.ident.fit import FitOptions, fit_parameters  # noqa: E402
 from minirotor.model import LinearModel  # noqa: E402
@@ -77,6 +78,7 @@ def main() -> None:
     fit_parameters(structure, fr, start, options=options, warn=False)  # warm-up (imports, caches)
     times = []
     for _ in range(3):
+        fit_module._SPARSE_CACHE.clear()  # cold: the structure's sensitivities are extracted in the timing
         t0 = time.perf_counter()
         fit = fit_parameters(structure, fr, start, options=options, warn=False)
         times.append(time.perf_counter() - t0)

@@ -161,3 +161,12 @@ def test_twenty_random_starts_reach_the_same_minimum():
     best_j, best_theta = min(finals, key=lambda f: f[0])
     same = [j < best_j + 1e-3 and np.allclose(th, best_theta, rtol=1e-3) for j, th in finals]
     assert sum(same) >= 19, [round(j, 3) for j, _ in finals]
+
+
+def test_pair_costs_equal_the_cost_of_each_pair(rng):
+    structure, truth = longitudinal_structure()
+    fr = noisy(responses_of(structure, truth, omega=np.geomspace(0.3, 30, 200)), rng)
+    fit = fit_parameters(structure, fr, truth, warn=False)
+    direct = [p.cost(t) for p, t in zip(fit.data.pairs, fit.model_responses, strict=True)]
+    np.testing.assert_allclose(fit.pair_costs, direct, rtol=1e-12)
+    assert fit.average_cost == pytest.approx(np.mean(direct), rel=1e-12)

@@ -31,7 +31,7 @@ import scipy.optimize
 from .._typing import ComplexArray, FloatArray
 from ..errors import ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
-from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, pair_costs, stacked_jacobian, stacked_residuals
+from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, stacked_jacobian, stacked_residuals
 
 __all__ = ["FitOptions", "ModelResponse", "fit_parameters", "fit_cost_data"]
 
@@ -84,6 +84,34 @@ class FitOptions:
             raise ValueError(f"n_starts={self.n_starts} must be at least 1")
         if not 0.0 <= self.start_spread < 1.0:
             raise ValueError(f"start_spread={self.start_spread} must lie in [0, 1)")
+
+
+_SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[Any, dict[str, tuple[np.ndarray, ...]]]] = {}
+"""Nonzero sensitivity entries per (structure, parameters): fits, starts and reduction steps reuse them."""
+
+
+def _sparse_sensitivities(structure: Any, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
+    """Per matrix: rows, columns, coefficients and parameter index (into ``names``) of every nonzero
+    entry of the constant sensitivities ∂M/∂θ, ..., ∂H1/∂θ."""
+    key = (id(structure), names)
+    hit = _SPARSE_CACHE.get(key)
+    if hit is not None and hit[0] is structure:
+        return hit[1]
+    sens = [structure.sensitivity(n) for n in names]
+    out = {}
+    for m in _MATRICES:
+        parts = [np.nonzero(np.asarray(getattr(sm, m))) for sm in sens]
+        rows = np.concatenate([r for r, _ in parts]) if parts else np.zeros(0, dtype=int)
+        cols = np.concatenate([c for _, c in parts]) if parts else np.zeros(0, dtype=int)
+        coef = (np.concatenate([np.asarray(getattr(sm, m))[r, c] for sm, (r, c) in zip(sens, parts, strict=True)])
+                if parts else np.zeros(0))
+        owner = (np.concatenate([np.full(r.size, k, dtype=int) for k, (r, _) in enumerate(parts)])
+                 if parts else np.zeros(0, dtype=int))
+        out[m] = (rows.astype(int), cols.astype(int), coef.astype(float), owner)
+    if len(_SPARSE_CACHE) > 32:
+        _SPARSE_CACHE.clear()
+    _SPARSE_CACHE[key] = (structure, out)  # the structure is kept: its id cannot be reused meanwhile
+    return out
 
 
 class ModelResponse:
@@ -140,17 +168,11 @@ class ModelResponse:
         self._fixed = np.array([0.0 if self._map[a].any() else float(resolved[n]) for a, n in enumerate(names)])
         # nonzero sensitivity entries: per matrix (rows, cols, coefficients, parameter index in names)
         self._entries: dict[str, tuple[np.ndarray, ...]] = {}
-        sens = {n: structure.sensitivity(n) for n in matrix_names}
+        sparse = _sparse_sensitivities(structure, tuple(matrix_names))
+        position = np.array([names.index(n) for n in matrix_names], dtype=int)
         for m in _MATRICES:
-            rows, cols, coefs, owners = [], [], [], []
-            for n in matrix_names:
-                mat = np.asarray(getattr(sens[n], m))
-                r, c = np.nonzero(mat)
-                rows.append(r)
-                cols.append(c)
-                coefs.append(mat[r, c])
-                owners.append(np.full(r.size, names.index(n)))
-            self._entries[m] = tuple(np.concatenate(x) if x else np.zeros(0) for x in (rows, cols, coefs, owners))
+            r, c, coef, k = sparse[m]
+            self._entries[m] = (r, c, coef, position[k] if k.size else k)
         # stacked points
         self._s = 1j * np.concatenate([p.omega for p in data.pairs])
         self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
@@ -160,12 +182,10 @@ class ModelResponse:
         self._point_delay = self._delay_index[self._inp]
         # one-hot masks of the stacked points for G (input) and H (output) entries
         r, c, _, _ = self._entries["G"]
-        self._g_mask = self._inp[:, None] == c[None, :].astype(int)
-        self._h_mask = {
-            m: self._out[:, None] == self._entries[m][0][None, :].astype(int) for m in ("H0", "H1")
-        }
+        self._g_mask = self._inp[:, None] == c[None, :]
+        self._h_mask = {m: self._out[:, None] == self._entries[m][0][None, :] for m in ("H0", "H1")}
         # every entry's contribution, then entries -> structure parameters -> free parameters
-        owner = np.concatenate([self._entries[m][3] for m in _MATRICES]).astype(int)
+        owner = np.concatenate([self._entries[m][3] for m in _MATRICES])
         to_names = np.zeros((owner.size, len(names)))
         to_names[np.arange(owner.size), owner] = 1.0
         self._to_free = to_names @ self._map  # (n_entries, n_free)
@@ -193,12 +213,16 @@ class ModelResponse:
         """All parameter values (ties resolved) for the free vector ``theta``."""
         return dict(zip(self.names, self.full_vector(theta).tolist(), strict=True))
 
+    def matrices(self, theta: FloatArray) -> dict[str, FloatArray]:
+        """M, F, G, H0, H1 for the free vector ``theta``."""
+        return self._matrices(self.full_vector(theta))
+
     def _matrices(self, full: FloatArray) -> dict[str, FloatArray]:
         out = {}
         for m in _MATRICES:
             r, c, coef, owner = self._entries[m]
             mat = self._base[m].copy()
-            np.add.at(mat, (r.astype(int), c.astype(int)), coef * full[owner.astype(int)])
+            np.add.at(mat, (r, c), coef * full[owner])
             out[m] = mat
         return out
 
@@ -230,7 +254,6 @@ class ModelResponse:
         parts = []
         for m in _MATRICES:
             r, cc, coef, _ = self._entries[m]
-            r, cc = r.astype(int), cc.astype(int)
             if m == "M":
                 parts.append(-s[:, None] * coef * y[:, r] * x[:, cc])
             elif m == "F":
@@ -244,6 +267,12 @@ class ModelResponse:
         contrib = np.concatenate(parts, axis=1)  # (N, n_entries)
         dt = (contrib @ self._to_free) * delay[:, None] - (s * t)[:, None] * self._delay_to_free
         return t, dt
+
+    def pair_costs(self, residuals: FloatArray) -> FloatArray:
+        """J_l of each pair from a stacked residual vector (magnitude block, then phase block)."""
+        n = residuals.size // 2
+        sq = residuals[:n] ** 2 + residuals[n:] ** 2
+        return np.add.reduceat(sq, np.concatenate([[0], self._splits]))
 
     def split(self, stacked: ComplexArray) -> list[ComplexArray]:
         """Split a stacked array (last axis over points) into one array per pair."""
@@ -261,7 +290,7 @@ class ModelResponse:
 
 
 def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
-    m = evaluator.structure.matrices(evaluator.values(theta)).M
+    m = evaluator.matrices(theta)["M"]
     if np.linalg.cond(m) > 1e12:
         zero = [n for n, v in evaluator.values(theta).items() if v == 0 and evaluator.structure.sensitivity(n).M.any()]
         raise ModelError(f"M is singular at the start values (zero M parameters: {zero}); A = M⁻¹F does not exist")
@@ -346,8 +375,9 @@ def fit_cost_data(
             stacklevel=3,
         )
     theta = best.x
-    r, jac = evaluator.jacobian(theta)
-    parts = evaluator.split(evaluator.evaluate(theta, derivatives=False)[0])
+    t, dt = evaluator.evaluate(theta)
+    r, jac = stacked_residuals(data, t), stacked_jacobian(data, t, dt)
+    parts = evaluator.split(t)
     identified = start.with_vector(theta)
     accuracy = parameter_accuracy(
         jac, theta, evaluator.free, cost=float(r @ r), convention=options.convention
@@ -358,7 +388,7 @@ def fit_cost_data(
         start=start,
         data=data,
         model_responses=tuple(parts),
-        pair_costs=pair_costs(data, parts),
+        pair_costs=evaluator.pair_costs(r),
         accuracy=accuracy,
         responses=tuple(responses),
         n_evaluations=int(n_eval),
