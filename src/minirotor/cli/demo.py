@@ -82,6 +82,15 @@ def _rise(args: argparse.Namespace) -> dict[str, float]:
     return {} if args.max_rise is None else {"j_ave_rise_max": args.max_rise}
 
 
+def _qualities_html(true_qualities: Any) -> str:
+    import html
+
+    if true_qualities is None:
+        return ""
+    return ("<h2>Flying qualities of the true model (for comparison)</h2>"
+            f"<pre>{html.escape(true_qualities.summary())}</pre>")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the pipeline, print the comparison, write the report."""
     import math
@@ -126,13 +135,15 @@ def run(args: argparse.Namespace) -> int:
     verifications = [verify(model, r) for r in checks]
     progress(f"verification: J_rms {', '.join(f'{v.j_rms:.3g}' for v in verifications)} "
              f"({time.perf_counter() - t0:.1f} s)")
-    qualities = None
+    qualities = true_qualities = None
     try:
         from ..qualities import flying_qualities
     except ImportError:
         progress("flying qualities: minirotor.qualities is not installed; skipped")
     else:
-        qualities = flying_qualities(fit.parameters, name="R-50 (identified)")
+        physical = {k: q.value for k, q in preset.physical.items()}
+        qualities = flying_qualities(fit.parameters, physical=physical, name="R-50 (identified)")
+        true_qualities = flying_qualities(truth, physical=physical, name="R-50 (true)")
 
     acc = fit.accuracy
     rows = []
@@ -160,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
         path = write_identification_report(
             args.report, fit, verifications=verifications, qualities=qualities,
             title="minirotor demo: identification of the simulated Yamaha R-50 in hover",
-            extra=_comparison_html(rows),
+            extra=_comparison_html(rows) + _qualities_html(true_qualities),
         )
         progress(f"report: {path}")
     elapsed = time.perf_counter() - t0
@@ -173,6 +184,7 @@ def run(args: argparse.Namespace) -> int:
             "reduction": [s.describe() for s in fit.reduction],
             "verification": [v.as_dict() for v in verifications],
             "qualities": qualities.as_dict() if qualities is not None else None,
+            "qualities_true": true_qualities.as_dict() if true_qualities is not None else None,
             "elapsed_s": elapsed,
         })
         return 0
@@ -197,5 +209,7 @@ def run(args: argparse.Namespace) -> int:
     if qualities is not None:
         print()
         print(qualities.summary())
+        print()
+        print(true_qualities.summary())
     print(f"\ntotal time {elapsed:.1f} s")
     return 0

@@ -132,7 +132,9 @@ def run(args: argparse.Namespace) -> int:
         fit = reduce_structure(fit, progress=progress, warn=False, **_rise(args))
         progress(f"reduced: J_ave = {fit.average_cost:.4g}, {len(fit.accuracy.names)} free parameters")
     if args.output:
-        fit.to_toml(args.output, name=f"{preset.name}-identified")
+        identified = fit.to_preset(name=f"{preset.name}-identified")
+        # keep the start preset's physical data (thrust, inertias, ...) beside the identified values
+        preset.with_parameters(identified.parameters, name=identified.name, notes=identified.notes).write(args.output)
         progress(f"wrote {args.output}")
     if args.report:
         from ..report.html import write_identification_report
