@@ -23,7 +23,7 @@ import time as _time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.optimize
@@ -32,6 +32,9 @@ from .._typing import ComplexArray, FloatArray
 from ..errors import ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, stacked_jacobian, stacked_residuals
+
+if TYPE_CHECKING:
+    from .results import FitResult
 
 __all__ = ["FitOptions", "ModelResponse", "fit_parameters", "fit_cost_data"]
 
@@ -333,7 +336,7 @@ def fit_cost_data(
     options: FitOptions | None = None,
     responses: Sequence[Any] = (),
     warn: bool = True,
-) -> Any:
+) -> FitResult:
     """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`."""
     from .results import FitResult
 
@@ -378,7 +381,7 @@ def fit_cost_data(
     t, dt = evaluator.evaluate(theta)
     r, jac = stacked_residuals(data, t), stacked_jacobian(data, t, dt)
     parts = evaluator.split(t)
-    identified = start.with_vector(theta)
+    identified = start.with_vector(theta, source="identified (minirotor DERIVID)")
     accuracy = parameter_accuracy(
         jac, theta, evaluator.free, cost=float(r @ r), convention=options.convention
     )
@@ -409,7 +412,7 @@ def fit_parameters(
     *,
     options: FitOptions | None = None,
     warn: bool = True,
-) -> Any:
+) -> FitResult:
     """Identify the free parameters of ``structure`` from frequency responses (sysid-method §5).
 
     Parameters
