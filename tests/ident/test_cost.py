@@ -140,3 +140,12 @@ def test_residual_jacobian_matches_finite_differences():
         fd[:, i] = (residuals(data, [model(tp)[0]]) - residuals(data, [model(tm)[0]])) / (2 * h)
     # central differences at a relative step of 1e-6 are good to ~1e-8 relative
     np.testing.assert_allclose(jac, fd, rtol=1e-6, atol=1e-8 * np.abs(fd).max())
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    import minirotor.ident.cost as module
+
+    failures, tried = doctest.testmod(module)
+    assert tried >= 2 and failures == 0

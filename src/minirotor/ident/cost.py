@@ -84,6 +84,11 @@ def coherence_weight(coherence: FloatArray | float) -> FloatArray:
     ------
     ValueError
         If a coherence lies outside [0, 1] or is not finite.
+
+    Examples
+    --------
+    >>> round(float(coherence_weight(0.6)), 3)  # sysid-method §5.2 table
+    0.508
     """
     g2 = np.asarray(coherence, dtype=float)
     if not np.all(np.isfinite(g2)) or np.any(g2 < 0.0) or np.any(g2 > 1.0):
@@ -93,7 +98,13 @@ def coherence_weight(coherence: FloatArray | float) -> FloatArray:
 
 
 def wrap_phase_deg(error: FloatArray | float) -> FloatArray:
-    """Wrap a phase difference into (−180°, 180°] [deg]."""
+    """Wrap a phase difference into (−180°, 180°] [deg].
+
+    Examples
+    --------
+    >>> float(wrap_phase_deg(350.0)), float(wrap_phase_deg(-180.0))
+    (-10.0, 180.0)
+    """
     e = np.asarray(error, dtype=float)
     return e - 360.0 * np.ceil((e - 180.0) / 360.0)
 
