@@ -1,0 +1,455 @@
+"""DERIVID: fit the parameters of a model structure to frequency responses (sysid-method §5).
+
+The model is M ẋ = F x + G u(t − τ), y = H₀ x + H₁ ẋ, whose transfer matrix is
+
+    T(s) = (H₀ + s H₁) (s M − F)⁻¹ G · diag(e^(−s τ_j))                            (§5.1)
+
+Every entry of M, F, G, H₀, H₁ is linear in one parameter, so M(θ) = M₀ + Σ_p θ_p ∂M/∂θ_p with
+constant sensitivities, and the derivative of T is exact and cheap.  For one pair (output i, input j)
+at one frequency, with x = (sM − F)⁻¹ g_j and yᵀ = c_i(s)ᵀ (sM − F)⁻¹, c_i(s) = H₀[i] + s H₁[i]:
+
+    ∂T/∂θ_p = [ (∂H₀_p[i] + s ∂H₁_p[i]) x − yᵀ (s ∂M_p − ∂F_p) x + yᵀ ∂G_p[:, j] ] e^(−sτ_j) − s T ∂τ_j/∂θ_p
+
+Both solves are batched over every fitted point with ``numpy.linalg.solve``; there is no loop over
+frequency.  The cost is CIFER's (:mod:`minirotor.ident.cost`), minimised by
+``scipy.optimize.least_squares`` with this exact Jacobian.  Following §5.3 there is no stability
+constraint and no regularisation; bounds come from the parameter set, ties make several structure
+parameters follow one free parameter.
+"""
+
+from __future__ import annotations
+
+import time as _time
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import scipy.optimize
+
+from .._typing import ComplexArray, FloatArray
+from ..errors import ConvergenceWarning, IdentificationError, ModelError
+from .accuracy import HessianConvention, parameter_accuracy
+from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, stacked_jacobian, stacked_residuals
+
+if TYPE_CHECKING:
+    from .results import FitResult
+
+__all__ = ["FitOptions", "ModelResponse", "fit_parameters", "fit_cost_data"]
+
+_MATRICES = ("M", "F", "G", "H0", "H1")
+
+
+@dataclass(frozen=True, slots=True)
+class FitOptions:
+    """Options of :func:`fit_parameters`.
+
+    Parameters
+    ----------
+    n_points : int
+        Log-spaced points per pair (default 20, §5.2).
+    coherence_min : float
+        Coherence threshold γ² of the fitted band (default 0.6, §5.2).
+    bands : mapping (output, input) -> (ω_min, ω_max) [rad/s]
+        Per-pair bands overriding the coherent band.
+    pairs : tuple of (output, input), optional
+        Pairs to fit (default: every pair of the responses that the structure has and whose data are
+        coherent).
+    n_starts : int
+        Number of starts (default 1).  Starts after the first perturb every free parameter by a
+        uniform relative factor in ±``start_spread`` (then clip to its bounds); the lowest J wins.
+    start_spread : float
+        Relative perturbation of the extra starts (default 0.3).
+    seed : int
+        Seed of the extra starts' generator.
+    convention : {"gauss-newton", "full", "residual-variance"}
+        Hessian convention of the accuracy analysis (:mod:`minirotor.ident.accuracy`).
+    max_evaluations : int
+        Limit on cost evaluations per start.
+    tolerance : float
+        ``ftol`` = ``xtol`` of ``least_squares``.
+    """
+
+    n_points: int = N_POINTS
+    coherence_min: float = COHERENCE_MIN
+    bands: Mapping[tuple[str, str], tuple[float, float]] = field(default_factory=dict)
+    pairs: tuple[tuple[str, str], ...] | None = None
+    n_starts: int = 1
+    start_spread: float = 0.3
+    seed: int = 0
+    convention: HessianConvention = "gauss-newton"
+    max_evaluations: int = 500
+    tolerance: float = 1e-10
+
+    def __post_init__(self) -> None:
+        if self.n_starts < 1:
+            raise ValueError(f"n_starts={self.n_starts} must be at least 1")
+        if not 0.0 <= self.start_spread < 1.0:
+            raise ValueError(f"start_spread={self.start_spread} must lie in [0, 1)")
+
+
+_SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[Any, dict[str, tuple[np.ndarray, ...]]]] = {}
+"""Nonzero sensitivity entries per (structure, parameters): fits, starts and reduction steps reuse them."""
+
+
+def _sparse_sensitivities(structure: Any, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
+    """Per matrix: rows, columns, coefficients and parameter index (into ``names``) of every nonzero
+    entry of the constant sensitivities ∂M/∂θ, ..., ∂H1/∂θ."""
+    key = (id(structure), names)
+    hit = _SPARSE_CACHE.get(key)
+    if hit is not None and hit[0] is structure:
+        return hit[1]
+    sens = [structure.sensitivity(n) for n in names]
+    out = {}
+    for m in _MATRICES:
+        parts = [np.nonzero(np.asarray(getattr(sm, m))) for sm in sens]
+        rows = np.concatenate([r for r, _ in parts]) if parts else np.zeros(0, dtype=int)
+        cols = np.concatenate([c for _, c in parts]) if parts else np.zeros(0, dtype=int)
+        coef = (np.concatenate([np.asarray(getattr(sm, m))[r, c] for sm, (r, c) in zip(sens, parts, strict=True)])
+                if parts else np.zeros(0))
+        owner = (np.concatenate([np.full(r.size, k, dtype=int) for k, (r, _) in enumerate(parts)])
+                 if parts else np.zeros(0, dtype=int))
+        out[m] = (rows.astype(int), cols.astype(int), coef.astype(float), owner)
+    if len(_SPARSE_CACHE) > 32:
+        _SPARSE_CACHE.clear()
+    _SPARSE_CACHE[key] = (structure, out)  # the structure is kept: its id cannot be reused meanwhile
+    return out
+
+
+class ModelResponse:
+    """Frequency response of a structure at the fitted points, and its exact parameter derivatives.
+
+    An internal evaluator of :func:`fit_parameters`, public for tests and benchmarks.  It stacks
+    every fitted point of every pair and evaluates them with two batched solves.  The parameter
+    derivatives use the nonzero entries of the constant sensitivity matrices: an entry ∂F/∂θ_p at
+    (r, c) contributes y_r x_c to ∂T/∂θ_p, one at ∂M contributes −s y_r x_c, one at ∂G[r, j]
+    contributes y_r, one at ∂H₀[i, c] contributes x_c and one at ∂H₁[i, c] contributes s x_c.
+
+    Parameters
+    ----------
+    structure : ModelStructure
+    parameters : ParameterSet
+        Values of the fixed parameters, the free set and the ties.
+    data : CostData
+        The pairs and their points.
+    """
+
+    def __init__(self, structure: Any, parameters: Any, data: CostData) -> None:
+        self.structure = structure
+        self.parameters = parameters
+        self.data = data
+        states = list(structure.states)
+        outputs = list(structure.outputs)
+        inputs = list(structure.inputs)
+        unknown = [p.label for p in data.pairs if p.output not in outputs or p.input not in inputs]
+        if unknown:
+            raise IdentificationError(
+                f"pairs {unknown} are not pairs of the structure (outputs {outputs}, inputs {inputs})"
+            )
+        names = list(parameters.names)
+        missing = [n for n in structure.parameter_names if n not in names]
+        if missing:
+            raise IdentificationError(f"the parameter set lacks the structure parameters {missing}")
+        self.names = names
+        self.free = list(parameters.free_names)
+        if not self.free:
+            raise IdentificationError("no free parameter to fit")
+        n_x = len(states)
+        base = structure.matrices({n: 0.0 for n in names})
+        self._base = {m: np.asarray(getattr(base, m), dtype=float) for m in _MATRICES}
+        delay_of = dict(structure.delays)
+        delay_names = set(delay_of.values())
+        matrix_names = [n for n in structure.parameter_names if n not in delay_names]
+        # d(structure parameter)/d(free parameter): ties make one free parameter drive several
+        self._map = np.zeros((len(names), len(self.free)))
+        for a, n in enumerate(names):
+            root = self._root(n)
+            if root in self.free:
+                self._map[a, self.free.index(root)] = 1.0
+        resolved = parameters.values()
+        self._fixed = np.array([0.0 if self._map[a].any() else float(resolved[n]) for a, n in enumerate(names)])
+        # nonzero sensitivity entries: per matrix (rows, cols, coefficients, parameter index in names)
+        self._entries: dict[str, tuple[np.ndarray, ...]] = {}
+        sparse = _sparse_sensitivities(structure, tuple(matrix_names))
+        position = np.array([names.index(n) for n in matrix_names], dtype=int)
+        for m in _MATRICES:
+            r, c, coef, k = sparse[m]
+            self._entries[m] = (r, c, coef, position[k] if k.size else k)
+        # stacked points
+        self._s = 1j * np.concatenate([p.omega for p in data.pairs])
+        self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
+        self._inp = np.concatenate([[inputs.index(p.input)] * p.n_points for p in data.pairs])
+        self._splits = np.cumsum([p.n_points for p in data.pairs])[:-1]
+        self._delay_index = np.array([names.index(delay_of[u]) if u in delay_of else -1 for u in inputs])
+        self._point_delay = self._delay_index[self._inp]
+        # one-hot masks of the stacked points for G (input) and H (output) entries
+        r, c, _, _ = self._entries["G"]
+        self._g_mask = self._inp[:, None] == c[None, :]
+        self._h_mask = {m: self._out[:, None] == self._entries[m][0][None, :] for m in ("H0", "H1")}
+        # every entry's contribution, then entries -> structure parameters -> free parameters
+        owner = np.concatenate([self._entries[m][3] for m in _MATRICES])
+        to_names = np.zeros((owner.size, len(names)))
+        to_names[np.arange(owner.size), owner] = 1.0
+        self._to_free = to_names @ self._map  # (n_entries, n_free)
+        delay_cols = np.zeros((len(inputs), len(self.free)))
+        for j, k in enumerate(self._delay_index):
+            if k >= 0:
+                delay_cols[j] = self._map[k]
+        self._delay_to_free = delay_cols[self._inp]  # (N, n_free)
+        self._n_x = n_x
+        # pairs share frequencies: solve once per distinct frequency for every input and used output
+        omega_all = np.concatenate([p.omega for p in data.pairs])
+        uniq, self._w_index = np.unique(omega_all, return_inverse=True)
+        self._s_unique = 1j * uniq
+        self._outs_used, self._out_pos = np.unique(self._out, return_inverse=True)
+
+    def _root(self, name: str) -> str:
+        tie = self.parameters[name].tie
+        return tie if tie else name
+
+    def full_vector(self, theta: FloatArray) -> FloatArray:
+        """Values of every parameter (order :attr:`names`, ties resolved) for the free vector ``theta``."""
+        return self._fixed + self._map @ np.asarray(theta, dtype=float)
+
+    def values(self, theta: FloatArray) -> dict[str, float]:
+        """All parameter values (ties resolved) for the free vector ``theta``."""
+        return dict(zip(self.names, self.full_vector(theta).tolist(), strict=True))
+
+    def matrices(self, theta: FloatArray) -> dict[str, FloatArray]:
+        """M, F, G, H0, H1 for the free vector ``theta``."""
+        return self._matrices(self.full_vector(theta))
+
+    def _matrices(self, full: FloatArray) -> dict[str, FloatArray]:
+        out = {}
+        for m in _MATRICES:
+            r, c, coef, owner = self._entries[m]
+            mat = self._base[m].copy()
+            np.add.at(mat, (r, c), coef * full[owner])
+            out[m] = mat
+        return out
+
+    def evaluate(self, theta: FloatArray, *, derivatives: bool = True) -> tuple[ComplexArray, ComplexArray | None]:
+        """T at every stacked point, and ∂T/∂θ_free of shape (n_points, n_free) when asked."""
+        full = self.full_vector(theta)
+        mats = self._matrices(full)
+        s = self._s
+        su = self._s_unique
+        a = su[:, None, None] * mats["M"] - mats["F"]  # (U, n_x, n_x) at the distinct frequencies
+        cu = mats["H0"][self._outs_used] + su[:, None, None] * mats["H1"][self._outs_used]  # (U, n_o, n_x)
+        w, o = self._w_index, self._out_pos
+        try:
+            xu = np.linalg.solve(a, np.broadcast_to(mats["G"], (su.size, *mats["G"].shape)))  # A⁻¹ G
+            x = xu[w, :, self._inp]  # (N, n_x): A⁻¹ g_j at each point
+            if derivatives:
+                yu = np.linalg.solve(np.swapaxes(a, 1, 2), np.swapaxes(cu, 1, 2))  # A⁻ᵀ c_iᵀ
+                y = yu[w, :, o]
+        except np.linalg.LinAlgError:
+            raise ModelError(
+                "s M − F is singular at a fitted frequency (M singular, or a pole on the jω axis)"
+            ) from None
+        c = cu[w, o, :]  # output rows c_i(s), (N, n_x)
+        tau = np.where(self._point_delay >= 0, full[self._point_delay], 0.0)
+        delay = np.exp(-s * tau)
+        t = np.einsum("kn,kn->k", c, x) * delay
+        if not derivatives:
+            return t, None
+        parts = []
+        for m in _MATRICES:
+            r, cc, coef, _ = self._entries[m]
+            if m == "M":
+                parts.append(-s[:, None] * coef * y[:, r] * x[:, cc])
+            elif m == "F":
+                parts.append(coef * y[:, r] * x[:, cc])
+            elif m == "G":
+                parts.append(self._g_mask * (coef * y[:, r]))
+            elif m == "H0":
+                parts.append(self._h_mask[m] * (coef * x[:, cc]))
+            else:
+                parts.append(self._h_mask[m] * (s[:, None] * coef * x[:, cc]))
+        contrib = np.concatenate(parts, axis=1)  # (N, n_entries)
+        dt = (contrib @ self._to_free) * delay[:, None] - (s * t)[:, None] * self._delay_to_free
+        return t, dt
+
+    def pair_costs(self, residuals: FloatArray) -> FloatArray:
+        """J_l of each pair from a stacked residual vector (magnitude block, then phase block)."""
+        n = residuals.size // 2
+        sq = residuals[:n] ** 2 + residuals[n:] ** 2
+        return np.add.reduceat(sq, np.concatenate([[0], self._splits]))
+
+    def split(self, stacked: ComplexArray) -> list[ComplexArray]:
+        """Split a stacked array (last axis over points) into one array per pair."""
+        return np.split(stacked, self._splits, axis=-1)
+
+    def residuals(self, theta: FloatArray) -> FloatArray:
+        """The cost's residual vector r(θ) (Σ r² = J), in the stacked layout of the cost module."""
+        t, _ = self.evaluate(theta, derivatives=False)
+        return stacked_residuals(self.data, t)
+
+    def jacobian(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """r(θ) and the exact ∂r/∂θ, shape (n_residuals, n_free)."""
+        t, dt = self.evaluate(theta)
+        return stacked_residuals(self.data, t), stacked_jacobian(self.data, t, dt)
+
+
+def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
+    m = evaluator.matrices(theta)["M"]
+    if np.linalg.cond(m) > 1e12:
+        zero = [n for n, v in evaluator.values(theta).items() if v == 0 and evaluator.structure.sensitivity(n).M.any()]
+        raise ModelError(f"M is singular at the start values (zero M parameters: {zero}); A = M⁻¹F does not exist")
+    t, _ = evaluator.evaluate(theta, derivatives=False)
+    for p, part in zip(evaluator.data.pairs, evaluator.split(t), strict=True):
+        if np.any(np.abs(part) == 0) or not np.all(np.isfinite(part)):
+            raise IdentificationError(
+                f"the start model has no response from {p.input} to {p.output} (|T| = 0 or not finite); "
+                "the structure has no path for this pair or the start values cut it: leave the pair out"
+            )
+
+
+def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, upper: FloatArray,
+           options: FitOptions) -> scipy.optimize.OptimizeResult:
+    def fun(theta: FloatArray) -> FloatArray:
+        return evaluator.residuals(theta)
+
+    def jac(theta: FloatArray) -> FloatArray:
+        return evaluator.jacobian(theta)[1]
+
+    return scipy.optimize.least_squares(
+        fun,
+        theta0,
+        jac=jac,
+        bounds=(lower, upper),
+        method="trf",
+        x_scale=np.where(np.abs(theta0) > 0, np.abs(theta0), 1.0),  # relative steps: θ spans 1e-3..1e2
+        ftol=options.tolerance,
+        xtol=options.tolerance,
+        gtol=options.tolerance,
+        max_nfev=options.max_evaluations,
+    )
+
+
+def fit_cost_data(
+    structure: Any,
+    start: Any,
+    data: CostData,
+    *,
+    options: FitOptions | None = None,
+    responses: Sequence[Any] = (),
+    warn: bool = True,
+) -> FitResult:
+    """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`."""
+    from .results import FitResult
+
+    options = options or FitOptions()
+    t_start = _time.perf_counter()
+    evaluator = ModelResponse(structure, start, data)
+    theta0 = np.asarray(start.vector(), dtype=float)
+    lower, upper = (np.asarray(b, dtype=float) for b in start.bounds())
+    if np.any(theta0 < lower) or np.any(theta0 > upper):
+        bad = [n for n, x, lo, hi in zip(evaluator.free, theta0, lower, upper, strict=True) if not lo <= x <= hi]
+        raise IdentificationError(f"start values of {bad} lie outside their bounds")
+    _check_paths(evaluator, theta0)
+    rng = np.random.default_rng(options.seed)
+    starts = [theta0]
+    for _ in range(options.n_starts - 1):
+        trial = theta0 * (1.0 + rng.uniform(-options.start_spread, options.start_spread, theta0.size))
+        starts.append(np.clip(trial, lower, upper))
+    best = None
+    start_costs = []
+    n_eval = 0
+    for th in starts:
+        try:
+            sol = _solve(evaluator, th, lower, upper, options)
+        except ModelError:
+            start_costs.append(np.inf)
+            continue
+        n_eval += sol.nfev
+        j_ave = 2.0 * sol.cost / data.n_pairs  # least_squares' cost is ½ Σ r²
+        start_costs.append(j_ave)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    if best is None:
+        raise IdentificationError("every start failed: s M − F was singular at a fitted frequency")
+    if warn and best.status == 0:
+        warnings.warn(
+            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance; "
+            "raise FitOptions.max_evaluations",
+            ConvergenceWarning,
+            stacklevel=3,
+        )
+    theta = best.x
+    t, dt = evaluator.evaluate(theta)
+    r, jac = stacked_residuals(data, t), stacked_jacobian(data, t, dt)
+    parts = evaluator.split(t)
+    identified = start.with_vector(theta, source="identified (minirotor DERIVID)")
+    accuracy = parameter_accuracy(
+        jac, theta, evaluator.free, cost=float(r @ r), convention=options.convention
+    )
+    result = FitResult(
+        structure=structure,
+        parameters=identified,
+        start=start,
+        data=data,
+        model_responses=tuple(parts),
+        pair_costs=evaluator.pair_costs(r),
+        accuracy=accuracy,
+        responses=tuple(responses),
+        n_evaluations=int(n_eval),
+        message=str(best.message),
+        elapsed=_time.perf_counter() - t_start,
+        start_costs=np.array(start_costs),
+        options=options,
+    )
+    if warn:
+        result.warn_guidelines(stacklevel=3)
+    return result
+
+
+def fit_parameters(
+    structure: Any,
+    responses: Any,
+    start: Any,
+    *,
+    options: FitOptions | None = None,
+    warn: bool = True,
+) -> FitResult:
+    """Identify the free parameters of ``structure`` from frequency responses (sysid-method §5).
+
+    Parameters
+    ----------
+    structure : ModelStructure
+        The model structure (entries of M, F, G, H₀, H₁ and per-input delays).
+    responses : FrequencyResponse or sequence of them
+        Estimated responses; each pair the structure has (output among its outputs, input among its
+        inputs) is fitted over its coherent band unless ``options.pairs`` says otherwise.
+    start : ParameterSet
+        Starting values; free, fixed, bounded and tied parameters as in the set.
+    options : FitOptions, optional
+    warn : bool
+        Warn with :class:`~minirotor.errors.AccuracyWarning` when a guideline fails
+        (CR ≤ 20 %, I ≤ 10 %, J_ave ≤ 100, J_l ≤ 200) and with
+        :class:`~minirotor.errors.ConvergenceWarning` when the optimiser runs out of evaluations.
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    IdentificationError
+        If there is nothing to fit, a pair has no path through the structure, or a start value lies
+        outside its bounds.
+    """
+    options = options or FitOptions()
+    if not isinstance(responses, Sequence):
+        responses = [responses]
+    data = cost_data(
+        responses,
+        outputs=structure.outputs,
+        inputs=structure.inputs,
+        pairs=options.pairs,
+        n_points=options.n_points,
+        coherence_min=options.coherence_min,
+        bands=options.bands,
+    )
+    return fit_cost_data(structure, start, data, options=options, responses=responses, warn=warn)

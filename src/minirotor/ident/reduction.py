@@ -1,0 +1,168 @@
+"""Model-structure reduction: remove unidentifiable parameters one at a time (sysid-method §5.5).
+
+Starting from a converged fit of a fully populated structure, each step
+
+1. runs the accuracy analysis (:mod:`minirotor.ident.accuracy`);
+2. picks the single most **insensitive** free parameter (largest I %, when above the I guideline),
+   else the most **correlated** one (largest CR %, when above the CR guideline);
+3. removes it by fixing it at 0 (which deletes its term from M, F, G, H₀, H₁ or its delay) and
+   reconverges.  When a zero would break the model (a singular M, or a fitted pair losing its only
+   path) it is fixed at its current estimate instead, and the log says so;
+4. a removal that raises J_ave by more than the allowance is undone, logged as rejected, and the
+   parameter is kept for good; the loop goes on with the next candidate;
+5. stops when every remaining candidate meets CR % ≤ 20 % and I % ≤ 10 % (or has been kept).
+
+Every step is logged in :attr:`FitResult.reduction` (parameter, reason, I %, CR %, J_ave before
+and after).  The book's "no significant rise in J_ave" criterion is not public (§5.5, [U]); the
+allowance defaults to one unit of J_ave per removed parameter, :data:`J_AVE_RISE_MAX`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from ..errors import IdentificationError, ModelError
+from .accuracy import CR_PERCENT_MAX, INSENSITIVITY_PERCENT_MAX
+from .fit import fit_cost_data
+from .results import FitResult, ReductionStep
+
+__all__ = ["J_AVE_RISE_MAX", "reduce_structure"]
+
+J_AVE_RISE_MAX = 1.0
+"""Largest accepted rise of J_ave per removed parameter (sysid-method §5.5 says 'a few units' [U]).
+
+With the Gauss–Newton convention of §5.4, fixing θ_i at 0 raises J (the sum over pairs) by about
+(θ_i/CR_i)² = (100/CR_i%)², so J_ave by that over n_TF.  One unit of J_ave per removal accepts the
+removal of a parameter lying within about sqrt(n_TF) Cramér–Rao bounds of zero (3.5 for 12 pairs);
+'a few units' (3) removed real speed derivatives of the simulated R-50 and biased the angular ones."""
+
+
+def _candidate(
+    fit: FitResult, cr_max: float, insensitivity_max: float, kept: set[str]
+) -> tuple[str, str] | None:
+    acc = fit.accuracy
+    allowed = np.array([n not in kept for n in acc.names])
+    big = np.finfo(float).max
+    ins = np.where(allowed, np.nan_to_num(np.asarray(acc.insensitivity_percent), posinf=big), -1.0)
+    cr = np.where(allowed, np.nan_to_num(np.asarray(acc.cramer_rao_percent), posinf=big), -1.0)
+    if np.any(ins > insensitivity_max):
+        return acc.names[int(np.argmax(ins))], "insensitive"
+    if np.any(cr > cr_max):
+        return acc.names[int(np.argmax(cr))], "correlated"
+    return None
+
+
+def _predicted_start(fit: FitResult, name: str, value: float) -> Any:
+    """Parameters with ``name`` fixed at ``value`` and the others moved to the quadratic-model optimum.
+
+    With ΔJ ≈ Δθᵀ H Δθ and Δθ_p = δ held, the others minimise at Δθ_o = −H_oo⁺ H_op δ: a removed
+    parameter's correlated partners take over its effect before reconvergence starts (without this
+    a partner may have to cross zero, where |T| = 0 is a barrier of the dB cost).
+    """
+    acc = fit.accuracy
+    i = acc.index(name)
+    others = [k for k in range(len(acc.names)) if k != i]
+    delta = value - float(acc.values[i])
+    h = np.asarray(acc.hessian)
+    step = -np.linalg.pinv(h[np.ix_(others, others)], rcond=1e-12) @ h[others, i] * delta
+    lower, upper = fit.parameters.bounds()
+    free = list(fit.parameters.free_names)
+    moved = {}
+    for k, d in zip(others, step, strict=True):
+        n = acc.names[k]
+        j = free.index(n)
+        moved[n] = float(np.clip(acc.values[k] + d, lower[j], upper[j]))
+    return fit.parameters.with_values(**moved, **{name: value}).fix(name)
+
+
+def reduce_structure(
+    fit: FitResult,
+    *,
+    cr_max: float = CR_PERCENT_MAX,
+    insensitivity_max: float = INSENSITIVITY_PERCENT_MAX,
+    j_ave_rise_max: float = J_AVE_RISE_MAX,
+    max_steps: int = 50,
+    progress: Any = None,
+    warn: bool = True,
+) -> FitResult:
+    """Remove insensitive and correlated parameters until the guidelines hold (sysid-method §5.5).
+
+    Parameters
+    ----------
+    fit : FitResult
+        A converged fit of the full structure.
+    cr_max, insensitivity_max : float
+        Guidelines [%] (default 20 and 10).
+    j_ave_rise_max : float
+        Largest accepted rise of J_ave for one removal (default :data:`J_AVE_RISE_MAX`).
+    max_steps : int
+        Upper limit on removals.
+    progress : callable(str), optional
+        Called with one line per step (the CLI prints it on stderr).
+    warn : bool
+        Warn with :class:`~minirotor.errors.AccuracyWarning` if the final fit still fails a guideline.
+
+    Returns
+    -------
+    FitResult
+        The reduced fit, with the log of every step in ``reduction`` (earlier steps of ``fit``
+        included).
+    """
+    log = list(fit.reduction)
+    current = fit
+    elapsed = fit.elapsed
+    options = replace(fit.options, n_starts=1)
+    kept: set[str] = set()  # parameters whose removal was rejected: they stay in the model
+    for _ in range(max_steps):
+        pick = _candidate(current, cr_max, insensitivity_max, kept)
+        if pick is None or len(current.accuracy.names) <= 1:
+            break
+        name, reason = pick
+        acc = current.accuracy
+        i = acc.index(name)
+        partner, rho = acc.max_correlation(name)
+        trial = None
+        # zero from the quadratic-model start, else zero from the current values, else the estimate
+        for start in (
+            _predicted_start(current, name, 0.0),
+            current.parameters.with_values(**{name: 0.0}).fix(name),
+            current.parameters.fix(name),  # at the estimate
+        ):
+            try:
+                trial = fit_cost_data(
+                    current.structure, start, current.data, options=options, responses=current.responses, warn=False
+                )
+                break
+            except (ModelError, IdentificationError):
+                trial = None
+        if trial is None:
+            raise IdentificationError(f"removing {name!r} leaves a model that cannot be fitted")
+        value = trial.parameters.value(name)
+        elapsed += trial.elapsed
+        rise = trial.average_cost - current.average_cost
+        step = ReductionStep(
+            parameter=name,
+            reason=reason,
+            insensitivity_percent=float(acc.insensitivity_percent[i]),
+            cramer_rao_percent=float(acc.cramer_rao_percent[i]),
+            correlated_with=partner if reason == "correlated" else "",
+            correlation=rho if reason == "correlated" else float("nan"),
+            value=value,
+            j_ave_before=current.average_cost,
+            j_ave_after=trial.average_cost,
+            accepted=rise <= j_ave_rise_max,
+        )
+        log.append(step)
+        if progress is not None:
+            progress(f"reduction step {len(log)}: {step.describe()}")
+        if not step.accepted:
+            kept.add(name)
+            continue
+        current = trial
+    result = replace(current, start=fit.start, reduction=tuple(log), elapsed=elapsed)
+    if warn:
+        result.warn_guidelines(stacklevel=2)
+    return result
