@@ -235,6 +235,24 @@ def test_row18_unstable_model_in_simulation():
         model.simulate(time, {"lat": np.zeros_like(time)})
 
 
+def test_row19_a_fit_that_does_not_converge():
+    from minirotor.errors import AccuracyWarning, ConvergenceWarning
+    from minirotor.ident.fit import FitOptions, fit_parameters
+    from minirotor.ident.response import FrequencyResponse
+    from minirotor.model import load_preset
+
+    preset = load_preset("r50-hover")
+    omega = np.logspace(0, 1.5, 60)
+    fr = FrequencyResponse.from_model(preset.model(), omega, outputs=["p", "q"], inputs=["lat", "lon"])
+    start = preset.parameters.with_values(Lb=50.0, Ma=30.0)  # far from the true 166 and 82.6 1/s^2
+    with (
+        pytest.warns(AccuracyWarning),  # the unconverged estimates also fail the CR/I guidelines
+        pytest.warns(ConvergenceWarning, match="least_squares stopped after 3 evaluations"),
+    ):
+        result = fit_parameters(preset.structure, fr, start, options=FitOptions(max_evaluations=3))
+    assert result.parameters.value("Lb") != pytest.approx(166.0, rel=0.01)  # reported, not passed off
+
+
 # ---------------------------------------------------------------------------- frequency layer rows
 def _noise_record(rng, *, constant_input=False, duration=60.0):
     t = np.arange(0, duration, 0.01)
