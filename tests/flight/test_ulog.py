@@ -119,3 +119,25 @@ def test_missing_pyulog_names_the_pip_command(real_data, monkeypatch):
     monkeypatch.setitem(sys.modules, "pyulog", None)
     with pytest.raises(MissingDependencyError, match="pip install pyulog"):
         open_ulog(real_data / "px4_bench_disarmed.ulg")
+
+
+@pytest.mark.realdata
+def test_s250_rate_loop_tracks_its_set_point_through_the_reader_and_frespid(real_data):
+    # gyro and rate set-point come from two topics with their own time stamps (both ~208 Hz); after
+    # resampling, minirotor's FRESPID gives the closed-loop roll-rate response p / p_sp.  Inside the
+    # loop's bandwidth a rate controller tracks its set-point: |H| within 1 dB of 0 dB over 4-12 rad/s
+    # (measured -0.1 to +0.7 dB, gamma^2 >= 0.97), with a phase lag that grows with frequency (delay).
+    from minirotor.ident.frespid import estimate_frequency_responses
+
+    rec = read_ulog(
+        real_data / "px4_s250_quad_flight.ulg",
+        {"p": "sensor_gyro.x", "p_sp": "vehicle_rates_setpoint.roll"},
+        start=20.6,  # after the 33.6 ms dropout at 20.47 s
+    )
+    fr = estimate_frequency_responses(rec, ["p_sp"], ["p"], band=(1.5, 60.0), n_omega=40)
+    inside = (fr.omega >= 4.0) & (fr.omega <= 12.0)
+    h, coherence = (x[inside] for x in fr.pair("p", "p_sp"))
+    assert np.all(coherence >= 0.9)
+    assert np.max(np.abs(20 * np.log10(np.abs(h)))) < 1.0
+    phase = np.unwrap(np.angle(h))
+    assert np.all(phase < 0) and phase[-1] < phase[0]  # a lag, growing with frequency
