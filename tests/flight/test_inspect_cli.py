@@ -57,3 +57,19 @@ def test_inspect_of_a_missing_or_bad_file_exits_2(tmp_path, capsys):
     bad.write_bytes(b"not a log")
     assert main(["inspect", str(bad), "--json"]) == 2
     assert json.loads(capsys.readouterr().out)["error"] == "LogFormatError"
+
+
+@pytest.mark.realdata
+def test_inspect_describes_a_csv_record_through_its_mapping(real_data, tmp_path, capsys):
+    mapping = tmp_path / "x8.toml"
+    mapping.write_text(
+        'header = false\nresample = "linear"\n[columns]\ntime = { column = 0, unit = "s" }\n'
+        'lat = { column = 1, unit = "1" }\np = { column = 2, unit = "deg/s" }\n'
+    )
+    path = real_data / "tradheli_x8_roll_mixer_chirp.csv"
+    assert main(["inspect", str(path), "--mapping", str(mapping), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [m["name"] for m in data["messages"]] == ["lat", "p"]
+    assert data["messages"][1]["count"] == 10649 and data["messages"][1]["units"] == ["rad/s"]
+    assert data["messages"][0]["rate_hz"] == pytest.approx(100.0, rel=1e-3)  # README: 100 Hz, 106.5 s
+    assert data["duration"] == pytest.approx(106.5, abs=0.1)

@@ -7,13 +7,14 @@ import math
 
 FIELDS_WIDTH = 60
 
-HELP = "list the messages, rates, durations and SystemID tests of a PX4 .ulg or ArduPilot .bin log"
+HELP = "list the messages, rates, durations and SystemID tests of a PX4 .ulg or ArduPilot .bin log (or a CSV record)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the verb's options."""
     parser.add_argument("log", help="the flight log (.ulg or .bin)")
     parser.add_argument("--all-fields", action="store_true", help="list every field of every message")
+    parser.add_argument("--mapping", metavar="FILE", default=None, help="TOML column mapping of a CSV record")
 
 
 def _num(value: float, fmt: str) -> str:
@@ -35,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.readers import describe_log
     from ._output import print_json, table
 
-    summary = describe_log(args.log)
+    summary = describe_log(args.log, mapping=args.mapping)
     if args.json:
         print_json(summary.to_dict())
         return 0

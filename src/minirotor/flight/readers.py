@@ -155,9 +155,15 @@ class LogSummary:
         return out
 
 
-def describe_log(path: str | Path) -> LogSummary:
-    """Summarise a ``.ulg`` or ``.bin`` log: messages, rates, durations, gaps, SystemID tests."""
+def describe_log(path: str | Path, *, mapping: ColumnMapping | str | Path | None = None) -> LogSummary:
+    """Summarise a log: messages, rates, durations, gaps, SystemID tests.
+
+    A ``.ulg`` or ``.bin`` log lists its topics or messages; a CSV/Parquet flight record (read through
+    ``mapping`` when given) lists its signals, all at the record's rate.
+    """
     kind = log_format(path)
+    if mapping is not None and kind in ("ulog", "dataflash"):
+        raise TypeError(f"mapping= applies to CSV tables, not to a {kind} log")
     if kind == "ulog":
         from .ulog import open_ulog, topic_table
 
@@ -205,7 +211,24 @@ def describe_log(path: str | Path) -> LogSummary:
             (),
             notes,
         )
-    raise LogFormatError(f"{path}: describe_log reads .ulg and .bin logs; a {kind} table is read by read_log")
+    from .io import read_record
+
+    rec = read_record(path, mapping=mapping)
+    messages = tuple(
+        MessageSummary(
+            name, len(rec), rec.fs, float(rec.time[0]), float(rec.time[-1]), 0, (name,), (rec.units[name],)
+        )
+        for name in rec.names
+    )
+    return LogSummary(
+        str(path),
+        f"flight record ({kind})",
+        float(rec.time[0]),
+        float(rec.time[-1]),
+        messages,
+        (),
+        {"name": rec.name},
+    )
 
 
 def _summary(row: Mapping[str, Any]) -> MessageSummary:
