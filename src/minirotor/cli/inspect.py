@@ -40,9 +40,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary.to_dict())
         return 0
+    origin = " since boot" if summary.format.startswith(("PX4", "ArduPilot")) else ""
     print(
         f"{summary.path}: {summary.format}, {_num(summary.duration, '.3f')} s "
-        f"(t = {_num(summary.start, '.3f')} to {_num(summary.stop, '.3f')} s since boot)"
+        f"(t = {_num(summary.start, '.3f')} to {_num(summary.stop, '.3f')} s{origin})"
     )
     for key, value in summary.info.items():
         if key in ("firmware", "sys_name", "ver_hw", "ver_sw"):
