@@ -257,20 +257,40 @@ def vehicle_names() -> tuple[str, ...]:
     return tuple(sorted(names, key=lambda n: (order.index(n) if n in order else len(order), n)))
 
 
+def _key(name: str) -> str:
+    """Case- and punctuation-insensitive lookup key: ``"CMU R-50"``, ``"cmu-r50"`` -> ``"cmur50"``."""
+    return "".join(ch for ch in name.lower() if ch.isalnum())
+
+
 def load_vehicle(name_or_path: str | Path) -> Vehicle:
-    """Load a shipped vehicle by name (case-insensitive, e.g. ``"cmu r-50"``) or a vehicle file by path."""
+    """Load a shipped vehicle by name or by model-preset name, or a vehicle file by path.
+
+    Names match without regard to case and punctuation (``"cmu r-50"``, ``"MIT-X-Cell"``).  A model
+    preset name (``"r50-hover"``) selects the vehicle linked to that preset whose weight is the preset's
+    physical ``W`` (the airframe that was flight-tested: CMU R-50, MIT X-Cell).
+    """
     p = Path(name_or_path)
     if p.suffix == ".toml" or p.is_file():
         if not p.is_file():
             raise FileNotFoundError(f"vehicle file {str(p)!r} does not exist")
         return Vehicle.from_file(p)
-    wanted = str(name_or_path).strip().lower()
-    for f in sorted(_data_dir().glob("*.toml")):
-        v = Vehicle.from_file(f)
-        if v.name.lower() == wanted or f.stem.lower() == wanted:
+    wanted = _key(str(name_or_path))
+    shipped = [Vehicle.from_file(f) for f in sorted(_data_dir().glob("*.toml"))]
+    stems = [f.stem for f in sorted(_data_dir().glob("*.toml"))]
+    for v, stem in zip(shipped, stems, strict=True):
+        if _key(v.name) == wanted or _key(stem) == wanted:
             return v
+    linked = [v for v in shipped if v.preset and _key(v.preset) == wanted]
+    if len(linked) > 1:
+        from ..model import load_preset
+
+        physical = load_preset(linked[0].preset).physical
+        if "W" in physical:
+            linked = [v for v in linked if abs(v.weight - physical["W"].value) <= 1e-6 * physical["W"].value]
+    if len(linked) == 1:
+        return linked[0]
     raise ValueError(f"unknown vehicle {str(name_or_path)!r}; shipped vehicles: {', '.join(vehicle_names())} "
-                     "(or give the path of a vehicle .toml file)")
+                     "(or a model preset linked to one, or the path of a vehicle .toml file)")
 
 
 # quantity -> Table 4 quantity whose law it follows
