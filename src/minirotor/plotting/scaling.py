@@ -12,6 +12,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
+from ..constants import GRAVITY  # noqa: E402
 from ..scaling.laws import CONSTANT_ROTOR_SPEED, FROUDE, MACH, ScalingLaw  # noqa: E402
 from ..scaling.performance import (  # noqa: E402
     CHARACTERISTICS,
@@ -141,7 +142,7 @@ def design_space_plot(vehicle: Vehicle | str, characteristic: str = "thrust_to_w
 
 
 def turn_radius_plot(thrust_to_weight: dict[str, float], *, speed: np.ndarray | None = None,
-                     gravity: float = 9.81, ax: Axes | None = None) -> Figure:
+                     gravity: float = GRAVITY, ax: Axes | None = None) -> Figure:
     """Minimum level turn radius (Eq. 30) against speed for named thrust margins ``{label: L̄}``.
 
     ``speed`` defaults to 1–20 m/s [m/s]; ``gravity`` [m/s^2].

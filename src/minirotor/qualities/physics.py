@@ -18,6 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
+from ..constants import AIR_DENSITY
 from ._table import render as _render
 from ._values import parameter_values, physical_values
 
@@ -35,8 +36,6 @@ __all__ = [
 
 TEETERING_ROTOR_CONSTANT = 16.0
 """Numerator of Eq. 7, τ = 16/(γ Ω): first-order tip-path-plane lag of an idealised teetering rotor."""
-AIR_DENSITY = 1.225
-"""Sea-level standard air density [kg/m³], the default ρ of Eq. 8."""
 
 
 def _positive(**values: float) -> None:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._typing import FloatArray
+from ..constants import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY
 
 __all__ = [
     "AIR_DENSITY",
@@ -39,14 +40,8 @@ __all__ = [
     "speed_of_sound_bounds",
 ]
 
-AIR_DENSITY = 1.225
-"""Air density ρ [kg/m^3], ISA sea level."""
-GRAVITY = 9.81
-"""Acceleration of gravity g [m/s^2], as the seed uses it (Eqs. 17, 28)."""
 SPEED_OF_SOUND = 332.0
 """Speed of sound [m/s], recovered from seed Table 5's Mach column (see the module notes)."""
-DYNAMIC_VISCOSITY = 1.789e-5
-"""Dynamic viscosity of air μ [Pa s], ISA sea level."""
 
 ArrayLike = float | FloatArray
 
