@@ -1,0 +1,35 @@
+"""``minirotor report NAME|FILE -o DIR``: a self-contained HTML (and Markdown) report of a vehicle model."""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "write a self-contained HTML and Markdown report of a vehicle model (modes, flying qualities, scaling)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("model", help="built-in preset name (r50-hover, xcell-hover) or a preset TOML file")
+    parser.add_argument("--compare", metavar="NAME|FILE",
+                        help="a second vehicle: seed Table 7 layout, N = R_model / R_compare")
+    parser.add_argument("--scale", type=float, metavar="N",
+                        help="also predict the design and model at scale N (R_scaled = R / N; seed Tables 4-6)")
+    parser.add_argument("--law", choices=("mach", "froude"), default="mach",
+                        help="scaling law of --scale (default mach)")
+    parser.add_argument("-o", "--output", metavar="DIR", required=True,
+                        help="directory of index.html, report.md and figures/ (created when missing)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..report.vehicle import vehicle_report, write_vehicle_report
+    from ._output import Progress, print_json
+
+    progress = Progress(args.quiet or args.json)
+    report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law)
+    files = write_vehicle_report(args.output, report)
+    if args.json:
+        print_json({**report.as_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),
+                                                  "figures": [str(p) for p in files["figures"]]}})
+        return 0
+    progress(f"wrote {files['html']} and {files['markdown']} ({len(files['figures'])} figures)")
+    print(files["html"])
+    return 0
