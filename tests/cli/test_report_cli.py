@@ -108,6 +108,7 @@ def _check_table7(rows: list[list[str]]) -> None:
             assert _consistent(shown, value, text), (metric, column, shown, text)
 
 
+@pytest.mark.slow  # draws the report's figures (~8 s once per module)
 def test_report_writes_html_and_markdown_with_seed_table7(compared):
     folder, _ = compared
     md = (folder / "report.md").read_text(encoding="utf-8")
@@ -123,6 +124,7 @@ def test_report_writes_html_and_markdown_with_seed_table7(compared):
     _check_table7(html_rows[0][1:])
 
 
+@pytest.mark.slow  # draws the report's figures (~8 s once per module)
 def test_json_table7_matches_the_seed_to_printed_precision(compared):
     _, data = compared
     roll = data["comparisons"][0]
@@ -139,6 +141,7 @@ def test_json_table7_matches_the_seed_to_printed_precision(compared):
     assert data["vehicle"]["name"] == "r50-hover" and data["compare"]["name"] == "xcell-hover"
 
 
+@pytest.mark.slow  # draws the report's figures (~8 s once per module)
 def test_embedded_pngs_decode_and_the_page_needs_no_other_file(compared):
     folder, data = compared
     page = (folder / "index.html").read_text(encoding="utf-8")
@@ -160,6 +163,7 @@ def test_embedded_pngs_decode_and_the_page_needs_no_other_file(compared):
     assert sorted(links) == sorted(f"figures/{p.name}" for p in files)
 
 
+@pytest.mark.slow  # draws the report's figures (~8 s once per module)
 def test_report_shows_parameters_with_sources_modes_and_bandwidths(compared):
     folder, data = compared
     md = (folder / "report.md").read_text(encoding="utf-8")
@@ -191,6 +195,7 @@ def test_report_shows_parameters_with_sources_modes_and_bandwidths(compared):
     assert "| b | · | · | -tau_f |" in md
 
 
+@pytest.mark.slow  # draws the report's figures (~8 s once per module)
 def test_report_markdown_carries_no_timestamp(compared):
     import datetime
 
@@ -200,6 +205,7 @@ def test_report_markdown_carries_no_timestamp(compared):
     assert today.strftime("%Y-%m-%d") not in md and " UTC" not in md
 
 
+@pytest.mark.slow  # draws four figures (~5 s)
 def test_scaled_report_froude_ratios_follow_table4(tmp_path):
     code, out, err = _run(["report", "xcell-hover", "--scale", "2", "--law", "froude", "-o", str(tmp_path),
                            "--json"])
@@ -217,6 +223,15 @@ def test_scaled_report_froude_ratios_follow_table4(tmp_path):
     assert ch["tip_mach"]["ratio"] == pytest.approx(2.0 ** -0.5, rel=1e-9)  # tip speed ~ N^-1/2
     assert ch["thrust_to_weight_max"]["ratio"] == pytest.approx(1.0, rel=1e-9)  # N^(2k-1), k = 1/2
     assert s["vehicle"]["prototype"] == "MIT X-Cell"  # the preset's airframe (W = 75.6 N)
+    # Froude scaling is exact similarity (g scales to itself): every frequency of the model times sqrt(N),
+    # every time / sqrt(N) (Eq. 19).  Tolerance 1e-4: crossings interpolated on a 600-per-decade grid.
+    proto = {f["output"]: f["ads33"] for f in json.loads(out)["vehicle"]["frequency"]}
+    for f in s["model"]["frequency"]:
+        a, b = proto[f["output"]], f["ads33"]
+        assert b["omega_bw_phase"] / a["omega_bw_phase"] == pytest.approx(2.0 ** 0.5, rel=1e-4), f["output"]
+        if a["omega_180"] is not None:
+            assert b["omega_180"] / a["omega_180"] == pytest.approx(2.0 ** 0.5, rel=1e-4)
+            assert b["phase_delay"] / a["phase_delay"] == pytest.approx(2.0 ** -0.5, rel=1e-3)
     md = (tmp_path / "report.md").read_text(encoding="utf-8")
     assert "## At scale N = 2 (Froude)" in md and "(seed Table 4)" in md and "(seed Tables 5-6" in md
 
@@ -233,6 +248,25 @@ def test_scaling_a_model_without_vehicle_data_scales_the_model_only(tmp_path):
     data = report.as_dict()["scaled"]
     assert data["model"]["parameters"]["Lb"]["value"] == pytest.approx(4.0 * 166.0)  # 1/s^2 ~ N^2 (Mach)
     assert data["model"]["parameters"]["Lb"]["derived"]
+
+
+def test_a_model_without_both_angular_axes_still_gets_its_report(tmp_path):
+    from minirotor.model import Preset, load_preset
+    from minirotor.model.parameters import ParameterSet
+    from minirotor.report.vehicle import vehicle_report
+
+    r50 = load_preset("r50-hover")  # cut down to the roll axis: v p phi b d, input lat
+    structure = r50.structure.reduced(states=["v", "p", "phi", "b", "d"], inputs=["lat"])
+    used = set(structure.parameter_names)
+    roll = Preset("roll-only", "R-50 roll axis", structure,
+                  ParameterSet([q for k, q in r50.parameters.items() if k in used]), r50.physical)
+    report = vehicle_report(roll)
+    v = report.vehicle
+    assert v.qualities is None and "Ac" in v.notes[-1]  # Table 3 needs the pitch bar symbols too
+    assert [(m.output, m.input) for m in v.metrics] == [("p", "lat")] and math.isnan(v.heave_sensitivity)
+    assert v.physics.row("Lb").predicted == pytest.approx((471.0 + 680.0 * 0.57) / 5.98)  # Eq. 6, Table 2
+    with pytest.raises(ValueError, match="needs the flying qualities of both models"):
+        vehicle_report(roll, compare="xcell-hover")
 
 
 def test_unknown_model_exits_2_with_a_clear_message(tmp_path):

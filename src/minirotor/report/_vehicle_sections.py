@@ -142,6 +142,14 @@ def _bandwidth_table(a: Any) -> Table:
                  tuple(rows), title="Rate sensitivity, bandwidth and phase delay", notes=tuple(notes))
 
 
+def _qualities_blocks(a: Any) -> tuple[Any, ...]:
+    blocks: list[Any] = [] if a.qualities is None else [_qualities_table(a.qualities)]
+    if a.metrics or math.isfinite(a.heave_sensitivity):
+        blocks.append(_bandwidth_table(a))
+    blocks += [Paragraph(n, note=True) for n in a.notes]
+    return tuple(blocks)
+
+
 def _physics_table(pc: Any) -> Table | Paragraph:
     if not pc.rows:
         return Paragraph("No physical predictions: " + "; ".join(pc.notes), note=True)
@@ -157,15 +165,18 @@ def _physics_table(pc: Any) -> Table | Paragraph:
 def _response_figures(a: Any, slug: str, *, quasi_steady: bool = True, rates: bool = True) -> list[Figure]:
     """Figs. 8-9 style (full against quasi-steady) and Figs. 5-6 style (rate responses with markers)."""
     from ..plotting.qualities import quasi_steady_plot, rate_responses_plot
-    from ..qualities import quasi_steady_model, residualize
+    from ..qualities import DEFAULT_FAST_STATES, quasi_steady_model, residualize
 
     model, pairs = a.model, a.pairs
     out = []
-    if quasi_steady:
-        residual = residualize(model, name="residualised a,b,c,d")
+    fast = [x for x in DEFAULT_FAST_STATES if x in model.states]  # the rotor and bar states it has
+    if quasi_steady and fast and len(fast) < len(model.states):
+        residual = residualize(model, fast, name=f"residualised {','.join(fast)}")
         angular = [p for p in pairs if p in (("p", "lat"), ("q", "lon"))]
         if angular:
-            reduced = [residual, quasi_steady_model(a.preset, name="Eq. 12 quasi-steady")]
+            reduced = [residual]
+            if a.qualities is not None:  # Eq. 12 needs the Table 3 symbols of both axes
+                reduced.append(quasi_steady_model(a.preset, name="Eq. 12 quasi-steady"))
             out.append(_figure(quasi_steady_plot(model, reduced, pairs=angular),
                                f"{slug}-quasi-steady-roll-pitch.png",
                                "Full-order model against the residualised model (rotor and bar at steady state, "
@@ -228,7 +239,7 @@ def _vehicle_sections(a: Any, *, heading: str, slug: str, matrices: bool = True,
                    _numeric("B = M⁻¹G [SI per full deflection]", m.B, m.states, m.inputs)]
         out.append(Section("System matrices (seed Fig. 4)", tuple(blocks), level=3))
     out.append(Section("On-axis frequency responses", tuple(_response_figures(a, slug, rates=rates)), level=3))
-    out.append(Section("Flying qualities", (_qualities_table(a.qualities), _bandwidth_table(a)), level=3))
+    out.append(Section("Flying qualities", _qualities_blocks(a), level=3))
     out.append(Section("Physical predictions against the model", (_physics_table(a.physics),), level=3))
     return out
 
@@ -272,8 +283,7 @@ def _scaled_sections(s: Any) -> list[Section]:
     a = s.analysis
     out = [Section(f"At scale N = {n:g} ({name})", tuple(blocks), anchor="scaled"),
            Section("Modes of the scaled model", (_modes_table(a.model),), level=3),
-           Section("Flying qualities of the scaled model", (_qualities_table(a.qualities), _bandwidth_table(a)),
-                   level=3),
+           Section("Flying qualities of the scaled model", _qualities_blocks(a), level=3),
            Section("Rate responses of the scaled model",
                    tuple(_response_figures(a, _slug(a.preset.name), quasi_steady=False)), level=3)]
     return out

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..errors import ParameterError
 from ..model import LinearModel, Preset, load_preset
 from ..qualities import (
     FlyingQualities,
@@ -52,22 +53,26 @@ class VehicleAnalysis:
     ----------
     preset : Preset
     model : LinearModel
-    qualities : FlyingQualities
-        Table 3 with and without the stabilizer bar.
+    qualities : FlyingQualities or None
+        Table 3 with and without the stabilizer bar; None when the parameters lack a roll or pitch
+        symbol of Eqs. 13–16 (``notes`` says which).
     metrics : tuple of FrequencyMetrics
         One per :data:`RATE_PAIRS` present in the model.
     heave_sensitivity : float
         |a_z/δ_col| at 1 rad/s [m/s² per full deflection]; NaN without the pair.
     physics : PhysicsComparison
         Identified against predicted derivatives (Table 1's parentheses).
+    notes : tuple of str
+        What could not be computed for this model, and why.
     """
 
     preset: Preset
     model: LinearModel
-    qualities: FlyingQualities
+    qualities: FlyingQualities | None
     metrics: tuple[FrequencyMetrics, ...]
     heave_sensitivity: float
     physics: PhysicsComparison
+    notes: tuple[str, ...] = ()
 
     @property
     def pairs(self) -> tuple[tuple[str, str], ...]:
@@ -91,10 +96,11 @@ class VehicleAnalysis:
                       for md in m.modes()],
             "entries": [str(e) for e in p.structure.entries],
             "A": m.A, "B": m.B,
-            "qualities": self.qualities.as_dict(),
+            "qualities": None if self.qualities is None else self.qualities.as_dict(),
             "frequency": [fm.as_dict() for fm in self.metrics],
             "heave_sensitivity_m_s2": self.heave_sensitivity,
             "physics": self.physics.as_dict(),
+            "analysis_notes": list(self.notes),
         }
 
 
@@ -230,14 +236,25 @@ def analyse_vehicle(preset: Preset, *, model: LinearModel | None = None, name: s
     """
     model = preset.model() if model is None else model
     name = name or preset.name
-    metrics = tuple(frequency_metrics(model, o, i) for o, i in RATE_PAIRS
-                    if o in model.outputs and i in model.inputs)
+    notes = []
+    metrics = []
+    for o, i in RATE_PAIRS:
+        if o in model.outputs and i in model.inputs:
+            try:
+                metrics.append(frequency_metrics(model, o, i))
+            except ValueError as exc:  # e.g. a response of negative sense, or no -135 deg crossing
+                notes.append(f"{o}/{i}: no bandwidth ({exc})")
     heave = math.nan
     if HEAVE_PAIR[0] in model.outputs and HEAVE_PAIR[1] in model.inputs:
         H = model.frequency_response(DEFAULT_OMEGA, [HEAVE_PAIR[0]], [HEAVE_PAIR[1]])[0, 0]
         heave = rate_sensitivity(DEFAULT_OMEGA, H)
-    return VehicleAnalysis(preset, model, flying_qualities(preset, name=name), metrics, heave,
-                           physical_predictions(preset, name=name))
+    try:
+        qualities = flying_qualities(preset, name=name)
+    except ParameterError as exc:  # a model without both angular axes of Eqs. 13-16
+        qualities = None
+        notes.append(f"no angular flying qualities (Table 3): {exc}")
+    return VehicleAnalysis(preset, model, qualities, tuple(metrics), heave,
+                           physical_predictions(preset, name=name), tuple(notes))
 
 
 def _scale_factor(reference: Preset, model: Preset) -> float:
@@ -269,8 +286,8 @@ def _scaled(preset: Preset, law_name: str, scale: float, prototype: VehicleAnaly
     scaled_preset = Preset(name, f"{preset.title or preset.name} at N = {scale:g} ({lw.title or lw.name})",
                            preset.structure, params.parameters, {}, notes)
     analysis = analyse_vehicle(scaled_preset)
-    comparisons = tuple(compare_qualities(prototype.qualities, analysis.qualities, scale_factor=scale, axis=a)
-                        for a in _AXES)
+    comparisons = () if prototype.qualities is None or analysis.qualities is None else tuple(
+        compare_qualities(prototype.qualities, analysis.qualities, scale_factor=scale, axis=a) for a in _AXES)
     return ScaledAnalysis(lw, float(scale), params, sv, analysis, comparisons)
 
 
@@ -309,6 +326,9 @@ def vehicle_report(model: str | Path | Preset, *, compare: str | Path | Preset |
     other = comparisons = None
     if len(presets) == 2:
         other = analyse_vehicle(presets[1])
+        for a in (vehicle, other):
+            if a.qualities is None:
+                raise ParameterError(f"--compare needs the flying qualities of both models; {a.notes[-1]}")
         n = _scale_factor(presets[0], presets[1])
         comparisons = tuple(compare_qualities(vehicle.qualities, other.qualities, scale_factor=n, axis=a)
                             for a in _AXES)
