@@ -203,16 +203,15 @@ def _preset_dict():
 
 
 def test_row16_model_file_with_unknown_parameter(tmp_path):
-    import tomli_w
-
-    from minirotor.model import Preset
+    from minirotor.model import Preset, load_preset
 
     data = _preset_dict()
     data["parameters"]["Lzz"] = {"value": 1.0}
     with pytest.raises(ParameterError, match=r"unknown parameters \['Lzz'\]"):
         Preset.from_dict(data)
     path = tmp_path / "bad.toml"
-    path.write_bytes(tomli_w.dumps(data).encode())
+    text = load_preset("r50-hover").to_toml().replace("[physical]", 'Lzz = { value = 1.0 }\n\n[physical]')
+    path.write_text(text)
     assert _cli_fails("model", str(path))
 
 
