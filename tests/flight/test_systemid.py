@@ -54,7 +54,7 @@ def test_chirp_frequency_is_the_derivative_of_its_phase():
 
 
 def test_chirp_rejects_impossible_settings():
-    with pytest.raises(ValueError, match="t_record > t_const_freq"):
+    with pytest.raises(ValueError, match="const_freq < record"):
         ardupilot_chirp(np.zeros(3), **{**CHIRP, "t_const_freq": 30.0})
 
 

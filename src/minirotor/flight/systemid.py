@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import RecordError
+from ..model import manoeuvres
 from ..units import to_si
 from .dataflash import DataFlashLog, open_dataflash
 from .record import FlightRecord
@@ -125,16 +126,10 @@ def ardupilot_chirp(
     t_fade_out: float,
     t_const_freq: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """ArduPilot's SystemID chirp (``AP_Math/chirp.cpp``, ``ModeSystemId::waveform``), vectorised.
+    """The chirp of a SystemID test from its ``SIDS`` settings, as ``SIDD`` logs it (``Targ`` and ``F``).
 
-    With w_min = 2 pi f_start, w_max = 2 pi f_stop, B = ln(w_max / w_min) and a raised-cosine window
-    over the fade-in and fade-out:
-
-    * ``0 < t <= t_const``: ``window * A * sin(w_min t - w_min t_const)`` at w_min;
-    * ``t_const < t <= t_record``:
-      ``window * A * sin(w_min (t_record - t_const) / B * (exp(B (t - t_const) / (t_record - t_const)) - 1))``
-      at w = w_min exp(B (t - t_const) / (t_record - t_const)) (an exponential sweep);
-    * zero outside ``(0, t_record]``.
+    The formula is :func:`minirotor.model.manoeuvres.ardupilot_chirp` (``AP_Math/chirp.cpp``); this
+    form takes the settings under their ``SIDS`` names and also returns the frequency.
 
     Parameters
     ----------
@@ -152,41 +147,9 @@ def ardupilot_chirp(
     (waveform, omega)
         The waveform sample and its instantaneous frequency [rad/s].
     """
-    t = np.asarray(time, dtype=float)
-    if not (
-        f_start_hz > 0 and f_stop_hz > 0 and t_record > t_const_freq >= 0 and t_fade_in >= 0 <= t_fade_out
-    ):
-        raise ValueError(
-            f"chirp settings {f_start_hz=} Hz, {f_stop_hz=} Hz, {t_record=} s, {t_const_freq=} s, "
-            f"{t_fade_in=} s, {t_fade_out=} s: need positive frequencies and t_record > t_const_freq >= 0"
-        )
-    w_min = 2 * np.pi * f_start_hz
-    w_max = 2 * np.pi * f_stop_hz
-    b = np.log(w_max / w_min)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        fade_in = 0.5 - 0.5 * np.cos(np.pi * t / t_fade_in) if t_fade_in > 0 else np.ones_like(t)
-        fade_out = (
-            0.5 - 0.5 * np.cos(np.pi * (t - (t_record - t_fade_out)) / t_fade_out + np.pi)
-            if t_fade_out > 0
-            else np.ones_like(t)
-        )
-    window = np.select(
-        [t <= 0, t <= t_fade_in, t <= t_record - t_fade_out, t <= t_record],
-        [0.0, fade_in, 1.0, fade_out],
-        0.0,
-    )
-    span = t_record - t_const_freq
-    phase = (t - t_const_freq) / span
-    if np.isclose(w_min, w_max):
-        sweep = np.sin(w_min * t)
-        omega_sweep = np.full_like(t, w_min)
-    else:
-        sweep = np.sin(w_min * span / b * (np.exp(b * phase) - 1.0))
-        omega_sweep = w_min * np.exp(b * phase)
-    dwell = np.sin(w_min * t - w_min * t_const_freq)
-    out = np.select([t <= 0, t <= t_const_freq, t <= t_record], [0.0, dwell, sweep], 0.0) * window * magnitude
-    omega = np.select([t <= 0, t <= t_const_freq, t <= t_record], [w_min, w_min, omega_sweep], w_max)
-    return out, omega
+    band = dict(f_start_hz=f_start_hz, f_stop_hz=f_stop_hz, record=t_record, const_freq=t_const_freq)
+    waveform = manoeuvres.ardupilot_chirp(time, magnitude=magnitude, fade_in=t_fade_in, fade_out=t_fade_out, **band)
+    return waveform, manoeuvres.ardupilot_chirp_frequency(time, **band)
 
 
 def _as_log(path: str | Path | DataFlashLog) -> DataFlashLog:

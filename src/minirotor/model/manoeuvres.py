@@ -21,6 +21,7 @@ __all__ = [
     "frequency_sweep",
     "sweep_frequency",
     "ardupilot_chirp",
+    "ardupilot_chirp_frequency",
     "TISCHLER_C1",
     "TISCHLER_C2",
 ]
@@ -140,6 +141,15 @@ def frequency_sweep(
     return np.where(inside, amplitude * np.sin(theta), 0.0)
 
 
+def _chirp_settings(f_start_hz: float, f_stop_hz: float, record: float, const_freq: float) -> None:
+    _positive(f_start_hz=f_start_hz, f_stop_hz=f_stop_hz, record=record)
+    if not 0 <= const_freq < record:
+        raise ModelError(
+            f"chirp const_freq={const_freq!r} s, record={record!r} s: need 0 <= const_freq < record "
+            "(SID_T_CONST shorter than SID_T_REC)"
+        )
+
+
 def ardupilot_chirp(
     time: FloatArray,
     *,
@@ -156,10 +166,13 @@ def ardupilot_chirp(
     ``time`` is measured from the start of the manoeuvre [s].  Window: raised-cosine fade-in over
     ``fade_in`` and fade-out over ``fade_out``; constant frequency ω_min for ``const_freq`` seconds
     (output ``sin(ω_min t − ω_min t_c)``), then ``sin((ω_min (T − t_c)/B)(e^{B(t − t_c)/(T − t_c)} − 1))``
-    with B = ln(ω_max/ω_min).  Parameter names follow ArduPilot's ``SID_*`` options (Hz, s).
+    with B = ln(ω_max/ω_min).  Parameter names follow ArduPilot's ``SID_*`` options (Hz, s); the
+    instantaneous frequency is :func:`ardupilot_chirp_frequency`.
     """
     t = _time(time)
-    _positive(f_start_hz=f_start_hz, f_stop_hz=f_stop_hz, record=record)
+    _chirp_settings(f_start_hz, f_stop_hz, record, const_freq)
+    if not (math.isfinite(fade_in) and fade_in >= 0 and math.isfinite(fade_out) and fade_out >= 0):
+        raise ModelError(f"chirp fade_in={fade_in!r} s, fade_out={fade_out!r} s must be >= 0")
     w_min, w_max = 2 * math.pi * f_start_hz, 2 * math.pi * f_stop_hz
     window = np.zeros_like(t)
     if fade_in > 0:
@@ -180,3 +193,22 @@ def ardupilot_chirp(
         span = record - const_freq
         out[swept] = np.sin((w_min * span / b) * np.expm1(b * (t[swept] - const_freq) / span))
     return window * magnitude * out
+
+
+def ardupilot_chirp_frequency(
+    time: FloatArray, *, f_start_hz: float, f_stop_hz: float, record: float, const_freq: float
+) -> FloatArray:
+    """Instantaneous frequency [rad/s] of :func:`ardupilot_chirp` (``Chirp::get_frequency_rads``).
+
+    ω_min up to ``const_freq``, then ω_min e^{B(t − t_c)/(T − t_c)} up to ``record``, ω_max after it
+    (B = ln(ω_max/ω_min)); ArduCopter logs it in ``SIDD.F`` [Hz].
+    """
+    t = _time(time)
+    _chirp_settings(f_start_hz, f_stop_hz, record, const_freq)
+    w_min, w_max = 2 * math.pi * f_start_hz, 2 * math.pi * f_stop_hz
+    omega = np.full_like(t, w_min)
+    swept = (t > const_freq) & (t <= record)
+    if not math.isclose(w_min, w_max):
+        omega[swept] = w_min * np.exp(math.log(w_max / w_min) * (t[swept] - const_freq) / (record - const_freq))
+    omega[t > record] = w_max
+    return omega
