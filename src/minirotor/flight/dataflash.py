@@ -26,20 +26,24 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
 from ..errors import LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import FlightRecord
-from .resample import GAP_FACTOR, OnGap, RawSignal, find_gaps, native_rate, resample
+from .resample import find_gaps, native_rate
+
+if TYPE_CHECKING:
+    from .readers import Resampling
 
 __all__ = [
     "MessageFormat",
     "DataFlashLog",
     "open_dataflash",
     "read_dataflash",
+    "has_field",
     "DEFAULT_SIGNALS",
     "LEGACY_UNITS",
     "AP_UNITS",
@@ -191,6 +195,20 @@ class DataFlashLog:
     def message_names(self) -> tuple[str, ...]:
         """Names of the message types that occur in the log, in type-id order."""
         return tuple(n for n in self.formats if self.offsets.get(n) is not None and self.offsets[n].size)
+
+    @property
+    def contents(self) -> tuple[str, ...]:
+        """The message types of the log (:attr:`message_names`)."""
+        return self.message_names
+
+    def record_metadata(self) -> dict[str, Any]:
+        """What a FlightRecord read from this log says about its origin (and its damage)."""
+        meta: dict[str, Any] = {"format": "ArduPilot DataFlash", "time_origin": "seconds since boot"}
+        if self.truncated_bytes:
+            meta["truncated_bytes"] = self.truncated_bytes
+        if self.parser_notes:
+            meta["parser_notes"] = list(self.parser_notes)
+        return meta
 
     def count(self, name: str) -> int:
         """Number of complete messages of a type."""
@@ -460,11 +478,7 @@ def read_dataflash(
     signals: Mapping[str, str] | None = None,
     *,
     units: Mapping[str, str] | None = None,
-    fs: float | None = None,
-    start: float | None = None,
-    stop: float | None = None,
-    on_gap: OnGap = "warn",
-    gap_factor: float = GAP_FACTOR,
+    **resampling: Unpack[Resampling],
 ) -> FlightRecord:
     """Read an ArduPilot DataFlash log into a FlightRecord in SI on a uniform time base.
 
@@ -477,9 +491,9 @@ def read_dataflash(
         :data:`DEFAULT_SIGNALS` whose field is in the log.
     units : Mapping[str, str], optional
         Field spec -> unit, for fields whose unit the log does not give.
-    fs, start, stop, on_gap, gap_factor
-        Passed to :func:`minirotor.flight.resample.resample`: base rate [Hz] (default the slowest
-        signal's), time window [s] (seconds since boot), and the gap policy.
+    **resampling
+        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.readers.Resampling`):
+        base rate [Hz], time window [s since boot], gap policy.
 
     Returns
     -------
@@ -494,50 +508,16 @@ def read_dataflash(
     RecordError
         A requested field is missing or has no convertible unit, or its time stamps are bad.
     """
+    from .readers import read_signals
+
     log = path if isinstance(path, DataFlashLog) else open_dataflash(path)
-    units = dict(units or {})
-    if signals is None:
-        chosen: dict[str, str] = {}
-        for name, candidates in DEFAULT_SIGNALS.items():
-            for spec in candidates:
-                msg, _, col = parse_field_spec(spec)
-                if log.count(msg) >= 2 and col in log.formats[msg].columns:
-                    chosen[name] = spec
-                    break
-        if not chosen:
-            raise RecordError(
-                f"{log.path}: none of the default signals "
-                f"({', '.join(c[0] for c in DEFAULT_SIGNALS.values())}) is in the log; name the fields "
-                f"with signals={{...}}; messages: {', '.join(log.message_names)}"
-            )
-    else:
-        chosen = dict(signals)
-        if not chosen:
-            raise RecordError("signals is empty; name at least one field")
-    raw: list[RawSignal] = []
-    for name, spec in chosen.items():
-        t, values, si, notes = log.field(spec, unit=units.get(spec))
-        raw.append(RawSignal(name, t, values, si, spec, notes))
-    meta = {
-        "source": log.path,
-        "format": "ArduPilot DataFlash",
-        "time_origin": "seconds since boot",
-        "signals": dict(chosen),
-    }
-    if log.truncated_bytes:
-        meta["truncated_bytes"] = log.truncated_bytes
-    if log.parser_notes:
-        meta["parser_notes"] = list(log.parser_notes)
-    return resample(
-        raw,
-        fs=fs,
-        start=start,
-        stop=stop,
-        on_gap=on_gap,
-        gap_factor=gap_factor,
-        metadata=meta,
-        name=Path(log.path).stem,
-    )
+    return read_signals(log, signals, DEFAULT_SIGNALS, lambda spec: has_field(log, spec), units=units, **resampling)
+
+
+def has_field(log: DataFlashLog, spec: str) -> bool:
+    """Whether ``"MSG.Field"`` is in the log with at least two messages."""
+    msg, _, column = parse_field_spec(spec)
+    return log.count(msg) >= 2 and column in log.formats[msg].columns
 
 
 def message_table(log: DataFlashLog) -> list[dict[str, Any]]:

@@ -1,4 +1,4 @@
-"""One entry point for every log format: :func:`read_log` and :func:`describe_log`.
+"""One entry point for every log format: :func:`read_log`, :func:`read_flight_records`, :func:`describe_log`.
 
 The format is chosen by the file suffix: ``.ulg`` PX4 ULog (:mod:`minirotor.flight.ulog`), ``.bin``
 ArduPilot DataFlash (:mod:`minirotor.flight.dataflash`), ``.csv`` and ``.parquet`` tidy tables
@@ -7,21 +7,36 @@ ArduPilot DataFlash (:mod:`minirotor.flight.dataflash`), ``.csv`` and ``.parquet
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Literal, TypedDict
 
 import numpy as np
 
-from ..errors import LogFormatError
-from .record import FlightRecord
-from .resample import GAP_FACTOR, OnGap
+from ..errors import LogFormatError, RecordError
+from .record import INPUT_NAMES, FlightRecord
+from .resample import OnGap, RawSignal, resample
 
 if TYPE_CHECKING:
     from .io import ColumnMapping
 
-__all__ = ["read_log", "describe_log", "log_format", "LogSummary", "MessageSummary", "SUFFIXES"]
+__all__ = [
+    "read_log",
+    "read_flight_records",
+    "select_records",
+    "describe_log",
+    "log_format",
+    "read_fields",
+    "read_signals",
+    "default_fields",
+    "LogSummary",
+    "MessageSummary",
+    "SUFFIXES",
+    "SERVO_FUNCTIONS",
+    "Resampling",
+]
 
 LogFormat = Literal["ulog", "dataflash", "csv", "parquet"]
 SUFFIXES: Mapping[str, LogFormat] = {
@@ -29,8 +44,23 @@ SUFFIXES: Mapping[str, LogFormat] = {
     ".bin": "dataflash",
     ".csv": "csv",
     ".parquet": "parquet",
+    ".pq": "parquet",
 }
 """File suffix -> log format."""
+
+
+class Resampling(TypedDict, total=False):
+    """Keyword options of the autopilot-log readers, passed to :func:`minirotor.flight.resample.resample`.
+
+    ``fs`` base rate [Hz] (default the slowest signal's); ``start``, ``stop`` time window [s since
+    boot]; ``on_gap`` ``"warn"`` or ``"error"`` and ``gap_factor`` the gap policy.
+    """
+
+    fs: float | None
+    start: float | None
+    stop: float | None
+    on_gap: OnGap
+    gap_factor: float
 
 
 def log_format(path: str | Path) -> LogFormat:
@@ -54,13 +84,8 @@ def read_log(
     path: str | Path,
     signals: Mapping[str, str] | None = None,
     *,
-    units: Mapping[str, str] | None = None,
-    fs: float | None = None,
-    start: float | None = None,
-    stop: float | None = None,
-    on_gap: OnGap = "warn",
-    gap_factor: float = GAP_FACTOR,
     mapping: ColumnMapping | str | Path | None = None,
+    **options: Any,
 ) -> FlightRecord:
     """Read any supported log into a FlightRecord in SI on a uniform time base.
 
@@ -71,12 +96,11 @@ def read_log(
     signals : Mapping[str, str], optional
         Autopilot logs: record name -> field (``"IMU.GyrX"``, ``"sensor_combined.gyro_rad[0]"``);
         default the canonical signals the log holds.
-    units : Mapping[str, str], optional
-        Autopilot logs: field -> unit, for fields whose unit the log does not give.
-    fs, start, stop, on_gap, gap_factor
-        Autopilot logs: resampling (:func:`minirotor.flight.resample.resample`).
     mapping : ColumnMapping or path of a TOML mapping, optional
         CSV tables: the column layout (:class:`minirotor.flight.io.ColumnMapping`).
+    **options
+        Autopilot logs: ``units``, ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` of
+        :func:`minirotor.flight.ulog.read_ulog` / :func:`minirotor.flight.dataflash.read_dataflash`.
 
     Raises
     ------
@@ -86,26 +110,227 @@ def read_log(
         An option that does not apply to the file's format (never ignored silently).
     """
     kind = log_format(path)
-    if kind in ("ulog", "dataflash"):
-        if mapping is not None:
-            raise TypeError(f"mapping= applies to CSV tables, not to a {kind} log; name fields with signals=")
-        common = dict(units=units, fs=fs, start=start, stop=stop, on_gap=on_gap, gap_factor=gap_factor)
-        if kind == "ulog":
-            from .ulog import read_ulog
+    if kind == "ulog":
+        _no_mapping(kind, mapping)
+        from .ulog import read_ulog
 
-            return read_ulog(path, signals, **common)
+        return read_ulog(path, signals, **options)
+    if kind == "dataflash":
+        _no_mapping(kind, mapping)
         from .dataflash import read_dataflash
 
-        return read_dataflash(path, signals, **common)
-    given = {"signals": signals, "units": units, "fs": fs, "start": start, "stop": stop}
-    misplaced = sorted(k for k, v in given.items() if v is not None)
-    if on_gap != "warn" or gap_factor != GAP_FACTOR:
-        misplaced.append("on_gap/gap_factor")
-    if misplaced:
-        raise TypeError(f"options {misplaced} apply to autopilot logs (.ulg, .bin), not to a {kind} table")
+        return read_dataflash(path, signals, **options)
+    _no_log_options(kind, signals, options)
     from .io import read_record
 
     return read_record(path, mapping=mapping)
+
+
+def _no_mapping(kind: str, mapping: object) -> None:
+    if mapping is not None:
+        raise TypeError(f"mapping= applies to CSV tables, not to a {kind} log; name fields with signals=")
+
+
+def _no_log_options(kind: str, signals: object, options: Mapping[str, Any]) -> None:
+    given = {"signals": signals, **options}
+    misplaced = sorted(k for k, v in given.items() if v is not None)
+    if misplaced:
+        raise TypeError(f"options {misplaced} apply to autopilot logs (.ulg, .bin), not to a {kind} table")
+
+
+def default_fields(defaults: Mapping[str, Sequence[str]], present: Callable[[str], bool]) -> dict[str, str]:
+    """Record name -> the first candidate field of ``defaults`` for which ``present(spec)`` holds."""
+    chosen: dict[str, str] = {}
+    for name, candidates in defaults.items():
+        spec = next((c for c in candidates if present(c)), None)
+        if spec is not None:
+            chosen[name] = spec
+    return chosen
+
+
+def read_fields(
+    log: Any,
+    chosen: Mapping[str, str],
+    *,
+    units: Mapping[str, str] | None = None,
+    **resampling: Any,
+) -> FlightRecord:
+    """Read the fields ``chosen`` (record name -> field spec) of an opened log and resample them.
+
+    ``log`` is a :class:`~minirotor.flight.ulog.ULogFile` or :class:`~minirotor.flight.dataflash.DataFlashLog`
+    (anything with ``path``, ``field(spec, unit=)`` and ``record_metadata()``); ``units`` maps field
+    specs to units the log does not give; ``resampling`` (``fs``, ``start``, ``stop``, ``on_gap``,
+    ``gap_factor``) goes to :func:`minirotor.flight.resample.resample`.  The record is named after
+    the file and its metadata holds the log's and the chosen fields under ``"signals"``.
+    """
+    if not chosen:
+        raise RecordError("signals is empty; name at least one field")
+    units = units or {}
+    raw = []
+    for signal, spec in chosen.items():
+        t, values, si, notes = log.field(spec, unit=units.get(spec))
+        raw.append(RawSignal(signal, t, values, si, spec, notes))
+    meta = {"source": log.path, **log.record_metadata(), "signals": dict(chosen)}
+    return resample(raw, metadata=meta, name=Path(log.path).stem, **resampling)
+
+
+def read_signals(
+    log: Any,
+    signals: Mapping[str, str] | None,
+    defaults: Mapping[str, Sequence[str]],
+    present: Callable[[str], bool],
+    **options: Any,
+) -> FlightRecord:
+    """:func:`read_fields` of ``signals``, or by default of the ``defaults`` for which ``present`` holds.
+
+    Raises
+    ------
+    RecordError
+        With ``signals`` None, when none of the defaults is in the log: names what it holds.
+    """
+    chosen = default_fields(defaults, present) if signals is None else dict(signals)
+    if signals is None and not chosen:
+        raise RecordError(
+            f"{log.path}: none of the default signals ({', '.join(c[0] for c in defaults.values())}) is in "
+            f"the log; name the fields with signals={{...}}; it holds {', '.join(log.contents)}"
+        )
+    return read_fields(log, chosen, **options)
+
+
+def read_flight_records(
+    path: str | Path,
+    *,
+    mapping: ColumnMapping | str | Path | None = None,
+    signals: Mapping[str, str] | None = None,
+    **options: Any,
+) -> list[FlightRecord]:
+    """The flight records of a file, ready for a frequency-response or identification run.
+
+    * ArduPilot ``.bin`` with SystemID tests: one record per test (:func:`minirotor.flight.systemid.read_sysid`),
+      the input named by the test's axis (roll ``lat``, pitch ``lon``, yaw ``ped``, throttle ``col``)
+      from ``RATE.ROut/POut/YOut/AOut``, the response ``p``/``q``/``r``/``az`` from ``SIDD``, in SI.
+    * ArduPilot ``.bin`` without SystemID: one record of the canonical signals the log holds
+      (:data:`minirotor.flight.dataflash.DEFAULT_SIGNALS`); the inputs from ``RATE.ROut/POut/YOut``
+      (the mixer inputs) or, without ``RATE``, from the ``RCOU`` channels whose ``SERVOn_FUNCTION`` is
+      aileron (4), elevator (19) or rudder (21), as fractions of full deflection with the trim removed
+      (:func:`minirotor.flight.normalise.normalise_inputs`, mapping in ``metadata["input_normalisation"]``).
+    * PX4 ``.ulg``: one record of the canonical signals the log holds
+      (:data:`minirotor.flight.ulog.DEFAULT_SIGNALS`); the inputs from ``actuator_controls_0`` or
+      ``vehicle_torque_setpoint`` (normalised -1..1), when logged.
+    * ``.csv``, ``.parquet``, ``.pq``: the one record of :func:`minirotor.flight.io.read_record`.
+
+    Any other suffix is refused (:class:`~minirotor.errors.LogFormatError` naming it), so a file is
+    never read in a format it was not written in.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    mapping : ColumnMapping or path of a TOML mapping, optional
+        CSV tables only: the column layout.
+    signals : Mapping[str, str], optional
+        Autopilot logs only: record name -> field spec, added to (and replacing) the defaults, in
+        every record of the file (``{"lat": "RCOU.C1"}``, ``{"lat": "actuator_controls_0.control[0]"}``).
+    **options
+        Autopilot logs only: ``units``, ``fs``, ``on_gap`` (and, without SystemID tests, ``start``,
+        ``stop``, ``gap_factor``), as for :func:`read_log`.
+
+    Returns
+    -------
+    list[FlightRecord]
+        At least one record; ``metadata["input_source"]`` says where the inputs came from.
+    """
+    kind = log_format(path)
+    if kind in ("csv", "parquet"):
+        _no_log_options(kind, signals, options)
+        from .io import read_record
+
+        return [read_record(path, mapping=mapping)]
+    _no_mapping(kind, mapping)
+    if kind == "ulog":
+        from .ulog import DEFAULT_SIGNALS, has_field, open_ulog
+
+        log = open_ulog(path)
+        chosen = {**default_fields(DEFAULT_SIGNALS, lambda spec: has_field(log, spec)), **dict(signals or {})}
+        record = read_signals(log, chosen or None, DEFAULT_SIGNALS, lambda spec: False, **options)
+        return [_with_input_source(record, chosen, signals)]
+    from .dataflash import open_dataflash
+    from .systemid import find_segments, read_sysid
+
+    log = open_dataflash(path)
+    if find_segments(log):
+        records = read_sysid(log, extra=signals, **options)
+        return [r.with_metadata(input_source=f"SystemID test: {r.metadata['signals']}") for r in records]
+    return [_dataflash_record(log, signals, options)]
+
+
+SERVO_FUNCTIONS: Mapping[int, str] = MappingProxyType({4: "lat", 19: "lon", 21: "ped"})
+"""ArduPilot ``SERVOn_FUNCTION`` -> canonical input: aileron, elevator, rudder."""
+
+
+def _dataflash_record(log: Any, signals: Mapping[str, str] | None, options: Mapping[str, Any]) -> FlightRecord:
+    from .dataflash import DEFAULT_SIGNALS, has_field
+    from .normalise import normalise_inputs, servo_mapping
+
+    chosen = default_fields(DEFAULT_SIGNALS, lambda spec: has_field(log, spec))
+    servos: dict[str, int] = {}
+    if not any(name in chosen for name in INPUT_NAMES) and log.count("RCOU") >= 2:
+        for channel in range(1, 17):
+            function = log.params.get(f"SERVO{channel}_FUNCTION")
+            name = SERVO_FUNCTIONS.get(int(function)) if function is not None else None
+            if name is not None and name not in servos and has_field(log, f"RCOU.C{channel}"):
+                servos[name] = channel  # the first channel of a function (a second elevator is a copy)
+                chosen[name] = f"RCOU.C{channel}"
+    for name in signals or {}:
+        servos.pop(name, None)
+    chosen.update(signals or {})
+    record = read_signals(log, chosen or None, DEFAULT_SIGNALS, lambda spec: False, **dict(options))
+    if servos:
+        maps = {name: servo_mapping(log.params, channel) for name, channel in servos.items()}
+        record = normalise_inputs(record, maps)
+    return _with_input_source(record, chosen, signals)
+
+
+def _with_input_source(
+    record: FlightRecord, chosen: Mapping[str, str], given: Mapping[str, str] | None
+) -> FlightRecord:
+    inputs = {n: chosen[n] for n in INPUT_NAMES if n in chosen}
+    how = "given" if given and set(inputs) <= set(given) else "default fields"
+    return record.with_metadata(input_source=f"{how}: {inputs}" if inputs else "no input signal in the log")
+
+
+def select_records(
+    records: Sequence[FlightRecord],
+    inputs: Sequence[str] = (),
+    outputs: Sequence[str] = (),
+    *,
+    source: str = "the files",
+) -> list[FlightRecord]:
+    """The records that hold every signal of ``inputs`` and ``outputs``.
+
+    A record without one of them is left out (a SystemID log holds one record per axis, each with its
+    own input); the caller says which were left out.
+
+    Raises
+    ------
+    RecordError
+        When no record holds them all: names the missing signals and what each record holds.
+    """
+    wanted = [*inputs, *outputs]
+    kept = [r for r in records if all(n in r.signals for n in wanted)]
+    if kept:
+        return kept
+    missing = [n for n in wanted if not any(n in r.signals for r in records)]
+    role = {n: "input" if n in inputs else "output" for n in wanted}
+    holds = "; ".join(
+        f"{r.name or 'record'} holds {', '.join(r.names)}"
+        + (f" (inputs: {r.metadata['input_source']})" if "input_source" in r.metadata else "")
+        for r in records
+    )
+    if missing:
+        what = ", ".join(f"{role[n]} {n!r}" for n in missing)
+        raise RecordError(f"{source}: no record holds the {what}; {holds}")
+    raise RecordError(f"{source}: no single record holds all of {wanted}; {holds}")
 
 
 @dataclass(frozen=True, slots=True)

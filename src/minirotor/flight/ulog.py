@@ -21,19 +21,23 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
 from ..errors import LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import FlightRecord
-from .resample import GAP_FACTOR, OnGap, RawSignal, find_gaps, native_rate, resample
+from .resample import find_gaps, native_rate
+
+if TYPE_CHECKING:
+    from .readers import Resampling
 
 __all__ = [
     "ULogFile",
     "open_ulog",
     "read_ulog",
+    "has_field",
     "field_unit",
     "quaternion_to_euler",
     "PX4_UNITS",
@@ -185,6 +189,15 @@ class ULogFile:
                 f"{self.path}: no topic {topic!r} in the log; it has {sorted(self.topics)}"
             ) from None
 
+    @property
+    def contents(self) -> tuple[str, ...]:
+        """The topics of the log, sorted."""
+        return tuple(sorted(self.topics))
+
+    def record_metadata(self) -> dict[str, Any]:
+        """What a FlightRecord read from this log says about its origin."""
+        return {"format": "PX4 ULog", "time_origin": "seconds since boot", "dropouts": list(self.dropouts)}
+
     def time(self, topic: str) -> np.ndarray:
         """Sample times of a topic [s since boot]: ``timestamp_sample`` if logged, else ``timestamp``."""
         data = self._topic(topic)
@@ -311,11 +324,7 @@ def read_ulog(
     signals: Mapping[str, str] | None = None,
     *,
     units: Mapping[str, str] | None = None,
-    fs: float | None = None,
-    start: float | None = None,
-    stop: float | None = None,
-    on_gap: OnGap = "warn",
-    gap_factor: float = GAP_FACTOR,
+    **resampling: Unpack[Resampling],
 ) -> FlightRecord:
     """Read a PX4 ULog into a FlightRecord in SI on a uniform time base.
 
@@ -328,8 +337,9 @@ def read_ulog(
         Default: every entry of :data:`DEFAULT_SIGNALS` whose field is in the log.
     units : Mapping[str, str], optional
         Field spec -> unit, for fields PX4's conventions do not cover.
-    fs, start, stop, on_gap, gap_factor
-        Passed to :func:`minirotor.flight.resample.resample`.
+    **resampling
+        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.readers.Resampling`):
+        base rate [Hz], time window [s since boot], gap policy.
 
     Raises
     ------
@@ -338,50 +348,19 @@ def read_ulog(
     RecordError
         A requested field is missing or has no known unit, or its time stamps are bad.
     """
+    from .readers import read_signals
+
     log = path if isinstance(path, ULogFile) else open_ulog(path)
-    units = dict(units or {})
-    if signals is None:
-        chosen: dict[str, str] = {}
-        for name, candidates in DEFAULT_SIGNALS.items():
-            for spec in candidates:
-                topic, column = parse_field_spec(spec)
-                data = log.topics.get(topic)
-                if data is None or len(data["timestamp"]) < 2:
-                    continue
-                if column in data or (column in _EULER and "q[0]" in data):
-                    chosen[name] = spec
-                    break
-        if not chosen:
-            raise RecordError(
-                f"{log.path}: none of the default PX4 topics is in the log; "
-                f"name the fields with signals={{...}}; "
-                f"topics: {', '.join(sorted(log.topics))}"
-            )
-    else:
-        chosen = dict(signals)
-        if not chosen:
-            raise RecordError("signals is empty; name at least one field")
-    raw = []
-    for name, spec in chosen.items():
-        t, values, si, notes = log.field(spec, unit=units.get(spec))
-        raw.append(RawSignal(name, t, values, si, spec, notes))
-    meta = {
-        "source": log.path,
-        "format": "PX4 ULog",
-        "time_origin": "seconds since boot",
-        "signals": dict(chosen),
-        "dropouts": list(log.dropouts),
-    }
-    return resample(
-        raw,
-        fs=fs,
-        start=start,
-        stop=stop,
-        on_gap=on_gap,
-        gap_factor=gap_factor,
-        metadata=meta,
-        name=Path(log.path).stem,
-    )
+    return read_signals(log, signals, DEFAULT_SIGNALS, lambda spec: has_field(log, spec), units=units, **resampling)
+
+
+def has_field(log: ULogFile, spec: str) -> bool:
+    """Whether ``"topic.field"`` is in the log with at least two samples (Euler angles from ``q`` count)."""
+    topic, column = parse_field_spec(spec)
+    data = log.topics.get(topic)
+    if data is None or len(data["timestamp"]) < 2:
+        return False
+    return column in data or (column in _EULER and all(f"q[{i}]" in data for i in range(4)))
 
 
 def topic_table(log: ULogFile) -> list[dict[str, Any]]:
