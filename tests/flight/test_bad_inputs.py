@@ -23,7 +23,7 @@ from minirotor.errors import (
 )
 from minirotor.flight.dataflash import open_dataflash, read_dataflash
 from minirotor.flight.normalise import InputMapping, normalise_inputs
-from minirotor.flight.readers import describe_log, read_log
+from minirotor.flight.readers import describe_log, read_flight_records, read_log
 from minirotor.flight.record import FlightRecord
 from minirotor.flight.resample import RawSignal, resample
 from minirotor.flight.systemid import read_sysid
@@ -305,3 +305,25 @@ def test_row20_all_coherence_below_threshold(rng):
     with pytest.warns(LowCoherenceWarning, match=r"p/lat: .* where the coherence is 0\.\d\d < 0.6"):
         metrics = frequency_metrics((fr.omega, response, coherence), "p", "lat")
     assert len(metrics.notes) == 5  # every metric is flagged
+
+
+def test_row21_log_without_the_requested_inputs(tmp_path, capsys):
+    # an ArduPilot log with IMU and attitude but no RATE and no RCOU: read, but no input to analyse
+    w = DataFlashWriter()
+    w.define("IMU", 72, "Qfff", "TimeUS,GyrX,GyrY,GyrZ", "sEEE", "F000")
+    for k in range(400):
+        w.msg("IMU", 2500 * k, np.sin(0.01 * k), 0.0, 0.0)
+    path = w.write(tmp_path / "no_inputs.bin")
+    (rec,) = read_flight_records(path)
+    assert rec.names == ("p", "q", "r")
+    assert "RATE.ROut or RCOU.Cn of SERVOn_FUNCTION=4" in rec.metadata["input_source"]
+    out = tmp_path / "fr.csv"
+    assert _cli_fails("frequency", str(path), "-o", str(out))
+    err = capsys.readouterr().err
+    assert "no input signal (lat, lon, ped, col) in any record; no_inputs holds p, q, r" in err
+    # a named input that is in no record: named, with what the log holds
+    assert _cli_fails("frequency", str(path), "--inputs", "lat", "--outputs", "p", "-o", str(out))
+    assert "no record holds the input 'lat'; no_inputs holds p, q, r" in capsys.readouterr().err
+    assert _cli_fails("identify", str(path), "--start", "r50-hover")
+    assert "no record holds one of the inputs ['lat', 'lon', 'ped', 'col']" in capsys.readouterr().err
+    assert not out.exists()

@@ -1,18 +1,24 @@
-"""``minirotor frequency FLIGHT.csv...``: composite, conditioned frequency responses with coherence."""
+"""``minirotor frequency FLIGHT...``: composite, conditioned frequency responses with coherence."""
 
 from __future__ import annotations
 
 import argparse
 
-HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence from flight records"
+from .identify import add_log_arguments
 
-INPUT_NAMES = ("lat", "lon", "ped", "col")
+HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence from flight records or logs"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("records", nargs="+", help="flight records (canonical CSV or Parquet), e.g. the sweeps")
-    parser.add_argument("--inputs", nargs="+", help="input signals (default: the canonical inputs present)")
-    parser.add_argument("--outputs", nargs="+", help="output signals (default: every other signal)")
+    from .identify import RECORDS_HELP
+
+    parser.add_argument("records", nargs="+", metavar="FLIGHT", help=f"{RECORDS_HELP}, e.g. the sweeps")
+    parser.add_argument("--inputs", nargs="+",
+                        help="input signals (default: the canonical inputs lat lon ped col of the first record "
+                             "holding any); records without all inputs and outputs are left out (named)")
+    parser.add_argument("--outputs", nargs="+",
+                        help="output signals (default: every other signal of the kept records but a SystemID "
+                             "test's injected chirp)")
     parser.add_argument("--band", nargs=2, type=float, metavar=("MIN", "MAX"), default=(0.3, 40.0),
                         help="frequency band [rad/s] (default 0.3 40)")
     parser.add_argument("--n-omega", type=int, default=200, help="log-spaced frequencies (default 200)")
@@ -20,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="window lengths [s] (default: five chosen from the records and band)")
     parser.add_argument("--conditioning", choices=("miso", "siso"), default="miso",
                         help="condition on all inputs (miso, default) or ordinary single-input spectra")
-    parser.add_argument("--mapping", help="TOML column/unit mapping for non-canonical CSV files")
+    add_log_arguments(parser)
     parser.add_argument("-o", "--output", required=True, help="responses CSV to write")
     parser.add_argument("--plot", metavar="DIR", help="write one Bode PNG (with coherence) per pair into DIR")
     parser.add_argument("--model", help="overlay this preset (name or TOML file) on the Bode plots")
@@ -31,17 +37,26 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from ..flight.io import read_record
+    from ..flight.readers import default_inputs, select_records
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, print_json, table
+    from .identify import read_records, record_label
 
     progress = Progress(args.quiet or args.json)
-    records = [read_record(p, mapping=args.mapping) for p in args.records]
+    pairs = read_records(args.records, args.mapping, args.signal)
+    every = [r for _, r in pairs]
+    source = ", ".join(args.records)
+    inputs = list(args.inputs or default_inputs(every, source=source))
+    records = select_records(every, inputs, args.outputs or (), source=source)
+    several = len(pairs) > len(args.records)
+    left_out = [record_label(p, r, several) for p, r in pairs if not any(r is k for k in records)]
+    if left_out:
+        progress(f"left out {', '.join(left_out)}: without all of {inputs + list(args.outputs or [])}")
     present = set.intersection(*(set(r.names) for r in records))
-    inputs = args.inputs or [n for n in INPUT_NAMES if n in present]
-    if not inputs:
-        raise ValueError(f"no canonical input ({', '.join(INPUT_NAMES)}) in the records; name them with --inputs")
-    outputs = args.outputs or [n for n in records[0].names if n in present and n not in inputs]
+    # a SystemID test's chirp is the injected excitation, not a response
+    outputs = args.outputs or [n for n in records[0].names if n in present and n not in inputs and n != "chirp"]
+    if not outputs:
+        raise ValueError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
     progress(f"{len(records)} records, {sum(r.duration for r in records):.1f} s; inputs {inputs}, outputs {outputs}")
     fr = estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band), n_omega=args.n_omega,
                                       windows=args.windows, conditioning=args.conditioning)

@@ -5,14 +5,18 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-HELP = "identify model parameters from flight records (CIFER-style frequency-domain fit)"
+HELP = "identify model parameters from flight records or logs (CIFER-style frequency-domain fit)"
+
+RECORDS_HELP = (
+    "flight records: canonical CSV/Parquet (.csv, .parquet, .pq), PX4 ULog (.ulg) or ArduPilot DataFlash "
+    "(.bin; one record per SystemID test, input lat/lon/ped/col by the test's axis)"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``identify``."""
-    parser.add_argument("records", nargs="+", metavar="FLIGHT.csv",
-                        help="flight records (one manoeuvre per file), or frequency-response CSV files with "
-                             "--responses")
+    parser.add_argument("records", nargs="+", metavar="FLIGHT",
+                        help=f"{RECORDS_HELP}, or frequency-response CSV files with --responses")
     parser.add_argument("--start", required=True, metavar="NAME|FILE",
                         help="starting model: a preset name (e.g. r50-hover) or a preset/structure TOML file")
     parser.add_argument("--free", nargs="+", default=[], metavar="NAME", help="parameters to free")
@@ -25,8 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "minirotor.ident.reduction.J_AVE_RISE_MAX)")
     parser.add_argument("--responses", action="store_true",
                         help="the files are frequency-response CSV files (FrequencyResponse.to_csv)")
-    parser.add_argument("--mapping", metavar="FILE", default=None,
-                        help="TOML column/unit mapping for non-canonical CSV files (e.g. header-less logs)")
+    add_log_arguments(parser)
     parser.add_argument("--band-all", nargs=2, type=float, metavar=("MIN", "MAX"), default=(0.3, 40.0),
                         help="band [rad/s] of the frequency-response estimate (default 0.3 40)")
     parser.add_argument("--inputs", nargs="+", default=None, metavar="NAME", help="inputs to fit (default all)")
@@ -78,11 +81,40 @@ def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
     return parameters
 
 
-def read_records(paths: list[str], mapping: str | None) -> list[Any]:
-    """Flight records (canonical CSV/Parquet, or any CSV through a column mapping)."""
-    from ..flight.io import read_record
+def add_log_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--mapping`` (CSV) and ``--signal`` (logs), shared by frequency, identify and verify."""
+    parser.add_argument("--mapping", metavar="FILE", default=None,
+                        help="TOML column/unit mapping for non-canonical CSV files (e.g. header-less logs)")
+    parser.add_argument("--signal", action="append", default=[], metavar="NAME=FIELD",
+                        help="logs: read FIELD as signal NAME, added to the defaults (repeatable), e.g. "
+                             "lat=RCOU.C1 or lat=actuator_controls_0.control[0]")
 
-    return [read_record(p, mapping=mapping) for p in paths]
+
+def read_records(paths: list[str], mapping: str | None, signals: list[str] | None = None) -> list[tuple[str, Any]]:
+    """(file, record) pairs: every record of each file (a SystemID log gives one per test)."""
+    from ..flight.readers import log_format, read_flight_records
+
+    named = {}
+    for item in signals or []:
+        name, sep, spec = item.partition("=")
+        if not sep or not name.strip() or not spec.strip():
+            raise ValueError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
+        named[name.strip()] = spec.strip()
+    out = []
+    for p in paths:
+        is_log = log_format(p) in ("ulog", "dataflash")
+        if named and not is_log:
+            raise ValueError(f"--signal applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
+        records = read_flight_records(p, mapping=mapping, **({"signals": named} if is_log and named else {}))
+        out.extend((p, r) for r in records)
+    return out
+
+
+def record_label(path: str, record: Any, several: bool) -> str:
+    """The file's name, with the record's when the file holds several (SystemID tests)."""
+    from pathlib import Path
+
+    return f"{Path(path).name}:{record.name}" if several else Path(path).name
 
 
 def _rise(args: argparse.Namespace) -> dict[str, float]:
@@ -106,19 +138,20 @@ def run(args: argparse.Namespace) -> int:
         responses = [FrequencyResponse.from_csv(p) for p in args.records]
         progress(f"read {len(responses)} frequency-response files")
     else:
+        from ..flight.readers import group_records
         from ..ident.frespid import estimate_frequency_responses
 
-        records = read_records(args.records, args.mapping)
-        present = set.intersection(*(set(r.signals) for r in records))
-        inputs = [u for u in (args.inputs or structure.inputs) if u in present]
-        outputs = [y for y in (args.outputs or structure.outputs) if y in present]
-        if not inputs or not outputs:
-            raise ValueError(
-                f"the records hold inputs {inputs} and outputs {outputs} of the model; need at least one each "
-                f"(records have {sorted(present)})"
-            )
-        progress(f"estimating frequency responses of {outputs} to {inputs} from {len(records)} records")
-        responses = [estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band_all))]
+        records = [r for _, r in read_records(args.records, args.mapping, args.signal)]
+        groups = group_records(records, args.inputs or structure.inputs, args.outputs or structure.outputs,
+                               source=", ".join(args.records))
+        responses = []
+        for inputs, outputs, group in groups:
+            progress(f"estimating frequency responses of {list(outputs)} to {list(inputs)} from {len(group)} records")
+            responses.append(estimate_frequency_responses(group, inputs, outputs, band=tuple(args.band_all)))
+        used = {id(r) for *_, group in groups for r in group}
+        unused = [r.name for r in records if id(r) not in used]
+        if unused:
+            progress(f"left out {', '.join(unused)}: none of the model's inputs with one of its outputs")
     options = FitOptions(coherence_min=args.coherence_min, bands=bands, n_starts=args.starts,
                          convention=args.hessian)
     sel_out = args.outputs or structure.outputs

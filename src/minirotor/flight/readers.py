@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
+from functools import partial
 from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Literal, TypedDict
@@ -26,6 +27,9 @@ __all__ = [
     "read_log",
     "read_flight_records",
     "select_records",
+    "group_records",
+    "default_inputs",
+    "holdings",
     "describe_log",
     "log_format",
     "read_fields",
@@ -251,9 +255,11 @@ def read_flight_records(
         from .ulog import DEFAULT_SIGNALS, has_field, open_ulog
 
         log = open_ulog(path)
-        chosen = {**default_fields(DEFAULT_SIGNALS, lambda spec: has_field(log, spec)), **dict(signals or {})}
-        record = read_signals(log, chosen or None, DEFAULT_SIGNALS, lambda spec: False, **options)
-        return [_with_input_source(record, chosen, signals)]
+        present = partial(has_field, log)
+        chosen = {**default_fields(DEFAULT_SIGNALS, present), **dict(signals or {})}
+        # an empty choice means no default is present: read_signals then says what the log holds
+        record = read_signals(log, chosen or None, DEFAULT_SIGNALS, present, **options)
+        return [_with_input_source(record, chosen, signals, DEFAULT_SIGNALS)]
     from .dataflash import open_dataflash
     from .systemid import find_segments, read_sysid
 
@@ -272,31 +278,67 @@ def _dataflash_record(log: Any, signals: Mapping[str, str] | None, options: Mapp
     from .dataflash import DEFAULT_SIGNALS, has_field
     from .normalise import normalise_inputs, servo_mapping
 
-    chosen = default_fields(DEFAULT_SIGNALS, lambda spec: has_field(log, spec))
+    present = partial(has_field, log)
+    chosen = default_fields(DEFAULT_SIGNALS, present)
     servos: dict[str, int] = {}
     if not any(name in chosen for name in INPUT_NAMES) and log.count("RCOU") >= 2:
         for channel in range(1, 17):
             function = log.params.get(f"SERVO{channel}_FUNCTION")
             name = SERVO_FUNCTIONS.get(int(function)) if function is not None else None
-            if name is not None and name not in servos and has_field(log, f"RCOU.C{channel}"):
+            if name is not None and name not in servos and present(f"RCOU.C{channel}"):
                 servos[name] = channel  # the first channel of a function (a second elevator is a copy)
                 chosen[name] = f"RCOU.C{channel}"
     for name in signals or {}:
         servos.pop(name, None)
     chosen.update(signals or {})
-    record = read_signals(log, chosen or None, DEFAULT_SIGNALS, lambda spec: False, **dict(options))
+    record = read_signals(log, chosen or None, DEFAULT_SIGNALS, present, **options)
     if servos:
         maps = {name: servo_mapping(log.params, channel) for name, channel in servos.items()}
         record = normalise_inputs(record, maps)
-    return _with_input_source(record, chosen, signals)
+    servo_fields = {n: (f"RCOU.Cn of SERVOn_FUNCTION={f}",) for f, n in SERVO_FUNCTIONS.items()}
+    looked = {n: (*DEFAULT_SIGNALS.get(n, ()), *servo_fields.get(n, ())) for n in INPUT_NAMES}
+    return _with_input_source(record, chosen, signals, looked)
 
 
 def _with_input_source(
-    record: FlightRecord, chosen: Mapping[str, str], given: Mapping[str, str] | None
+    record: FlightRecord,
+    chosen: Mapping[str, str],
+    given: Mapping[str, str] | None,
+    defaults: Mapping[str, Sequence[str]],
 ) -> FlightRecord:
     inputs = {n: chosen[n] for n in INPUT_NAMES if n in chosen}
-    how = "given" if given and set(inputs) <= set(given) else "default fields"
-    return record.with_metadata(input_source=f"{how}: {inputs}" if inputs else "no input signal in the log")
+    if inputs:
+        how = "given" if given and set(inputs) <= set(given) else "default fields"
+        return record.with_metadata(input_source=f"{how}: {inputs}")
+    looked = "; ".join(f"{n} from {' or '.join(defaults[n])}" for n in INPUT_NAMES if defaults.get(n))
+    return record.with_metadata(input_source=f"none in the log (looked for {looked})")
+
+
+def holdings(records: Sequence[FlightRecord]) -> str:
+    """What each record holds, and where its inputs came from, for error messages."""
+    return "; ".join(
+        f"{r.name or 'record'} holds {', '.join(r.names)}"
+        + (f" (inputs: {r.metadata['input_source']})" if "input_source" in r.metadata else "")
+        for r in records
+    )
+
+
+def default_inputs(records: Sequence[FlightRecord], *, source: str = "the files") -> tuple[str, ...]:
+    """The canonical inputs (``lat lon ped col``) of the first record that holds any.
+
+    Raises
+    ------
+    RecordError
+        When no record holds a canonical input: names what each holds.
+    """
+    for r in records:
+        found = tuple(n for n in INPUT_NAMES if n in r.signals)
+        if found:
+            return found
+    raise RecordError(
+        f"{source}: no input signal ({', '.join(INPUT_NAMES)}) in any record; {holdings(records)}; "
+        "name the input fields with signals={...} (--signal NAME=FIELD on the command line)"
+    )
 
 
 def select_records(
@@ -321,16 +363,42 @@ def select_records(
     if kept:
         return kept
     missing = [n for n in wanted if not any(n in r.signals for r in records)]
-    role = {n: "input" if n in inputs else "output" for n in wanted}
-    holds = "; ".join(
-        f"{r.name or 'record'} holds {', '.join(r.names)}"
-        + (f" (inputs: {r.metadata['input_source']})" if "input_source" in r.metadata else "")
-        for r in records
-    )
     if missing:
-        what = ", ".join(f"{role[n]} {n!r}" for n in missing)
-        raise RecordError(f"{source}: no record holds the {what}; {holds}")
-    raise RecordError(f"{source}: no single record holds all of {wanted}; {holds}")
+        what = ", ".join(f"{'input' if n in inputs else 'output'} {n!r}" for n in missing)
+        raise RecordError(f"{source}: no record holds the {what}; {holdings(records)}")
+    raise RecordError(f"{source}: no single record holds all of {wanted}; {holdings(records)}")
+
+
+def group_records(
+    records: Sequence[FlightRecord],
+    inputs: Sequence[str],
+    outputs: Sequence[str],
+    *,
+    source: str = "the files",
+) -> list[tuple[tuple[str, ...], tuple[str, ...], list[FlightRecord]]]:
+    """The records grouped by which of ``inputs`` and ``outputs`` they hold, in first-seen order.
+
+    Each group is ``(inputs, outputs, records)``, both tuples non-empty and in the order asked; a
+    record with none of the inputs or none of the outputs is in no group.  A SystemID log with a
+    roll and a pitch test gives two groups (``lat -> p`` and ``lon -> q``) for a full model.
+
+    Raises
+    ------
+    RecordError
+        When no record holds one of the inputs together with one of the outputs.
+    """
+    groups: dict[tuple[tuple[str, ...], tuple[str, ...]], list[FlightRecord]] = {}
+    for r in records:
+        ins = tuple(n for n in inputs if n in r.signals)
+        outs = tuple(n for n in outputs if n in r.signals)
+        if ins and outs:
+            groups.setdefault((ins, outs), []).append(r)
+    if not groups:
+        raise RecordError(
+            f"{source}: no record holds one of the inputs {list(inputs)} together with one of the outputs "
+            f"{list(outputs)}; {holdings(records)}"
+        )
+    return [(ins, outs, rs) for (ins, outs), rs in groups.items()]
 
 
 @dataclass(frozen=True, slots=True)

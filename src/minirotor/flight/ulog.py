@@ -72,6 +72,8 @@ PX4_UNITS: Mapping[str, Mapping[str, str]] = MappingProxyType(
             "yaw": "rad",
         },
         "actuator_controls_0": {f"control[{i}]": "1" for i in range(8)},
+        "vehicle_torque_setpoint": {f"xyz[{i}]": "1" for i in range(3)},
+        "actuator_motors": {f"control[{i}]": "1" for i in range(12)},
         "manual_control_setpoint": {
             "x": "1",
             "y": "1",
@@ -117,16 +119,20 @@ DEFAULT_SIGNALS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "phi": ("vehicle_attitude.roll",),
         "theta": ("vehicle_attitude.pitch",),
         "psi": ("vehicle_attitude.yaw",),
-        "lat": ("actuator_controls_0.control[0]",),
-        "lon": ("actuator_controls_0.control[1]",),
-        "ped": ("actuator_controls_0.control[2]",),
+        "lat": ("actuator_controls_0.control[0]", "vehicle_torque_setpoint.xyz[0]"),
+        "lon": ("actuator_controls_0.control[1]", "vehicle_torque_setpoint.xyz[1]"),
+        "ped": ("actuator_controls_0.control[2]", "vehicle_torque_setpoint.xyz[2]"),
         "col": ("actuator_controls_0.control[3]",),
     }
 )
 """Canonical name -> candidate fields, used when no ``signals`` are given (the first present wins).
 
-PX4's ``actuator_controls_0`` holds the normalised roll, pitch, yaw and thrust commands: roll/pitch/yaw
-in -1..1 (fraction of full deflection), thrust 0..1.
+PX4's ``actuator_controls_0`` (up to v1.13) holds the normalised roll, pitch, yaw and thrust commands:
+roll/pitch/yaw in -1..1 (fraction of full deflection), thrust 0..1; from v1.14 the roll/pitch/yaw
+commands are ``vehicle_torque_setpoint.xyz`` (same range) and the thrust is
+``vehicle_thrust_setpoint.xyz[2]`` (negative up, so not taken as ``col`` by default).
+``actuator_motors`` holds one command per motor: turning those back into ``lat lon ped col`` needs
+the mixer geometry, so they are never a default input (name them with ``signals=`` if wanted).
 """
 
 _EULER = ("roll", "pitch", "yaw")
