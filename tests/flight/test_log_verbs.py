@@ -85,9 +85,11 @@ def test_frequency_on_a_systemid_log_matches_the_model_within_1_db_and_5_deg(sys
     assert np.max(np.abs(np.angle(ratio))) < 5 * DEG
 
 
-def test_frequency_of_the_pitch_test_by_its_input(sysid_log, tmp_path):
+def test_frequency_of_the_pitch_test_by_its_input(sysid_log, tmp_path, capsys):
     out = tmp_path / "q.csv"
-    assert main(["frequency", str(sysid_log), "--inputs", "lon", "-o", str(out), "--quiet", "--band", *BAND]) == 0
+    assert main(["frequency", str(sysid_log), "--inputs", "lon", "-o", str(out), "--json", "--band", *BAND]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["records"] == ["sysid1_mix_pitch"] and data["left_out"] == ["SIM.bin:sysid0_mix_roll"]
     assert FrequencyResponse.from_csv(out).outputs == ("q",)
 
 
@@ -153,7 +155,9 @@ def test_log_options_and_suffixes_are_checked(sysid_log, tmp_path):
     # --signal adds a field to every record of a log
     records = read_flight_records(sysid_log, signals={"roll_rate": "RATE.R"})
     assert all("roll_rate" in r.signals for r in records)
-    assert main(["frequency", str(sysid_log), "--signal", "oops", "-o", str(tmp_path / "x.csv")]) == 2
+    out = str(tmp_path / "x.csv")
+    assert main(["frequency", str(sysid_log), "--signal", "oops", "-o", out]) == 2
+    assert main(["frequency", str(sysid_log), "--mapping", "m.toml", "-o", out]) == 2  # a usage error, exit 2
 
 
 def test_select_and_group_records(sysid_log):

@@ -8,6 +8,7 @@ import pytest
 from minirotor.errors import ModelError
 from minirotor.model.manoeuvres import (
     ardupilot_chirp,
+    ardupilot_chirp_frequency,
     doublet,
     frequency_sweep,
     multistep_3211,
@@ -73,3 +74,19 @@ def test_bad_sweep_settings_are_named():
         frequency_sweep(t, amplitude=0.1, omega_min=0.1, omega_max=10, duration=60.0)
     with pytest.raises(ModelError, match="omega_max"):
         frequency_sweep(t, amplitude=0.1, omega_min=1, omega_max=0.5, duration=60.0)
+
+
+def test_ardupilot_chirp_frequency_is_the_derivative_of_its_phase_and_settings_are_checked():
+    # chirp.cpp: w_min up to const_freq, w_min exp(B (t - t_c)/(T - t_c)) to record, w_max after
+    band = dict(f_start_hz=0.5, f_stop_hz=8.0, record=20.0, const_freq=4.0)
+    t = np.linspace(4.0, 20.0, 160001)
+    b = math.log(16.0)
+    phase = math.pi * 16.0 / b * np.expm1(b * (t - 4.0) / 16.0)  # w_min (T - t_c)/B (e^... - 1)
+    omega = ardupilot_chirp_frequency(t, **band)
+    np.testing.assert_allclose(np.gradient(phase, t)[1:-1], omega[1:-1], rtol=1e-6)
+    ends = ardupilot_chirp_frequency(np.array([-1.0, 2.0, 21.0]), **band)
+    np.testing.assert_allclose(ends, [math.pi, math.pi, 16 * math.pi], rtol=1e-12)
+    with pytest.raises(ModelError, match="const_freq < record"):
+        ardupilot_chirp_frequency(t, **{**band, "const_freq": 25.0})
+    with pytest.raises(ModelError, match="fade_in"):
+        ardupilot_chirp(t, magnitude=1.0, fade_in=-1.0, fade_out=0.0, **band)

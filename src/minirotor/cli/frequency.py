@@ -92,7 +92,8 @@ def run(args: argparse.Namespace) -> int:
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:
         print_json({"responses": str(path), "method": fr.method, "windows_s": fr.provenance["windows"],
-                    "counts": fr.provenance["counts"], "band_rad_s": list(args.band), "pairs": rows, "plots": plots})
+                    "counts": fr.provenance["counts"], "band_rad_s": list(args.band), "pairs": rows, "plots": plots,
+                    "records": [r.name for r in records], "left_out": left_out})
         return 0
     if not args.quiet:
         print(table(["output", "input", "max γ²", "γ²≥0.6", "from [rad/s]", "to [rad/s]"],

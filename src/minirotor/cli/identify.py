@@ -91,7 +91,10 @@ def add_log_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def read_records(paths: list[str], mapping: str | None, signals: list[str] | None = None) -> list[tuple[str, Any]]:
-    """(file, record) pairs: every record of each file (a SystemID log gives one per test)."""
+    """(file, record) pairs: every record of each file (a SystemID log gives one per test).
+
+    ``mapping`` applies to the CSV tables among ``paths``, ``signals`` (``NAME=FIELD``) to the logs.
+    """
     from ..flight.readers import log_format, read_flight_records
 
     named = {}
@@ -100,12 +103,17 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
         if not sep or not name.strip() or not spec.strip():
             raise ValueError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
         named[name.strip()] = spec.strip()
+    logs = {p for p in paths if log_format(p) in ("ulog", "dataflash")}
+    if mapping is not None and logs == set(paths):
+        raise ValueError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
     out = []
     for p in paths:
-        is_log = log_format(p) in ("ulog", "dataflash")
-        if named and not is_log:
+        if p in logs:
+            records = read_flight_records(p, **({"signals": named} if named else {}))
+        elif named:
             raise ValueError(f"--signal applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
-        records = read_flight_records(p, mapping=mapping, **({"signals": named} if is_log and named else {}))
+        else:
+            records = read_flight_records(p, mapping=mapping)
         out.extend((p, r) for r in records)
     return out
 
