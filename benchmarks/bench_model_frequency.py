@@ -7,12 +7,17 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 import timeit
 
-import control
-import numpy as np
+# Both sides single-threaded: on a shared 2-core machine BLAS threads make small-matrix timings swing.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from minirotor.model import load_preset
+import control  # noqa: E402
+import numpy as np  # noqa: E402
+
+from minirotor.model import load_preset  # noqa: E402
 
 OUTPUTS_11 = ["u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az"]
 
