@@ -16,17 +16,14 @@ HELP = "run the whole identification pipeline on the simulated R-50 flight test 
 
 INPUTS = ("lat", "lon", "ped", "col")
 OUTPUTS = ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
-PAIRS = (
-    ("p", "lat"), ("q", "lat"), ("v", "lat"), ("ay", "lat"), ("r", "lat"),
-    ("p", "lon"), ("q", "lon"), ("u", "lon"), ("ax", "lon"),
-    ("r", "ped"), ("w", "col"), ("r", "col"),
-)
-"""The fitted pairs: on-axis and main coupled responses, one specific force per cyclic axis."""
+FIT_OUTPUTS = ("u", "v", "p", "q", "r", "ax", "ay", "az")
+"""Outputs a pair may use, as a CIFER user picks them: rates, velocities and accelerometers.  φ and θ
+are left out (φ = p/s, θ = q/s: the same information weighted twice), and w too (az = s·w)."""
 BAND_MIN = 0.6
 """Lowest fitted frequency [rad/s]: below it the longest windows carry a visible bias (±2 dB at 0.3)."""
-SPEED_BAND_MAX = 6.0
-"""Speed responses u/lon, v/lat are fitted up to here [rad/s] (speed derivatives act at low frequency;
-above, lightly damped zeros near 8–12 rad/s leave biased points with γ² just above 0.6)."""
+MIN_OCTAVES = 1.0
+"""A pair is fitted (and its output counts as excited by its input) when its longest run of coherent
+points (γ² ≥ 0.6) above :data:`BAND_MIN` spans at least this many octaves."""
 TABLE1 = ("tau_f", "tau_s", "Lb", "Ma", "Ab", "Ba", "Ac", "Bd", "Alat", "Alon", "Blat", "Blon", "Clon", "Dlat")
 """The angular parameters of the seed's Table 1 (R-50 column)."""
 TABLE1_TOLERANCE = 0.10
@@ -50,18 +47,44 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-report", action="store_true", help="do not write the report")
 
 
-def _bands(fr: Any) -> dict[tuple[str, str], tuple[float, float]]:
+def coherent_band(fr: Any, output: str, input: str) -> tuple[float, float] | None:
+    """The longest run of coherent frequencies (γ² ≥ 0.6) of one pair above :data:`BAND_MIN` [rad/s].
+
+    ``None`` when the run spans less than :data:`MIN_OCTAVES` octaves: the flight test does not excite
+    ``output`` through ``input`` (e.g. u, v, p, q on the pedal: they move only through the pilot's
+    cyclic corrections, which the conditioning attributes to the cyclic inputs).
+    """
     import numpy as np
 
     from ..ident.cost import COHERENCE_MIN
 
+    omega = np.asarray(fr.omega)
+    _, g2 = fr.pair(output, input)
+    idx = np.flatnonzero((np.asarray(g2) >= COHERENCE_MIN) & (omega >= BAND_MIN))
+    if idx.size < 2:
+        return None
+    runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+    run = max(runs, key=lambda r: omega[r[-1]] / omega[r[0]])
+    lo, hi = float(omega[run[0]]), float(omega[run[-1]])
+    return (lo, hi) if np.log2(hi / lo) >= MIN_OCTAVES else None
+
+
+def fit_pairs(fr: Any) -> dict[tuple[str, str], tuple[float, float]]:
+    """The fitted pairs and their bands: every (output in :data:`FIT_OUTPUTS`, input) pair with a
+    coherent band (:func:`coherent_band`), each over its own band."""
     bands = {}
-    for out, inp in PAIRS:
-        _, g2 = fr.pair(out, inp)
-        coherent = np.asarray(fr.omega)[(np.asarray(g2) >= COHERENCE_MIN) & (np.asarray(fr.omega) >= BAND_MIN)]
-        top = SPEED_BAND_MAX if (out, inp) in (("u", "lon"), ("v", "lat")) else float(coherent[-1])
-        bands[(out, inp)] = (BAND_MIN, min(top, float(coherent[-1])))
+    for inp in INPUTS:
+        for out in FIT_OUTPUTS:
+            band = coherent_band(fr, out, inp)
+            if band is not None:
+                bands[(out, inp)] = band
     return bands
+
+
+def excited_outputs(fr: Any, axis: str) -> tuple[str, ...]:
+    """Recorded outputs that a manoeuvre on ``axis`` excites: those with a coherent band to ``axis``
+    in the identification data (:func:`coherent_band`)."""
+    return tuple(o for o in OUTPUTS if coherent_band(fr, o, axis) is not None)
 
 
 def _comparison_html(rows: list[dict[str, Any]]) -> str:
@@ -124,26 +147,32 @@ def run(args: argparse.Namespace) -> int:
     theta = truth.vector()
     start = truth.with_vector(theta * (1.0 + rng.uniform(-args.spread, args.spread, theta.size)),
                               source="perturbed start (demo)")
-    options = FitOptions(pairs=PAIRS, bands=_bands(fr))
+    bands = fit_pairs(fr)
+    options = FitOptions(pairs=tuple(bands), bands=bands)
     fit = fit_parameters(preset.structure, fr, start, options=options, warn=False)
-    progress(f"fit: {len(fit.accuracy.names)} free parameters, J_ave = {fit.average_cost:.4g} "
+    progress(f"fit: {len(fit.accuracy.names)} free parameters, {len(bands)} pairs, J_ave = {fit.average_cost:.4g} "
              f"({fit.n_evaluations} evaluations, {time.perf_counter() - t0:.1f} s)")
     if args.reduce:
         fit = reduce_structure(fit, progress=progress, warn=False, **_rise(args))
         progress(f"reduced: {len(fit.accuracy.names)} free parameters, J_ave = {fit.average_cost:.4g}")
     model = fit.model
     verifications = [verify(model, r) for r in checks]
-    progress(f"verification: J_rms {', '.join(f'{v.j_rms:.3g}' for v in verifications)} "
-             f"({time.perf_counter() - t0:.1f} s)")
+    excited = {v.name: excited_outputs(fr, r.metadata["axis"]) for v, r in zip(verifications, checks, strict=True)}
+    worst_tic = max(float(t) for v in verifications for o, t in zip(v.outputs, v.tic, strict=True)
+                    if o in excited[v.name])
+    progress(f"verification: J_rms {', '.join(f'{v.j_rms:.3g}' for v in verifications)}, largest TIC of an "
+             f"excited output {worst_tic:.3f} ({time.perf_counter() - t0:.1f} s)")
+    # the identified model carries the start preset's physical data (T, h, k_beta, inertias, ...)
+    identified = fit.to_preset(name=f"{preset.name}-identified", title=f"{preset.title}, identified",
+                               physical=preset.physical)
     qualities = true_qualities = None
     try:
         from ..qualities import flying_qualities
     except ImportError:
         progress("flying qualities: minirotor.qualities is not installed; skipped")
     else:
-        physical = {k: q.value for k, q in preset.physical.items()}
-        qualities = flying_qualities(fit.parameters, physical=physical, name="R-50 (identified)")
-        true_qualities = flying_qualities(truth, physical=physical, name="R-50 (true)")
+        qualities = flying_qualities(identified, name="R-50 (identified)")
+        true_qualities = flying_qualities(preset, name="R-50 (true)")
 
     acc = fit.accuracy
     rows = []
@@ -183,6 +212,9 @@ def run(args: argparse.Namespace) -> int:
             "table1_recovered": table1_ok,
             "reduction": [s.describe() for s in fit.reduction],
             "verification": [v.as_dict() for v in verifications],
+            "excited_outputs": {k: list(v) for k, v in excited.items()},
+            "largest_excited_tic": worst_tic,
+            "fitted_pairs": {f"{o}/{i}": list(b) for (o, i), b in bands.items()},
             "qualities": qualities.as_dict() if qualities is not None else None,
             "qualities_true": true_qualities.as_dict() if true_qualities is not None else None,
             "elapsed_s": elapsed,
@@ -202,10 +234,18 @@ def run(args: argparse.Namespace) -> int:
           f"{verdict}")
     for step in fit.reduction:
         print(f"  reduction: {step.describe()}")
-    print("\nVerification (doublets and 3-2-1-1s, bias and input shift estimated):")
-    print(table(("manoeuvre", "J_rms", "TIC per output"),
-                [(v.name, f"{v.j_rms:.3g}", ", ".join(f"{o} {t:.3f}" for o, t in zip(v.outputs, v.tic, strict=True)))
+    print("\nVerification (doublets and 3-2-1-1s, bias and input shift estimated).  An output counts as")
+    print(f"excited by a manoeuvre when it has coherent data (γ² >= 0.6 over >= {MIN_OCTAVES:g} octave above "
+          f"{BAND_MIN:g} rad/s)")
+    print("to the manoeuvre's input in the sweeps; the others (in brackets) move only through the pilot's")
+    print("corrections on the other axes, at a few per cent of their size on their own axis:")
+    print(table(("manoeuvre", "J_rms", "max TIC", "TIC per output"),
+                [(v.name, f"{v.j_rms:.3g}",
+                  f"{max(t for o, t in zip(v.outputs, v.tic, strict=True) if o in excited[v.name]):.3f}",
+                  ", ".join(f"{o} {t:.2f}" if o in excited[v.name] else f"({o} {t:.2f})"
+                            for o, t in zip(v.outputs, v.tic, strict=True)))
                  for v in verifications]))
+    print(f"largest TIC of an excited output: {worst_tic:.3f} (guideline <= 0.25-0.30)")
     if qualities is not None:
         print()
         print(qualities.summary())

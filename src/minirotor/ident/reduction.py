@@ -8,8 +8,19 @@ Starting from a converged fit of a fully populated structure, each step
 3. removes it by fixing it at 0 (which deletes its term from M, F, G, H₀, H₁ or its delay) and
    reconverges.  When a zero would break the model (a singular M, or a fitted pair losing its only
    path) it is fixed at its current estimate instead, and the log says so;
-4. a removal that raises J_ave by more than the allowance is undone, logged as rejected, and the
-   parameter is kept for good; the loop goes on with the next candidate;
+4. a removal is undone, logged as rejected, and the parameter kept for good when either
+
+   * J_ave rises by more than the allowance (:data:`J_AVE_RISE_MAX`), or
+   * the rise is **significant**: the partial F-statistic F = ΔJ / s², with s² = J/(m − n) the
+     residual variance of the larger model (m residuals, n free parameters), exceeds
+     :data:`F_REMOVE_MAX` (the F-to-remove test of stepwise regression, Klein & Morelli, *Aircraft
+     System Identification*, 2006, ch. 5).  Under the Gauss–Newton convention F ≈ (θ_i/CR_i)²/s²,
+     i.e. the square of the parameter's distance from zero in *statistical* standard deviations.
+
+   The guideline bounds CR % ≤ 20 and I % ≤ 10 are stated for the cost of CIFER's scale, where
+   J_ave of a good fit is 10–100; on clean data (J_ave ≈ 1) the same bounds flag parameters that the
+   data determine to a few per cent, and the absolute allowance alone then removes real derivatives
+   (the simulated R-50: Nv, Mu, Nr, Za, Zb); the F test keeps them;
 5. stops when every remaining candidate meets CR % ≤ 20 % and I % ≤ 10 % (or has been kept).
 
 Every step is logged in :attr:`FitResult.reduction` (parameter, reason, I %, CR %, J_ave before
@@ -29,7 +40,7 @@ from .accuracy import CR_PERCENT_MAX, INSENSITIVITY_PERCENT_MAX
 from .fit import fit_cost_data
 from .results import FitResult, ReductionStep
 
-__all__ = ["J_AVE_RISE_MAX", "reduce_structure"]
+__all__ = ["J_AVE_RISE_MAX", "F_REMOVE_MAX", "reduce_structure"]
 
 J_AVE_RISE_MAX = 1.0
 """Largest accepted rise of J_ave per removed parameter (sysid-method §5.5 says 'a few units' [U]).
@@ -38,6 +49,12 @@ With the Gauss–Newton convention of §5.4, fixing θ_i at 0 raises J (the sum 
 (θ_i/CR_i)² = (100/CR_i%)², so J_ave by that over n_TF.  One unit of J_ave per removal accepts the
 removal of a parameter lying within about sqrt(n_TF) Cramér–Rao bounds of zero (3.5 for 12 pairs);
 'a few units' (3) removed real speed derivatives of the simulated R-50 and biased the angular ones."""
+
+
+F_REMOVE_MAX = 4.0
+"""Largest partial F-statistic ΔJ/s² of an accepted removal (F-to-remove of stepwise regression,
+Klein & Morelli 2006, ch. 5: 4 is about the 95 % point of F(1, ν) for large ν).  A parameter that
+only carries noise raises J by about s²·χ²₁ (F ≈ 1); one the data need raises it by far more."""
 
 
 def _candidate(
@@ -84,6 +101,7 @@ def reduce_structure(
     cr_max: float = CR_PERCENT_MAX,
     insensitivity_max: float = INSENSITIVITY_PERCENT_MAX,
     j_ave_rise_max: float = J_AVE_RISE_MAX,
+    f_remove_max: float | None = F_REMOVE_MAX,
     max_steps: int = 50,
     progress: Any = None,
     warn: bool = True,
@@ -98,6 +116,9 @@ def reduce_structure(
         Guidelines [%] (default 20 and 10).
     j_ave_rise_max : float
         Largest accepted rise of J_ave for one removal (default :data:`J_AVE_RISE_MAX`).
+    f_remove_max : float or None
+        Largest accepted partial F-statistic of one removal (default :data:`F_REMOVE_MAX`);
+        ``None`` switches the significance test off (the allowance alone decides).
     max_steps : int
         Upper limit on removals.
     progress : callable(str), optional
@@ -143,6 +164,15 @@ def reduce_structure(
         value = trial.parameters.value(name)
         elapsed += trial.elapsed
         rise = trial.average_cost - current.average_cost
+        dof = current.data.n_residuals - len(acc.names)
+        s2 = current.cost / dof if dof > 0 and current.cost > 0 else float("nan")
+        f_stat = (trial.cost - current.cost) / s2 if s2 == s2 else float("nan")
+        if rise > j_ave_rise_max:
+            because = "rise"
+        elif f_remove_max is not None and f_stat == f_stat and f_stat > f_remove_max:
+            because = "significant"
+        else:
+            because = ""
         step = ReductionStep(
             parameter=name,
             reason=reason,
@@ -153,7 +183,9 @@ def reduce_structure(
             value=value,
             j_ave_before=current.average_cost,
             j_ave_after=trial.average_cost,
-            accepted=rise <= j_ave_rise_max,
+            accepted=not because,
+            f_statistic=f_stat,
+            rejected_because=because,
         )
         log.append(step)
         if progress is not None:

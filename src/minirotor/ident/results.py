@@ -128,7 +128,13 @@ class ReductionStep:
     j_ave_before, j_ave_after : float
         J_ave before removal and after reconvergence.
     accepted : bool
-        False when the rise in J_ave exceeded the allowance and the step was undone.
+        False when the removal was undone (see ``rejected_because``).
+    f_statistic : float
+        Partial F-statistic of the removal, ΔJ / s² with s² = J / (m − n) of the larger model
+        (:func:`minirotor.ident.reduction.reduce_structure`); NaN when not computed.
+    rejected_because : str
+        Why a rejected step was undone: ``"rise"`` (J_ave rose by more than the allowance) or
+        ``"significant"`` (the F-statistic exceeded its limit: the data need the parameter).
     """
 
     parameter: str
@@ -141,6 +147,8 @@ class ReductionStep:
     j_ave_before: float
     j_ave_after: float
     accepted: bool
+    f_statistic: float = float("nan")
+    rejected_because: str = ""
 
     def describe(self) -> str:
         """One line: what was removed, why, and the J_ave change."""
@@ -150,10 +158,16 @@ class ReductionStep:
             else f"correlated, CR = {self.cramer_rao_percent:.3g} %, rho({self.correlated_with}) = "
             f"{self.correlation:+.3f}"
         )
-        verdict = "" if self.accepted else "  REJECTED (J_ave rose too much; step undone)"
+        if self.accepted:
+            verdict = ""
+        elif self.rejected_because == "significant":
+            verdict = "  REJECTED (significant rise: the data need it; step undone)"
+        else:
+            verdict = "  REJECTED (J_ave rose too much; step undone)"
+        f_text = "" if self.f_statistic != self.f_statistic else f", F = {self.f_statistic:.3g}"
         return (
             f"fix {self.parameter} = {self.value:.4g} ({why}): J_ave {self.j_ave_before:.4g} -> "
-            f"{self.j_ave_after:.4g}{verdict}"
+            f"{self.j_ave_after:.4g}{f_text}{verdict}"
         )
 
 
@@ -239,8 +253,13 @@ class FitResult:
         """The identified model as a python-control ``StateSpace`` (delays as in ``LinearModel``)."""
         return self.model.to_control()
 
-    def to_preset(self, *, name: str = "identified", title: str = "") -> Any:
-        """The identified model as a :class:`~minirotor.model.Preset`, provenance in each parameter."""
+    def to_preset(self, *, name: str = "identified", title: str = "", physical: Any = None) -> Any:
+        """The identified model as a :class:`~minirotor.model.Preset`, provenance in each parameter.
+
+        ``physical`` (a mapping name -> :class:`~minirotor.model.presets.PhysicalQuantity`, e.g. the
+        start preset's ``physical``) is carried over, so that flying qualities of the identified model
+        can use the thrust, inertias and hub height (k_β/(T h), seed Table 3).
+        """
         from ..model import ParameterSet, Preset
 
         params = []
@@ -261,14 +280,14 @@ class FitResult:
             title=title or f"identified model ({name})",
             structure=self.structure,
             parameters=ParameterSet(params),
-            physical={},
+            physical=dict(physical or {}),
             notes=notes,
         )
 
-    def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "") -> Path:
+    def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "", physical: Any = None) -> Path:
         """Write the identified model in the preset TOML format; returns the path."""
         path = Path(path)
-        return self.to_preset(name=name, title=title).write(path)
+        return self.to_preset(name=name, title=title, physical=physical).write(path)
 
     # ---- guidelines --------------------------------------------------------------------------
     def guideline_failures(self) -> list[str]:

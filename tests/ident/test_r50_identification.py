@@ -1,0 +1,93 @@
+"""The simulated R-50 flight test identified as ``minirotor demo`` does it: pairs, reduction, accuracy.
+
+Measured on seed 1 (the demo's): every one of the 33 free derivatives within 1.4 Cramér–Rao bounds of
+the truth when fitted from the truth on the demo's 19 coherent pairs; the reduction loop proposes Nv,
+Mu and Nr (I or CR % above the guidelines) and rejects all three with F ≈ 500–1100 (limit 4).
+Before the F test the absolute allowance of 1 unit of J_ave accepted Mu and Nr, which dragged Xu to
+−43 %, Lu to +34 % and Nrfb to −100 % (7.8 CR bounds).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from minirotor.cli.demo import FIT_OUTPUTS, excited_outputs, fit_pairs
+from minirotor.flight.simulate import simulate_flight_test
+from minirotor.ident.fit import FitOptions, fit_parameters
+from minirotor.ident.frespid import estimate_frequency_responses
+from minirotor.ident.reduction import F_REMOVE_MAX, reduce_structure
+from minirotor.model import load_preset
+
+INPUTS = ("lat", "lon", "ped", "col")
+OUTPUTS = ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
+
+
+@pytest.fixture(scope="module")
+def r50_fit():
+    preset = load_preset("r50-hover")
+    records = simulate_flight_test(preset.model(), seed=1)
+    fr = estimate_frequency_responses(records, INPUTS, OUTPUTS, band=(0.3, 40.0))
+    bands = fit_pairs(fr)
+    truth = preset.parameters.fix("Kr")  # only Kr·Nrfb is identifiable: r_fb is not measured
+    fit = fit_parameters(preset.structure, fr, truth, options=FitOptions(pairs=tuple(bands), bands=bands), warn=False)
+    return preset, truth, fr, bands, fit
+
+
+def _errors_in_cr(fit, truth):
+    acc = fit.accuracy
+    return {n: abs(fit.parameters.value(n) - truth.value(n)) / acc.cramer_rao[acc.index(n)] for n in acc.names}
+
+
+def test_pairs_are_the_coherent_ones_each_over_its_own_band(r50_fit):
+    _, _, fr, bands, _ = r50_fit
+    # heave and the accelerometers on the cyclic axes are in (Za, Zb act there: az/lat peaks at +4 dB)
+    for pair in (("az", "lat"), ("az", "lon"), ("u", "lat"), ("r", "lon"), ("ay", "lon"), ("az", "ped")):
+        assert pair in bands
+    # no pedal or collective pair to a lateral/longitudinal output: γ² = 0 there (no path in the model)
+    assert {o for o, i in bands if i in ("ped", "col")} == {"r", "az"}
+    assert all(o in FIT_OUTPUTS for o, _ in bands) and len(bands) == 19
+    for (out, inp), (lo, hi) in bands.items():
+        _, g2 = fr.pair(out, inp)
+        inside = (fr.omega >= lo) & (fr.omega <= hi)
+        assert np.all(g2[inside] >= 0.6) and hi / lo >= 2.0, (out, inp)
+    assert excited_outputs(fr, "ped") == ("w", "r", "az")
+    assert excited_outputs(fr, "lat") == OUTPUTS
+
+
+def test_fit_from_the_truth_stays_within_two_cramer_rao_bounds(r50_fit):
+    # with the az pairs of the cyclic axes in, nothing pulls the angular parameters away: the data and
+    # the model agree (estimated vs exact responses within 0.5 dB mean on every coherent pair)
+    _, truth, _, _, fit = r50_fit
+    errors = _errors_in_cr(fit, truth)
+    assert len(errors) == 33
+    assert max(errors.values()) < 2.0, max(errors, key=errors.get)
+    assert fit.average_cost < 2.0  # measured 0.89
+
+
+def test_reduction_keeps_the_derivatives_the_data_need(r50_fit):
+    _, truth, _, _, fit = r50_fit
+    reduced = reduce_structure(fit, warn=False)
+    assert reduced.reduction, "the guidelines flag Nv, Mu, Nr: the loop must try them"
+    assert not any(s.accepted for s in reduced.reduction)
+    assert {s.parameter for s in reduced.reduction} >= {"Mu", "Nr"}
+    for s in reduced.reduction:
+        assert s.f_statistic > 50 * F_REMOVE_MAX and s.rejected_because in ("rise", "significant")
+        assert "REJECTED" in s.describe() and "F = " in s.describe()
+    assert max(_errors_in_cr(reduced, truth).values()) < 2.0
+    # the absolute allowance alone (the old rule) removes Mu, a derivative 5 statistical σ from zero,
+    # and the speed derivatives go wrong by several bounds
+    loose = reduce_structure(fit, warn=False, f_remove_max=None)
+    assert "Mu" in {s.parameter for s in loose.reduction if s.accepted}
+
+
+def test_identified_preset_carries_the_physical_data(r50_fit):
+    from minirotor.qualities import flying_qualities
+
+    preset, _, _, _, fit = r50_fit
+    identified = fit.to_preset(name="r50-identified", physical=preset.physical)
+    assert dict(identified.physical) == dict(preset.physical)
+    summary = flying_qualities(identified).summary()
+    # seed Table 3: k_β/(T h) = 471/(680·0.57) = 1.22 for the R-50
+    assert "k_beta/(T h) = 1.22" in summary
+    assert not fit.to_preset().physical
