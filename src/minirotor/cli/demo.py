@@ -1,10 +1,16 @@
 """``minirotor demo``: the whole identification pipeline on the simulated R-50 flight test.
 
 Simulated flight test (3 sweeps per axis, pilot in the loop, 30 dB SNR) → composite, conditioned
-frequency responses → DERIVID fit from a start with every free parameter perturbed ±30 % →
-structure reduction → VERIFY on doublets and 3-2-1-1s → flying qualities of the identified model
-(when ``minirotor.qualities`` is installed) → self-contained HTML report.  Prints the identified
-parameters beside the true ones and checks the seed's Table 1 angular parameters.
+frequency responses → DERIVID fit, from a start with every free parameter perturbed ±30 %, of every
+pair with coherent data, each over its own γ² ≥ 0.6 band (:func:`fit_pairs`) → structure reduction
+(each removal logged with its F-statistic) → VERIFY on doublets and 3-2-1-1s, on the outputs each
+manoeuvre excites (:func:`excited_outputs`) → flying qualities of the identified model, which carries
+the preset's physical data → self-contained HTML report.  Prints the identified parameters beside the
+true ones and checks the seed's Table 1 angular parameters.
+
+Measured (seed 1): 19 pairs, J_ave 0.89; the reduction tries Nv, Mu, Nr and rejects each (F = 500–1100,
+limit 4); all 33 free parameters within 1.1 Cramér–Rao bounds of the truth; TIC ≤ 0.06 on every
+excited output.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ are left out (φ = p/s, θ = q/s: the same information weighted twice), and w to
 BAND_MIN = 0.6
 """Lowest fitted frequency [rad/s]: below it the longest windows carry a visible bias (±2 dB at 0.3)."""
 MIN_OCTAVES = 1.0
-"""A pair is fitted (and its output counts as excited by its input) when its longest run of coherent
+"""A pair is fitted, and its output counts as excited by its input, when its longest run of coherent
 points (γ² ≥ 0.6) above :data:`BAND_MIN` spans at least this many octaves."""
 TABLE1 = ("tau_f", "tau_s", "Lb", "Ma", "Ab", "Ba", "Ac", "Bd", "Alat", "Alon", "Blat", "Blon", "Clon", "Dlat")
 """The angular parameters of the seed's Table 1 (R-50 column)."""
@@ -83,7 +89,13 @@ def fit_pairs(fr: Any) -> dict[tuple[str, str], tuple[float, float]]:
 
 def excited_outputs(fr: Any, axis: str) -> tuple[str, ...]:
     """Recorded outputs that a manoeuvre on ``axis`` excites: those with a coherent band to ``axis``
-    in the identification data (:func:`coherent_band`)."""
+    in the identification data (:func:`coherent_band`).
+
+    The others move only through the pilot's small corrections on the other axes (u, v, p, q, φ, θ,
+    ax, ay in the pedal doublet: 2–6·10⁻⁴ of their size in the lateral doublet, below the resolution
+    of a flight sensor).  Their TIC measures the nuisance input shifts of VERIFY, fitted to the large
+    outputs, more than the model: the true model itself scores TIC ≈ 0.9 on them.
+    """
     return tuple(o for o in OUTPUTS if coherent_band(fr, o, axis) is not None)
 
 
@@ -99,6 +111,21 @@ def _comparison_html(rows: list[dict[str, Any]]) -> str:
     )
     return ("<h2>Identified against true parameters (simulated R-50)</h2>"
             f"<table><thead>{head}</thead><tbody>{body}</tbody></table>")
+
+
+def _verification_html(excited: dict[str, tuple[str, ...]], bands: dict[tuple[str, str], tuple[float, float]]) -> str:
+    import html
+
+    pairs = "".join(f"<tr><td>{o}/{i}</td><td>{lo:.3g}</td><td>{hi:.3g}</td></tr>"
+                    for (o, i), (lo, hi) in bands.items())
+    rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{', '.join(v)}</td></tr>" for k, v in excited.items())
+    return ("<h2>Fitted pairs and bands</h2><p>Every pair of rates, velocities and accelerometers with a run of "
+            f"coherent points (γ² ≥ 0.6) spanning ≥ {MIN_OCTAVES:g} octave above {BAND_MIN:g} rad/s, over that run "
+            "[rad/s].</p><table><thead><tr><th>pair</th><th>from</th><th>to</th></tr></thead>"
+            f"<tbody>{pairs}</tbody></table>"
+            "<h2>Outputs each verification manoeuvre excites</h2><p>Those with coherent data to the manoeuvre's "
+            "input in the sweeps; VERIFY (J_rms, TIC) is over these.</p><table><thead><tr><th>manoeuvre</th>"
+            f"<th>excited outputs</th></tr></thead><tbody>{rows}</tbody></table>")
 
 
 def _rise(args: argparse.Namespace) -> dict[str, float]:
@@ -156,10 +183,18 @@ def run(args: argparse.Namespace) -> int:
         fit = reduce_structure(fit, progress=progress, warn=False, **_rise(args))
         progress(f"reduced: {len(fit.accuracy.names)} free parameters, J_ave = {fit.average_cost:.4g}")
     model = fit.model
-    verifications = [verify(model, r) for r in checks]
-    excited = {v.name: excited_outputs(fr, r.metadata["axis"]) for v, r in zip(verifications, checks, strict=True)}
-    worst_tic = max(float(t) for v in verifications for o, t in zip(v.outputs, v.tic, strict=True)
-                    if o in excited[v.name])
+    # each manoeuvre is verified on the outputs it excites, bias and input shift estimated (CIFER
+    # VERIFY); the whole VERIFY of the identified and of the true model shows the others
+    excited = {r.name: excited_outputs(fr, r.metadata["axis"]) for r in checks}
+    verifications = [verify(model, r, outputs=excited[r.name]) for r in checks]
+    others = {}
+    for r in checks:
+        rest = [o for o in OUTPUTS if o in r.signals and o not in excited[r.name]]
+        if rest:
+            tic = dict(zip(OUTPUTS, verify(model, r, outputs=OUTPUTS).tic.tolist(), strict=True))
+            tic_true = dict(zip(OUTPUTS, verify(truth_model, r, outputs=OUTPUTS).tic.tolist(), strict=True))
+            others[r.name] = {o: (tic[o], tic_true[o]) for o in rest}
+    worst_tic = max(float(np.max(v.tic)) for v in verifications)
     progress(f"verification: J_rms {', '.join(f'{v.j_rms:.3g}' for v in verifications)}, largest TIC of an "
              f"excited output {worst_tic:.3f} ({time.perf_counter() - t0:.1f} s)")
     # the identified model carries the start preset's physical data (T, h, k_beta, inertias, ...)
@@ -190,6 +225,12 @@ def run(args: argparse.Namespace) -> int:
             "error_in_cr": abs(est - true) / cr if cr > 0 else math.nan,
             "free": name in acc.names,
         })
+    removed = {s.parameter: s for s in fit.reduction if s.accepted}
+    for r in rows:
+        step = removed.get(r["name"])
+        r["removed_because"] = "" if step is None else step.describe()
+    free_rows = [r for r in rows if r["free"]]
+    worst_cr = max(free_rows, key=lambda r: r["error_in_cr"])
     table1_ok = all(
         r["free"] and abs(r["error_percent"]) <= 100 * TABLE1_TOLERANCE and r["error_in_cr"] <= TABLE1_CR_MULTIPLE
         for r in rows if r["table1"]
@@ -200,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
         path = write_identification_report(
             args.report, fit, verifications=verifications, qualities=qualities,
             title="minirotor demo: identification of the simulated Yamaha R-50 in hover",
-            extra=_comparison_html(rows) + _qualities_html(true_qualities),
+            extra=_comparison_html(rows) + _verification_html(excited, bands) + _qualities_html(true_qualities),
         )
         progress(f"report: {path}")
     elapsed = time.perf_counter() - t0
@@ -213,7 +254,10 @@ def run(args: argparse.Namespace) -> int:
             "reduction": [s.describe() for s in fit.reduction],
             "verification": [v.as_dict() for v in verifications],
             "excited_outputs": {k: list(v) for k, v in excited.items()},
+            "unexcited_tic": {k: {o: {"identified": t[0], "true_model": t[1]} for o, t in v.items()}
+                              for k, v in others.items()},
             "largest_excited_tic": worst_tic,
+            "largest_error_in_cr": {"parameter": worst_cr["name"], "value": worst_cr["error_in_cr"]},
             "fitted_pairs": {f"{o}/{i}": list(b) for (o, i), b in bands.items()},
             "qualities": qualities.as_dict() if qualities is not None else None,
             "qualities_true": true_qualities.as_dict() if true_qualities is not None else None,
@@ -224,27 +268,35 @@ def run(args: argparse.Namespace) -> int:
     print(table(
         ("parameter", "true", "identified", "error %", "CR %", "|err|/CR", ""),
         [(r["name"], f"{r['true']:.4g}", f"{r['identified']:.4g}", f"{r['error_percent']:+.2f}",
-          f"{r['cramer_rao_percent']:.3g}" if r["free"] else "(removed)",
+          f"{r['cramer_rao_percent']:.3g}" if r["free"] else "(removed, see the reduction log)",
           f"{r['error_in_cr']:.2f}" if r["free"] else "", "Table 1" if r["table1"] else "")
          for r in rows],
     ))
     print(f"\nJ_ave = {fit.average_cost:.4g} over {fit.data.n_pairs} pairs (guideline <= 50 excellent, <= 100)")
+    print(f"{len(free_rows)} free parameters: the largest error is {worst_cr['error_in_cr']:.2f} Cramér–Rao bounds "
+          f"({worst_cr['name']}); {len(rows) - len(free_rows)} removed by the reduction")
     verdict = "recovered" if table1_ok else "NOT all recovered"
     print(f"Table 1 angular parameters within {100 * TABLE1_TOLERANCE:g} % and {TABLE1_CR_MULTIPLE:g} CR bounds: "
           f"{verdict}")
     for step in fit.reduction:
         print(f"  reduction: {step.describe()}")
-    print("\nVerification (doublets and 3-2-1-1s, bias and input shift estimated).  An output counts as")
-    print(f"excited by a manoeuvre when it has coherent data (γ² >= 0.6 over >= {MIN_OCTAVES:g} octave above "
-          f"{BAND_MIN:g} rad/s)")
-    print("to the manoeuvre's input in the sweeps; the others (in brackets) move only through the pilot's")
-    print("corrections on the other axes, at a few per cent of their size on their own axis:")
-    print(table(("manoeuvre", "J_rms", "max TIC", "TIC per output"),
-                [(v.name, f"{v.j_rms:.3g}",
-                  f"{max(t for o, t in zip(v.outputs, v.tic, strict=True) if o in excited[v.name]):.3f}",
-                  ", ".join(f"{o} {t:.2f}" if o in excited[v.name] else f"({o} {t:.2f})"
-                            for o, t in zip(v.outputs, v.tic, strict=True)))
-                 for v in verifications]))
+    print("\nVerification (doublets and 3-2-1-1s, bias and input shift estimated) on the outputs each")
+    print(f"manoeuvre excites: those with coherent data to its input in the sweeps (γ² >= 0.6 over >= "
+          f"{MIN_OCTAVES:g} octave")
+    print(f"above {BAND_MIN:g} rad/s).  The last column: the largest TIC of the other outputs (VERIFY on all "
+          "outputs), of the")
+    true_max = max((t[1] for rest in others.values() for t in rest.values()), default=0.0)
+    print("identified and of the true model: they move only through the pilot's corrections on the other")
+    print(f"axes, and the input shifts fitted to the large outputs swamp them (the true model scores up to "
+          f"{true_max:.2f}).")
+    lines = []
+    for v in verifications:
+        rest = others.get(v.name, {})
+        worst = max(rest, key=lambda o: rest[o][0]) if rest else ""
+        tics = ", ".join(f"{o} {t:.2f}" for o, t in zip(v.outputs, v.tic, strict=True))
+        other = f"{worst} {rest[worst][0]:.2f} / {rest[worst][1]:.2f}" if rest else ""
+        lines.append((v.name, f"{v.j_rms:.3g}", tics, other))
+    print(table(("manoeuvre", "J_rms", "TIC per excited output", "others: max TIC (true)"), lines))
     print(f"largest TIC of an excited output: {worst_tic:.3f} (guideline <= 0.25-0.30)")
     if qualities is not None:
         print()
