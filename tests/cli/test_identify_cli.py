@@ -132,11 +132,28 @@ def test_demo_recovers_table1_parameters(tmp_path, capsys):
     assert len(table1) == 14
     for r in table1:
         assert abs(r["error_percent"]) <= 10 and r["error_in_cr"] <= 3, r["name"]
+    # every derivative the flight test excites within 3 CR bounds (measured: 33 free, largest 1.02, Lb);
+    # before, the reduction removed Za, Zb, Zr, Mu, Nr and left Nrfb -100 % (7.8 CR), Xu -43 % (5.3 CR)
+    for r in data["parameters"]:
+        if r["free"]:
+            assert r["error_in_cr"] <= 3, r["name"]
+        else:
+            assert r["removed_because"], r["name"]  # a removal is logged with its reason
+    assert all(r["free"] for r in data["parameters"] if r["name"] in ("Za", "Zb", "Zr", "Nr", "Mu", "Nrfb"))
+    # heave couplings are fitted through the accelerometer on the cyclic axes
+    assert {"az/lat", "az/lon", "az/ped", "az/col"} <= set(data["fitted_pairs"])
+    # VERIFY: TIC <= 0.3 on every output the manoeuvre excites (measured: at most 0.06); before, heave
+    # (w, az) was not predicted on the cyclic and pedal manoeuvres (TIC 0.7-1.0)
+    assert data["largest_excited_tic"] <= 0.3
+    assert data["excited_outputs"]["doublet_ped_1"] == ["w", "r", "az"]
+    assert "w" in data["excited_outputs"]["doublet_lat_1"] and "az" in data["excited_outputs"]["3211_lon_1"]
     assert len(data["verification"]) == 8 and all(v["j_rms"] < 2 for v in data["verification"])
     assert data["elapsed_s"] < 60
     html = (tmp_path / "demo" / "index.html").read_text()
     assert "Identified against true parameters" in html and "Time-domain verification" in html
-    assert "Angular flying qualities" in html
+    assert "Angular flying qualities" in html and "Outputs each verification manoeuvre excites" in html
+    # the identified model carries the preset's physical data: k_beta/(T h) = 471/(680*0.57) = 1.22 (Table 3)
+    assert data["qualities"]["stiffness_ratio"] == pytest.approx(471.0 / (680.0 * 0.57), rel=1e-3)
 
 
 def test_identify_from_frequency_response_files(long3_files, tmp_path, capsys):

@@ -39,6 +39,7 @@ def _errors_in_cr(fit, truth):
     return {n: abs(fit.parameters.value(n) - truth.value(n)) / acc.cramer_rao[acc.index(n)] for n in acc.names}
 
 
+@pytest.mark.slow
 def test_pairs_are_the_coherent_ones_each_over_its_own_band(r50_fit):
     _, _, fr, bands, _ = r50_fit
     # heave and the accelerometers on the cyclic axes are in (Za, Zb act there: az/lat peaks at +4 dB)
@@ -55,6 +56,7 @@ def test_pairs_are_the_coherent_ones_each_over_its_own_band(r50_fit):
     assert excited_outputs(fr, "lat") == OUTPUTS
 
 
+@pytest.mark.slow
 def test_fit_from_the_truth_stays_within_two_cramer_rao_bounds(r50_fit):
     # with the az pairs of the cyclic axes in, nothing pulls the angular parameters away: the data and
     # the model agree (estimated vs exact responses within 0.5 dB mean on every coherent pair)
@@ -65,6 +67,7 @@ def test_fit_from_the_truth_stays_within_two_cramer_rao_bounds(r50_fit):
     assert fit.average_cost < 2.0  # measured 0.89
 
 
+@pytest.mark.slow
 def test_reduction_keeps_the_derivatives_the_data_need(r50_fit):
     _, truth, _, _, fit = r50_fit
     reduced = reduce_structure(fit, warn=False)
@@ -81,6 +84,7 @@ def test_reduction_keeps_the_derivatives_the_data_need(r50_fit):
     assert "Mu" in {s.parameter for s in loose.reduction if s.accepted}
 
 
+@pytest.mark.slow
 def test_identified_preset_carries_the_physical_data(r50_fit):
     from minirotor.qualities import flying_qualities
 
