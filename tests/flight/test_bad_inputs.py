@@ -203,16 +203,15 @@ def _preset_dict():
 
 
 def test_row16_model_file_with_unknown_parameter(tmp_path):
-    import tomli_w
-
-    from minirotor.model import Preset
+    from minirotor.model import Preset, load_preset
 
     data = _preset_dict()
     data["parameters"]["Lzz"] = {"value": 1.0}
     with pytest.raises(ParameterError, match=r"unknown parameters \['Lzz'\]"):
         Preset.from_dict(data)
     path = tmp_path / "bad.toml"
-    path.write_bytes(tomli_w.dumps(data).encode())
+    text = load_preset("r50-hover").to_toml().replace("[physical]", 'Lzz = { value = 1.0 }\n\n[physical]')
+    path.write_text(text)
     assert _cli_fails("model", str(path))
 
 
@@ -233,3 +232,75 @@ def test_row18_unstable_model_in_simulation():
     time = np.arange(0, 60, 0.01)
     with pytest.warns(UnstableModelWarning, match="is unstable"):
         model.simulate(time, {"lat": np.zeros_like(time)})
+
+
+def test_row19_a_fit_that_does_not_converge():
+    from minirotor.errors import AccuracyWarning, ConvergenceWarning
+    from minirotor.ident.fit import FitOptions, fit_parameters
+    from minirotor.ident.response import FrequencyResponse
+    from minirotor.model import load_preset
+
+    preset = load_preset("r50-hover")
+    omega = np.logspace(0, 1.5, 60)
+    fr = FrequencyResponse.from_model(preset.model(), omega, outputs=["p", "q"], inputs=["lat", "lon"])
+    start = preset.parameters.with_values(Lb=50.0, Ma=30.0)  # far from the true 166 and 82.6 1/s^2
+    with (
+        pytest.warns(AccuracyWarning),  # the unconverged estimates also fail the CR/I guidelines
+        pytest.warns(ConvergenceWarning, match="least_squares stopped after 3 evaluations"),
+    ):
+        result = fit_parameters(preset.structure, fr, start, options=FitOptions(max_evaluations=3))
+    assert result.parameters.value("Lb") != pytest.approx(166.0, rel=0.01)  # reported, not passed off
+
+
+# ---------------------------------------------------------------------------- frequency layer rows
+def _noise_record(rng, *, constant_input=False, duration=60.0):
+    t = np.arange(0, duration, 0.01)
+    lat = np.full(t.size, 0.1) if constant_input else rng.standard_normal(t.size)
+    return FlightRecord(t, {"lat": lat, "p": rng.standard_normal(t.size)}, name="noise")
+
+
+def test_row11_constant_input(rng, tmp_path):
+    from minirotor.errors import EstimationError
+    from minirotor.flight.io import write_csv
+    from minirotor.ident.frespid import estimate_frequency_responses
+
+    rec = _noise_record(rng, constant_input=True)
+    with pytest.raises(EstimationError, match="input 'lat' has no excitation"):
+        estimate_frequency_responses(rec, ["lat"], ["p"])
+    path = write_csv(rec, tmp_path / "constant.csv")
+    out = tmp_path / "fr.csv"
+    assert _cli_fails("frequency", str(path), "--inputs", "lat", "--outputs", "p", "-o", str(out))
+
+
+def test_row13_record_shorter_than_the_analysis_window(rng, tmp_path):
+    from minirotor.errors import EstimationError
+    from minirotor.flight.io import write_csv
+    from minirotor.ident.frespid import estimate_frequency_responses
+
+    rec = _noise_record(rng, duration=30.0)
+    with pytest.raises(EstimationError, match=r"window 45 s is longer than the shortest record \(30 s\)"):
+        estimate_frequency_responses(rec, ["lat"], ["p"], windows=[45.0])
+    path = write_csv(rec, tmp_path / "short.csv")
+    out = tmp_path / "fr.csv"
+    assert _cli_fails(
+        "frequency", str(path), "--inputs", "lat", "--outputs", "p", "--windows", "45", "-o", str(out)
+    )
+
+
+def test_row20_all_coherence_below_threshold(rng):
+    from minirotor.errors import LowCoherenceWarning
+    from minirotor.ident.frespid import estimate_frequency_responses
+    from minirotor.qualities.bandwidth import frequency_metrics
+
+    from .sysid_sim import LB, plant_response
+
+    # an output independent of the input: the estimate reports its low coherence, it does not hide it
+    fr = estimate_frequency_responses(_noise_record(rng), ["lat"], ["p"], band=(1.1, 40.0))
+    _, coherence = fr.pair("p", "lat")
+    assert np.all(coherence < 0.6)
+    # metrics read from a response with that coherence are each flagged (the response itself is the
+    # rotor-body roll model, so that every metric exists: Lb = 166 1/s^2, tau_f = 0.046 s)
+    response = plant_response(LB, 1.0, fr.omega)
+    with pytest.warns(LowCoherenceWarning, match=r"p/lat: .* where the coherence is 0\.\d\d < 0.6"):
+        metrics = frequency_metrics((fr.omega, response, coherence), "p", "lat")
+    assert len(metrics.notes) == 5  # every metric is flagged

@@ -9,8 +9,6 @@ from minirotor.errors import DataGapWarning, LogFormatError, RecordError
 from minirotor.flight.ulog import field_unit, open_ulog, quaternion_to_euler, read_ulog
 from minirotor.units import G0
 
-pytestmark = pytest.mark.realdata
-
 
 def test_quaternion_to_euler_recovers_a_3_2_1_rotation():
     # q = q_z(psi) q_y(theta) q_x(phi) (Hamilton, scalar first), built independently of the code
@@ -37,6 +35,7 @@ def test_px4_field_units_follow_px4_names():
     assert field_unit("some_topic", "temperature") is None
 
 
+@pytest.mark.realdata
 def test_s250_flight_is_read_at_the_gyro_rate_and_its_gap_reported(real_data):
     path = real_data / "px4_s250_quad_flight.ulg"
     with pytest.warns(DataGapWarning, match=r"33.6 ms at t=20.47"):
@@ -52,6 +51,7 @@ def test_s250_flight_is_read_at_the_gyro_rate_and_its_gap_reported(real_data):
     assert clean.metadata["resampling"]["p"]["source"] == "sensor_gyro.x"
 
 
+@pytest.mark.realdata
 def test_bench_log_attitude_agrees_with_gravity_in_the_accelerometer(real_data):
     log = open_ulog(real_data / "px4_bench_disarmed.ulg")
     with pytest.warns(DataGapWarning):
@@ -83,6 +83,7 @@ def test_bench_log_attitude_agrees_with_gravity_in_the_accelerometer(real_data):
     assert len(rec.metadata["dropouts"]) == 4
 
 
+@pytest.mark.realdata
 def test_accelerometer_uses_its_own_relative_time_stamp(real_data):
     log = open_ulog(real_data / "px4_bench_disarmed.ulg")
     t, _, unit, notes = log.field("sensor_combined.accelerometer_m_s2[2]")
@@ -90,6 +91,7 @@ def test_accelerometer_uses_its_own_relative_time_stamp(real_data):
     np.testing.assert_allclose(t, log.time("sensor_combined"))  # relative stamp is 0 in this log
 
 
+@pytest.mark.realdata
 def test_unknown_topic_field_and_unit_are_named(real_data):
     log = open_ulog(real_data / "px4_bench_disarmed.ulg")
     with pytest.raises(RecordError, match="no topic 'vehicle_angular_velocity'"):
@@ -102,11 +104,13 @@ def test_unknown_topic_field_and_unit_are_named(real_data):
     assert rec.units["load"] == "1"
 
 
+@pytest.mark.realdata
 def test_a_dataflash_file_is_not_a_ulog(real_data):
     with pytest.raises(LogFormatError, match="not a PX4 ULog"):
         open_ulog(real_data / "arduplane_short.bin")
 
 
+@pytest.mark.realdata
 def test_missing_pyulog_names_the_pip_command(real_data, monkeypatch):
     import sys
 
@@ -115,3 +119,25 @@ def test_missing_pyulog_names_the_pip_command(real_data, monkeypatch):
     monkeypatch.setitem(sys.modules, "pyulog", None)
     with pytest.raises(MissingDependencyError, match="pip install pyulog"):
         open_ulog(real_data / "px4_bench_disarmed.ulg")
+
+
+@pytest.mark.realdata
+def test_s250_rate_loop_tracks_its_set_point_through_the_reader_and_frespid(real_data):
+    # gyro and rate set-point come from two topics with their own time stamps (both ~208 Hz); after
+    # resampling, minirotor's FRESPID gives the closed-loop roll-rate response p / p_sp.  Inside the
+    # loop's bandwidth a rate controller tracks its set-point: |H| within 1 dB of 0 dB over 4-12 rad/s
+    # (measured -0.1 to +0.7 dB, gamma^2 >= 0.97), with a phase lag that grows with frequency (delay).
+    from minirotor.ident.frespid import estimate_frequency_responses
+
+    rec = read_ulog(
+        real_data / "px4_s250_quad_flight.ulg",
+        {"p": "sensor_gyro.x", "p_sp": "vehicle_rates_setpoint.roll"},
+        start=20.6,  # after the 33.6 ms dropout at 20.47 s
+    )
+    fr = estimate_frequency_responses(rec, ["p_sp"], ["p"], band=(1.5, 60.0), n_omega=40)
+    inside = (fr.omega >= 4.0) & (fr.omega <= 12.0)
+    h, coherence = (x[inside] for x in fr.pair("p", "p_sp"))
+    assert np.all(coherence >= 0.9)
+    assert np.max(np.abs(20 * np.log10(np.abs(h)))) < 1.0
+    phase = np.unwrap(np.angle(h))
+    assert np.all(phase < 0) and phase[-1] < phase[0]  # a lag, growing with frequency
