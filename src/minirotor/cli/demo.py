@@ -48,6 +48,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-rise", type=float, default=None, metavar="DJ",
                         help="largest accepted rise of J_ave per removed parameter (default "
                              "minirotor.ident.reduction.J_AVE_RISE_MAX)")
+    parser.add_argument("--max-f", type=float, default=None, metavar="F",
+                        help="largest accepted partial F-statistic of a removal (default "
+                             "minirotor.ident.reduction.F_REMOVE_MAX = 4; 0 or less switches the test off)")
     parser.add_argument("--report", metavar="DIR", default="minirotor-demo",
                         help="directory of the HTML report (default ./minirotor-demo)")
     parser.add_argument("--no-report", action="store_true", help="do not write the report")
@@ -128,8 +131,11 @@ def _verification_html(excited: dict[str, tuple[str, ...]], bands: dict[tuple[st
             f"<th>excited outputs</th></tr></thead><tbody>{rows}</tbody></table>")
 
 
-def _rise(args: argparse.Namespace) -> dict[str, float]:
-    return {} if args.max_rise is None else {"j_ave_rise_max": args.max_rise}
+def _rise(args: argparse.Namespace) -> dict[str, float | None]:
+    out: dict[str, float | None] = {} if args.max_rise is None else {"j_ave_rise_max": args.max_rise}
+    if args.max_f is not None:
+        out["f_remove_max"] = args.max_f if args.max_f > 0 else None
+    return out
 
 
 def _qualities_html(true_qualities: Any) -> str:
