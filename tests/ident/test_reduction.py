@@ -8,7 +8,7 @@ from ident_synthetic import longitudinal_structure, noisy, responses_of
 
 from minirotor.errors import AccuracyWarning
 from minirotor.ident.fit import fit_parameters
-from minirotor.ident.reduction import reduce_structure
+from minirotor.ident.reduction import F_REMOVE_MAX, reduce_structure
 from minirotor.model import Parameter
 
 OMEGA = np.geomspace(0.3, 30, 200)
@@ -63,3 +63,23 @@ def test_rejected_step_is_undone_and_logged(rng):
     assert len(reduced.reduction) == 1 and not reduced.reduction[0].accepted
     assert "Xq" in reduced.accuracy.names
     assert "REJECTED" in reduced.summary().as_text()
+
+
+def test_significance_test_keeps_what_the_data_need_and_drops_noise(rng):
+    # every parameter made a candidate (guidelines 0 %) and no allowance on J_ave: the partial F test
+    # alone must drop the noise-only Xq (F ~ chi2_1, measured below 4) and keep every real term
+    structure, truth = longitudinal_structure(redundant=True)
+    fr = noisy(responses_of(structure, truth, omega=OMEGA), rng)
+    fit = fit_parameters(structure, fr, truth.with_values(Xq=0.05), warn=False)
+    reduced = reduce_structure(fit, cr_max=0.0, insensitivity_max=0.0, j_ave_rise_max=1e9, warn=False)
+    accepted = [s for s in reduced.reduction if s.accepted]
+    assert [s.parameter for s in accepted] == ["Xq"] and accepted[0].f_statistic < F_REMOVE_MAX
+    rejected = [s for s in reduced.reduction if not s.accepted]
+    assert {s.parameter for s in rejected} == set(truth.free_names) - {"Xq"}
+    for s in rejected:
+        assert s.rejected_because == "significant" and s.f_statistic > F_REMOVE_MAX
+        assert "significant" in s.describe() and f"F = {s.f_statistic:.3g}" in s.describe()
+    # without the test, the same loop removes real derivatives
+    loose = reduce_structure(fit, cr_max=0.0, insensitivity_max=0.0, j_ave_rise_max=1e9, f_remove_max=None,
+                             warn=False)
+    assert len([s for s in loose.reduction if s.accepted]) > 1
