@@ -95,3 +95,18 @@ def test_identified_preset_carries_the_physical_data(r50_fit):
     # seed Table 3: k_β/(T h) = 471/(680·0.57) = 1.22 for the R-50
     assert "k_beta/(T h) = 1.22" in summary
     assert not fit.to_preset().physical
+
+
+@pytest.mark.slow
+def test_twenty_perturbed_starts_reach_the_same_minimum_on_the_demo_pairs(r50_fit):
+    # ±30 % on every free parameter (the demo's start): measured 20/20 at J_ave = 0.8876
+    preset, truth, fr, bands, fit = r50_fit
+    options = FitOptions(pairs=tuple(bands), bands=bands)
+    reached = 0
+    for k in range(20):
+        rng = np.random.default_rng(100 + k)
+        theta = truth.vector()
+        start = truth.with_vector(theta * (1 + rng.uniform(-0.3, 0.3, theta.size)))
+        other = fit_parameters(preset.structure, fr, start, options=options, warn=False)
+        reached += abs(other.average_cost - fit.average_cost) < 1e-3 * fit.average_cost
+    assert reached >= 19
