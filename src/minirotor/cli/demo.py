@@ -279,6 +279,12 @@ def run(args: argparse.Namespace) -> int:
          for r in rows],
     ))
     print(f"\nJ_ave = {fit.average_cost:.4g} over {fit.data.n_pairs} pairs (guideline <= 50 excellent, <= 100)")
+    print(f"fitted pairs, each over its own coherent band [rad/s] (γ² >= 0.6, >= {MIN_OCTAVES:g} octave above "
+          f"{BAND_MIN:g}):")
+    costs = dict(zip(fit.pair_labels, fit.pair_costs.tolist(), strict=True))
+    labels = [f"{o}/{i} {lo:.2g}-{hi:.3g} (J {costs[f'{o}/{i}']:.2f})" for (o, i), (lo, hi) in bands.items()]
+    for k in range(0, len(labels), 5):
+        print("  " + ", ".join(labels[k:k + 5]))
     print(f"{len(free_rows)} free parameters: the largest error is {worst_cr['error_in_cr']:.2f} Cramér–Rao bounds "
           f"({worst_cr['name']}); {len(rows) - len(free_rows)} removed by the reduction")
     verdict = "recovered" if table1_ok else "NOT all recovered"
