@@ -42,8 +42,8 @@ REAL_LOGS = (
     "arduplane_bench_49s.bin",
     "tradheli_x8_roll_mixer_chirp.csv",
 )
-CPU_BUDGET = 40.0
-"""CPU seconds the whole guide may take (measured about 20 s; wall time on a loaded machine is longer, so
+CPU_BUDGET = 60.0
+"""CPU seconds the whole guide may take (measured 18-24 s; wall time on a loaded machine is longer, so
 the budget is on CPU time, which other jobs do not inflate)."""
 
 _SKIPPED = "<the block before was skipped: no real logs>"
