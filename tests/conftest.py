@@ -32,6 +32,12 @@ def real_data() -> Path:
 
 
 @pytest.fixture
+def real_data_or_none() -> Path | None:
+    """Path of the real-data folder, or None when it is absent (for tests that run partly without it)."""
+    return real_data_dir()
+
+
+@pytest.fixture
 def rng() -> np.random.Generator:
     """A seeded generator: every random test is reproducible."""
     return np.random.default_rng(20040101)

@@ -207,11 +207,9 @@ def test_readme_links_the_guide():
     assert "docs/guide.md" in (ROOT / "README.md").read_text(encoding="utf-8")
 
 
-def test_guide_runs_and_prints_what_it_says(tmp_path):
-    from conftest import real_data_dir
-
+def test_guide_runs_and_prints_what_it_says(tmp_path, real_data_or_none):
     t0 = time.process_time()
-    skipped = run_guide(tmp_path, real=real_data_dir())
+    skipped = run_guide(tmp_path, real=real_data_or_none)
     cpu = time.process_time() - t0
     assert cpu < CPU_BUDGET, f"the guide took {cpu:.1f} CPU s (budget {CPU_BUDGET:g} s): shorten its examples"
     if skipped:
