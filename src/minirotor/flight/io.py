@@ -101,7 +101,11 @@ class ColumnMapping:
         """Read a mapping file (see the module docstring)."""
         path = Path(path)
         try:
-            doc = tomllib.loads(path.read_text())
+            doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise FileNotFoundError(f"column mapping {str(path)!r} does not exist") from None
+        except (IsADirectoryError, UnicodeDecodeError):
+            raise RecordError(f"column mapping {str(path)!r} is not a TOML text file") from None
         except tomllib.TOMLDecodeError as exc:
             raise RecordError(f"column mapping {path} is not valid TOML: {exc}") from None
         return cls.from_dict(doc, source=str(path))
@@ -128,8 +132,15 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     comments: dict[str, str] = {}
     head: list[str] | None = None
     skip = 0
-    with path.open() as f:
-        for line in f:
+    if path.stat().st_size == 0:
+        raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a CSV table with a header row")
+    with path.open(encoding="utf-8") as f:
+        try:
+            lines = f.readlines()
+        except UnicodeDecodeError as exc:
+            raise LogFormatError(f"{path}: not a text CSV table (byte {exc.object[exc.start]:#04x} at offset "
+                                 f"{exc.start} is not UTF-8)") from None
+        for line in lines:
             if line.startswith("#"):
                 key, _, value = line[1:].partition(":")
                 comments[key.strip()] = value.strip()
@@ -349,7 +360,16 @@ def read_record(path: str | Path, *, mapping: ColumnMapping | str | Path | None 
 
 
 def write_record(record: FlightRecord, path: str | Path) -> Path:
-    """Write a record by file suffix (``.parquet``/``.pq`` or CSV)."""
+    """Write a record by file suffix (``.parquet``/``.pq`` or ``.csv``).
+
+    Raises
+    ------
+    RecordError
+        For any other suffix (nothing is written).
+    """
     path = Path(path)
+    if path.suffix.lower() not in (".csv", ".parquet", ".pq"):
+        raise RecordError(f"cannot write a flight record to {str(path)!r}: suffix {path.suffix!r}; "
+                          "expected .csv, .parquet or .pq")
     return write_parquet(record, path) if path.suffix.lower() in (".parquet", ".pq") else write_csv(record, path)
 

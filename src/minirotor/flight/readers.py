@@ -75,6 +75,8 @@ def log_format(path: str | Path) -> LogFormat:
     LogFormatError
         For a suffix minirotor does not read.
     """
+    if Path(path).is_dir():
+        raise LogFormatError(f"{path} is a directory; expected a flight record or log file ({', '.join(SUFFIXES)})")
     suffix = Path(path).suffix.lower()
     try:
         return SUFFIXES[suffix]
@@ -456,7 +458,7 @@ def describe_log(path: str | Path, *, mapping: ColumnMapping | str | Path | None
     """
     kind = log_format(path)
     if mapping is not None and kind in ("ulog", "dataflash"):
-        raise TypeError(f"mapping= applies to CSV tables, not to a {kind} log")
+        raise RecordError(f"{path}: a column mapping applies to CSV tables, not to a {kind} log")
     if kind == "ulog":
         from .ulog import open_ulog, topic_table
 

@@ -98,6 +98,12 @@ class Turbulence:
     airspeed: float = 2.0
     """Convection speed V [m/s]."""
 
+    def __post_init__(self) -> None:
+        for what, value, low in (("sigma", self.sigma, "non-negative"), ("length", self.length, "positive"),
+                                 ("airspeed", self.airspeed, "positive")):
+            if not (math.isfinite(value) and (value >= 0 if low == "non-negative" else value > 0)):
+                raise ModelError(f"turbulence {what}={value!r}; expected a {low} finite number")
+
     def sample(self, n: int, dt: float, rng: np.random.Generator) -> FloatArray:
         """Gust velocities (3, n) [m/s] from white noise through the Dryden filters."""
         tau = self.length / self.airspeed
@@ -174,6 +180,8 @@ def _foh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArra
 
 
 def _samples(delay: float, dt: float, what: str) -> int:
+    if not math.isfinite(delay):
+        raise ModelError(f"{what}={delay!r} s must be a finite, non-negative multiple of the sample interval {dt} s")
     k = round(delay / dt)
     if delay < 0 or abs(k * dt - delay) > 1e-6 * max(dt, delay):
         raise ModelError(f"{what}={delay!r} s must be a non-negative multiple of the sample interval {dt} s")
@@ -249,6 +257,13 @@ def simulate_manoeuvre(
         raise ModelError(f"axis {axis!r} is not an input of the model; inputs are {model.inputs}")
     if manoeuvre not in MANOEUVRES:
         raise ModelError(f"manoeuvre={manoeuvre!r}; expected one of {MANOEUVRES}")
+    for what, value in (("fs", fs), ("duration", duration)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ModelError(f"{what}={value!r}; expected a positive finite number ({'Hz' if what == 'fs' else 's'})")
+    if not math.isfinite(lead) or lead < 0:
+        raise ModelError(f"lead={lead!r} s; expected a non-negative finite number")
+    if math.isnan(snr_db) or snr_db == -math.inf:
+        raise ModelError(f"snr_db={snr_db!r}; expected a number of dB (inf for noise-free outputs)")
     dt = 1.0 / fs
     plan = plan or SWEEP_PLANS.get(axis) or SWEEP_PLANS["lat"]
     if duration is None:

@@ -30,6 +30,7 @@ allowance defaults to one unit of J_ave per removed parameter, :data:`J_AVE_RISE
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from typing import Any
 
@@ -132,6 +133,10 @@ def reduce_structure(
         The reduced fit, with the log of every step in ``reduction`` (earlier steps of ``fit``
         included).
     """
+    if not (math.isfinite(j_ave_rise_max) and j_ave_rise_max >= 0):
+        raise IdentificationError(f"j_ave_rise_max={j_ave_rise_max!r}; expected a non-negative finite rise of J_ave")
+    if f_remove_max is not None and math.isnan(f_remove_max):
+        raise IdentificationError(f"f_remove_max={f_remove_max!r}; expected a number (or None for no F-test)")
     log = list(fit.reduction)
     current = fit
     elapsed = fit.elapsed

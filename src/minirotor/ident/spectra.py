@@ -49,8 +49,8 @@ _BLOCK_VALUES = 1 << 21
 
 def log_omega(omega_min: float, omega_max: float, num: int = 200) -> FloatArray:
     """Log-spaced frequency grid [rad/s] from ``omega_min`` to ``omega_max`` inclusive."""
-    if not 0 < omega_min < omega_max:
-        raise EstimationError(f"band ({omega_min}, {omega_max}) rad/s must satisfy 0 < min < max")
+    if not 0 < omega_min < omega_max < np.inf:
+        raise EstimationError(f"band ({omega_min}, {omega_max}) rad/s must satisfy 0 < min < max < inf")
     if num < 2:
         raise EstimationError(f"{num=} frequency points; need at least 2")
     return np.geomspace(omega_min, omega_max, num)

@@ -160,8 +160,8 @@ def check_windows(windows: Sequence[float], record_durations: Sequence[float]) -
     shortest = min(record_durations)
     total = float(sum(record_durations))
     for w in windows:
-        if w <= 0:
-            raise EstimationError(f"window length {w!r} s must be positive")
+        if not w > 0 or w == np.inf:
+            raise EstimationError(f"window length {w!r} s must be positive and finite")
         if w > shortest:
             raise EstimationError(
                 f"window {w:.6g} s is longer than the shortest record ({shortest:.6g} s); "

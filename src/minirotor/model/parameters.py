@@ -62,6 +62,12 @@ def dimension(unit: str) -> tuple[int, int]:
         raise ParameterError(f"parameter unit {unit!r} is not one of {sorted(PARAMETER_UNITS)}") from None
 
 
+def _number(name: str, what: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"parameter {name!r} has {what} {value!r}; expected a number")
+    return float(value)
+
+
 @dataclass(frozen=True, slots=True)
 class Parameter:
     """One model parameter.
@@ -99,7 +105,10 @@ class Parameter:
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
             raise ParameterError(f"parameter name {self.name!r} is not an identifier")
-        value = float(self.value)
+        value, lower, upper = (_number(self.name, what, v) for what, v in
+                               (("value", self.value), ("lower", self.lower), ("upper", self.upper)))
+        object.__setattr__(self, "lower", lower)
+        object.__setattr__(self, "upper", upper)
         if not math.isfinite(value):
             raise ParameterError(f"parameter {self.name!r} has non-finite value {self.value!r}")
         object.__setattr__(self, "value", value)

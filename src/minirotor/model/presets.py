@@ -105,6 +105,15 @@ class Preset:
             text = path.read_text(encoding="utf-8")
         except FileNotFoundError:
             raise FileNotFoundError(f"model file {str(path)!r} does not exist") from None
+        except IsADirectoryError:
+            raise ModelError(f"model file {str(path)!r} is a directory; expected a preset TOML file") from None
+        except UnicodeDecodeError as exc:
+            raise ModelError(
+                f"model file {str(path)!r} is not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset "
+                f"{exc.start}); expected a preset TOML file"
+            ) from None
+        if not text.strip():
+            raise ModelError(f"model file {str(path)!r} is empty; expected a preset TOML file with [parameters]")
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
@@ -138,9 +147,12 @@ class Preset:
                 )
             if "value" not in spec:
                 raise ParameterError(f"parameter {pname!r}{where} has no value")
+            free = spec.get("free", True)
+            if not isinstance(free, bool):
+                raise ParameterError(f"parameter {pname!r}{where}: free = {free!r}; expected true or false")
             params.append(Parameter(
-                pname, spec["value"], spec.get("unit", "1"), bool(spec.get("free", True)),
-                float(spec.get("lower", -math.inf)), float(spec.get("upper", math.inf)),
+                pname, spec["value"], spec.get("unit", "1"), free,
+                spec.get("lower", -math.inf), spec.get("upper", math.inf),
                 spec.get("tie"), spec.get("source", ""), spec.get("note", ""),
             ))
         physical = {}
@@ -184,8 +196,10 @@ class Preset:
         return "\n".join(lines) + "\n"
 
     def write(self, path: str | Path) -> Path:
-        """Write :meth:`to_toml` to ``path``."""
+        """Write :meth:`to_toml` to ``path`` (suffix ``.toml``; any other raises :class:`ModelError`)."""
         path = Path(path)
+        if path.suffix.lower() != ".toml":
+            raise ModelError(f"cannot write a preset to {str(path)!r}: suffix {path.suffix!r}; expected .toml")
         path.write_text(self.to_toml(), encoding="utf-8")
         return path
 

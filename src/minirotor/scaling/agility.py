@@ -145,7 +145,7 @@ def agility(thrust_to_weight: float, speed: ArrayLike, *, gravity: float = GRAVI
     lbar = float(_lift_ratio(thrust_to_weight))
     v = np.asarray(speed, dtype=float)
     if not np.all(np.isfinite(v)) or np.any(v <= 0):
-        raise ValueError(f"speed {speed!r} must be positive and finite [m/s]")
+        raise ValueError(f"speed {np.atleast_1d(v).tolist()} m/s: expected positive finite speeds")
     radius = turn_radius_min(v, lbar, gravity=gravity)
     return Agility(
         thrust_to_weight=lbar,
