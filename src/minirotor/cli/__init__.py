@@ -17,7 +17,8 @@ import importlib
 import json
 import pkgutil
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
 
 from ..errors import MinirotorError
 
@@ -62,14 +63,41 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.verb is None:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    formatwarning = warnings.formatwarning
+    warnings.formatwarning = _warning_format(args.verb)
     try:
         return int(args._run(args))
-    except (MinirotorError, ValueError, KeyError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
-        message = str(exc) if not isinstance(exc, KeyError) or isinstance(exc, MinirotorError) else repr(exc)
+    except (MinirotorError, ValueError, KeyError, OSError) as exc:
+        message = _message(exc)
         if getattr(args, "json", False):
             print(json.dumps({"error": type(exc).__name__, "message": message}))
         print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
         return EXIT_USAGE
+    finally:
+        warnings.formatwarning = formatwarning
+
+
+def _message(exc: BaseException) -> str:
+    """One line naming the value: ``OSError`` as ``'path': reason``, ``KeyError`` with its key quoted."""
+    if isinstance(exc, OSError) and not isinstance(exc, MinirotorError) and exc.filename is not None:
+        reason = exc.strerror or str(exc)
+        if isinstance(exc, FileExistsError):
+            reason += " (expected a directory, or a path to create one)"
+        elif isinstance(exc, NotADirectoryError):
+            reason += " (a parent of the path is a file)"
+        return f"{str(exc.filename)!r}: {reason}"
+    if isinstance(exc, KeyError) and not isinstance(exc, MinirotorError):
+        return repr(exc)
+    return " ".join(str(exc).splitlines())
+
+
+def _warning_format(verb: str) -> Callable[..., str]:
+    """``warnings.formatwarning`` of the verbs: one line ``minirotor VERB: warning: Class: message``."""
+    def format_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                       line: str | None = None) -> str:
+        return f"minirotor {verb}: warning: {category.__name__}: {message}\n"
+
+    return format_warning
 
 
 def entry_point() -> None:

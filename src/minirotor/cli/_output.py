@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["to_jsonable", "print_json", "table", "Progress"]
+__all__ = ["to_jsonable", "print_json", "table", "Progress", "check_output"]
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -53,6 +53,31 @@ def table(header: Sequence[str], rows: Iterable[Sequence[Any]], *, floatfmt: str
     lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def check_output(path: str | None, option: str, *, directory: bool = False) -> None:
+    """Raise ``ValueError`` before a long job if ``path`` cannot be written as a file (or ``directory``).
+
+    A file target must not be a directory and its parent must be an existing directory; a directory
+    target may be missing (it is created) but not be a file, nor lie under a file.
+    """
+    if path is None:
+        return
+    from pathlib import Path
+
+    p = Path(path)
+    if directory:
+        if p.exists() and not p.is_dir():
+            raise ValueError(f"{option} {path!r} is a file; expected a directory (created when missing)")
+        parent = next((a for a in p.parents if a.exists()), None)
+        if parent is not None and not parent.is_dir():
+            raise ValueError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
+        return
+    if p.is_dir():
+        raise ValueError(f"{option} {path!r} is a directory; expected a file name")
+    if not p.parent.is_dir():
+        what = "is a file, not a directory" if p.parent.exists() else "does not exist"
+        raise ValueError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
 
 
 class Progress:

@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-f", type=float, default=None, metavar="F",
                         help="largest accepted partial F-statistic of a removal (default "
                              "minirotor.ident.reduction.F_REMOVE_MAX = 4; 0 or less switches the test off)")
-    parser.add_argument("--report", metavar="DIR", default="minirotor-demo",
+    parser.add_argument("--report", metavar="DIR", default=None,
                         help="directory of the HTML report (default ./minirotor-demo)")
     parser.add_argument("--no-report", action="store_true", help="do not write the report")
 
@@ -160,8 +160,19 @@ def run(args: argparse.Namespace) -> int:
     from ..ident.reduction import reduce_structure
     from ..ident.verify import verify
     from ..model import load_preset
-    from ._output import Progress, print_json, table
+    from ._output import Progress, check_output, print_json, table
 
+    if not (math.isfinite(args.spread) and 0 <= args.spread < 1):
+        raise ValueError(f"--spread {args.spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3 for ±30 %")
+    if args.max_f is not None and math.isnan(args.max_f):
+        raise ValueError("--max-f nan: expected a partial F-statistic (0 or less switches the test off)")
+    if not args.reduce and (args.max_rise is not None or args.max_f is not None):
+        raise ValueError("--max-rise and --max-f set the structure-reduction loop, which --no-reduce switches off")
+    if args.no_report and args.report is not None:
+        raise ValueError(f"--report {args.report!r} and --no-report contradict each other; give one")
+    report_dir = args.report or "minirotor-demo"
+    if not args.no_report:
+        check_output(report_dir, "--report", directory=True)
     progress = Progress(args.quiet or args.json)
     t0 = time.perf_counter()
     preset = load_preset("r50-hover")
@@ -245,7 +256,7 @@ def run(args: argparse.Namespace) -> int:
         from ..report.html import write_identification_report
 
         path = write_identification_report(
-            args.report, fit, verifications=verifications, qualities=qualities,
+            report_dir, fit, verifications=verifications, qualities=qualities,
             title="minirotor demo: identification of the simulated Yamaha R-50 in hover",
             extra=_comparison_html(rows) + _verification_html(excited, bands) + _qualities_html(true_qualities),
         )

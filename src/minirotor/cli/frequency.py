@@ -39,9 +39,18 @@ def run(args: argparse.Namespace) -> int:
 
     from ..flight.readers import default_inputs, select_records
     from ..ident.frespid import estimate_frequency_responses
-    from ._output import Progress, print_json, table
+    from ._output import Progress, check_output, print_json, table
     from .identify import read_records, record_label
 
+    if args.model and not args.plot:
+        raise ValueError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
+    check_output(args.output, "-o")
+    check_output(args.plot, "--plot", directory=True)
+    overlay = None
+    if args.model:
+        from ..model import load_preset
+
+        overlay = load_preset(args.model).model()
     progress = Progress(args.quiet or args.json)
     pairs = read_records(args.records, args.mapping, args.signal)
     every = [r for _, r in pairs]
@@ -77,11 +86,6 @@ def run(args: argparse.Namespace) -> int:
         folder = Path(args.plot)
         folder.mkdir(parents=True, exist_ok=True)
         units = records[0].units
-        overlay = None
-        if args.model:
-            from ..model import load_preset
-
-            overlay = load_preset(args.model).model()
         for o in fr.outputs:
             for name in fr.inputs:
                 has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs

@@ -71,10 +71,19 @@ def load_start(spec: str) -> Any:
 
 def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
     """Free and fix parameters as the command line asks."""
+    both = sorted(set(free) & {item.partition("=")[0] for item in fix})
+    if both:
+        raise ValueError(f"parameters {both} are given to both --free and --fix; expected one or the other")
     for item in fix:
         name, _, value = item.partition("=")
         if value:
-            parameters = parameters.with_values(**{name: float(value)})
+            try:
+                number = float(value)
+            except ValueError:
+                raise ValueError(
+                    f"--fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI"
+                ) from None
+            parameters = parameters.with_values(**{name: number})
         parameters = parameters.fix(name)
     for name in free:
         parameters = parameters.free(name)
@@ -133,8 +142,17 @@ def run(args: argparse.Namespace) -> int:
     """Estimate frequency responses, fit, reduce, write the model and report."""
     from ..ident.fit import FitOptions, fit_parameters
     from ..ident.reduction import reduce_structure
-    from ._output import Progress, print_json
+    from ._output import Progress, check_output, print_json
 
+    check_output(args.output, "-o")
+    check_output(args.report, "--report", directory=True)
+    if args.output is not None and not args.output.lower().endswith(".toml"):
+        raise ValueError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
+    if not args.reduce and args.max_rise is not None:
+        raise ValueError("--max-rise sets the structure-reduction loop, which --no-reduce switches off")
+    if args.responses and (args.mapping is not None or args.signal):
+        raise ValueError("--mapping and --signal read flight records; with --responses the files are "
+                         "frequency-response CSV files")
     progress = Progress(args.quiet)
     preset = load_start(args.start)
     structure = preset.structure

@@ -48,8 +48,11 @@ def run(args: argparse.Namespace) -> int:
 
     from ..model import load_preset
     from ..qualities import compare_qualities, flying_qualities, frequency_metrics
-    from ._output import Progress, print_json, table
+    from ._output import Progress, check_output, print_json, table
 
+    if args.scale_factor is not None and not args.compare:
+        raise ValueError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")
+    check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet or args.json)
     presets = [load_preset(args.model)]
     if args.compare:

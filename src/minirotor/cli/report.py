@@ -13,7 +13,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a second vehicle: seed Table 7 layout, N = R_model / R_compare")
     parser.add_argument("--scale", type=float, metavar="N",
                         help="also predict the design and model at scale N (R_scaled = R / N; seed Tables 4-6)")
-    parser.add_argument("--law", choices=("mach", "froude"), default="mach",
+    parser.add_argument("--law", choices=("mach", "froude"), default=None,
                         help="scaling law of --scale (default mach)")
     parser.add_argument("-o", "--output", metavar="DIR", required=True,
                         help="directory of index.html, report.md and figures/ (created when missing)")
@@ -21,10 +21,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..report.vehicle import vehicle_report, write_vehicle_report
-    from ._output import Progress, print_json
+    from ._output import Progress, check_output, print_json
 
+    if args.law is not None and args.scale is None:
+        raise ValueError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
+    check_output(args.output, "-o", directory=True)
     progress = Progress(args.quiet or args.json)
-    report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law)
+    report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")
     files = write_vehicle_report(args.output, report)
     if args.json:
         print_json({**report.as_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),

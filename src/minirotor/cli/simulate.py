@@ -15,7 +15,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="excited input; 'all' flies every axis and writes one file per record into -o DIR")
     parser.add_argument("--manoeuvre", default="sweep", choices=("sweep", "doublet", "3211"))
     parser.add_argument("--index", type=int, default=1, help="which sweep of the axis plan, 1-3 (default 1)")
-    parser.add_argument("--sweeps", type=int, default=3,
+    parser.add_argument("--sweeps", type=int, default=None,
                         help="sweeps per axis with --axis all (1-3; 2-3 recommended, default 3)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise and turbulence (default 0)")
     parser.add_argument("--fs", type=float, default=100.0, help="sample rate [Hz] (default 100)")
@@ -36,15 +36,21 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.io import write_record
     from ..flight.simulate import Turbulence, simulate_flight_test, simulate_manoeuvre
     from ..model import load_preset
-    from ._output import Progress, print_json
+    from ._output import Progress, check_output, print_json
 
+    if args.axis != "all" and args.sweeps is not None:
+        raise ValueError(
+            f"--sweeps {args.sweeps} is the number of sweeps per axis of --axis all, not of --axis {args.axis}"
+        )
+    check_output(args.output, "-o", directory=args.axis == "all")
     progress = Progress(args.quiet or args.json)
     model = load_preset(args.model).model()
-    turbulence = Turbulence(sigma=args.turbulence) if args.turbulence else None
+    turbulence = Turbulence(sigma=args.turbulence) if args.turbulence is not None else None
     kw = dict(seed=args.seed, fs=args.fs, snr_db=args.snr, turbulence=turbulence, actuator_delay=args.actuator_delay)
     out = Path(args.output)
     if args.axis == "all":
-        records = simulate_flight_test(model, sweeps_per_axis=args.sweeps, verification=True, **kw)
+        sweeps = 3 if args.sweeps is None else args.sweeps
+        records = simulate_flight_test(model, sweeps_per_axis=sweeps, verification=True, **kw)
         out.mkdir(parents=True, exist_ok=True)
         paths = [write_record(r, out / f"{r.name}.csv") for r in records]
     else:

@@ -28,9 +28,10 @@ def run(args: argparse.Namespace) -> int:
 
     from ..flight.readers import select_records
     from ..ident.verify import J_RMS_MAX, TIC_MAX, verify
-    from ._output import Progress, print_json, table
+    from ._output import Progress, check_output, print_json, table
     from .identify import load_start, read_records, record_label
 
+    check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet)
     model = load_start(args.model).model()
     pairs = read_records(args.records, args.mapping, args.signal)
