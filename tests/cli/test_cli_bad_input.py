@@ -1,0 +1,262 @@
+"""Bad input on the command line: one row per case, every verb.
+
+Each row runs ``minirotor.cli.main`` and checks the contract of the README ("Bad input gives a message
+naming the value and exit code 2"): exit code 2, one line ``minirotor VERB: error: ...`` on stderr that
+holds the row's key words (the offending value and what was expected), no traceback, no file written,
+and with ``--json`` a valid JSON error object on stdout.  Inputs are tiny (a 5-state roll preset,
+60 s records at 20 Hz, exact model responses at 12 frequencies) so the whole table runs in seconds.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from minirotor.cli import main
+
+ROLL = """\
+[preset]
+name = "r50-roll"
+title = "Yamaha R-50, roll axis in hover"
+
+[structure]
+base = "hover"
+keep_states = ["v", "p", "phi", "b", "d"]
+keep_inputs = ["lat"]
+remove = ["F[p,v]"]
+
+[parameters]
+g     = { value = 9.81,    unit = "m/s^2", free = false }
+Yv    = { value = -0.1539, unit = "1/s" }
+Yb    = { value = 9.81,    unit = "m/s^2", free = false }
+Lb    = { value = 166.0,   unit = "1/s^2", lower = 0.0 }
+tau_f = { value = 0.046,   unit = "s",     lower = 0.0 }
+Bd    = { value = 0.71,    unit = "1" }
+Blat  = { value = 0.07,    unit = "rad" }
+tau_s = { value = 0.34,    unit = "s",     lower = 0.0 }
+Dlat  = { value = 0.135,   unit = "rad" }
+tau_lat = { value = 0.0,   unit = "s",     free = false }
+"""
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A folder of good and bad input files."""
+    from minirotor.flight.io import write_csv
+    from minirotor.flight.record import FlightRecord
+    from minirotor.ident.response import FrequencyResponse
+    from minirotor.model import Preset
+
+    d = tmp_path_factory.mktemp("bad-input")
+    (d / "roll.toml").write_text(ROLL)
+    (d / "typo.toml").write_text(ROLL.replace('remove = ["F[p,v]"]', 'remove = ["F[p,v]"]\nadd = ["F[p,bb] = Lb"]'))
+    (d / "badnum.toml").write_text(ROLL.replace("value = 166.0", 'value = "abc"'))
+    (d / "badfree.toml").write_text(ROLL.replace('unit = "1/s" }', 'unit = "1/s", free = "no" }'))
+    (d / "notpreset.toml").write_text('hello = "world"\n')
+    (d / "broken.toml").write_text("this is [not toml\n")
+    (d / "empty.toml").write_text("")
+    (d / "empty.csv").write_text("")
+    (d / "fake.csv").write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00binary")
+    (d / "adir").mkdir()
+    # a 60 s record at 20 Hz: a chirp on lat and the roll model's exact outputs
+    model = Preset.from_file(d / "roll.toml").model()
+    t = np.arange(1200) / 20.0
+    lat = 0.05 * np.sin(0.5 * t + 0.3 * t**2)
+    sim = model.simulate(t, lat[None, :])
+    signals = {"lat": lat, **{o: sim.output(o) for o in ("v", "p", "phi", "ay")}}
+    write_csv(FlightRecord(t, signals, name="chirp"), d / "chirp.csv")
+    FrequencyResponse.from_model(model, np.geomspace(1.0, 20.0, 12), outputs=("p", "phi")).to_csv(d / "resp.csv")
+    return d
+
+
+R = "--responses resp.csv --start roll.toml --no-reduce"  # a fast identify set-up
+
+# (id, argv, key words of the message); argv runs in the `work` folder
+CASES = [
+    # model / physics / qualities / report: the model argument
+    ("model-unknown-name", "model nosuch", ["'nosuch'", "built-in presets"]),
+    ("model-missing-file", "model missing.toml", ["'missing.toml'", "does not exist"]),
+    ("model-directory", "model adir", ["'adir'", "is a directory", "expected a preset TOML file"]),
+    ("model-empty-file", "model empty.toml", ["'empty.toml'", "is empty", "expected a preset TOML"]),
+    ("model-png-renamed", "model fake.csv", ["'fake.csv'", "not UTF-8", "expected a preset TOML"]),
+    ("model-toml-not-a-preset", "model notpreset.toml", ["['hello']", "expected preset, structure"]),
+    ("model-invalid-toml", "model broken.toml", ["'broken.toml'", "not valid TOML"]),
+    ("model-entry-typo", "model typo.toml", ["'F[p,bb] = Lb'", "'bb'", "not a state"]),
+    ("model-value-not-a-number", "model badnum.toml", ["'Lb'", "'abc'", "expected a number"]),
+    ("model-free-not-a-bool", "model badfree.toml", ["'Yv'", "'no'", "expected true or false"]),
+    ("model-json-error", "model typo.toml --json", ["'bb'"]),
+    ("physics-mixer-gain-nan", "physics r50-hover --mixer-gain nan", ["'K_c'", "nan", "not finite"]),
+    ("qualities-scale-factor-negative", "qualities r50-hover --compare xcell-hover --scale-factor -2",
+     ["scale_factor=-2.0", "positive finite"]),
+    ("qualities-scale-factor-zero", "qualities r50-hover --compare xcell-hover --scale-factor 0",
+     ["scale_factor=0.0", "positive finite"]),
+    ("qualities-scale-factor-without-compare", "qualities r50-hover --scale-factor 2",
+     ["--scale-factor 2", "--compare"]),
+    ("qualities-plot-is-a-file", "qualities r50-hover --plot empty.csv", ["'empty.csv'", "expected a directory"]),
+    ("qualities-unknown-compare", "qualities r50-hover --compare nosuch --json", ["'nosuch'"]),
+    ("report-out-is-a-file", "report r50-hover -o empty.csv", ["'empty.csv'", "expected a directory"]),
+    ("report-law-without-scale", "report r50-hover -o rep --law froude", ["--law froude", "--scale N"]),
+    ("report-scale-nan", "report r50-hover -o rep --scale nan", ["N = nan", "positive finite"]),
+    ("tables-plot-is-a-file", "tables --plot empty.csv", ["'empty.csv'", "expected a directory"]),
+    # simulate
+    ("simulate-fs-zero", "simulate roll.toml --axis lat --manoeuvre doublet --fs 0 -o s.csv", ["fs=0.0", "positive"]),
+    ("simulate-fs-nan", "simulate roll.toml --axis lat --manoeuvre doublet --fs nan -o s.csv", ["fs=nan", "positive"]),
+    ("simulate-fs-negative", "simulate roll.toml --axis lat --manoeuvre doublet --fs -100 -o s.csv",
+     ["fs=-100.0", "positive"]),
+    ("simulate-duration-negative", "simulate roll.toml --axis lat --manoeuvre doublet --duration -5 -o s.csv",
+     ["duration=-5.0", "positive"]),
+    ("simulate-duration-nan", "simulate roll.toml --axis lat --manoeuvre doublet --duration nan -o s.csv",
+     ["duration=nan", "positive"]),
+    ("simulate-snr-nan", "simulate roll.toml --axis lat --manoeuvre doublet --snr nan -o s.csv",
+     ["snr_db=nan", "dB"]),
+    ("simulate-delay-nan", "simulate roll.toml --axis lat --manoeuvre doublet --actuator-delay nan -o s.csv",
+     ["actuator_delay=nan", "finite"]),
+    ("simulate-turbulence-negative", "simulate roll.toml --axis lat --manoeuvre doublet --turbulence -1 -o s.csv",
+     ["sigma=-1.0", "non-negative"]),
+    ("simulate-unknown-axis", "simulate roll.toml --axis lon --manoeuvre doublet -o s.csv",
+     ["'lon'", "inputs are"]),
+    ("simulate-unknown-manoeuvre", "simulate roll.toml --manoeuvre barrel -o s.csv", ["'barrel'", "choose from"]),
+    ("simulate-sweeps-without-all", "simulate roll.toml --axis lat --sweeps 2 -o s.csv", ["--sweeps 2", "--axis all"]),
+    ("simulate-sweeps-out-of-range", "simulate roll.toml --axis all --sweeps 9 -o sims", ["sweeps_per_axis=9", "1-3"]),
+    ("simulate-unknown-suffix", "simulate roll.toml --axis lat --manoeuvre doublet -o s.txt",
+     ["'s.txt'", "expected .csv"]),
+    ("simulate-out-is-a-directory", "simulate roll.toml --axis lat --manoeuvre doublet -o adir",
+     ["'adir'", "is a directory"]),
+    ("simulate-out-dir-missing", "simulate roll.toml --axis lat --manoeuvre doublet -o nodir/s.csv",
+     ["'nodir'", "does not exist"]),
+    ("simulate-out-under-a-file", "simulate roll.toml --axis lat --manoeuvre doublet -o empty.csv/s.csv",
+     ["'empty.csv'", "not a directory"]),
+    ("simulate-read-only-target", "simulate roll.toml --axis lat --manoeuvre doublet --fs 50 --duration 1 "
+     "-o /sys/minirotor-qa.csv --json", ["'/sys/minirotor-qa.csv'", "ermission denied"]),
+    # frequency
+    ("frequency-missing-file", "frequency missing.csv -o r.csv", ["missing.csv", "does not exist"]),
+    ("frequency-directory", "frequency adir -o r.csv", ["adir", "is a directory", "expected a flight record"]),
+    ("frequency-empty-file", "frequency empty.csv -o r.csv", ["empty.csv", "empty (0 bytes)"]),
+    ("frequency-png-renamed", "frequency fake.csv -o r.csv --json", ["fake.csv", "not a text CSV"]),
+    ("frequency-unknown-suffix", "frequency roll.toml -o r.csv", ["'.toml'", "expected one of"]),
+    ("frequency-band-reversed", "frequency chirp.csv -o r.csv --band 40 0.3 --json", ["(40.0, 0.3)", "0 < min < max"]),
+    ("frequency-band-zero", "frequency chirp.csv -o r.csv --band 0 10", ["(0.0, 10.0)", "0 < min < max"]),
+    ("frequency-band-inf", "frequency chirp.csv -o r.csv --band 1 inf", ["(1.0, inf)", "< inf"]),
+    ("frequency-window-nan", "frequency chirp.csv -o r.csv --windows nan", ["nan s", "positive and finite"]),
+    ("frequency-unknown-input", "frequency chirp.csv -o r.csv --inputs bogus", ["'bogus'", "holds"]),
+    ("frequency-unknown-output", "frequency chirp.csv -o r.csv --outputs bogus", ["'bogus'", "holds"]),
+    ("frequency-model-without-plot", "frequency chirp.csv -o r.csv --model r50-hover", ["--model", "--plot"]),
+    ("frequency-missing-mapping", "frequency chirp.csv -o r.csv --mapping missing.toml",
+     ["'missing.toml'", "does not exist"]),
+    ("frequency-bad-signal", "frequency chirp.csv -o r.csv --signal garbage", ["'garbage'", "NAME=FIELD"]),
+    ("frequency-out-is-a-directory", "frequency chirp.csv -o adir", ["'adir'", "is a directory"]),
+    ("frequency-plot-is-a-file", "frequency chirp.csv -o r.csv --plot empty.csv",
+     ["'empty.csv'", "expected a directory"]),
+    # identify
+    ("identify-unknown-start", f"identify {R.replace('roll.toml', 'nosuch')} -o id.toml", ["'nosuch'"]),
+    ("identify-start-typo", f"identify {R.replace('roll.toml', 'typo.toml')} -o id.toml", ["'bb'", "not a state"]),
+    ("identify-directory", "identify adir --start roll.toml -o id.toml", ["adir", "is a directory"]),
+    ("identify-not-responses", "identify chirp.csv --responses --start roll.toml -o id.toml",
+     ["chirp.csv", "not a minirotor FrequencyResponse CSV"]),
+    ("identify-unknown-parameter", f"identify {R} --free Lzz -o id.toml", ["'Lzz'", "the set has"]),
+    ("identify-fix-not-a-number", f"identify {R} --fix Lb=abc -o id.toml", ["'Lb=abc'", "not a number"]),
+    ("identify-free-and-fix", f"identify {R} --free Lb --fix Lb -o id.toml", ["['Lb']", "--free and --fix"]),
+    ("identify-band-reversed", f"identify {R} --band p/lat=40:0.3 -o id.toml --json", ["p/lat", "(40, 0.3)"]),
+    ("identify-band-syntax", f"identify {R} --band p/lat=nonsense -o id.toml", ["'p/lat=nonsense'", "OUT/IN=LO:HI"]),
+    ("identify-band-unknown-pair", f"identify {R} --band zz/lat=1:10 -o id.toml", ["zz/lat", "no response holds"]),
+    ("identify-coherence-out-of-range", f"identify {R} --coherence-min 2 -o id.toml", ["coherence_min=2.0", "[0, 1)"]),
+    ("identify-starts-zero", f"identify {R} --starts 0 -o id.toml", ["n_starts=0", "at least 1"]),
+    ("identify-max-rise-without-reduce", f"identify {R} --max-rise 1 -o id.toml", ["--max-rise", "--no-reduce"]),
+    ("identify-max-rise-nan", f"identify {R.replace('--no-reduce', '')} --max-rise nan -o id.toml",
+     ["j_ave_rise_max=nan", "non-negative finite"]),
+    ("identify-max-rise-negative", f"identify {R.replace('--no-reduce', '')} --max-rise -1 -o id.toml",
+     ["j_ave_rise_max=-1.0", "non-negative finite"]),
+    ("identify-responses-with-mapping", f"identify {R} --mapping roll.toml -o id.toml", ["--mapping", "--responses"]),
+    ("identify-out-not-toml", f"identify {R} -o id.csv", ["'id.csv'", "expected a .toml"]),
+    ("identify-out-is-a-directory", f"identify {R} -o adir", ["'adir'", "is a directory"]),
+    ("identify-out-dir-missing", f"identify {R} -o nodir/id.toml", ["'nodir'", "does not exist"]),
+    ("identify-report-is-a-file", f"identify {R} --report empty.csv", ["'empty.csv'", "expected a directory"]),
+    # verify
+    ("verify-unknown-model", "verify nosuch chirp.csv", ["'nosuch'"]),
+    ("verify-png-model", "verify fake.csv chirp.csv", ["'fake.csv'", "not UTF-8"]),
+    ("verify-empty-record", "verify roll.toml empty.csv", ["empty.csv", "empty (0 bytes)"]),
+    ("verify-unknown-output", "verify roll.toml chirp.csv --outputs bogus --json", ["'bogus'", "holds"]),
+    ("verify-plot-is-a-file", "verify roll.toml chirp.csv --plot empty.csv", ["'empty.csv'", "expected a directory"]),
+    # scale / agility
+    ("scale-factor-negative", "scale R-50 --factor -2 --json", ["-2.0", "positive and finite"]),
+    ("scale-factor-zero", "scale R-50 --factor 0", ["0.0", "positive and finite"]),
+    ("scale-factor-nan", "scale R-50 --factor nan", ["nan", "positive and finite"]),
+    ("scale-unknown-law", "scale R-50 --factor 2 --law warp", ["'warp'", "choose from"]),
+    ("scale-unknown-vehicle", "scale Nosuch --factor 2", ["'Nosuch'", "shipped vehicles"]),
+    ("scale-exponent-without-law", "scale R-50 --factor 2 --rotor-speed-exponent 0.5",
+     ["--rotor-speed-exponent", "--law rotor-speed"]),
+    ("scale-unknown-characteristic", "scale R-50 --factor 2 --characteristic nosuch", ["'nosuch'", "known:"]),
+    ("scale-plot-is-a-file", "scale R-50 --factor 2 --plot empty.csv", ["'empty.csv'", "expected a directory"]),
+    ("agility-speed-nan", "agility 'CMU R-50' --speed nan --json", ["[nan]", "positive finite"]),
+    ("agility-speed-negative", "agility 'CMU R-50' --speed -5", ["[-5.0]", "positive finite"]),
+    ("agility-thrust-to-weight", "agility 'CMU R-50' --thrust-to-weight 0.5", ["0.5", "at least 1"]),
+    # inspect
+    ("inspect-missing-file", "inspect missing.bin", ["'missing.bin'", "No such file"]),
+    ("inspect-directory", "inspect adir", ["adir", "is a directory"]),
+    ("inspect-empty-file", "inspect empty.csv", ["empty.csv", "empty (0 bytes)"]),
+    ("inspect-png-renamed", "inspect fake.csv --json", ["fake.csv", "not a text CSV"]),
+    ("inspect-unknown-suffix", "inspect notpreset.toml", ["'.toml'", "expected one of"]),
+    # demo: every check runs before the flight test is flown
+    ("demo-spread-negative", "demo --spread -1 --no-report", ["--spread -1.0", "[0, 1)"]),
+    ("demo-spread-nan", "demo --spread nan --no-report", ["--spread nan", "[0, 1)"]),
+    ("demo-spread-too-large", "demo --spread 5 --no-report", ["--spread 5.0", "[0, 1)"]),
+    ("demo-report-and-no-report", "demo --no-report --report rdir", ["--report 'rdir'", "--no-report"]),
+    ("demo-max-rise-without-reduce", "demo --no-reduce --max-rise 1 --no-report", ["--max-rise", "--no-reduce"]),
+    ("demo-report-is-a-file", "demo --report empty.csv", ["'empty.csv'", "expected a directory"]),
+]
+
+
+@pytest.mark.parametrize(("argv", "words"), [pytest.param(a, w, id=i) for i, a, w in CASES])
+def test_bad_input_exits_2_with_one_line_naming_the_value(work, monkeypatch, capsys, argv, words):
+    if "/sys/" in argv and not Path("/sys").is_dir():
+        pytest.skip("no /sys: no read-only folder to write into")
+    monkeypatch.chdir(work)
+    before = {p.name for p in work.iterdir()}
+    args = shlex.split(argv)
+    code = main(args)
+    out, err = capsys.readouterr()
+    assert code == 2, err
+    assert "Traceback" not in err
+    verb = args[0]
+    last = err.strip().splitlines()[-1]
+    assert last.startswith(f"minirotor {verb}: error: "), err
+    for word in words:
+        assert word in last, f"{word!r} not in {last!r}"
+    if "--json" in args and "invalid choice" not in last:
+        doc = json.loads(out)
+        assert doc["message"] and doc["error"]
+    assert {p.name for p in work.iterdir()} == before, "a bad input left a file behind"
+
+
+def test_quiet_silences_progress_and_progress_shows_without(work, monkeypatch, capsys):
+    monkeypatch.chdir(work)
+    argv = ["identify", *shlex.split(R), "-o", "quiet.toml"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "fitting 7 free parameters" in err and "wrote quiet.toml" in err
+    assert main([*argv, "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+    sim = ["simulate", "roll.toml", "--axis", "lat", "--manoeuvre", "doublet", "--fs", "50", "-o", "q.csv"]
+    assert main([*sim, "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(sim) == 0
+    assert "wrote q.csv" in capsys.readouterr().err
+
+
+def test_warnings_are_one_line_each(work):
+    """A warning on the command line reads ``minirotor VERB: warning: Class: message``, no source line."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2] / "src")}
+    argv = ["frequency", "chirp.csv", "-o", "w.csv", "--n-omega", "10", "--band", "0.3", "20", "--quiet"]
+    run = subprocess.run([sys.executable, "-m", "minirotor", *argv], cwd=work, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    lines = run.stderr.strip().splitlines()
+    assert lines, "a 60 s record gives a WindowWarning below 2 cycles of its longest window"
+    assert all(line.startswith("minirotor frequency: warning: WindowWarning: ") for line in lines), run.stderr
