@@ -262,11 +262,16 @@ def test_a_model_without_both_angular_axes_still_gets_its_report(tmp_path):
                   ParameterSet([q for k, q in r50.parameters.items() if k in used]), r50.physical)
     report = vehicle_report(roll)
     v = report.vehicle
-    assert v.qualities is None and "Ac" in v.notes[-1]  # Table 3 needs the pitch bar symbols too
+    # Table 3's roll column needs only the roll symbols; the pitch axis is named as missing
+    assert v.qualities.axes == ("roll",) and v.qualities.roll.damping == pytest.approx(-47.7, rel=1e-3)
+    assert "no pitch flying qualities" in v.notes[-1] and "Ma" in v.notes[-1]
     assert [(m.output, m.input) for m in v.metrics] == [("p", "lat")] and math.isnan(v.heave_sensitivity)
     assert v.physics.row("Lb").predicted == pytest.approx((471.0 + 680.0 * 0.57) / 5.98)  # Eq. 6, Table 2
-    with pytest.raises(ValueError, match="needs the flying qualities of both models"):
-        vehicle_report(roll, compare="xcell-hover")
+    cmp = vehicle_report(roll, compare="xcell-hover").comparisons  # the roll axis both models have
+    assert [c.axis for c in cmp] == ["roll"]
+    row = cmp[0].row("rate_sensitivity")  # Eq. 15 with the bar, Table 7: R-50 0.58 (2 figures), X-Cell
+    assert row.reference == pytest.approx(0.58, rel=1e-2)
+    assert row.model == pytest.approx((0.42 + 1.15 * 0.11) / (0.052 + 1.15 * 0.22), rel=1e-12)
 
 
 def test_unknown_model_exits_2_with_a_clear_message(tmp_path):

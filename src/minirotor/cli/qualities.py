@@ -58,7 +58,8 @@ def run(args: argparse.Namespace) -> int:
     for preset in presets:
         model = preset.model()
         results.append((preset, model, flying_qualities(preset),
-                        [frequency_metrics(model, o, i) for o, i in _PAIRS]))
+                        [frequency_metrics(model, o, i) for o, i in _PAIRS
+                         if o in model.outputs and i in model.inputs]))
     comparison = None
     if args.compare:
         comparison = compare_qualities(results[0][2], results[1][2], axis=args.axis,

@@ -19,8 +19,9 @@ factor N (model = prototype / N) a metric of time exponent k scales as N^(−k/2
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Literal
 
 from ..errors import ParameterError
@@ -152,13 +153,18 @@ def axis_qualities(
 class FlyingQualities:
     """Angular flying qualities of one vehicle (seed Table 3, Table 7, Table 2 last row).
 
+    An axis whose parameters are wholly absent (a roll-only model has no ``Ma, Alon, Ac, Clon``) is
+    not computed: its attributes are None and :attr:`missing` says why.  Eqs. 13–16 of one axis use
+    only that axis's symbols, so the other axis is unaffected.
+
     Attributes
     ----------
     name : str
         Vehicle or model name.
-    roll, pitch : AxisQualities
-        With the stabilizer bar (equal to the bare values when the model has none).
-    roll_bare, pitch_bare : AxisQualities
+    roll, pitch : AxisQualities or None
+        With the stabilizer bar (equal to the bare values when the model has none); None for an
+        axis listed in :attr:`missing`.
+    roll_bare, pitch_bare : AxisQualities or None
         Without the stabilizer bar (B_d = A_c = 0), an extrapolation for a vehicle flown with one.
     tau_ratio : float
         τ_s/τ_f [1] (seed text after Eq. 8: 4.2 X-Cell, 7.4 R-50); NaN without a bar.
@@ -166,29 +172,50 @@ class FlyingQualities:
         k_β/(T h) [1] (Table 2); NaN when the physical data are not given.
     has_stabilizer : bool
         Whether the parameters include a stabilizer bar.
+    missing : Mapping[str, str]
+        Axis not computed -> the reason (read-only; empty when both axes are computed).
     """
 
     name: str
-    roll: AxisQualities
-    pitch: AxisQualities
-    roll_bare: AxisQualities
-    pitch_bare: AxisQualities
+    roll: AxisQualities | None
+    pitch: AxisQualities | None
+    roll_bare: AxisQualities | None
+    pitch_bare: AxisQualities | None
     tau_ratio: float
     stiffness_ratio: float
     has_stabilizer: bool
+    missing: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "missing", MappingProxyType(dict(self.missing)))
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        """The axes computed, in the order roll, pitch."""
+        return tuple(a for a in _SYMBOLS if a not in self.missing)
 
     def axis(self, axis: Axis, *, stabilizer: bool = True) -> AxisQualities:
-        """The qualities of ``axis`` with (default) or without the stabilizer bar."""
-        if axis == "roll":
-            return self.roll if stabilizer else self.roll_bare
-        if axis == "pitch":
-            return self.pitch if stabilizer else self.pitch_bare
-        raise ValueError(f"axis {axis!r} is not 'roll' or 'pitch'")
+        """The qualities of ``axis`` with (default) or without the stabilizer bar.
+
+        Raises
+        ------
+        ParameterError
+            When ``axis`` was not computed (see :attr:`missing`).
+        ValueError
+            When ``axis`` is not "roll" or "pitch".
+        """
+        if axis not in _SYMBOLS:
+            raise ValueError(f"axis {axis!r} is not 'roll' or 'pitch'")
+        if axis in self.missing:
+            raise ParameterError(
+                f"the {axis} axis of {self.name or 'the model'} was not computed: {self.missing[axis]}")
+        q = getattr(self, axis if stabilizer else axis + "_bare")
+        return q  # type: ignore[no-any-return]
 
     def as_dict(self) -> dict[str, object]:
-        """Plain nested mapping of every value (SI units), for JSON output."""
-        def one(q: AxisQualities) -> dict[str, float]:
-            return {m: q.metric(m) for m in METRICS}
+        """Plain nested mapping of every value (SI units), for JSON output; None for a missing axis."""
+        def one(q: AxisQualities | None) -> dict[str, float] | None:
+            return None if q is None else {m: q.metric(m) for m in METRICS}
 
         return {
             "name": self.name,
@@ -199,19 +226,22 @@ class FlyingQualities:
             "pitch_bare": one(self.pitch_bare),
             "tau_ratio": self.tau_ratio,
             "stiffness_ratio": self.stiffness_ratio,
+            "missing": dict(self.missing),
         }
 
     def summary(self, format: Literal["text", "markdown"] = "text") -> str:
-        """Fixed-format report: Table 3's metrics for both axes, with and without the bar."""
-        header = ["Metric", "Unit", "Roll", "Roll bare", "Pitch", "Pitch bare"]
+        """Fixed-format report: Table 3's metrics for the axes computed, with and without the bar."""
+        columns = [(f"{a.capitalize()}{suffix}", getattr(self, a + attr)) for a in self.axes
+                   for suffix, attr in (("", ""), (" bare", "_bare"))]
+        header = ["Metric", "Unit"] + [label for label, _ in columns]
         rows = []
         for key, (label, unit, _) in METRICS.items():
-            rows.append([label, unit] + [_fmt(q.metric(key)) for q in
-                                         (self.roll, self.roll_bare, self.pitch, self.pitch_bare)])
+            rows.append([label, unit] + [_fmt(q.metric(key)) for _, q in columns])
         title = f"Angular flying qualities: {self.name or 'model'} (seed Table 3, Eqs. 13-16)"
         foot = [f"tau_s/tau_f = {_fmt(self.tau_ratio)}", f"k_beta/(T h) = {_fmt(self.stiffness_ratio)}"]
         if not self.has_stabilizer:
             foot.append("no stabilizer bar in the parameters: 'with' equals 'bare'")
+        foot += [f"{axis} axis not computed: {reason}" for axis, reason in self.missing.items()]
         foot.append("sensitivities are per full deflection (input fraction 1)")
         return _render(title, header, rows, foot, format)
 
@@ -240,18 +270,23 @@ def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
 
 
 def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None = None,
-                     name: str = "") -> FlyingQualities:
+                     name: str = "", axes: Iterable[Axis] | None = None) -> FlyingQualities:
     """Angular flying qualities of a vehicle from its model parameters (Table 3, Eqs. 13–16).
 
     Parameters
     ----------
     parameters : Mapping[str, float] or ParameterSet or Preset
-        Seed symbols ``Lb, Ma, tau_f, Blat, Alon`` and, for the stabilizer bar, ``tau_s, Bd, Ac,
-        Dlat, Clon`` (all five or none).  A Preset also supplies ``physical`` and ``name``.
+        Seed symbols ``tau_f`` and, per axis, ``Lb, Blat`` (roll) and ``Ma, Alon`` (pitch); for the
+        stabilizer bar ``tau_s`` and ``Bd, Dlat`` (roll), ``Ac, Clon`` (pitch).  An axis whose four
+        symbols are all absent (a roll-only model) is left out and named in ``missing``.  A Preset
+        also supplies ``physical`` and ``name``.
     physical : Mapping[str, float], optional
         Physical data with ``k_beta`` [N·m/rad], ``T`` [N], ``h`` [m] for k_β/(T h) (Table 2).
     name : str
         Name of the vehicle in reports.
+    axes : iterable of {"roll", "pitch"}, optional
+        The axes that must be computed (an error when one cannot be); default every axis whose
+        parameters are present.
 
     Returns
     -------
@@ -260,7 +295,8 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
     Raises
     ------
     ParameterError
-        When a needed symbol is missing, or only part of the stabilizer-bar set is given.
+        When an axis has only part of its symbols (a symbol of it missing, or only part of the
+        stabilizer-bar set), when an axis in ``axes`` cannot be computed, or when neither axis can.
 
     Examples
     --------
@@ -268,24 +304,48 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
     ...              Alon=0.53, Dlat=0.11, Clon=0.11)
     >>> round(flying_qualities(xcell).roll.control_sensitivity)
     175
+    >>> roll_only = {k: xcell[k] for k in ("Lb", "tau_f", "tau_s", "Bd", "Blat", "Dlat")}
+    >>> flying_qualities(roll_only).axes
+    ('roll',)
     """
     values, default_physical, default_name = parameter_values(parameters)
     physical = physical_values(physical if physical is not None else default_physical)
     name = name or default_name
-    bar = ("tau_s", "Bd", "Ac", "Dlat", "Clon")
-    present = [k for k in bar if k in values]
-    if present and len(present) != len(bar):
-        missing = [k for k in bar if k not in values]
+    wanted = None if axes is None else list(axes)
+    for a in wanted or ():
+        if a not in _SYMBOLS:
+            raise ValueError(f"axis {a!r} is not 'roll' or 'pitch'")
+    has_bar = any(k in values for k in ("tau_s", "Bd", "Dlat", "Ac", "Clon"))
+    missing: dict[str, str] = {}
+    for axis, symbols in _SYMBOLS.items():
+        if not any(k in values for k in symbols):
+            spring, gain, cyclic, bar_cyclic = symbols
+            missing[axis] = (f"the parameters have none of its symbols {spring}, {cyclic}, {gain}, {bar_cyclic} "
+                             f"(a model without the {axis} axis)")
+    for a in wanted or ():
+        if a in missing:
+            raise ParameterError(f"the {a} axis was asked for but cannot be computed: {missing[a]}")
+    if len(missing) == len(_SYMBOLS):
         raise ParameterError(
-            f"stabilizer-bar parameters {missing} are missing while {present} are given; "
-            "give all of tau_s, Bd, Ac, Dlat, Clon or none (a vehicle without a bar)"
-        )
-    has_bar = bool(present)
+            f"no angular axis can be computed: the parameters have none of Lb, Blat, Bd, Dlat (roll) "
+            f"or Ma, Alon, Ac, Clon (pitch); given: {sorted(values)}")
     tau_f = require(values, ["tau_f"])[0]
+    if has_bar:
+        bar = ["tau_s"] + [k for axis, (_, g, _, b) in _SYMBOLS.items() if axis not in missing for k in (g, b)]
+        present = [k for k in bar if k in values]
+        if len(present) != len(bar):
+            absent = [k for k in bar if k not in values]
+            raise ParameterError(
+                f"stabilizer-bar parameters {absent} are missing while {present} are given; "
+                f"give all of {', '.join(bar)} or none (a vehicle without a bar)"
+            )
     tau_s = values["tau_s"] if has_bar else 0.0
-    result: dict[str, AxisQualities] = {}
+    result: dict[str, AxisQualities | None] = {}
     for axis, (spring_name, gain_name, cyclic_name, bar_cyclic_name) in _SYMBOLS.items():
-        spring, cyclic = require(values, [spring_name, cyclic_name])
+        if axis in missing:
+            result[axis] = result[axis + "_bare"] = None
+            continue
+        spring, cyclic = require(values, [spring_name, cyclic_name], what=f"the {axis} axis (Eqs. 13-16)")
         gain = values[gain_name] if has_bar else 0.0
         bar_cyclic = values[bar_cyclic_name] if has_bar else 0.0
         result[axis] = axis_qualities(spring, tau_f, cyclic, bar_gain=gain, tau_s=tau_s,
@@ -304,6 +364,7 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
         tau_ratio=tau_s / tau_f if has_bar else math.nan,
         stiffness_ratio=ratio,
         has_stabilizer=has_bar,
+        missing=missing,
     )
 
 

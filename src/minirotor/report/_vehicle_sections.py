@@ -17,6 +17,7 @@ from .document import Figure, Paragraph, Section, Table
 __all__ = ["report_sections"]
 
 _FQ_HEADER = ("Metric", "Unit", "Roll", "Roll bare", "Pitch", "Pitch bare")
+_FQ_ATTRS = ("roll", "roll_bare", "pitch", "pitch_bare")
 
 
 def _g(x: float, digits: int = 4) -> str:
@@ -98,14 +99,17 @@ def _numeric(name: str, mat: Any, rows_of: tuple[str, ...], cols_of: tuple[str, 
 
 
 def _qualities_table(fq: Any) -> Table:
-    rows = tuple((label, unit, *(_fq(q.metric(key)) for q in (fq.roll, fq.roll_bare, fq.pitch, fq.pitch_bare)))
+    columns = [(head, getattr(fq, attr)) for head, attr in zip(_FQ_HEADER[2:], _FQ_ATTRS, strict=True)
+               if getattr(fq, attr) is not None]  # an axis the model lacks is left out (the notes say why)
+    rows = tuple((label, unit, *(_fq(q.metric(key)) for _, q in columns))
                  for key, (label, unit, _) in METRICS.items())
     notes = [f"tau_s/tau_f = {_fq(fq.tau_ratio)}", f"k_beta/(T h) = {_fq(fq.stiffness_ratio)} (Table 2)",
              "bare = without the stabilizer bar (B_d = A_c = 0), an extrapolation for a vehicle flown with one",
              "sensitivities per full deflection (input fraction 1); quasi-steady rotor and bar (Eqs. 9-12)"]
     if not fq.has_stabilizer:
         notes.insert(2, "no stabilizer bar in the parameters: 'with' equals 'bare'")
-    return Table(_FQ_HEADER, rows, title=f"Angular flying qualities: {fq.name} (seed Table 3, Eqs. 13-16)",
+    return Table((*_FQ_HEADER[:2], *(head for head, _ in columns)), rows,
+                 title=f"Angular flying qualities: {fq.name} (seed Table 3, Eqs. 13-16)",
                  notes=tuple(notes))
 
 
@@ -175,7 +179,7 @@ def _response_figures(a: Any, slug: str, *, quasi_steady: bool = True, rates: bo
         angular = [p for p in pairs if p in (("p", "lat"), ("q", "lon"))]
         if angular:
             reduced = [residual]
-            if a.qualities is not None:  # Eq. 12 needs the Table 3 symbols of both axes
+            if a.qualities is not None and not a.qualities.missing:  # Eq. 12 needs both axes' symbols
                 reduced.append(quasi_steady_model(a.preset, name="Eq. 12 quasi-steady"))
             out.append(_figure(quasi_steady_plot(model, reduced, pairs=angular),
                                f"{slug}-quasi-steady-roll-pitch.png",

@@ -54,8 +54,9 @@ class VehicleAnalysis:
     preset : Preset
     model : LinearModel
     qualities : FlyingQualities or None
-        Table 3 with and without the stabilizer bar; None when the parameters lack a roll or pitch
-        symbol of Eqs. 13–16 (``notes`` says which).
+        Table 3 with and without the stabilizer bar, for the axes whose symbols of Eqs. 13–16 the
+        parameters have (``qualities.missing`` and ``notes`` name an axis left out); None when
+        neither axis can be computed (``notes`` says why).
     metrics : tuple of FrequencyMetrics
         One per :data:`RATE_PAIRS` present in the model.
     heave_sensitivity : float
@@ -250,11 +251,18 @@ def analyse_vehicle(preset: Preset, *, model: LinearModel | None = None, name: s
         heave = rate_sensitivity(DEFAULT_OMEGA, H)
     try:
         qualities = flying_qualities(preset, name=name)
-    except ParameterError as exc:  # a model without both angular axes of Eqs. 13-16
+    except ParameterError as exc:  # a model with neither angular axis of Eqs. 13-16, or a partial one
         qualities = None
         notes.append(f"no angular flying qualities (Table 3): {exc}")
+    else:
+        notes += [f"no {axis} flying qualities (Table 3): {reason}" for axis, reason in qualities.missing.items()]
     return VehicleAnalysis(preset, model, qualities, tuple(metrics), heave,
                            physical_predictions(preset, name=name), tuple(notes))
+
+
+def _common_axes(a: FlyingQualities, b: FlyingQualities) -> tuple[str, ...]:
+    """The angular axes computed for both vehicles, in the order of :data:`_AXES`."""
+    return tuple(x for x in _AXES if x in a.axes and x in b.axes)
 
 
 def _scale_factor(reference: Preset, model: Preset) -> float:
@@ -287,7 +295,8 @@ def _scaled(preset: Preset, law_name: str, scale: float, prototype: VehicleAnaly
                            preset.structure, params.parameters, {}, notes)
     analysis = analyse_vehicle(scaled_preset)
     comparisons = () if prototype.qualities is None or analysis.qualities is None else tuple(
-        compare_qualities(prototype.qualities, analysis.qualities, scale_factor=scale, axis=a) for a in _AXES)
+        compare_qualities(prototype.qualities, analysis.qualities, scale_factor=scale, axis=a)
+        for a in _common_axes(prototype.qualities, analysis.qualities))
     return ScaledAnalysis(lw, float(scale), params, sv, analysis, comparisons)
 
 
@@ -329,9 +338,14 @@ def vehicle_report(model: str | Path | Preset, *, compare: str | Path | Preset |
         for a in (vehicle, other):
             if a.qualities is None:
                 raise ParameterError(f"--compare needs the flying qualities of both models; {a.notes[-1]}")
+        axes = _common_axes(vehicle.qualities, other.qualities)
+        if not axes:
+            raise ParameterError(
+                f"--compare needs an angular axis both models have; {vehicle.qualities.name!r} has "
+                f"{list(vehicle.qualities.axes)}, {other.qualities.name!r} has {list(other.qualities.axes)}")
         n = _scale_factor(presets[0], presets[1])
         comparisons = tuple(compare_qualities(vehicle.qualities, other.qualities, scale_factor=n, axis=a)
-                            for a in _AXES)
+                            for a in axes)
     scaled = None if scale is None else _scaled(presets[0], law, scale, vehicle)
     return VehicleReport(vehicle, other, comparisons or (), scaled)
 
