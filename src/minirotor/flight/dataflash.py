@@ -290,6 +290,7 @@ class DataFlashLog:
                 )
             unit = AP_UNITS[label]
             notes["unit_from"] = f"{fmt.units_from}: {label or '-'} x {fmt.scale(column):g}"
+            notes["log_unit"] = label  # '' when the log marks the field dimensionless or unitless ('-')
         else:
             notes["unit_from"] = f"given: {unit}"
         values, si = to_si(raw, unit)

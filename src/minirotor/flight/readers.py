@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, Literal, TypedDict
 import numpy as np
 
 from ..errors import LogFormatError, RecordError
-from .record import INPUT_NAMES, FlightRecord
+from .record import CANONICAL_UNITS, INPUT_NAMES, FlightRecord
 from .resample import OnGap, RawSignal, resample
 
 if TYPE_CHECKING:
@@ -173,9 +173,50 @@ def read_fields(
     raw = []
     for signal, spec in chosen.items():
         t, values, si, notes = log.field(spec, unit=units.get(spec))
+        _check_canonical_unit(log.path, signal, spec, si, notes, units.get(spec))
         raw.append(RawSignal(signal, t, values, si, spec, notes))
     meta = {"source": log.path, **log.record_metadata(), "signals": dict(chosen)}
     return resample(raw, metadata=meta, name=Path(log.path).stem, **resampling)
+
+
+# an example unit of each canonical SI unit, as a log would give it (for the units= hint of an error)
+_UNIT_EXAMPLES: Mapping[str, str] = {"rad/s": "deg/s", "rad": "deg", "m/s": "m/s", "m/s^2": "m/s^2", "1": "1"}
+
+
+def _check_canonical_unit(path: str, signal: str, spec: str, si: str, notes: Mapping[str, Any],
+                          given: str | None) -> None:
+    """Refuse a field read as a canonical signal whose unit does not convert to the signal's SI unit.
+
+    Checked here, where the field, its unit in the log and the ``units=`` remedy are all known, so the
+    error names them (docs/bad-inputs.md row 15) instead of only the record's signal.
+    """
+    expected = CANONICAL_UNITS.get(signal)
+    if expected is None or si == expected:
+        return
+    example = _UNIT_EXAMPLES.get(expected, expected)
+    fix = (f"give the field's unit with units={{{spec!r}: {example!r}}} (any unit that converts to "
+           f"{expected!r})")
+    other = f"read it under a name that is not canonical (signals={{'{signal}_raw': {spec!r}}})"
+    if given is not None:
+        origin = f"was given the unit {given!r} (units={{{spec!r}: {given!r}}}), which is {si!r} in SI"
+        remedy = f"{fix}, or {other}"
+    elif "log_unit" not in notes:  # e.g. a PWM pulse width, read raw
+        origin = f"is read as {si!r} ({notes.get('unit_from', 'from the log')})"
+        remedy = f"map {signal!r} to a field in {expected!r}, or {other}"
+    elif not notes["log_unit"]:
+        where = str(notes.get("unit_from", "the log")).split(":", 1)[0]
+        origin = f"has no unit in the log ({where} marks it '-', dimensionless), so it reads as {si!r}"
+        remedy = f"{fix}, or {other}"
+    else:
+        where = notes.get("unit_from", "the log")
+        where = "by PX4's field convention (ULog logs carry no units)" if where == "PX4 field convention" \
+            else f"in the log ({str(where).split(':', 1)[0]})"
+        origin = f"has unit {notes['log_unit']!r} {where}, which is {si!r} in SI"
+        remedy = f"map {signal!r} to a field in {expected!r}; if the unit is wrong, {fix}; or {other}"
+    raise RecordError(
+        f"{path}: field {spec!r}, read as the canonical signal {signal!r}, {origin}; {signal!r} must be in "
+        f"{expected!r}: {remedy}"
+    )
 
 
 def read_signals(

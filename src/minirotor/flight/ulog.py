@@ -249,6 +249,7 @@ class ULogFile:
                 )
             unit = logged_unit
             notes["unit_from"] = "PX4 field convention"
+            notes["log_unit"] = logged_unit
         else:
             notes["unit_from"] = f"given: {unit}"
         values, si = to_si(values, unit)
