@@ -21,12 +21,19 @@ def _matrix_text(name: str, mat, rows, cols) -> str:
     return "\n".join(lines)
 
 
+INTEGRATOR_NOTE = "integrator: λ = 0, neither decays nor diverges; ζ and T are undefined"
+
+
 def modes_rows(model):
-    """Rows of the modes table: eigenvalue, frequency, damping, time constant, dominant states."""
+    """Rows of the modes table: eigenvalue, frequency, damping, time constant, dominant states.
+
+    An integrator (λ = 0) shows "integrator" for ζ and "—" for T (both None in the Mode and in JSON).
+    """
     rows = []
     for m in model.modes():
         eig = f"{m.eigenvalue.real:.4g} ± {m.eigenvalue.imag:.4g}j" if m.is_oscillatory else f"{m.eigenvalue.real:.4g}"
-        rows.append((eig, m.frequency, m.damping, m.time_constant, " ".join(m.dominant_states[:3])))
+        damping, tc = ("integrator", "—") if m.is_integrator else (m.damping, m.time_constant)
+        rows.append((eig, m.frequency, damping, tc, " ".join(m.dominant_states[:3])))
     return rows
 
 
@@ -45,9 +52,7 @@ def run(args: argparse.Namespace) -> int:
             "parameters": {k: {"value": p.value, "unit": p.unit, "free": p.is_free, "source": p.source}
                            for k, p in preset.parameters.items()},
             "M": mats.M, "F": mats.F, "G": mats.G, "A": model.A, "B": model.B, "C": model.C, "D": model.D,
-            "modes": [{"eigenvalue": m.eigenvalue, "frequency_rad_s": m.frequency, "damping": m.damping,
-                       "time_constant_s": m.time_constant, "dominant_states": m.dominant_states}
-                      for m in model.modes()],
+            "modes": [m.as_dict() for m in model.modes()],
         })
         return 0
     print(f"{preset.title or preset.name}  ({len(model.states)} states, {len(model.inputs)} inputs, "
@@ -62,5 +67,8 @@ def run(args: argparse.Namespace) -> int:
         print()
         print(_matrix_text(name, mat, model.states, cols))
     print("\nModes of A (SI; time constant −1/Re λ, negative when unstable)")
-    print(table(["eigenvalue [1/s]", "ω_n [rad/s]", "ζ", "T [s]", "dominant states"], modes_rows(model)))
+    modes = modes_rows(model)
+    print(table(["eigenvalue [1/s]", "ω_n [rad/s]", "ζ", "T [s]", "dominant states"], modes))
+    if any(row[2] == "integrator" for row in modes):
+        print(INTEGRATOR_NOTE)
     return 0

@@ -84,8 +84,8 @@ def run(args: argparse.Namespace) -> int:
                 "parameters": {k: {"prototype": sp.prototype[k].value, "scaled": sp.parameters[k].value,
                                    "unit": sp.parameters[k].unit, "exponent": sp.exponents[k]}
                                for k in sp.parameters.names},
-                "modes": [{"eigenvalue": m.eigenvalue, "frequency_rad_s": m.frequency, "damping": m.damping}
-                          for m in modes],
+                "modes": [{"eigenvalue": m.eigenvalue, "frequency_rad_s": m.frequency, "damping": m.damping,
+                           "integrator": m.is_integrator} for m in modes],
                 "flying_qualities": fq,
             }
         print_json(payload)
@@ -95,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     if modes:
         print("\nModes of the scaled model")
         print(table(["eigenvalue [1/s]", "omega_n [rad/s]", "zeta", "dominant states"],
-                    [(f"{m.eigenvalue:.4g}", m.frequency, m.damping, " ".join(m.dominant_states[:3]))
+                    [(f"{m.eigenvalue:.4g}", m.frequency, "integrator" if m.is_integrator else m.damping,
+                      " ".join(m.dominant_states[:3]))
                      for m in modes]))
     if fq:
         print("\nRoll flying qualities (Table 3, Eqs. 13-16)")

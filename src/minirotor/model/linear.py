@@ -19,13 +19,16 @@ from ..errors import ModelError, UnstableModelWarning
 from .parameters import ParameterSet
 from .structure import ModelStructure, SystemMatrices
 
-__all__ = ["LinearModel", "Mode", "Simulation", "DIVERGENCE_EFOLDS", "MASS_MATRIX_RCOND"]
+__all__ = ["LinearModel", "Mode", "Simulation", "DIVERGENCE_EFOLDS", "INTEGRATOR_RTOL", "MASS_MATRIX_RCOND"]
 
 MASS_MATRIX_RCOND = 1e-12
 """Smallest reciprocal condition number of M accepted (M singular, e.g. τ_f = 0, below it)."""
 
 MODAL_COND_MAX = 1e6
 """Largest condition number of A's eigenvector matrix for the modal frequency response (else LU solves)."""
+
+INTEGRATOR_RTOL = 1e-12
+"""An eigenvalue with |λ| at most this times max(1 1/s, largest |λ|) is a zero eigenvalue (integrator)."""
 
 DIVERGENCE_EFOLDS = 10.0
 """A simulation warns when max Re(λ)·duration exceeds this (growth beyond e¹⁰ ≈ 2·10⁴)."""
@@ -38,21 +41,29 @@ class Mode:
     Attributes
     ----------
     eigenvalue : complex
-        λ [1/s]; for a pair, the one with positive imaginary part.
+        λ [1/s]; for a pair, the one with positive imaginary part.  Exactly 0 for an integrator.
     frequency : float
-        Natural frequency |λ| [rad/s].
-    damping : float
-        Damping ratio −Re λ / |λ| (negative when unstable).
-    time_constant : float
-        −1/Re λ [s] (negative when unstable: the e-folding time of divergence).
+        Natural frequency |λ| [rad/s] (0 for an integrator).
+    damping : float or None
+        Damping ratio −Re λ / |λ| (negative when unstable); None for an integrator (λ = 0), whose
+        ratio is 0/0.
+    time_constant : float or None
+        −1/Re λ [s] (negative when unstable: the e-folding time of divergence); None for an
+        integrator, which neither decays nor diverges.
     dominant_states : tuple of str
         States whose normalised eigenvector components are at least 0.3 of the largest, largest first.
+
+    Notes
+    -----
+    An eigenvalue is an integrator when |λ| ≤ :data:`INTEGRATOR_RTOL` times the largest |λ| of A
+    (at least 1 1/s), i.e. zero to rounding; it is stored as exactly 0.  Every other mode has float
+    ``damping`` and ``time_constant``.
     """
 
     eigenvalue: complex
     frequency: float
-    damping: float
-    time_constant: float
+    damping: float | None
+    time_constant: float | None
     dominant_states: tuple[str, ...]
 
     @property
@@ -62,8 +73,20 @@ class Mode:
 
     @property
     def is_stable(self) -> bool:
-        """True when Re λ < 0."""
+        """True when Re λ < 0 (an integrator is not: it is neutrally stable)."""
         return self.eigenvalue.real < 0.0
+
+    @property
+    def is_integrator(self) -> bool:
+        """True for a zero eigenvalue (a pure integrator: ``damping`` and ``time_constant`` are None)."""
+        return self.eigenvalue == 0
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain mapping for JSON: eigenvalue, frequency [rad/s], damping, time constant [s] (None for
+        an integrator), ``integrator`` flag and dominant states."""
+        return {"eigenvalue": self.eigenvalue, "frequency_rad_s": self.frequency, "damping": self.damping,
+                "time_constant_s": self.time_constant, "integrator": self.is_integrator,
+                "dominant_states": list(self.dominant_states)}
 
 
 @dataclass(frozen=True, slots=True)
@@ -176,9 +199,14 @@ class LinearModel:
         return lam[np.lexsort((lam.imag, np.abs(lam)))]
 
     def modes(self) -> tuple[Mode, ...]:
-        """Modes of A: one entry per real eigenvalue or complex pair, slowest first."""
+        """Modes of A: one entry per real eigenvalue or complex pair, slowest first.
+
+        A zero eigenvalue (a pure integrator, e.g. heading, or a roll model without L_v) is a Mode
+        with ``eigenvalue`` 0 and ``damping`` and ``time_constant`` None (:attr:`Mode.is_integrator`).
+        """
         lam, vec = np.linalg.eig(self.A)
         order = np.lexsort((lam.imag, np.abs(lam)))
+        zero = INTEGRATOR_RTOL * max(1.0, float(np.abs(lam).max(initial=0.0)))
         modes = []
         for i in order:
             value = complex(lam[i])
@@ -190,10 +218,12 @@ class LinearModel:
             mag = mag / mag.max()
             rank = np.argsort(-mag)
             dominant = tuple(self.states[j] for j in rank if mag[j] >= 0.3)
+            if abs(value) <= zero:  # an integrator: ζ = 0/0 and T = 1/0 have no meaning
+                modes.append(Mode(0j, 0.0, None, None, dominant))
+                continue
             wn = abs(value)
-            damping = -value.real / wn if wn > 0 else math.nan
-            tc = -1.0 / value.real if value.real != 0 else math.inf
-            modes.append(Mode(value, wn, damping, tc, dominant))
+            tc = -1.0 / value.real if value.real != 0 else math.inf  # an undamped pair: no decay
+            modes.append(Mode(value, wn, -value.real / wn, tc, dominant))
         return tuple(modes)
 
     def dc_gain(self) -> FloatArray:

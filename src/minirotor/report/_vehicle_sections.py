@@ -70,12 +70,18 @@ def _modes_table(model: Any) -> Table:
     for m in model.modes():
         lam = m.eigenvalue
         eig = f"{lam.real:.4g} ± {lam.imag:.4g}j" if m.is_oscillatory else f"{lam.real:.4g}"
+        if m.is_integrator:  # λ = 0: ζ and T undefined (None)
+            rows.append((eig, _g(m.frequency), "integrator", "—", " ".join(m.dominant_states[:4]), "neutral"))
+            continue
         rows.append((eig, _g(m.frequency), _g(m.damping, 3), _g(m.time_constant), " ".join(m.dominant_states[:4]),
                      "" if m.is_stable else "unstable"))
+    notes = ["time constant −1/Re λ (negative when unstable: the e-folding time of the divergence)",
+             "dominant states: eigenvector components at least 0.3 of the largest, largest first"]
+    if any(m.is_integrator for m in model.modes()):
+        notes.append("integrator: λ = 0, neither decays nor diverges; damping and time constant undefined")
     return Table(("eigenvalue [1/s]", "frequency ω_n [rad/s]", "damping ζ", "time constant [s]",
                   "dominant states", ""), tuple(rows), title=f"Modes of A ({len(model.states)} states)",
-                 notes=("time constant −1/Re λ (negative when unstable: the e-folding time of the divergence)",
-                        "dominant states: eigenvector components at least 0.3 of the largest, largest first"))
+                 notes=tuple(notes))
 
 
 def _symbolic(structure: Any, matrix: str) -> Table:

@@ -92,9 +92,7 @@ class VehicleAnalysis:
                                "source": q.source, "note": q.note, "derived": _is_derived(q)}
                            for k, q in p.parameters.items()},
             "physical": {k: {"value": q.value, "unit": q.unit, "source": q.source} for k, q in p.physical.items()},
-            "modes": [{"eigenvalue": md.eigenvalue, "frequency_rad_s": md.frequency, "damping": md.damping,
-                       "time_constant_s": md.time_constant, "dominant_states": list(md.dominant_states)}
-                      for md in m.modes()],
+            "modes": [md.as_dict() for md in m.modes()],
             "entries": [str(e) for e in p.structure.entries],
             "A": m.A, "B": m.B,
             "qualities": None if self.qualities is None else self.qualities.as_dict(),
