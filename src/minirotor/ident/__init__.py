@@ -7,7 +7,7 @@ from .cost import CostData, FitPair, coherence_weight, cost_data
 from .fit import FitOptions, fit_parameters
 from .frespid import SpectralDatabase, estimate_frequency_responses, spectral_database
 from .reduction import reduce_structure
-from .response import FrequencyResponse
+from .response import FrequencyResponse, ResponsePair
 from .results import FitResult, ReductionStep, Report
 from .spectra import SpectralMatrix, log_omega, random_error, spectral_matrix
 from .verify import VerificationResult, verify
@@ -31,6 +31,7 @@ __all__ = [
     "verify",
     "ConditionedSpectra",
     "FrequencyResponse",
+    "ResponsePair",
     "SpectralDatabase",
     "SpectralMatrix",
     "choose_windows",

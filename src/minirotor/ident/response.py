@@ -21,11 +21,37 @@ from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
 from ..units import db, deg
 
-__all__ = ["FrequencyResponse"]
+__all__ = ["FrequencyResponse", "ResponsePair"]
 
 _CSV_MAGIC = "# minirotor FrequencyResponse"
 _CSV_COLUMNS = ("output", "input", "omega", "H_real", "H_imag", "coherence", "random_error",
                 "magnitude_db", "phase_deg")
+
+
+@dataclass(frozen=True, slots=True)
+class ResponsePair:
+    """One output-to-input response of a :class:`FrequencyResponse`, with its accuracy (read-only views).
+
+    Attributes
+    ----------
+    output, input : str
+        Signal names.
+    omega : FloatArray
+        Frequencies (n_ω,) [rad/s].
+    H : ComplexArray
+        Response (n_ω,) [output unit / input unit].
+    coherence : FloatArray
+        γ² (n_ω,) in [0, 1] (partial coherence when conditioned).
+    random_error : FloatArray
+        Normalised random error ε_r (n_ω,) [fraction of |H|; rad of phase].
+    """
+
+    output: str
+    input: str
+    omega: FloatArray
+    H: ComplexArray
+    coherence: FloatArray
+    random_error: FloatArray
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,6 +126,20 @@ class FrequencyResponse:
         """The response and coherence of one output to one input, each (n_ω,)."""
         j, i = self._index(output, input)
         return self.H[j, i], self.coherence[j, i]
+
+    def pair_data(self, output: str, input: str) -> ResponsePair:
+        """Response, coherence and random error of one output to one input (:class:`ResponsePair`).
+
+        Same arrays as :meth:`pair` (which stays a 2-tuple) plus ``random_error`` (ε_r), the accuracy of
+        each point.
+        """
+        j, i = self._index(output, input)
+        return ResponsePair(output, input, self.omega, self.H[j, i], self.coherence[j, i], self.random_error[j, i])
+
+    def random_error_of(self, output: str, input: str) -> FloatArray:
+        """Normalised random error ε_r of one output to one input (n_ω,) [fraction of |H|; rad of phase]."""
+        j, i = self._index(output, input)
+        return self.random_error[j, i]
 
     def select(self, outputs: Sequence[str] | None = None, inputs: Sequence[str] | None = None) -> FrequencyResponse:
         """A response restricted to (and ordered by) the given outputs and inputs."""
