@@ -93,3 +93,36 @@ tau_lat = { value = 0.02, unit = "s" }
 def test_unknown_preset_name_lists_builtins():
     with pytest.raises(ModelError, match="built-in presets"):
         load_preset("r51-hover")
+
+
+def test_parameters_from_another_preset_with_an_edited_structure(tmp_path):
+    """Remove one entry of the R-50 without copying its 45 parameters (README's 'without writing code')."""
+    path = tmp_path / "r50-no-lv.toml"
+    path.write_text("""
+[preset]
+name = "r50-no-lv"
+parameters_from = "r50-hover"
+[structure]
+base = "hover"
+remove = ["F[p,v]"]
+[parameters]
+Lb = { value = 150.0 }
+tau_lat = { value = 0.02, free = true }
+""")
+    p = Preset.from_file(path)
+    r50 = load_preset("r50-hover")
+    assert "Lv" not in p.parameters and "Lv" in p.notes
+    assert p.parameters["Lb"].value == 150.0 and p.parameters["Lb"].unit == "1/s^2"  # partial override
+    assert p.parameters["Lb"].source == r50.parameters["Lb"].source
+    assert p.parameters["tau_lat"].is_free and p.model().delays[0] == 0.02
+    assert p.physical == r50.physical
+    # the written file is self-contained
+    q = Preset.from_file(p.write(tmp_path / "copy.toml"))
+    assert q.parameters == p.parameters
+
+
+def test_unknown_key_in_preset_header_is_named(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text('[preset]\nname = "x"\nparameter_from = "r50-hover"\n')
+    with pytest.raises(ModelError, match=r"unknown keys \['parameter_from'\] in \[preset\]"):
+        Preset.from_file(path)

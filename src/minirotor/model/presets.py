@@ -7,6 +7,10 @@ name (``"r50-hover"``, ``"xcell-hover"``) or the path of a user's file in the sa
     name = "r50-hover"
     title = "Yamaha R-50, hover"
     notes = "..."
+    # parameters_from = "r50-hover"   # start from another preset's parameters and physical data:
+    #                                 # [parameters] entries then override (a partial table changes only
+    #                                 # the fields it names) and parameters the structure no longer
+    #                                 # uses are not taken (the notes list them)
 
     [structure]            # a built-in base, changed without code ...
     base = "hover"
@@ -30,7 +34,7 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
@@ -48,6 +52,7 @@ BASE_STRUCTURES = {"hover": hover_structure}
 """Built-in structures a preset's ``[structure] base`` may name."""
 
 _PARAMETER_KEYS = {"value", "unit", "free", "lower", "upper", "tie", "source", "note"}
+_HEAD_KEYS = {"name", "title", "notes", "parameters_from"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,6 +124,9 @@ class Preset:
         if unknown:
             raise ModelError(f"unknown tables {unknown}{where}; expected preset, structure, parameters, physical")
         head = dict(data.get("preset", {}))
+        bad_head = sorted(set(head) - _HEAD_KEYS)
+        if bad_head:
+            raise ModelError(f"unknown keys {bad_head} in [preset]{where}; known: {sorted(_HEAD_KEYS)}")
         table = dict(data.get("structure", {"base": "hover"}))
         base_name = table.get("base")
         base = None
@@ -127,8 +135,23 @@ class Preset:
                 raise ModelError(f"unknown base structure {base_name!r}{where}; built-in: {sorted(BASE_STRUCTURES)}")
             base = BASE_STRUCTURES[base_name]()
         structure = ModelStructure.from_dict(table, base=base)
-        params = []
-        for pname, spec in dict(data.get("parameters", {})).items():
+        inherited: dict[str, Parameter] = {}
+        physical: dict[str, PhysicalQuantity] = {}
+        notes = str(head.get("notes", ""))
+        parent_name = head.get("parameters_from")
+        if parent_name is not None:
+            parent = load_preset(_relative_to(str(parent_name), origin))
+            used = set(structure.parameter_names)
+            inherited = {k: p for k, p in parent.parameters.items() if k in used}
+            physical = dict(parent.physical)
+            dropped = [k for k in parent.parameters if k not in used]
+            notes = (notes + "\n" if notes else "") + (
+                f"Parameters and physical data from preset {parent.name!r}"
+                + (f"; not used by this structure, so not taken: {', '.join(dropped)}." if dropped else ".")
+            )
+        explicit = dict(data.get("parameters", {}))
+        params = dict(inherited)
+        for pname, spec in explicit.items():
             if not isinstance(spec, Mapping):
                 spec = {"value": spec}
             bad = sorted(set(spec) - _PARAMETER_KEYS)
@@ -136,21 +159,25 @@ class Preset:
                 raise ParameterError(
                     f"parameter {pname!r}{where} has unknown keys {bad}; known: {sorted(_PARAMETER_KEYS)}"
                 )
+            if pname in inherited:  # a partial table changes only the fields it names
+                old = inherited[pname]
+                changes = {k: (float(v) if k in ("value", "lower", "upper") else v) for k, v in spec.items()}
+                params[pname] = replace(old, **changes)
+                continue
             if "value" not in spec:
                 raise ParameterError(f"parameter {pname!r}{where} has no value")
-            params.append(Parameter(
+            params[pname] = Parameter(
                 pname, spec["value"], spec.get("unit", "1"), bool(spec.get("free", True)),
                 float(spec.get("lower", -math.inf)), float(spec.get("upper", math.inf)),
                 spec.get("tie"), spec.get("source", ""), spec.get("note", ""),
-            ))
-        physical = {}
+            )
         for qname, spec in dict(data.get("physical", {})).items():
             if not isinstance(spec, Mapping) or "value" not in spec:
                 raise ModelError(f"physical quantity {qname!r}{where} needs a table with a value")
             physical[qname] = PhysicalQuantity(float(spec["value"]), str(spec.get("unit", "1")),
                                                str(spec.get("source", "")))
         return cls(str(head.get("name", Path(origin).stem if origin else "model")), str(head.get("title", "")),
-                   structure, ParameterSet(params), physical, str(head.get("notes", "")), table)
+                   structure, ParameterSet(params.values()), physical, notes, table)
 
     def to_toml(self) -> str:
         """The preset as TOML text (readable by :meth:`from_file`)."""
@@ -210,6 +237,15 @@ def _value(v: Any) -> str:
     if isinstance(v, Mapping):
         return "{ " + ", ".join(f"{k} = {_value(x)}" for k, x in v.items()) + " }"
     return "[" + ", ".join(_value(x) for x in v) + "]"
+
+
+def _relative_to(name: str, origin: str) -> str:
+    """A ``parameters_from`` path is relative to the file that names it; a built-in name stays as it is."""
+    if origin and (name.endswith(".toml") or "/" in name):
+        candidate = Path(origin).parent / name
+        if candidate.exists():
+            return str(candidate)
+    return name
 
 
 def _preset_dir() -> Path:
