@@ -167,9 +167,7 @@ CASES = [
     ("identify-starts-zero", f"identify {R} --starts 0 -o id.toml", ["n_starts=0", "at least 1"]),
     ("identify-max-rise-without-reduce", f"identify {R} --max-rise 1 -o id.toml", ["--max-rise", "--no-reduce"]),
     ("identify-max-rise-nan", f"identify {R.replace('--no-reduce', '')} --max-rise nan -o id.toml",
-     ["j_ave_rise_max=nan", "non-negative finite"]),
-    ("identify-max-rise-negative", f"identify {R.replace('--no-reduce', '')} --max-rise -1 -o id.toml",
-     ["j_ave_rise_max=-1.0", "non-negative finite"]),
+     ["j_ave_rise_max=nan", "expected a rise of J_ave"]),
     ("identify-responses-with-mapping", f"identify {R} --mapping roll.toml -o id.toml", ["--mapping", "--responses"]),
     ("identify-out-not-toml", f"identify {R} -o id.csv", ["'id.csv'", "expected a .toml"]),
     ("identify-out-is-a-directory", f"identify {R} -o adir", ["'adir'", "is a directory"]),
@@ -204,8 +202,13 @@ CASES = [
     ("demo-spread-negative", "demo --spread -1 --no-report", ["--spread -1.0", "[0, 1)"]),
     ("demo-spread-nan", "demo --spread nan --no-report", ["--spread nan", "[0, 1)"]),
     ("demo-spread-too-large", "demo --spread 5 --no-report", ["--spread 5.0", "[0, 1)"]),
+    ("demo-max-f-nan", "demo --max-f nan --no-report", ["--max-f nan", "F-statistic"]),
+    ("demo-max-rise-nan", "demo --max-rise nan --no-report", ["--max-rise nan", "rise of J_ave"]),
     ("demo-report-and-no-report", "demo --no-report --report rdir", ["--report 'rdir'", "--no-report"]),
     ("demo-max-rise-without-reduce", "demo --no-reduce --max-rise 1 --no-report", ["--max-rise", "--no-reduce"]),
+    # argparse: one line too, JSON with --json
+    ("argparse-not-a-number-json", "scale R-50 --factor abc --json", ["--factor", "invalid float value: 'abc'"]),
+    ("argparse-missing-option", "simulate r50-hover", ["required", "-o/--output"]),
     ("demo-report-is-a-file", "demo --report empty.csv", ["'empty.csv'", "expected a directory"]),
 ]
 
@@ -223,10 +226,11 @@ def test_bad_input_exits_2_with_one_line_naming_the_value(work, monkeypatch, cap
     assert "Traceback" not in err
     verb = args[0]
     last = err.strip().splitlines()[-1]
+    assert len(err.strip().splitlines()) == 1 or verb in ("identify", "frequency", "demo", "verify"), err
     assert last.startswith(f"minirotor {verb}: error: "), err
     for word in words:
         assert word in last, f"{word!r} not in {last!r}"
-    if "--json" in args and "invalid choice" not in last:
+    if "--json" in args:
         doc = json.loads(out)
         assert doc["message"] and doc["error"]
     assert {p.name for p in work.iterdir()} == before, "a bad input left a file behind"

@@ -19,6 +19,7 @@ import pkgutil
 import sys
 import warnings
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 from ..errors import MinirotorError
 
@@ -29,6 +30,19 @@ EXIT_FAILURE = 1  # the job ran but its result fails a guideline the user asked 
 EXIT_USAGE = 2  # bad input: a file, an option or a value that is not what was expected
 
 
+class _UsageError(Exception):
+    """An option argparse refuses (unknown choice, not a number, missing): raised instead of exiting."""
+
+    def __init__(self, prog: str, message: str) -> None:
+        super().__init__(message)
+        self.prog = prog
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        raise _UsageError(self.prog, message)
+
+
 def _verbs() -> list[str]:
     return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
@@ -37,7 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     """Build the top-level parser with one sub-parser per verb module."""
     from .. import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="minirotor",
         description="Flight dynamics of small-scale helicopters: identification, flying qualities, scaling.",
     )
@@ -56,10 +70,16 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse exits on --help and on usage errors
+    except SystemExit as exc:  # argparse exits on --help and --version
         return int(exc.code or 0)
+    except _UsageError as exc:  # one line, and still JSON with --json
+        if "--json" in argv:
+            print(json.dumps({"error": "UsageError", "message": str(exc)}))
+        print(f"{exc.prog}: error: {exc} (see {exc.prog} --help)", file=sys.stderr)
+        return EXIT_USAGE
     if args.verb is None:
         parser.print_help(sys.stderr)
         return EXIT_USAGE

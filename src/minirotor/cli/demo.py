@@ -166,6 +166,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--spread {args.spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3 for ±30 %")
     if args.max_f is not None and math.isnan(args.max_f):
         raise ValueError("--max-f nan: expected a partial F-statistic (0 or less switches the test off)")
+    if args.max_rise is not None and math.isnan(args.max_rise):
+        raise ValueError("--max-rise nan: expected a rise of J_ave per removed parameter")
     if not args.reduce and (args.max_rise is not None or args.max_f is not None):
         raise ValueError("--max-rise and --max-f set the structure-reduction loop, which --no-reduce switches off")
     if args.no_report and args.report is not None:

@@ -133,8 +133,8 @@ def reduce_structure(
         The reduced fit, with the log of every step in ``reduction`` (earlier steps of ``fit``
         included).
     """
-    if not (math.isfinite(j_ave_rise_max) and j_ave_rise_max >= 0):
-        raise IdentificationError(f"j_ave_rise_max={j_ave_rise_max!r}; expected a non-negative finite rise of J_ave")
+    if math.isnan(j_ave_rise_max):  # every comparison with NaN is False: every removal would be accepted
+        raise IdentificationError(f"j_ave_rise_max={j_ave_rise_max!r}; expected a rise of J_ave (negative rejects all)")
     if f_remove_max is not None and math.isnan(f_remove_max):
         raise IdentificationError(f"f_remove_max={f_remove_max!r}; expected a number (or None for no F-test)")
     log = list(fit.reduction)
