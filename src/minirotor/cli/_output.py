@@ -3,37 +3,18 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-import numpy as np
+from .._json import jsonable
 
 __all__ = ["to_jsonable", "print_json", "table", "Progress"]
 
 
 def to_jsonable(obj: Any) -> Any:
-    """Convert numpy arrays/scalars, complex numbers, tuples and mappings to JSON-ready values.
-
-    Non-finite floats become ``None`` (JSON has no NaN); complex numbers become ``[re, im]``.
-    """
-    if isinstance(obj, dict) or hasattr(obj, "items"):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, (complex, np.complexfloating)):
-        return [to_jsonable(float(obj.real)), to_jsonable(float(obj.imag))]
-    if isinstance(obj, (np.floating, float)):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (np.bool_,)):
-        return bool(obj)
-    return obj
+    """JSON-ready form for ``--json`` output: non-finite floats become ``null``, complex ``[re, im]``."""
+    return jsonable(obj, nonfinite="null")
 
 
 def print_json(obj: Any) -> None:
@@ -44,7 +25,7 @@ def print_json(obj: Any) -> None:
 def table(header: Sequence[str], rows: Iterable[Sequence[Any]], *, floatfmt: str = ".4g") -> str:
     """Format a plain-text table with right-aligned columns."""
     def fmt(v: Any) -> str:
-        if isinstance(v, (float, np.floating)):
+        if isinstance(v, float) or (hasattr(v, "dtype") and v.dtype.kind == "f"):
             return format(float(v), floatfmt)
         return str(v)
 

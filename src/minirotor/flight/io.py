@@ -23,7 +23,6 @@ Every problem (missing column, unknown unit, NaN, non-monotone or non-uniform ti
 from __future__ import annotations
 
 import json
-import math
 import re
 import tomllib
 from collections.abc import Mapping
@@ -34,6 +33,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .._json import jsonable
 from ..errors import LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import CANONICAL_UNITS, FlightRecord
@@ -267,20 +267,6 @@ def read_csv(
     return _make_record(path, time, signals, units, meta, rec_name, resample)
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return str(obj)
-    return obj
-
-
 def write_csv(record: FlightRecord, path: str | Path) -> Path:
     """Write ``record`` as canonical CSV (SI units; full float precision; name and metadata comments)."""
     path = Path(path)
@@ -290,7 +276,8 @@ def write_csv(record: FlightRecord, path: str | Path) -> Path:
     table = np.column_stack([record.time] + [record[n] for n in names])
     with path.open("w") as f:
         f.write(f"# name: {record.name}\n")
-        f.write(f"# metadata: {json.dumps(_jsonable(dict(record.metadata)))}\n")
+        metadata = json.dumps(jsonable(dict(record.metadata), nonfinite="string"))
+        f.write(f"# metadata: {metadata}\n")
         f.write(",".join(header) + "\n")
         np.savetxt(f, table, delimiter=",", fmt="%.17g")
     return path
@@ -311,7 +298,8 @@ def write_parquet(record: FlightRecord, path: str | Path) -> Path:
     pa = _pyarrow()
     path = Path(path)
     cols = {"time": record.time, **{n: record[n] for n in record.names}}
-    info = {"name": record.name, "units": dict(record.units), "metadata": _jsonable(dict(record.metadata))}
+    metadata = jsonable(dict(record.metadata), nonfinite="string")
+    info = {"name": record.name, "units": dict(record.units), "metadata": metadata}
     table = pa.table(cols).replace_schema_metadata({b"minirotor": json.dumps(info).encode()})
     pa.parquet.write_table(table, path)
     return path

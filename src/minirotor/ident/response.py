@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .._json import jsonable
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
 from ..units import db, deg
@@ -176,7 +177,8 @@ class FrequencyResponse:
         ph = deg(self.phase())
         with path.open("w", newline="") as f:
             f.write(f"{_CSV_MAGIC}\n# method: {self.method}\n")
-            f.write(f"# provenance: {json.dumps(_jsonable(self.provenance))}\n")
+            provenance = json.dumps(jsonable(self.provenance, nonfinite="keep"))
+            f.write(f"# provenance: {provenance}\n")
             w = csv.writer(f)
             w.writerow(_CSV_COLUMNS)
             for j, o in enumerate(self.outputs):
@@ -230,15 +232,3 @@ class FrequencyResponse:
         from ..plotting.bode import bode_plot
 
         return bode_plot(self, **kwargs)
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj
