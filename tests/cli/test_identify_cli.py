@@ -154,6 +154,11 @@ def test_demo_recovers_table1_parameters(tmp_path, capsys):
     assert "Angular flying qualities" in html and "Outputs each verification manoeuvre excites" in html
     # the identified model carries the preset's physical data: k_beta/(T h) = 471/(680*0.57) = 1.22 (Table 3)
     assert data["qualities"]["stiffness_ratio"] == pytest.approx(471.0 / (680.0 * 0.57), rel=1e-3)
+    # the README's excerpt of the demo's output is the demo's output
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    assert f"J_ave = {data['j_ave']:.4g} over {len(data['fitted_pairs'])} pairs" in readme
+    lb = next(r for r in data["parameters"] if r["name"] == "Lb")
+    assert f"{lb['identified']:.4g}" in readme and f"{lb['error_in_cr']:.3g}" in readme
 
 
 def test_identify_from_frequency_response_files(long3_files, tmp_path, capsys):
