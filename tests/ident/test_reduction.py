@@ -83,3 +83,38 @@ def test_significance_test_keeps_what_the_data_need_and_drops_noise(rng):
     loose = reduce_structure(fit, cr_max=0.0, insensitivity_max=0.0, j_ave_rise_max=1e9, f_remove_max=None,
                              warn=False)
     assert len([s for s in loose.reduction if s.accepted]) > 1
+
+
+def test_a_removal_that_makes_m_singular_is_logged_and_kept(monkeypatch):
+    """A removal after which no model can be fitted (the TradHeli X8 fit drove τ_f to 3e-25 s, so even
+    fixing it at its estimate leaves M singular) is rejected with the reason and the loop goes on."""
+    import numpy as np
+
+    import minirotor.ident.reduction as reduction
+    from minirotor.errors import ModelError
+    from minirotor.ident import FrequencyResponse, fit_parameters, reduce_structure
+    from minirotor.model import LinearModel, ModelStructure, Parameter, ParameterSet
+
+    structure = ModelStructure(
+        ("p", "b"), ("lat",),
+        ["F[p,b] = Lb", "M[b,b] = tau_f", "F[b,p] = -tau_f", "F[b,b] = -1", "G[b,lat] = Blat"],
+        outputs=("p",),
+    )
+    truth = ParameterSet([Parameter("Lb", 166.0, "1/s^2"), Parameter("tau_f", 1e-4, "s", lower=0.0),
+                          Parameter("Blat", 0.07, "rad")])
+    omega = np.geomspace(0.5, 5.0, 60)  # far below 1/tau_f: the data cannot see tau_f
+    fr = FrequencyResponse.from_model(LinearModel.from_parameters(structure, truth), omega)
+    fit = fit_parameters(structure, [fr], truth.with_values(Lb=150.0, Blat=0.08), warn=False)
+    real_fit = reduction.fit_cost_data
+
+    def singular_without_tau_f(structure, start, *args, **kwargs):
+        if not start["tau_f"].is_free:
+            raise ModelError("M is singular at the start values (zero M parameters: ['tau_f'])")
+        return real_fit(structure, start, *args, **kwargs)
+
+    monkeypatch.setattr(reduction, "fit_cost_data", singular_without_tau_f)
+    reduced = reduce_structure(fit, warn=False)
+    steps = [s for s in reduced.reduction if s.parameter == "tau_f"]
+    assert steps and not steps[0].accepted and steps[0].rejected_because.startswith("unfittable")
+    assert "M is singular" in steps[0].describe() and "parameter kept" in steps[0].describe()
+    assert "tau_f" in reduced.parameters.free_names

@@ -151,6 +151,7 @@ def reduce_structure(
         i = acc.index(name)
         partner, rho = acc.max_correlation(name)
         trial = None
+        failure = ""
         # zero from the quadratic-model start, else zero from the current values, else the estimate
         for start in (
             _predicted_start(current, name, 0.0),
@@ -162,10 +163,23 @@ def reduce_structure(
                     current.structure, start, current.data, options=options, responses=current.responses, warn=False
                 )
                 break
-            except (ModelError, IdentificationError):
-                trial = None
+            except (ModelError, IdentificationError) as exc:
+                trial, failure = None, str(exc)
         if trial is None:
-            raise IdentificationError(f"removing {name!r} leaves a model that cannot be fitted")
+            # e.g. a time constant in M: fixed at 0 it makes M singular. Keep it, log why, go on.
+            step = ReductionStep(
+                parameter=name, reason=reason, insensitivity_percent=float(acc.insensitivity_percent[i]),
+                cramer_rao_percent=float(acc.cramer_rao_percent[i]),
+                correlated_with=partner if reason == "correlated" else "",
+                correlation=rho if reason == "correlated" else float("nan"), value=0.0,
+                j_ave_before=current.average_cost, j_ave_after=float("nan"), accepted=False,
+                rejected_because=f"unfittable: {failure}",
+            )
+            log.append(step)
+            if progress is not None:
+                progress(f"reduction step {len(log)}: {step.describe()}")
+            kept.add(name)
+            continue
         value = trial.parameters.value(name)
         elapsed += trial.elapsed
         rise = trial.average_cost - current.average_cost

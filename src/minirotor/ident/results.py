@@ -133,8 +133,9 @@ class ReductionStep:
         Partial F-statistic of the removal, ΔJ / s² with s² = J / (m − n) of the larger model
         (:func:`minirotor.ident.reduction.reduce_structure`); NaN when not computed.
     rejected_because : str
-        Why a rejected step was undone: ``"rise"`` (J_ave rose by more than the allowance) or
-        ``"significant"`` (the F-statistic exceeded its limit: the data need the parameter).
+        Why a rejected step was undone: ``"rise"`` (J_ave rose by more than the allowance),
+        ``"significant"`` (the F-statistic exceeded its limit: the data need the parameter) or
+        ``"unfittable: <reason>"`` (no model could be fitted without it, e.g. M singular).
     """
 
     parameter: str
@@ -162,6 +163,9 @@ class ReductionStep:
             verdict = ""
         elif self.rejected_because == "significant":
             verdict = "  REJECTED (significant rise: the data need it; step undone)"
+        elif self.rejected_because.startswith("unfittable"):
+            return (f"fix {self.parameter} = 0 ({why}): REJECTED, the reduced model cannot be fitted "
+                    f"({self.rejected_because.removeprefix('unfittable: ')}); parameter kept")
         else:
             verdict = "  REJECTED (J_ave rose too much; step undone)"
         f_text = "" if self.f_statistic != self.f_statistic else f", F = {self.f_statistic:.3g}"
