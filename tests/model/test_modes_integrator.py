@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,26 +17,7 @@ import pytest
 from minirotor.cli import main
 from minirotor.model import LinearModel, load_preset
 
-ROLL_TOML = """\
-[preset]
-name = "r50-roll"
-[structure]
-base = "hover"
-keep_states = ["v", "p", "phi", "b", "d"]
-keep_inputs = ["lat"]
-remove = ["F[p,v]"]
-[parameters]
-g     = { value = 9.81,    unit = "m/s^2", free = false }
-Yv    = { value = -0.1539, unit = "1/s" }
-Yb    = { value = 9.81,    unit = "m/s^2", free = false }
-Lb    = { value = 166.0,   unit = "1/s^2" }
-tau_f = { value = 0.046,   unit = "s" }
-Bd    = { value = 0.71,    unit = "1" }
-Blat  = { value = 0.07,    unit = "rad" }
-tau_s = { value = 0.34,    unit = "s" }
-Dlat  = { value = 0.135,   unit = "rad" }
-tau_lat = { value = 0.0,   unit = "s",     free = false }
-"""
+ROLL_TOML = (Path(__file__).resolve().parents[2] / "examples" / "r50_roll.toml").read_text(encoding="utf-8")
 
 
 def _model(A):

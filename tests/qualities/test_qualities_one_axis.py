@@ -7,6 +7,7 @@ without the pitch states must still give Table 3's roll column, and say that the
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -14,29 +15,7 @@ from minirotor.cli import main
 from minirotor.errors import ParameterError
 from minirotor.qualities import flying_qualities
 
-ROLL_TOML = """\
-[preset]
-name = "r50-roll"
-title = "Yamaha R-50, roll axis in hover"
-
-[structure]
-base = "hover"
-keep_states = ["v", "p", "phi", "b", "d"]
-keep_inputs = ["lat"]
-remove = ["F[p,v]"]
-
-[parameters]
-g     = { value = 9.81,    unit = "m/s^2", free = false }
-Yv    = { value = -0.1539, unit = "1/s" }
-Yb    = { value = 9.81,    unit = "m/s^2", free = false }
-Lb    = { value = 166.0,   unit = "1/s^2", lower = 0.0 }
-tau_f = { value = 0.046,   unit = "s",     lower = 0.0 }
-Bd    = { value = 0.71,    unit = "1" }
-Blat  = { value = 0.07,    unit = "rad" }
-tau_s = { value = 0.34,    unit = "s",     lower = 0.0 }
-Dlat  = { value = 0.135,   unit = "rad" }
-tau_lat = { value = 0.0,   unit = "s",     free = false }
-"""
+ROLL_TOML = (Path(__file__).resolve().parents[2] / "examples" / "r50_roll.toml").read_text(encoding="utf-8")
 
 ROLL_SYMBOLS = ("Lb", "tau_f", "tau_s", "Bd", "Blat", "Dlat")
 
