@@ -144,7 +144,7 @@ def test_row08_duplicated_timestamps(tmp_path):
     path = _att_log(tmp_path, t)
     with pytest.raises(RecordError, match=r"duplicated time stamp at sample 11 \(t=0.1 s then t=0.1 s\)"):
         read_dataflash(path, {"phi": "ATT.Roll"})
-    with pytest.raises(RecordError, match="duplicated timestamp"):
+    with pytest.raises(RecordError, match=r"not strictly increasing: duplicated time stamp at sample 2 \(t=0.1 s"):
         FlightRecord(np.array([0.0, 0.1, 0.1]), {"p": np.zeros(3)})
 
 

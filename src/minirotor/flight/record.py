@@ -40,6 +40,25 @@ UNIFORM_RTOL = 1e-3
 """Largest allowed relative deviation of any time step from the mean step (jitter of logged clocks)."""
 
 
+def check_increasing_time(time: FloatArray, label: str = "") -> None:
+    """Raise RecordError unless ``time`` is finite and strictly increasing (no sorting, no dropping).
+
+    ``label`` (e.g. ``"signal 'p' (IMU.GyrX)"``) starts the message when given.
+    """
+    prefix = f"{label}: " if label else ""
+    if not np.all(np.isfinite(time)):
+        bad = int(np.flatnonzero(~np.isfinite(time))[0])
+        raise RecordError(f"{prefix}time is not finite at sample {bad} (value {float(time[bad])!r})")
+    step = np.diff(time)
+    if np.any(step <= 0):
+        bad = int(np.flatnonzero(step <= 0)[0])
+        kind = "duplicated" if step[bad] == 0 else "decreasing (non-monotone)"
+        raise RecordError(
+            f"{prefix}time is not strictly increasing: {kind} time stamp at sample {bad + 1} "
+            f"(t={time[bad]:.9g} s then t={time[bad + 1]:.9g} s)"
+        )
+
+
 @dataclass(frozen=True, slots=True)
 class FlightRecord:
     """Time histories of one manoeuvre on a uniform time base, all in SI.
@@ -76,17 +95,8 @@ class FlightRecord:
             raise RecordError(f"time must be one-dimensional, got shape {time.shape}")
         if time.size < 2:
             raise RecordError(f"a flight record needs at least 2 samples, got {time.size}")
-        if not np.all(np.isfinite(time)):
-            bad = int(np.flatnonzero(~np.isfinite(time))[0])
-            raise RecordError(f"time is not finite at sample {bad} (value {time[bad]!r})")
+        check_increasing_time(time)
         step = np.diff(time)
-        if np.any(step <= 0):
-            bad = int(np.flatnonzero(step <= 0)[0])
-            kind = "duplicated" if step[bad] == 0 else "decreasing"
-            raise RecordError(
-                f"time is not strictly increasing: {kind} timestamp at sample {bad + 1} "
-                f"(t={time[bad]!r} then t={time[bad + 1]!r})"
-            )
         dt = (time[-1] - time[0]) / (time.size - 1)
         dev = np.abs(step - dt) / dt
         if np.max(dev) > UNIFORM_RTOL:

@@ -37,7 +37,7 @@ import scipy.signal
 from .._typing import FloatArray, readonly
 from ..errors import DataGapWarning, RecordError
 from ..units import SI_UNITS
-from .record import FlightRecord
+from .record import FlightRecord, check_increasing_time
 
 __all__ = [
     "RawSignal",
@@ -156,17 +156,7 @@ def _check_time(sig: RawSignal) -> None:
     label = f"signal {sig.name!r} ({sig.source or 'no source'})"
     if t.size < 2:
         raise RecordError(f"{label} has {t.size} sample(s); at least 2 are needed")
-    if not np.all(np.isfinite(t)):
-        bad = int(np.flatnonzero(~np.isfinite(t))[0])
-        raise RecordError(f"{label}: time stamp {bad} is {float(t[bad])!r}; time must be finite")
-    step = np.diff(t)
-    if np.any(step <= 0):
-        bad = int(np.flatnonzero(step <= 0)[0])
-        kind = "duplicated" if step[bad] == 0 else "decreasing (non-monotone)"
-        raise RecordError(
-            f"{label}: {kind} time stamp at sample {bad + 1} (t={t[bad]:.9g} s then t={t[bad + 1]:.9g} s); "
-            "time must be strictly increasing"
-        )
+    check_increasing_time(t, label)
     if not np.all(np.isfinite(sig.values)):
         bad_mask = ~np.isfinite(sig.values)
         bad = int(np.flatnonzero(bad_mask)[0])
