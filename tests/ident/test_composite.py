@@ -1,4 +1,8 @@
-"""COMPOSITE (sysid-method §4): the vectorised Gauss–Newton solution is the per-point minimum of J."""
+"""COMPOSITE (sysid-method §4): the vectorised Gauss–Newton solution is the per-point minimum of J.
+
+J is evaluated on each window's spectra normalised by its own input auto-spectrum (1, G_yy/G_xx, H),
+so that a window's pull is set by its weight alone (issue 14; composite.py docstring).
+"""
 
 from __future__ import annotations
 
@@ -22,6 +26,7 @@ def _windows(rng, n_win=5, n_pts=40):
 
 def _cost(theta, i, data):
     gxx, gyy, gxy, g2, w = (x[:, i] for x in data)
+    gxx, gyy, gxy = np.ones_like(gxx), gyy / gxx, gxy / gxx  # each window normalised by its G_xx
     w2 = w**2
     ref = [np.sum(w2 * v) / np.sum(w2) for v in (gxx, gyy, gxy)]
     ref_g2 = abs(ref[2]) ** 2 / (ref[0] * ref[1])
@@ -39,11 +44,14 @@ def test_vectorised_composite_equals_a_per_point_optimiser(rng):
     np.testing.assert_allclose(out.weights, w)
     data = (gxx, gyy, gxy, g2, w)
     for i in range(0, 40, 7):  # reference: scipy's Nelder–Mead on J at a few points
-        start = np.array([out.Gxx[i], out.Gyy[i], out.Gxy[i].real, out.Gxy[i].imag])
+        start = out.normalised[:, i]
         best = scipy.optimize.minimize(_cost, start * 1.05, args=(i, data), method="Nelder-Mead",
                                        options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 20000})
         assert _cost(start, i, data) <= best.fun * (1 + 1e-9) + 1e-15
         np.testing.assert_allclose(start, best.x, rtol=1e-4, atol=1e-6)
+        a, b, c, d = best.x
+        np.testing.assert_allclose(out.H[i], (c + 1j * d) / a, rtol=1e-4)
+        np.testing.assert_allclose(out.coherence[i], (c * c + d * d) / (a * b), rtol=1e-4)
     np.testing.assert_allclose(out.H, out.Gxy / out.Gxx)
     np.testing.assert_allclose(out.coherence, np.abs(out.Gxy) ** 2 / (out.Gxx * out.Gyy), rtol=1e-10)
 

@@ -12,6 +12,20 @@ with weights ``W_i = (ε_i/ε_min)^-4`` from each window's random error and refe
 Deviation, documented as §4 advises: the real and imaginary cross-spectrum terms are normalised by
 |Ḡ_xy| instead of Re Ḡ_xy and Im Ḡ_xy, which vanish at phases of 0°, ±90°, 180°.
 
+Normalisation (a deviation, docs/conventions.md): before the fit each window's spectra are divided
+by its own input auto-spectrum, ``(1, G_yy,i/G_xx,i, G_xy,i/G_xx,i = H_i)``.  Fitted raw, a window counts
+roughly as ``W_i G_xx,i``; for a sweep the long windows' input spectra at the highest frequencies
+(which sit in the last seconds of a record, under the tail of the last segment's taper) are 15–100×
+smaller than the short windows', so the shortest window would win there with its smearing whatever
+the random errors say.  Normalised, each window's pull on the composite is set by W_i alone, so a
+resonance is as sharp as the windows with the smallest random error resolve it.  The composite
+spectra reported are the fitted normalised ones times the W²-weighted reference input spectrum Ḡ_xx
+(H and γ² do not depend on that common factor).
+
+Each window enters with its weight times an admission factor in [0, 1] (``usable``), which the
+pipeline ramps smoothly from a window's lowest usable frequency upward, so that no step appears where
+a window joins.
+
 The minimisation is a 4-unknown nonlinear least-squares problem per frequency and pair.  Here all of
 them are solved together: damped Gauss–Newton steps whose 4×4 normal equations are assembled and
 solved as one batched ``numpy.linalg.solve`` over every (pair, frequency), with step halving where
@@ -27,7 +41,8 @@ import numpy as np
 
 from .._typing import ComplexArray, FloatArray, readonly
 
-__all__ = ["CompositeSpectra", "composite", "WEIGHT_POWER", "COHERENCE_WEIGHT"]
+__all__ = ["CompositeSpectra", "composite", "admission", "bias_flags", "ADMISSION_RATIO", "WEIGHT_POWER",
+           "COHERENCE_WEIGHT", "ADMISSION_DECADES", "BIAS_TOLERANCE", "BIAS_SIGMAS", "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
 
 WEIGHT_POWER = 4.0
 """Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in sysid-method §4)."""
@@ -49,8 +64,10 @@ class CompositeSpectra:
     coherence: FloatArray
     random_error: FloatArray
     weights: FloatArray
-    """W_i per window (n_windows, ..., n_ω), zero where a window is not used."""
+    """W_i per window (n_windows, ..., n_ω) times its admission, zero where a window is not used."""
     iterations: int
+    normalised: FloatArray
+    """The fitted normalised spectra (G_xx,c, G_yy,c, Re G_xy,c, Im G_xy,c)/Ḡ_xx, shape (4, ..., n_ω)."""
 
 
 def _cost(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -131,8 +148,9 @@ def composite(
     error : FloatArray
         Random error ε_i per window (fraction), same shape.
     usable : numpy.ndarray
-        Boolean (n_windows, n_ω) or broadcastable: where window i may enter the composite.  Every ω
-        must have at least one usable window.
+        Admission of window i at each point, (n_windows, n_ω) or broadcastable: boolean, or a factor
+        in [0, 1] that multiplies the window's weight (0: not used).  Every ω must have at least one
+        usable window.
     c_epsilon : FloatArray
         Overlap constant C_ε of each window (n_windows,).
     n_dof : FloatArray
@@ -145,19 +163,24 @@ def composite(
         that dominates the weights at each point, evaluated with γ²_c:
         ε_c = C_ε √(1-γ²_c)/(|γ_c| √(2 (n_d - q))) of that window (a choice; [U] in §4).
     """
-    gxx = np.asarray(Gxx, dtype=float)
-    gyy = np.asarray(Gyy, dtype=float)
-    gxy = np.asarray(Gxy, dtype=complex)
-    g2 = np.asarray(coherence, dtype=float)
-    use = np.broadcast_to(np.asarray(usable, dtype=bool), gxx.shape)
+    raw_xx = np.asarray(Gxx, dtype=float)
+    admit = np.broadcast_to(np.asarray(usable, dtype=float), raw_xx.shape)
+    if np.any((admit < 0) | (admit > 1)) or not np.all(np.isfinite(admit)):
+        raise ValueError("composite: usable must be boolean or an admission factor in [0, 1]")
+    use = admit > 0
     if not np.all(np.any(use, axis=0)):
         raise ValueError("composite: some frequencies have no usable window")
+    with np.errstate(divide="ignore", invalid="ignore"):  # normalise each window by its G_xx (docstring)
+        gxy = np.where(use, np.asarray(Gxy, dtype=complex) / raw_xx, 0.0)
+        gyy = np.where(use, np.asarray(Gyy, dtype=float) / raw_xx, 1.0)
+    gxx = np.ones_like(raw_xx)
+    g2 = np.where(use, np.asarray(coherence, dtype=float), 0.0)
     eps = np.where(use, np.nan_to_num(np.asarray(error, dtype=float), nan=np.inf), np.inf)
     # where every usable window has zero coherence (ε = ∞), weigh the usable windows equally
     eps = np.where(np.all(~np.isfinite(eps), axis=0) & use, 1.0, eps)
     eps_min = np.min(eps, axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        w = np.where(np.isfinite(eps), (eps / eps_min) ** -WEIGHT_POWER, 0.0)
+        w = np.where(np.isfinite(eps), admit * (eps / eps_min) ** -WEIGHT_POWER, 0.0)
     w2 = w**2
     w2sum = np.sum(w2, axis=0)
     ref_xx = np.sum(w2 * gxx, axis=0) / w2sum
@@ -180,17 +203,21 @@ def composite(
     theta = np.stack([ref_xx.reshape(-1), ref_yy.reshape(-1), ref_xy.real.reshape(-1), ref_xy.imag.reshape(-1)])
     theta, iterations = _gauss_newton(theta, data, wf)
     theta = theta.reshape(4, *shape)
+    fitted = theta
     g2c = (theta[2] ** 2 + theta[3] ** 2) / (theta[0] * theta[1])
     a, b, c, d = theta
-    gxy_c = c + 1j * d
     g2c = np.clip(g2c, 0.0, 1.0)
-    best = np.argmin(eps, axis=0)
+    level = np.sum(w2 * np.where(use, raw_xx, 0.0), axis=0) / w2sum  # Ḡ_xx: back to spectral units
+    h_c = (c + 1j * d) / a
+    a, b = level, b / a * level
+    gxy_c = h_c * level
+    best = np.argmax(w, axis=0)  # the window of largest weight dominates
     c_eps = np.asarray(c_epsilon, dtype=float)[best]
     dof = np.asarray(n_dof, dtype=float)[best]
     with np.errstate(divide="ignore"):
         err = c_eps * np.sqrt(1.0 - g2c) / (np.sqrt(g2c) * np.sqrt(2.0 * dof))
     return CompositeSpectra(
-        H=readonly(gxy_c / a),
+        H=readonly(h_c),
         Gxx=readonly(a),
         Gyy=readonly(b),
         Gxy=readonly(gxy_c),
@@ -198,4 +225,105 @@ def composite(
         random_error=readonly(err),
         weights=readonly(w),
         iterations=int(iterations),
+        normalised=readonly(fitted),
     )
+
+
+ADMISSION_RATIO = 1.5
+"""A window's weight ramps in from its lowest usable frequency ω_low (2 cycles) to full weight at
+``ADMISSION_RATIO · ω_low`` (3 cycles), smoothly in log ω, so that no step appears where it joins."""
+ADMISSION_DECADES = 8.0
+"""Depth of the ramp: a joining window's weight starts :data:`ADMISSION_DECADES` decades down.  The
+weights (ε_i/ε_min)^-4 of windows differ by up to a few decades, so a ramp of the weight's logarithm
+(rather than of the weight) is needed for the hand-over between windows to spread over the ramp."""
+
+
+def admission(omega: FloatArray, lowest: FloatArray, ratio: float = ADMISSION_RATIO,
+              decades: float = ADMISSION_DECADES) -> FloatArray:
+    """Admission factor in [0, 1] of each window (n_windows, n_ω), ramped in the logarithm.
+
+    0 at and below the window's lowest usable frequency, 1 above ``ratio`` times it, and
+    ``10^(-decades (1 - S(s)))`` between, with ``S(s) = 3s² - 2s³`` and s the position in log ω; so a
+    window's log-weight rises smoothly and the composite has no step where the window joins.
+
+    Examples
+    --------
+    >>> [float(f"{v:.3g}") for v in admission(np.array([0.9, 1.0, 1.2247, 1.5, 2.0]), np.array([1.0]))[0]]
+    [0.0, 0.0, 9.98e-05, 1.0, 1.0]
+    """
+    omega = np.asarray(omega, dtype=float)
+    lowest = np.asarray(lowest, dtype=float)
+    s = np.clip(np.log(omega[None, :] / lowest[:, None]) / np.log(ratio), 0.0, 1.0)
+    smooth = s * s * (3.0 - 2.0 * s)
+    return np.where(s > 0, 10.0 ** (-decades * (1.0 - smooth)), 0.0)
+
+
+BIAS_TOLERANCE = 0.0576
+"""Bias worth flagging, as |ln(H_a/H_b)|: 0.5 dB of magnitude (ln 10^(0.5/20)) or 3.3° of phase."""
+BIAS_SIGMAS = 3.0
+"""Disagreement between windows of comparable accuracy beyond this many combined random errors is a bias."""
+COMPARABLE_WEIGHT = 0.5
+"""Windows whose weight is at least this fraction of the largest at a point are of comparable accuracy."""
+CORRECTION_SIGMAS = 2.0
+"""A last leakage term larger than this many random errors (and than the tolerance) is not noise."""
+
+
+def bias_flags(
+    h_windows: ComplexArray,
+    error: FloatArray,
+    comp: CompositeSpectra,
+    correction: FloatArray,
+    uncovered: np.ndarray,
+) -> np.ndarray:
+    """Points of the composite whose bias is known or suspected to exceed their random error.
+
+    A point (…, n_ω) is flagged when any of these holds (docs/conventions.md):
+
+    (a) ``uncovered``: it lies below the lowest usable frequency (2 cycles) of every window;
+    (b) two windows of comparable accuracy (weight ≥ :data:`COMPARABLE_WEIGHT` of the largest) differ
+        by more than :data:`BIAS_TOLERANCE` and by more than :data:`BIAS_SIGMAS` times their combined
+        random error ``√(ε_i² + ε_k²)``, measured as ``|ln(H_i/H_k)|`` (log magnitude and phase);
+    (c) the last leakage term of the windows that make the point (``correction``, the weight-averaged
+        ``|ln(H^(k)/H^(k-1))|`` of each window's order-k leakage correction) exceeds
+        :data:`BIAS_TOLERANCE` and :data:`CORRECTION_SIGMAS` times the composite random error: the
+        correction series has not converged there, so its remainder cannot be bounded.  Windows without
+        a leakage correction do not enter (c).
+
+    Parameters
+    ----------
+    h_windows : ComplexArray
+        Each window's response (n_windows, ..., n_ω).
+    error : FloatArray
+        Each window's random error ε_i, same shape.
+    comp : CompositeSpectra
+        The composite (its weights and random error).
+    correction : FloatArray
+        ``|ln(H^(k)/H^(k-1))|`` of each window, same shape; NaN for windows without leakage regressors.
+    uncovered : numpy.ndarray
+        Bool (n_ω,): below every window's lowest usable frequency.
+
+    Returns
+    -------
+    numpy.ndarray
+        Bool, shape of ``comp.H``.
+    """
+    w = np.asarray(comp.weights)
+    comparable = w >= COMPARABLE_WEIGHT * np.max(w, axis=0)
+    h = np.asarray(h_windows, dtype=complex)
+    eps = np.nan_to_num(np.asarray(error, dtype=float), nan=np.inf, posinf=np.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lnh = np.log(np.where(comparable, h, np.nan))
+        spread = np.zeros(comp.H.shape, dtype=bool)
+        n_win = h.shape[0]
+        for a in range(n_win):  # pairs of windows (a few), each vectorised over pairs and frequencies
+            for b in range(a + 1, n_win):
+                d = np.abs(lnh[a] - lnh[b])
+                limit = np.maximum(BIAS_TOLERANCE, BIAS_SIGMAS * np.hypot(eps[a], eps[b]))
+                spread |= comparable[a] & comparable[b] & (d > limit)
+        corr = np.asarray(correction, dtype=float)
+        has = np.isfinite(corr) & (w > 0)
+        wsum = np.sum(np.where(has, w, 0.0), axis=0)
+        mean_corr = np.sum(np.where(has, w * np.nan_to_num(corr), 0.0), axis=0) / wsum
+        eps_c = np.nan_to_num(np.asarray(comp.random_error, dtype=float), nan=np.inf)
+        unconverged = (wsum > 0) & (mean_corr > np.maximum(BIAS_TOLERANCE, CORRECTION_SIGMAS * eps_c))
+    return np.broadcast_to(np.asarray(uncovered, dtype=bool), comp.H.shape) | spread | unconverged

@@ -12,6 +12,13 @@ With inputs x (n_i) and outputs y (n_o), at every frequency at once:
   the :class:`~minirotor.errors.PoorConditioningWarning`.
 
 With one input the conditioned quantities are the ordinary ones.
+
+When the spectra hold leakage regressors (:mod:`minirotor.ident.spectra`, ``leakage_order > 0``), they
+join the conditioning set: each output is conditioned on all inputs *and* on the derivative-taper
+transforms of the inputs, which removes the sweep's leakage and each segment's free response to that
+order; ``n_conditioning`` counts them (q = n_in - 1 + n_leakage), so the random error's degrees of
+freedom ``n_d - q`` account for them.  The multiple coherence that drives the warning is that of each
+input with the other *inputs* only.
 """
 
 from __future__ import annotations
@@ -60,8 +67,11 @@ class ConditionedSpectra:
         Partial coherence γ²_iy·rest.
     input_coherence : FloatArray
         Multiple coherence of each input with the other inputs (n_in, n_ω).
+    H_lower : ComplexArray or None
+        With leakage regressors of order k ≥ 1: the response conditioned on the regressors up to order
+        k - 1 only (the change ``H/H_lower`` is the size of the last leakage term); None otherwise.
     n_conditioning : int
-        Number of conditioning inputs q = n_in - 1.
+        Number of conditioning regressors q = n_in - 1 + n_leakage.
     """
 
     H: ComplexArray
@@ -71,6 +81,7 @@ class ConditionedSpectra:
     coherence: FloatArray
     input_coherence: FloatArray
     n_conditioning: int
+    H_lower: ComplexArray | None = None
 
 
 def condition(
@@ -97,20 +108,21 @@ def condition(
     EstimationError
         If G_xx is singular at some frequency (e.g. two identical inputs, or an input without power).
     """
-    ii = spectra.index(inputs)
+    n_in = len(inputs)
+    ii = spectra.index(list(inputs) + list(spectra.leakage_channels))
     oo = spectra.index(outputs)
     G = spectra.G
-    n_in = len(ii)
     gxx = np.transpose(G[np.ix_(ii, ii)], (2, 0, 1))  # (n_w, n_in, n_in)
     gxy = np.transpose(G[np.ix_(ii, oo)], (2, 0, 1))  # (n_w, n_in, n_out)
     gii = np.real(np.einsum("kii->ki", gxx))  # (n_w, n_in)
     if np.any(gii <= 0):
-        bad = inputs[int(np.argwhere(gii <= 0)[0, 1])]
+        bad = spectra.channels[ii[int(np.argwhere(gii <= 0)[0, 1])]]
         raise EstimationError(f"input {bad!r} has no spectral power in the band: it carries no excitation")
     # Solve on the normalised matrix (unit diagonal): same solution, conditioning independent of units.
     scale = 1.0 / np.sqrt(gii)
     a = gxx * scale[:, :, None] * scale[:, None, :]
-    rhs = np.concatenate([gxy * scale[:, :, None], np.broadcast_to(np.eye(n_in), a.shape)], axis=2)
+    n_reg = len(ii)
+    rhs = np.concatenate([gxy * scale[:, :, None], np.broadcast_to(np.eye(n_reg), a.shape)], axis=2)
     cond = np.linalg.cond(a)
     if not np.all(np.isfinite(cond)) or np.max(cond) > 1e12:
         k = int(np.nanargmax(np.where(np.isfinite(cond), cond, np.inf)))
@@ -119,6 +131,11 @@ def condition(
             f"(condition number {cond[k]:.3g}): the inputs are linearly dependent"
         )
     sol = np.linalg.solve(a, rhs)
+    h_lower = None
+    if n_reg > n_in:  # one leakage order fewer: the leading block of regressors
+        n_sub = n_reg - n_in
+        low = np.linalg.solve(a[:, :n_sub, :n_sub], gxy[:, :n_sub] * scale[:, :n_sub, None])
+        h_lower = low[:, :n_in] * scale[:, :n_in, None]
     h = sol[:, :, : len(oo)] * scale[:, :, None]  # (n_w, n_in, n_out) = G_xx⁻¹ G_xy
     inv_diag = np.real(np.einsum("kii->ki", sol[:, :, len(oo):])) * scale**2  # [G_xx⁻¹]_ii
     gii_rest = 1.0 / inv_diag  # (n_w, n_in)
@@ -127,7 +144,13 @@ def condition(
     giy_rest = h * gii_rest[:, :, None]
     gyy_rest = gyy_all[:, None, :] + np.abs(giy_rest) ** 2 / gii_rest[:, :, None]
     partial = np.abs(giy_rest) ** 2 / (gii_rest[:, :, None] * gyy_rest)
-    input_coh = np.clip(1.0 - gii_rest / gii, 0.0, 1.0)  # multiple coherence of x_i with the rest
+    if n_reg > n_in:  # multiple coherence among the inputs only (the leakage regressors excluded)
+        inv_in = np.real(np.einsum("kii->ki", np.linalg.inv(a[:, :n_in, :n_in])))
+        input_coh = np.clip(1.0 - 1.0 / inv_in, 0.0, 1.0)
+    else:
+        input_coh = np.clip(1.0 - gii_rest / gii, 0.0, 1.0)  # multiple coherence of x_i with the rest
+    h, gii_rest, gii, giy_rest, gyy_rest, partial = (
+        h[:, :n_in], gii_rest[:, :n_in], gii[:, :n_in], giy_rest[:, :n_in], gyy_rest[:, :n_in], partial[:, :n_in])
 
     if warn and n_in > 1:
         frac = np.mean(input_coh > INPUT_COHERENCE_LIMIT, axis=0)
@@ -152,5 +175,6 @@ def condition(
         Gxy=readonly(pair(giy_rest)),
         coherence=readonly(np.clip(pair(partial), 0.0, 1.0)),
         input_coherence=readonly(input_coh.T),
-        n_conditioning=n_in - 1,
+        n_conditioning=n_reg - 1,
+        H_lower=None if h_lower is None else readonly(pair(h_lower)),
     )

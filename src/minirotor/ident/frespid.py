@@ -24,11 +24,11 @@ import numpy as np
 
 from ..errors import EstimationError, RecordError, WindowWarning
 from ..flight.record import UNIFORM_RTOL, FlightRecord
-from .composite import WEIGHT_POWER, composite
+from .composite import ADMISSION_RATIO, WEIGHT_POWER, admission, bias_flags, composite
 from .conditioning import ConditionedSpectra, condition
 from .response import FrequencyResponse
-from .spectra import SpectralMatrix, coherence_of, log_omega, random_error, spectral_matrix
-from .windows import OVERLAP, check_windows, choose_windows, lowest_frequency
+from .spectra import LEAKAGE_MAX_ORDER, SpectralMatrix, coherence_of, log_omega, random_error, spectral_matrix
+from .windows import MIN_INDEPENDENT_WINDOWS, OVERLAP, check_windows, choose_windows, lowest_frequency
 
 __all__ = ["SpectralDatabase", "spectral_database", "estimate_frequency_responses", "DEFAULT_BAND", "N_OMEGA"]
 
@@ -90,6 +90,23 @@ class SpectralDatabase:
                                  {"window": s.window})
 
 
+def choose_leakage_order(n_independent: float, n_inputs: int, max_order: int = LEAKAGE_MAX_ORDER) -> int:
+    """Highest leakage order k ≤ ``max_order`` that leaves ``n_d - q ≥ 5`` degrees of freedom.
+
+    q = n_inputs - 1 + k·n_inputs conditioning regressors (:mod:`minirotor.ident.spectra`); 5 is the
+    guideline minimum of independent windows (:data:`~minirotor.ident.windows.MIN_INDEPENDENT_WINDOWS`).
+
+    Examples
+    --------
+    >>> choose_leakage_order(25.0, 4), choose_leakage_order(15.0, 4), choose_leakage_order(8.0, 4)
+    (2, 1, 0)
+    """
+    for k in range(max_order, 0, -1):
+        if n_independent - (n_inputs - 1 + k * n_inputs) >= MIN_INDEPENDENT_WINDOWS:
+            return k
+    return 0
+
+
 def _prepare(records: FlightRecord | Sequence[FlightRecord], channels: Sequence[str],
              inputs: Sequence[str]) -> tuple[list[np.ndarray], float, list[str]]:
     recs = [records] if isinstance(records, FlightRecord) else list(records)
@@ -121,6 +138,7 @@ def spectral_database(
     omega: np.ndarray | None = None,
     n_omega: int = N_OMEGA,
     overlap: float = OVERLAP,
+    leakage_order: int | None = None,
 ) -> SpectralDatabase:
     """Spectra of every window and their multi-input conditioning (FRESPID + MISOSA).
 
@@ -143,7 +161,13 @@ def spectral_database(
         raise EstimationError(
             f"band top {omega[-1]:.4g} rad/s is at or above the Nyquist frequency {nyquist:.4g} rad/s"
         )
-    spectra = tuple(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap) for w in sorted(windows))
+    total = sum(durations)
+    if leakage_order is not None and not 0 <= leakage_order <= LEAKAGE_MAX_ORDER:
+        raise EstimationError(f"{leakage_order=}; expected None (automatic) or 0..{LEAKAGE_MAX_ORDER}")
+    orders = [choose_leakage_order(total / (round(w / dt) * dt), len(inputs)) if leakage_order is None
+              else leakage_order for w in sorted(windows)]
+    spectra = tuple(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap, leakage=inputs,
+                                    leakage_order=k) for w, k in zip(sorted(windows), orders, strict=True))
     conditioned = tuple(condition(s, inputs, outputs) for s in spectra)
     return SpectralDatabase(spectra, conditioned, inputs, outputs, tuple(names), overlap)
 
@@ -208,11 +232,11 @@ def estimate_frequency_responses(
     if conditioning not in ("miso", "siso"):
         raise EstimationError(f"conditioning={conditioning!r}; expected 'miso' or 'siso'")
     db = spectral_database(records, inputs, outputs, windows=windows, band=band, omega=omega, n_omega=n_omega,
-                           overlap=overlap)
+                           overlap=overlap, leakage_order=None if conditioning == "miso" else 0)
     w = db.omega
     lows = np.array([lowest_frequency(s.window) for s in db.spectra])
-    usable = w[None, :] >= lows[:, None]
-    uncovered = ~np.any(usable, axis=0)
+    admit = admission(w, lows)
+    uncovered = ~np.any(admit > 0, axis=0)
     if np.any(uncovered):
         warnings.warn(
             f"below {lows.min():.3g} rad/s (2 cycles of the longest window, {db.windows[-1]:.3g} s) only the "
@@ -220,15 +244,15 @@ def estimate_frequency_responses(
             WindowWarning,
             stacklevel=2,
         )
-        usable[-1] |= uncovered
+        admit[-1] = np.where(uncovered, 1.0, admit[-1])
     if conditioning == "miso":
-        q = db.conditioned[0].n_conditioning
+        q = np.array([c.n_conditioning for c in db.conditioned])
         gxx = np.stack([c.Gxx for c in db.conditioned])
         gyy = np.stack([c.Gyy for c in db.conditioned])
         gxy = np.stack([c.Gxy for c in db.conditioned])
         g2 = np.stack([c.coherence for c in db.conditioned])
     else:
-        q = 0
+        q = np.zeros(len(db.spectra), dtype=int)
         parts = []
         for s in db.spectra:
             ii, oo = s.index(db.inputs), s.index(db.outputs)
@@ -239,9 +263,15 @@ def estimate_frequency_responses(
         gxx, gyy, gxy = (np.stack(p) for p in zip(*parts, strict=True))
         g2 = np.clip(np.abs(gxy) ** 2 / (gxx * gyy), 0.0, 1.0)
     c_eps = np.array([s.c_epsilon for s in db.spectra])
-    n_dof = np.array([s.n_independent - q for s in db.spectra])
-    err = np.stack([random_error(g2[k], db.spectra[k].n_independent, c_eps[k], q) for k in range(len(db.spectra))])
-    comp = composite(gxx, gyy, gxy, g2, err, usable[:, None, None, :], c_epsilon=c_eps, n_dof=n_dof)
+    n_dof = np.array([s.n_independent - q[k] for k, s in enumerate(db.spectra)])
+    err = np.stack([random_error(g2[k], db.spectra[k].n_independent, c_eps[k], int(q[k]))
+                    for k in range(len(db.spectra))])
+    comp = composite(gxx, gyy, gxy, g2, err, admit[:, None, None, :], c_epsilon=c_eps, n_dof=n_dof)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h_windows = gxy / gxx
+        correction = np.stack([np.abs(np.log(c.H / c.H_lower)) if conditioning == "miso" and c.H_lower is not None
+                               else np.full(c.H.shape, np.nan) for c in db.conditioned])
+    flags = bias_flags(h_windows, err, comp, correction, uncovered)
     provenance = {
         "records": list(db.records),
         "windows": list(db.windows),
@@ -251,9 +281,12 @@ def estimate_frequency_responses(
         "segments": [list(s.n_segments) for s in db.spectra],
         "independent_windows": [s.n_independent for s in db.spectra],
         "conditioning": conditioning,
-        "composite": f"cifer-spectral (W=(eps/eps_min)^-{WEIGHT_POWER:g}, Gxy normalised by |Gxy|)",
+        "composite": f"cifer-spectral on spectra normalised by each window's Gxx (W=(eps/eps_min)^-{WEIGHT_POWER:g}, "
+                     f"Gxy normalised by |Gxy|, windows admitted over {ADMISSION_RATIO:g}x their lowest frequency)",
+        "leakage_orders": [s.leakage_order for s in db.spectra],
         "composite_iterations": comp.iterations,
         "counts": db.counts,
     }
     method = "composite-conditioned" if conditioning == "miso" else "composite-siso"
-    return FrequencyResponse(w, comp.H, comp.coherence, comp.random_error, db.outputs, db.inputs, method, provenance)
+    return FrequencyResponse(w, comp.H, comp.coherence, comp.random_error, db.outputs, db.inputs, method, provenance,
+                             biased=flags)

@@ -2,7 +2,13 @@
 
 The contract is fixed in ``docs/architecture.md``: ``H`` has shape (n_outputs, n_inputs, n_ω) as in
 python-control's ``frdata``; ``coherence`` is γ² (partial coherence when conditioned); ``random_error``
-is the normalised random error ε_r (a fraction of |H|, and radians of phase).
+is the normalised random error ε_r (a fraction of |H|, and radians of phase); ``biased`` flags the
+points whose estimate is known or suspected to carry a bias larger than its random error.
+
+Phase convention (:func:`anchored_phase`): the phase of each pair is unwrapped outwards from its most
+coherent point, whose value is the wrapped one in (−180°, 180°], and only within runs of consecutive
+points that are all coherent (γ² ≥ 0.6) or all not; each run is anchored at its own most coherent point.
+So the coherent data are never shifted by 360° through a noisy stretch.
 """
 
 from __future__ import annotations
@@ -22,11 +28,56 @@ from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
 from ..units import db, deg
 
-__all__ = ["FrequencyResponse", "ResponsePair"]
+__all__ = ["FrequencyResponse", "ResponsePair", "anchored_phase", "PHASE_COHERENCE"]
 
 _CSV_MAGIC = "# minirotor FrequencyResponse"
-_CSV_COLUMNS = ("output", "input", "omega", "H_real", "H_imag", "coherence", "random_error",
-                "magnitude_db", "phase_deg")
+_CSV_BASE = ("output", "input", "omega", "H_real", "H_imag", "coherence", "random_error",
+             "magnitude_db", "phase_deg")
+_CSV_COLUMNS = _CSV_BASE + ("biased",)
+PHASE_COHERENCE = 0.6
+"""γ² at or above which a point belongs to a coherent run of :func:`anchored_phase` (sysid-method §5.2)."""
+
+
+def anchored_phase(H: ComplexArray, coherence: FloatArray, threshold: float = PHASE_COHERENCE) -> FloatArray:
+    """Phase [rad] of responses (..., n_ω), unwrapped outwards from each run's most coherent point.
+
+    The points of each pair are split into runs of consecutive points that are all coherent
+    (γ² ≥ ``threshold``) or all not.  Within a run the phase is unwrapped (steps of less than π)
+    outwards from the run's most coherent point, where it equals the wrapped value in (−π, π].  No
+    unwrapping crosses from one run into the next, so a coherent stretch is never shifted by 2π
+    because of noise outside it.  Vectorised over pairs and points.
+
+    Examples
+    --------
+    >>> H = np.exp(1j * np.radians([-170.0, 170.0, 150.0, -100.0]))
+    >>> np.round(np.degrees(anchored_phase(H, np.array([0.9, 0.95, 0.7, 0.1]))), 6).tolist()
+    [190.0, 170.0, 150.0, -100.0]
+    """
+    H = np.asarray(H, dtype=complex)
+    g2 = np.broadcast_to(np.asarray(coherence, dtype=float), H.shape)
+    wrapped = np.angle(H)
+    wrapped = np.where(wrapped <= -np.pi, wrapped + 2 * np.pi, wrapped)  # (−π, π]
+    steps = np.diff(wrapped, axis=-1)
+    steps = steps - 2 * np.pi * np.round(steps / (2 * np.pi))
+    good = g2 >= threshold
+    same = good[..., 1:] == good[..., :-1]  # a step inside a run
+    # unwrapped phase continuing across every step, then re-anchored run by run
+    cont = np.concatenate([wrapped[..., :1], wrapped[..., :1] + np.cumsum(steps, axis=-1)], axis=-1)
+    run = np.concatenate([np.zeros(H.shape[:-1] + (1,), dtype=int), np.cumsum(~same, axis=-1)], axis=-1)
+    flat_run = run.reshape(-1, H.shape[-1]) + (H.shape[-1] * np.arange(int(np.prod(H.shape[:-1]))))[:, None]
+    flat_run = flat_run.reshape(-1)
+    g = g2.reshape(-1)
+    # anchor of each run: its most coherent point (first of equals)
+    order = np.lexsort((np.arange(g.size), -g, flat_run))
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = flat_run[order][1:] != flat_run[order][:-1]
+    anchor_of_run = np.empty(int(flat_run.max()) + 1, dtype=int)
+    anchor_of_run[flat_run[order][first]] = order[first]
+    anchor = anchor_of_run[flat_run]
+    c = cont.reshape(-1)
+    w = wrapped.reshape(-1)
+    # a whole number of turns: the run keeps its shape and its anchor takes the wrapped value
+    return (c - 2 * np.pi * np.round((c[anchor] - w[anchor]) / (2 * np.pi))).reshape(H.shape)
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,6 +96,8 @@ class ResponsePair:
         γ² (n_ω,) in [0, 1] (partial coherence when conditioned).
     random_error : FloatArray
         Normalised random error ε_r (n_ω,) [fraction of |H|; rad of phase].
+    biased : numpy.ndarray
+        Bias flag (n_ω,) bool (:class:`FrequencyResponse`); all False when not given.
     """
 
     output: str
@@ -53,6 +106,11 @@ class ResponsePair:
     H: ComplexArray
     coherence: FloatArray
     random_error: FloatArray
+    biased: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.biased is None:
+            object.__setattr__(self, "biased", readonly(np.zeros(np.shape(self.H), dtype=bool)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,6 +134,17 @@ class FrequencyResponse:
         ``"model"``.
     provenance : Mapping[str, Any]
         JSON-serialisable details: windows [s], overlap, C_ε, segments, records, bookkeeping counts.
+    biased : numpy.ndarray, optional
+        Bool, same shape as H: True where the point is flagged as biased or untrustworthy beyond its
+        random error; all False when not given (e.g. exact model responses).  The composite of
+        :func:`~minirotor.ident.frespid.estimate_frequency_responses` sets it
+        (:func:`~minirotor.ident.composite.bias_flags`, docs/conventions.md) where
+        (a) the point lies below the lowest usable frequency (2 cycles) of every window,
+        (b) the windows that enter the composite disagree with it by more than their random errors allow
+        (more than :data:`~minirotor.ident.composite.BIAS_SIGMAS` combined standard deviations and
+        more than :data:`~minirotor.ident.composite.BIAS_TOLERANCE` in log magnitude or phase), or
+        (c) the leakage correction of the window that dominates the point changed it by more than
+        :data:`~minirotor.ident.composite.BIAS_TOLERANCE` and its remainder cannot be bounded.
     """
 
     omega: FloatArray
@@ -86,6 +155,7 @@ class FrequencyResponse:
     inputs: tuple[str, ...]
     method: str = ""
     provenance: Mapping[str, Any] = field(default_factory=dict)
+    biased: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         omega = np.asarray(self.omega, dtype=float)
@@ -102,6 +172,10 @@ class FrequencyResponse:
             if a.shape != shape:
                 raise EstimationError(f"{name} has shape {a.shape}; expected {shape}")
             arrays[name] = a
+        biased = np.zeros(shape, dtype=bool) if self.biased is None else np.asarray(self.biased)
+        if biased.shape != shape or biased.dtype != bool:
+            raise EstimationError(f"biased must be a bool array of shape {shape}; got {biased.dtype} {biased.shape}")
+        object.__setattr__(self, "biased", readonly(biased))
         g2 = arrays["coherence"]
         if np.any((g2 < 0) | (g2 > 1)):
             raise EstimationError("coherence (γ²) must lie in [0, 1]")
@@ -132,10 +206,11 @@ class FrequencyResponse:
         """Response, coherence and random error of one output to one input (:class:`ResponsePair`).
 
         Same arrays as :meth:`pair` (which stays a 2-tuple) plus ``random_error`` (ε_r), the accuracy of
-        each point.
+        each point, and ``biased``, its bias flag.
         """
         j, i = self._index(output, input)
-        return ResponsePair(output, input, self.omega, self.H[j, i], self.coherence[j, i], self.random_error[j, i])
+        return ResponsePair(output, input, self.omega, self.H[j, i], self.coherence[j, i], self.random_error[j, i],
+                            self.biased[j, i])
 
     def random_error_of(self, output: str, input: str) -> FloatArray:
         """Normalised random error ε_r of one output to one input (n_ω,) [fraction of |H|; rad of phase]."""
@@ -150,11 +225,15 @@ class FrequencyResponse:
         ii = [self._index(self.outputs[0], i)[1] for i in inputs]
         ix = np.ix_(jj, ii)
         return FrequencyResponse(self.omega, self.H[ix], self.coherence[ix], self.random_error[ix],
-                                 outputs, inputs, self.method, self.provenance)
+                                 outputs, inputs, self.method, self.provenance, self.biased[ix])
 
     def phase(self) -> FloatArray:
-        """Phase of H [rad], unwrapped along frequency (n_outputs, n_inputs, n_ω)."""
-        return np.unwrap(np.angle(self.H), axis=-1)
+        """Phase of H [rad] (n_outputs, n_inputs, n_ω), anchored where the data are good.
+
+        Unwrapped outwards from the most coherent point of each run of coherent (γ² ≥ 0.6) or
+        incoherent points, equal to the wrapped value in (−π, π] there (:func:`anchored_phase`).
+        """
+        return anchored_phase(self.H, self.coherence)
 
     # --------------------------------------------------------------------------- constructors
     @classmethod
@@ -171,7 +250,10 @@ class FrequencyResponse:
 
     # ------------------------------------------------------------------------------------ export
     def to_csv(self, path: str | Path) -> Path:
-        """Write one row per (output, input, ω) with H, γ², ε_r (and dB/deg for reading by eye)."""
+        """Write one row per (output, input, ω) with H, γ², ε_r, dB/deg (for reading by eye) and the bias flag.
+
+        ``phase_deg`` follows :meth:`phase` (anchored at the most coherent point); ``biased`` is 0 or 1.
+        """
         path = Path(path)
         mag = db(self.H)
         ph = deg(self.phase())
@@ -187,12 +269,16 @@ class FrequencyResponse:
                         h = self.H[j, i, k]
                         w.writerow([o, name, repr(float(om)), repr(float(h.real)), repr(float(h.imag)),
                                     repr(float(self.coherence[j, i, k])), repr(float(self.random_error[j, i, k])),
-                                    f"{mag[j, i, k]:.6g}", f"{ph[j, i, k]:.6g}"])
+                                    f"{mag[j, i, k]:.6g}", f"{ph[j, i, k]:.6g}", int(self.biased[j, i, k])])
         return path
 
     @classmethod
     def from_csv(cls, path: str | Path) -> FrequencyResponse:
-        """Read a file written by :meth:`to_csv` (exact round trip of ω, H, γ², ε_r, labels)."""
+        """Read a file written by :meth:`to_csv` (exact round trip of ω, H, γ², ε_r, bias flags, labels).
+
+        Files written before the ``biased`` column existed are read with every flag False.  Every
+        pair's own ω column is read and must equal the first pair's (one grid per response).
+        """
         path = Path(path)
         with path.open(newline="") as f:
             lines = f.read().splitlines()
@@ -207,18 +293,30 @@ class FrequencyResponse:
             elif not line.startswith("#"):
                 body.append(line)
         rows = list(csv.reader(body))
-        if not rows or tuple(rows[0][: len(_CSV_COLUMNS)]) != _CSV_COLUMNS:
+        if not rows or tuple(rows[0][: len(_CSV_BASE)]) != _CSV_BASE:
             raise EstimationError(f"{path}: header must be {','.join(_CSV_COLUMNS)}")
+        has_flag = len(rows[0]) > len(_CSV_BASE) and rows[0][len(_CSV_BASE)] == "biased"
         rows = rows[1:]
         outputs = tuple(dict.fromkeys(r[0] for r in rows))
         inputs = tuple(dict.fromkeys(r[1] for r in rows))
         n_w = len(rows) // max(1, len(outputs) * len(inputs))
         if n_w * len(outputs) * len(inputs) != len(rows) or n_w == 0:
             raise EstimationError(f"{path}: {len(rows)} rows do not form a full outputs × inputs × omega grid")
-        num = np.array([[float(v) for v in r[2:7]] for r in rows]).reshape(len(outputs), len(inputs), n_w, 5)
-        omega = num[0, 0, :, 0]
+        try:
+            num = np.array([[float(v) for v in r[2:7]] for r in rows]).reshape(len(outputs), len(inputs), n_w, 5)
+            flags = np.array([r[len(_CSV_BASE)] for r in rows] if has_flag else ["0"] * len(rows))
+        except (ValueError, IndexError) as exc:
+            raise EstimationError(f"{path}: a row is not numeric or lacks a column ({exc})") from None
+        if not np.all(np.isin(flags, ("0", "1"))):
+            raise EstimationError(f"{path}: the biased column must hold 0 or 1, got {sorted(set(flags) - {'0', '1'})}")
+        omega_pairs = num[..., 0]
+        omega = omega_pairs[0, 0]
+        if not np.array_equal(omega_pairs, np.broadcast_to(omega, omega_pairs.shape)):
+            j, i = np.argwhere(np.any(omega_pairs != omega, axis=-1))[0]
+            raise EstimationError(f"{path}: pair {outputs[j]}/{inputs[i]} has its own omega grid, different from "
+                                  f"{outputs[0]}/{inputs[0]}'s; a FrequencyResponse holds one grid")
         return cls(omega, num[..., 1] + 1j * num[..., 2], num[..., 3], num[..., 4], outputs, inputs,
-                   method, provenance)
+                   method, provenance, (flags == "1").reshape(len(outputs), len(inputs), n_w))
 
     def to_control(self) -> Any:
         """python-control ``FrequencyResponseData`` with the same ω and H and named signals."""

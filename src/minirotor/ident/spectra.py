@@ -17,6 +17,22 @@ the same sum with ``scipy.signal.ZoomFFT`` on an equally spaced grid, and the te
 agree.  All channels and segments go through the product at once; the full spectral matrix
 G (n_ch × n_ch × n_ω) comes out of the same pass, so every SISO, MISO and composite quantity is
 derived from it without touching the time histories again.
+
+Leakage regressors (a deviation from CIFER, docs/conventions.md "Frequency responses").  A tapered
+segment of a sweep is not stationary: the response inside the segment depends on inputs before it
+(the free response from the segment's initial state) and the taper changes during the response's
+memory, so ``Y_w = H X_w`` does not hold.  Expanding the taper in a Taylor series over the impulse
+response, ``w(t) = w(t-τ) + τ w'(t-τ) + τ²/2 w''(t-τ) + …``, gives exactly
+
+    Y_w(ω) = H(ω) X_w(ω) + j H'(ω) X_{w'}(ω) − ½ H''(ω) X_{w''}(ω) + …,
+
+where ``X_{w'}`` is the transform of the same segment with the derivative of the taper.  For the Hann
+taper ``T w' = (π T/T_N) sin(2πn/(N-1))`` and ``T² w'' = 2π² (T/T_N)² cos(2πn/(N-1))`` (T_N = (N-1)Δt),
+made dimensionless by T.  With ``leakage_order = k`` these transforms of the given channels
+(normally the inputs) are added to the spectral matrix as channels ``"name'"`` (and ``"name''"``), so
+that conditioning on them (:func:`~minirotor.ident.conditioning.condition`) removes the leakage and
+initial-state terms to that order.  For a stationary input ``X_{w'}(ω)`` is nearly zero, so the
+regressors cost degrees of freedom (counted in the random error) but do not change the estimate.
 """
 
 from __future__ import annotations
@@ -41,7 +57,12 @@ __all__ = [
     "coherence_of",
     "random_error",
     "coherence_random_error",
+    "leakage_name",
+    "LEAKAGE_MAX_ORDER",
 ]
+
+LEAKAGE_MAX_ORDER = 2
+"""Highest order of the taper's Taylor series whose leakage regressors can be formed."""
 
 _BLOCK_VALUES = 1 << 21
 """Segment samples transformed per BLAS call (bounds peak memory to a few tens of MB)."""
@@ -83,6 +104,10 @@ class SpectralMatrix:
         The same for each record.
     c_epsilon : float
         Overlap constant C_ε of the random error (:func:`~minirotor.ident.windows.overlap_error_factor`).
+    leakage_order : int
+        Order of the leakage regressors held among the channels (0: none).
+    leakage_channels : tuple[str, ...]
+        Names of the leakage regressor channels (``"lat'"``, ``"lat''"``, …), in the order of ``channels``.
     """
 
     omega: FloatArray
@@ -95,6 +120,8 @@ class SpectralMatrix:
     n_independent: float
     record_independent: tuple[float, ...]
     c_epsilon: float
+    leakage_order: int = 0
+    leakage_channels: tuple[str, ...] = ()
 
     def index(self, names: Sequence[str]) -> list[int]:
         """Positions of ``names`` among the channels (raises naming a missing one)."""
@@ -123,6 +150,24 @@ def fourier_kernel(n_window: int, dt: float, omega: FloatArray) -> FloatArray:
     taper = hann(n_window) * dt
     phase = np.outer(np.arange(n_window) * dt, omega)
     return np.concatenate([taper[:, None] * np.cos(phase), taper[:, None] * np.sin(phase)], axis=1)
+
+
+def leakage_name(channel: str, order: int) -> str:
+    """Name of the leakage regressor of ``channel`` of the given order: ``"lat'"``, ``"lat''"``."""
+    return channel + "'" * order
+
+
+def derivative_taper(n_window: int, dt: float, order: int) -> FloatArray:
+    """Hann taper's ``order``-th time derivative times ``T_win^order`` (dimensionless), n = 0..N-1."""
+    theta = 2.0 * math.pi * np.arange(n_window) / (n_window - 1)
+    ratio = n_window / (n_window - 1)  # T_win/T_N, T_N = (N-1)Δt
+    if order == 0:
+        return hann(n_window)
+    if order == 1:
+        return math.pi * ratio * np.sin(theta)
+    if order == 2:
+        return 2.0 * math.pi**2 * ratio**2 * np.cos(theta)
+    raise EstimationError(f"leakage order {order}; expected 0..{LEAKAGE_MAX_ORDER}")
 
 
 def zoom_transform(segments: FloatArray, dt: float, omega_first: float, omega_last: float, num: int) -> ComplexArray:
@@ -160,6 +205,8 @@ def spectral_matrix(
     *,
     channels: Sequence[str],
     overlap: float = OVERLAP,
+    leakage: Sequence[str] = (),
+    leakage_order: int = 0,
 ) -> SpectralMatrix:
     """Auto and cross spectra of all channels for one window length, from one segmentation pass.
 
@@ -178,10 +225,16 @@ def spectral_matrix(
         Channel names.
     overlap : float
         Overlap fraction r of consecutive segments (0.8, the CIFER default).
+    leakage : Sequence[str]
+        Channels (normally the inputs) whose derivative-taper transforms are added as leakage
+        regressors (module docstring).
+    leakage_order : int
+        Number of derivative tapers (0 to :data:`LEAKAGE_MAX_ORDER`).
 
     Returns
     -------
     SpectralMatrix
+        Channels ``channels`` followed by the leakage regressors, order by order.
 
     Raises
     ------
@@ -190,9 +243,24 @@ def spectral_matrix(
     """
     omega = np.asarray(omega, dtype=float)
     n_window = round(window / dt)
+    if not 0 <= leakage_order <= LEAKAGE_MAX_ORDER:
+        raise EstimationError(f"{leakage_order=}; expected 0..{LEAKAGE_MAX_ORDER}")
+    missing = [c for c in leakage if c not in channels]
+    if missing:
+        raise EstimationError(f"leakage channels {missing} are not among the channels {list(channels)}")
+    leak = [list(channels).index(c) for c in leakage] if leakage_order else []
+    leak_names = tuple(leakage_name(channels[i], k) for k in range(1, leakage_order + 1) for i in leak)
+    if set(leak_names) & set(channels):
+        raise EstimationError(f"channel names {sorted(set(leak_names) & set(channels))} clash with leakage regressors")
     kernel = fourier_kernel(n_window, dt, omega)
+    kernels = []  # derivative-taper kernels of the leakage regressors
+    phase = np.outer(np.arange(n_window) * dt, omega)
+    for k in range(1, leakage_order + 1):
+        taper = derivative_taper(n_window, dt, k) * dt
+        kernels.append(np.concatenate([taper[:, None] * np.cos(phase), taper[:, None] * np.sin(phase)], axis=1))
     scale = 2.0 / (window_power(hann(n_window)) * n_window * dt)  # 2/(U T_win), §2 step 4
-    n_ch = len(channels)
+    n_data = len(channels)
+    n_ch = n_data + len(leak_names)
     n_w = omega.size
     record_G = np.empty((len(records), n_ch, n_ch, n_w), dtype=complex)
     counts: list[int] = []
@@ -200,8 +268,8 @@ def spectral_matrix(
     total = 0
     for r, data in enumerate(records):
         data = np.ascontiguousarray(data, dtype=float)
-        if data.ndim != 2 or data.shape[0] != n_ch:
-            raise EstimationError(f"record {r} has shape {data.shape}; expected ({n_ch}, n_samples)")
+        if data.ndim != 2 or data.shape[0] != n_data:
+            raise EstimationError(f"record {r} has shape {data.shape}; expected ({n_data}, n_samples)")
         if n_window > data.shape[1]:
             raise EstimationError(
                 f"window {window:.6g} s ({n_window} samples) is longer than record {r} "
@@ -212,8 +280,11 @@ def spectral_matrix(
         acc = np.zeros((n_w, n_ch, n_ch), dtype=complex)
         block = max(1, _BLOCK_VALUES // (n_window * n_ch))
         for b in range(0, starts.size, block):
-            seg = view[:, starts[b:b + block], :]  # (n_ch, n_seg, N), a copy
+            seg = view[:, starts[b:b + block], :]  # (n_data, n_seg, N), a copy
             prod = seg.reshape(-1, n_window) @ kernel  # one BLAS call for all channels and segments
+            if kernels:
+                sub = seg[leak].reshape(-1, n_window)
+                prod = np.concatenate([prod] + [sub @ kk for kk in kernels], axis=0)
             x = (prod[:, :n_w] - 1j * prod[:, n_w:]).reshape(n_ch, -1, n_w)
             xk = np.transpose(x, (2, 0, 1))  # (n_w, n_ch, n_seg)
             acc += np.conj(xk) @ np.transpose(xk, (0, 2, 1))  # Σ_s X_i* X_j
@@ -228,13 +299,15 @@ def spectral_matrix(
         omega=readonly(omega),
         G=readonly(G),
         record_G=readonly(record_G),
-        channels=tuple(channels),
+        channels=tuple(channels) + leak_names,
         window=float(t_win),
         n_samples=int(n_window),
         n_segments=tuple(counts),
         n_independent=float(total * dt / t_win),
         record_independent=tuple(float(n * dt / t_win) for n in lengths),
         c_epsilon=overlap_error_factor(n_window, overlap),
+        leakage_order=int(leakage_order) if leak else 0,
+        leakage_channels=leak_names,
     )
 
 
