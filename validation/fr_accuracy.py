@@ -60,13 +60,14 @@ def errors(fr: FrequencyResponse, exact: FrequencyResponse) -> tuple[np.ndarray,
     return 20 * np.log10(np.abs(ratio)), np.degrees(np.angle(ratio))
 
 
-def join_steps(fr: FrequencyResponse, dmag: np.ndarray, accurate: float = 0.01) -> tuple[float, str]:
+def join_steps(fr: FrequencyResponse, dmag: np.ndarray, coherent: float = 0.9,
+               pairs: tuple[tuple[str, str], ...] | None = None) -> tuple[float, str]:
     """Largest change of the magnitude error [dB] between neighbouring points where a window joins.
 
     Over each window's admission ramp (its lowest usable frequency to 1.5 times it, plus one point
-    either side), for every pair whose random error is at most ``accurate`` (0.01: ±0.09 dB) at both
-    points, so that a step of 0.1 dB cannot be noise; the error against the exact response removes the
-    response's own slope, so what is left is the step the join makes.
+    either side), for every pair with γ² ≥ ``coherent`` at both points and neither flagged as biased.  Meant for a noise-free flight
+    (``snr_db=inf``), where the change cannot be random error; the error against the exact response
+    removes the response's own slope, so what is left is the step the join makes.
     """
     w = fr.omega
     worst, where = 0.0, ""
@@ -76,16 +77,22 @@ def join_steps(fr: FrequencyResponse, dmag: np.ndarray, accurate: float = 0.01) 
         if k1 <= k0:
             continue
         d = np.abs(np.diff(dmag[..., k0 - 1:k1 + 1], axis=-1))
-        e = fr.random_error[..., k0 - 1:k1 + 1]
-        ok = (e[..., 1:] <= accurate) & (e[..., :-1] <= accurate)
+        g = fr.coherence[..., k0 - 1:k1 + 1]
+        b = fr.biased[..., k0 - 1:k1 + 1]
+        ok = (g[..., 1:] >= coherent) & (g[..., :-1] >= coherent) & ~b[..., 1:] & ~b[..., :-1]
+        if pairs is not None:
+            chosen = np.zeros(ok.shape[:2], dtype=bool)
+            for o, i in pairs:
+                chosen[fr.outputs.index(o), fr.inputs.index(i)] = True
+            ok &= chosen[..., None]
         if np.any(ok) and d[ok].max() > worst:
             j, i, k = np.argwhere(ok & (d == d[ok].max()))[0]
             worst, where = float(d[j, i, k]), f"{fr.outputs[j]}/{fr.inputs[i]} at {w[k0 - 1 + k]:.3f} rad/s"
     return worst, where
 
 
-def fly(model: LinearModel, seed: int) -> FrequencyResponse:
-    records = simulate_flight_test(model, seed=seed)
+def fly(model: LinearModel, seed: int, snr_db: float = 30.0) -> FrequencyResponse:
+    records = simulate_flight_test(model, seed=seed, snr_db=snr_db)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WindowWarning)  # below 2 cycles of 48 s: flagged, and counted here
         return estimate_frequency_responses(records, INPUTS, OUTPUTS)
@@ -112,8 +119,6 @@ def main() -> None:
         exact = FrequencyResponse.from_model(model, fr.omega, outputs=OUTPUTS, inputs=INPUTS)
         dmag, dph = errors(fr, exact)
         w = fr.omega
-        step = join_steps(fr, dmag)
-        worst_step = max(worst_step, step)
         print(f"\nseed {seed}: windows {', '.join(f'{t:.3g}' for t in fr.provenance['windows'])} s, leakage orders "
               f"{fr.provenance['leakage_orders']}, {time.perf_counter() - t0:.1f} s")
         print(f"{'pair':>10} {'band':>9} {'n':>4} {'med dB':>7} {'p90 dB':>7} {'med deg':>8} {'p90 deg':>8}"
@@ -142,6 +147,10 @@ def main() -> None:
                     worst_mode.append((float(am.max()), float(ap.max()), o, i, seed))
                 if (o, i) in ON_AXIS or name == "<1":
                     print(line)
+    clean = fly(model, args.seeds[0], snr_db=np.inf)
+    exact = FrequencyResponse.from_model(model, clean.omega, outputs=OUTPUTS, inputs=INPUTS)
+    worst_step = join_steps(clean, errors(clean, exact)[0])
+    on_axis_step = join_steps(clean, errors(clean, exact)[0], pairs=ON_AXIS)
     print("\nacceptance (issue 14)")
     print(f"  on-axis pairs within ±20 % of {w_mode:.2f} rad/s, γ² ≥ {GOOD}: worst |ΔdB| "
           f"{max(m[0] for m in worst_mode):.3f} dB, worst |Δphase| {max(m[1] for m in worst_mode):.2f}° "
@@ -152,7 +161,9 @@ def main() -> None:
           f"{low_total['points']} points, {low_total['off']} more than 1 dB / 5° off, "
           f"{low_total['flagged']} of them flagged, {low_total['unflagged']} unflagged; "
           f"{low_total['flagged_good']} points flagged that are within 1 dB / 5°")
-    print(f"  largest step of the error where a window joins (ε_r ≤ 0.01): {worst_step[0]:.3f} dB ({worst_step[1]}) "
+    print(f"  largest step of the error where a window joins, noise-free flight (seed {args.seeds[0]}), γ² ≥ 0.9, "
+          "unflagged: "
+          f"{worst_step[0]:.3f} dB ({worst_step[1]}); on-axis pairs {on_axis_step[0]:.3f} dB ({on_axis_step[1]}) "
           "(limit 0.1 dB)")
 
 

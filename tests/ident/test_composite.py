@@ -70,3 +70,48 @@ def test_identical_windows_give_that_window_and_unusable_windows_are_ignored(rng
     with pytest.raises(ValueError, match="no usable window"):
         composite(gxx, gyy, gxy, g2, err, np.zeros(gxx.shape, bool), c_epsilon=np.full(5, 0.7),
                   n_dof=np.full(5, 10.0))
+
+
+def test_admission_ramps_the_log_weight_so_a_joining_window_takes_over_smoothly(rng):
+    """A window 10× more accurate than the others joins at ω = 1: the composite moves from the others'
+    H (1.0) to its H (1.1) without any step larger than a tenth of the difference (the smoothstep's
+    slope over 16 points: 0.09), where a plain on/off admission jumps by the whole difference at once."""
+    from minirotor.ident.composite import admission, composite_admitted
+
+    omega = np.geomspace(0.5, 3.0, 80)
+    a = admission(omega, np.array([0.1, 1.0]))
+    assert np.all(a[0] == 1.0) and np.all(a[1][omega <= 1.0] == 0) and np.all(a[1][omega >= 1.5] == 1.0)
+    assert np.all(np.diff(a[1]) >= 0)
+    h = np.array([1.0, 1.1])[:, None] * np.ones((2, omega.size))
+    g2 = np.full((2, omega.size), 0.95)
+    err = np.array([0.1, 0.01])[:, None] * np.ones((2, omega.size))
+    gxx = np.ones((2, omega.size))
+    gyy = np.abs(h) ** 2 / g2
+    out = composite_admitted(gxx, gyy, h * gxx, g2, err, a, c_epsilon=np.full(2, 0.7), n_dof=np.full(2, 10.0))
+    assert out.H[0].real == pytest.approx(1.0, abs=1e-6) and out.H[-1].real == pytest.approx(1.1, abs=1e-3)
+    assert np.max(np.abs(np.diff(out.H.real))) < 0.01
+    hard = composite(gxx, gyy, h * gxx, g2, err, a > 0, c_epsilon=np.full(2, 0.7), n_dof=np.full(2, 10.0))
+    assert np.max(np.abs(np.diff(hard.H.real))) > 0.09
+
+
+def test_bias_flags_mark_uncovered_points_disagreeing_windows_and_unconverged_corrections():
+    """Four points, each flagged by one rule (composite.bias_flags) or none."""
+    from minirotor.ident.composite import BIAS_TOLERANCE, bias_flags
+
+    n = 4
+    h = np.ones((2, n), dtype=complex)
+    h[1, 1] = np.exp(0.2)  # point 1: two comparable windows 0.2 apart in log magnitude (1.7 dB)
+    g2 = np.full((2, n), 0.99)
+    err = np.full((2, n), 0.01)  # 3 σ of the difference: 0.042 < 0.2
+    gxx = np.ones((2, n))
+    out = composite(gxx, np.abs(h) ** 2 / g2, h, g2, err, np.ones((2, n)), c_epsilon=np.full(2, 0.7),
+                    n_dof=np.full(2, 10.0))
+    correction = np.full((2, n), 0.01)
+    correction[:, 2] = 2 * BIAS_TOLERANCE  # point 2: the last leakage term is 1 dB
+    uncovered = np.array([False, False, False, True])  # point 3: below every window's 2 cycles
+    flags = bias_flags(h, err, out, correction, uncovered)
+    assert flags.tolist() == [False, True, True, True]
+    # the same disagreement within the random errors is not a bias
+    assert not bias_flags(h, np.full((2, n), 0.1), out, correction, np.zeros(n, bool))[1]
+    # windows without a leakage correction (NaN) do not enter rule (c)
+    assert not bias_flags(h, err, out, np.full((2, n), np.nan), np.zeros(n, bool))[2]

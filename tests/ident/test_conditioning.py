@@ -104,3 +104,38 @@ def test_nearly_identical_inputs_warn_and_identical_inputs_raise(rng):
     same = spectral_matrix([np.stack([x, x, y])], DT, 4.0, OMEGA, channels=("a", "b", "y"))
     with pytest.raises(EstimationError, match="singular"):
         condition(same, ("a", "b"), ("y",), warn=False)
+
+
+def _resonant_sweep(seconds=60.0):
+    """A lightly damped mode (16 rad/s, ζ = 0.09) and a slow unstable pole held by no one: a 60 s
+    exponential sweep 0.5-30 rad/s through ``16²/(s² + 2.9 s + 256)`` plus a slow first-order lag."""
+    t = np.arange(round(seconds * FS)) * DT
+    x = scipy.signal.chirp(t, 0.5 / (2 * np.pi), t[-1], 30.0 / (2 * np.pi), method="logarithmic")
+    num, den = [256.0], [1.0, 2.88, 256.0]
+    y = scipy.signal.lsim((num, den), x, t)[1] + scipy.signal.lsim(([0.5], [1.0, 0.3]), x, t)[1]
+    return np.stack([x, y]), (lambda w: 256.0 / ((1j * w) ** 2 + 2.88j * w + 256.0) + 0.5 / (1j * w + 0.3))
+
+
+def test_leakage_regressors_remove_the_sweep_leakage_bias():
+    """Conditioning on the derivative-taper transforms removes the bias of tapered sweep segments: with
+    10 s windows the plain H1 is off by more than 3° near the 16 rad/s mode (measured 0.48 dB / 4.4°),
+    the order-2 corrected estimate within 0.15 dB / 1° (measured 0.10 dB / 0.8°); the noise-free data
+    make every difference a bias.  ``H_lower`` is the order-1 estimate and q counts the regressors."""
+    data, exact = _resonant_sweep()
+    omega = np.geomspace(1.0, 25.0, 60)
+    he = exact(omega)
+    errs = {}
+    for order in (0, 1, 2):
+        s = spectral_matrix([data], DT, 10.0, omega, channels=("x", "y"), leakage=("x",), leakage_order=order)
+        c = condition(s, ["x"], ["y"])
+        assert c.n_conditioning == order
+        ratio = c.H[0, 0] / he
+        errs[order] = (np.abs(20 * np.log10(np.abs(ratio))), np.abs(np.degrees(np.angle(ratio))))
+        if order == 2:
+            lower = c.H_lower
+        if order == 1:
+            h1 = c.H
+    np.testing.assert_allclose(lower, h1, rtol=1e-8)
+    assert errs[0][1].max() > 3.0
+    assert errs[2][0].max() < 0.15 and errs[2][1].max() < 1.0
+    assert errs[2][0].max() < errs[0][0].max() / 3

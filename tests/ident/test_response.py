@@ -56,3 +56,59 @@ def test_from_model_and_to_control_agree_with_the_model():
     assert list(frd.input_labels) == ["lat", "lon"] and list(frd.output_labels) == ["p", "q"]
     # python-control evaluates the response itself at the stored points
     np.testing.assert_allclose(frd.eval(omega[3])[0, 0], fr.H[0, 0, 3], rtol=1e-12)
+
+
+def test_biased_flags_default_false_and_travel_through_select_pair_data_and_csv(rng, tmp_path):
+    fr = _response(rng)
+    assert fr.biased.shape == fr.H.shape and not fr.biased.any() and not fr.biased.flags.writeable
+    flags = rng.uniform(size=fr.H.shape) < 0.3
+    fr = FrequencyResponse(fr.omega, fr.H, fr.coherence, fr.random_error, fr.outputs, fr.inputs, fr.method,
+                           fr.provenance, biased=flags)
+    np.testing.assert_array_equal(fr.select(["q"], ["col", "lat"]).biased[0], flags[1][[2, 0]])
+    np.testing.assert_array_equal(fr.pair_data("q", "col").biased, flags[1, 2])
+    path = fr.to_csv(tmp_path / "fr.csv")
+    assert path.read_text().splitlines()[3].endswith(",biased")
+    back = FrequencyResponse.from_csv(path)
+    np.testing.assert_array_equal(back.biased, flags)
+    with pytest.raises(EstimationError, match="biased must be a bool array"):
+        FrequencyResponse(fr.omega, fr.H, fr.coherence, fr.random_error, fr.outputs, fr.inputs, biased=flags[:1])
+
+
+def test_csv_without_the_biased_column_reads_with_no_flags_and_each_pair_omega_is_checked(rng, tmp_path):
+    fr = _response(rng)
+    lines = fr.to_csv(tmp_path / "fr.csv").read_text().splitlines()
+    old = [",".join(line.split(",")[:-1]) if not line.startswith("#") else line for line in lines]
+    (tmp_path / "old.csv").write_text("\n".join(old) + "\n")
+    back = FrequencyResponse.from_csv(tmp_path / "old.csv")
+    assert not back.biased.any()
+    np.testing.assert_array_equal(back.H, fr.H)
+    # the second pair's omega differs from the first's: named, not silently replaced
+    rows = old[3:]
+    cells = rows[1 + 25].split(",")  # first row of pair p/lon
+    cells[2] = repr(float(cells[2]) * 1.01)
+    rows[1 + 25] = ",".join(cells)
+    (tmp_path / "bad.csv").write_text("\n".join(old[:3] + rows) + "\n")
+    with pytest.raises(EstimationError, match="p/lon has its own omega grid"):
+        FrequencyResponse.from_csv(tmp_path / "bad.csv")
+
+
+def test_phase_is_anchored_at_the_most_coherent_point_of_each_run():
+    """A response with true phase -120° ... -250°: coherent (γ² 0.9) from point 5 on, noisy before. The
+    coherent run is unwrapped outwards from its most coherent point, whose value is wrapped in
+    (-180°, 180°]; the noisy start cannot shift it by 360°, whatever np.unwrap from point 0 would do."""
+    omega = np.geomspace(1, 10, 30)
+    true = np.radians(np.linspace(-120.0, -250.0, 30))
+    noisy = true.copy()
+    noisy[:5] = np.radians([170.0, -10.0, 100.0, -170.0, 60.0])  # incoherent points
+    g2 = np.full(30, 0.9)
+    g2[:5] = 0.1
+    g2[8] = 0.99  # the anchor: true phase -156° there
+    H = np.exp(1j * noisy)[None, None]
+    fr = FrequencyResponse(omega, H, g2[None, None], np.zeros((1, 1, 30)), ("p",), ("lat",))
+    ph = np.degrees(fr.phase()[0, 0])
+    np.testing.assert_allclose(ph[5:], np.degrees(true[5:]), atol=1e-9)
+    assert -180 < ph[8] <= 180
+    # the noisy points are a run of their own: continuous, anchored at their best (here the first) point
+    assert ph[0] == pytest.approx(170.0) and np.all(np.abs(np.diff(ph[:5])) <= 180 + 1e-9)
+    unwrapped_from_start = np.degrees(np.unwrap(np.angle(H[0, 0])))
+    assert not np.allclose(unwrapped_from_start[5:], np.degrees(true[5:]))  # what the old phase did

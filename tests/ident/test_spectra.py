@@ -157,3 +157,31 @@ def test_records_are_pooled_by_segment_count_without_straddling_the_join(rng):
     np.testing.assert_allclose(both.G, (na * sa.G + nb * sb.G) / (na + nb), rtol=1e-12)
     np.testing.assert_allclose(both.record_G[1], sb.G, rtol=1e-12)
     assert both.n_independent == pytest.approx(50.0 / 5.0)
+
+
+def test_leakage_regressors_are_the_derivative_taper_transforms_of_the_inputs(rng):
+    """Channels "x'" and "x''" hold Δt Σ T^k w^(k)[n] x[n] e^{-jωnΔt} (spectra.py docstring); the tapers
+    are the Hann taper's time derivatives times T^k (checked against a central difference to 1e-3)."""
+    from minirotor.ident.spectra import derivative_taper
+
+    n, dt = 400, 0.01
+    w0 = derivative_taper(n, dt, 0)
+    t_win = n * dt
+    for k in (1, 2):
+        numeric = np.gradient(derivative_taper(n, dt, k - 1), dt) * t_win  # T d/dt of the order below
+        np.testing.assert_allclose(derivative_taper(n, dt, k)[5:-5], numeric[5:-5], atol=2e-3 * np.abs(numeric).max())
+    x = _two_channels(rng, 2 * n)
+    omega = np.array([3.0, 7.0, 20.0])
+    s = spectral_matrix([x], dt, n * dt, omega, channels=("x", "y"), overlap=0.5, leakage=("x",), leakage_order=2)
+    assert s.channels == ("x", "y", "x'", "x''") and s.leakage_order == 2
+    starts = (0, 200, 400)
+    ph = np.exp(-1j * np.outer(np.arange(n) * dt, omega)) * dt
+    X = {k: np.array([(x[0, a:a + n] * derivative_taper(n, dt, k)) @ ph for a in starts]) for k in (0, 1, 2)}
+    Y = np.array([(x[1, a:a + n] * w0) @ ph for a in starts])
+    scale = 2.0 / (np.mean(w0**2) * n * dt)
+    for k, name in ((1, "x'"), (2, "x''")):
+        i = s.channels.index(name)
+        np.testing.assert_allclose(s.G[i, 1], scale * np.mean(np.conj(X[k]) * Y, axis=0), rtol=1e-10)
+        np.testing.assert_allclose(s.G[0, i], scale * np.mean(np.conj(X[0]) * X[k], axis=0), rtol=1e-10)
+    with pytest.raises(EstimationError, match="leakage channels"):
+        spectral_matrix([x], dt, n * dt, omega, channels=("x", "y"), leakage=("z",), leakage_order=1)

@@ -22,9 +22,8 @@ resonance is as sharp as the windows with the smallest random error resolve it. 
 spectra reported are the fitted normalised ones times the W²-weighted reference input spectrum Ḡ_xx
 (H and γ² do not depend on that common factor).
 
-Each window enters with its weight times an admission factor in [0, 1] (``usable``), which the
-pipeline ramps smoothly from a window's lowest usable frequency upward, so that no step appears where
-a window joins.
+A window joins gradually above its lowest usable frequency (:func:`composite_admitted`), so that no
+step appears where it joins.
 
 The minimisation is a 4-unknown nonlinear least-squares problem per frequency and pair.  Here all of
 them are solved together: damped Gauss–Newton steps whose 4×4 normal equations are assembled and
@@ -42,7 +41,7 @@ import numpy as np
 from .._typing import ComplexArray, FloatArray, readonly
 
 __all__ = ["CompositeSpectra", "composite", "admission", "bias_flags", "ADMISSION_RATIO", "WEIGHT_POWER",
-           "COHERENCE_WEIGHT", "ADMISSION_DECADES", "BIAS_TOLERANCE", "BIAS_SIGMAS", "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
+           "COHERENCE_WEIGHT", "composite_admitted", "BIAS_TOLERANCE", "BIAS_SIGMAS", "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
 
 WEIGHT_POWER = 4.0
 """Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in sysid-method §4)."""
@@ -230,32 +229,79 @@ def composite(
 
 
 ADMISSION_RATIO = 1.5
-"""A window's weight ramps in from its lowest usable frequency ω_low (2 cycles) to full weight at
-``ADMISSION_RATIO · ω_low`` (3 cycles), smoothly in log ω, so that no step appears where it joins."""
-ADMISSION_DECADES = 8.0
-"""Depth of the ramp: a joining window's weight starts :data:`ADMISSION_DECADES` decades down.  The
-weights (ε_i/ε_min)^-4 of windows differ by up to a few decades, so a ramp of the weight's logarithm
-(rather than of the weight) is needed for the hand-over between windows to spread over the ramp."""
+"""A window joins gradually from its lowest usable frequency ω_low (2 cycles) to ``ADMISSION_RATIO · ω_low``
+(3 cycles), smoothly in log ω, so that no step appears where it joins (:func:`composite_admitted`)."""
 
 
-def admission(omega: FloatArray, lowest: FloatArray, ratio: float = ADMISSION_RATIO,
-              decades: float = ADMISSION_DECADES) -> FloatArray:
-    """Admission factor in [0, 1] of each window (n_windows, n_ω), ramped in the logarithm.
+def admission(omega: FloatArray, lowest: FloatArray, ratio: float = ADMISSION_RATIO) -> FloatArray:
+    """Admission S in [0, 1] of each window (n_windows, n_ω): a smoothstep in log ω.
 
-    0 at and below the window's lowest usable frequency, 1 above ``ratio`` times it, and
-    ``10^(-decades (1 - S(s)))`` between, with ``S(s) = 3s² - 2s³`` and s the position in log ω; so a
-    window's log-weight rises smoothly and the composite has no step where the window joins.
+    0 at and below the window's lowest usable frequency, 1 above ``ratio`` times it, ``3s² - 2s³``
+    between (s the position in log ω).
 
     Examples
     --------
-    >>> [float(f"{v:.3g}") for v in admission(np.array([0.9, 1.0, 1.2247, 1.5, 2.0]), np.array([1.0]))[0]]
-    [0.0, 0.0, 9.98e-05, 1.0, 1.0]
+    >>> [round(float(v), 3) for v in admission(np.array([0.9, 1.0, 1.2247, 1.5, 2.0]), np.array([1.0]))[0]]
+    [0.0, 0.0, 0.5, 1.0, 1.0]
     """
     omega = np.asarray(omega, dtype=float)
     lowest = np.asarray(lowest, dtype=float)
     s = np.clip(np.log(omega[None, :] / lowest[:, None]) / np.log(ratio), 0.0, 1.0)
-    smooth = s * s * (3.0 - 2.0 * s)
-    return np.where(s > 0, 10.0 ** (-decades * (1.0 - smooth)), 0.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+def composite_admitted(
+    Gxx: FloatArray,
+    Gyy: FloatArray,
+    Gxy: ComplexArray,
+    coherence: FloatArray,
+    error: FloatArray,
+    admit: FloatArray,
+    *,
+    c_epsilon: FloatArray,
+    n_dof: FloatArray,
+) -> CompositeSpectra:
+    """The composite with windows that join gradually (admission ``admit`` in [0, 1], (n_windows, ..., n_ω)).
+
+    Two composites are formed: one of the fully admitted windows (S = 1) only, and one that also holds
+    the joining windows (0 < S < 1) at full weight; the result is their blend
+    ``(1 - σ) C_base + σ C_full`` with σ the weight-averaged admission of the joining windows.  A
+    joining window is usually far more accurate than the others (its weight (ε_i/ε_min)^-4 is decades
+    larger), so scaling its weight by S would hand the point over within one or two frequencies; the
+    blend moves linearly with S, so the composite moves by at most a small fraction of the windows'
+    difference from one point to the next.  Where no window is fully admitted, the full composite is used.
+    """
+    a = np.broadcast_to(np.asarray(admit, dtype=float), np.shape(Gxx))
+    full = composite(Gxx, Gyy, Gxy, coherence, error, a > 0, c_epsilon=c_epsilon, n_dof=n_dof)
+    joining = (a > 0) & (a < 1)
+    if not np.any(joining):
+        return full
+    settled = a >= 1
+    has_base = np.any(settled, axis=0)
+    base = composite(Gxx, Gyy, Gxy, coherence, error, np.where(has_base, settled, a > 0), c_epsilon=c_epsilon,
+                     n_dof=n_dof)
+    w = np.asarray(full.weights)
+    wj = np.sum(np.where(joining, w, 0.0), axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sigma = np.where(wj > 0, np.sum(np.where(joining, w * a, 0.0), axis=0) / wj, 1.0)
+    sigma = np.where(has_base, sigma, 1.0)
+
+    def mix(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return (1.0 - sigma) * x + sigma * y
+
+    H = mix(base.H, full.H)
+    gxx = mix(base.Gxx, full.Gxx)
+    return CompositeSpectra(
+        H=readonly(H),
+        Gxx=readonly(gxx),
+        Gyy=readonly(mix(base.Gyy, full.Gyy)),
+        Gxy=readonly(H * gxx),
+        coherence=readonly(np.clip(mix(base.coherence, full.coherence), 0.0, 1.0)),
+        random_error=readonly(mix(base.random_error, full.random_error)),
+        weights=readonly(mix(base.weights, full.weights)),
+        iterations=max(base.iterations, full.iterations),
+        normalised=readonly(mix(base.normalised, full.normalised)),
+    )
 
 
 BIAS_TOLERANCE = 0.0576

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import EstimationError, RecordError, WindowWarning
 from ..flight.record import UNIFORM_RTOL, FlightRecord
-from .composite import ADMISSION_RATIO, WEIGHT_POWER, admission, bias_flags, composite
+from .composite import ADMISSION_RATIO, WEIGHT_POWER, admission, bias_flags, composite_admitted
 from .conditioning import ConditionedSpectra, condition
 from .response import FrequencyResponse
 from .spectra import LEAKAGE_MAX_ORDER, SpectralMatrix, coherence_of, log_omega, random_error, spectral_matrix
@@ -266,7 +266,7 @@ def estimate_frequency_responses(
     n_dof = np.array([s.n_independent - q[k] for k, s in enumerate(db.spectra)])
     err = np.stack([random_error(g2[k], db.spectra[k].n_independent, c_eps[k], int(q[k]))
                     for k in range(len(db.spectra))])
-    comp = composite(gxx, gyy, gxy, g2, err, admit[:, None, None, :], c_epsilon=c_eps, n_dof=n_dof)
+    comp = composite_admitted(gxx, gyy, gxy, g2, err, admit[:, None, None, :], c_epsilon=c_eps, n_dof=n_dof)
     with np.errstate(divide="ignore", invalid="ignore"):
         h_windows = gxy / gxx
         correction = np.stack([np.abs(np.log(c.H / c.H_lower)) if conditioning == "miso" and c.H_lower is not None
