@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -149,3 +150,81 @@ def test_per_record_siso_responses_of_the_database(sweep_record):
                                / sum(n), rtol=1e-12)
     exact = _plant(pooled.omega)
     assert np.max(np.abs(20 * np.log10(np.abs(pooled.pair("y", "x")[0] / exact)))) < 0.5
+
+
+def _roll_chirp(real_data):
+    from minirotor.flight.io import read_csv
+
+    path = real_data / "tradheli_x8_roll_mixer_chirp.csv"
+    if not path.exists():
+        pytest.skip(f"{path} not found")
+    mapping = Path(__file__).resolve().parents[2] / "examples" / "tradheli_x8_roll_mapping.toml"
+    return read_csv(path, mapping=mapping)
+
+
+@pytest.mark.realdata
+def test_real_roll_chirp_phase_is_anchored_and_composite_coherence_follows_its_windows(real_data):
+    """Issue 14 on the ArduPilot TradHeli roll chirp: the roll-rate phase is on its physical branch,
+    −180…0° over 2–20 rad/s (measured −169…−106°; unwrapping from the first frequency read +232…+252°);
+    the composite coherence is the weighted mean of its windows' (to 0.001) and so never falls below the
+    least coherent window that makes it (measured at most 0.031 from the window of smallest random error,
+    which governs the composite)."""
+    chirp = _roll_chirp(real_data)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WindowWarning)  # 106 s cannot reach 0.3 rad/s: flagged below
+        fr = estimate_frequency_responses(chirp, ["lat"], ["p"])
+        db = spectral_database(chirp, ["lat"], ["p"], windows=fr.provenance["windows"])
+    w = fr.omega
+    band = (w >= 2.0) & (w <= 20.0)
+    phase = np.degrees(fr.phase()[0, 0])
+    assert np.all((phase[band] > -180.0) & (phase[band] < 0.0))
+    from minirotor.ident.composite import admission
+    from minirotor.ident.windows import lowest_frequency
+
+    admit = admission(w, np.array([lowest_frequency(t) for t in fr.provenance["windows"]])) > 0
+    g2 = np.stack([db.miso(k).coherence[0, 0] for k in range(len(fr.provenance["windows"]))])
+    mid = (w >= 2.0) & (w <= 40.0)
+    lowest = np.min(np.where(admit, g2, 1.0), axis=0)
+    assert np.all(fr.coherence[0, 0][mid] >= lowest[mid] - 1e-3)
+    assert np.all(fr.coherence[0, 0][mid] <= np.max(np.where(admit, g2, 0.0), axis=0)[mid] + 1e-3)
+    # below 2 cycles of the longest window (0.59 rad/s) every point is flagged
+    assert np.all(fr.biased[0, 0][w < 0.59])
+
+
+@pytest.mark.slow
+def test_lightly_damped_mode_and_unstable_slow_mode_on_the_simulator():
+    """Issue 14 done-when on minirotor's simulator (validation/fr_accuracy.py prints the full table):
+    the R-50 with a stiffer, slower rotor (Lb 250, Ma 124.4, τ_f 0.11 s, τ_s 0.5 s) has a roll mode at
+    15.9 rad/s with ζ = 0.094 and keeps the unstable slow mode (0.19 rad/s).  Three sweeps per axis,
+    pilot in the loop, 30 dB SNR.  p/lat, q/lon, r/ped, az/col are within 0.5 dB / 3° of the exact
+    response at every γ² ≥ 0.6 point within ±20 % of the mode (measured 0.08 dB / 0.5°); below 1 rad/s
+    every γ² ≥ 0.6 point of the 44 pairs more than 1 dB / 5° off is flagged (measured 25 of 25), and
+    the on-axis pairs there are not flagged wholesale (measured none)."""
+    from minirotor.flight.simulate import simulate_flight_test
+    from minirotor.ident.response import FrequencyResponse
+    from minirotor.model import load_preset
+
+    preset = load_preset("r50-hover")
+    model = preset.with_parameters(preset.parameters.with_values(tau_s=0.5, tau_f=0.11, Lb=250.0, Ma=124.4)).model()
+    mode = min((m for m in model.modes() if m.is_oscillatory and 10 < m.frequency < 20), key=lambda m: m.damping)
+    assert mode.frequency == pytest.approx(15.9, abs=0.1) and mode.damping == pytest.approx(0.094, abs=0.005)
+    inputs, outputs = ("lat", "lon", "ped", "col"), ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WindowWarning)
+        fr = estimate_frequency_responses(simulate_flight_test(model, seed=3), inputs, outputs)
+    exact = FrequencyResponse.from_model(model, fr.omega, outputs=outputs, inputs=inputs)
+    ratio = fr.H / exact.H
+    dmag, dph = np.abs(20 * np.log10(np.abs(ratio))), np.abs(np.degrees(np.angle(ratio)))
+    w = fr.omega
+    near = (w >= 0.8 * mode.frequency) & (w <= 1.2 * mode.frequency)
+    for o, i in (("p", "lat"), ("q", "lon"), ("r", "ped"), ("az", "col")):
+        j, k = outputs.index(o), inputs.index(i)
+        sel = near & (fr.coherence[j, k] >= 0.6)
+        assert sel.sum() >= 10
+        assert dmag[j, k][sel].max() < 0.5 and dph[j, k][sel].max() < 3.0, (o, i)
+        low = (w < 1.0) & (fr.coherence[j, k] >= 0.6)
+        assert fr.biased[j, k][low].mean() < 0.1, (o, i)
+    low = (w < 1.0)[None, None, :] & (fr.coherence >= 0.6)
+    off = low & ((dmag > 1.0) | (dph > 5.0))
+    assert off.sum() > 0  # the check has something to catch
+    assert not np.any(off & ~fr.biased)

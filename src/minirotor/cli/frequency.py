@@ -77,8 +77,10 @@ def run(args: argparse.Namespace) -> int:
             g2 = fr.coherence[j, i]
             good = g2 >= 0.6
             lo, hi = (float(fr.omega[good][0]), float(fr.omega[good][-1])) if good.any() else (np.nan, np.nan)
+            flagged = fr.biased[j, i]
             rows.append({"output": o, "input": name, "max_coherence": float(g2.max()),
-                         "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi})
+                         "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi,
+                         "biased_points": int(flagged.sum()), "biased_coherent_points": int((flagged & good).sum())})
     plots = []
     if args.plot:
         from ..plotting.bode import bode_plot
@@ -96,11 +98,13 @@ def run(args: argparse.Namespace) -> int:
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:
         print_json({"responses": str(path), "method": fr.method, "windows_s": fr.provenance["windows"],
-                    "counts": fr.provenance["counts"], "band_rad_s": list(args.band), "pairs": rows, "plots": plots,
+                    "counts": fr.provenance["counts"],
+                    "leakage_orders": fr.provenance["leakage_orders"], "band_rad_s": list(args.band), "pairs": rows, "plots": plots,
                     "records": [r.name for r in records], "left_out": left_out})
         return 0
     if not args.quiet:
-        print(table(["output", "input", "max γ²", "γ²≥0.6", "from [rad/s]", "to [rad/s]"],
+        print(table(["output", "input", "max γ²", "γ²≥0.6", "from [rad/s]", "to [rad/s]", "biased (γ²≥0.6)"],
                     [(r["output"], r["input"], r["max_coherence"], f"{100 * r['fraction_coherent']:.0f} %",
-                      r["coherent_from_rad_s"], r["coherent_to_rad_s"]) for r in rows], floatfmt=".3g"))
+                      r["coherent_from_rad_s"], r["coherent_to_rad_s"],
+                      f"{r['biased_points']} ({r['biased_coherent_points']})") for r in rows], floatfmt=".3g"))
     return 0

@@ -1,7 +1,9 @@
 """Bode plots of frequency responses with a coherence panel and an optional model overlay.
 
-Magnitude in dB, phase in degrees (unwrapped), coherence γ² with the 0.6 guideline line, frequency
-in rad/s on a log axis (sysid-method §2 step 6, §5.2).
+Magnitude in dB, phase in degrees (anchored at the most coherent point, ``FrequencyResponse.phase``),
+coherence γ² with the 0.6 guideline line, frequency in rad/s on a log axis (sysid-method §2 step 6,
+§5.2).  Points flagged as biased (``FrequencyResponse.biased``) are marked with crosses on the
+magnitude and phase panels and shaded on the coherence panel.
 """
 
 from __future__ import annotations
@@ -61,6 +63,8 @@ def bode_plot(
     input = input or response.inputs[0]
     H, g2 = response.pair(output, input)
     omega = response.omega
+    j, i = response.outputs.index(output), response.inputs.index(input)
+    biased = np.asarray(getattr(response, "biased", np.zeros(response.H.shape, bool)))[j, i]
     if ax is None:
         # a Figure outside pyplot's registry: nothing accumulates when a script draws many pairs
         fig = Figure(figsize=(7.5, 7.5), layout="constrained")
@@ -72,16 +76,17 @@ def bode_plot(
         fig = axes[0].figure
     a_mag, a_ph, a_coh = axes
     good = g2 >= COHERENCE_GUIDELINE
-    phase = deg(np.unwrap(np.angle(H)))
-    # choose the 360° branch that puts the median phase of the coherent data in [-180°, 180°]
-    centre = np.median(phase[good]) if good.any() else np.median(phase)
-    phase = phase - 360.0 * np.round(centre / 360.0)
+    phase = deg(response.phase()[j, i])  # anchored at the most coherent point of each run
     mag = db(H)
     # the whole estimate faint, the part with γ² ≥ 0.6 solid
     a_mag.semilogx(omega, mag, color="C0", alpha=0.3, lw=1)
     a_mag.semilogx(omega, np.where(good, mag, np.nan), color="C0", lw=1.8, label=f"estimate ({response.method})")
     a_ph.semilogx(omega, phase, color="C0", alpha=0.3, lw=1)
     a_ph.semilogx(omega, np.where(good, phase, np.nan), color="C0", lw=1.8)
+    if biased.any():
+        a_mag.semilogx(omega[biased], mag[biased], "x", color="C1", ms=4, label="flagged biased")
+        a_ph.semilogx(omega[biased], phase[biased], "x", color="C1", ms=4)
+        a_coh.fill_between(omega, 0, 1.05, where=biased, color="C1", alpha=0.15, lw=0)
     if model is not None:
         if hasattr(model, "pair"):
             Hm = np.interp(np.log(omega), np.log(model.omega), model.pair(output, input)[0].real) + 1j * np.interp(
@@ -90,9 +95,8 @@ def bode_plot(
             Hm = model.frequency_response(omega, outputs=[output], inputs=[input])[0, 0]
         ph_m = deg(np.unwrap(np.angle(Hm)))
         # put the model's phase on the same 360° branch as the estimate where it is good
-        ref = np.flatnonzero(good)
-        if ref.size:
-            k = ref[0]
+        if good.any():  # the most coherent point, where the estimate's phase is anchored
+            k = int(np.argmax(g2))
             ph_m = ph_m + 360.0 * np.round((phase[k] - ph_m[k]) / 360.0)
         a_mag.semilogx(omega, db(Hm), "--", color="C3", lw=1.5, label="model")
         a_ph.semilogx(omega, ph_m, "--", color="C3", lw=1.5)
