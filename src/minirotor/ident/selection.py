@@ -1,0 +1,148 @@
+"""Pair and band selection: which frequency responses DERIVID fits, and over which band (docs/method.md).
+
+CIFER practice, as rules a reader can check:
+
+1. **Independent outputs only.** An output that is the integral or derivative of another fitted
+   output carries the same information twice and is left out: φ when p is there (φ = p/s), θ with q,
+   ψ with r, and w when a_z is there (a_z = s·w about hover).  Rates, velocities and accelerometers
+   remain.
+2. **A contiguous coherent band.** Each pair is fitted over the widest (in octaves) contiguous run
+   of points with γ² ≥ :data:`~minirotor.ident.cost.COHERENCE_MIN` that are not flagged as biased
+   (``FrequencyResponse.biased``) and lie at or above the lowest trusted frequency.
+3. **At least an octave.** A run shorter than :data:`MIN_OCTAVES` is not an identification band: the
+   pair is excluded, with the reason.
+
+Every excluded pair keeps its reason, so the command line can print and ``--json`` them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .cost import COHERENCE_MIN
+
+if TYPE_CHECKING:
+    from .response import FrequencyResponse
+
+__all__ = ["MIN_OCTAVES", "REDUNDANT_OUTPUTS", "PairSelection", "coherent_band", "select_pairs"]
+
+MIN_OCTAVES = 1.0
+"""Shortest fitted band [octaves]: a pair whose coherent run is shorter is not fitted."""
+
+REDUNDANT_OUTPUTS: Mapping[str, str] = {"phi": "p", "theta": "q", "psi": "r", "w": "az"}
+"""Output -> the output that carries the same information (φ = p/s, θ = q/s, ψ = r/s, a_z = s·w)."""
+
+
+@dataclass(frozen=True, slots=True)
+class PairSelection:
+    """The fitted pairs with their bands [rad/s], and every excluded pair with its reason."""
+
+    bands: dict[tuple[str, str], tuple[float, float]] = field(default_factory=dict)
+    excluded: dict[tuple[str, str], str] = field(default_factory=dict)
+
+    @property
+    def pairs(self) -> tuple[tuple[str, str], ...]:
+        """The fitted (output, input) pairs, in selection order."""
+        return tuple(self.bands)
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form: ``{"fitted": {"p/lat": [lo, hi], ...}, "excluded": {"phi/lat": reason}}``."""
+        return {
+            "fitted": {f"{o}/{i}": [lo, hi] for (o, i), (lo, hi) in self.bands.items()},
+            "excluded": {f"{o}/{i}": why for (o, i), why in self.excluded.items()},
+        }
+
+
+def coherent_band(
+    fr: FrequencyResponse,
+    output: str,
+    input: str,
+    *,
+    coherence_min: float = COHERENCE_MIN,
+    omega_min: float = 0.0,
+    min_octaves: float = MIN_OCTAVES,
+) -> tuple[tuple[float, float] | None, str]:
+    """The widest contiguous run of trusted coherent points of one pair, and why not when there is none.
+
+    A point is trusted when γ² ≥ ``coherence_min``, it is not flagged in ``fr.biased`` (when the
+    response carries flags) and ω ≥ ``omega_min``.  Returns ``(band, "")`` or ``(None, reason)``.
+    """
+    omega = np.asarray(fr.omega, dtype=float)
+    _, g2 = fr.pair(output, input)
+    g2 = np.asarray(g2, dtype=float)
+    ok = (g2 >= coherence_min) & (omega >= omega_min)
+    flags = getattr(fr, "biased", None)
+    if flags is not None:
+        o, i = fr.outputs.index(output), fr.inputs.index(input)
+        ok &= ~np.asarray(flags, dtype=bool)[o, i]
+    idx = np.flatnonzero(ok)
+    if idx.size < 2:
+        best = float(np.max(g2)) if g2.size else float("nan")
+        return None, (f"fewer than two trusted points with γ² ≥ {coherence_min:g} above {omega_min:g} rad/s "
+                      f"(best γ² {best:.2g})")
+    runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+    run = max(runs, key=lambda r: omega[r[-1]] / omega[r[0]])
+    lo, hi = float(omega[run[0]]), float(omega[run[-1]])
+    octaves = float(np.log2(hi / lo))
+    if octaves < min_octaves:
+        return None, (f"widest coherent run {lo:.3g}-{hi:.3g} rad/s spans {octaves:.2f} octave, "
+                      f"less than {min_octaves:g}")
+    return (lo, hi), ""
+
+
+def select_pairs(
+    responses: FrequencyResponse | Sequence[FrequencyResponse],
+    *,
+    outputs: Sequence[str] | None = None,
+    inputs: Sequence[str] | None = None,
+    coherence_min: float = COHERENCE_MIN,
+    omega_min: float = 0.0,
+    min_octaves: float = MIN_OCTAVES,
+    redundant: Mapping[str, str] = REDUNDANT_OUTPUTS,
+) -> PairSelection:
+    """Choose the pairs DERIVID fits and their bands, by the rules of this module's docstring.
+
+    Parameters
+    ----------
+    responses : FrequencyResponse or sequence of them
+    outputs, inputs : sequence of str, optional
+        The model's outputs and inputs (default: every output and input of the responses).
+    coherence_min : float
+        Coherence threshold γ² (default 0.6).
+    omega_min : float
+        Lowest trusted frequency [rad/s] (default 0: every point the estimate kept).
+    min_octaves : float
+        Shortest band (default 1 octave).
+    redundant : mapping output -> output
+        Outputs left out when the output they duplicate is among the candidates.
+    """
+    if not isinstance(responses, Sequence):
+        responses = [responses]
+    candidates: list[tuple[str, str, FrequencyResponse]] = []
+    for fr in responses:
+        for i in fr.inputs:
+            if inputs is not None and i not in inputs:
+                continue
+            for o in fr.outputs:
+                if outputs is not None and o not in outputs:
+                    continue
+                candidates.append((o, i, fr))
+    present = {o for o, _, _ in candidates}
+    bands: dict[tuple[str, str], tuple[float, float]] = {}
+    excluded: dict[tuple[str, str], str] = {}
+    for o, i, fr in candidates:
+        twin = redundant.get(o)
+        if twin is not None and twin in present:
+            excluded[(o, i)] = f"{o} carries the information of {twin} (not independent)"
+            continue
+        band, why = coherent_band(fr, o, i, coherence_min=coherence_min, omega_min=omega_min,
+                                  min_octaves=min_octaves)
+        if band is None:
+            excluded[(o, i)] = why
+        else:
+            bands[(o, i)] = band
+    return PairSelection(bands, excluded)
