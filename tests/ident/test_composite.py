@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from minirotor.ident.composite import COHERENCE_WEIGHT, WEIGHT_POWER, composite
+from minirotor.ident.composite import BIAS_TOLERANCE, COHERENCE_WEIGHT, OUTLIER_SIGMAS, WEIGHT_POWER, composite
 
 
 def _windows(rng, n_win=5, n_pts=40):
@@ -41,6 +41,13 @@ def test_vectorised_composite_equals_a_per_point_optimiser(rng):
     usable = np.ones(gxx.shape, dtype=bool)
     out = composite(gxx, gyy, gxy, g2, err, usable, c_epsilon=np.full(5, 0.7), n_dof=np.array([40, 20, 10, 6, 4.0]))
     w = (err / err.min(axis=0)) ** -WEIGHT_POWER
+    # windows inconsistent with the most accurate one (3 combined random errors) are left out
+    h = gxy / gxx
+    best = np.argmin(err, axis=0)
+    dev = np.abs(np.log(h / h[best, np.arange(h.shape[1])]))
+    keep = dev <= np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(err, err[best, np.arange(h.shape[1])]))
+    assert 0 < np.sum(~keep) < keep.size  # the scatter of the test data exercises the rule
+    w = np.where(keep, w, 0.0)
     np.testing.assert_allclose(out.weights, w)
     data = (gxx, gyy, gxy, g2, w)
     for i in range(0, 40, 7):  # reference: scipy's Nelder–Mead on J at a few points

@@ -22,6 +22,12 @@ resonance is as sharp as the windows with the smallest random error resolve it. 
 spectra reported are the fitted normalised ones times the W²-weighted reference input spectrum Ḡ_xx
 (H and γ² do not depend on that common factor).
 
+Outliers: at each point a window whose response differs from that of the window of largest weight by
+more than :data:`OUTLIER_SIGMAS` combined random errors (and more than :data:`BIAS_TOLERANCE`) is left
+out.  Normalised, a window's pull grows with its |H_i|; a window whose conditioning broke down where it
+has almost no input power (e.g. +30 dB at the top of a sweep) would otherwise move the composite even at
+a weight of 10⁻³.  At a resonance this also leaves out the short windows that smear it.
+
 A window joins gradually above its lowest usable frequency (:func:`composite_admitted`), so that no
 step appears where it joins.
 
@@ -41,12 +47,17 @@ import numpy as np
 from .._typing import ComplexArray, FloatArray, readonly
 
 __all__ = ["CompositeSpectra", "composite", "admission", "bias_flags", "ADMISSION_RATIO", "WEIGHT_POWER",
-           "COHERENCE_WEIGHT", "composite_admitted", "BIAS_TOLERANCE", "BIAS_SIGMAS", "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
+           "COHERENCE_WEIGHT", "OUTLIER_SIGMAS", "composite_admitted", "BIAS_TOLERANCE", "BIAS_SIGMAS", "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
 
 WEIGHT_POWER = 4.0
 """Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in sysid-method §4)."""
 COHERENCE_WEIGHT = 5.0
 """Relative weight of the coherence term in J (sysid-method §4 step 4)."""
+OUTLIER_SIGMAS = 3.0
+"""A window whose response differs from the most accurate window's by more than this many combined random
+errors (and more than :data:`BIAS_TOLERANCE`) is left out of the composite at that point."""
+BIAS_TOLERANCE = 0.0576
+"""Bias worth flagging, as |ln(H_a/H_b)|: 0.5 dB of magnitude (ln 10^(0.5/20)) or 3.3° of phase."""
 _MAX_ITER = 50
 _MAX_HALVINGS = 12
 _TOL = 1e-10
@@ -65,6 +76,8 @@ class CompositeSpectra:
     weights: FloatArray
     """W_i per window (n_windows, ..., n_ω) times its admission, zero where a window is not used."""
     iterations: int
+    candidates: FloatArray
+    """The weights before windows inconsistent with the most accurate one were left out."""
     normalised: FloatArray
     """The fitted normalised spectra (G_xx,c, G_yy,c, Re G_xy,c, Im G_xy,c)/Ḡ_xx, shape (4, ..., n_ω)."""
 
@@ -180,6 +193,14 @@ def composite(
     eps_min = np.min(eps, axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         w = np.where(np.isfinite(eps), admit * (eps / eps_min) ** -WEIGHT_POWER, 0.0)
+        # windows inconsistent with the most accurate one (beyond OUTLIER_SIGMAS random errors and the
+        # tolerance) carry a bias of their own: they are left out, not averaged in (module docstring)
+        best_h = np.take_along_axis(gxy, np.argmax(w, axis=0)[None], axis=0)[0]
+        best_eps = np.take_along_axis(eps, np.argmax(w, axis=0)[None], axis=0)[0]
+        dev = np.abs(np.log(gxy / best_h))
+        candidates = w
+        consistent = np.nan_to_num(dev, nan=np.inf) <= np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(eps, best_eps))
+        w = np.where(consistent, w, 0.0)
     w2 = w**2
     w2sum = np.sum(w2, axis=0)
     ref_xx = np.sum(w2 * gxx, axis=0) / w2sum
@@ -224,6 +245,7 @@ def composite(
         random_error=readonly(err),
         weights=readonly(w),
         iterations=int(iterations),
+        candidates=readonly(candidates),
         normalised=readonly(fitted),
     )
 
@@ -300,12 +322,11 @@ def composite_admitted(
         random_error=readonly(mix(base.random_error, full.random_error)),
         weights=readonly(mix(base.weights, full.weights)),
         iterations=max(base.iterations, full.iterations),
+        candidates=readonly(mix(base.candidates, full.candidates)),
         normalised=readonly(mix(base.normalised, full.normalised)),
     )
 
 
-BIAS_TOLERANCE = 0.0576
-"""Bias worth flagging, as |ln(H_a/H_b)|: 0.5 dB of magnitude (ln 10^(0.5/20)) or 3.3° of phase."""
 BIAS_SIGMAS = 3.0
 """Disagreement between windows of comparable accuracy beyond this many combined random errors is a bias."""
 COMPARABLE_WEIGHT = 0.5
@@ -326,7 +347,7 @@ def bias_flags(
     A point (…, n_ω) is flagged when any of these holds (docs/conventions.md):
 
     (a) ``uncovered``: it lies below the lowest usable frequency (2 cycles) of every window;
-    (b) two windows of comparable accuracy (weight ≥ :data:`COMPARABLE_WEIGHT` of the largest) differ
+    (b) two windows of comparable accuracy (weight, before outliers are left out, ≥ :data:`COMPARABLE_WEIGHT` of the largest) differ
         by more than :data:`BIAS_TOLERANCE` and by more than :data:`BIAS_SIGMAS` times their combined
         random error ``√(ε_i² + ε_k²)``, measured as ``|ln(H_i/H_k)|`` (log magnitude and phase);
     (c) the last leakage term of the windows that make the point (``correction``, the weight-averaged
@@ -354,7 +375,8 @@ def bias_flags(
         Bool, shape of ``comp.H``.
     """
     w = np.asarray(comp.weights)
-    comparable = w >= COMPARABLE_WEIGHT * np.max(w, axis=0)
+    cand = np.asarray(comp.candidates)  # before the composite left inconsistent windows out
+    comparable = (cand > 0) & (cand >= COMPARABLE_WEIGHT * np.max(cand, axis=0))
     h = np.asarray(h_windows, dtype=complex)
     eps = np.nan_to_num(np.asarray(error, dtype=float), nan=np.inf, posinf=np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
