@@ -47,7 +47,8 @@ def test_pairs_are_the_coherent_ones_each_over_its_own_band(r50_fit):
         assert pair in bands
     # no pedal or collective pair to a lateral/longitudinal output: γ² = 0 there (no path in the model)
     assert {o for o, i in bands if i in ("ped", "col")} == {"r", "az"}
-    assert all(o in FIT_OUTPUTS for o, _ in bands) and len(bands) == 19
+    # 20 pairs since the leakage-corrected composite (issue 14): v/lon became coherent over 0.61-2.7 rad/s
+    assert all(o in FIT_OUTPUTS for o, _ in bands) and len(bands) == 20 and ("v", "lon") in bands
     for (out, inp), (lo, hi) in bands.items():
         _, g2 = fr.pair(out, inp)
         inside = (fr.omega >= lo) & (fr.omega <= hi)
@@ -78,10 +79,10 @@ def test_reduction_keeps_the_derivatives_the_data_need(r50_fit):
         assert s.f_statistic > 50 * F_REMOVE_MAX and s.rejected_because in ("rise", "significant")
         assert "REJECTED" in s.describe() and "F = " in s.describe()
     assert max(_errors_in_cr(reduced, truth).values()) < 2.0
-    # the absolute allowance alone (the old rule) removes Mu, a derivative 5 statistical σ from zero,
-    # and the speed derivatives go wrong by several bounds
+    # the absolute allowance alone (the old rule) removes a derivative the data need (Mu on the
+    # responses before issue 14, Nr since: the F test rejects both with F > 200)
     loose = reduce_structure(fit, warn=False, f_remove_max=None)
-    assert "Mu" in {s.parameter for s in loose.reduction if s.accepted}
+    assert {"Mu", "Nr"} & {s.parameter for s in loose.reduction if s.accepted}
 
 
 @pytest.mark.slow
