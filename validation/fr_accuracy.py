@@ -65,9 +65,9 @@ def join_steps(fr: FrequencyResponse, dmag: np.ndarray, coherent: float = 0.9,
     """Largest change of the magnitude error [dB] between neighbouring points where a window joins.
 
     Over each window's admission ramp (its lowest usable frequency to 1.5 times it, plus one point
-    either side), for every pair with γ² ≥ ``coherent`` at both points and neither flagged as biased.  Meant for a noise-free flight
-    (``snr_db=inf``), where the change cannot be random error; the error against the exact response
-    removes the response's own slope, so what is left is the step the join makes.
+    either side), for every pair with γ² ≥ ``coherent`` at both points and neither flagged as biased.
+    Meant for a noise-free flight (``snr_db=inf``), where the change cannot be random error; the error
+    against the exact response removes the response's own slope, so what is left is the step the join makes.
     """
     w = fr.omega
     worst, where = 0.0, ""

@@ -99,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"responses": str(path), "method": fr.method, "windows_s": fr.provenance["windows"],
                     "counts": fr.provenance["counts"],
-                    "leakage_orders": fr.provenance["leakage_orders"], "band_rad_s": list(args.band), "pairs": rows, "plots": plots,
+                    "leakage_orders": fr.provenance["leakage_orders"], "band_rad_s": list(args.band), "pairs": rows,
+                    "plots": plots,
                     "records": [r.name for r in records], "left_out": left_out})
         return 0
     if not args.quiet:

@@ -47,7 +47,8 @@ import numpy as np
 from .._typing import ComplexArray, FloatArray, readonly
 
 __all__ = ["CompositeSpectra", "composite", "admission", "bias_flags", "ADMISSION_RATIO", "WEIGHT_POWER",
-           "COHERENCE_WEIGHT", "OUTLIER_SIGMAS", "composite_admitted", "BIAS_TOLERANCE", "BIAS_SIGMAS", "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
+           "COHERENCE_WEIGHT", "OUTLIER_SIGMAS", "composite_admitted", "BIAS_TOLERANCE", "BIAS_SIGMAS",
+           "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
 
 WEIGHT_POWER = 4.0
 """Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in sysid-method §4)."""
@@ -199,7 +200,8 @@ def composite(
         best_eps = np.take_along_axis(eps, np.argmax(w, axis=0)[None], axis=0)[0]
         dev = np.abs(np.log(gxy / best_h))
         candidates = w
-        consistent = np.nan_to_num(dev, nan=np.inf) <= np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(eps, best_eps))
+        limit = np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(eps, best_eps))
+        consistent = np.nan_to_num(dev, nan=np.inf) <= limit
         w = np.where(consistent, w, 0.0)
     w2 = w**2
     w2sum = np.sum(w2, axis=0)
@@ -347,9 +349,9 @@ def bias_flags(
     A point (…, n_ω) is flagged when any of these holds (docs/conventions.md):
 
     (a) ``uncovered``: it lies below the lowest usable frequency (2 cycles) of every window;
-    (b) two windows of comparable accuracy (weight, before outliers are left out, ≥ :data:`COMPARABLE_WEIGHT` of the largest) differ
-        by more than :data:`BIAS_TOLERANCE` and by more than :data:`BIAS_SIGMAS` times their combined
-        random error ``√(ε_i² + ε_k²)``, measured as ``|ln(H_i/H_k)|`` (log magnitude and phase);
+    (b) two windows of comparable accuracy (weight, before outliers are left out, ≥
+        :data:`COMPARABLE_WEIGHT` of the largest) differ by more than :data:`BIAS_TOLERANCE` and by
+        more than :data:`BIAS_SIGMAS` times their combined random error ``√(ε_i² + ε_k²)``, measured as ``|ln(H_i/H_k)|`` (log magnitude and phase);
     (c) the last leakage term of the windows that make the point (``correction``, the weight-averaged
         ``|ln(H^(k)/H^(k-1))|`` of each window's order-k leakage correction) exceeds
         :data:`BIAS_TOLERANCE` and :data:`CORRECTION_SIGMAS` times the composite random error: the
