@@ -351,7 +351,8 @@ def bias_flags(
     (a) ``uncovered``: it lies below the lowest usable frequency (2 cycles) of every window;
     (b) two windows of comparable accuracy (weight, before outliers are left out, ≥
         :data:`COMPARABLE_WEIGHT` of the largest) differ by more than :data:`BIAS_TOLERANCE` and by
-        more than :data:`BIAS_SIGMAS` times their combined random error ``√(ε_i² + ε_k²)``, measured as ``|ln(H_i/H_k)|`` (log magnitude and phase);
+        more than :data:`BIAS_SIGMAS` times their combined random error ``√(ε_i² + ε_k²)``, measured
+        as ``|ln(H_i/H_k)|`` (log magnitude and phase);
     (c) the last leakage term of the windows that make the point (``correction``, the weight-averaged
         ``|ln(H^(k)/H^(k-1))|`` of each window's order-k leakage correction) exceeds
         :data:`BIAS_TOLERANCE` and :data:`CORRECTION_SIGMAS` times the composite random error: the
