@@ -41,9 +41,9 @@ def test_vectorised_composite_equals_a_per_point_optimiser(rng):
     usable = np.ones(gxx.shape, dtype=bool)
     out = composite(gxx, gyy, gxy, g2, err, usable, c_epsilon=np.full(5, 0.7), n_dof=np.array([40, 20, 10, 6, 4.0]))
     w = (err / err.min(axis=0)) ** -WEIGHT_POWER
-    # windows inconsistent with the most accurate one (3 combined random errors) are left out
+    # windows inconsistent with the most coherent one (3 combined random errors) are left out
     h = gxy / gxx
-    best = np.argmin(err, axis=0)
+    best = np.argmax(g2, axis=0)
     dev = np.abs(np.log(h / h[best, np.arange(h.shape[1])]))
     keep = dev <= np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(err, err[best, np.arange(h.shape[1])]))
     assert 0 < np.sum(~keep) < keep.size  # the scatter of the test data exercises the rule
@@ -122,3 +122,20 @@ def test_bias_flags_mark_uncovered_points_disagreeing_windows_and_unconverged_co
     assert not bias_flags(h, np.full((2, n), 0.1), out, correction, np.zeros(n, bool))[1]
     # windows without a leakage correction (NaN) do not enter rule (c)
     assert not bias_flags(h, err, out, np.full((2, n), np.nan), np.zeros(n, bool))[2]
+
+
+def test_a_short_window_that_smears_a_peak_is_left_out_even_with_the_smallest_random_error():
+    """Issue 14 fault 1: at a lightly damped peak a 3 s window read −1.3 dB with γ² 0.93 over many
+    segments (ε 0.011), the long windows were right with γ² 0.99 over few (ε 0.022).  Weighted by ε
+    alone the short window would win (weight 16× the long ones'); it differs from the most coherent
+    window by 0.15 in ln|H|, 6 combined random errors, so it is left out and the composite is the long
+    windows' response (to 1e-4: the coherence term of J pulls H by 3e-6)."""
+    n = 3
+    h = np.array([10 ** (-1.3 / 20), 1.0, 1.0])[:, None] * np.ones((3, n)) * np.exp(1j * 0.5)
+    g2 = np.array([0.93, 0.99, 0.985])[:, None] * np.ones((3, n))
+    err = np.array([0.011, 0.022, 0.024])[:, None] * np.ones((3, n))
+    gxx = np.array([50.0, 1.0, 1.0])[:, None] * np.ones((3, n))  # the short window's input spectrum is larger
+    out = composite(gxx, np.abs(h) ** 2 * gxx / g2, h * gxx, g2, err, np.ones((3, n)), c_epsilon=np.full(3, 0.7),
+                    n_dof=np.array([100.0, 5.0, 5.0]))
+    np.testing.assert_allclose(out.H, h[1], rtol=1e-4)
+    assert np.all(out.weights[0] == 0) and np.all(out.candidates[0] > out.candidates[1])

@@ -22,11 +22,14 @@ resonance is as sharp as the windows with the smallest random error resolve it. 
 spectra reported are the fitted normalised ones times the W²-weighted reference input spectrum Ḡ_xx
 (H and γ² do not depend on that common factor).
 
-Outliers: at each point a window whose response differs from that of the window of largest weight by
-more than :data:`OUTLIER_SIGMAS` combined random errors (and more than :data:`BIAS_TOLERANCE`) is left
-out.  Normalised, a window's pull grows with its |H_i|; a window whose conditioning broke down where it
-has almost no input power (e.g. +30 dB at the top of a sweep) would otherwise move the composite even at
-a weight of 10⁻³.  At a resonance this also leaves out the short windows that smear it.
+Outliers: at each point a window whose response differs from that of the most coherent window by more
+than :data:`OUTLIER_SIGMAS` combined random errors (and more than :data:`BIAS_TOLERANCE`) is left out.
+The most coherent window is the reference because bias (smearing of a peak, leakage near a slow mode)
+shows as lost coherence, while noise lowers every window's coherence alike.  Normalised, a window's
+pull grows with its |H_i|; a window whose conditioning broke down where it has almost no input power
+(e.g. +30 dB at the top of a sweep) would otherwise move the composite even at a weight of 10⁻³.  At
+a resonance this leaves out the short windows that smear it even where their many segments give them
+the smallest random error.
 
 A window joins gradually above its lowest usable frequency (:func:`composite_admitted`), so that no
 step appears where it joins.
@@ -55,7 +58,7 @@ WEIGHT_POWER = 4.0
 COHERENCE_WEIGHT = 5.0
 """Relative weight of the coherence term in J (sysid-method §4 step 4)."""
 OUTLIER_SIGMAS = 3.0
-"""A window whose response differs from the most accurate window's by more than this many combined random
+"""A window whose response differs from the most coherent window's by more than this many combined random
 errors (and more than :data:`BIAS_TOLERANCE`) is left out of the composite at that point."""
 BIAS_TOLERANCE = 0.0576
 """Bias worth flagging, as |ln(H_a/H_b)|: 0.5 dB of magnitude (ln 10^(0.5/20)) or 3.3° of phase."""
@@ -194,10 +197,11 @@ def composite(
     eps_min = np.min(eps, axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         w = np.where(np.isfinite(eps), admit * (eps / eps_min) ** -WEIGHT_POWER, 0.0)
-        # windows inconsistent with the most accurate one (beyond OUTLIER_SIGMAS random errors and the
+        # windows inconsistent with the most coherent one (beyond OUTLIER_SIGMAS random errors and the
         # tolerance) carry a bias of their own: they are left out, not averaged in (module docstring)
-        best_h = np.take_along_axis(gxy, np.argmax(w, axis=0)[None], axis=0)[0]
-        best_eps = np.take_along_axis(eps, np.argmax(w, axis=0)[None], axis=0)[0]
+        ref = np.argmax(np.where(w > 0, g2, -1.0), axis=0)[None]  # the most coherent window: least biased
+        best_h = np.take_along_axis(gxy, ref, axis=0)[0]
+        best_eps = np.take_along_axis(eps, ref, axis=0)[0]
         dev = np.abs(np.log(gxy / best_h))
         candidates = w
         limit = np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(eps, best_eps))
