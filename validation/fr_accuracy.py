@@ -25,6 +25,7 @@ import numpy as np
 
 from minirotor.errors import WindowWarning
 from minirotor.flight.simulate import simulate_flight_test
+from minirotor.ident.composite import ADMISSION_RATIO
 from minirotor.ident.frespid import estimate_frequency_responses
 from minirotor.ident.response import FrequencyResponse
 from minirotor.ident.windows import lowest_frequency
@@ -64,30 +65,36 @@ def join_steps(fr: FrequencyResponse, dmag: np.ndarray, coherent: float = 0.9,
                pairs: tuple[tuple[str, str], ...] | None = None) -> tuple[float, str]:
     """Largest change of the magnitude error [dB] between neighbouring points where a window joins.
 
-    Over each window's admission ramp (its lowest usable frequency to 1.5 times it, plus one point
-    either side), for every pair with γ² ≥ ``coherent`` at both points and neither flagged as biased.
-    Meant for a noise-free flight (``snr_db=inf``), where the change cannot be random error; the error
-    against the exact response removes the response's own slope, so what is left is the step the join makes.
+    Over each window's admission ramp (its lowest usable frequency to 1.5 times it, and the step into
+    it) where another window is already admitted (below that the window is alone: no join), for every
+    pair with γ² ≥ ``coherent`` at both points and neither flagged as biased.  Meant for a noise-free
+    flight (``snr_db=inf``), where the change cannot be random error; the error against the exact
+    response removes the response's own slope, so what is left is the step the join makes.
     """
     w = fr.omega
     worst, where = 0.0, ""
-    for low in (lowest_frequency(t) for t in fr.provenance["windows"]):
-        k0 = max(1, int(np.searchsorted(w, low)) - 1)
-        k1 = min(w.size - 1, int(np.searchsorted(w, 1.5 * low)) + 1)
-        if k1 <= k0:
+    lows = [lowest_frequency(t) for t in fr.provenance["windows"]]
+    chosen = np.ones(fr.H.shape[:2], dtype=bool)
+    if pairs is not None:
+        chosen[:] = False
+        for o, i in pairs:
+            chosen[fr.outputs.index(o), fr.inputs.index(i)] = True
+    for n, own in enumerate(lows):
+        others = min((x for m, x in enumerate(lows) if m != n), default=np.inf)
+        low = max(own, others)
+        first = int(np.searchsorted(w, low))  # first point where window n joins another
+        last = int(np.searchsorted(w, ADMISSION_RATIO * own))  # window n fully admitted from here
+        start = max(first - 1, 0) if own >= others else first  # the step into the ramp is a join step
+        if last <= start:
             continue
-        d = np.abs(np.diff(dmag[..., k0 - 1:k1 + 1], axis=-1))
-        g = fr.coherence[..., k0 - 1:k1 + 1]
-        b = fr.biased[..., k0 - 1:k1 + 1]
-        ok = (g[..., 1:] >= coherent) & (g[..., :-1] >= coherent) & ~b[..., 1:] & ~b[..., :-1]
-        if pairs is not None:
-            chosen = np.zeros(ok.shape[:2], dtype=bool)
-            for o, i in pairs:
-                chosen[fr.outputs.index(o), fr.inputs.index(i)] = True
-            ok &= chosen[..., None]
+        seg = slice(start, min(last + 1, w.size))
+        d = np.abs(np.diff(dmag[..., seg], axis=-1))
+        g = fr.coherence[..., seg]
+        b = fr.biased[..., seg]
+        ok = (g[..., 1:] >= coherent) & (g[..., :-1] >= coherent) & ~b[..., 1:] & ~b[..., :-1] & chosen[..., None]
         if np.any(ok) and d[ok].max() > worst:
             j, i, k = np.argwhere(ok & (d == d[ok].max()))[0]
-            worst, where = float(d[j, i, k]), f"{fr.outputs[j]}/{fr.inputs[i]} at {w[k0 - 1 + k]:.3f} rad/s"
+            worst, where = float(d[j, i, k]), f"{fr.outputs[j]}/{fr.inputs[i]} at {w[start + k + 1]:.3f} rad/s"
     return worst, where
 
 

@@ -291,45 +291,51 @@ def composite_admitted(
 ) -> CompositeSpectra:
     """The composite with windows that join gradually (admission ``admit`` in [0, 1], (n_windows, ..., n_ω)).
 
-    Two composites are formed: one of the fully admitted windows (S = 1) only, and one that also holds
-    the joining windows (0 < S < 1) at full weight; the result is their blend
-    ``(1 - σ) C_base + σ C_full`` with σ the weight-averaged admission of the joining windows.  A
+    The composite of all admitted windows at full weight, C, is corrected for each joining window i
+    (0 < S_i < 1) by ``-(1 - S_i) (C - C_{-i})``, where C_{-i} leaves window i out: the result moves
+    linearly with each window's admission from the composite without it to the composite with it.  A
     joining window is usually far more accurate than the others (its weight (ε_i/ε_min)^-4 is decades
     larger), so scaling its weight by S would hand the point over within one or two frequencies; the
-    blend moves linearly with S, so the composite moves by at most a small fraction of the windows'
-    difference from one point to the next.  Where no window is fully admitted, the full composite is used.
+    linear blend spreads the hand-over over the whole ramp.  Where window i is the only one admitted,
+    it is used as it is.  C_{-i} is evaluated only at the points where window i joins.
     """
     a = np.broadcast_to(np.asarray(admit, dtype=float), np.shape(Gxx))
-    full = composite(Gxx, Gyy, Gxy, coherence, error, a > 0, c_epsilon=c_epsilon, n_dof=n_dof)
-    joining = (a > 0) & (a < 1)
-    if not np.any(joining):
-        return full
-    settled = a >= 1
-    has_base = np.any(settled, axis=0)
-    base = composite(Gxx, Gyy, Gxy, coherence, error, np.where(has_base, settled, a > 0), c_epsilon=c_epsilon,
-                     n_dof=n_dof)
-    w = np.asarray(full.weights)
-    wj = np.sum(np.where(joining, w, 0.0), axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        sigma = np.where(wj > 0, np.sum(np.where(joining, w * a, 0.0), axis=0) / wj, 1.0)
-    sigma = np.where(has_base, sigma, 1.0)
-
-    def mix(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return (1.0 - sigma) * x + sigma * y
-
-    H = mix(base.H, full.H)
-    gxx = mix(base.Gxx, full.Gxx)
+    use = a > 0
+    full = composite(Gxx, Gyy, Gxy, coherence, error, use, c_epsilon=c_epsilon, n_dof=n_dof)
+    fields = ("H", "Gxx", "Gyy", "coherence", "random_error", "normalised", "weights", "candidates")
+    out = {f: np.array(getattr(full, f)) for f in fields}
+    n_win = a.shape[0]
+    flat_a = a.reshape(n_win, -1)
+    flat_use = use.reshape(n_win, -1)
+    data = [np.broadcast_to(np.asarray(x), a.shape).reshape(n_win, -1) for x in (Gxx, Gyy, Gxy, coherence, error)]
+    iterations = full.iterations
+    for i in range(n_win):  # the windows (a few), each vectorised over its joining points
+        cols = (flat_a[i] > 0) & (flat_a[i] < 1) & np.any(np.delete(flat_use, i, axis=0), axis=0)
+        if not np.any(cols):
+            continue
+        keep = flat_use[:, cols].copy()
+        keep[i] = False
+        sub = composite(*(x[:, cols] for x in data), keep, c_epsilon=c_epsilon, n_dof=n_dof)
+        iterations = max(iterations, sub.iterations)
+        factor = 1.0 - flat_a[i, cols]
+        for f in fields:
+            whole = np.asarray(getattr(full, f))
+            lead = whole.shape[: whole.ndim - a.ndim + 1]  # (4,) for normalised, (n_win,) for weights, ()
+            target = out[f].reshape(lead + (-1,))
+            target[..., cols] -= factor * (whole.reshape(lead + (-1,))[..., cols] - np.asarray(getattr(sub, f)))
+            out[f] = target.reshape(whole.shape)
+    H, gxx = out["H"], out["Gxx"]
     return CompositeSpectra(
         H=readonly(H),
         Gxx=readonly(gxx),
-        Gyy=readonly(mix(base.Gyy, full.Gyy)),
+        Gyy=readonly(out["Gyy"]),
         Gxy=readonly(H * gxx),
-        coherence=readonly(np.clip(mix(base.coherence, full.coherence), 0.0, 1.0)),
-        random_error=readonly(mix(base.random_error, full.random_error)),
-        weights=readonly(mix(base.weights, full.weights)),
-        iterations=max(base.iterations, full.iterations),
-        candidates=readonly(mix(base.candidates, full.candidates)),
-        normalised=readonly(mix(base.normalised, full.normalised)),
+        coherence=readonly(np.clip(out["coherence"], 0.0, 1.0)),
+        random_error=readonly(out["random_error"]),
+        weights=readonly(out["weights"]),
+        iterations=iterations,
+        candidates=readonly(out["candidates"]),
+        normalised=readonly(out["normalised"]),
     )
 
 
