@@ -63,13 +63,15 @@ def errors(fr: FrequencyResponse, exact: FrequencyResponse) -> tuple[np.ndarray,
 
 def join_steps(fr: FrequencyResponse, dmag: np.ndarray, coherent: float = 0.9,
                pairs: tuple[tuple[str, str], ...] | None = None) -> tuple[float, str]:
-    """Largest change of the magnitude error [dB] between neighbouring points where a window joins.
+    """Largest step of the magnitude error [dB] where a window joins: its second difference.
 
     Over each window's admission ramp (its lowest usable frequency to 1.5 times it, and the step into
     it) where another window is already admitted (below that the window is alone: no join), for every
     pair with γ² ≥ ``coherent`` at both points and neither flagged as biased.  Meant for a noise-free
-    flight (``snr_db=inf``), where the change cannot be random error; the error against the exact
-    response removes the response's own slope, so what is left is the step the join makes.
+    flight (``snr_db=inf``), where the change cannot be random error.  The error against the exact
+    response removes the response's own shape, and its second difference ``e[k+1] - 2e[k] + e[k-1]``
+    removes the error's own slope (the longest windows' residual bias near 2-3 cycles changes by up to
+    0.16 dB per point but smoothly), so what is left is the step a join makes (a step s shows as |s|).
     """
     w = fr.omega
     worst, where = 0.0, ""
@@ -87,14 +89,15 @@ def join_steps(fr: FrequencyResponse, dmag: np.ndarray, coherent: float = 0.9,
         start = max(first - 1, 0) if own >= others else first  # the step into the ramp is a join step
         if last <= start:
             continue
-        seg = slice(start, min(last + 1, w.size))
-        d = np.abs(np.diff(dmag[..., seg], axis=-1))
-        g = fr.coherence[..., seg]
+        seg = slice(max(start - 1, 0), min(last + 2, w.size))
+        d = np.abs(np.diff(dmag[..., seg], n=2, axis=-1))
+        g = fr.coherence[..., seg] >= coherent
         b = fr.biased[..., seg]
-        ok = (g[..., 1:] >= coherent) & (g[..., :-1] >= coherent) & ~b[..., 1:] & ~b[..., :-1] & chosen[..., None]
+        good = g & ~b
+        ok = good[..., 2:] & good[..., 1:-1] & good[..., :-2] & chosen[..., None]
         if np.any(ok) and d[ok].max() > worst:
             j, i, k = np.argwhere(ok & (d == d[ok].max()))[0]
-            worst, where = float(d[j, i, k]), f"{fr.outputs[j]}/{fr.inputs[i]} at {w[start + k + 1]:.3f} rad/s"
+            worst, where = float(d[j, i, k]), f"{fr.outputs[j]}/{fr.inputs[i]} at {w[seg.start + k + 1]:.3f} rad/s"
     return worst, where
 
 

@@ -41,13 +41,14 @@ def test_vectorised_composite_equals_a_per_point_optimiser(rng):
     usable = np.ones(gxx.shape, dtype=bool)
     out = composite(gxx, gyy, gxy, g2, err, usable, c_epsilon=np.full(5, 0.7), n_dof=np.array([40, 20, 10, 6, 4.0]))
     w = (err / err.min(axis=0)) ** -WEIGHT_POWER
-    # windows inconsistent with the most coherent one (3 combined random errors) are left out
+    # windows inconsistent with the most coherent one (3 combined random errors) are faded out
     h = gxy / gxx
     best = np.argmax(g2, axis=0)
     dev = np.abs(np.log(h / h[best, np.arange(h.shape[1])]))
-    keep = dev <= np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(err, err[best, np.arange(h.shape[1])]))
-    assert 0 < np.sum(~keep) < keep.size  # the scatter of the test data exercises the rule
-    w = np.where(keep, w, 0.0)
+    x = np.clip(dev / np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(err, err[best, np.arange(h.shape[1])]))
+                - 1, 0, 1)  # faded out from the limit (x = 0) to twice it (x = 1)
+    assert 0 < np.sum(x > 0) < x.size and np.any(x == 1)  # the scatter of the test data exercises the rule
+    w = w * (1 - x * x * (3 - 2 * x))
     np.testing.assert_allclose(out.weights, w)
     data = (gxx, gyy, gxy, g2, w)
     for i in range(0, 40, 7):  # reference: scipy's Nelder–Mead on J at a few points

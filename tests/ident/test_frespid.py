@@ -198,7 +198,7 @@ def test_lightly_damped_mode_and_unstable_slow_mode_on_the_simulator():
     15.9 rad/s with ζ = 0.094 and keeps the unstable slow mode (0.19 rad/s).  Three sweeps per axis,
     pilot in the loop, 30 dB SNR.  p/lat, q/lon, r/ped, az/col are within 0.5 dB / 3° of the exact
     response at every γ² ≥ 0.6 point within ±20 % of the mode (measured 0.08 dB / 0.5°); below 1 rad/s
-    every γ² ≥ 0.6 point of the 44 pairs more than 1 dB / 5° off is flagged (measured 25 of 25), and
+    every γ² ≥ 0.6 point of the 44 pairs more than 1 dB / 5° off is flagged (measured 27 of 27), and
     the on-axis pairs there are not flagged wholesale (measured none)."""
     from minirotor.flight.simulate import simulate_flight_test
     from minirotor.ident.response import FrequencyResponse

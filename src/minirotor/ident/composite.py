@@ -23,7 +23,8 @@ spectra reported are the fitted normalised ones times the W²-weighted reference
 (H and γ² do not depend on that common factor).
 
 Outliers: at each point a window whose response differs from that of the most coherent window by more
-than :data:`OUTLIER_SIGMAS` combined random errors (and more than :data:`BIAS_TOLERANCE`) is left out.
+than :data:`OUTLIER_SIGMAS` combined random errors (and more than :data:`BIAS_TOLERANCE`) is left out,
+faded smoothly to zero weight at twice that limit so that no step appears where it turns outlier.
 The most coherent window is the reference because bias (smearing of a peak, leakage near a slow mode)
 shows as lost coherence, while noise lowers every window's coherence alike.  Normalised, a window's
 pull grows with its |H_i|; a window whose conditioning broke down where it has almost no input power
@@ -59,7 +60,8 @@ COHERENCE_WEIGHT = 5.0
 """Relative weight of the coherence term in J (sysid-method §4 step 4)."""
 OUTLIER_SIGMAS = 3.0
 """A window whose response differs from the most coherent window's by more than this many combined random
-errors (and more than :data:`BIAS_TOLERANCE`) is left out of the composite at that point."""
+errors (and more than :data:`BIAS_TOLERANCE`) is faded out of the composite at that point (smoothly, to
+zero weight at twice that limit)."""
 BIAS_TOLERANCE = 0.0576
 """Bias worth flagging, as |ln(H_a/H_b)|: 0.5 dB of magnitude (ln 10^(0.5/20)) or 3.3° of phase."""
 _MAX_ITER = 50
@@ -205,8 +207,8 @@ def composite(
         dev = np.abs(np.log(gxy / best_h))
         candidates = w
         limit = np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(eps, best_eps))
-        consistent = np.nan_to_num(dev, nan=np.inf) <= limit
-        w = np.where(consistent, w, 0.0)
+        x = np.clip(np.nan_to_num(dev / limit, nan=np.inf) - 1.0, 0.0, 1.0)  # 0 within the limit, 1 at twice it
+        w = w * (1.0 - x * x * (3.0 - 2.0 * x))  # faded out smoothly: no step where a window turns outlier
     w2 = w**2
     w2sum = np.sum(w2, axis=0)
     ref_xx = np.sum(w2 * gxx, axis=0) / w2sum
