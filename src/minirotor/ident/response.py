@@ -140,11 +140,12 @@ class FrequencyResponse:
         :func:`~minirotor.ident.frespid.estimate_frequency_responses` sets it
         (:func:`~minirotor.ident.composite.bias_flags`, docs/conventions.md) where
         (a) the point lies below the lowest usable frequency (2 cycles) of every window,
-        (b) the windows that enter the composite disagree with it by more than their random errors allow
-        (more than :data:`~minirotor.ident.composite.BIAS_SIGMAS` combined standard deviations and
-        more than :data:`~minirotor.ident.composite.BIAS_TOLERANCE` in log magnitude or phase), or
-        (c) the leakage correction of the window that dominates the point changed it by more than
-        :data:`~minirotor.ident.composite.BIAS_TOLERANCE` and its remainder cannot be bounded.
+        (b) two windows of comparable accuracy disagree by more than their random errors allow
+        (more than :data:`~minirotor.ident.composite.BIAS_SIGMAS` combined random errors and more than
+        :data:`~minirotor.ident.composite.BIAS_TOLERANCE` in |ln(H_a/H_b)|: 0.5 dB or 3.3°), or
+        (c) the last term of the leakage correction of the windows that make the point changed them by
+        more than :data:`~minirotor.ident.composite.BIAS_TOLERANCE` and 2 random errors: the
+        correction has not converged there, so its remainder cannot be bounded.
     """
 
     omega: FloatArray
