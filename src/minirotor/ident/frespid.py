@@ -3,8 +3,12 @@
 ``estimate_frequency_responses(records, inputs, outputs)`` detrends each record, forms the spectral
 matrix of every channel for each window length in one segmentation pass per window
 (:func:`~minirotor.ident.spectra.spectral_matrix`), conditions every output on all inputs per window
-(:func:`~minirotor.ident.conditioning.condition`), and merges the windows
-(:func:`~minirotor.ident.composite.composite`).
+(:func:`~minirotor.ident.conditioning.condition`) — with ``conditioning="miso"`` also on the leakage
+regressors of the inputs (derivative-taper transforms, :mod:`~minirotor.ident.spectra`; order per window
+by :func:`choose_leakage_order`), which remove the bias of tapered sweep segments near lightly damped
+and slow modes — and merges the windows (:func:`~minirotor.ident.composite.composite_admitted`), each
+joining smoothly over 2–3 cycles.  Every point carries a bias flag
+(:func:`~minirotor.ident.composite.bias_flags`, ``FrequencyResponse.biased``).
 
 Bookkeeping (sysid-method §0, Tischler & Remple §13.5): for n_c controls, n_o outputs, n_w windows
 and n_a records (one per axis) the database holds n_a·n_w·(n_c n_o + n_c(n_c-1)/2) SISO responses
