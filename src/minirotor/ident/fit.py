@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.optimize
+from threadpoolctl import threadpool_limits
 
 from .._typing import ComplexArray, FloatArray
 from ..errors import ConvergenceWarning, IdentificationError, ModelError
@@ -314,18 +315,22 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
     def jac(theta: FloatArray) -> FloatArray:
         return evaluator.jacobian(theta)[1]
 
-    return scipy.optimize.least_squares(
-        fun,
-        theta0,
-        jac=jac,
-        bounds=(lower, upper),
-        method="trf",
-        x_scale=np.where(np.abs(theta0) > 0, np.abs(theta0), 1.0),  # relative steps: θ spans 1e-3..1e2
-        ftol=options.tolerance,
-        xtol=options.tolerance,
-        gtol=options.tolerance,
-        max_nfev=options.max_evaluations,
-    )
+    # the kernels solve thousands of n_x × n_x systems (n_x ≈ 13): a multi-threaded BLAS only adds
+    # synchronisation (measured on 2 cores, the 4-axis R-50 fit: 24 s with the default threads, 3 s
+    # with one; benchmarks/bench_identify.py), so the fit runs with one BLAS thread
+    with threadpool_limits(limits=1, user_api="blas"):
+        return scipy.optimize.least_squares(
+            fun,
+            theta0,
+            jac=jac,
+            bounds=(lower, upper),
+            method="trf",
+            x_scale=np.where(np.abs(theta0) > 0, np.abs(theta0), 1.0),  # relative steps: θ spans 1e-3..1e2
+            ftol=options.tolerance,
+            xtol=options.tolerance,
+            gtol=options.tolerance,
+            max_nfev=options.max_evaluations,
+        )
 
 
 def fit_cost_data(
@@ -370,10 +375,11 @@ def fit_cost_data(
             best = sol
     if best is None:
         raise IdentificationError("every start failed: s M − F was singular at a fitted frequency")
-    if warn and best.status == 0:
+    converged = bool(best.status > 0)  # 0: max_nfev reached; -1: failed (least_squares' status)
+    if warn and not converged:
         warnings.warn(
-            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance; "
-            "raise FitOptions.max_evaluations",
+            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
+            f"({best.message}); raise FitOptions.max_evaluations",
             ConvergenceWarning,
             stacklevel=3,
         )
@@ -399,6 +405,7 @@ def fit_cost_data(
         elapsed=_time.perf_counter() - t_start,
         start_costs=np.array(start_costs),
         options=options,
+        converged=converged,
     )
     if warn:
         result.warn_guidelines(stacklevel=3)

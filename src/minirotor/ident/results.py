@@ -207,6 +207,9 @@ class FitResult:
     options : FitOptions
     reduction : tuple of ReductionStep
         The reduction log (empty when no reduction was run).
+    converged : bool
+        True only when ``least_squares`` met a tolerance (status > 0) for the best start; False when
+        it ran out of evaluations (status 0) or failed.
     """
 
     structure: Any
@@ -223,6 +226,7 @@ class FitResult:
     start_costs: FloatArray
     options: Any
     reduction: tuple[ReductionStep, ...] = field(default=())
+    converged: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "pair_costs", readonly(np.asarray(self.pair_costs, dtype=float)))
@@ -336,7 +340,7 @@ class FitResult:
                 f"({j_flag}: <= {J_AVE_EXCELLENT:g} excellent, <= {J_AVE_MAX:g} acceptable)",
                 f"J (sum)             = {self.cost:.4g}",
                 f"Hessian convention  = {_CONVENTION_TEXT[acc.convention]}",
-                f"optimiser           = {self.message}",
+                f"optimiser           = {'converged' if self.converged else 'NOT converged'}: {self.message}",
                 f"time                = {self.elapsed:.3g} s",
             ),
         )
@@ -413,8 +417,14 @@ class FitResult:
             "reduction": [s.describe() for s in self.reduction],
             "guideline_failures": self.guideline_failures(),
             "evaluations": self.n_evaluations,
+            "converged": self.converged,
+            "optimiser_message": self.message,
             "elapsed_s": self.elapsed,
         }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values for JSON output (the same as :meth:`as_dict`)."""
+        return self.as_dict()
 
     def plot(self, output: str | None = None, input: str | None = None, ax: Any = None) -> Any:
         """Bode overlay of data and model for one pair (default the first); see plotting.fit."""

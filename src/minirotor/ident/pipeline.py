@@ -1,0 +1,510 @@
+"""The identification pipeline: one call from flight records to a model and a verdict (docs/method.md).
+
+:func:`identify` runs the CIFER chain of docs/method.md in order and returns one
+:class:`IdentificationResult`; the ``identify`` and ``demo`` verbs of the command line are thin
+wrappers of it, and a Python user gets exactly what they print::
+
+    FRESPID → MISOSA → COMPOSITE   estimate_frequency_responses (per group of records)
+    pair/band selection            select_pairs (or the pairs named in PipelineOptions.pairs)
+    DERIVID                        _fit_step (fit_cost_data; equivalent input delays free)
+    structure reduction            reduce_structure (only on a fit that met the cost guidelines)
+    VERIFY                         verify (optional records of other manoeuvres)
+
+Decisions, each measured (docs/method.md):
+
+* **Lowest trusted frequency.**  A point is trusted from :data:`TRUSTED_CYCLES` periods of the
+  longest spectral window upwards: ω_min = 2π·:data:`TRUSTED_CYCLES`/T_win,max.  FRESPID already
+  refuses frequencies with fewer than 2 periods in a window (:data:`~minirotor.ident.windows.MIN_CYCLES`),
+  but between 2 and ~5 periods of the longest window the coherent estimates still carry the leakage of
+  the pilot's low-frequency corrections.  Measured against the exact responses (a point is biased when
+  off by more than 1.5 dB or 10° at γ² ≥ 0.6): on the simulated R-50 flight test (3 sweeps of
+  90–110 s per axis, windows up to 48 s) the biased points reach 4.7 periods (ax/lon at 0.61 rad/s),
+  on the X-Cell's 4.8 (v/lon), on one 120 s sweep per axis of the R-50 (windows up to 63 s) 4.6
+  (v/lon) except u/lat, biased up to 7.4 periods (0.74 rad/s).  Five periods bound all of them but
+  that one; the flags of ``FrequencyResponse.biased`` (when the estimate carries them) remove such
+  further points.  The demo's former constant 0.6 rad/s was this rule for its windows
+  (2π·5/48 = 0.65 rad/s), tuned by eye.
+* **Equivalent delays free by default.**  Every CIFER derivative model carries one equivalent time
+  delay per input (docs/method.md); the presets fix them at 0, which forces the rotor parameters to
+  absorb the actuator and sensor lags.  Each delay of a fitted input that the start leaves fixed is
+  freed, bounded to [0, :data:`DELAY_MAX`], from :data:`DELAY_START` when its start value is 0.  The
+  ``pinned`` names (``--fix tau_lat=0``) stay fixed.
+* **Honesty.**  ``converged`` only when ``least_squares`` met a tolerance; running out of evaluations
+  is a :class:`~minirotor.errors.ConvergenceWarning`.  A fit that misses the cost guidelines
+  (J_ave ≤ 100, J_l ≤ 200) or did not converge is not reduced (unless ``reduce_anyway``): removing
+  parameters of a wrong model is meaningless.  :attr:`IdentificationResult.trustworthy` is False with
+  its reasons (failed convergence, failed cost guideline with the pairs that dominate J, parameters
+  without a finite Cramér–Rao bound); the CR ≤ 20 % / I ≤ 10 % notes of the accuracy analysis are
+  reported as guideline notes, not as distrust (on clean data they flag parameters known to a few per
+  cent, see :mod:`minirotor.ident.reduction`).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import ConvergenceWarning, IdentificationError
+from .cost import COHERENCE_MIN, CostData, cost_data
+from .fit import FitOptions, fit_cost_data
+from .reduction import reduce_structure
+from .results import J_AVE_MAX, J_PAIR_MAX, FitResult, Report, Section
+from .selection import MIN_OCTAVES, PairSelection, coherent_band, select_pairs
+from .windows import lowest_frequency
+
+if TYPE_CHECKING:
+    from ..flight.record import FlightRecord
+    from ..model import ModelStructure, ParameterSet
+    from .response import FrequencyResponse
+    from .verify import VerificationResult
+
+__all__ = [
+    "DELAY_MAX",
+    "DELAY_START",
+    "TRUSTED_CYCLES",
+    "PipelineOptions",
+    "IdentificationResult",
+    "identify",
+    "trusted_omega_min",
+    "free_delays",
+    "excited_outputs",
+]
+
+DELAY_MAX = 0.2
+"""Upper bound [s] of a freed equivalent input delay (CIFER models: 10–150 ms; 0.2 s leaves room)."""
+DELAY_START = 0.01
+"""Start value [s] of a freed delay whose start is 0 (one sample at 100 Hz; a start on the bound
+gives ``least_squares`` no scale for the step)."""
+TRUSTED_CYCLES = 5.0
+"""Periods of the longest window below which no point is trusted (see the module docstring)."""
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True, slots=True)
+class PipelineOptions:
+    """Settings of :func:`identify`; every field has the default the command line uses.
+
+    Parameters
+    ----------
+    band : (float, float)
+        Band [rad/s] of the frequency-response estimate (default 0.3–40).
+    windows : tuple of float, optional
+        Window lengths [s] (default chosen from the records, docs/method.md).
+    outputs, inputs : tuple of str, optional
+        Signals to use (default every output and input of the structure).
+    pairs : tuple of (output, input), optional
+        Fit these pairs (by hand) instead of the selection; each over its selected band when it has
+        one, else over the band its coherent points span.
+    bands : mapping (output, input) -> (lo, hi)
+        Per-pair bands [rad/s] overriding the selection's.
+    coherence_min, min_octaves : float
+        Selection thresholds (γ² ≥ 0.6, at least one octave).
+    omega_min : float, optional
+        Lowest trusted frequency [rad/s]; default from the windows (:func:`trusted_omega_min`).
+    free_delays : bool
+        Free the equivalent delay of every fitted input (default True).
+    pinned : tuple of str
+        Parameters the user fixed: they stay fixed whatever ``free_delays`` says.
+    fit : FitOptions
+        DERIVID options (points per pair, starts, Hessian convention, evaluation limit).
+    reduce, reduce_anyway : bool
+        Run the structure reduction (default), also on a fit that failed the cost guidelines.
+    reduction : mapping
+        Keyword arguments of :func:`~minirotor.ident.reduction.reduce_structure`
+        (``j_ave_rise_max``, ``f_remove_max``).
+    """
+
+    band: tuple[float, float] = (0.3, 40.0)
+    windows: tuple[float, ...] | None = None
+    outputs: tuple[str, ...] | None = None
+    inputs: tuple[str, ...] | None = None
+    pairs: tuple[tuple[str, str], ...] | None = None
+    bands: Mapping[tuple[str, str], tuple[float, float]] = field(default_factory=dict)
+    coherence_min: float = COHERENCE_MIN
+    min_octaves: float = MIN_OCTAVES
+    omega_min: float | None = None
+    free_delays: bool = True
+    pinned: tuple[str, ...] = ()
+    fit: FitOptions = field(default_factory=FitOptions)
+    reduce: bool = True
+    reduce_anyway: bool = False
+    reduction: Mapping[str, float | None] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.omega_min is not None and not (math.isfinite(self.omega_min) and self.omega_min >= 0):
+            raise IdentificationError(f"omega_min={self.omega_min!r} rad/s; expected a finite frequency ≥ 0")
+        if not 0.0 <= self.coherence_min < 1.0:
+            raise IdentificationError(f"coherence_min={self.coherence_min!r}; expected γ² in [0, 1)")
+        if not (math.isfinite(self.min_octaves) and self.min_octaves >= 0):
+            raise IdentificationError(f"min_octaves={self.min_octaves!r}; expected a band width ≥ 0 octaves")
+
+
+def trusted_omega_min(response: FrequencyResponse) -> tuple[float, str]:
+    """The lowest trusted frequency [rad/s] of an estimate and the rule that gave it.
+
+    ``2π·TRUSTED_CYCLES / T_win,max`` from the windows in ``response.provenance``; a response
+    without windows (e.g. read from a CSV file) trusts every point it holds, and says so.
+    """
+    windows = (response.provenance or {}).get("windows") if hasattr(response, "provenance") else None
+    if not windows:
+        return 0.0, "no window lengths in the response's provenance: every point is trusted"
+    longest = float(max(windows))
+    w = lowest_frequency(longest, TRUSTED_CYCLES)
+    return w, f"{TRUSTED_CYCLES:g} periods of the longest window ({longest:.3g} s): {w:.3g} rad/s"
+
+
+def free_delays(structure: ModelStructure, start: ParameterSet, inputs: Sequence[str],
+                pinned: Sequence[str] = ()) -> tuple[ParameterSet, tuple[str, ...]]:
+    """Free the equivalent delay of each of ``inputs`` that ``start`` fixes and the user did not pin.
+
+    Returns the new set and the names freed.  Bounds [0, :data:`DELAY_MAX`]; start
+    :data:`DELAY_START` where the value is 0.  A delay tied to another parameter is left alone.
+    """
+    freed = []
+    delays = dict(structure.delays)
+    for u in inputs:
+        name = delays.get(u)
+        if name is None or name in pinned or name in freed or name not in start.names:
+            continue
+        p = start[name]
+        if p.is_free or p.tie:
+            continue
+        value = min(max(p.value, 0.0), DELAY_MAX) or DELAY_START
+        start = start.with_values(**{name: value}).bound(name, lower=0.0, upper=DELAY_MAX).free(name)
+        freed.append(name)
+    return start, tuple(freed)
+
+
+def excited_outputs(responses: Sequence[FrequencyResponse], axis: str, *, omega_min: float = 0.0,
+                    coherence_min: float = COHERENCE_MIN, min_octaves: float = MIN_OCTAVES) -> tuple[str, ...]:
+    """Outputs that a manoeuvre on ``axis`` excites: those with a coherent band to ``axis`` in the data.
+
+    The others move only through the pilot's small corrections on the other axes; their TIC in
+    VERIFY measures the fitted nuisance shifts more than the model.
+    """
+    out: list[str] = []
+    for fr in responses:
+        if axis not in fr.inputs:
+            continue
+        for o in fr.outputs:
+            band, _ = coherent_band(fr, o, axis, coherence_min=coherence_min, omega_min=omega_min,
+                                    min_octaves=min_octaves)
+            if band is not None and o not in out:
+                out.append(o)
+    return tuple(out)
+
+
+def _fit_step(structure: ModelStructure, data: CostData, start: ParameterSet, options: FitOptions, *,
+              executor: object = None, seed: int = 0, progress: Progress | None = None) -> FitResult:
+    """DERIVID, in one place: the far-start strategy replaces this call at merge."""
+    return fit_cost_data(structure, start, data, options=options, warn=False)
+
+
+def _cost_failures(fit: FitResult) -> list[str]:
+    """Why a fit cannot be trusted on its cost and convergence (the reduction's precondition)."""
+    out = []
+    if not fit.converged:
+        out.append(f"the optimiser did not converge ({fit.message}; {fit.n_evaluations} evaluations, "
+                   f"limit {fit.options.max_evaluations}: raise --max-evaluations)")
+    costs = dict(zip(fit.pair_labels, fit.pair_costs.tolist(), strict=True))
+    top = sorted(costs, key=costs.get, reverse=True)
+    share = ", ".join(f"{k} {costs[k]:.4g} ({100 * costs[k] / max(fit.cost, 1e-300):.0f} % of J)" for k in top[:3])
+    if fit.average_cost > J_AVE_MAX:
+        out.append(f"J_ave = {fit.average_cost:.4g} > {J_AVE_MAX:g}; the pairs that dominate J: {share}")
+    high = [k for k in top if costs[k] > J_PAIR_MAX]
+    if high:
+        out.append(f"J_l > {J_PAIR_MAX:g} for {', '.join(f'{k} ({costs[k]:.4g})' for k in high)}")
+    return out
+
+
+def _distrust(fit: FitResult) -> list[str]:
+    out = _cost_failures(fit)
+    acc = fit.accuracy
+    bad = [n for n, c in zip(acc.names, np.asarray(acc.cramer_rao), strict=True) if not np.isfinite(c)]
+    if bad:
+        out.append(f"no finite Cramér–Rao bound for {', '.join(bad)}: these pairs do not determine them "
+                   "(fix them, or fit more outputs)")
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class IdentificationResult:
+    """Everything :func:`identify` found: the fit, how the data were chosen, and whether to trust it.
+
+    Parameters
+    ----------
+    fit : FitResult
+        The final fit (reduced when the reduction ran).
+    unreduced : FitResult
+        The fit before the reduction.
+    selection : PairSelection
+        The fitted pairs with their bands and every excluded pair with its reason.
+    responses : tuple of FrequencyResponse
+        The estimated (or given) frequency responses.
+    omega_min : float
+        The lowest trusted frequency [rad/s]; ``omega_min_rule`` says where it came from.
+    freed_delays : tuple of str
+        Delays the pipeline freed.
+    reduction_note : str
+        Why the reduction did not run ('' when it ran or was not asked for).
+    verifications : tuple of VerificationResult
+    warnings : tuple of (str, str)
+        ``(class name, message)`` of every warning raised on the way.
+    reasons : tuple of str
+        Why the result is not to be trusted (empty when it is).
+    """
+
+    fit: FitResult
+    unreduced: FitResult
+    selection: PairSelection
+    responses: tuple[FrequencyResponse, ...]
+    omega_min: float
+    omega_min_rule: str
+    freed_delays: tuple[str, ...] = ()
+    reduction_note: str = ""
+    verifications: tuple[VerificationResult, ...] = ()
+    warnings: tuple[tuple[str, str], ...] = ()
+    reasons: tuple[str, ...] = ()
+
+    @property
+    def trustworthy(self) -> bool:
+        """True when the fit converged, met the cost guidelines and bounds every parameter."""
+        return not self.reasons
+
+    @property
+    def converged(self) -> bool:
+        """True when the optimiser met its tolerance (for the final fit)."""
+        return self.fit.converged
+
+    def headline(self) -> str:
+        """One line: the verdict, J_ave and the pairs."""
+        verdict = "trustworthy" if self.trustworthy else "NOT TRUSTWORTHY"
+        state = "converged" if self.converged else "did NOT converge"
+        return (f"{verdict}: {state}, J_ave = {self.fit.average_cost:.4g} over {self.fit.data.n_pairs} pairs, "
+                f"{len(self.fit.accuracy.names)} free parameters")
+
+    def summary(self) -> Report:
+        """The report, verdict first: trust, pairs and bands, the fit's report, verification."""
+        trust = Section("Verdict", lines=(self.headline(), *(f"reason: {r}" for r in self.reasons),
+                                          *((self.reduction_note,) if self.reduction_note else ())))
+        fitted = tuple((f"{o}/{i}", f"{lo:.3g}", f"{hi:.3g}") for (o, i), (lo, hi) in self.selection.bands.items())
+        sel = Section(
+            "Pair selection",
+            lines=(f"lowest trusted frequency: {self.omega_min_rule}",
+                   *(f"freed delay {n} (bounds 0-{DELAY_MAX:g} s)" for n in self.freed_delays),
+                   *(f"excluded {o}/{i}: {why}" for (o, i), why in self.selection.excluded.items())),
+            header=("pair", "from [rad/s]", "to [rad/s]"), rows=fitted,
+        )
+        sections = [trust, sel, *self.fit.summary().sections]
+        if self.verifications:
+            sections.append(Section(
+                "Verification (VERIFY)", header=("manoeuvre", "J_rms", "TIC per output"),
+                rows=tuple((v.name, f"{v.j_rms:.3g}", ", ".join(f"{o} {t:.2f}" for o, t in
+                                                                   zip(v.outputs, v.tic, strict=True)))
+                           for v in self.verifications)))
+        if self.warnings:
+            sections.append(Section("Warnings", lines=tuple(f"{c}: {m}" for c, m in self.warnings)))
+        return Report("Identification (minirotor)", tuple(sections))
+
+    def report_html(self) -> str:
+        """The verdict and the selection as an HTML fragment (the top of the HTML report)."""
+        sections = self.summary().sections[:2]
+        return Report("Verdict", sections).as_html()
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form: the verdict first, then the selection and the fit."""
+        return {
+            "trustworthy": self.trustworthy,
+            "untrustworthy_because": list(self.reasons),
+            "converged": self.converged,
+            "warnings": [{"category": c, "message": m} for c, m in self.warnings],
+            "selection": self.selection.to_dict(),
+            "omega_min": self.omega_min,
+            "omega_min_rule": self.omega_min_rule,
+            "freed_delays": list(self.freed_delays),
+            "reduction_note": self.reduction_note,
+            **self.fit.as_dict(),
+            "verification": [v.as_dict() for v in self.verifications],
+        }
+
+
+def _responses(data: Sequence[FlightRecord] | Sequence[FrequencyResponse], structure: ModelStructure,
+               options: PipelineOptions, progress: Progress | None) -> list[FrequencyResponse]:
+    from ..flight.readers import group_records
+    from .frespid import estimate_frequency_responses
+    from .response import FrequencyResponse
+
+    outputs = options.outputs or tuple(structure.outputs)
+    inputs = options.inputs or tuple(structure.inputs)
+    items = list(data)
+    if not items:
+        raise IdentificationError("no flight record or frequency response to identify from")
+    if all(isinstance(d, FrequencyResponse) for d in items):
+        given: list[FrequencyResponse] = items  # type: ignore[assignment]
+    else:
+        given = []
+        for ins, outs, group in group_records(items, inputs, outputs):  # type: ignore[arg-type]
+            if progress is not None:
+                progress(f"estimating frequency responses of {list(outs)} to {list(ins)} from {len(group)} records")
+            given.append(estimate_frequency_responses(group, ins, outs, band=options.band, windows=options.windows))
+    out = []
+    for fr in given:
+        ys = [y for y in fr.outputs if y in outputs]
+        us = [u for u in fr.inputs if u in inputs]
+        if ys and us:
+            out.append(fr.select(ys, us))
+    if not out:
+        raise IdentificationError(f"no response holds one of the inputs {list(inputs)} with one of the outputs "
+                                  f"{list(outputs)}")
+    return out
+
+
+def _select(responses: list[FrequencyResponse], structure: ModelStructure,
+            options: PipelineOptions) -> tuple[PairSelection, float, str]:
+    rules = [trusted_omega_min(fr) for fr in responses]
+    if options.omega_min is not None:
+        omega_min, rule = options.omega_min, f"{options.omega_min:.3g} rad/s (given)"
+    else:
+        omega_min, rule = max(rules, key=lambda r: r[0])
+    sel = select_pairs(responses, outputs=structure.outputs, inputs=structure.inputs,
+                       coherence_min=options.coherence_min, omega_min=omega_min, min_octaves=options.min_octaves)
+    if options.pairs is None:
+        bands = {k: options.bands.get(k, b) for k, b in sel.bands.items()}
+        return PairSelection(bands, sel.excluded), omega_min, rule
+    available = {(o, i) for fr in responses for o in fr.outputs for i in fr.inputs}
+    missing = [f"{o}/{i}" for o, i in options.pairs if (o, i) not in available]
+    if missing:
+        raise IdentificationError(f"--pairs {missing}: not pairs of the responses; available "
+                                  f"{sorted(f'{o}/{i}' for o, i in available)}")
+    bands = {}
+    for key in options.pairs:
+        band = options.bands.get(key) or sel.bands.get(key)
+        if band is None:  # chosen by hand although the rules exclude it: its coherent points' span
+            fr = next(f for f in responses if key[0] in f.outputs and key[1] in f.inputs)
+            band, _ = coherent_band(fr, *key, coherence_min=options.coherence_min, omega_min=0.0, min_octaves=0.0)
+            if band is None:
+                raise IdentificationError(f"--pairs {key[0]}/{key[1]}: {sel.excluded.get(key, 'no coherent data')}")
+        bands[key] = band
+    excluded = {k: (why if k not in bands else why) for k, why in sel.excluded.items() if k not in bands}
+    excluded.update({k: "not among the pairs chosen by hand" for k in sel.bands if k not in bands})
+    return PairSelection(bands, excluded), omega_min, rule
+
+
+def identify(
+    data: Sequence[FlightRecord] | Sequence[FrequencyResponse],
+    structure: ModelStructure,
+    start: ParameterSet,
+    *,
+    options: PipelineOptions | None = None,
+    verification: Sequence[FlightRecord] = (),
+    executor: object = None,
+    progress: Progress | None = None,
+) -> IdentificationResult:
+    """Identify ``structure`` from flight records (or frequency responses), starting at ``start``.
+
+    Parameters
+    ----------
+    data : sequence of FlightRecord, or of FrequencyResponse
+        Sweeps (grouped by the inputs and outputs they hold), or estimated responses.
+    structure : ModelStructure
+    start : ParameterSet
+        Start values, free/fixed/bounds/ties as the user wants them (delays are freed by default,
+        see :class:`PipelineOptions`).
+    options : PipelineOptions, optional
+    verification : sequence of FlightRecord
+        Other manoeuvres (doublets, 3-2-1-1s) for VERIFY; each on the outputs its axis excites when
+        the record names its ``axis`` in its metadata, else on every model output it holds.
+    executor : concurrent.futures.Executor-like, optional
+        Passed to the fit step (multi-start strategies).
+    progress : callable(str), optional
+        One line per step.
+
+    Returns
+    -------
+    IdentificationResult
+        Never raises on a bad fit: an unusable one is returned with ``trustworthy`` False and its
+        reasons (and a :class:`~minirotor.errors.ConvergenceWarning` when the optimiser ran out of
+        evaluations).
+    """
+    options = options or PipelineOptions()
+    say = progress or (lambda _msg: None)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        responses = _responses(data, structure, options, progress)
+        selection, omega_min, rule = _select(responses, structure, options)
+        if not selection.bands:
+            raise IdentificationError(
+                "no pair to fit: " + "; ".join(f"{o}/{i}: {why}" for (o, i), why in selection.excluded.items()))
+        say(f"selected {len(selection.bands)} pairs ({len(selection.excluded)} excluded), lowest trusted "
+            f"frequency {omega_min:.3g} rad/s")
+        fitted_inputs = tuple(dict.fromkeys(i for _, i in selection.bands))
+        if options.free_delays:
+            start, freed = free_delays(structure, start, fitted_inputs, options.pinned)
+        else:
+            freed = ()
+        cdata = cost_data(responses, pairs=selection.pairs, n_points=options.fit.n_points,
+                          coherence_min=options.coherence_min, bands=selection.bands)
+        cdata = CostData(cdata.pairs, tuple((o, i, why) for (o, i), why in selection.excluded.items()))
+        say(f"fitting {len(start.free_names)} free parameters"
+            + (f" (freed delays {', '.join(freed)})" if freed else ""))
+        fit = _fit_step(structure, cdata, start, options.fit, executor=executor, seed=options.fit.seed,
+                        progress=progress)
+        fit = replace(fit, responses=tuple(responses))
+        if not fit.converged:
+            warnings.warn(f"least_squares stopped after {fit.n_evaluations} evaluations without meeting its "
+                          f"tolerance ({fit.message}); raise --max-evaluations (FitOptions.max_evaluations)",
+                          ConvergenceWarning, stacklevel=2)
+        state = "converged" if fit.converged else "NOT converged"
+        say(f"{state}: J_ave = {fit.average_cost:.4g} ({fit.n_evaluations} evaluations, {fit.elapsed:.2f} s)")
+        unreduced, note = fit, ""
+        if options.reduce:
+            failures = _cost_failures(fit)
+            if failures and not options.reduce_anyway:
+                note = ("structure reduction skipped: the fit failed its guidelines (" + "; ".join(failures)
+                        + "); --reduce-anyway runs it")
+                say(note)
+            else:
+                fit = reduce_structure(fit, progress=progress, warn=False, **options.reduction)
+                say(f"reduced: J_ave = {fit.average_cost:.4g}, {len(fit.accuracy.names)} free parameters")
+        checks = _verify(fit, responses, verification, omega_min, options)
+    return IdentificationResult(
+        fit=fit, unreduced=unreduced, selection=selection, responses=tuple(responses), omega_min=omega_min,
+        omega_min_rule=rule, freed_delays=freed, reduction_note=note, verifications=checks,
+        warnings=_rewarn(caught), reasons=tuple(_distrust(fit)),
+    )
+
+
+def _verify(fit: FitResult, responses: list[FrequencyResponse], records: Sequence[FlightRecord], omega_min: float,
+            options: PipelineOptions) -> tuple[VerificationResult, ...]:
+    from .verify import verify
+
+    if not records:
+        return ()
+    model = fit.model
+    out = []
+    for r in records:
+        axis = (r.metadata or {}).get("axis")
+        outs = None
+        if axis is not None:
+            outs = [o for o in excited_outputs(responses, axis, omega_min=omega_min,
+                                               coherence_min=options.coherence_min,
+                                               min_octaves=options.min_octaves) if o in r.signals] or None
+        out.append(verify(model, r, outputs=outs))
+    return tuple(out)
+
+
+def _rewarn(caught: list[warnings.WarningMessage]) -> tuple[tuple[str, str], ...]:
+    """Record the caught warnings and raise them again for the caller's filters (the CLI prints them)."""
+    seen = []
+    for w in caught:
+        item = (w.category.__name__, str(w.message))
+        if item not in seen:
+            seen.append(item)
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return tuple(seen)
