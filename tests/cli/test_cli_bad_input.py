@@ -219,7 +219,7 @@ def test_quiet_silences_progress_and_progress_shows_without(work, monkeypatch, c
     argv = ["identify", *shlex.split(R), "-o", "quiet.toml"]
     assert main(argv) == 0
     err = capsys.readouterr().err
-    assert "fitting 7 free parameters" in err and "wrote quiet.toml" in err
+    assert "fitting 8 free parameters (freed delays tau_lat)" in err and "wrote quiet.toml" in err  # 7 + the delay
     assert main([*argv, "--quiet"]) == 0
     assert capsys.readouterr().err == ""
     sim = ["simulate", "roll.toml", "--axis", "lat", "--manoeuvre", "doublet", "--fs", "50", "-o", "q.csv"]

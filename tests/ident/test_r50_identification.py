@@ -12,12 +12,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from minirotor.cli.demo import FIT_OUTPUTS, excited_outputs, fit_pairs
 from minirotor.flight.simulate import simulate_flight_test
 from minirotor.ident.fit import FitOptions, fit_parameters
 from minirotor.ident.frespid import estimate_frequency_responses
+from minirotor.ident.pipeline import excited_outputs
 from minirotor.ident.reduction import F_REMOVE_MAX, reduce_structure
+from minirotor.ident.selection import select_pairs, trusted_omega_min
 from minirotor.model import load_preset
+
+FIT_OUTPUTS = ("u", "v", "p", "q", "r", "ax", "ay", "az")
+"""Rates, velocities and accelerometers: φ, θ and w carry the information of p, q and a_z."""
 
 INPUTS = ("lat", "lon", "ped", "col")
 OUTPUTS = ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
@@ -28,7 +32,8 @@ def r50_fit():
     preset = load_preset("r50-hover")
     records = simulate_flight_test(preset.model(), seed=1)
     fr = estimate_frequency_responses(records, INPUTS, OUTPUTS, band=(0.3, 40.0))
-    bands = fit_pairs(fr)
+    omega_min, _ = trusted_omega_min(fr)  # 5 periods of the 48 s window: 0.654 rad/s
+    bands = select_pairs(fr, outputs=preset.structure.outputs, inputs=INPUTS, omega_min=omega_min).bands
     truth = preset.parameters.fix("Kr")  # only Kr·Nrfb is identifiable: r_fb is not measured
     fit = fit_parameters(preset.structure, fr, truth, options=FitOptions(pairs=tuple(bands), bands=bands), warn=False)
     return preset, truth, fr, bands, fit
@@ -52,8 +57,9 @@ def test_pairs_are_the_coherent_ones_each_over_its_own_band(r50_fit):
         _, g2 = fr.pair(out, inp)
         inside = (fr.omega >= lo) & (fr.omega <= hi)
         assert np.all(g2[inside] >= 0.6) and hi / lo >= 2.0, (out, inp)
-    assert excited_outputs(fr, "ped") == ("w", "r", "az")
-    assert excited_outputs(fr, "lat") == OUTPUTS
+    omega_min, _ = trusted_omega_min(fr)
+    assert excited_outputs([fr], "ped", omega_min=omega_min) == ("w", "r", "az")
+    assert excited_outputs([fr], "lat", omega_min=omega_min) == OUTPUTS
 
 
 @pytest.mark.slow

@@ -41,10 +41,10 @@ def add_reduction_arguments(parser: argparse.ArgumentParser) -> None:
 
 def reduction_settings(args: argparse.Namespace) -> dict[str, float | None]:
     """Keyword arguments of ``reduce_structure`` from the options; bad combinations are errors."""
-    for name in ("max_rise", "max_f"):
-        value = getattr(args, name)
-        if value is not None and math.isnan(value):
-            raise ValueError(f"--{name.replace('_', '-')} nan: expected a number")
+    if args.max_f is not None and math.isnan(args.max_f):
+        raise ValueError("--max-f nan: expected a partial F-statistic (0 or less switches the test off)")
+    if args.max_rise is not None and math.isnan(args.max_rise):
+        raise ValueError("--max-rise nan (j_ave_rise_max=nan): expected a rise of J_ave per removed parameter")
     if not args.reduce and (args.max_rise is not None or args.max_f is not None or args.reduce_anyway):
         raise ValueError("--max-rise, --max-f and --reduce-anyway set the structure-reduction loop, which "
                          "--no-reduce switches off")

@@ -55,8 +55,8 @@ class FitOptions:
     bands : mapping (output, input) -> (ω_min, ω_max) [rad/s]
         Per-pair bands overriding the coherent band.
     pairs : tuple of (output, input), optional
-        Pairs to fit (default: every pair of the responses that the structure has and whose data are
-        coherent).
+        Pairs to fit (default: :func:`minirotor.ident.selection.select_pairs`: independent outputs,
+        the widest trusted coherent run of at least an octave of each pair).
     n_starts : int
         Number of starts (default 1).  Starts after the first perturb every free parameter by a
         uniform relative factor in ±``start_spread`` (then clip to its bounds); the lowest J wins.
@@ -427,8 +427,9 @@ def fit_parameters(
     structure : ModelStructure
         The model structure (entries of M, F, G, H₀, H₁ and per-input delays).
     responses : FrequencyResponse or sequence of them
-        Estimated responses; each pair the structure has (output among its outputs, input among its
-        inputs) is fitted over its coherent band unless ``options.pairs`` says otherwise.
+        Estimated responses; without ``options.pairs`` the pairs and their bands are chosen by
+        :func:`~minirotor.ident.selection.select_pairs` (independent outputs, a contiguous trusted
+        coherent band of at least an octave above :func:`~minirotor.ident.selection.trusted_omega_min`).
     start : ParameterSet
         Starting values; free, fixed, bounded and tied parameters as in the set.
     options : FitOptions, optional
@@ -447,16 +448,28 @@ def fit_parameters(
         If there is nothing to fit, a pair has no path through the structure, or a start value lies
         outside its bounds.
     """
+    from .selection import select_pairs, trusted_omega_min
+
     options = options or FitOptions()
     if not isinstance(responses, Sequence):
         responses = [responses]
+    pairs, excluded = options.pairs, {}
+    if pairs is None:  # the library's selection (minirotor.ident.selection); a band given by hand adds its pair
+        selection = select_pairs(responses, outputs=structure.outputs, inputs=structure.inputs,
+                                 coherence_min=options.coherence_min,
+                                 omega_min=max(trusted_omega_min(fr)[0] for fr in responses))
+        bands = {**selection.bands, **options.bands}
+        pairs = tuple(bands)
+        excluded = {k: why for k, why in selection.excluded.items() if k not in bands}
+    else:
+        bands = dict(options.bands)
     data = cost_data(
         responses,
-        outputs=structure.outputs,
-        inputs=structure.inputs,
-        pairs=options.pairs,
+        pairs=pairs,
         n_points=options.n_points,
         coherence_min=options.coherence_min,
-        bands=options.bands,
+        bands=bands,
     )
+    if excluded:
+        data = CostData(data.pairs, tuple((o, i, why) for (o, i), why in excluded.items()))
     return fit_cost_data(structure, start, data, options=options, responses=responses, warn=warn)

@@ -54,8 +54,7 @@ from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
 from .reduction import reduce_structure
 from .results import J_AVE_MAX, J_PAIR_MAX, FitResult, Report, Section
-from .selection import MIN_OCTAVES, PairSelection, coherent_band, select_pairs
-from .windows import lowest_frequency
+from .selection import MIN_OCTAVES, TRUSTED_CYCLES, PairSelection, coherent_band, select_pairs, trusted_omega_min
 
 if TYPE_CHECKING:
     from ..flight.record import FlightRecord
@@ -80,9 +79,6 @@ DELAY_MAX = 0.2
 DELAY_START = 0.01
 """Start value [s] of a freed delay whose start is 0 (one sample at 100 Hz; a start on the bound
 gives ``least_squares`` no scale for the step)."""
-TRUSTED_CYCLES = 5.0
-"""Periods of the longest window below which no point is trusted (see the module docstring)."""
-
 Progress = Callable[[str], None]
 
 
@@ -143,20 +139,6 @@ class PipelineOptions:
             raise IdentificationError(f"coherence_min={self.coherence_min!r}; expected γ² in [0, 1)")
         if not (math.isfinite(self.min_octaves) and self.min_octaves >= 0):
             raise IdentificationError(f"min_octaves={self.min_octaves!r}; expected a band width ≥ 0 octaves")
-
-
-def trusted_omega_min(response: FrequencyResponse) -> tuple[float, str]:
-    """The lowest trusted frequency [rad/s] of an estimate and the rule that gave it.
-
-    ``2π·TRUSTED_CYCLES / T_win,max`` from the windows in ``response.provenance``; a response
-    without windows (e.g. read from a CSV file) trusts every point it holds, and says so.
-    """
-    windows = (response.provenance or {}).get("windows") if hasattr(response, "provenance") else None
-    if not windows:
-        return 0.0, "no window lengths in the response's provenance: every point is trusted"
-    longest = float(max(windows))
-    w = lowest_frequency(longest, TRUSTED_CYCLES)
-    return w, f"{TRUSTED_CYCLES:g} periods of the longest window ({longest:.3g} s): {w:.3g} rad/s"
 
 
 def free_delays(structure: ModelStructure, start: ParameterSet, inputs: Sequence[str],
@@ -374,10 +356,15 @@ def _select(responses: list[FrequencyResponse], structure: ModelStructure,
         omega_min, rule = max(rules, key=lambda r: r[0])
     sel = select_pairs(responses, outputs=structure.outputs, inputs=structure.inputs,
                        coherence_min=options.coherence_min, omega_min=omega_min, min_octaves=options.min_octaves)
-    if options.pairs is None:
-        bands = {k: options.bands.get(k, b) for k, b in sel.bands.items()}
-        return PairSelection(bands, sel.excluded), omega_min, rule
     available = {(o, i) for fr in responses for o in fr.outputs for i in fr.inputs}
+    for o, i in options.bands:
+        if (o, i) not in available:
+            raise IdentificationError(f"a band is given for pair {o}/{i}, which no response holds")
+    if options.pairs is None:  # a band given by hand also fits its pair
+        bands = {k: options.bands.get(k, b) for k, b in sel.bands.items()}
+        bands.update({k: b for k, b in options.bands.items() if k not in bands})
+        excluded = {k: why for k, why in sel.excluded.items() if k not in bands}
+        return PairSelection(bands, excluded), omega_min, rule
     missing = [f"{o}/{i}" for o, i in options.pairs if (o, i) not in available]
     if missing:
         raise IdentificationError(f"--pairs {missing}: not pairs of the responses; available "
@@ -391,7 +378,7 @@ def _select(responses: list[FrequencyResponse], structure: ModelStructure,
             if band is None:
                 raise IdentificationError(f"--pairs {key[0]}/{key[1]}: {sel.excluded.get(key, 'no coherent data')}")
         bands[key] = band
-    excluded = {k: (why if k not in bands else why) for k, why in sel.excluded.items() if k not in bands}
+    excluded = {k: why for k, why in sel.excluded.items() if k not in bands}
     excluded.update({k: "not among the pairs chosen by hand" for k in sel.bands if k not in bands})
     return PairSelection(bands, excluded), omega_min, rule
 

@@ -24,14 +24,22 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .cost import COHERENCE_MIN
+from .windows import lowest_frequency
 
 if TYPE_CHECKING:
     from .response import FrequencyResponse
 
-__all__ = ["MIN_OCTAVES", "REDUNDANT_OUTPUTS", "PairSelection", "coherent_band", "select_pairs"]
+__all__ = [
+    "MIN_OCTAVES", "REDUNDANT_OUTPUTS", "TRUSTED_CYCLES", "PairSelection", "coherent_band", "select_pairs",
+    "trusted_omega_min",
+]
 
 MIN_OCTAVES = 1.0
 """Shortest fitted band [octaves]: a pair whose coherent run is shorter is not fitted."""
+
+TRUSTED_CYCLES = 5.0
+"""Periods of the longest spectral window below which no point is trusted (measured: the docstring of
+:mod:`minirotor.ident.pipeline`)."""
 
 REDUNDANT_OUTPUTS: Mapping[str, str] = {"phi": "p", "theta": "q", "psi": "r", "w": "az"}
 """Output -> the output that carries the same information (φ = p/s, θ = q/s, ψ = r/s, a_z = s·w)."""
@@ -146,3 +154,17 @@ def select_pairs(
         else:
             bands[(o, i)] = band
     return PairSelection(bands, excluded)
+
+
+def trusted_omega_min(response: FrequencyResponse) -> tuple[float, str]:
+    """The lowest trusted frequency [rad/s] of an estimate and the rule that gave it.
+
+    ``2π·TRUSTED_CYCLES / T_win,max`` from the windows in ``response.provenance``; a response
+    without windows (e.g. read from a CSV file) trusts every point it holds, and says so.
+    """
+    windows = (response.provenance or {}).get("windows") if hasattr(response, "provenance") else None
+    if not windows:
+        return 0.0, "no window lengths in the response's provenance: every point is trusted"
+    longest = float(max(windows))
+    w = lowest_frequency(longest, TRUSTED_CYCLES)
+    return w, f"{TRUSTED_CYCLES:g} periods of the longest window ({longest:.3g} s): {w:.3g} rad/s"
