@@ -133,7 +133,7 @@ def test_identify_tradheli_default_band_is_flagged_untrustworthy(real_data, caps
     assert code == 0
     text = capsys.readouterr().out
     head = text.splitlines()[:4]
-    assert head[1] == "[[Verdict]]" and head[2].startswith("    NOT TRUSTWORTHY: converged, J_ave = ")
+    assert head[1] == "[[Verdict]]" and head[2].startswith("    NOT TRUSTWORTHY: J_ave = ")
     assert "p/lat" in head[3] and "dominate J" in head[3]
     assert "structure reduction skipped" in text and "[[Structure reduction]]" not in text
 

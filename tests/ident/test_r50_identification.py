@@ -116,3 +116,21 @@ def test_twenty_perturbed_starts_reach_the_same_minimum_on_the_demo_pairs(r50_fi
         other = fit_parameters(preset.structure, fr, start, options=options, warn=False)
         reached += abs(other.average_cost - fit.average_cost) < 1e-3 * fit.average_cost
     assert reached >= 19
+
+
+@pytest.mark.slow
+def test_another_vehicles_preset_as_start_is_flagged_not_trustworthy(r50_fit):
+    # issue 13: the X-Cell preset as the start for R-50 data stopped at J_ave 1595 and printed
+    # "converged".  Measured now: least_squares meets its tolerance at a local minimum, J_ave 1810;
+    # the verdict says NOT TRUSTWORTHY with the pairs that dominate J, and the reduction is skipped.
+    from minirotor.ident.pipeline import identify
+
+    _, _, fr, _, _ = r50_fit
+    xcell = load_preset("xcell-hover")
+    result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
+    assert not result.trustworthy and result.fit.average_cost > 100
+    assert result.reasons[0].startswith("J_ave = ") and "dominate J" in result.reasons[0]
+    assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
+    head = result.summary().as_text().splitlines()[2]
+    assert head.startswith("    NOT TRUSTWORTHY: J_ave = ") and "converged" not in head
+    assert result.to_dict()["trustworthy"] is False

@@ -266,10 +266,13 @@ class IdentificationResult:
 
     def headline(self) -> str:
         """One line: the verdict, J_ave and the pairs."""
-        verdict = "trustworthy" if self.trustworthy else "NOT TRUSTWORTHY"
-        state = "converged" if self.converged else "did NOT converge"
-        return (f"{verdict}: {state}, J_ave = {self.fit.average_cost:.4g} over {self.fit.data.n_pairs} pairs, "
+        core = (f"J_ave = {self.fit.average_cost:.4g} over {self.fit.data.n_pairs} pairs, "
                 f"{len(self.fit.accuracy.names)} free parameters")
+        if self.trustworthy:
+            return f"trustworthy: converged, {core}"
+        if not self.converged:
+            return f"NOT TRUSTWORTHY: did NOT converge, {core}"
+        return f"NOT TRUSTWORTHY: {core} (the optimiser stopped at a minimum that fails the checks below)"
 
     def summary(self) -> Report:
         """The report, verdict first: trust, pairs and bands, the fit's report, verification."""
@@ -447,11 +450,14 @@ def identify(
             warnings.warn(f"least_squares stopped after {fit.n_evaluations} evaluations without meeting its "
                           f"tolerance ({fit.message}); raise --max-evaluations (FitOptions.max_evaluations)",
                           ConvergenceWarning, stacklevel=2)
-        state = "converged" if fit.converged else "NOT converged"
-        say(f"{state}: J_ave = {fit.average_cost:.4g} ({fit.n_evaluations} evaluations, {fit.elapsed:.2f} s)")
+        failures = _cost_failures(fit)
+        if not fit.converged:
+            say(f"NOT converged: J_ave = {fit.average_cost:.4g} ({fit.n_evaluations} evaluations, {fit.elapsed:.2f} s)")
+        else:
+            say(f"fit: J_ave = {fit.average_cost:.4g} ({fit.n_evaluations} evaluations, {fit.elapsed:.2f} s)"
+                + ("; it FAILS the guidelines (see the verdict)" if failures else ""))
         unreduced, note = fit, ""
         if options.reduce:
-            failures = _cost_failures(fit)
             if failures and not options.reduce_anyway:
                 note = ("structure reduction skipped: the fit failed its guidelines (" + "; ".join(failures)
                         + "); --reduce-anyway runs it")
