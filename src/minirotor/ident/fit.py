@@ -316,8 +316,9 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
         return evaluator.jacobian(theta)[1]
 
     # the kernels solve thousands of n_x × n_x systems (n_x ≈ 13): a multi-threaded BLAS only adds
-    # synchronisation (measured on 2 cores, the 4-axis R-50 fit: 24 s with the default threads, 3 s
-    # with one; benchmarks/bench_identify.py), so the fit runs with one BLAS thread
+    # synchronisation.  Measured on the shared 2-core machine, the demo's 33-parameter fit: 0.08–0.17 s
+    # with one OpenBLAS thread, 0.27–1.97 s with the default two (the four-axis flight test:
+    # 3 s against 24 s), so the fit runs with one BLAS thread
     with threadpool_limits(limits=1, user_api="blas"):
         return scipy.optimize.least_squares(
             fun,
