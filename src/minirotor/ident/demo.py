@@ -7,8 +7,10 @@ outputs each manoeuvre excites) and compares every identified parameter with the
 ``minirotor demo`` verb prints :meth:`DemoResult.summary` and writes the report; nothing of the
 identification lives in the command line.
 
-Measured (seed 1): 19 pairs, J_ave 0.89; all 33 free derivatives within 1.1 Cramér–Rao bounds of the
-truth; TIC ≤ 0.06 on every excited output (README).
+Measured (seed 1): 19 pairs, J_ave 0.614; all 33 free derivatives within 1.03 Cramér–Rao bounds of
+the truth (the largest: B_d); the four freed delays (true 0) removed by the reduction; TIC ≤ 0.04 on
+every excited output (README).  Before the library's selection and free delays: J_ave 0.888, 1.02
+bounds (L_b), TIC ≤ 0.042.
 """
 
 from __future__ import annotations
