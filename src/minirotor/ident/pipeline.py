@@ -272,7 +272,7 @@ class IdentificationResult:
             return f"trustworthy: converged, {core}"
         if not self.converged:
             return f"NOT TRUSTWORTHY: did NOT converge, {core}"
-        return f"NOT TRUSTWORTHY: {core} (the optimiser stopped at a minimum that fails the checks below)"
+        return f"NOT TRUSTWORTHY: {core} (the reasons follow)"
 
     def summary(self) -> Report:
         """The report, verdict first: trust, pairs and bands, the fit's report, verification."""
