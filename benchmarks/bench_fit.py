@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "ident"))
 from ident_synthetic import R50_BANDS, R50_PAIRS, noisy, perturbed, r50_truth, responses_of  # noqa: E402
 
 import minirotor.ident.fit as fit_module  # noqa: E402
-from minirotor.ident.cost import cost_data, residuals  # noqa: E402
+from minirotor.ident.cost import cost_data  # noqa: E402
 from minirotor.ident.fit import FitOptions, fit_parameters  # noqa: E402
 from minirotor.model import LinearModel  # noqa: E402
 
@@ -54,7 +54,7 @@ def baseline(structure, start, data):
         for p, k in zip(data.pairs, where, strict=True):
             i, j = model.outputs.index(p.output), model.inputs.index(p.input)
             parts.append(h[i, j, k] * np.exp(-1j * p.omega * model.delays[j]))
-        return residuals(data, parts)
+        return data.residuals(np.concatenate(parts))
 
     theta0 = start.vector()
     lower, upper = start.bounds()

@@ -13,8 +13,6 @@ from minirotor.ident.cost import (
     CostData,
     FitPair,
     coherence_weight,
-    residual_jacobian,
-    residuals,
     select_points,
     wrap_phase_deg,
 )
@@ -130,14 +128,14 @@ def test_residual_jacobian_matches_finite_differences():
 
     theta = np.array([3.0, 2.0, 0.02])
     t, dt = model(theta)
-    jac = residual_jacobian(data, [t], [dt])
+    jac = data.jacobian(t, dt.T)  # ∂T/∂θ stacked over the points: (n_points, n_θ)
     fd = np.empty_like(jac)
     for i in range(3):
         h = 1e-6 * abs(theta[i])
         tp, tm = theta.copy(), theta.copy()
         tp[i] += h
         tm[i] -= h
-        fd[:, i] = (residuals(data, [model(tp)[0]]) - residuals(data, [model(tm)[0]])) / (2 * h)
+        fd[:, i] = (data.residuals(model(tp)[0]) - data.residuals(model(tm)[0])) / (2 * h)
     # central differences at a relative step of 1e-6 are good to ~1e-8 relative
     np.testing.assert_allclose(jac, fd, rtol=1e-6, atol=1e-8 * np.abs(fd).max())
 

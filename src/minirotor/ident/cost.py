@@ -10,7 +10,7 @@ coherence falls below the threshold inside that band are dropped, so n_ω may be
 The data are sampled by interpolating the magnitude in dB and the *unwrapped* phase against log ω
 (never the complex value), and the phase error is wrapped into (−180°, 180°].
 
-J = Σ_l J_l and J_ave = J / n_TF.  The residual vector r with Σ r² = J is
+J = Σ_l J_l and J_ave = J / n_TF.  The residual vector r with Σ r² = J (:meth:`CostData.residuals`) is
 
     r = sqrt((20/n_ω) W_γ) · [ sqrt(W_g) ΔdB , sqrt(W_p) Δdeg ]
 
@@ -44,11 +44,6 @@ __all__ = [
     "CostData",
     "select_points",
     "cost_data",
-    "residuals",
-    "residual_jacobian",
-    "pair_costs",
-    "stacked_residuals",
-    "stacked_jacobian",
 ]
 
 MAGNITUDE_WEIGHT = 1.0
@@ -162,13 +157,17 @@ class FitPair:
 
     def cost(self, response: ComplexArray) -> float:
         """J_l of a model response ``response`` evaluated at :attr:`omega` (§5.2)."""
-        r = _pair_residuals(self, np.asarray(response))
-        return float(r @ r)
+        data = CostData((self,))
+        return float(data.pair_costs(data.residuals(np.asarray(response)))[0])
 
 
 @dataclass(frozen=True, slots=True)
 class CostData:
-    """Every pair that enters the cost, plus the pairs that were left out and why.
+    """The cost as one object: every fitted pair's data, the stacked residuals r(T), their exact
+    Jacobian from ∂T/∂θ, and the cost per pair; plus the pairs that were left out and why.
+
+    The fit (:mod:`minirotor.ident.fit`) only evaluates the model response T and ∂T/∂θ at the
+    stacked points (:attr:`n_points`, pair by pair); everything the cost does with them is here.
 
     Parameters
     ----------
@@ -184,6 +183,7 @@ class CostData:
     phase_deg: FloatArray = field(init=False, repr=False)
     magnitude_scale: FloatArray = field(init=False, repr=False)
     phase_scale: FloatArray = field(init=False, repr=False)
+    _starts: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not self.pairs:
@@ -200,6 +200,7 @@ class CostData:
         object.__setattr__(self, "phase_deg", readonly(np.concatenate([p.phase_deg for p in self.pairs])))
         object.__setattr__(self, "magnitude_scale", readonly(root_w * math.sqrt(MAGNITUDE_WEIGHT)))
         object.__setattr__(self, "phase_scale", readonly(root_w * math.sqrt(PHASE_WEIGHT)))
+        object.__setattr__(self, "_starts", np.cumsum([0] + [p.n_points for p in self.pairs[:-1]]))
 
     @property
     def n_pairs(self) -> int:
@@ -210,6 +211,45 @@ class CostData:
     def n_residuals(self) -> int:
         """Length of the residual vector (2 per frequency point)."""
         return 2 * sum(p.n_points for p in self.pairs)
+
+    @property
+    def n_points(self) -> int:
+        """Fitted points over every pair (the residual vector has twice as many entries)."""
+        return int(self.magnitude_db.size)
+
+    def residuals(self, response: ComplexArray) -> FloatArray:
+        """r (Σ r² = J) for the model response at every point of every pair, stacked in pair order (§5.3).
+
+        Layout: the magnitude residuals of all points, then their phase residuals.
+        """
+        t = np.asarray(response)
+        if t.shape != (self.n_points,):
+            raise ValueError(f"model response has shape {t.shape}, expected ({self.n_points},): one value per point")
+        d_db = self.magnitude_db - DB_PER_NEPER * np.log(np.abs(t))
+        d_deg = wrap_phase_deg(self.phase_deg - np.degrees(np.angle(t)))
+        return np.concatenate([self.magnitude_scale * d_db, self.phase_scale * d_deg])
+
+    def jacobian(self, response: ComplexArray, derivatives: ComplexArray) -> FloatArray:
+        """Exact ∂r/∂θ in the layout of :meth:`residuals`; ``derivatives`` ∂T/∂θ has shape (n_points, n_θ).
+
+        With ln T = ln|T| + j∠T, ∂|T|_dB/∂θ = (20/ln 10) Re(T'/T) and ∂∠T_deg/∂θ = (180/π) Im(T'/T); the
+        residuals carry the opposite sign (data minus model).
+        """
+        ratio = np.asarray(derivatives) / np.asarray(response)[:, None]
+        return np.concatenate([
+            -(self.magnitude_scale * DB_PER_NEPER)[:, None] * ratio.real,
+            -np.degrees(self.phase_scale)[:, None] * ratio.imag,
+        ])
+
+    def pair_costs(self, residuals: FloatArray) -> FloatArray:
+        """J_l of each pair from a residual vector of :meth:`residuals` (their mean is J_ave, §5.2)."""
+        r = np.asarray(residuals)
+        n = self.n_points
+        return np.add.reduceat(r[:n] ** 2 + r[n:] ** 2, self._starts)
+
+    def split(self, stacked: ComplexArray) -> list[ComplexArray]:
+        """Split an array stacked over the points (last axis) into one array per pair."""
+        return np.split(np.asarray(stacked), self._starts[1:], axis=-1)
 
     def pair(self, output: str, input: str) -> FitPair:
         """The pair ``output/input``."""
@@ -397,85 +437,3 @@ def cost_data(
                 raise
             excluded.append((o, i, str(exc)))
     return CostData(tuple(fitted), tuple(excluded))
-
-
-def _pair_residuals(pair: FitPair, response: ComplexArray) -> FloatArray:
-    if response.shape != pair.omega.shape:
-        raise ValueError(
-            f"model response for {pair.label} has shape {response.shape}, expected {pair.omega.shape}"
-        )
-    d_db = pair.magnitude_db - DB_PER_NEPER * np.log(np.abs(response))
-    d_deg = wrap_phase_deg(pair.phase_deg - np.degrees(np.angle(response)))
-    s = np.sqrt(pair.weight)
-    return np.concatenate([s * math.sqrt(MAGNITUDE_WEIGHT) * d_db, s * math.sqrt(PHASE_WEIGHT) * d_deg])
-
-
-def residuals(data: CostData, responses: Sequence[ComplexArray]) -> FloatArray:
-    """The residual vector r (Σ r² = J) for model responses at each pair's points (§5.3).
-
-    Parameters
-    ----------
-    data : CostData
-    responses : sequence of ComplexArray
-        Model response T(jω) of each pair of ``data.pairs`` at that pair's ``omega``.
-    """
-    if len(responses) != data.n_pairs:
-        raise ValueError(f"got {len(responses)} model responses for {data.n_pairs} pairs")
-    return np.concatenate(
-        [_pair_residuals(p, np.asarray(t)) for p, t in zip(data.pairs, responses, strict=True)]
-    )
-
-
-def residual_jacobian(
-    data: CostData, responses: Sequence[ComplexArray], derivatives: Sequence[ComplexArray]
-) -> FloatArray:
-    """Exact ∂r/∂θ from the model responses and their parameter derivatives.
-
-    With ln T = ln|T| + j∠T, ∂|T|_dB/∂θ = (20/ln 10) Re(T'/T) and ∂∠T_deg/∂θ = (180/π) Im(T'/T); the
-    residuals carry the opposite sign (data minus model).
-
-    Parameters
-    ----------
-    data : CostData
-    responses : sequence of ComplexArray
-        T of each pair at its points, shape (n_ω,).
-    derivatives : sequence of ComplexArray
-        ∂T/∂θ of each pair, shape (n_θ, n_ω).
-
-    Returns
-    -------
-    FloatArray
-        Shape (n_residuals, n_θ).
-    """
-    blocks = []
-    for p, t, dt in zip(data.pairs, responses, derivatives, strict=True):
-        ratio = np.asarray(dt) / np.asarray(t)  # (n_θ, n_ω)
-        s = np.sqrt(p.weight)
-        blocks.append(-(s * math.sqrt(MAGNITUDE_WEIGHT) * DB_PER_NEPER * ratio.real).T)
-        blocks.append(-(s * math.sqrt(PHASE_WEIGHT) * np.degrees(ratio.imag)).T)
-    return np.concatenate(blocks, axis=0)
-
-
-def pair_costs(data: CostData, responses: Sequence[ComplexArray]) -> FloatArray:
-    """J_l of every pair (§5.2); their mean is J_ave."""
-    return np.array([p.cost(np.asarray(t)) for p, t in zip(data.pairs, responses, strict=True)])
-
-
-def stacked_residuals(data: CostData, response: ComplexArray) -> FloatArray:
-    """r for the model response at every point of every pair, stacked in pair order.
-
-    Layout: the n magnitude residuals of all points, then the n phase residuals; Σ r² = J as for
-    :func:`residuals` (which orders the blocks pair by pair).
-    """
-    d_db = data.magnitude_db - DB_PER_NEPER * np.log(np.abs(response))
-    d_deg = wrap_phase_deg(data.phase_deg - np.degrees(np.angle(response)))
-    return np.concatenate([data.magnitude_scale * d_db, data.phase_scale * d_deg])
-
-
-def stacked_jacobian(data: CostData, response: ComplexArray, derivatives: ComplexArray) -> FloatArray:
-    """∂r/∂θ in the layout of :func:`stacked_residuals`; ``derivatives`` has shape (n_points, n_θ)."""
-    ratio = np.asarray(derivatives) / np.asarray(response)[:, None]
-    return np.concatenate([
-        -(data.magnitude_scale * DB_PER_NEPER)[:, None] * ratio.real,
-        -np.degrees(data.phase_scale)[:, None] * ratio.imag,
-    ])

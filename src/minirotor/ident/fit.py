@@ -11,8 +11,9 @@ at one frequency, with x = (sM − F)⁻¹ g_j and yᵀ = c_i(s)ᵀ (sM − F)�
     ∂T/∂θ_p = [ (∂H₀_p[i] + s ∂H₁_p[i]) x − yᵀ (s ∂M_p − ∂F_p) x + yᵀ ∂G_p[:, j] ] e^(−sτ_j) − s T ∂τ_j/∂θ_p
 
 Both solves are batched over every fitted point with ``numpy.linalg.solve``; there is no loop over
-frequency.  The cost is CIFER's (:mod:`minirotor.ident.cost`), minimised by
-``scipy.optimize.least_squares`` with this exact Jacobian.  Following §5.3 there is no stability
+frequency.  The cost is CIFER's, minimised by ``scipy.optimize.least_squares`` with this exact
+Jacobian; this module only evaluates T and ∂T/∂θ, while the residuals, their Jacobian and the cost
+per pair are :class:`~minirotor.ident.cost.CostData`'s.  Following §5.3 there is no stability
 constraint and no regularisation; bounds come from the parameter set, ties make several structure
 parameters follow one free parameter.
 """
@@ -32,7 +33,7 @@ from threadpoolctl import threadpool_limits
 from .._typing import ComplexArray, FloatArray
 from ..errors import ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
-from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, stacked_jacobian, stacked_residuals
+from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
 
 if TYPE_CHECKING:
     from .results import FitResult
@@ -181,7 +182,6 @@ class ModelResponse:
         self._s = 1j * np.concatenate([p.omega for p in data.pairs])
         self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
         self._inp = np.concatenate([[inputs.index(p.input)] * p.n_points for p in data.pairs])
-        self._splits = np.cumsum([p.n_points for p in data.pairs])[:-1]
         self._delay_index = np.array([names.index(delay_of[u]) if u in delay_of else -1 for u in inputs])
         self._point_delay = self._delay_index[self._inp]
         # one-hot masks of the stacked points for G (input) and H (output) entries
@@ -272,25 +272,15 @@ class ModelResponse:
         dt = (contrib @ self._to_free) * delay[:, None] - (s * t)[:, None] * self._delay_to_free
         return t, dt
 
-    def pair_costs(self, residuals: FloatArray) -> FloatArray:
-        """J_l of each pair from a stacked residual vector (magnitude block, then phase block)."""
-        n = residuals.size // 2
-        sq = residuals[:n] ** 2 + residuals[n:] ** 2
-        return np.add.reduceat(sq, np.concatenate([[0], self._splits]))
-
-    def split(self, stacked: ComplexArray) -> list[ComplexArray]:
-        """Split a stacked array (last axis over points) into one array per pair."""
-        return np.split(stacked, self._splits, axis=-1)
-
     def residuals(self, theta: FloatArray) -> FloatArray:
         """The cost's residual vector r(θ) (Σ r² = J), in the stacked layout of the cost module."""
         t, _ = self.evaluate(theta, derivatives=False)
-        return stacked_residuals(self.data, t)
+        return self.data.residuals(t)
 
     def jacobian(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """r(θ) and the exact ∂r/∂θ, shape (n_residuals, n_free)."""
         t, dt = self.evaluate(theta)
-        return stacked_residuals(self.data, t), stacked_jacobian(self.data, t, dt)
+        return self.data.residuals(t), self.data.jacobian(t, dt)
 
 
 def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
@@ -299,7 +289,7 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
         zero = [n for n, v in evaluator.values(theta).items() if v == 0 and evaluator.structure.sensitivity(n).M.any()]
         raise ModelError(f"M is singular at the start values (zero M parameters: {zero}); A = M⁻¹F does not exist")
     t, _ = evaluator.evaluate(theta, derivatives=False)
-    for p, part in zip(evaluator.data.pairs, evaluator.split(t), strict=True):
+    for p, part in zip(evaluator.data.pairs, evaluator.data.split(t), strict=True):
         if np.any(np.abs(part) == 0) or not np.all(np.isfinite(part)):
             raise IdentificationError(
                 f"the start model has no response from {p.input} to {p.output} (|T| = 0 or not finite); "
@@ -386,8 +376,8 @@ def fit_cost_data(
         )
     theta = best.x
     t, dt = evaluator.evaluate(theta)
-    r, jac = stacked_residuals(data, t), stacked_jacobian(data, t, dt)
-    parts = evaluator.split(t)
+    r, jac = data.residuals(t), data.jacobian(t, dt)
+    parts = data.split(t)
     identified = start.with_vector(theta, source="identified (minirotor DERIVID)")
     accuracy = parameter_accuracy(
         jac, theta, evaluator.free, cost=float(r @ r), convention=options.convention
@@ -398,7 +388,7 @@ def fit_cost_data(
         start=start,
         data=data,
         model_responses=tuple(parts),
-        pair_costs=evaluator.pair_costs(r),
+        pair_costs=data.pair_costs(r),
         accuracy=accuracy,
         responses=tuple(responses),
         n_evaluations=int(n_eval),
