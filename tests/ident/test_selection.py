@@ -20,7 +20,7 @@ def _response(runs: dict[tuple[str, str], list[tuple[float, float]]], outputs=("
     g2 = np.full((n_o, n_i, OMEGA.size), 0.3)
     for (o, i), spans in runs.items():
         for lo, hi in spans:
-            g2[outputs.index(o), inputs.index(i), (OMEGA >= lo) & (OMEGA <= hi)] = 0.9
+            g2[outputs.index(o), inputs.index(i), (lo <= OMEGA) & (hi >= OMEGA)] = 0.9
     h = np.broadcast_to(1.0 / (1j * OMEGA + 1.0), (n_o, n_i, OMEGA.size))
     prov = {} if windows is None else {"windows": list(windows)}
     return FrequencyResponse(OMEGA, h, g2, np.full(g2.shape, 0.05), outputs, inputs, "test", prov)

@@ -29,6 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the demo, print the comparison, write the report."""
+    import math
     import time
 
     from ..ident.demo import run_demo
@@ -36,8 +37,6 @@ def run(args: argparse.Namespace) -> int:
     from ..ident.pipeline import PipelineOptions
     from ..qualities import flying_qualities
     from ._output import Progress, check_output, print_json
-
-    import math
 
     if not (math.isfinite(args.spread) and 0 <= args.spread < 1):
         raise ValueError(f"--spread {args.spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3 for ±30 %")

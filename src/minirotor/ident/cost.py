@@ -23,12 +23,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import IdentificationError
+
+if TYPE_CHECKING:
+    from .response import FrequencyResponse
 
 __all__ = [
     "MAGNITUDE_WEIGHT",
@@ -362,7 +365,7 @@ def select_points(
 
 
 def cost_data(
-    responses: Sequence[Any],
+    responses: FrequencyResponse | Sequence[FrequencyResponse],
     *,
     outputs: Sequence[str] | None = None,
     inputs: Sequence[str] | None = None,
@@ -395,7 +398,7 @@ def cost_data(
     """
     if isinstance(responses, (str, bytes)) or not isinstance(responses, Sequence):
         responses = [responses]
-    available: dict[tuple[str, str], Any] = {}
+    available: dict[tuple[str, str], FrequencyResponse] = {}
     for fr in responses:
         for o in fr.outputs:
             for i in fr.inputs:

@@ -19,7 +19,7 @@ import html
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -39,12 +39,12 @@ TABLE1_CR_MULTIPLE = 3.0
 """... and within 3 Cramér–Rao bounds."""
 
 
-def compare_to_truth(result: IdentificationResult, truth: ParameterSet) -> list[dict[str, object]]:
+def compare_to_truth(result: IdentificationResult, truth: ParameterSet) -> list[dict[str, Any]]:
     """One row per free parameter of ``truth``: true, identified, error %, CR %, |error|/CR, removal."""
     fit = result.fit
     acc = fit.accuracy
     removed = {s.parameter: s.describe() for s in fit.reduction if s.accepted}
-    rows: list[dict[str, object]] = []
+    rows: list[dict[str, Any]] = []
     for name in truth.free_names:
         est, true = fit.parameters.value(name), truth.value(name)
         free = name in acc.names
@@ -66,7 +66,7 @@ class DemoResult:
     preset: Preset
     truth: ParameterSet
     result: IdentificationResult
-    rows: list[dict[str, object]]
+    rows: list[dict[str, Any]]
     excited: dict[str, tuple[str, ...]]
     others: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
     seed: int = 1
@@ -78,7 +78,7 @@ class DemoResult:
                    and r["error_in_cr"] <= TABLE1_CR_MULTIPLE for r in self.rows if r["table1"])
 
     @property
-    def worst(self) -> dict[str, object]:
+    def worst(self) -> dict[str, Any]:
         """The free parameter farthest from the truth in CR bounds."""
         return max((r for r in self.rows if r["free"]), key=lambda r: r["error_in_cr"])
 

@@ -24,7 +24,7 @@ import time as _time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.optimize
@@ -36,6 +36,8 @@ from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
 
 if TYPE_CHECKING:
+    from ..model import ModelStructure, ParameterSet
+    from .response import FrequencyResponse
     from .results import FitResult
 
 __all__ = ["FitOptions", "ModelResponse", "fit_parameters", "fit_cost_data"]
@@ -91,11 +93,11 @@ class FitOptions:
             raise ValueError(f"start_spread={self.start_spread} must lie in [0, 1)")
 
 
-_SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[Any, dict[str, tuple[np.ndarray, ...]]]] = {}
+_SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[ModelStructure, dict[str, tuple[np.ndarray, ...]]]] = {}
 """Nonzero sensitivity entries per (structure, parameters): fits, starts and reduction steps reuse them."""
 
 
-def _sparse_sensitivities(structure: Any, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
+def _sparse_sensitivities(structure: ModelStructure, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
     """Per matrix: rows, columns, coefficients and parameter index (into ``names``) of every nonzero
     entry of the constant sensitivities ∂M/∂θ, ..., ∂H1/∂θ."""
     key = (id(structure), names)
@@ -137,7 +139,7 @@ class ModelResponse:
         The pairs and their points.
     """
 
-    def __init__(self, structure: Any, parameters: Any, data: CostData) -> None:
+    def __init__(self, structure: ModelStructure, parameters: ParameterSet, data: CostData) -> None:
         self.structure = structure
         self.parameters = parameters
         self.data = data
@@ -280,6 +282,7 @@ class ModelResponse:
     def jacobian(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """r(θ) and the exact ∂r/∂θ, shape (n_residuals, n_free)."""
         t, dt = self.evaluate(theta)
+        assert dt is not None  # asked for
         return self.data.residuals(t), self.data.jacobian(t, dt)
 
 
@@ -325,12 +328,12 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
 
 
 def fit_cost_data(
-    structure: Any,
-    start: Any,
+    structure: ModelStructure,
+    start: ParameterSet,
     data: CostData,
     *,
     options: FitOptions | None = None,
-    responses: Sequence[Any] = (),
+    responses: Sequence[FrequencyResponse] = (),
     warn: bool = True,
 ) -> FitResult:
     """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`."""
@@ -376,6 +379,7 @@ def fit_cost_data(
         )
     theta = best.x
     t, dt = evaluator.evaluate(theta)
+    assert dt is not None  # asked for
     r, jac = data.residuals(t), data.jacobian(t, dt)
     parts = data.split(t)
     identified = start.with_vector(theta, source="identified (minirotor DERIVID)")
@@ -404,9 +408,9 @@ def fit_cost_data(
 
 
 def fit_parameters(
-    structure: Any,
-    responses: Any,
-    start: Any,
+    structure: ModelStructure,
+    responses: FrequencyResponse | Sequence[FrequencyResponse],
+    start: ParameterSet,
     *,
     options: FitOptions | None = None,
     warn: bool = True,

@@ -62,17 +62,8 @@ if TYPE_CHECKING:
     from .response import FrequencyResponse
     from .verify import VerificationResult
 
-__all__ = [
-    "DELAY_MAX",
-    "DELAY_START",
-    "TRUSTED_CYCLES",
-    "PipelineOptions",
-    "IdentificationResult",
-    "identify",
-    "trusted_omega_min",
-    "free_delays",
-    "excited_outputs",
-]
+__all__ = ["DELAY_MAX", "DELAY_START", "TRUSTED_CYCLES", "PipelineOptions", "IdentificationResult", "identify",
+           "trusted_omega_min", "free_delays", "excited_outputs"]
 
 DELAY_MAX = 0.2
 """Upper bound [s] of a freed equivalent input delay (CIFER models: 10–150 ms; 0.2 s leaves room)."""
@@ -195,7 +186,7 @@ def _cost_failures(fit: FitResult) -> list[str]:
         out.append(f"the optimiser did not converge ({fit.message}; {fit.n_evaluations} evaluations, "
                    f"limit {fit.options.max_evaluations}: raise --max-evaluations)")
     costs = dict(zip(fit.pair_labels, fit.pair_costs.tolist(), strict=True))
-    top = sorted(costs, key=costs.get, reverse=True)
+    top = sorted(costs, key=lambda k: costs[k], reverse=True)
     share = ", ".join(f"{k} {costs[k]:.4g} ({100 * costs[k] / max(fit.cost, 1e-300):.0f} % of J)" for k in top[:3])
     if fit.average_cost > J_AVE_MAX:
         out.append(f"J_ave = {fit.average_cost:.4g} > {J_AVE_MAX:g}; the pairs that dominate J: {share}")

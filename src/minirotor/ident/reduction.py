@@ -31,8 +31,9 @@ allowance defaults to one unit of J_ave per removed parameter, :data:`J_AVE_RISE
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,6 +41,9 @@ from ..errors import IdentificationError, ModelError
 from .accuracy import CR_PERCENT_MAX, INSENSITIVITY_PERCENT_MAX
 from .fit import fit_cost_data
 from .results import FitResult, ReductionStep
+
+if TYPE_CHECKING:
+    from ..model import ParameterSet
 
 __all__ = ["J_AVE_RISE_MAX", "F_REMOVE_MAX", "reduce_structure"]
 
@@ -73,7 +77,7 @@ def _candidate(
     return None
 
 
-def _predicted_start(fit: FitResult, name: str, value: float) -> Any:
+def _predicted_start(fit: FitResult, name: str, value: float) -> ParameterSet:
     """Parameters with ``name`` fixed at ``value`` and the others moved to the quadratic-model optimum.
 
     With ΔJ ≈ Δθᵀ H Δθ and Δθ_p = δ held, the others minimise at Δθ_o = −H_oo⁺ H_op δ: a removed
@@ -104,7 +108,7 @@ def reduce_structure(
     j_ave_rise_max: float = J_AVE_RISE_MAX,
     f_remove_max: float | None = F_REMOVE_MAX,
     max_steps: int = 50,
-    progress: Any = None,
+    progress: Callable[[str], None] | None = None,
     warn: bool = True,
 ) -> FitResult:
     """Remove insensitive and correlated parameters until the guidelines hold (sysid-method §5.5).

@@ -11,7 +11,7 @@ import html
 import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,14 @@ from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
 from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
 from .cost import CostData
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from ..model import LinearModel, ModelStructure, ParameterSet, Preset
+    from ..model.presets import PhysicalQuantity
+    from .fit import FitOptions
+    from .response import FrequencyResponse
 
 __all__ = [
     "J_AVE_MAX",
@@ -212,19 +220,19 @@ class FitResult:
         it ran out of evaluations (status 0) or failed.
     """
 
-    structure: Any
-    parameters: Any
-    start: Any
+    structure: ModelStructure
+    parameters: ParameterSet
+    start: ParameterSet
     data: CostData
     model_responses: tuple[ComplexArray, ...]
     pair_costs: FloatArray
     accuracy: Accuracy
-    responses: tuple[Any, ...]
+    responses: tuple[FrequencyResponse, ...]
     n_evaluations: int
     message: str
     elapsed: float
     start_costs: FloatArray
-    options: Any
+    options: FitOptions
     reduction: tuple[ReductionStep, ...] = field(default=())
     converged: bool = True
 
@@ -251,7 +259,7 @@ class FitResult:
 
     # ---- models and exports -----------------------------------------------------------------
     @property
-    def model(self) -> Any:
+    def model(self) -> LinearModel:
         """The identified LinearModel."""
         from ..model import LinearModel
 
@@ -261,7 +269,8 @@ class FitResult:
         """The identified model as a python-control ``StateSpace`` (delays as in ``LinearModel``)."""
         return self.model.to_control()
 
-    def to_preset(self, *, name: str = "identified", title: str = "", physical: Any = None) -> Any:
+    def to_preset(self, *, name: str = "identified", title: str = "",
+                  physical: Mapping[str, PhysicalQuantity] | None = None) -> Preset:
         """The identified model as a :class:`~minirotor.model.Preset`, provenance in each parameter.
 
         ``physical`` (a mapping name -> :class:`~minirotor.model.presets.PhysicalQuantity`, e.g. the
@@ -292,7 +301,8 @@ class FitResult:
             notes=notes,
         )
 
-    def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "", physical: Any = None) -> Path:
+    def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "",
+                physical: Mapping[str, PhysicalQuantity] | None = None) -> Path:
         """Write the identified model in the preset TOML format; returns the path."""
         path = Path(path)
         return self.to_preset(name=name, title=title, physical=physical).write(path)
