@@ -109,3 +109,15 @@ def test_cli_pairs_fix_and_max_evaluations(roll, tmp_path, capsys):
     assert data["trustworthy"] is False and data["converged"] is False and data["reduction"] == []
     assert "minirotor identify: warning: ConvergenceWarning: least_squares stopped after 2" in run.stderr
     assert "NOT converged: J_ave" in run.stderr and "\nconverged" not in run.stderr
+
+
+def test_cli_bad_pairs_and_evaluations_are_usage_errors(roll, tmp_path, capsys):
+    _, _, _, free = roll
+    path = free.responses[0].to_csv(tmp_path / "roll.csv")
+    base = ["identify", str(path), "--responses", "--start", str(ROLL), "--no-reduce"]
+    for extra, words in ((["--pairs", "plat"], ["'plat'", "OUT/IN"]),
+                         (["--pairs", "zz/lat"], ["zz/lat", "not pairs of the responses"]),
+                         (["--max-evaluations", "0"], ["--max-evaluations 0", "positive"])):
+        assert main([*base, *extra]) == 2, extra
+        err = capsys.readouterr().err.strip().splitlines()[-1]
+        assert err.startswith("minirotor identify: error: ") and all(w in err for w in words), err
