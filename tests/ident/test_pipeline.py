@@ -121,3 +121,11 @@ def test_cli_bad_pairs_and_evaluations_are_usage_errors(roll, tmp_path, capsys):
         assert main([*base, *extra]) == 2, extra
         err = capsys.readouterr().err.strip().splitlines()[-1]
         assert err.startswith("minirotor identify: error: ") and all(w in err for w in words), err
+
+
+def test_parameter_held_by_its_bound_is_a_reason(roll):
+    preset, _, records, _ = roll
+    start = preset.parameters.with_values(tau_f=0.035).bound("tau_f", lower=0.0, upper=0.04)  # truth 0.046
+    result = identify(records, preset.structure, start, options=PipelineOptions(band=BAND, reduce=False))
+    assert result.fit.parameters.value("tau_f") == pytest.approx(0.04, rel=1e-9)
+    assert not result.trustworthy and any(r.startswith("stopped at a bound: tau_f = 0.04") for r in result.reasons)

@@ -34,9 +34,10 @@ Decisions, each measured (docs/method.md):
   (J_ave ≤ 100, J_l ≤ 200) or did not converge is not reduced (unless ``reduce_anyway``): removing
   parameters of a wrong model is meaningless.  :attr:`IdentificationResult.trustworthy` is False with
   its reasons (failed convergence, failed cost guideline with the pairs that dominate J, parameters
-  without a finite Cramér–Rao bound); the CR ≤ 20 % / I ≤ 10 % notes of the accuracy analysis are
-  reported as guideline notes, not as distrust (on clean data they flag parameters known to a few per
-  cent, see :mod:`minirotor.ident.reduction`).
+  without a finite Cramér–Rao bound, a free parameter held by a bound other than a delay at 0); the
+  CR ≤ 20 % / I ≤ 10 % notes of the accuracy analysis are reported as guideline notes, not as
+  distrust (on clean data they flag parameters known to a few per cent, see
+  :mod:`minirotor.ident.reduction`).
 """
 
 from __future__ import annotations
@@ -54,7 +55,15 @@ from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
 from .reduction import reduce_structure
 from .results import J_AVE_MAX, J_PAIR_MAX, FitResult, Report, Section
-from .selection import MIN_OCTAVES, TRUSTED_CYCLES, PairSelection, coherent_band, select_pairs, trusted_omega_min
+from .selection import (
+    MIN_OCTAVES,
+    TRUSTED_CYCLES,
+    PairSelection,
+    coherent_band,
+    excited_outputs,
+    select_pairs,
+    trusted_omega_min,
+)
 
 if TYPE_CHECKING:
     from ..flight.record import FlightRecord
@@ -154,25 +163,6 @@ def free_delays(structure: ModelStructure, start: ParameterSet, inputs: Sequence
     return start, tuple(freed)
 
 
-def excited_outputs(responses: Sequence[FrequencyResponse], axis: str, *, omega_min: float = 0.0,
-                    coherence_min: float = COHERENCE_MIN, min_octaves: float = MIN_OCTAVES) -> tuple[str, ...]:
-    """Outputs that a manoeuvre on ``axis`` excites: those with a coherent band to ``axis`` in the data.
-
-    The others move only through the pilot's small corrections on the other axes; their TIC in
-    VERIFY measures the fitted nuisance shifts more than the model.
-    """
-    out: list[str] = []
-    for fr in responses:
-        if axis not in fr.inputs:
-            continue
-        for o in fr.outputs:
-            band, _ = coherent_band(fr, o, axis, coherence_min=coherence_min, omega_min=omega_min,
-                                    min_octaves=min_octaves)
-            if band is not None and o not in out:
-                out.append(o)
-    return tuple(out)
-
-
 def _fit_step(structure: ModelStructure, data: CostData, start: ParameterSet, options: FitOptions, *,
               executor: object = None, seed: int = 0, progress: Progress | None = None) -> FitResult:
     """DERIVID, in one place: the far-start strategy replaces this call at merge."""
@@ -203,6 +193,17 @@ def _distrust(fit: FitResult) -> list[str]:
     if bad:
         out.append(f"no finite Cramér–Rao bound for {', '.join(bad)}: these pairs do not determine them "
                    "(fix them, or fit more outputs)")
+    delays = set(dict(fit.structure.delays).values())
+    stuck = []
+    for name in acc.names:  # a free parameter held by its bound is not an estimate (a delay at 0 is: no delay)
+        p, v = fit.parameters[name], fit.parameters.value(name)
+        for bound in (p.lower, p.upper):
+            at = math.isfinite(bound) and abs(v - bound) <= 1e-9 * max(1.0, abs(bound))
+            if at and not (name in delays and bound == 0.0):
+                stuck.append(f"{name} = {v:.4g} (bound {bound:g})")
+    if stuck:
+        out.append(f"stopped at a bound: {', '.join(stuck)}; the minimum lies beyond it (widen the bound, or "
+                   "start nearer)")
     return out
 
 

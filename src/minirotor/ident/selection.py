@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "MIN_OCTAVES", "REDUNDANT_OUTPUTS", "TRUSTED_CYCLES", "PairSelection", "coherent_band", "select_pairs",
-    "trusted_omega_min",
+    "trusted_omega_min", "excited_outputs",
 ]
 
 MIN_OCTAVES = 1.0
@@ -168,3 +168,22 @@ def trusted_omega_min(response: FrequencyResponse) -> tuple[float, str]:
     longest = float(max(windows))
     w = lowest_frequency(longest, TRUSTED_CYCLES)
     return w, f"{TRUSTED_CYCLES:g} periods of the longest window ({longest:.3g} s): {w:.3g} rad/s"
+
+
+def excited_outputs(responses: Sequence[FrequencyResponse], axis: str, *, omega_min: float = 0.0,
+                    coherence_min: float = COHERENCE_MIN, min_octaves: float = MIN_OCTAVES) -> tuple[str, ...]:
+    """Outputs that a manoeuvre on ``axis`` excites: those with a coherent band to ``axis`` in the data.
+
+    The others move only through the pilot's small corrections on the other axes; their TIC in
+    VERIFY measures the fitted nuisance shifts more than the model.
+    """
+    out: list[str] = []
+    for fr in responses:
+        if axis not in fr.inputs:
+            continue
+        for o in fr.outputs:
+            band, _ = coherent_band(fr, o, axis, coherence_min=coherence_min, omega_min=omega_min,
+                                    min_octaves=min_octaves)
+            if band is not None and o not in out:
+                out.append(o)
+    return tuple(out)
