@@ -63,7 +63,11 @@ def test_identify_writes_model_and_report(long3_files, capsys):
     model = Preset.from_file(out)
     for name in ("Mlon", "Mq"):  # on-axis pitch dynamics to a few per cent from 2 sweeps (1-15 rad/s)
         assert model.parameters.value(name) == pytest.approx(truth.value(name), rel=0.05), name
-    assert (folder / "rep" / "index.html").stat().st_size > 20_000
+    html = (folder / "rep" / "index.html").read_text(encoding="utf-8")
+    assert len(html) > 20_000
+    # the verdict and the selection open the report, before the fit's own statistics
+    assert html.index("Verdict") < html.index("Pair selection") < html.index("Fit Statistics")
+    assert "trustworthy: converged" in html
 
 
 def test_identify_json_and_progress(long3_files, capsys):

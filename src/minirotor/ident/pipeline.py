@@ -278,7 +278,9 @@ class IdentificationResult:
                    *(f"excluded {o}/{i}: {why}" for (o, i), why in self.selection.excluded.items())),
             header=("pair", "from [rad/s]", "to [rad/s]"), rows=fitted,
         )
-        sections = [trust, sel, *self.fit.summary().sections]
+        fit_sections = [replace(x, lines=()) if x.title == "Costs per pair" else x  # excluded: listed above
+                        for x in self.fit.summary().sections]
+        sections = [trust, sel, *fit_sections]
         if self.verifications:
             sections.append(Section(
                 "Verification (VERIFY)", header=("manoeuvre", "J_rms", "TIC per output"),
