@@ -27,8 +27,11 @@ from .ident import (
     FitOptions,
     FitResult,
     FrequencyResponse,
+    IdentificationResult,
+    PipelineOptions,
     estimate_frequency_responses,
     fit_parameters,
+    identify,
     reduce_structure,
     verify,
 )
@@ -71,6 +74,9 @@ __all__ = [
     "FitOptions",
     "FitResult",
     "fit_parameters",
+    "identify",
+    "IdentificationResult",
+    "PipelineOptions",
     "reduce_structure",
     "verify",
     # flying qualities and physics

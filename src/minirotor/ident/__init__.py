@@ -6,14 +6,21 @@ from .conditioning import ConditionedSpectra, condition
 from .cost import CostData, FitPair, coherence_weight, cost_data
 from .fit import FitOptions, fit_parameters
 from .frespid import SpectralDatabase, estimate_frequency_responses, spectral_database
+from .pipeline import IdentificationResult, PipelineOptions, identify
 from .reduction import reduce_structure
 from .response import FrequencyResponse, ResponsePair
 from .results import FitResult, ReductionStep, Report
+from .selection import PairSelection, select_pairs
 from .spectra import SpectralMatrix, log_omega, random_error, spectral_matrix
 from .verify import VerificationResult, verify
 from .windows import choose_windows, overlap_error_factor
 
 __all__ = [
+    "IdentificationResult",
+    "PairSelection",
+    "PipelineOptions",
+    "identify",
+    "select_pairs",
     "Accuracy",
     "CompositeSpectra",
     "CostData",
