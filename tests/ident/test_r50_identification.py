@@ -1,8 +1,9 @@
 """The simulated R-50 flight test identified as ``minirotor demo`` does it: pairs, reduction, accuracy.
 
-Measured on seed 1 (the demo's): every one of the 33 free derivatives within 1.4 Cramér–Rao bounds of
-the truth when fitted from the truth on the demo's 19 coherent pairs; the reduction loop proposes Nv,
-Mu and Nr (I or CR % above the guidelines) and rejects all three with F ≈ 500–1100 (limit 4).
+Measured on seed 1 (the demo's): every one of the 33 free derivatives within 1.03 Cramér–Rao bounds of
+the truth (B_d the largest) when fitted from the truth on the library's 19 selected pairs (J_ave 0.614;
+0.89 with the demo's former 0.6 rad/s floor); the reduction loop proposes Nv, Mu and Nr (I or CR %
+above the guidelines) and rejects all three with F ≈ 650–1250 (limit 4).
 Before the F test the absolute allowance of 1 unit of J_ave accepted Mu and Nr, which dragged Xu to
 −43 %, Lu to +34 % and Nrfb to −100 % (7.8 CR bounds).
 """
@@ -70,7 +71,7 @@ def test_fit_from_the_truth_stays_within_two_cramer_rao_bounds(r50_fit):
     errors = _errors_in_cr(fit, truth)
     assert len(errors) == 33
     assert max(errors.values()) < 2.0, max(errors, key=errors.get)
-    assert fit.average_cost < 2.0  # measured 0.89
+    assert fit.average_cost < 2.0  # measured 0.614
 
 
 @pytest.mark.slow
@@ -105,7 +106,7 @@ def test_identified_preset_carries_the_physical_data(r50_fit):
 
 @pytest.mark.slow
 def test_twenty_perturbed_starts_reach_the_same_minimum_on_the_demo_pairs(r50_fit):
-    # ±30 % on every free parameter (the demo's start): measured 20/20 at J_ave = 0.8876
+    # ±30 % on every free parameter (the demo's start): 20/20 at J_ave = 0.8876 on the former bands
     preset, truth, fr, bands, fit = r50_fit
     options = FitOptions(pairs=tuple(bands), bands=bands)
     reached = 0
