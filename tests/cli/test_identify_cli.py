@@ -149,6 +149,11 @@ def test_demo_recovers_table1_parameters(tmp_path, capsys):
     assert code == 0
     data = json.loads(capsys.readouterr().out)
     assert data["table1_recovered"] and data["j_ave"] <= 50
+    # the library's pipeline: trustworthy, the four delays freed (true 0) and removed by the reduction
+    assert data["trustworthy"] and data["converged"] and data["untrustworthy_because"] == []
+    assert data["freed_delays"] == ["tau_lat", "tau_lon", "tau_ped", "tau_col"]
+    assert {s.split(" = ")[0].removeprefix("fix ") for s in data["reduction"] if "REJECTED" not in s} == {
+        "tau_lat", "tau_lon", "tau_ped", "tau_col"}
     table1 = [r for r in data["parameters"] if r["table1"]]
     assert len(table1) == 14
     for r in table1:
