@@ -1,8 +1,9 @@
 """The simulated R-50 flight test identified as ``minirotor demo`` does it: pairs, reduction, accuracy.
 
-Measured on seed 1 (the demo's): every one of the 33 free derivatives within 1.4 Cramér–Rao bounds of
-the truth when fitted from the truth on the demo's 19 coherent pairs; the reduction loop proposes Nv,
-Mu and Nr (I or CR % above the guidelines) and rejects all three with F ≈ 500–1100 (limit 4).
+Measured on seed 1 (the demo's): every one of the 33 free derivatives within 1.03 Cramér–Rao bounds of
+the truth (B_d the largest) when fitted from the truth on the library's 19 selected pairs (J_ave 0.614;
+0.89 with the demo's former 0.6 rad/s floor); the reduction loop proposes Nv, Mu and Nr (I or CR %
+above the guidelines) and rejects all three with F ≈ 650–1250 (limit 4).
 Before the F test the absolute allowance of 1 unit of J_ave accepted Mu and Nr, which dragged Xu to
 −43 %, Lu to +34 % and Nrfb to −100 % (7.8 CR bounds).
 """
@@ -12,12 +13,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from minirotor.cli.demo import FIT_OUTPUTS, excited_outputs, fit_pairs
 from minirotor.flight.simulate import simulate_flight_test
 from minirotor.ident.fit import FitOptions, fit_parameters
 from minirotor.ident.frespid import estimate_frequency_responses
+from minirotor.ident.pipeline import excited_outputs
 from minirotor.ident.reduction import F_REMOVE_MAX, reduce_structure
+from minirotor.ident.selection import select_pairs, trusted_omega_min
 from minirotor.model import load_preset
+
+FIT_OUTPUTS = ("u", "v", "p", "q", "r", "ax", "ay", "az")
+"""Rates, velocities and accelerometers: φ, θ and w carry the information of p, q and a_z."""
 
 INPUTS = ("lat", "lon", "ped", "col")
 OUTPUTS = ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
@@ -28,7 +33,8 @@ def r50_fit():
     preset = load_preset("r50-hover")
     records = simulate_flight_test(preset.model(), seed=1)
     fr = estimate_frequency_responses(records, INPUTS, OUTPUTS, band=(0.3, 40.0))
-    bands = fit_pairs(fr)
+    omega_min, _ = trusted_omega_min(fr)  # 5 periods of the 48 s window: 0.654 rad/s
+    bands = select_pairs(fr, outputs=preset.structure.outputs, inputs=INPUTS, omega_min=omega_min).bands
     truth = preset.parameters.fix("Kr")  # only Kr·Nrfb is identifiable: r_fb is not measured
     fit = fit_parameters(preset.structure, fr, truth, options=FitOptions(pairs=tuple(bands), bands=bands), warn=False)
     return preset, truth, fr, bands, fit
@@ -53,8 +59,9 @@ def test_pairs_are_the_coherent_ones_each_over_its_own_band(r50_fit):
         _, g2 = fr.pair(out, inp)
         inside = (fr.omega >= lo) & (fr.omega <= hi)
         assert np.all(g2[inside] >= 0.6) and hi / lo >= 2.0, (out, inp)
-    assert excited_outputs(fr, "ped") == ("w", "r", "az")
-    assert excited_outputs(fr, "lat") == OUTPUTS
+    omega_min, _ = trusted_omega_min(fr)
+    assert excited_outputs([fr], "ped", omega_min=omega_min) == ("w", "r", "az")
+    assert excited_outputs([fr], "lat", omega_min=omega_min) == OUTPUTS
 
 
 @pytest.mark.slow
@@ -65,7 +72,7 @@ def test_fit_from_the_truth_stays_within_two_cramer_rao_bounds(r50_fit):
     errors = _errors_in_cr(fit, truth)
     assert len(errors) == 33
     assert max(errors.values()) < 2.0, max(errors, key=errors.get)
-    assert fit.average_cost < 2.0  # measured 0.89
+    assert fit.average_cost < 2.0  # measured 0.614
 
 
 @pytest.mark.slow
@@ -100,7 +107,7 @@ def test_identified_preset_carries_the_physical_data(r50_fit):
 
 @pytest.mark.slow
 def test_twenty_perturbed_starts_reach_the_same_minimum_on_the_demo_pairs(r50_fit):
-    # ±30 % on every free parameter (the demo's start): measured 20/20 at J_ave = 0.8876
+    # ±30 % on every free parameter (the demo's start): 20/20 at J_ave = 0.8876 on the former bands
     preset, truth, fr, bands, fit = r50_fit
     options = FitOptions(pairs=tuple(bands), bands=bands)
     reached = 0
@@ -111,3 +118,21 @@ def test_twenty_perturbed_starts_reach_the_same_minimum_on_the_demo_pairs(r50_fi
         other = fit_parameters(preset.structure, fr, start, options=options, warn=False)
         reached += abs(other.average_cost - fit.average_cost) < 1e-3 * fit.average_cost
     assert reached >= 19
+
+
+@pytest.mark.slow
+def test_another_vehicles_preset_as_start_is_flagged_not_trustworthy(r50_fit):
+    # issue 13: the X-Cell preset as the start for R-50 data stopped at J_ave 1595 and printed
+    # "converged".  Measured now: least_squares meets its tolerance at a local minimum, J_ave 1810;
+    # the verdict says NOT TRUSTWORTHY with the pairs that dominate J, and the reduction is skipped.
+    from minirotor.ident.pipeline import identify
+
+    _, _, fr, _, _ = r50_fit
+    xcell = load_preset("xcell-hover")
+    result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
+    assert not result.trustworthy and result.fit.average_cost > 100
+    assert result.reasons[0].startswith("J_ave = ") and "dominate J" in result.reasons[0]
+    assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
+    head = result.summary().as_text().splitlines()[2]
+    assert head.startswith("    NOT TRUSTWORTHY: J_ave = ") and "converged" not in head
+    assert result.to_dict()["trustworthy"] is False
