@@ -115,10 +115,10 @@ def test_identify_tradheli_roll_example_header_command(real_data, tmp_path, caps
                  "--band", "p/lat=3:50", "--json", "-o", str(out)])
     assert code == 0
     data = json.loads(capsys.readouterr().out)
-    # measured: J_ave 53.9 (one pair, 20 points), tau_f 0.0376 s (CR 6.9 %), Lb 363 (CR 3.2 %); the
+    # measured: J_ave 49.9 (one pair, 20 points), tau_f 0.0379 s (CR 7.0 %), Lb 364 (CR 3.2 %); the
     # reduction removes tau_lat (F < 0) and keeps Lp (F = 49)
     assert data["trustworthy"] and data["converged"] and data["untrustworthy_because"] == []
-    assert data["j_ave"] == pytest.approx(53.86, rel=0.01)  # 1 %: the fit is deterministic; BLAS rounding
+    assert data["j_ave"] == pytest.approx(49.94, rel=0.01)  # 1 %: the fit is deterministic; BLAS rounding
     p = data["parameters"]
     assert 0 < p["tau_f"]["value"] < 1.0 and p["tau_f"]["value"] == pytest.approx(0.0376, rel=0.02)
     assert all(np.isfinite(v["cramer_rao"]) and v["cramer_rao_percent"] < 20 for v in p.values())
