@@ -126,20 +126,25 @@ def test_identify_tradheli_roll_example_header_command(real_data, tmp_path, caps
 
 
 @pytest.mark.realdata
-def test_identify_tradheli_default_band_is_flagged_untrustworthy(real_data, capsys):
-    # the same example with the default selection fits 1.5-60 rad/s, where the rate loop's feedback
-    # lives below 3 rad/s: it must say so at the top, and skip the reduction
+def test_identify_tradheli_default_selection_leaves_out_the_flagged_feedback_band(real_data, capsys):
+    # The same example with the default selection.  Below about 3 rad/s the roll-mixer signal carries
+    # the rate loop's feedback; with the old composite the default band began at 1.5 rad/s and the
+    # result was NOT TRUSTWORTHY (J_ave 356).  The bias flags of issue 14 mark those points, so the
+    # selection starts above them (measured 3.81-54.1 rad/s) and the fit is trustworthy (J_ave 17.1,
+    # tau_f 0.043 s), within 15 % of the hand-chosen 3-50 rad/s band's tau_f 0.038 s.
     path = real_data / "tradheli_x8_roll_mixer_chirp.csv"
     if not path.exists():
         pytest.skip(f"{path} not found")
     code = main(["identify", str(path), "--start", str(EXAMPLES / "tradheli_x8_roll.toml"),
-                 "--mapping", str(EXAMPLES / "tradheli_x8_roll_mapping.toml"), "--band-all", "1", "60"])
+                 "--mapping", str(EXAMPLES / "tradheli_x8_roll_mapping.toml"), "--band-all", "1", "60", "--json"])
     assert code == 0
-    text = capsys.readouterr().out
-    head = text.splitlines()[:4]
-    assert head[1] == "[[Verdict]]" and head[2].startswith("    NOT TRUSTWORTHY: J_ave = ")
-    assert "p/lat" in head[3] and "dominate J" in head[3]
-    assert "structure reduction skipped" in text and "[[Structure reduction]]" not in text
+    data = json.loads(capsys.readouterr().out)
+    assert data["trustworthy"] and data["converged"]
+    lo, hi = data["selection"]["fitted"]["p/lat"]
+    assert 3.0 <= lo <= 4.5 and hi >= 40.0  # starts above the feedback band, ends near the grid's top
+    assert data["j_ave"] <= 50
+    tau_f = data["parameters"]["tau_f"]["value"]
+    assert 0.0 < tau_f < 1.0 and tau_f == pytest.approx(0.038, rel=0.15)
 
 
 @pytest.mark.slow

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from minirotor.errors import ConvergenceWarning
 from minirotor.flight.simulate import simulate_flight_test
 from minirotor.ident.fit import FitOptions, fit_parameters
 from minirotor.ident.frespid import estimate_frequency_responses
@@ -49,12 +50,15 @@ def _errors_in_cr(fit, truth):
 def test_pairs_are_the_coherent_ones_each_over_its_own_band(r50_fit):
     _, _, fr, bands, _ = r50_fit
     # heave and the accelerometers on the cyclic axes are in (Za, Zb act there: az/lat peaks at +4 dB)
-    for pair in (("az", "lat"), ("az", "lon"), ("u", "lat"), ("r", "lon"), ("ay", "lon"), ("az", "ped")):
+    # (r/lon left: its coherent run above the flagged 4.8-6.5 rad/s stretch spans 0.92 octave, issue 14)
+    for pair in (("az", "lat"), ("az", "lon"), ("u", "lat"), ("ay", "lon"), ("az", "ped")):
         assert pair in bands
     # no pedal or collective pair to a lateral/longitudinal output: γ² = 0 there (no path in the model)
     assert {o for o, i in bands if i in ("ped", "col")} == {"r", "az"}
-    # 20 pairs since the leakage-corrected composite (issue 14): v/lon became coherent over 0.61-2.7 rad/s
-    assert all(o in FIT_OUTPUTS for o, _ in bands) and len(bands) == 20 and ("v", "lon") in bands
+    # 19 pairs with the leakage-corrected composite and its bias flags (issue 14): v/lon became coherent
+    # above its flagged points (0.76-2.7 rad/s), r/lon lost its octave to flagged points near 5-6.5 rad/s
+    assert all(o in FIT_OUTPUTS for o, _ in bands) and len(bands) == 19 and ("v", "lon") in bands
+    assert ("r", "lon") not in bands
     for (out, inp), (lo, hi) in bands.items():
         _, g2 = fr.pair(out, inp)
         inside = (fr.omega >= lo) & (fr.omega <= hi)
@@ -129,10 +133,12 @@ def test_another_vehicles_preset_as_start_is_flagged_not_trustworthy(r50_fit):
 
     _, _, fr, _, _ = r50_fit
     xcell = load_preset("xcell-hover")
-    result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
+    # with the leakage-corrected responses (issue 14) the optimiser runs out of evaluations from this start
+    with pytest.warns(ConvergenceWarning, match="evaluations"):
+        result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
     assert not result.trustworthy and result.fit.average_cost > 100
-    assert result.reasons[0].startswith("J_ave = ") and "dominate J" in result.reasons[0]
+    assert any(r.startswith("J_ave = ") and "dominate J" in r for r in result.reasons)
     assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
     head = result.summary().as_text().splitlines()[2]
-    assert head.startswith("    NOT TRUSTWORTHY: J_ave = ") and "converged" not in head
+    assert head.startswith("    NOT TRUSTWORTHY: did NOT converge, J_ave = ")
     assert result.to_dict()["trustworthy"] is False
