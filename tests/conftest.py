@@ -10,6 +10,10 @@ import pytest
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 
+# The library never chooses a matplotlib backend; the tests draw off screen (a test importing pyplot
+# would otherwise open windows on a desktop).
+os.environ.setdefault("MPLBACKEND", "Agg")
+
 
 def real_data_dir() -> Path | None:
     """The folder of real flight logs: ``<project>/../shared/data/real`` or ``$MINIROTOR_REAL_DATA``."""

@@ -19,9 +19,8 @@ Examples
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
 from . import constants, errors, units
+from ._version import __version__
 from .flight import FlightRecord, read_log, read_record, simulate_flight_test, write_record
 from .ident import (
     FitOptions,

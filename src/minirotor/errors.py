@@ -12,6 +12,7 @@ from __future__ import annotations
 
 __all__ = [
     "MinirotorError",
+    "ArgumentError",
     "ModelError",
     "ParameterError",
     "RecordError",
@@ -20,6 +21,9 @@ __all__ = [
     "EstimationError",
     "IdentificationError",
     "ConvergenceError",
+    "QualitiesError",
+    "ScalingError",
+    "MissingQuantityError",
     "MinirotorWarning",
     "LowCoherenceWarning",
     "PoorConditioningWarning",
@@ -34,6 +38,10 @@ __all__ = [
 
 class MinirotorError(Exception):
     """Base class of every error raised on purpose by minirotor."""
+
+
+class ArgumentError(MinirotorError, ValueError):
+    """An argument is not one the function accepts: an unknown name, format or option, a value out of range."""
 
 
 class ModelError(MinirotorError, ValueError):
@@ -69,6 +77,21 @@ class IdentificationError(MinirotorError, ValueError):
 
 class ConvergenceError(IdentificationError):
     """The optimiser did not converge to a usable minimum."""
+
+
+class QualitiesError(MinirotorError, ValueError):
+    """A flying-quality metric cannot be computed from this model or response (no crossing, wrong sense, ...)."""
+
+
+class ScalingError(MinirotorError, ValueError):
+    """A scaling law, scale factor, vehicle file or vehicle quantity is unknown or impossible."""
+
+
+class MissingQuantityError(ScalingError, KeyError):
+    """A vehicle does not give the quantity asked for (``vehicle["chord"]``)."""
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return str(self.args[0]) if self.args else ""
 
 
 class MinirotorWarning(UserWarning):

@@ -49,7 +49,7 @@ def _verbs() -> list[str]:
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the top-level parser with one sub-parser per verb module."""
-    from .. import __version__
+    from .._version import __version__
 
     parser = _Parser(
         prog="minirotor",

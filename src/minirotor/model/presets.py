@@ -32,7 +32,6 @@ Every parameter the structure uses needs a value, and every value must be used b
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -40,6 +39,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from .._toml import read_toml
 from ..errors import ModelError, ParameterError
 from .hover import hover_structure
 from .linear import LinearModel
@@ -105,24 +105,7 @@ class Preset:
     @classmethod
     def from_file(cls, path: str | Path) -> Preset:
         """Read a preset TOML file."""
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise FileNotFoundError(f"model file {str(path)!r} does not exist") from None
-        except IsADirectoryError:
-            raise ModelError(f"model file {str(path)!r} is a directory; expected a preset TOML file") from None
-        except UnicodeDecodeError as exc:
-            raise ModelError(
-                f"model file {str(path)!r} is not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset "
-                f"{exc.start}); expected a preset TOML file"
-            ) from None
-        if not text.strip():
-            raise ModelError(f"model file {str(path)!r} is empty; expected a preset TOML file with [parameters]")
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ModelError(f"model file {str(path)!r} is not valid TOML: {exc}") from None
+        data = read_toml(path, what="model file", expected="a preset TOML file", error=ModelError)
         return cls.from_dict(data, origin=str(path))
 
     @classmethod

@@ -9,18 +9,15 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from .. import units  # noqa: E402
-from .._typing import ComplexArray, FloatArray  # noqa: E402
-from ..model import LinearModel  # noqa: E402
-from ..qualities.bandwidth import RATE_SENSITIVITY_OMEGA, FrequencyMetrics  # noqa: E402
-from ..qualities.quasisteady import departure_frequency  # noqa: E402
+from .. import units
+from .._typing import ComplexArray, FloatArray
+from ..model import LinearModel
+from ..qualities.bandwidth import RATE_SENSITIVITY_OMEGA, FrequencyMetrics, frequency_metrics
+from ..qualities.quasisteady import departure_frequency
 
 __all__ = ["quasi_steady_plot", "rate_response_plot", "rate_responses_plot"]
 
@@ -170,8 +167,6 @@ def rate_responses_plot(model: LinearModel, *, pairs: Sequence[tuple[str, str]] 
     -------
     matplotlib.figure.Figure
     """
-    from ..qualities.bandwidth import frequency_metrics
-
     w = np.geomspace(0.3, 60.0, 400) if omega is None else np.asarray(omega, dtype=float)
     fig, grid = _axes_grid(ax, len(pairs))
     for column, (output, inp) in enumerate(pairs):

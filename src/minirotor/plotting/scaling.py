@@ -5,22 +5,21 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
-matplotlib.use("Agg")
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
-
-from ..constants import GRAVITY  # noqa: E402
-from ..scaling.laws import CONSTANT_ROTOR_SPEED, FROUDE, MACH, ScalingLaw  # noqa: E402
-from ..scaling.performance import (  # noqa: E402
+from ..constants import GRAVITY
+from ..scaling.agility import turn_radius_min
+from ..scaling.laws import CONSTANT_ROTOR_SPEED, FROUDE, MACH, ScalingLaw
+from ..scaling.performance import (
     CHARACTERISTICS,
     scaled_characteristics,
     thrust_to_weight_curve,
     vehicle_characteristics,
 )
-from ..scaling.vehicles import Vehicle, load_vehicle  # noqa: E402
+from ..scaling.vehicles import Vehicle, load_vehicle
 
 __all__ = ["fig11_plot", "design_space_plot", "turn_radius_plot"]
 
@@ -147,8 +146,6 @@ def turn_radius_plot(thrust_to_weight: dict[str, float], *, speed: np.ndarray | 
 
     ``speed`` defaults to 1–20 m/s [m/s]; ``gravity`` [m/s^2].
     """
-    from ..scaling.agility import turn_radius_min
-
     fig, ax = _axes(ax)
     v = np.linspace(1.0, 20.0, 200) if speed is None else np.asarray(speed, dtype=float)
     for label, lbar in thrust_to_weight.items():

@@ -31,6 +31,9 @@ import numpy as np
 
 from .._typing import ComplexArray, FloatArray
 from ..errors import LowCoherenceWarning
+from ..ident.cost import COHERENCE_MIN
+from ..ident.response import FrequencyResponse
+from ..model import LinearModel
 
 __all__ = [
     "Bandwidth",
@@ -361,8 +364,9 @@ the crossings below 1e-5 relative)."""
 DEFAULT_OMEGA.setflags(write=False)
 
 
-COHERENCE_GUIDELINE = 0.6
-"""Coherence γ² below which a measured point is unreliable (CIFER guideline; ``sysid-method.md`` §2)."""
+COHERENCE_GUIDELINE = COHERENCE_MIN
+"""Coherence γ² below which a measured point is unreliable: the one guideline value, defined as
+:data:`minirotor.ident.cost.COHERENCE_MIN` (0.6, docs/conventions.md)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -423,8 +427,6 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
     LowCoherenceWarning
         When a metric is read at a frequency where the coherence γ² is below 0.6.
     """
-    from ..model import LinearModel
-
     coherence = None
     if isinstance(source, LinearModel):
         w = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
@@ -433,11 +435,7 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
         w, H = source[0], source[1]
         coherence = None if len(source) == 2 else np.asarray(source[2], dtype=float)
     else:
-        try:
-            from ..ident.response import FrequencyResponse
-        except ImportError:  # pragma: no cover - the ident layer is built on another branch
-            FrequencyResponse = None  # type: ignore[assignment,misc]
-        if FrequencyResponse is None or not isinstance(source, FrequencyResponse):
+        if not isinstance(source, FrequencyResponse):
             raise TypeError(f"source of type {type(source).__name__} is not a LinearModel, "
                             "FrequencyResponse or (omega, H[, coherence]) tuple")
         w = source.omega

@@ -21,6 +21,7 @@ from typing import Literal
 from ..constants import AIR_DENSITY
 from ._table import render as _render
 from ._values import parameter_values, physical_values
+from .angular import stiffness_ratio
 
 __all__ = [
     "AIR_DENSITY",
@@ -307,8 +308,6 @@ def physical_predictions(source: object, *, physical: Mapping[str, object] | Non
                                    f"Eq. 4: {cyclic} {gain if gain in data else 'K_c'} = "
                                    f"{values[cyclic]:.4g} x {k:.4g}"))
     if all(k in data for k in ("k_beta", "T", "h")):
-        from .angular import stiffness_ratio
-
         ratio = stiffness_ratio(data["k_beta"], data["T"], data["h"])
     else:
         ratio = math.nan

@@ -9,13 +9,26 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Any
+from typing import TYPE_CHECKING
 
-from ..qualities import METRICS
+import numpy as np
+
+from ..plotting.qualities import quasi_steady_plot, rate_responses_plot
+from ..qualities import DEFAULT_FAST_STATES, METRICS, quasi_steady_model, residualize
+from ..scaling import CHARACTERISTICS
+from ..scaling.laws import TABLE4_QUANTITIES
 from .document import Figure, Paragraph, Section, Table
 
-__all__ = ["report_sections"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure as MplFigure
 
+    from ..model import LinearModel, ModelStructure, Parameter, Preset
+    from ..qualities import FlyingQualities, PhysicsComparison, QualitiesComparison
+    from .vehicle import ScaledAnalysis, VehicleAnalysis, VehicleReport
+
+__all__ = ["is_derived", "report_sections"]
+
+Block = Paragraph | Table | Figure
 _FQ_HEADER = ("Metric", "Unit", "Roll", "Roll bare", "Pitch", "Pitch bare")
 _FQ_ATTRS = ("roll", "roll_bare", "pitch", "pitch_bare")
 
@@ -36,20 +49,22 @@ def _slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
 
 
-def _figure(fig: Any, filename: str, caption: str) -> Figure:
-    from .vehicle import png_bytes
+def _figure(fig: MplFigure, filename: str, caption: str) -> Figure:
+    return Figure.of(fig, filename, caption)
 
-    return Figure(png_bytes(fig), filename, caption)
+
+def is_derived(parameter: Parameter) -> bool:
+    """A value backed out of others: tied, scaled, or labelled ``derived`` in its source."""
+    source = parameter.source.lower()
+    return bool(parameter.tie) or source.startswith("derived") or "scaling, n =" in source
 
 
 # ------------------------------------------------------------------------------------------- tables
-def _parameters_table(preset: Any) -> Table:
-    from .vehicle import _is_derived
-
+def _parameters_table(preset: Preset) -> Table:
     rows = []
     for name, p in preset.parameters.items():
         status = f"= {p.tie}" if p.tie else ("free" if p.is_free else "fixed")
-        rows.append((name, _g(p.value), p.unit, status, "derived" if _is_derived(p) else "", p.source, p.note))
+        rows.append((name, _g(p.value), p.unit, status, "derived" if is_derived(p) else "", p.source, p.note))
     n_derived = sum(1 for r in rows if r[4])
     return Table(("symbol", "value", "unit", "status", "derived", "source", "note"), tuple(rows),
                  title=f"Parameters ({len(rows)}, {len(preset.parameters.free_names)} free, {n_derived} derived)",
@@ -58,14 +73,14 @@ def _parameters_table(preset: Any) -> Table:
                         "units SI; inputs are fractions of full deflection, angles rad"))
 
 
-def _physical_table(preset: Any) -> Table | Paragraph:
+def _physical_table(preset: Preset) -> Table | Paragraph:
     if not preset.physical:
         return Paragraph("No physical data in this model (seed Tables 2 and 5): no physical predictions.", note=True)
     rows = tuple((k, _g(q.value), q.unit, q.source) for k, q in preset.physical.items())
     return Table(("quantity", "value", "unit", "source"), rows, title="Physical data (seed Tables 2 and 5)")
 
 
-def _modes_table(model: Any) -> Table:
+def _modes_table(model: LinearModel) -> Table:
     rows = []
     for m in model.modes():
         lam = m.eigenvalue
@@ -84,7 +99,7 @@ def _modes_table(model: Any) -> Table:
                  notes=tuple(notes))
 
 
-def _symbolic(structure: Any, matrix: str) -> Table:
+def _symbolic(structure: ModelStructure, matrix: str) -> Table:
     """A Fig. 4-style matrix: the parameter (or constant) at each position."""
     rows_of = structure.outputs if matrix.startswith("H") else structure.states
     cols_of = structure.inputs if matrix == "G" else structure.states
@@ -99,12 +114,12 @@ def _symbolic(structure: Any, matrix: str) -> Table:
     return Table(("", *cols_of), rows, title=f"{matrix} (symbols of the structure)", matrix=True)
 
 
-def _numeric(name: str, mat: Any, rows_of: tuple[str, ...], cols_of: tuple[str, ...]) -> Table:
+def _numeric(name: str, mat: np.ndarray, rows_of: tuple[str, ...], cols_of: tuple[str, ...]) -> Table:
     rows = tuple((r, *(("·" if v == 0 else _g(v, 3)) for v in row)) for r, row in zip(rows_of, mat, strict=True))
     return Table(("", *cols_of), rows, title=name, matrix=True)
 
 
-def _qualities_table(fq: Any) -> Table:
+def _qualities_table(fq: FlyingQualities) -> Table:
     columns = [(head, getattr(fq, attr)) for head, attr in zip(_FQ_HEADER[2:], _FQ_ATTRS, strict=True)
                if getattr(fq, attr) is not None]  # an axis the model lacks is left out (the notes say why)
     rows = tuple((label, unit, *(_fq(q.metric(key)) for _, q in columns))
@@ -119,7 +134,7 @@ def _qualities_table(fq: Any) -> Table:
                  notes=tuple(notes))
 
 
-def _comparison_table(c: Any, what: str) -> Table:
+def _comparison_table(c: QualitiesComparison, what: str) -> Table:
     a, b = c.reference.name, c.model.name
     header = ("Metric", "Unit", f"{a} w/", f"{b} w/", f"{a} w/o", f"{b} w/o", "Ratio w/", "Froude", "Mach")
     rows = tuple((r.label, r.unit, _fq(r.reference), _fq(r.model), _fq(r.reference_bare), _fq(r.model_bare),
@@ -130,7 +145,7 @@ def _comparison_table(c: Any, what: str) -> Table:
                         "Froude ~ N^(-k/2), Mach ~ N^(-k) for a metric of time exponent k (Table 3)"))
 
 
-def _bandwidth_table(a: Any) -> Table:
+def _bandwidth_table(a: VehicleAnalysis) -> Table:
     rows, notes = [], []
     for m in a.metrics:
         bw = m.ads33
@@ -152,15 +167,15 @@ def _bandwidth_table(a: Any) -> Table:
                  tuple(rows), title="Rate sensitivity, bandwidth and phase delay", notes=tuple(notes))
 
 
-def _qualities_blocks(a: Any) -> tuple[Any, ...]:
-    blocks: list[Any] = [] if a.qualities is None else [_qualities_table(a.qualities)]
+def _qualities_blocks(a: VehicleAnalysis) -> tuple[Block, ...]:
+    blocks: list[Block] = [] if a.qualities is None else [_qualities_table(a.qualities)]
     if a.metrics or math.isfinite(a.heave_sensitivity):
         blocks.append(_bandwidth_table(a))
     blocks += [Paragraph(n, note=True) for n in a.notes]
     return tuple(blocks)
 
 
-def _physics_table(pc: Any) -> Table | Paragraph:
+def _physics_table(pc: PhysicsComparison) -> Table | Paragraph:
     if not pc.rows:
         return Paragraph("No physical predictions: " + "; ".join(pc.notes), note=True)
     rows = tuple((r.symbol, r.unit, _g(r.identified), _g(r.predicted),
@@ -172,11 +187,8 @@ def _physics_table(pc: Any) -> Table | Paragraph:
 
 
 # ------------------------------------------------------------------------------------------ figures
-def _response_figures(a: Any, slug: str, *, quasi_steady: bool = True, rates: bool = True) -> list[Figure]:
+def _response_figures(a: VehicleAnalysis, slug: str, *, quasi_steady: bool = True, rates: bool = True) -> list[Figure]:
     """Figs. 8-9 style (full against quasi-steady) and Figs. 5-6 style (rate responses with markers)."""
-    from ..plotting.qualities import quasi_steady_plot, rate_responses_plot
-    from ..qualities import DEFAULT_FAST_STATES, quasi_steady_model, residualize
-
     model, pairs = a.model, a.pairs
     out = []
     fast = [x for x in DEFAULT_FAST_STATES if x in model.states]  # the rotor and bar states it has
@@ -206,11 +218,7 @@ def _response_figures(a: Any, slug: str, *, quasi_steady: bool = True, rates: bo
     return out
 
 
-def _overlay_figure(a: Any, b: Any, slug: str) -> Figure | None:
-    import numpy as np
-
-    from ..plotting.qualities import rate_responses_plot
-
+def _overlay_figure(a: VehicleAnalysis, b: VehicleAnalysis, slug: str) -> Figure | None:
     pairs = tuple((m.output, m.input) for m in a.metrics if (m.output, m.input) in
                   {(n.output, n.input) for n in b.metrics})
     if not pairs:
@@ -229,7 +237,7 @@ def _overlay_figure(a: Any, b: Any, slug: str) -> Figure | None:
 
 
 # ----------------------------------------------------------------------------------------- sections
-def _vehicle_sections(a: Any, *, heading: str, slug: str, matrices: bool = True,
+def _vehicle_sections(a: VehicleAnalysis, *, heading: str, slug: str, matrices: bool = True,
                       rates: bool = True) -> list[Section]:
     p, m = a.preset, a.model
     delays = ", ".join(f"{u} {t:g} s" for u, t in zip(m.inputs, m.delays, strict=True))
@@ -242,7 +250,7 @@ def _vehicle_sections(a: Any, *, heading: str, slug: str, matrices: bool = True,
            Section("Modes", (_modes_table(m),), level=3)]
     if matrices:
         st = p.structure
-        blocks: list[Any] = [Paragraph("M ẋ = F x + G u(t − τ) (seed Eq. 1, Fig. 4): the symbols at each "
+        blocks: list[Block] = [Paragraph("M ẋ = F x + G u(t − τ) (seed Eq. 1, Fig. 4): the symbols at each "
                                        "position, then A = M⁻¹F and B = M⁻¹G at the parameter values.", note=True)]
         blocks += [_symbolic(st, name) for name in ("M", "F", "G")]
         blocks += [_numeric("A = M⁻¹F [SI]", m.A, m.states, m.states),
@@ -254,13 +262,10 @@ def _vehicle_sections(a: Any, *, heading: str, slug: str, matrices: bool = True,
     return out
 
 
-def _scaled_sections(s: Any) -> list[Section]:
-    from ..scaling.laws import TABLE4_QUANTITIES
-    from ..scaling.performance import CHARACTERISTICS
-
+def _scaled_sections(s: ScaledAnalysis) -> list[Section]:
     lw, n = s.law, s.scale
     name = lw.title or lw.name
-    blocks: list[Any] = [Paragraph(
+    blocks: list[Block] = [Paragraph(
         f"The same design at scale N = {n:g} (R_model = R_prototype / N) by the {name} law: rotor speed ~ "
         f"N^{lw.rotor_speed_exponent:g} (Table 4); every derivative times N^e by its unit.", note=True)]
     blocks.append(Table(("quantity", "exponent e", "ratio N^e"),
@@ -299,13 +304,13 @@ def _scaled_sections(s: Any) -> list[Section]:
     return out
 
 
-def report_sections(report: Any) -> list[Section]:
+def report_sections(report: VehicleReport) -> list[Section]:
     """All sections of a :class:`~minirotor.report.vehicle.VehicleReport`, figures drawn."""
     v = report.vehicle
     out = _vehicle_sections(v, heading=f"Model: {v.preset.title or v.preset.name}", slug=_slug(v.preset.name))
     if report.compare is not None:
         c = report.compare
-        blocks: list[Any] = [_comparison_table(report.comparisons[0], "seed Table 7")]
+        blocks: list[Block] = [_comparison_table(report.comparisons[0], "seed Table 7")]
         blocks += [_comparison_table(x, "Table 7 layout") for x in report.comparisons[1:]]
         overlay = _overlay_figure(v, c, _slug(f"{v.preset.name}-{c.preset.name}"))
         if overlay is not None:

@@ -10,10 +10,34 @@ from __future__ import annotations
 
 import base64
 import html
+import io
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-__all__ = ["Paragraph", "Table", "Figure", "Section", "render_html", "render_markdown"]
+from .._table import Table
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure as MplFigure
+
+__all__ = ["STYLE", "Paragraph", "Table", "Figure", "Section", "png_bytes", "render_html", "render_markdown"]
+
+STYLE = """
+body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1100px;
+       color: #222; line-height: 1.4; }
+h1 { border-bottom: 2px solid #1f4e79; padding-bottom: .2em; }
+h2 { color: #1f4e79; margin-top: 1.6em; }
+h3 { color: #333; margin-bottom: .3em; }
+table { border-collapse: collapse; font-size: 0.9em; margin: .4em 0 1em 0; }
+th, td { border: 1px solid #ccc; padding: 2px 8px; text-align: right; }
+th { background: #eef3f8; }
+td:first-child, th:first-child { text-align: left; }
+.figs img { max-width: 100%; margin: .3em 0; }
+.grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(480px, 1fr)); gap: 8px; }
+.note { color: #555; font-size: 0.9em; }
+pre { background: #f6f6f6; padding: .6em; overflow-x: auto; }
+"""
+"""The house style of minirotor's HTML reports (identification and vehicle)."""
 
 _EXTRA_STYLE = """
 td.text, th.text { text-align: left; }
@@ -36,36 +60,6 @@ class Paragraph:
 
 
 @dataclass(frozen=True, slots=True)
-class Table:
-    """A table of formatted cells.
-
-    Attributes
-    ----------
-    header : tuple of str
-    rows : tuple of tuple of str
-        Each row as many cells as the header.
-    title : str
-        Shown above the table (bold).
-    notes : tuple of str
-        Footnotes below the table.
-    matrix : bool
-        Render compactly in a monospace font (system matrices); zero cells greyed.
-    """
-
-    header: tuple[str, ...]
-    rows: tuple[tuple[str, ...], ...]
-    title: str = ""
-    notes: tuple[str, ...] = ()
-    matrix: bool = False
-
-    def __post_init__(self) -> None:
-        n = len(self.header)
-        for i, row in enumerate(self.rows):
-            if len(row) != n:
-                raise ValueError(f"table {self.title!r}: row {i} has {len(row)} cells, the header {n}")
-
-
-@dataclass(frozen=True, slots=True)
 class Figure:
     """A PNG figure: ``png`` bytes, a file name for the Markdown rendering, a caption."""
 
@@ -73,10 +67,22 @@ class Figure:
     filename: str
     caption: str = ""
 
+    @classmethod
+    def of(cls, fig: MplFigure, filename: str, caption: str = "", *, dpi: int = 110) -> Figure:
+        """A matplotlib figure saved once as PNG bytes."""
+        return cls(png_bytes(fig, dpi=dpi), filename, caption)
+
     @property
     def data_uri(self) -> str:
         """``data:image/png;base64,...`` of the PNG."""
         return "data:image/png;base64," + base64.b64encode(self.png).decode("ascii")
+
+
+def png_bytes(fig: MplFigure, *, dpi: int = 110) -> bytes:
+    """PNG bytes of a matplotlib figure (the one conversion: reports keep these bytes)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,49 +93,6 @@ class Section:
     blocks: tuple[Paragraph | Table | Figure, ...] = field(default_factory=tuple)
     level: int = 2
     anchor: str = ""
-
-
-def _numeric_columns(t: Table) -> list[bool]:
-    """Columns of numbers (right-aligned): every non-empty cell a number, and at least one."""
-    out = []
-    for i in range(len(t.header)):
-        cells = [r[i] for r in t.rows if r[i].strip()]
-        out.append(bool(cells) and all(_is_numeric(c) for c in cells))
-    return out
-
-
-def _is_numeric(cell: str) -> bool:
-    text = cell.strip().replace("−", "-").removesuffix("%").strip()
-    if text in ("n/a", "·"):
-        return True
-    try:
-        float(text.split(" ")[0])
-    except ValueError:
-        return False
-    return True
-
-
-def _html_table(t: Table) -> str:
-    e = html.escape
-    out = []
-    if t.title:
-        out.append(f"<h4>{e(t.title)}</h4>")
-    numeric = _numeric_columns(t)
-    klass = ' class="matrix"' if t.matrix else ""
-
-    def cls(i: int, cell: str) -> str:
-        if t.matrix:
-            return ' class="zero"' if cell == "·" else ""
-        return "" if numeric[i] or i == 0 else ' class="text"'
-
-    head = "".join(f"<th{cls(i, '')}>{e(h)}</th>" for i, h in enumerate(t.header))
-    body = "".join(
-        "<tr>" + "".join(f"<td{cls(i, c)}>{e(c)}</td>" for i, c in enumerate(row)) + "</tr>" for row in t.rows
-    )
-    out.append(f"<table{klass}><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
-    if t.notes:
-        out.append('<ul class="tablenote">' + "".join(f"<li>{e(n)}</li>" for n in t.notes) + "</ul>")
-    return "\n".join(out)
 
 
 def render_html(title: str, sections: Sequence[Section], *, intro: Sequence[Paragraph] = ()) -> str:
@@ -146,11 +109,9 @@ def render_html(title: str, sections: Sequence[Section], *, intro: Sequence[Para
     -------
     str
     """
-    from .html import _STYLE  # the house style of the identification report
-
     e = html.escape
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-             f"<title>{e(title)}</title><style>{_STYLE}{_EXTRA_STYLE}</style></head><body>",
+             f"<title>{e(title)}</title><style>{STYLE}{_EXTRA_STYLE}</style></head><body>",
              f"<h1>{e(title)}</h1>"]
     parts += [_html_paragraph(p) for p in intro]
     links = [f'<li><a href="#{s.anchor}">{e(s.title)}</a></li>' for s in sections if s.level == 2 and s.anchor]
@@ -161,7 +122,7 @@ def render_html(title: str, sections: Sequence[Section], *, intro: Sequence[Para
         parts.append(f"<h{s.level}{anchor}>{e(s.title)}</h{s.level}>")
         for block in s.blocks:
             if isinstance(block, Table):
-                parts.append(_html_table(block))
+                parts.append(block.render("html"))
             elif isinstance(block, Figure):
                 parts.append(f'<div class="figs"><img src="{block.data_uri}" alt="{e(block.caption)}">')
                 if block.caption:
@@ -183,25 +144,6 @@ def _md_paragraph(p: Paragraph) -> str:
     lines = [line.strip() for line in p.text.splitlines() if line.strip()]
     text = "\n\n".join(lines)
     return f"*{text}*" if p.note and len(lines) == 1 else text
-
-
-def _md_cell(cell: str) -> str:
-    return cell.replace("|", "\\|").replace("\n", " ")
-
-
-def _md_table(t: Table) -> str:
-    lines = [f"**{t.title}**", ""] if t.title else []
-    numeric = _numeric_columns(t)
-    lines.append("| " + " | ".join(_md_cell(h) for h in t.header) + " |")
-    if t.matrix:
-        rule = ["---"] + [":---:"] * (len(t.header) - 1)
-    else:
-        rule = ["---:" if num and i else "---" for i, num in enumerate(numeric)]
-    lines.append("|" + "|".join(rule) + "|")
-    lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in t.rows]
-    if t.notes:
-        lines += [""] + [f"- {n}" for n in t.notes]
-    return "\n".join(lines)
 
 
 def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[Paragraph] = (),
@@ -227,7 +169,7 @@ def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[
         parts += [f"{'#' * s.level} {s.title}", ""]
         for block in s.blocks:
             if isinstance(block, Table):
-                parts.append(_md_table(block))
+                parts.append(block.render("markdown"))
             elif isinstance(block, Figure):
                 parts.append(f"![{block.caption}]({figure_dir}/{block.filename})")
                 if block.caption:

@@ -7,38 +7,32 @@ histories with J_rms and TIC, and the identified model's flying qualities when g
 
 from __future__ import annotations
 
-import base64
 import html
-import io
 from collections.abc import Sequence
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Protocol
+
+from ..plotting.fit import accuracy_plot, fit_bode_plot, verification_plot
+from .document import STYLE, Figure
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure as MplFigure
+
+    from ..ident.results import FitResult
+    from ..ident.verify import VerificationResult
 
 __all__ = ["figure_to_data_uri", "identification_html", "write_identification_report"]
 
-_STYLE = """
-body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1100px;
-       color: #222; line-height: 1.4; }
-h1 { border-bottom: 2px solid #1f4e79; padding-bottom: .2em; }
-h2 { color: #1f4e79; margin-top: 1.6em; }
-h3 { color: #333; margin-bottom: .3em; }
-table { border-collapse: collapse; font-size: 0.9em; margin: .4em 0 1em 0; }
-th, td { border: 1px solid #ccc; padding: 2px 8px; text-align: right; }
-th { background: #eef3f8; }
-td:first-child, th:first-child { text-align: left; }
-.figs img { max-width: 100%; margin: .3em 0; }
-.grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(480px, 1fr)); gap: 8px; }
-.note { color: #555; font-size: 0.9em; }
-pre { background: #f6f6f6; padding: .6em; overflow-x: auto; }
-"""
 
+class Summarised(Protocol):
+    """A result with a text ``summary()`` (e.g. :class:`~minirotor.qualities.FlyingQualities`)."""
 
-def figure_to_data_uri(fig: Any, *, dpi: int = 110) -> str:
+    def summary(self) -> str: ...
+
+def figure_to_data_uri(fig: MplFigure, *, dpi: int = 110) -> str:
     """PNG of a matplotlib figure as a ``data:image/png;base64,...`` URI."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+    return Figure.of(fig, "", dpi=dpi).data_uri
 
 
 def _img(uri: str, alt: str) -> str:
@@ -46,10 +40,10 @@ def _img(uri: str, alt: str) -> str:
 
 
 def identification_html(
-    fit: Any,
+    fit: FitResult,
     *,
-    verifications: Sequence[Any] = (),
-    qualities: Any = None,
+    verifications: Sequence[VerificationResult] = (),
+    qualities: Summarised | None = None,
     title: str = "minirotor identification report",
     extra: str = "",
 ) -> str:
@@ -69,13 +63,11 @@ def identification_html(
     -------
     str
     """
-    from ..plotting.fit import accuracy_plot, fit_bode_plot, verification_plot
-
     e = html.escape
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{e(title)}</title><style>{_STYLE}</style></head><body>",
+        f"<title>{e(title)}</title><style>{STYLE}</style></head><body>",
         f"<h1>{e(title)}</h1>",
         f'<p class="note">generated {datetime.now(UTC):%Y-%m-%d %H:%M UTC} by minirotor; cost and '
         "accuracy conventions of CIFER (J per pair with W_g = 1, W_p = 0.01745, coherence weighting; "
@@ -110,19 +102,17 @@ def identification_html(
         parts.append("</div>")
     if qualities is not None:
         parts.append("<h2>Flying qualities of the identified model</h2>")
-        summary = qualities.summary()
-        as_html = getattr(summary, "as_html", None)
-        parts.append(as_html() if callable(as_html) else f"<pre>{e(str(summary))}</pre>")
+        parts.append(f"<pre>{e(qualities.summary())}</pre>")
     parts.append("</body></html>")
     return "\n".join(parts)
 
 
 def write_identification_report(
     directory: str | Path,
-    fit: Any,
+    fit: FitResult,
     *,
-    verifications: Sequence[Any] = (),
-    qualities: Any = None,
+    verifications: Sequence[VerificationResult] = (),
+    qualities: Summarised | None = None,
     title: str = "minirotor identification report",
     extra: str = "",
 ) -> Path:

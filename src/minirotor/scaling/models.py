@@ -33,13 +33,15 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
+from ..model import LinearModel
+from ..model.parameters import ParameterSet, dimension
 from .laws import ScalingLaw
 from .laws import law as _law
 
-if TYPE_CHECKING:  # the model layer is imported lazily: scaling stays importable on its own
-    from ..model.parameters import ParameterSet
+if TYPE_CHECKING:
+    from ..model import ModelStructure, Preset
 
 __all__ = ["HOVER_TRIM_CONSTANTS", "ScaledParameters", "unit_exponent", "scale_parameters", "scale_model",
            "scale_preset"]
@@ -56,8 +58,6 @@ def unit_exponent(unit: str, scaling_law: ScalingLaw | str) -> float:
     >>> unit_exponent("1/s^2", "mach"), unit_exponent("s", "froude")
     (2.0, -0.5)
     """
-    from ..model.parameters import dimension
-
     length, time = dimension(unit)
     return _law(scaling_law).dimension_exponent(length, time)
 
@@ -113,8 +113,6 @@ def scale_parameters(parameters: ParameterSet, scaling_law: ScalingLaw | str, sc
     -------
     ScaledParameters
     """
-    from ..model.parameters import ParameterSet
-
     lw = _law(scaling_law)
     n = float(scale)
     if not math.isfinite(n) or n <= 0:
@@ -143,8 +141,8 @@ def scale_parameters(parameters: ParameterSet, scaling_law: ScalingLaw | str, sc
     return ScaledParameters(ParameterSet(scaled), parameters, lw, n, MappingProxyType(exponents), held)
 
 
-def scale_model(structure: Any, parameters: ParameterSet, scaling_law: ScalingLaw | str, scale: float, *,
-                hold: tuple[str, ...] | None = None) -> tuple[ScaledParameters, Any]:
+def scale_model(structure: ModelStructure, parameters: ParameterSet, scaling_law: ScalingLaw | str, scale: float, *,
+                hold: tuple[str, ...] | None = None) -> tuple[ScaledParameters, LinearModel]:
     """Scale a model given as structure and parameters, and build the scaled LinearModel.
 
     A bare LinearModel is not scaled directly: its A matrix mixes aerodynamic derivatives with
@@ -163,14 +161,12 @@ def scale_model(structure: Any, parameters: ParameterSet, scaling_law: ScalingLa
     -------
     (ScaledParameters, LinearModel)
     """
-    from ..model import LinearModel
-
     sp = scale_parameters(parameters, scaling_law, scale, hold=hold)
     return sp, LinearModel.from_parameters(structure, sp.parameters)
 
 
-def scale_preset(preset: Any, scaling_law: ScalingLaw | str, scale: float, *,
-                 hold: tuple[str, ...] | None = None) -> tuple[ScaledParameters, Any]:
+def scale_preset(preset: Preset, scaling_law: ScalingLaw | str, scale: float, *,
+                 hold: tuple[str, ...] | None = None) -> tuple[ScaledParameters, LinearModel]:
     """Scale a model preset (``minirotor.model.load_preset(...)``) and build its LinearModel.
 
     Returns

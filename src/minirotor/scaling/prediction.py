@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
+from .._table import Table, check_format
+from ..errors import ScalingError
+from ..model import LinearModel, Preset, load_preset
 from .laws import ScalingLaw
 from .laws import law as _law
 from .models import ScaledParameters, scale_parameters
@@ -37,8 +40,8 @@ class ScaledVehicle:
         Tables 5–6 characteristics of both (0-d arrays).
     parameters : ScaledParameters or None
         The scaled model parameters, when a model preset was scaled too.
-    preset : Any
-        The prototype's model preset (``minirotor.model.Preset``) or None.
+    preset : Preset or None
+        The prototype's model preset, when one was scaled.
     """
 
     prototype: Vehicle
@@ -48,28 +51,25 @@ class ScaledVehicle:
     prototype_characteristics: RotorCharacteristics
     characteristics: RotorCharacteristics
     parameters: ScaledParameters | None
-    preset: Any
+    preset: Preset | None
 
     def ratio(self, characteristic: str) -> float:
         """Scaled over prototype value of one characteristic (NaN where either is not computed)."""
         if characteristic not in CHARACTERISTICS:
-            raise ValueError(f"unknown characteristic {characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
+            raise ScalingError(f"unknown characteristic {characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
         a = getattr(self.prototype_characteristics, characteristic)
         b = getattr(self.characteristics, characteristic)
         return math.nan if a is None or b is None else float(b) / float(a)
 
-    def model(self) -> Any:
+    def model(self) -> LinearModel:
         """The scaled LinearModel (``LinearModel.from_parameters`` on the preset's structure)."""
         if self.parameters is None or self.preset is None:
-            raise ValueError(f"no model preset was scaled with {self.prototype.name!r}; pass preset=")
-        from ..model import LinearModel
-
+            raise ScalingError(f"no model preset was scaled with {self.prototype.name!r}; pass preset=")
         return LinearModel.from_parameters(self.preset.structure, self.parameters.parameters)
 
     def summary(self, format: Literal["text", "markdown"] = "text") -> str:
         """Fixed-format report: vehicle data, characteristics and scaled derivatives."""
-        if format not in ("text", "markdown"):
-            raise ValueError(f"format {format!r} is not 'text' or 'markdown'")
+        check_format(format, ("text", "markdown"))
         lw = self.law
         title = (f"{self.prototype.title} at N = {self.scale:g} by the {lw.title or lw.name} law "
                  f"(rotor speed ~ N^{lw.rotor_speed_exponent:g}, Table 4)")
@@ -100,17 +100,11 @@ def _f(x: float) -> str:
 
 
 def _table(header: list[str], rows: list[list[str]], format: str) -> str:
-    if format == "markdown":
-        lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
-    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in [header, *rows]]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+    return Table(tuple(header), tuple(tuple(r) for r in rows)).render(format)
 
 
 def predict_at_scale(vehicle: Vehicle | str, scaling_law: ScalingLaw | str, scale: float, *,
-                     preset: Any = "auto", hold: tuple[str, ...] | None = None) -> ScaledVehicle:
+                     preset: Preset | str | None = "auto", hold: tuple[str, ...] | None = None) -> ScaledVehicle:
     """Predict a vehicle's design (and model) at scale N.
 
     Parameters
@@ -139,8 +133,6 @@ def predict_at_scale(vehicle: Vehicle | str, scaling_law: ScalingLaw | str, scal
     if isinstance(preset, str) and preset == "auto":
         preset = proto.preset or None
     if isinstance(preset, str):
-        from ..model import load_preset
-
         preset = load_preset(preset)
     params = None if preset is None else scale_parameters(preset.parameters, lw, scale, hold=hold)
     return ScaledVehicle(

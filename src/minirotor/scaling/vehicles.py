@@ -34,13 +34,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from .._toml import read_toml
+from ..errors import MissingQuantityError, ScalingError
+from ..model import load_preset
 from ..units import to_si
 from .laws import ScalingLaw
 from .laws import law as _law
@@ -123,13 +125,13 @@ class Vehicle:
     def __post_init__(self) -> None:
         for key in _REQUIRED:
             if key not in self.quantities:
-                raise ValueError(f"vehicle {self.name!r} lacks the required quantity {key!r}")
+                raise ScalingError(f"vehicle {self.name!r} lacks the required quantity {key!r}")
         for key, q in self.quantities.items():
             if key not in QUANTITY_UNITS:
-                raise ValueError(f"vehicle {self.name!r}: unknown quantity {key!r}; "
+                raise ScalingError(f"vehicle {self.name!r}: unknown quantity {key!r}; "
                                  f"known: {', '.join(QUANTITY_UNITS)}")
             if not math.isfinite(q.value) or (q.value <= 0 and key != "collective_max"):
-                raise ValueError(f"vehicle {self.name!r}: {key} = {q.value!r} must be positive and finite")
+                raise ScalingError(f"vehicle {self.name!r}: {key} = {q.value!r} must be positive and finite")
         object.__setattr__(self, "quantities", MappingProxyType(dict(self.quantities)))
         object.__setattr__(self, "printed", MappingProxyType(dict(self.printed)))
         object.__setattr__(self, "printed_notes", MappingProxyType(dict(self.printed_notes)))
@@ -143,7 +145,7 @@ class Vehicle:
         try:
             return self.quantities[key].value
         except KeyError:
-            raise KeyError(f"vehicle {self.name!r} does not give {key!r}") from None
+            raise MissingQuantityError(f"vehicle {self.name!r} does not give {key!r}") from None
 
     @property
     def weight(self) -> float:
@@ -168,28 +170,23 @@ class Vehicle:
     @classmethod
     def from_file(cls, path: str | Path) -> Vehicle:
         """Read a vehicle from a TOML file (format in the module docstring)."""
-        path = Path(path)
-        with path.open("rb") as f:
-            try:
-                data = tomllib.load(f)
-            except tomllib.TOMLDecodeError as exc:
-                raise ValueError(f"{path}: not valid TOML: {exc}") from None
+        data = read_toml(path, what="vehicle file", expected="a vehicle TOML file", error=ScalingError)
         return cls.from_mapping(data, origin=str(path))
 
     @classmethod
     def from_mapping(cls, data: dict[str, Any], *, origin: str = "<mapping>") -> Vehicle:
         """Build a vehicle from the parsed content of a vehicle file."""
         if "name" not in data:
-            raise ValueError(f"{origin}: a vehicle file needs a 'name'")
+            raise ScalingError(f"{origin}: a vehicle file needs a 'name'")
         quantities: dict[str, Quantity] = {}
         for key, entry in data.items():
             if key in ("name", "title", "notes", "printed", "preset"):
                 continue
             if key not in QUANTITY_UNITS:
-                raise ValueError(f"{origin}: unknown entry {key!r}; "
+                raise ScalingError(f"{origin}: unknown entry {key!r}; "
                                  f"known quantities: {', '.join(QUANTITY_UNITS)}")
             if not isinstance(entry, dict) or "value" not in entry or "source" not in entry:
-                raise ValueError(f"{origin}: [{key}] needs at least 'value' and 'source'")
+                raise ScalingError(f"{origin}: [{key}] needs at least 'value' and 'source'")
             quantities[key] = Quantity(
                 value=_to_si(entry["value"], entry.get("unit", QUANTITY_UNITS[key]), key, origin),
                 unit=QUANTITY_UNITS[key],
@@ -231,18 +228,18 @@ def _q(text: str) -> str:
 
 def _to_si(value: Any, unit: str, key: str, origin: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{origin}: {key} value {value!r} is not a number")
+        raise ScalingError(f"{origin}: {key} value {value!r} is not a number")
     expected = QUANTITY_UNITS[key]
     unit = unit.strip()
     if unit == expected:
         return float(value)
     if expected == "m^2":
         if unit not in _AREA_UNITS:
-            raise ValueError(f"{origin}: {key} unit {unit!r}; expected one of {', '.join(_AREA_UNITS)}")
+            raise ScalingError(f"{origin}: {key} unit {unit!r}; expected one of {', '.join(_AREA_UNITS)}")
         return float(value) * _AREA_UNITS[unit]
     converted, si = to_si(float(value), unit)
     if si != expected:
-        raise ValueError(f"{origin}: {key} unit {unit!r} converts to {si!r}, expected {expected!r}")
+        raise ScalingError(f"{origin}: {key} unit {unit!r} converts to {si!r}, expected {expected!r}")
     return float(converted)
 
 
@@ -282,14 +279,12 @@ def load_vehicle(name_or_path: str | Path) -> Vehicle:
             return v
     linked = [v for v in shipped if v.preset and _key(v.preset) == wanted]
     if len(linked) > 1:
-        from ..model import load_preset
-
         physical = load_preset(linked[0].preset).physical
         if "W" in physical:
             linked = [v for v in linked if abs(v.weight - physical["W"].value) <= 1e-6 * physical["W"].value]
     if len(linked) == 1:
         return linked[0]
-    raise ValueError(f"unknown vehicle {str(name_or_path)!r}; shipped vehicles: {', '.join(vehicle_names())} "
+    raise ScalingError(f"unknown vehicle {str(name_or_path)!r}; shipped vehicles: {', '.join(vehicle_names())} "
                      "(or a model preset linked to one, or the path of a vehicle .toml file)")
 
 
@@ -323,7 +318,7 @@ def scale_vehicle(vehicle: Vehicle, scaling_law: ScalingLaw | str, scale: float)
     lw = _law(scaling_law)
     n = float(scale)
     if not math.isfinite(n) or n <= 0:
-        raise ValueError(f"scale factor N must be positive and finite, got {scale!r}")
+        raise ScalingError(f"scale factor N must be positive and finite, got {scale!r}")
     where = f"{vehicle.name} scaled by the {lw.title or lw.name} law, N = {n:g}"
     out: dict[str, Quantity] = {}
     for key, q in vehicle.quantities.items():
