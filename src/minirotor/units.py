@@ -14,6 +14,8 @@ import math
 
 import numpy as np
 
+from .errors import ArgumentError
+
 __all__ = [
     "FOOT",
     "DEG",
@@ -88,7 +90,7 @@ def si_unit(unit: str) -> str:
         return CONVERSIONS[unit.strip()][0]
     except KeyError:
         known = ", ".join(sorted(k for k in CONVERSIONS if k))
-        raise ValueError(f"unit {unit!r} cannot be converted to SI; known units: {known}") from None
+        raise ArgumentError(f"unit {unit!r} cannot be converted to SI; known units: {known}") from None
 
 
 def to_si(values: np.ndarray | float, unit: str) -> tuple[np.ndarray, str]:

@@ -28,6 +28,7 @@ __all__ = ["main", "entry_point", "build_parser"]
 EXIT_OK = 0
 EXIT_FAILURE = 1  # the job ran but its result fails a guideline the user asked to enforce
 EXIT_USAGE = 2  # bad input: a file, an option or a value that is not what was expected
+EXIT_INTERNAL = 3  # a bug in minirotor: an exception that is not a MinirotorError nor a bad path
 
 
 class _UsageError(Exception):
@@ -86,15 +87,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     formatwarning = warnings.formatwarning
     warnings.formatwarning = _warning_format(args.verb)
     try:
-        return int(args._run(args))
-    except (MinirotorError, ValueError, KeyError, OSError) as exc:
-        message = _message(exc)
-        if getattr(args, "json", False):
-            print(json.dumps({"error": type(exc).__name__, "message": message}))
-        print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
-        return EXIT_USAGE
+        return _run_verb(args)
     finally:
         warnings.formatwarning = formatwarning
+
+
+def _run_verb(args: argparse.Namespace) -> int:
+    """Run the verb; its errors become one line on stderr (and a JSON object with ``--json``).
+
+    Bad input is a :class:`~minirotor.errors.MinirotorError` (every error minirotor raises on purpose)
+    or an ``OSError`` of a path the user gave: exit 2.  Anything else is a bug in minirotor, not the
+    user's fault: exit 3 with a request to report it.
+    """
+    try:
+        return int(args._run(args))
+    except (MinirotorError, OSError) as exc:
+        return _error(args, exc, _message(exc), EXIT_USAGE)
+    except Exception as exc:  # noqa: BLE001 - shown as what it is, an internal error
+        message = (f"internal error: {type(exc).__name__}: {_message(exc)}; please report it with the "
+                   "command line")
+        return _error(args, exc, message, EXIT_INTERNAL)
+
+
+def _error(args: argparse.Namespace, exc: BaseException, message: str, code: int) -> int:
+    if getattr(args, "json", False):
+        print(json.dumps({"error": type(exc).__name__, "message": message}))
+    print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
+    return code
 
 
 def _message(exc: BaseException) -> str:

@@ -8,6 +8,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from .._json import jsonable
+from ..errors import ArgumentError
 
 __all__ = ["to_jsonable", "print_json", "table", "Progress", "check_output"]
 
@@ -49,16 +50,16 @@ def check_output(path: str | None, option: str, *, directory: bool = False) -> N
     p = Path(path)
     if directory:
         if p.exists() and not p.is_dir():
-            raise ValueError(f"{option} {path!r} is a file; expected a directory (created when missing)")
+            raise ArgumentError(f"{option} {path!r} is a file; expected a directory (created when missing)")
         parent = next((a for a in p.parents if a.exists()), None)
         if parent is not None and not parent.is_dir():
-            raise ValueError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
+            raise ArgumentError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
         return
     if p.is_dir():
-        raise ValueError(f"{option} {path!r} is a directory; expected a file name")
+        raise ArgumentError(f"{option} {path!r} is a directory; expected a file name")
     if not p.parent.is_dir():
         what = "is a file, not a directory" if p.parent.exists() else "does not exist"
-        raise ValueError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
+        raise ArgumentError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
 
 
 class Progress:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "manoeuvre limits of a vehicle: maximum bank, minimum turn radius, 180-deg turn space, acceleration"
 
 
@@ -43,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         tw = vehicle_characteristics(v, reference=None).thrust_to_weight_max
         if tw is None:
-            raise ValueError(f"vehicle {v.name!r} gives neither heave_acceleration_max nor blade_area and "
+            raise ArgumentError(f"vehicle {v.name!r} gives neither heave_acceleration_max nor blade_area and "
                              "blade_loading_max; pass --thrust-to-weight")
         lbar, source = float(tw), "T_max / W from the blade loading limit (Eq. 27)"
     a = agility(lbar, np.asarray(args.speed, dtype=float), gravity=GRAVITY)

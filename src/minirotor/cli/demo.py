@@ -18,6 +18,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ..errors import ArgumentError
+
 HELP = "run the whole identification pipeline on the simulated R-50 flight test and write a report"
 
 INPUTS = ("lat", "lon", "ped", "col")
@@ -163,15 +165,15 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json, table
 
     if not (math.isfinite(args.spread) and 0 <= args.spread < 1):
-        raise ValueError(f"--spread {args.spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3 for ±30 %")
+        raise ArgumentError(f"--spread {args.spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3 for ±30 %")
     if args.max_f is not None and math.isnan(args.max_f):
-        raise ValueError("--max-f nan: expected a partial F-statistic (0 or less switches the test off)")
+        raise ArgumentError("--max-f nan: expected a partial F-statistic (0 or less switches the test off)")
     if args.max_rise is not None and math.isnan(args.max_rise):
-        raise ValueError("--max-rise nan: expected a rise of J_ave per removed parameter")
+        raise ArgumentError("--max-rise nan: expected a rise of J_ave per removed parameter")
     if not args.reduce and (args.max_rise is not None or args.max_f is not None):
-        raise ValueError("--max-rise and --max-f set the structure-reduction loop, which --no-reduce switches off")
+        raise ArgumentError("--max-rise and --max-f set the structure-reduction loop, which --no-reduce switches off")
     if args.no_report and args.report is not None:
-        raise ValueError(f"--report {args.report!r} and --no-report contradict each other; give one")
+        raise ArgumentError(f"--report {args.report!r} and --no-report contradict each other; give one")
     report_dir = args.report or "minirotor-demo"
     if not args.no_report:
         check_output(report_dir, "--report", directory=True)

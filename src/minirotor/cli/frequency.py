@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
 from .identify import add_log_arguments
 
 HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence from flight records or logs"
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from .identify import read_records, record_label
 
     if args.model and not args.plot:
-        raise ValueError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
+        raise ArgumentError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
     check_output(args.output, "-o")
     check_output(args.plot, "--plot", directory=True)
     overlay = None
@@ -65,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     # a SystemID test's chirp is the injected excitation, not a response
     outputs = args.outputs or [n for n in records[0].names if n in present and n not in inputs and n != "chirp"]
     if not outputs:
-        raise ValueError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
+        raise ArgumentError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
     progress(f"{len(records)} records, {sum(r.duration for r in records):.1f} s; inputs {inputs}, outputs {outputs}")
     fr = estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band), n_omega=args.n_omega,
                                       windows=args.windows, conditioning=args.conditioning)

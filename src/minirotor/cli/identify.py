@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ..errors import ArgumentError
+
 HELP = "identify model parameters from flight records or logs (CIFER-style frequency-domain fit)"
 
 RECORDS_HELP = (
@@ -51,7 +53,7 @@ def _parse_band(text: str) -> tuple[tuple[str, str], tuple[float, float]]:
         out, inp = pair.split("/")
         lo, hi = (float(x) for x in rng.split(":"))
     except ValueError:
-        raise ValueError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
+        raise ArgumentError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
     return (out.strip(), inp.strip()), (lo, hi)
 
 
@@ -73,14 +75,14 @@ def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
     """Free and fix parameters as the command line asks."""
     both = sorted(set(free) & {item.partition("=")[0] for item in fix})
     if both:
-        raise ValueError(f"parameters {both} are given to both --free and --fix; expected one or the other")
+        raise ArgumentError(f"parameters {both} are given to both --free and --fix; expected one or the other")
     for item in fix:
         name, _, value = item.partition("=")
         if value:
             try:
                 number = float(value)
             except ValueError:
-                raise ValueError(
+                raise ArgumentError(
                     f"--fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI"
                 ) from None
             parameters = parameters.with_values(**{name: number})
@@ -110,17 +112,17 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
     for item in signals or []:
         name, sep, spec = item.partition("=")
         if not sep or not name.strip() or not spec.strip():
-            raise ValueError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
+            raise ArgumentError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
         named[name.strip()] = spec.strip()
     logs = {p for p in paths if log_format(p) in ("ulog", "dataflash")}
     if mapping is not None and logs == set(paths):
-        raise ValueError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
+        raise ArgumentError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
     out = []
     for p in paths:
         if p in logs:
             records = read_flight_records(p, **({"signals": named} if named else {}))
         elif named:
-            raise ValueError(f"--signal applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
+            raise ArgumentError(f"--signal applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
         else:
             records = read_flight_records(p, mapping=mapping)
         out.extend((p, r) for r in records)
@@ -147,11 +149,11 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.output, "-o")
     check_output(args.report, "--report", directory=True)
     if args.output is not None and not args.output.lower().endswith(".toml"):
-        raise ValueError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
+        raise ArgumentError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
     if not args.reduce and args.max_rise is not None:
-        raise ValueError("--max-rise sets the structure-reduction loop, which --no-reduce switches off")
+        raise ArgumentError("--max-rise sets the structure-reduction loop, which --no-reduce switches off")
     if args.responses and (args.mapping is not None or args.signal):
-        raise ValueError("--mapping and --signal read flight records; with --responses the files are "
+        raise ArgumentError("--mapping and --signal read flight records; with --responses the files are "
                          "frequency-response CSV files")
     progress = Progress(args.quiet)
     preset = load_start(args.start)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "angular flying qualities (seed Table 3/7), rate sensitivity and ADS-33 bandwidth of a model"
 
 _PAIRS = (("p", "lat"), ("q", "lon"))
@@ -37,7 +39,7 @@ def _scale_factor(reference, model, given: float | None) -> float:
     try:
         return reference.physical["R"].value / model.physical["R"].value
     except KeyError:
-        raise ValueError(
+        raise ArgumentError(
             f"the rotor radius R is missing from the physical data of {reference.name!r} or {model.name!r}; "
             "give --scale-factor N"
         ) from None
@@ -51,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json, table
 
     if args.scale_factor is not None and not args.compare:
-        raise ValueError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")
+        raise ArgumentError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet or args.json)
     presets = [load_preset(args.model)]

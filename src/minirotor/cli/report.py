@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "write a self-contained HTML and Markdown report of a vehicle model (modes, flying qualities, scaling)"
 
 
@@ -24,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     if args.law is not None and args.scale is None:
-        raise ValueError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
+        raise ArgumentError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
     check_output(args.output, "-o", directory=True)
     progress = Progress(args.quiet or args.json)
     report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")

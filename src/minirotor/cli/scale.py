@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "predict a vehicle (and its model preset) at scale N by the Froude, Mach or rotor-speed law"
 
 
@@ -46,12 +48,12 @@ def run(args: argparse.Namespace) -> int:
 
     if args.rotor_speed_exponent is not None:
         if args.law != "rotor-speed":
-            raise ValueError(f"--rotor-speed-exponent goes with --law rotor-speed, not --law {args.law}")
+            raise ArgumentError(f"--rotor-speed-exponent goes with --law rotor-speed, not --law {args.law}")
         lw = ScalingLaw.general(args.rotor_speed_exponent)
     else:
         lw = law(args.law)
     if args.characteristic not in CHARACTERISTICS:
-        raise ValueError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
+        raise ArgumentError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
     preset = "auto" if args.preset is None else (None if args.preset == "none" else args.preset)
     s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
     fq = _qualities(s) if s.parameters is not None else None

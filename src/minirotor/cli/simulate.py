@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "fly a simulated flight-test manoeuvre (sweep, doublet, 3-2-1-1) on a model and write the record"
 
 AXES = ("lat", "lon", "ped", "col")
@@ -39,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     if args.axis != "all" and args.sweeps is not None:
-        raise ValueError(
+        raise ArgumentError(
             f"--sweeps {args.sweeps} is the number of sweeps per axis of --axis all, not of --axis {args.axis}"
         )
     check_output(args.output, "-o", directory=args.axis == "all")
@@ -55,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         paths = [write_record(r, out / f"{r.name}.csv") for r in records]
     else:
         if not 1 <= args.index <= 3:
-            raise ValueError(f"--index {args.index}: expected 1, 2 or 3")
+            raise ArgumentError(f"--index {args.index}: expected 1, 2 or 3")
         records = (simulate_manoeuvre(model, args.axis, args.manoeuvre, index=args.index - 1,
                                       duration=args.duration, **kw),)
         paths = [write_record(records[0], out)]

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from .._typing import ComplexArray, FloatArray, readonly
-from ..errors import IdentificationError
+from ..errors import ArgumentError, IdentificationError
 
 __all__ = [
     "MAGNITUDE_WEIGHT",
@@ -93,7 +93,7 @@ def coherence_weight(coherence: FloatArray | float) -> FloatArray:
     g2 = np.asarray(coherence, dtype=float)
     if not np.all(np.isfinite(g2)) or np.any(g2 < 0.0) or np.any(g2 > 1.0):
         bad = g2[~(np.isfinite(g2) & (g2 >= 0.0) & (g2 <= 1.0))].ravel()[0]
-        raise ValueError(f"coherence must be γ² in [0, 1], got {bad!r}")
+        raise ArgumentError(f"coherence must be γ² in [0, 1], got {bad!r}")
     return (COHERENCE_WEIGHT_GAIN * (1.0 - np.exp(-g2))) ** 2
 
 
@@ -143,7 +143,7 @@ class FitPair:
         for name in ("omega", "magnitude_db", "phase_deg", "coherence"):
             arr = np.asarray(getattr(self, name), dtype=float)
             if arr.shape != (n,):
-                raise ValueError(f"{name} of pair {self.label} has shape {arr.shape}, expected ({n},)")
+                raise ArgumentError(f"{name} of pair {self.label} has shape {arr.shape}, expected ({n},)")
             object.__setattr__(self, name, readonly(arr))
         if n == 0:
             raise IdentificationError(f"pair {self.label} has no frequency point")
@@ -266,18 +266,18 @@ def select_points(
     h = np.asarray(response, dtype=complex)
     g2 = np.asarray(coherence, dtype=float)
     if w.ndim != 1 or h.shape != w.shape or g2.shape != w.shape:
-        raise ValueError(
+        raise ArgumentError(
             f"pair {output}/{input}: omega, response and coherence must have one shape, got "
             f"{w.shape}, {h.shape}, {g2.shape}"
         )
     if w.size < 2 or np.any(np.diff(w) <= 0) or w[0] <= 0:
-        raise ValueError(f"pair {output}/{input}: omega must be positive and strictly increasing")
+        raise ArgumentError(f"pair {output}/{input}: omega must be positive and strictly increasing")
     if n_points < 2:
-        raise ValueError(f"{n_points=} must be at least 2")
+        raise ArgumentError(f"{n_points=} must be at least 2")
     if not 0.0 <= coherence_min < 1.0:
-        raise ValueError(f"{coherence_min=} must lie in [0, 1)")
+        raise ArgumentError(f"{coherence_min=} must lie in [0, 1)")
     if np.any(h == 0) or not np.all(np.isfinite(h)):
-        raise ValueError(f"pair {output}/{input}: response has zero or non-finite values")
+        raise ArgumentError(f"pair {output}/{input}: response has zero or non-finite values")
     if band is None:
         good = np.flatnonzero(g2 >= coherence_min)
         if good.size == 0:
@@ -289,7 +289,7 @@ def select_points(
     else:
         lo, hi = map(float, band)
         if not (lo < hi and lo >= w[0] * (1 - 1e-12) and hi <= w[-1] * (1 + 1e-12)):
-            raise ValueError(
+            raise ArgumentError(
                 f"pair {output}/{input}: band ({lo:g}, {hi:g}) rad/s must be increasing and within the "
                 f"data ({w[0]:g}, {w[-1]:g}) rad/s"
             )
@@ -401,7 +401,7 @@ def cost_data(
 
 def _pair_residuals(pair: FitPair, response: ComplexArray) -> FloatArray:
     if response.shape != pair.omega.shape:
-        raise ValueError(
+        raise ArgumentError(
             f"model response for {pair.label} has shape {response.shape}, expected {pair.omega.shape}"
         )
     d_db = pair.magnitude_db - DB_PER_NEPER * np.log(np.abs(response))
@@ -420,7 +420,7 @@ def residuals(data: CostData, responses: Sequence[ComplexArray]) -> FloatArray:
         Model response T(jω) of each pair of ``data.pairs`` at that pair's ``omega``.
     """
     if len(responses) != data.n_pairs:
-        raise ValueError(f"got {len(responses)} model responses for {data.n_pairs} pairs")
+        raise ArgumentError(f"got {len(responses)} model responses for {data.n_pairs} pairs")
     return np.concatenate(
         [_pair_residuals(p, np.asarray(t)) for p, t in zip(data.pairs, responses, strict=True)]
     )

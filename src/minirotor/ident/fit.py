@@ -29,7 +29,7 @@ import numpy as np
 import scipy.optimize
 
 from .._typing import ComplexArray, FloatArray
-from ..errors import ConvergenceWarning, IdentificationError, ModelError
+from ..errors import ArgumentError, ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, stacked_jacobian, stacked_residuals
 
@@ -84,9 +84,9 @@ class FitOptions:
 
     def __post_init__(self) -> None:
         if self.n_starts < 1:
-            raise ValueError(f"n_starts={self.n_starts} must be at least 1")
+            raise ArgumentError(f"n_starts={self.n_starts} must be at least 1")
         if not 0.0 <= self.start_spread < 1.0:
-            raise ValueError(f"start_spread={self.start_spread} must lie in [0, 1)")
+            raise ArgumentError(f"start_spread={self.start_spread} must lie in [0, 1)")
 
 
 _SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[Any, dict[str, tuple[np.ndarray, ...]]]] = {}

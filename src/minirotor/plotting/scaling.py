@@ -11,6 +11,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
 from ..constants import GRAVITY
+from ..errors import ArgumentError
 from ..scaling.agility import turn_radius_min
 from ..scaling.laws import CONSTANT_ROTOR_SPEED, FROUDE, MACH, ScalingLaw
 from ..scaling.performance import (
@@ -78,7 +79,7 @@ def fig11_plot(vehicles: Sequence[Vehicle | str] = SEED_VEHICLES, *,
         rv = _vehicle(ref)
         c = vehicle_characteristics(rv, reference=r50)
         if c.thrust_to_weight_max is None:
-            raise ValueError(f"reference {rv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
+            raise ArgumentError(f"reference {rv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
         n_ref = float(c.scale_ratio)
         for lw in laws:
             tw = thrust_to_weight_curve(float(c.thrust_to_weight_max), lw, n / n_ref)
@@ -89,7 +90,7 @@ def fig11_plot(vehicles: Sequence[Vehicle | str] = SEED_VEHICLES, *,
         vv = _vehicle(v)
         c = vehicle_characteristics(vv, reference=r50)
         if c.thrust_to_weight_max is None:
-            raise ValueError(f"vehicle {vv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
+            raise ArgumentError(f"vehicle {vv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
         x, y = float(c.scale_ratio), float(c.thrust_to_weight_max)
         top = max(top, y)
         ax.plot(x, y, "ko", ms=5)
@@ -114,7 +115,7 @@ def design_space_plot(vehicle: Vehicle | str, characteristic: str = "thrust_to_w
     prototype sits at N = 1.
     """
     if characteristic not in CHARACTERISTICS:
-        raise ValueError(f"unknown characteristic {characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
+        raise ArgumentError(f"unknown characteristic {characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
     fig, ax = _axes(ax)
     v = _vehicle(vehicle)
     n = np.geomspace(0.2, 5.0, 200) if scale is None else np.asarray(scale, dtype=float)
@@ -123,7 +124,7 @@ def design_space_plot(vehicle: Vehicle | str, characteristic: str = "thrust_to_w
     for lw in laws:
         values = getattr(scaled_characteristics(v, lw, n), characteristic)
         if values is None:
-            raise ValueError(f"{v.name!r} lacks the data for {characteristic!r}")
+            raise ArgumentError(f"{v.name!r} lacks the data for {characteristic!r}")
         positive = positive and bool(np.all(values > 0))
         ax.plot(n, values, LINESTYLES.get(lw.name, "-."), lw=1.5, label=lw.title or lw.name)
     base = getattr(vehicle_characteristics(v, reference=None), characteristic)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..errors import QualitiesError
+
 __all__ = ["render"]
 
 
@@ -15,7 +17,7 @@ def render(title: str, header: list[str], rows: list[list[str]], foot: list[str]
         lines += [""] + [f"- {f}" for f in foot]
         return "\n".join(lines)
     if format != "text":
-        raise ValueError(f"format {format!r} is not 'text' or 'markdown'")
+        raise QualitiesError(f"format {format!r} is not 'text' or 'markdown'")
     cells = [header] + rows
     widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
     numeric = [all(_is_number(r[i]) for r in rows) for i in range(len(header))]

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Literal
 
-from ..errors import ParameterError
+from ..errors import ParameterError, QualitiesError
 from ._table import render as _render
 from ._values import parameter_values, physical_values, require
 
@@ -89,7 +89,7 @@ class AxisQualities:
     def metric(self, name: str) -> float:
         """Value of the metric ``name`` (a key of :data:`METRICS`)."""
         if name not in METRICS:
-            raise ValueError(f"metric {name!r} is not one of {list(METRICS)}")
+            raise QualitiesError(f"metric {name!r} is not one of {list(METRICS)}")
         return float(getattr(self, name))
 
 
@@ -129,14 +129,14 @@ def axis_qualities(
     (-47.7, 27.5, 0.58)
     """
     if axis not in _SYMBOLS:
-        raise ValueError(f"axis {axis!r} is not 'roll' or 'pitch'")
+        raise QualitiesError(f"axis {axis!r} is not 'roll' or 'pitch'")
     for label, value in (("spring", spring), ("tau_f", tau_f), ("tau_s", tau_s)):
         if not math.isfinite(value) or value < 0.0 or (label != "tau_s" and value == 0.0):
-            raise ValueError(f"{label}={value!r} must be a positive finite number")
+            raise QualitiesError(f"{label}={value!r} must be a positive finite number")
     lag = tau_f + bar_gain * tau_s  # disc lag per unit rate, Eq. 11: b = −(τ_f + B_d τ_s) p + ...
     gain = cyclic + bar_gain * bar_cyclic  # Eq. 11: (B_lat + B_d D_lat) δ_lat
     if lag <= 0.0:
-        raise ValueError(f"tau_f + bar_gain*tau_s = {lag!r} s must be positive (bar_gain={bar_gain!r})")
+        raise QualitiesError(f"tau_f + bar_gain*tau_s = {lag!r} s must be positive (bar_gain={bar_gain!r})")
     damping = -spring * lag  # Eq. 13
     control = spring * gain  # Eq. 14
     return AxisQualities(
@@ -205,7 +205,7 @@ class FlyingQualities:
             When ``axis`` is not "roll" or "pitch".
         """
         if axis not in _SYMBOLS:
-            raise ValueError(f"axis {axis!r} is not 'roll' or 'pitch'")
+            raise QualitiesError(f"axis {axis!r} is not 'roll' or 'pitch'")
         if axis in self.missing:
             raise ParameterError(
                 f"the {axis} axis of {self.name or 'the model'} was not computed: {self.missing[axis]}")
@@ -265,7 +265,7 @@ def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
     """
     for label, value in (("k_beta", k_beta), ("thrust", thrust), ("height", height)):
         if not math.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{label}={value!r} must be a positive finite number")
+            raise QualitiesError(f"{label}={value!r} must be a positive finite number")
     return k_beta / (thrust * height)
 
 
@@ -314,7 +314,7 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
     wanted = None if axes is None else list(axes)
     for a in wanted or ():
         if a not in _SYMBOLS:
-            raise ValueError(f"axis {a!r} is not 'roll' or 'pitch'")
+            raise QualitiesError(f"axis {a!r} is not 'roll' or 'pitch'")
     has_bar = any(k in values for k in ("tau_s", "Bd", "Dlat", "Ac", "Clon"))
     missing: dict[str, str] = {}
     for axis, symbols in _SYMBOLS.items():
@@ -381,12 +381,12 @@ def scaling_ratio(time_exponent: int | float, scale_factor: float, law: ScalingL
     (2.0, 0.5)
     """
     if not math.isfinite(scale_factor) or scale_factor <= 0.0:
-        raise ValueError(f"scale_factor={scale_factor!r} must be a positive finite number")
+        raise QualitiesError(f"scale_factor={scale_factor!r} must be a positive finite number")
     if law == "froude":
         return float(scale_factor ** (-time_exponent / 2.0))
     if law == "mach":
         return float(scale_factor ** (-time_exponent))
-    raise ValueError(f"law {law!r} is not 'froude' or 'mach'")
+    raise QualitiesError(f"law {law!r} is not 'froude' or 'mach'")
 
 
 @dataclass(frozen=True, slots=True)
@@ -445,7 +445,7 @@ class QualitiesComparison:
         for r in self.rows:
             if r.metric == metric:
                 return r
-        raise ValueError(f"metric {metric!r} is not one of {list(METRICS)}")
+        raise QualitiesError(f"metric {metric!r} is not one of {list(METRICS)}")
 
     def as_dict(self) -> dict[str, object]:
         """Plain mapping of every row, for JSON output."""

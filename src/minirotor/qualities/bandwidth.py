@@ -30,7 +30,7 @@ from typing import Literal
 import numpy as np
 
 from .._typing import ComplexArray, FloatArray
-from ..errors import LowCoherenceWarning
+from ..errors import LowCoherenceWarning, QualitiesError
 from ..ident.cost import COHERENCE_MIN
 from ..ident.response import FrequencyResponse
 from ..model import LinearModel
@@ -67,17 +67,17 @@ def _check(omega: FloatArray, H: ComplexArray) -> tuple[FloatArray, ComplexArray
     omega = np.asarray(omega, dtype=float)
     H = np.asarray(H, dtype=complex)
     if omega.ndim != 1 or omega.size < 2:
-        raise ValueError(f"omega must be a 1-D array of at least 2 frequencies, got shape {omega.shape}")
+        raise QualitiesError(f"omega must be a 1-D array of at least 2 frequencies, got shape {omega.shape}")
     if H.shape != omega.shape:
-        raise ValueError(f"H has shape {H.shape}; expected {omega.shape}, one value per frequency in omega")
+        raise QualitiesError(f"H has shape {H.shape}; expected {omega.shape}, one value per frequency in omega")
     if not np.all(np.isfinite(omega)) or omega[0] <= 0.0:
-        raise ValueError(f"omega must be positive and finite [rad/s]; got minimum {omega.min()!r}")
+        raise QualitiesError(f"omega must be positive and finite [rad/s]; got minimum {omega.min()!r}")
     if np.any(np.diff(omega) <= 0.0):
         i = int(np.argmax(np.diff(omega) <= 0.0))
-        raise ValueError(f"omega must increase strictly; omega[{i + 1}]={omega[i + 1]!r} <= {omega[i]!r}")
+        raise QualitiesError(f"omega must increase strictly; omega[{i + 1}]={omega[i + 1]!r} <= {omega[i]!r}")
     if not np.all(np.isfinite(H)) or np.any(H == 0.0):
         i = int(np.argmax(~np.isfinite(H) | (H == 0.0)))
-        raise ValueError(f"H must be finite and non-zero; H[{i}]={H[i]!r} at omega={omega[i]!r} rad/s")
+        raise QualitiesError(f"H must be finite and non-zero; H[{i}]={H[i]!r} at omega={omega[i]!r} rad/s")
     return omega, H
 
 
@@ -126,7 +126,7 @@ def crossing(omega: FloatArray, values: FloatArray, level: float, *,
     if direction == "up":
         v = -v
     elif direction != "down":
-        raise ValueError(f"direction {direction!r} is not 'down' or 'up'")
+        raise QualitiesError(f"direction {direction!r} is not 'down' or 'up'")
     hits = np.flatnonzero((v[:-1] >= 0.0) & (v[1:] < 0.0))
     if hits.size == 0:
         return math.nan
@@ -164,7 +164,7 @@ def rate_sensitivity(omega: FloatArray, H: ComplexArray, *, at: float = RATE_SEN
     """
     omega, H = _check(omega, H)
     if not omega[0] <= at <= omega[-1]:
-        raise ValueError(f"at={at!r} rad/s lies outside the response's range [{omega[0]!r}, {omega[-1]!r}]")
+        raise QualitiesError(f"at={at!r} rad/s lies outside the response's range [{omega[0]!r}, {omega[-1]!r}]")
     return math.exp(_at(omega, np.log(np.abs(H)), at))
 
 
@@ -305,22 +305,22 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
     if response == "rate":
         H = H / (1j * omega)  # attitude = rate / s
     elif response != "attitude":
-        raise ValueError(f"response {response!r} is not 'rate' or 'attitude'")
+        raise QualitiesError(f"response {response!r} is not 'rate' or 'attitude'")
     if response_type not in ("rate", "acah"):
-        raise ValueError(f"response_type {response_type!r} is not 'rate' or 'acah'")
+        raise QualitiesError(f"response_type {response_type!r} is not 'rate' or 'acah'")
     phase = unwrapped_phase(H, branch_start=-math.pi / 2.0)
     gain_db = 20.0 * np.log10(np.abs(H))
     notes: list[str] = []
 
     if not -math.pi < phase[0] <= 0.0:  # positive sense: -90 deg +- 90 at low frequency
-        raise ValueError(
+        raise QualitiesError(
             f"the attitude phase at the lowest frequency, {omega[0]:.4g} rad/s, is "
             f"{math.degrees(phase[0]):.1f} deg, outside (-180, 0] deg: either the response has negative "
             "sense (the output opposes the input; negate H) or the data start above omega_180"
         )
     w_phase = crossing(omega, phase, -math.pi + PHASE_MARGIN)
     if math.isnan(w_phase):
-        raise ValueError(
+        raise QualitiesError(
             f"the attitude phase never falls through -135 deg over omega = [{omega[0]:.4g}, "
             f"{omega[-1]:.4g}] rad/s (from {math.degrees(phase[0]):.1f} to {math.degrees(phase[-1]):.1f} "
             "deg): no bandwidth; extend the frequency range"
@@ -457,7 +457,7 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
 def _coherence_notes(omega: FloatArray, coherence: FloatArray, m: FrequencyMetrics) -> list[str]:
     """Warn (and note) for each metric read where γ² < COHERENCE_GUIDELINE."""
     if coherence.shape != omega.shape:
-        raise ValueError(f"coherence has shape {coherence.shape}; expected {omega.shape}")
+        raise QualitiesError(f"coherence has shape {coherence.shape}; expected {omega.shape}")
     where = {
         "rate sensitivity (1 rad/s)": RATE_SENSITIVITY_OMEGA,
         "-135 deg phase bandwidth": m.phase_bandwidth,

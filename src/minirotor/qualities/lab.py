@@ -16,6 +16,7 @@ import numpy as np
 from scipy import stats
 
 from .._typing import FloatArray
+from ..errors import QualitiesError
 from ..units import G0
 
 __all__ = [
@@ -33,7 +34,7 @@ __all__ = [
 def _positive(**values: float) -> None:
     for label, value in values.items():
         if not math.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{label}={value!r} must be a positive finite number")
+            raise QualitiesError(f"{label}={value!r} must be a positive finite number")
 
 
 def torsion_stiffness(reference_inertia: float, reference_period: float, *,
@@ -60,7 +61,7 @@ def torsion_stiffness(reference_inertia: float, reference_period: float, *,
     """
     _positive(reference_inertia=reference_inertia, reference_period=reference_period)
     if not 0.0 <= empty_period < reference_period:
-        raise ValueError(
+        raise QualitiesError(
             f"empty_period={empty_period!r} s must lie in [0, reference_period={reference_period!r})"
         )
     return 4.0 * math.pi**2 * reference_inertia / (reference_period**2 - empty_period**2)
@@ -92,7 +93,7 @@ def torsional_pendulum_inertia(period: float, stiffness: float, *, empty_period:
     """
     _positive(period=period, stiffness=stiffness)
     if not 0.0 <= empty_period < period:
-        raise ValueError(f"empty_period={empty_period!r} s must lie in [0, period={period!r})")
+        raise QualitiesError(f"empty_period={empty_period!r} s must lie in [0, period={period!r})")
     return stiffness * (period**2 - empty_period**2) / (4.0 * math.pi**2)
 
 
@@ -198,11 +199,11 @@ def fit_slope(x: FloatArray, y: FloatArray) -> SlopeFit:
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     if x.ndim != 1 or x.shape != y.shape or x.size < 3:
-        raise ValueError(f"x and y must be 1-D of equal length >= 3; got shapes {x.shape} and {y.shape}")
+        raise QualitiesError(f"x and y must be 1-D of equal length >= 3; got shapes {x.shape} and {y.shape}")
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-        raise ValueError("test data contain non-finite values")
+        raise QualitiesError("test data contain non-finite values")
     if np.ptp(x) == 0.0:
-        raise ValueError(f"x does not vary (all {x[0]!r}): no slope can be fitted")
+        raise QualitiesError(f"x does not vary (all {x[0]!r}): no slope can be fitted")
     fit = stats.linregress(x, y)
     return SlopeFit(float(fit.slope), float(fit.intercept), float(fit.stderr), int(x.size))
 
@@ -256,5 +257,5 @@ def mixer_gain(bar_flapping: FloatArray, pitch_from_bar: FloatArray, stick: Floa
     per_bar = fit_slope(bar_flapping, pitch_from_bar).slope
     per_stick = fit_slope(stick, pitch_from_stick).slope
     if per_stick == 0.0:
-        raise ValueError("the blade pitch does not change with the stick: no gearing ratio")
+        raise QualitiesError("the blade pitch does not change with the stick: no gearing ratio")
     return per_bar / per_stick

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from ..constants import AIR_DENSITY
+from ..errors import QualitiesError
 from ._table import render as _render
 from ._values import parameter_values, physical_values
 from .angular import stiffness_ratio
@@ -42,7 +43,7 @@ TEETERING_ROTOR_CONSTANT = 16.0
 def _positive(**values: float) -> None:
     for label, value in values.items():
         if not math.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{label}={value!r} must be a positive finite number")
+            raise QualitiesError(f"{label}={value!r} must be a positive finite number")
 
 
 def flapping_spring(k_beta: float, thrust: float, height: float, inertia: float) -> float:
@@ -68,7 +69,7 @@ def flapping_spring(k_beta: float, thrust: float, height: float, inertia: float)
     """
     _positive(thrust=thrust, height=height, inertia=inertia)
     if not math.isfinite(k_beta) or k_beta < 0.0:
-        raise ValueError(f"k_beta={k_beta!r} must be a non-negative finite number [N*m/rad]")
+        raise QualitiesError(f"k_beta={k_beta!r} must be a non-negative finite number [N*m/rad]")
     return (k_beta + thrust * height) / inertia
 
 
@@ -126,7 +127,7 @@ def lock_number(chord: float, lift_slope: float, radius: float, flapping_inertia
     _positive(chord=chord, lift_slope=lift_slope, radius=radius, flapping_inertia=flapping_inertia,
               density=density)
     if not math.isfinite(inner_radius) or not 0.0 <= inner_radius < radius:
-        raise ValueError(f"inner_radius={inner_radius!r} must lie in [0, radius={radius!r}) [m]")
+        raise QualitiesError(f"inner_radius={inner_radius!r} must lie in [0, radius={radius!r}) [m]")
     return density * chord * lift_slope * (radius**4 - inner_radius**4) / flapping_inertia
 
 
@@ -145,7 +146,7 @@ def stabilizer_coupling(cyclic: float, mixer_gain: float) -> float:
         cyclic input contributions from the swashplate and stabilizer bar").
     """
     if not (math.isfinite(cyclic) and math.isfinite(mixer_gain)):
-        raise ValueError(f"cyclic={cyclic!r} and mixer_gain={mixer_gain!r} must be finite")
+        raise QualitiesError(f"cyclic={cyclic!r} and mixer_gain={mixer_gain!r} must be finite")
     return cyclic * mixer_gain
 
 

@@ -29,7 +29,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._typing import FloatArray
-from ..errors import ModelError
+from ..errors import ModelError, QualitiesError
 from ..model import LinearModel
 from ._values import parameter_values, require
 
@@ -181,7 +181,7 @@ def departure_frequency(full: LinearModel, reduced: LinearModel, output: str, in
                        np.abs(np.angle(ratio)) / tolerance_phase)  # > 1: outside a tolerance
     best = int(np.argmin(error))
     if error[best] > 1.0:
-        raise ValueError(
+        raise QualitiesError(
             f"{reduced.name!r} never agrees with {full.name!r} on {output}/{input} within "
             f"{tolerance_db} dB and {math.degrees(tolerance_phase):.3g} deg over omega = "
             f"[{omega[0]:.4g}, {omega[-1]:.4g}] rad/s"

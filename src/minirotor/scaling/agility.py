@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._typing import FloatArray, readonly
+from ..errors import ScalingError
 from .laws import ScalingLaw
 from .laws import law as _law
 from .rotor import GRAVITY
@@ -41,7 +42,7 @@ ArrayLike = float | FloatArray
 def _lift_ratio(thrust_to_weight: ArrayLike) -> FloatArray:
     lbar = np.asarray(thrust_to_weight, dtype=float)
     if not np.all(np.isfinite(lbar)) or np.any(lbar < 1.0):
-        raise ValueError(f"thrust_to_weight {thrust_to_weight!r} must be at least 1 (the vehicle must hover)")
+        raise ScalingError(f"thrust_to_weight {thrust_to_weight!r} must be at least 1 (the vehicle must hover)")
     return lbar
 
 
@@ -145,7 +146,7 @@ def agility(thrust_to_weight: float, speed: ArrayLike, *, gravity: float = GRAVI
     lbar = float(_lift_ratio(thrust_to_weight))
     v = np.asarray(speed, dtype=float)
     if not np.all(np.isfinite(v)) or np.any(v <= 0):
-        raise ValueError(f"speed {np.atleast_1d(v).tolist()} m/s: expected positive finite speeds")
+        raise ScalingError(f"speed {np.atleast_1d(v).tolist()} m/s: expected positive finite speeds")
     radius = turn_radius_min(v, lbar, gravity=gravity)
     return Agility(
         thrust_to_weight=lbar,

@@ -23,6 +23,7 @@ from typing import Literal
 import numpy as np
 
 from .._typing import FloatArray
+from ..errors import ScalingError
 
 __all__ = [
     "ScalingLaw",
@@ -137,7 +138,7 @@ class ScalingLaw:
         """A law with any rotor-speed exponent ``k`` (``Ω_m = Ω_p N^k``)."""
         k = float(rotor_speed_exponent)
         if not np.isfinite(k):
-            raise ValueError(f"{rotor_speed_exponent=} must be a finite number")
+            raise ScalingError(f"{rotor_speed_exponent=} must be a finite number")
         return cls(f"k={k:g}", k, f"rotor speed ~ N^{k:g}")
 
     def dimension_exponent(self, length: float, time: float, mass: float = 0.0) -> float:
@@ -155,7 +156,7 @@ class ScalingLaw:
             d = QUANTITIES[quantity]
         except KeyError:
             known = ", ".join(QUANTITIES)
-            raise ValueError(f"unknown quantity {quantity!r}; known quantities: {known}") from None
+            raise ScalingError(f"unknown quantity {quantity!r}; known quantities: {known}") from None
         return self.dimension_exponent(d.length, d.time, d.mass)
 
     def factor(self, quantity: str, scale: float | FloatArray) -> FloatArray:
@@ -175,7 +176,7 @@ class ScalingLaw:
 def _check_scale(scale: float | FloatArray) -> FloatArray:
     n = np.asarray(scale, dtype=float)
     if not np.all(np.isfinite(n)) or np.any(n <= 0):
-        raise ValueError(f"scale factor N must be positive and finite, got {scale!r}")
+        raise ScalingError(f"scale factor N must be positive and finite, got {scale!r}")
     return n
 
 
@@ -199,4 +200,4 @@ def law(name: str | ScalingLaw) -> ScalingLaw:
     try:
         return LAWS[name.strip().lower()]
     except KeyError:
-        raise ValueError(f"unknown scaling law {name!r}; expected one of {', '.join(LAWS)}") from None
+        raise ScalingError(f"unknown scaling law {name!r}; expected one of {', '.join(LAWS)}") from None

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
+from ..errors import ScalingError
 from ..model import LinearModel
 from ..model.parameters import ParameterSet, dimension
 from .laws import ScalingLaw
@@ -116,14 +117,14 @@ def scale_parameters(parameters: ParameterSet, scaling_law: ScalingLaw | str, sc
     lw = _law(scaling_law)
     n = float(scale)
     if not math.isfinite(n) or n <= 0:
-        raise ValueError(f"scale factor N must be positive and finite, got {scale!r}")
+        raise ScalingError(f"scale factor N must be positive and finite, got {scale!r}")
     names = tuple(parameters.names)
     if hold is None:
         held = tuple(h for h in HOVER_TRIM_CONSTANTS if h in names)
     else:
         unknown = [h for h in hold if h not in names]
         if unknown:
-            raise ValueError(f"hold names {unknown} are not parameters of the set; "
+            raise ScalingError(f"hold names {unknown} are not parameters of the set; "
                              f"parameters: {', '.join(names)}")
         held = tuple(hold)
     exponents: dict[str, float] = {}

@@ -11,6 +11,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .._typing import FloatArray, readonly
+from ..errors import ScalingError
 from .laws import ScalingLaw
 from .laws import law as _law
 from .rotor import (
@@ -195,7 +196,7 @@ def rotor_characteristics(
     om = np.asarray(rotor_speed, dtype=float)
     for label, x in (("weight", w), ("radius", r), ("rotor_speed", om)):
         if not np.all(x > 0) or not np.all(np.isfinite(x)):
-            raise ValueError(f"{label} must be positive and finite in every design, got {x!r}")
+            raise ScalingError(f"{label} must be positive and finite in every design, got {x!r}")
     ct = thrust_coefficient(w, r, om, air_density=air_density)
     dl = disc_loading(w, r)
     vi = induced_velocity(dl, air_density=air_density)
@@ -265,7 +266,7 @@ def scaled_characteristics(vehicle: Vehicle | str, scaling_law: ScalingLaw | str
     lw = _law(scaling_law)
     n = np.asarray(scale, dtype=float)
     if not np.all(np.isfinite(n)) or np.any(n <= 0):
-        raise ValueError(f"scale factors N must be positive and finite, got {scale!r}")
+        raise ScalingError(f"scale factors N must be positive and finite, got {scale!r}")
     length = n ** lw.exponent("length")
     area = v.get("blade_area")
     chord = v.get("chord")
@@ -289,8 +290,8 @@ def thrust_to_weight_curve(thrust_to_weight_ref: float, scaling_law: ScalingLaw 
     Froude: constant; Mach: ∝ N; constant rotor speed: ∝ 1/N (the three curves of Fig. 11).
     """
     if not math.isfinite(thrust_to_weight_ref) or thrust_to_weight_ref <= 0:
-        raise ValueError(f"{thrust_to_weight_ref=} must be positive and finite")
+        raise ScalingError(f"{thrust_to_weight_ref=} must be positive and finite")
     n = np.asarray(scale, dtype=float)
     if not np.all(np.isfinite(n)) or np.any(n <= 0):
-        raise ValueError(f"scale factors N must be positive and finite, got {scale!r}")
+        raise ScalingError(f"scale factors N must be positive and finite, got {scale!r}")
     return thrust_to_weight_ref * n ** _law(scaling_law).thrust_to_weight_exponent

@@ -20,6 +20,7 @@ import numpy as np
 
 from .._typing import FloatArray
 from ..constants import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY
+from ..errors import ScalingError
 
 __all__ = [
     "AIR_DENSITY",
@@ -137,7 +138,7 @@ def speed_of_sound_bounds(tip_speed_low: ArrayLike, tip_speed_high: ArrayLike, m
     lo, hi, m = _arr(tip_speed_low), _arr(tip_speed_high), _arr(mach)
     h = _arr(mach_half_unit)
     if np.any(lo > hi) or np.any(m - h <= 0):
-        raise ValueError("need tip_speed_low <= tip_speed_high and mach > mach_half_unit in every row")
+        raise ScalingError("need tip_speed_low <= tip_speed_high and mach > mach_half_unit in every row")
     low = float(np.max(lo / (m + h)))
     high = float(np.min(hi / (m - h)))
     v = 0.5 * (lo + hi)
