@@ -39,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..flight.readers import default_inputs, select_records
+    from ..ident.cost import COHERENCE_MIN
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, check_output, print_json, table
     from .identify import read_records, record_label
@@ -76,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     for j, o in enumerate(fr.outputs):
         for i, name in enumerate(fr.inputs):
             g2 = fr.coherence[j, i]
-            good = g2 >= 0.6
+            good = g2 >= COHERENCE_MIN
             lo, hi = (float(fr.omega[good][0]), float(fr.omega[good][-1])) if good.any() else (np.nan, np.nan)
             rows.append({"output": o, "input": name, "max_coherence": float(g2.max()),
                          "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi})
@@ -101,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
                     "records": [r.name for r in records], "left_out": left_out})
         return 0
     if not args.quiet:
-        print(table(["output", "input", "max γ²", "γ²≥0.6", "from [rad/s]", "to [rad/s]"],
+        print(table(["output", "input", "max γ²", f"γ²≥{COHERENCE_MIN:g}", "from [rad/s]", "to [rad/s]"],
                     [(r["output"], r["input"], r["max_coherence"], f"{100 * r['fraction_coherent']:.0f} %",
                       r["coherent_from_rad_s"], r["coherent_to_rad_s"]) for r in rows], floatfmt=".3g"))
     return 0

@@ -25,6 +25,7 @@ from types import MappingProxyType
 from typing import Literal
 
 from ..errors import ParameterError, QualitiesError
+from ..scaling.laws import scaling_ratio
 from ._table import render as _render
 from ._values import parameter_values, physical_values, require
 
@@ -42,7 +43,6 @@ __all__ = [
 ]
 
 Axis = Literal["roll", "pitch"]
-ScalingLaw = Literal["froude", "mach"]
 
 # Table 3: metric -> (label, unit, time exponent of the unit)
 METRICS: Mapping[str, tuple[str, str, int]] = {
@@ -366,27 +366,6 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
         has_stabilizer=has_bar,
         missing=missing,
     )
-
-
-def scaling_ratio(time_exponent: int | float, scale_factor: float, law: ScalingLaw) -> float:
-    """Expected ratio model/prototype of a quantity of unit T^k under Froude or Mach scaling.
-
-    A model at scale N (R_m = R_p/N) has time scales T_m = T_p/√N (Froude, Eq. 19) or T_p/N (Mach,
-    Eq. 22), so a quantity whose unit is time^k (angles and input fractions are scale free) scales
-    as N^(−k/2) or N^(−k): Table 3's last two columns.
-
-    Examples
-    --------
-    >>> round(scaling_ratio(-2, 2.0, "froude"), 3), round(scaling_ratio(1, 2.0, "mach"), 3)
-    (2.0, 0.5)
-    """
-    if not math.isfinite(scale_factor) or scale_factor <= 0.0:
-        raise QualitiesError(f"scale_factor={scale_factor!r} must be a positive finite number")
-    if law == "froude":
-        return float(scale_factor ** (-time_exponent / 2.0))
-    if law == "mach":
-        return float(scale_factor ** (-time_exponent))
-    raise QualitiesError(f"law {law!r} is not 'froude' or 'mach'")
 
 
 @dataclass(frozen=True, slots=True)

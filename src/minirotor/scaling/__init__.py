@@ -18,7 +18,7 @@ from .agility import (
     turn_radius_min,
     turn_space,
 )
-from .laws import CONSTANT_ROTOR_SPEED, FROUDE, LAWS, MACH, QUANTITIES, ScalingLaw, law
+from .laws import CONSTANT_ROTOR_SPEED, FROUDE, LAWS, MACH, QUANTITIES, ScalingLaw, law, scaling_ratio
 from .models import HOVER_TRIM_CONSTANTS, ScaledParameters, scale_model, scale_parameters, scale_preset, unit_exponent
 from .performance import (
     CHARACTERISTICS,
@@ -54,6 +54,7 @@ __all__ = [
     "QUANTITIES",
     "ScalingLaw",
     "law",
+    "scaling_ratio",
     "HOVER_TRIM_CONSTANTS",
     "ScaledParameters",
     "scale_model",

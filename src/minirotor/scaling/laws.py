@@ -16,6 +16,7 @@ itself, which is why it alone gives dynamic similarity.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Literal
@@ -37,6 +38,7 @@ __all__ = [
     "TABLE4_QUANTITIES",
     "SEED_TABLE4",
     "law",
+    "scaling_ratio",
 ]
 
 LawName = Literal["froude", "mach", "rotor-speed"]
@@ -201,3 +203,20 @@ def law(name: str | ScalingLaw) -> ScalingLaw:
         return LAWS[name.strip().lower()]
     except KeyError:
         raise ScalingError(f"unknown scaling law {name!r}; expected one of {', '.join(LAWS)}") from None
+
+
+def scaling_ratio(time_exponent: float, scale_factor: float, scaling_law: ScalingLaw | str) -> float:
+    """Expected ratio model/prototype of a quantity of unit T^k at scale N under a law.
+
+    A model at scale N (R_m = R_p/N) has time scales T_m = T_p/√N (Froude, Eq. 19) or T_p/N (Mach,
+    Eq. 22), so a quantity whose unit is time^k (angles and input fractions are scale free) scales
+    as N^(−k/2) or N^(−k): the last two columns of seed Table 3 (and of Table 7).
+
+    Examples
+    --------
+    >>> round(scaling_ratio(-2, 2.0, "froude"), 3), round(scaling_ratio(1, 2.0, "mach"), 3)
+    (2.0, 0.5)
+    """
+    if not math.isfinite(scale_factor) or scale_factor <= 0.0:
+        raise ScalingError(f"scale_factor={scale_factor!r} must be a positive finite number")
+    return float(scale_factor ** law(scaling_law).dimension_exponent(0.0, time_exponent))
