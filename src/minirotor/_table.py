@@ -77,6 +77,9 @@ class Table:
     matrix : bool
         A system matrix: rendered compactly in HTML (monospace, zero cells ``·`` greyed) and centred
         in Markdown.
+    align : {"auto", "right"}
+        Plain-text alignment: numbers right and text left, or every column right (the command line's
+        listings, read down the last characters).
     """
 
     header: tuple[str, ...]
@@ -84,8 +87,11 @@ class Table:
     title: str = ""
     notes: tuple[str, ...] = ()
     matrix: bool = False
+    align: Literal["auto", "right"] = "auto"
 
     def __post_init__(self) -> None:
+        if self.align not in ("auto", "right"):
+            raise ArgumentError(f"align {self.align!r} is not 'auto' or 'right'")
         n = len(self.header)
         for i, row in enumerate(self.rows):
             if len(row) != n:
@@ -93,10 +99,11 @@ class Table:
 
     @classmethod
     def of(cls, header: Iterable[object], rows: Iterable[Iterable[object]], *, title: str = "",
-           notes: Iterable[str] = (), floatfmt: str = ".4g", matrix: bool = False) -> Table:
+           notes: Iterable[str] = (), floatfmt: str = ".4g", matrix: bool = False,
+           align: Literal["auto", "right"] = "auto") -> Table:
         """A table from raw values, each cell formatted by :func:`format_cell`."""
         return cls(tuple(str(h) for h in header), tuple(tuple(format_cell(v, floatfmt) for v in r) for r in rows),
-                   title=title, notes=tuple(notes), matrix=matrix)
+                   title=title, notes=tuple(notes), matrix=matrix, align=align)
 
     def numeric_columns(self) -> list[bool]:
         """Columns of numbers: every non-empty cell a number, and at least one."""
@@ -121,7 +128,7 @@ class Table:
     def _text(self) -> str:
         cells = [self.header, *self.rows]
         widths = [max(len(r[i]) for r in cells) for i in range(len(self.header))]
-        numeric = self.numeric_columns()
+        numeric = self.numeric_columns() if self.align == "auto" else [True] * len(self.header)
 
         def line(r: Sequence[str]) -> str:
             return "  ".join(c.rjust(w) if num else c.ljust(w)

@@ -8,6 +8,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from .._json import jsonable
+from .._table import Table
 from ..errors import ArgumentError
 
 __all__ = ["to_jsonable", "print_json", "table", "Progress", "check_output"]
@@ -23,18 +24,9 @@ def print_json(obj: Any) -> None:
     print(json.dumps(to_jsonable(obj), indent=2))
 
 
-def table(header: Sequence[str], rows: Iterable[Sequence[Any]], *, floatfmt: str = ".4g") -> str:
-    """Format a plain-text table with right-aligned columns."""
-    def fmt(v: Any) -> str:
-        if isinstance(v, float) or (hasattr(v, "dtype") and v.dtype.kind == "f"):
-            return format(float(v), floatfmt)
-        return str(v)
-
-    cells = [list(map(str, header))] + [[fmt(v) for v in r] for r in rows]
-    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+def table(header: Sequence[str], rows: Iterable[Sequence[object]], *, floatfmt: str = ".4g") -> str:
+    """A plain-text table of right-aligned columns (:class:`minirotor._table.Table`)."""
+    return Table.of(header, rows, floatfmt=floatfmt, align="right").render()
 
 
 def check_output(path: str | None, option: str, *, directory: bool = False) -> None:

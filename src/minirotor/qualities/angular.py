@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Literal
 
+from .._table import Table, check_format
 from ..errors import ParameterError, QualitiesError
 from ..scaling.laws import scaling_ratio
-from ._table import render as _render
 from ._values import parameter_values, physical_values, require
 
 __all__ = [
@@ -243,7 +243,8 @@ class FlyingQualities:
             foot.append("no stabilizer bar in the parameters: 'with' equals 'bare'")
         foot += [f"{axis} axis not computed: {reason}" for axis, reason in self.missing.items()]
         foot.append("sensitivities are per full deflection (input fraction 1)")
-        return _render(title, header, rows, foot, format)
+        check_format(format, ("text", "markdown"))
+        return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
 
 
 def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
@@ -450,7 +451,8 @@ class QualitiesComparison:
                  f"{_fmt(self.scale_factor)} (seed Table 7)")
         foot = ["w/ = with stabilizer bar, w/o = without; Ratio = " f"{b}/{a} with the bar",
                 "Froude ~ N^(-k/2), Mach ~ N^(-k) for a unit of time exponent k (Table 3)"]
-        return _render(title, header, rows, foot, format)
+        check_format(format, ("text", "markdown"))
+        return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
 
 
 def compare_qualities(reference: FlyingQualities, model: FlyingQualities, *, scale_factor: float,

@@ -18,9 +18,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
+from .._table import Table, check_format
 from ..constants import AIR_DENSITY
 from ..errors import QualitiesError
-from ._table import render as _render
 from ._values import parameter_values, physical_values
 from .angular import stiffness_ratio
 
@@ -227,7 +227,8 @@ class PhysicsComparison:
                  r.equation] for r in self.rows]
         title = f"Physical predictions: {self.name or 'model'} (seed Eqs. 4, 6-8; Table 1 parentheses)"
         foot = [f"k_beta/(T h) = {_fmt(self.stiffness_ratio)} (Table 2)"] + list(self.notes)
-        return _render(title, header, rows, foot, format)
+        check_format(format, ("text", "markdown"))
+        return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
 
 
 def _fmt(value: float) -> str:
