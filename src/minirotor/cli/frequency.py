@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..errors import ArgumentError
 from .identify import add_log_arguments
@@ -73,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
                                       windows=args.windows, conditioning=args.conditioning)
     path = fr.to_csv(args.output)
     progress(f"windows {', '.join(f'{w:.3g}' for w in fr.provenance['windows'])} s; wrote {path}")
-    rows = []
+    rows: list[dict[str, Any]] = []  # JSON rows
     for j, o in enumerate(fr.outputs):
         for i, name in enumerate(fr.inputs):
             g2 = fr.coherence[j, i]

@@ -44,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
     preset = load_preset(args.model)
     model = preset.model()
     mats = model.matrices
+    assert mats is not None  # a preset's model is built from its structure, so it keeps M, F, G
     if args.json:
         print_json({
             "name": preset.name, "title": preset.title,

@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         if s.parameters is not None:
             sp = s.parameters
             payload["model"] = {
-                "preset": s.preset.name, "held": sp.held,
+                "preset": None if s.preset is None else s.preset.name, "held": sp.held,
                 "parameters": {k: {"prototype": sp.prototype[k].value, "scaled": sp.parameters[k].value,
                                    "unit": sp.parameters[k].unit, "exponent": sp.exponents[k]}
                                for k in sp.parameters.names},

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..errors import ArgumentError
 
@@ -61,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         records = (simulate_manoeuvre(model, args.axis, args.manoeuvre, index=args.index - 1,
                                       duration=args.duration, **kw),)
         paths = [write_record(records[0], out)]
-    summary = [{"file": str(p), "name": r.name, "duration_s": r.duration, "samples": len(r),
+    summary: list[dict[str, Any]] = [{"file": str(p), "name": r.name, "duration_s": r.duration, "samples": len(r),
                 "signals": list(r.names),
                 "rms": {k: float(np.sqrt(np.mean(np.square(r[k])))) for k in r.names}}
                for p, r in zip(paths, records, strict=True)]

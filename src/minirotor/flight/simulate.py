@@ -269,7 +269,7 @@ def simulate_manoeuvre(
     if duration is None:
         duration = plan.durations[index % len(plan.durations)] if manoeuvre == "sweep" else 10.0
     n = round((duration + 2 * lead) * fs)
-    time = np.arange(n) * dt
+    time = np.arange(n, dtype=float) * dt
     rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), MANOEUVRES.index(manoeuvre)])
     ext = np.zeros((len(model.inputs), n))
     ext[model.inputs.index(axis)] = _excitation(axis, manoeuvre, time, index, lead, plan, duration)
@@ -368,8 +368,11 @@ def simulate_flight_test(
     """
     if not 1 <= sweeps_per_axis <= 3:
         raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, sysid-method §1)")
-    kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
-    records = [simulate_manoeuvre(model, ax, "sweep", index=i, **kw) for ax in axes for i in range(sweeps_per_axis)]
+    def one(axis: str, manoeuvre: Manoeuvre, index: int = 0) -> FlightRecord:
+        return simulate_manoeuvre(model, axis, manoeuvre, index=index, seed=seed, fs=fs, snr_db=snr_db,
+                                  turbulence=turbulence, actuator_delay=actuator_delay)
+
+    records = [one(ax, "sweep", i) for ax in axes for i in range(sweeps_per_axis)]
     if verification:
-        records += [simulate_manoeuvre(model, ax, m, **kw) for ax in axes for m in ("doublet", "3211")]
+        records += [one(ax, m) for ax in axes for m in ("doublet", "3211")]
     return tuple(records)

@@ -10,7 +10,7 @@ plus the body-axis specific forces about hover, ``ax = u̇ + gθ``, ``ay = v̇ �
 
 from __future__ import annotations
 
-from .structure import ModelStructure
+from .structure import Entry, ModelStructure
 
 __all__ = ["HOVER_STATES", "HOVER_INPUTS", "HOVER_OUTPUTS", "HOVER_ENTRIES", "HOVER_DELAYS", "hover_structure"]
 
@@ -58,4 +58,5 @@ HOVER_DELAYS = {"lat": "tau_lat", "lon": "tau_lon", "ped": "tau_ped", "col": "ta
 
 def hover_structure() -> ModelStructure:
     """The Fig. 4 hover structure with specific-force outputs and per-input delays."""
-    return ModelStructure(HOVER_STATES, HOVER_INPUTS, HOVER_ENTRIES, HOVER_OUTPUTS, HOVER_DELAYS, "hover")
+    entries = tuple(Entry.parse(e) for e in HOVER_ENTRIES)
+    return ModelStructure(HOVER_STATES, HOVER_INPUTS, entries, HOVER_OUTPUTS, HOVER_DELAYS, "hover")

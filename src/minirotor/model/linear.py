@@ -164,8 +164,8 @@ class LinearModel:
             zero_rows = [structure.states[i] for i in np.flatnonzero(np.all(np.abs(mats.M) < 1e-300, axis=1))]
             hint = f"; rows {zero_rows} of M are zero (a time constant of 0?)" if zero_rows else ""
             raise ModelError(f"M is singular (reciprocal condition {rcond:.3g}){hint}")
-        A = np.linalg.solve(mats.M, mats.F)
-        B = np.linalg.solve(mats.M, mats.G)
+        A = np.asarray(np.linalg.solve(mats.M, mats.F), dtype=float)
+        B = np.asarray(np.linalg.solve(mats.M, mats.G), dtype=float)
         C = mats.H0 + mats.H1 @ A
         D = mats.H1 @ B
         delays = tuple(float(values[structure.delays[u]]) if u in structure.delays else 0.0 for u in structure.inputs)
@@ -195,7 +195,7 @@ class LinearModel:
     # ---------------------------------------------------------------------------------- analysis
     def eigenvalues(self) -> ComplexArray:
         """Eigenvalues of A [1/s], sorted by increasing |λ|."""
-        lam = np.linalg.eigvals(self.A)
+        lam = np.linalg.eigvals(self.A).astype(complex)
         return lam[np.lexsort((lam.imag, np.abs(lam)))]
 
     def modes(self) -> tuple[Mode, ...]:
@@ -352,9 +352,9 @@ class LinearModel:
         phi, gam_new, gam_old, u_new, u_old = self._discretise(dt, u)
         xs = np.empty((nx, n))
         drive = gam_new @ u_new + gam_old @ u_old  # (nx, n): input contribution of each step
-        for k in range(n):
-            xs[:, k] = x
-            x = phi @ x + drive[:, k]
+        for step in range(n):
+            xs[:, step] = x
+            x = phi @ x + drive[:, step]
         y = self.C @ xs + self.D @ _delayed_at_samples(u, self.delays, dt)
         if not np.all(np.isfinite(y)):
             raise ModelError("simulation overflowed: the model diverges over this time span")
@@ -411,7 +411,10 @@ class LinearModel:
                 names += [f"{self.inputs[j]}_pade{k}" for k in range(a.shape[0])]
             else:
                 a, b, c, d = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))
-            blocks_a.append(a), blocks_b.append(b), blocks_c.append(c), blocks_d.append(d)
+            blocks_a.append(a)
+            blocks_b.append(b)
+            blocks_c.append(c)
+            blocks_d.append(d)
         Ad = scipy.linalg.block_diag(*blocks_a)
         Bd = scipy.linalg.block_diag(*blocks_b)
         Cd = scipy.linalg.block_diag(*blocks_c)

@@ -13,6 +13,7 @@ import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, replace
 from types import MappingProxyType
+from typing import TypedDict, Unpack
 
 import numpy as np
 
@@ -128,6 +129,14 @@ class Parameter:
         return self.free and self.tie is None
 
 
+class _ParameterChanges(TypedDict, total=False):
+    value: float
+    free: bool
+    tie: str | None
+    lower: float
+    upper: float
+
+
 class ParameterSet(Mapping[str, Parameter]):
     """Immutable ordered mapping of parameter name to :class:`Parameter`.
 
@@ -216,7 +225,7 @@ class ParameterSet(Mapping[str, Parameter]):
         return tuple(k for k, p in self._params.items() if p.tie == name)
 
     # ---------------------------------------------------------------------------------------- changes
-    def _replace(self, name: str, **changes: object) -> ParameterSet:
+    def _replace(self, name: str, **changes: Unpack[_ParameterChanges]) -> ParameterSet:
         self[name]
         return ParameterSet(replace(p, **changes) if k == name else p for k, p in self._params.items())
 

@@ -20,11 +20,12 @@ Conventions:
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Literal
+from typing import Literal, TypedDict, Unpack
 
 import numpy as np
 
@@ -109,6 +110,13 @@ class SystemMatrices:
 
 def _as_entries(entries: Iterable[Entry | str]) -> tuple[Entry, ...]:
     return tuple(e if isinstance(e, Entry) else Entry.parse(e) for e in entries)
+
+
+class _StructureChanges(TypedDict, total=False):
+    entries: tuple[Entry, ...]
+    outputs: tuple[str, ...]
+    delays: Mapping[str, str]
+    name: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -202,7 +210,7 @@ class ModelStructure:
         p_idx = {n: i for i, n in enumerate(self.parameter_names)}
         rows = {"M": s_idx, "F": s_idx, "G": s_idx, "H0": y_idx, "H1": y_idx}
         cols = {"M": s_idx, "F": s_idx, "G": u_idx, "H0": s_idx, "H1": s_idx}
-        index = {}
+        index: dict[str, tuple[np.ndarray, ...]] = {}
         for m in _MATRICES:
             es = [e for e in self.entries if e.matrix == m]
             index[m] = (
@@ -319,13 +327,8 @@ class ModelStructure:
         delays = {u: p for u, p in self.delays.items() if u in keep_u}
         return ModelStructure(ordered, inputs, tuple(entries), outputs, delays, self.name)
 
-    def _copy(self, **changes: object) -> ModelStructure:
-        fields = {
-            "states": self.states, "inputs": self.inputs, "entries": self.entries,
-            "outputs": self.outputs, "delays": dict(self.delays), "name": self.name,
-        }
-        fields.update(changes)
-        return ModelStructure(**fields)  # type: ignore[arg-type]
+    def _copy(self, **changes: Unpack[_StructureChanges]) -> ModelStructure:
+        return dataclasses.replace(self, **({"delays": dict(self.delays)} | changes))
 
     # --------------------------------------------------------------------------------------- text
     def to_dict(self) -> dict[str, object]:
@@ -356,7 +359,7 @@ class ModelStructure:
                 tuple(data["inputs"]),  # type: ignore[arg-type]
                 _as_entries(data["entries"]),  # type: ignore[arg-type]
                 tuple(data.get("outputs", ())),  # type: ignore[arg-type]
-                dict(data.get("delays", {})),  # type: ignore[arg-type]
+                dict(data.get("delays", {})),  # type: ignore[call-overload]
                 str(data.get("name", "")),
             )
         else:
@@ -364,7 +367,7 @@ class ModelStructure:
             if "outputs" in data:
                 s = s._copy(outputs=tuple(data["outputs"]))  # type: ignore[arg-type]
             if "delays" in data:
-                s = s._copy(delays=dict(data["delays"]))  # type: ignore[arg-type]
+                s = s._copy(delays=dict(data["delays"]))  # type: ignore[call-overload]
             if "name" in data:
                 s = s._copy(name=str(data["name"]))
         if "keep_states" in data or "keep_inputs" in data or "keep_outputs" in data:

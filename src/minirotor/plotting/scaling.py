@@ -10,6 +10,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
+from .._typing import FloatArray
 from ..constants import GRAVITY
 from ..errors import ArgumentError
 from ..scaling.agility import turn_radius_min
@@ -80,7 +81,7 @@ def fig11_plot(vehicles: Sequence[Vehicle | str] = SEED_VEHICLES, *,
         c = vehicle_characteristics(rv, reference=r50)
         if c.thrust_to_weight_max is None:
             raise ArgumentError(f"reference {rv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
-        n_ref = float(c.scale_ratio)
+        n_ref = float(_known(c.scale_ratio, "scale_ratio"))
         for lw in laws:
             tw = thrust_to_weight_curve(float(c.thrust_to_weight_max), lw, n / n_ref)
             ax.plot(n, tw, LINESTYLES.get(lw.name, "-."), color=colours[i % len(colours)], lw=1.3,
@@ -91,7 +92,7 @@ def fig11_plot(vehicles: Sequence[Vehicle | str] = SEED_VEHICLES, *,
         c = vehicle_characteristics(vv, reference=r50)
         if c.thrust_to_weight_max is None:
             raise ArgumentError(f"vehicle {vv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
-        x, y = float(c.scale_ratio), float(c.thrust_to_weight_max)
+        x, y = float(_known(c.scale_ratio, "scale_ratio")), float(c.thrust_to_weight_max)
         top = max(top, y)
         ax.plot(x, y, "ko", ms=5)
         ax.annotate(vv.name, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=8)
@@ -157,3 +158,10 @@ def turn_radius_plot(thrust_to_weight: dict[str, float], *, speed: np.ndarray | 
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig
+
+
+def _known(x: FloatArray | None, name: str) -> FloatArray:
+    """A characteristic computed for this vehicle (with a reference every vehicle has a scale ratio)."""
+    if x is None:
+        raise ArgumentError(f"{name} is not computed for this vehicle")
+    return x

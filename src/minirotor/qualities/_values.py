@@ -25,14 +25,14 @@ def _float_mapping(mapping: Mapping[str, object], what: str) -> dict[str, float]
     return out
 
 
-def parameter_values(source: object) -> tuple[dict[str, float], Mapping[str, float] | None, str]:
+def parameter_values(source: object) -> tuple[dict[str, float], Mapping[str, object] | None, str]:
     """Return ``(values, physical, name)`` of a parameter source.
 
     ``source`` is a mapping of numbers, a ParameterSet (ties resolved by its ``values()``), a Preset
     (its parameters, physical data and name) or any result carrying a ``parameters`` ParameterSet
     (an identification result).
     """
-    physical: Mapping[str, float] | None = None
+    physical: Mapping[str, object] | None = None
     name = ""
     if isinstance(source, Preset):
         physical = source.physical

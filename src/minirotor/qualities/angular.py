@@ -209,8 +209,8 @@ class FlyingQualities:
         if axis in self.missing:
             raise ParameterError(
                 f"the {axis} axis of {self.name or 'the model'} was not computed: {self.missing[axis]}")
-        q = getattr(self, axis if stabilizer else axis + "_bare")
-        return q  # type: ignore[no-any-return]
+        q: AxisQualities = getattr(self, axis if stabilizer else axis + "_bare")
+        return q
 
     def as_dict(self) -> dict[str, object]:
         """Plain nested mapping of every value (SI units), for JSON output; None for a missing axis."""
@@ -320,8 +320,8 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
     missing: dict[str, str] = {}
     for axis, symbols in _SYMBOLS.items():
         if not any(k in values for k in symbols):
-            spring, gain, cyclic, bar_cyclic = symbols
-            missing[axis] = (f"the parameters have none of its symbols {spring}, {cyclic}, {gain}, {bar_cyclic} "
+            s_spring, s_gain, s_cyclic, s_bar = symbols
+            missing[axis] = (f"the parameters have none of its symbols {s_spring}, {s_cyclic}, {s_gain}, {s_bar} "
                              f"(a model without the {axis} axis)")
     for a in wanted or ():
         if a in missing:
@@ -435,7 +435,7 @@ class QualitiesComparison:
             "scale_factor": self.scale_factor,
             "axis": self.axis,
             "rows": [
-                {f: getattr(r, f) for f in ComparisonRow.__slots__}  # type: ignore[attr-defined]
+                {f: getattr(r, f) for f in ComparisonRow.__slots__}
                 for r in self.rows
             ],
         }

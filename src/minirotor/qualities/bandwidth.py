@@ -261,7 +261,7 @@ class Bandwidth:
 
     def as_dict(self) -> dict[str, object]:
         """Plain mapping of every field, for JSON output."""
-        return {f: getattr(self, f) for f in self.__slots__}  # type: ignore[attr-defined]
+        return {f: getattr(self, f) for f in self.__slots__}
 
 
 def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "rate",
@@ -344,6 +344,7 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
         if math.isnan(tau):
             notes.append(f"2*omega_180 = {2 * w180:.4g} rad/s lies beyond the data "
                          f"(up to {omega[-1]:.4g} rad/s): no phase delay")
+    limited: Literal["phase", "gain"]
     if response_type == "rate" and not math.isnan(w_gain) and w_gain < w_phase:
         w_bw, limited = w_gain, "gain"
     else:

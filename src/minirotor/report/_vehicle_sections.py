@@ -33,7 +33,7 @@ _FQ_HEADER = ("Metric", "Unit", "Roll", "Roll bare", "Pitch", "Pitch bare")
 _FQ_ATTRS = ("roll", "roll_bare", "pitch", "pitch_bare")
 
 
-def _g(x: float, digits: int = 4) -> str:
+def _g(x: float | None, digits: int = 4) -> str:
     """``digits`` significant figures; "n/a" for NaN and infinities."""
     if x is None or not math.isfinite(x):
         return "n/a"
@@ -103,7 +103,7 @@ def _symbolic(structure: ModelStructure, matrix: str) -> Table:
     """A Fig. 4-style matrix: the parameter (or constant) at each position."""
     rows_of = structure.outputs if matrix.startswith("H") else structure.states
     cols_of = structure.inputs if matrix == "G" else structure.states
-    cells = {(r, c): [] for r in rows_of for c in cols_of}
+    cells: dict[tuple[str, str], list[str]] = {(r, c): [] for r in rows_of for c in cols_of}
     for e in structure.entries:
         if e.matrix == matrix:
             cells[(e.row, e.col)].append(str(e).split(" = ", 1)[1])
@@ -146,7 +146,8 @@ def _comparison_table(c: QualitiesComparison, what: str) -> Table:
 
 
 def _bandwidth_table(a: VehicleAnalysis) -> Table:
-    rows, notes = [], []
+    rows: list[tuple[str, ...]] = []
+    notes: list[str] = []
     for m in a.metrics:
         bw = m.ads33
         rows.append((f"{m.output}/{m.input}", _g(m.rate_sensitivity, 3), "rad/s", _g(m.phase_bandwidth, 3),

@@ -15,6 +15,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypedDict
 
 from .._version import __version__
 from ..errors import ArgumentError, ParameterError, ScalingError
@@ -30,6 +31,7 @@ from ..qualities import (
     physical_predictions,
     rate_sensitivity,
 )
+from ..qualities.angular import Axis
 from ..qualities.bandwidth import DEFAULT_OMEGA
 from ..scaling import (
     ScaledParameters,
@@ -51,10 +53,18 @@ RATE_PAIRS: tuple[tuple[str, str], ...] = (("p", "lat"), ("q", "lon"), ("r", "pe
 """On-axis angular-rate responses: rate sensitivity, −135° bandwidth, ADS-33 bandwidth (Figs. 5–6)."""
 HEAVE_PAIR: tuple[str, str] = ("az", "col")
 """On-axis heave response: |a_z/δ_col| at 1 rad/s (seed Fig. 10, Eq. 28)."""
-_AXES = ("roll", "pitch")
+_AXES: tuple[Axis, ...] = ("roll", "pitch")
 
 
 # ------------------------------------------------------------------------------------------- results
+class ReportFiles(TypedDict):
+    """The files :func:`write_vehicle_report` wrote."""
+
+    html: Path
+    markdown: Path
+    figures: list[Path]
+
+
 @dataclass(frozen=True, slots=True)
 class VehicleAnalysis:
     """Everything the report shows about one model.
@@ -241,18 +251,20 @@ def analyse_vehicle(preset: Preset, *, model: LinearModel | None = None, name: s
     if HEAVE_PAIR[0] in model.outputs and HEAVE_PAIR[1] in model.inputs:
         H = model.frequency_response(DEFAULT_OMEGA, [HEAVE_PAIR[0]], [HEAVE_PAIR[1]])[0, 0]
         heave = rate_sensitivity(DEFAULT_OMEGA, H)
+    qualities: FlyingQualities | None
     try:
-        qualities = flying_qualities(preset, name=name)
+        computed = flying_qualities(preset, name=name)
     except ParameterError as exc:  # a model with neither angular axis of Eqs. 13-16, or a partial one
         qualities = None
         notes.append(f"no angular flying qualities (Table 3): {exc}")
     else:
-        notes += [f"no {axis} flying qualities (Table 3): {reason}" for axis, reason in qualities.missing.items()]
+        qualities = computed
+        notes += [f"no {axis} flying qualities (Table 3): {reason}" for axis, reason in computed.missing.items()]
     return VehicleAnalysis(preset, model, qualities, tuple(metrics), heave,
                            physical_predictions(preset, name=name), tuple(notes))
 
 
-def _common_axes(a: FlyingQualities, b: FlyingQualities) -> tuple[str, ...]:
+def _common_axes(a: FlyingQualities, b: FlyingQualities) -> tuple[Axis, ...]:
     """The angular axes computed for both vehicles, in the order of :data:`_AXES`."""
     return tuple(x for x in _AXES if x in a.axes and x in b.axes)
 
@@ -272,12 +284,8 @@ def _scaled(preset: Preset, law_name: str, scale: float, prototype: VehicleAnaly
         vehicle = load_vehicle(preset.name)
     except ScalingError:  # a user's preset with no vehicle file: scale the model only
         vehicle = None
-    if vehicle is not None:
-        sv = predict_at_scale(vehicle, lw, scale, preset=preset)
-        params = sv.parameters
-    else:
-        sv = None
-        params = scale_parameters(preset.parameters, lw, scale)
+    sv = None if vehicle is None else predict_at_scale(vehicle, lw, scale, preset=preset)
+    params = scale_parameters(preset.parameters, lw, scale) if sv is None or sv.parameters is None else sv.parameters
     name = f"{preset.name} {lw.name} N={scale:g}"
     notes = (f"{preset.title or preset.name} scaled by the {lw.title or lw.name} law, N = {scale:g}: every "
              "derivative times N^e by its unit (minirotor.scaling.models).")
@@ -330,20 +338,21 @@ def vehicle_report(model: str | Path | Preset, *, compare: str | Path | Preset |
         for a in (vehicle, other):
             if a.qualities is None:
                 raise ParameterError(f"--compare needs the flying qualities of both models; {a.notes[-1]}")
-        axes = _common_axes(vehicle.qualities, other.qualities)
+        fa, fb = vehicle.qualities, other.qualities
+        assert fa is not None and fb is not None  # checked just above
+        axes = _common_axes(fa, fb)
         if not axes:
             raise ParameterError(
-                f"--compare needs an angular axis both models have; {vehicle.qualities.name!r} has "
-                f"{list(vehicle.qualities.axes)}, {other.qualities.name!r} has {list(other.qualities.axes)}")
+                f"--compare needs an angular axis both models have; {fa.name!r} has "
+                f"{list(fa.axes)}, {fb.name!r} has {list(fb.axes)}")
         n = _scale_factor(presets[0], presets[1])
-        comparisons = tuple(compare_qualities(vehicle.qualities, other.qualities, scale_factor=n, axis=a)
-                            for a in axes)
+        comparisons = tuple(compare_qualities(fa, fb, scale_factor=n, axis=a) for a in axes)
     scaled = None if scale is None else _scaled(presets[0], law, scale, vehicle)
     return VehicleReport(vehicle, other, comparisons or (), scaled)
 
 
 def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
-                         sections: Sequence[Section] | None = None) -> dict[str, Path]:
+                         sections: Sequence[Section] | None = None) -> ReportFiles:
     """Write ``index.html`` (self-contained), ``report.md`` and the PNGs it links into ``directory``.
 
     Parameters
@@ -376,4 +385,4 @@ def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
     page.write_text(render_html(report.title, sections, intro=intro), encoding="utf-8")
     md = folder / "report.md"
     md.write_text(render_markdown(report.title, sections, intro=intro, figure_dir="figures"), encoding="utf-8")
-    return {"html": page, "markdown": md, "figures": written}
+    return ReportFiles(html=page, markdown=md, figures=written)

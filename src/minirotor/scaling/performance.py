@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 from types import MappingProxyType
+from typing import overload
 
 import numpy as np
 
@@ -152,6 +153,10 @@ CHARACTERISTICS: MappingProxyType[str, tuple[str, str]] = MappingProxyType(
 """Label and unit of every field of :class:`RotorCharacteristics`."""
 
 
+@overload
+def _ro(x: FloatArray) -> FloatArray: ...
+@overload
+def _ro(x: None) -> None: ...
 def _ro(x: FloatArray | None) -> FloatArray | None:
     return None if x is None else readonly(x)
 
