@@ -77,6 +77,19 @@ def test_html_report_is_self_contained(fit, tmp_path):
     assert "Structure reduction" in text
 
 
+def test_identification_report_has_a_markdown_twin_with_the_same_figures(fit, tmp_path):
+    from minirotor.report.html import write_identification_report
+
+    path = write_identification_report(tmp_path / "rep", fit, title="long3", extra="<p>extra</p>")
+    md = (tmp_path / "rep" / "report.md").read_text()
+    pngs = sorted((tmp_path / "rep" / "figures").glob("*.png"))
+    assert len(pngs) == fit.data.n_pairs + 1  # the Bode per pair and the CR/I chart, each written once
+    assert all(f"](figures/{p.name})" in md for p in pngs)
+    assert "Structure reduction" in md and md.startswith("# long3\n")
+    html = path.read_text()
+    assert '<div class="grid figs">' in html and "<p>extra</p>" in html
+
+
 def test_plots_return_figures(fit):
     from matplotlib.figure import Figure
 

@@ -13,14 +13,16 @@ import html
 import io
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import TYPE_CHECKING, TypedDict
 
 from .._table import Table
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure as MplFigure
 
-__all__ = ["STYLE", "Paragraph", "Table", "Figure", "Section", "png_bytes", "render_html", "render_markdown"]
+__all__ = ["STYLE", "Paragraph", "Preformatted", "Html", "Table", "Figure", "Section", "Block", "png_bytes",
+           "ReportFiles", "render_html", "render_markdown", "write_document"]
 
 STYLE = """
 body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1100px;
@@ -60,6 +62,21 @@ class Paragraph:
 
 
 @dataclass(frozen=True, slots=True)
+class Preformatted:
+    """Fixed-width text (a result's text ``summary()``): ``<pre>`` in HTML, a fenced block in Markdown."""
+
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
+class Html:
+    """A fragment already rendered by its producer: ``html`` in the page, ``markdown`` in the Markdown."""
+
+    html: str
+    markdown: str = ""
+
+
+@dataclass(frozen=True, slots=True)
 class Figure:
     """A PNG figure: ``png`` bytes, a file name for the Markdown rendering, a caption."""
 
@@ -85,24 +102,65 @@ def png_bytes(fig: MplFigure, *, dpi: int = 110) -> bytes:
     return buf.getvalue()
 
 
+Block = Paragraph | Preformatted | Html | Table | Figure
+
+
 @dataclass(frozen=True, slots=True)
 class Section:
-    """A titled sequence of blocks; ``level`` 2 (a chapter) or 3 (a sub-section)."""
+    """A titled sequence of blocks; ``level`` 2 (a chapter) or 3 (a sub-section).
+
+    An empty ``title`` gives no heading (for a block that brings its own, e.g. a fit report);
+    ``grid`` lays the section's figures out side by side in HTML.
+    """
 
     title: str
-    blocks: tuple[Paragraph | Table | Figure, ...] = field(default_factory=tuple)
+    blocks: tuple[Block, ...] = field(default_factory=tuple)
     level: int = 2
     anchor: str = ""
+    grid: bool = False
 
 
-def render_html(title: str, sections: Sequence[Section], *, intro: Sequence[Paragraph] = ()) -> str:
+def _html_block(block: Block, *, grid: bool = False) -> str:
+    e = html.escape
+    if isinstance(block, Table):
+        return block.render("html")
+    if isinstance(block, Figure):
+        image = f'<img src="{block.data_uri}" alt="{e(block.caption or block.filename)}">'
+        if grid:
+            return image
+        caption = f'\n<p class="caption">{e(block.caption)}</p>' if block.caption else ""
+        return f'<div class="figs">{image}{caption}\n</div>'
+    if isinstance(block, Preformatted):
+        return f"<pre>{e(block.text)}</pre>"
+    if isinstance(block, Html):
+        return block.html
+    lines = "<br>".join(e(line) for line in block.text.splitlines())
+    return f'<p class="note">{lines}</p>' if block.note else f"<p>{lines}</p>"
+
+
+def _md_block(block: Block, figure_dir: str) -> str:
+    if isinstance(block, Table):
+        return block.render("markdown")
+    if isinstance(block, Figure):
+        link = f"![{block.caption}]({figure_dir}/{block.filename})"
+        return link + (f"\n\n*{block.caption}*" if block.caption else "")
+    if isinstance(block, Preformatted):
+        return f"```text\n{block.text}\n```"
+    if isinstance(block, Html):
+        return block.markdown
+    lines = [line.strip() for line in block.text.splitlines() if line.strip()]  # Markdown joins single newlines
+    text = "\n\n".join(lines)
+    return f"*{text}*" if block.note and len(lines) == 1 else text
+
+
+def render_html(title: str, sections: Sequence[Section], *, intro: Sequence[Block] = ()) -> str:
     """The complete, self-contained HTML page (figures embedded as base64 PNG).
 
     Parameters
     ----------
     title : str
     sections : sequence of Section
-    intro : sequence of Paragraph
+    intro : sequence of blocks
         Shown under the title, before the table of contents.
 
     Returns
@@ -113,40 +171,21 @@ def render_html(title: str, sections: Sequence[Section], *, intro: Sequence[Para
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
              f"<title>{e(title)}</title><style>{STYLE}{_EXTRA_STYLE}</style></head><body>",
              f"<h1>{e(title)}</h1>"]
-    parts += [_html_paragraph(p) for p in intro]
+    parts += [_html_block(b) for b in intro]
     links = [f'<li><a href="#{s.anchor}">{e(s.title)}</a></li>' for s in sections if s.level == 2 and s.anchor]
     if links:
         parts.append("<nav><ul>" + "".join(links) + "</ul></nav>")
     for s in sections:
         anchor = f' id="{e(s.anchor)}"' if s.anchor else ""
-        parts.append(f"<h{s.level}{anchor}>{e(s.title)}</h{s.level}>")
-        for block in s.blocks:
-            if isinstance(block, Table):
-                parts.append(block.render("html"))
-            elif isinstance(block, Figure):
-                parts.append(f'<div class="figs"><img src="{block.data_uri}" alt="{e(block.caption)}">')
-                if block.caption:
-                    parts.append(f'<p class="caption">{e(block.caption)}</p>')
-                parts.append("</div>")
-            else:
-                parts.append(_html_paragraph(block))
+        if s.title:
+            parts.append(f"<h{s.level}{anchor}>{e(s.title)}</h{s.level}>")
+        blocks = [_html_block(b, grid=s.grid) for b in s.blocks]
+        parts += ['<div class="grid figs">', *blocks, "</div>"] if s.grid else blocks
     parts.append("</body></html>")
-    return "\n".join(parts)
+    return "\n".join(p for p in parts if p)
 
 
-def _html_paragraph(p: Paragraph) -> str:
-    lines = "<br>".join(html.escape(line) for line in p.text.splitlines())
-    return f'<p class="note">{lines}</p>' if p.note else f"<p>{lines}</p>"
-
-
-def _md_paragraph(p: Paragraph) -> str:
-    """Each line of the text its own paragraph (Markdown joins single newlines)."""
-    lines = [line.strip() for line in p.text.splitlines() if line.strip()]
-    text = "\n\n".join(lines)
-    return f"*{text}*" if p.note and len(lines) == 1 else text
-
-
-def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[Paragraph] = (),
+def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[Block] = (),
                     figure_dir: str = "figures") -> str:
     """The Markdown rendering: the same tables, figures linked as ``figure_dir/<filename>``.
 
@@ -154,7 +193,7 @@ def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[
     ----------
     title : str
     sections : sequence of Section
-    intro : sequence of Paragraph
+    intro : sequence of blocks
     figure_dir : str
         Directory of the PNG files relative to the Markdown file.
 
@@ -163,18 +202,55 @@ def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[
     str
     """
     parts = [f"# {title}", ""]
-    for p in intro:
-        parts += [_md_paragraph(p), ""]
+    for b in intro:
+        parts += [_md_block(b, figure_dir), ""]
     for s in sections:
-        parts += [f"{'#' * s.level} {s.title}", ""]
-        for block in s.blocks:
-            if isinstance(block, Table):
-                parts.append(block.render("markdown"))
-            elif isinstance(block, Figure):
-                parts.append(f"![{block.caption}]({figure_dir}/{block.filename})")
-                if block.caption:
-                    parts += ["", f"*{block.caption}*"]
-            else:
-                parts.append(_md_paragraph(block))
-            parts.append("")
+        if s.title:
+            parts += [f"{'#' * s.level} {s.title}", ""]
+        for b in s.blocks:
+            text = _md_block(b, figure_dir)
+            if text:
+                parts += [text, ""]
     return "\n".join(parts).rstrip() + "\n"
+
+
+class ReportFiles(TypedDict):
+    """The files :func:`write_document` wrote."""
+
+    html: Path
+    markdown: Path
+    figures: list[Path]
+
+
+def write_document(directory: str | Path, title: str, sections: Sequence[Section], *,
+                   intro: Sequence[Block] = ()) -> ReportFiles:
+    """Write ``index.html`` (self-contained), ``report.md`` and the PNGs it links (``figures/``).
+
+    Parameters
+    ----------
+    directory : str or Path
+        Created when missing.
+    title : str
+    sections : sequence of Section
+    intro : sequence of blocks
+
+    Returns
+    -------
+    ReportFiles
+    """
+    folder = Path(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    figures = folder / "figures"
+    figures.mkdir(exist_ok=True)
+    written = []
+    for s in sections:
+        for block in s.blocks:
+            if isinstance(block, Figure):
+                path = figures / block.filename
+                path.write_bytes(block.png)
+                written.append(path)
+    page = folder / "index.html"
+    page.write_text(render_html(title, sections, intro=intro), encoding="utf-8")
+    md = folder / "report.md"
+    md.write_text(render_markdown(title, sections, intro=intro, figure_dir="figures"), encoding="utf-8")
+    return ReportFiles(html=page, markdown=md, figures=written)

@@ -1,4 +1,5 @@
-"""Self-contained HTML report of an identification: one file, images embedded as base64 PNG.
+"""Report of an identification: a self-contained HTML page (images embedded as base64 PNG) and its
+Markdown twin, both from one document (:mod:`minirotor.report.document`).
 
 Sections: the fit report (costs per pair, estimates ± CR bound, CR %, I %, correlations, reduction
 log), a Bode overlay with coherence for every fitted pair, the CR/I bar chart, the verification time
@@ -7,14 +8,14 @@ histories with J_rms and TIC, and the identified model's flying qualities when g
 
 from __future__ import annotations
 
-import html
+import re
 from collections.abc import Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from ..plotting.fit import accuracy_plot, fit_bode_plot, verification_plot
-from .document import STYLE, Figure
+from .document import Block, Figure, Html, Paragraph, Preformatted, Section, Table, render_html, write_document
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure as MplFigure
@@ -22,7 +23,7 @@ if TYPE_CHECKING:
     from ..ident.results import FitResult
     from ..ident.verify import VerificationResult
 
-__all__ = ["figure_to_data_uri", "identification_html", "write_identification_report"]
+__all__ = ["figure_to_data_uri", "identification_sections", "identification_html", "write_identification_report"]
 
 
 class Summarised(Protocol):
@@ -35,8 +36,54 @@ def figure_to_data_uri(fig: MplFigure, *, dpi: int = 110) -> str:
     return Figure.of(fig, "", dpi=dpi).data_uri
 
 
-def _img(uri: str, alt: str) -> str:
-    return f'<img src="{uri}" alt="{html.escape(alt)}">'
+def identification_sections(
+    fit: FitResult,
+    *,
+    verifications: Sequence[VerificationResult] = (),
+    qualities: Summarised | None = None,
+) -> list[Section]:
+    """The identification report as a document (:mod:`minirotor.report.document`), figures drawn once.
+
+    Parameters
+    ----------
+    fit : FitResult
+    verifications : sequence of VerificationResult
+    qualities : object with a text ``summary()``, optional
+        Flying qualities of the identified model (``minirotor.qualities``); its summary is embedded.
+
+    Returns
+    -------
+    list of Section
+    """
+    report = fit.summary()
+    out = [Section("", (Html(report.as_html(), report.as_markdown()),)),
+           Section("Frequency responses: flight data against identified model",
+                   tuple(Figure.of(fit_bode_plot(fit, output=p.output, input=p.input), f"bode-{_slug(p.label)}.png",
+                                   p.label) for p in fit.data.pairs), grid=True),
+           Section("Parameter accuracy", (Figure.of(accuracy_plot(fit), "accuracy.png", "CR and I bar chart"),))]
+    if verifications:
+        rows = tuple((v.name, f"{v.j_rms:.3g}", ", ".join(f"{o} {t:.3f}" for o, t in
+                                                           zip(v.outputs, v.tic, strict=True))) for v in verifications)
+        blocks: list[Block] = [
+            Table(("manoeuvre", "J_rms", "TIC"), rows),
+            Paragraph("J_rms with unit weights in deg, deg/s, ft/s, ft/s² (guideline ≤ 1–2); TIC guideline ≤ "
+                      "0.25–0.30.  Only output biases and input reference shifts were estimated.", note=True)]
+        for v in verifications:
+            blocks += [Preformatted(v.summary()), Figure.of(verification_plot(v), f"verify-{_slug(v.name)}.png")]
+        out.append(Section("Time-domain verification (VERIFY)", tuple(blocks)))
+    if qualities is not None:
+        out.append(Section("Flying qualities of the identified model", (Preformatted(qualities.summary()),)))
+    return out
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
+
+
+def _intro(fit: FitResult, extra: str) -> list[Block]:
+    return [Paragraph(f"generated {datetime.now(UTC):%Y-%m-%d %H:%M UTC} by minirotor; cost and accuracy "
+                      "conventions of CIFER (J per pair with W_g = 1, W_p = 0.01745, coherence weighting; "
+                      f"Hessian convention: {fit.accuracy.convention}).", note=True), Html(extra)]
 
 
 def identification_html(
@@ -47,14 +94,13 @@ def identification_html(
     title: str = "minirotor identification report",
     extra: str = "",
 ) -> str:
-    """The complete HTML page of an identification.
+    """The complete HTML page of an identification (:func:`identification_sections`, rendered).
 
     Parameters
     ----------
     fit : FitResult
     verifications : sequence of VerificationResult
-    qualities : object with ``summary()``, optional
-        Flying qualities of the identified model (``minirotor.qualities``); its summary is embedded.
+    qualities : object with a text ``summary()``, optional
     title : str
     extra : str
         An HTML fragment inserted after the title (e.g. a table of identified against true values).
@@ -63,48 +109,8 @@ def identification_html(
     -------
     str
     """
-    e = html.escape
-    parts = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{e(title)}</title><style>{STYLE}</style></head><body>",
-        f"<h1>{e(title)}</h1>",
-        f'<p class="note">generated {datetime.now(UTC):%Y-%m-%d %H:%M UTC} by minirotor; cost and '
-        "accuracy conventions of CIFER (J per pair with W_g = 1, W_p = 0.01745, coherence weighting; "
-        f"Hessian convention: {e(fit.accuracy.convention)}).</p>",
-        extra,
-        fit.summary().as_html(),
-        "<h2>Frequency responses: flight data against identified model</h2>",
-        '<div class="grid figs">',
-    ]
-    for p in fit.data.pairs:
-        parts.append(_img(figure_to_data_uri(fit_bode_plot(fit, output=p.output, input=p.input)), p.label))
-    parts.append("</div>")
-    parts += ["<h2>Parameter accuracy</h2>", '<div class="figs">',
-              _img(figure_to_data_uri(accuracy_plot(fit)), "CR and I bar chart"), "</div>"]
-    if verifications:
-        parts.append("<h2>Time-domain verification (VERIFY)</h2>")
-        head = "<tr><th>manoeuvre</th><th>J_rms</th>" + "<th>TIC</th>" + "</tr>"
-        rows = "".join(
-            f"<tr><td>{e(v.name)}</td><td>{v.j_rms:.3g}</td><td>"
-            + ", ".join(f"{o} {t:.3f}" for o, t in zip(v.outputs, v.tic, strict=True))
-            + "</td></tr>"
-            for v in verifications
-        )
-        parts.append(f"<table><thead>{head}</thead><tbody>{rows}</tbody></table>")
-        parts.append('<p class="note">J_rms with unit weights in deg, deg/s, ft/s, ft/s² (guideline ≤ 1–2); '
-                     "TIC guideline ≤ 0.25–0.30.  Only output biases and input reference shifts were "
-                     "estimated.</p>")
-        parts.append('<div class="figs">')
-        for v in verifications:
-            parts.append(f"<pre>{e(v.summary())}</pre>")
-            parts.append(_img(figure_to_data_uri(verification_plot(v)), v.name))
-        parts.append("</div>")
-    if qualities is not None:
-        parts.append("<h2>Flying qualities of the identified model</h2>")
-        parts.append(f"<pre>{e(qualities.summary())}</pre>")
-    parts.append("</body></html>")
-    return "\n".join(parts)
+    sections = identification_sections(fit, verifications=verifications, qualities=qualities)
+    return render_html(title, sections, intro=_intro(fit, extra))
 
 
 def write_identification_report(
@@ -116,12 +122,12 @@ def write_identification_report(
     title: str = "minirotor identification report",
     extra: str = "",
 ) -> Path:
-    """Write ``index.html`` (self-contained) into ``directory`` and return its path."""
-    folder = Path(directory)
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "index.html"
-    path.write_text(
-        identification_html(fit, verifications=verifications, qualities=qualities, title=title, extra=extra),
-        encoding="utf-8",
-    )
-    return path
+    """Write ``index.html`` (self-contained), ``report.md`` and its PNGs into ``directory``.
+
+    Returns
+    -------
+    Path
+        The ``index.html`` written.
+    """
+    sections = identification_sections(fit, verifications=verifications, qualities=qualities)
+    return write_document(directory, title, sections, intro=_intro(fit, extra))["html"]

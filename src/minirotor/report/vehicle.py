@@ -15,7 +15,6 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TypedDict
 
 from .._version import __version__
 from ..errors import ArgumentError, ParameterError, ScalingError
@@ -44,7 +43,7 @@ from ..scaling import (
 )
 from ..scaling.laws import TABLE4_QUANTITIES
 from ._vehicle_sections import is_derived, report_sections
-from .document import Figure, Paragraph, Section, png_bytes, render_html, render_markdown
+from .document import Paragraph, ReportFiles, Section, png_bytes, write_document
 
 __all__ = ["RATE_PAIRS", "HEAVE_PAIR", "VehicleAnalysis", "ScaledAnalysis", "VehicleReport",
            "analyse_vehicle", "vehicle_report", "write_vehicle_report", "png_bytes"]
@@ -57,14 +56,6 @@ _AXES: tuple[Axis, ...] = ("roll", "pitch")
 
 
 # ------------------------------------------------------------------------------------------- results
-class ReportFiles(TypedDict):
-    """The files :func:`write_vehicle_report` wrote."""
-
-    html: Path
-    markdown: Path
-    figures: list[Path]
-
-
 @dataclass(frozen=True, slots=True)
 class VehicleAnalysis:
     """Everything the report shows about one model.
@@ -365,24 +356,8 @@ def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
 
     Returns
     -------
-    dict
+    ReportFiles
         ``{"html": path, "markdown": path, "figures": [paths]}``.
     """
-    folder = Path(directory)
-    folder.mkdir(parents=True, exist_ok=True)
     sections = report.sections() if sections is None else list(sections)
-    intro = report.intro()
-    figures = folder / "figures"
-    figures.mkdir(exist_ok=True)
-    written = []
-    for s in sections:
-        for block in s.blocks:
-            if isinstance(block, Figure):
-                path = figures / block.filename
-                path.write_bytes(block.png)
-                written.append(path)
-    page = folder / "index.html"
-    page.write_text(render_html(report.title, sections, intro=intro), encoding="utf-8")
-    md = folder / "report.md"
-    md.write_text(render_markdown(report.title, sections, intro=intro, figure_dir="figures"), encoding="utf-8")
-    return ReportFiles(html=page, markdown=md, figures=written)
+    return write_document(directory, report.title, sections, intro=report.intro())
