@@ -13,7 +13,7 @@ __all__ = ["jsonable"]
 NonFinite = Literal["null", "string", "keep"]
 
 
-def jsonable(obj: Any, *, nonfinite: NonFinite = "null") -> Any:
+def jsonable(obj: object, *, nonfinite: NonFinite = "null") -> Any:
     """Convert mappings, sequences, numpy arrays and scalars, and complex numbers to JSON-ready values.
 
     Complex numbers become ``[re, im]``.  Non-finite floats (JSON has no NaN) become ``None``

@@ -14,12 +14,12 @@ from ..errors import ArgumentError
 __all__ = ["to_jsonable", "print_json", "table", "Progress", "check_output"]
 
 
-def to_jsonable(obj: Any) -> Any:
+def to_jsonable(obj: object) -> Any:
     """JSON-ready form for ``--json`` output: non-finite floats become ``null``, complex ``[re, im]``."""
     return jsonable(obj, nonfinite="null")
 
 
-def print_json(obj: Any) -> None:
+def print_json(obj: object) -> None:
     """Print ``obj`` as indented JSON on stdout."""
     print(json.dumps(to_jsonable(obj), indent=2))
 

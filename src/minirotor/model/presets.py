@@ -32,7 +32,7 @@ Every parameter the structure uses needs a value, and every value must be used b
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
@@ -222,7 +222,7 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
-def _value(v: Any) -> str:
+def _value(v: object) -> str:
     if isinstance(v, str):
         return _str(v)
     if isinstance(v, bool):
@@ -231,7 +231,9 @@ def _value(v: Any) -> str:
         return _num(v)
     if isinstance(v, Mapping):
         return "{ " + ", ".join(f"{k} = {_value(x)}" for k, x in v.items()) + " }"
-    return "[" + ", ".join(_value(x) for x in v) + "]"
+    if isinstance(v, Iterable):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    raise ModelError(f"cannot write {v!r} of type {type(v).__name__} to TOML")
 
 
 def _relative_to(name: str, origin: str) -> str:

@@ -226,7 +226,7 @@ def _q(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _to_si(value: Any, unit: str, key: str, origin: str) -> float:
+def _to_si(value: object, unit: str, key: str, origin: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScalingError(f"{origin}: {key} value {value!r} is not a number")
     expected = QUANTITY_UNITS[key]
