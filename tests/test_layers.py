@@ -282,3 +282,17 @@ def test_allow_lists_name_real_imports():
     stale = [e for e in LAZY_PLOT if e not in seen_plot]
     stale += [e for e in (*LAZY_MODULES, *TEMPORARY_CYCLES, *TEMPORARY_LAZY) if e not in seen]
     assert not stale, f"allow-list entries that match no import: {stale}"
+
+
+MAX_LINES = 500
+ARCHITECTURE = SRC.parents[1] / "docs" / "architecture.md"
+
+
+def test_modules_stay_under_500_lines_or_are_named_with_a_reason():
+    """A module over 500 lines is named in docs/architecture.md's list of exceptions, with its reason."""
+    text = ARCHITECTURE.read_text(encoding="utf-8")
+    start = text.index("Files over 500 lines")
+    exceptions = text[start: text.index("\n\n", start)]
+    long = {_rel(p): len(p.read_text().splitlines()) for p in MODULES}
+    unnamed = {f: n for f, n in long.items() if n > MAX_LINES and f"`{f}`" not in exceptions}
+    assert not unnamed, f"modules over {MAX_LINES} lines not named in docs/architecture.md: {unnamed}"
