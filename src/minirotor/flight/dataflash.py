@@ -303,16 +303,16 @@ class DataFlashLog:
 def parse_field_spec(spec: str) -> tuple[str, int | None, str]:
     """Split ``"MSG.Field"`` / ``"MSG[1].Field"`` into (message, instance or None, field)."""
     if not isinstance(spec, str) or spec.count(".") != 1:
-        raise ValueError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
+        raise RecordError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
     msg, column = spec.split(".")
     instance = None
     if msg.endswith("]") and "[" in msg:
         msg, _, idx = msg[:-1].partition("[")
         if not idx.isdigit():
-            raise ValueError(f"field spec {spec!r}: instance {idx!r} is not a non-negative integer")
+            raise RecordError(f"field spec {spec!r}: instance {idx!r} is not a non-negative integer")
         instance = int(idx)
     if not msg or not column:
-        raise ValueError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
+        raise RecordError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
     return msg, instance, column
 
 

@@ -227,7 +227,7 @@ class FlightRecord:
         Tischler & Remple pre-process each record this way before concatenation (sysid-method §1).
         """
         if kind not in ("linear", "constant"):
-            raise ValueError(f"kind={kind!r}; expected 'linear' or 'constant'")
+            raise RecordError(f"kind={kind!r}; expected 'linear' or 'constant'")
         if not self.signals:
             return self
         data = scipy.signal.detrend(self.matrix(self.names), axis=-1, type=kind)

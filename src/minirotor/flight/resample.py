@@ -141,7 +141,7 @@ def find_gaps(time: FloatArray, *, name: str = "", gap_factor: float = GAP_FACTO
         Threshold in median steps (default :data:`GAP_FACTOR`).
     """
     if not gap_factor > 1:
-        raise ValueError(f"{gap_factor=} must exceed 1 (it is a multiple of the median step)")
+        raise RecordError(f"{gap_factor=} must exceed 1 (it is a multiple of the median step)")
     t = np.asarray(time, dtype=float)
     step = np.diff(t)
     if step.size == 0:
@@ -227,7 +227,7 @@ def resample(
         ``on_gap="error"``.
     """
     if on_gap not in ("warn", "error"):
-        raise ValueError(f"on_gap={on_gap!r}; expected 'warn' or 'error'")
+        raise RecordError(f"on_gap={on_gap!r}; expected 'warn' or 'error'")
     if not signals:
         raise RecordError("no signals to resample")
     names = [s.name for s in signals]
@@ -240,7 +240,7 @@ def resample(
     if fs is None:
         fs = min(rates.values())
     elif not (np.isfinite(fs) and fs > 0):
-        raise ValueError(f"{fs=} Hz must be positive and finite")
+        raise RecordError(f"{fs=} Hz must be positive and finite")
 
     t0 = max(float(s.time[0]) for s in signals)
     t1 = min(float(s.time[-1]) for s in signals)

@@ -262,13 +262,13 @@ class ULogFile:
 def parse_field_spec(spec: str) -> tuple[str, str]:
     """Split ``"topic.field"`` or ``"topic:1.field"`` into (topic key, field)."""
     if not isinstance(spec, str) or "." not in spec:
-        raise ValueError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
+        raise RecordError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
     topic, column = spec.split(".", 1)
     if topic.endswith(":0"):
         topic = topic[:-2]
     name, _, inst = topic.partition(":")
     if not name or not column or (inst and not inst.isdigit()):
-        raise ValueError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
+        raise RecordError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
     return topic, column
 
 

@@ -59,7 +59,7 @@ def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
     """H = Sᵀ S from the residual Jacobian S = ∂r/∂θ, shape (m, n) (sysid-method §5.4)."""
     s = np.asarray(jacobian, dtype=float)
     if s.ndim != 2:
-        raise ValueError(f"jacobian must be two-dimensional (residuals × parameters), got shape {s.shape}")
+        raise IdentificationError(f"jacobian must be two-dimensional (residuals × parameters), got shape {s.shape}")
     return s.T @ s
 
 
@@ -196,7 +196,7 @@ def parameter_accuracy(
     names = tuple(names)
     m, n = s.shape if s.ndim == 2 else (0, -1)
     if s.ndim != 2 or theta.shape != (n,) or len(names) != n:
-        raise ValueError(
+        raise IdentificationError(
             f"jacobian shape {s.shape}, values shape {theta.shape} and {len(names)} names do not agree"
         )
     if n == 0:
@@ -206,12 +206,12 @@ def parameter_accuracy(
         hessian = 2.0 * hessian
     elif convention == "residual-variance":
         if cost is None:
-            raise ValueError("convention='residual-variance' needs the cost J at the optimum")
+            raise IdentificationError("convention='residual-variance' needs the cost J at the optimum")
         if m <= n:
             raise IdentificationError(f"residual variance needs more residuals ({m}) than parameters ({n})")
         hessian = hessian / (cost / (m - n))
     elif convention != "gauss-newton":
-        raise ValueError(f"{convention=} is not one of 'gauss-newton', 'full', 'residual-variance'")
+        raise IdentificationError(f"{convention=} is not one of 'gauss-newton', 'full', 'residual-variance'")
 
     diag = np.diag(hessian).copy()
     with np.errstate(divide="ignore"):

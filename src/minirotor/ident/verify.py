@@ -76,7 +76,7 @@ def rms_cost(measured: FloatArray, predicted: FloatArray, weights: FloatArray | 
     y = np.atleast_2d(np.asarray(measured, dtype=float))
     yh = np.atleast_2d(np.asarray(predicted, dtype=float))
     if y.shape != yh.shape:
-        raise ValueError(f"measured shape {y.shape} and predicted shape {yh.shape} differ")
+        raise IdentificationError(f"measured shape {y.shape} and predicted shape {yh.shape} differ")
     w = np.ones(y.shape[0]) if weights is None else np.asarray(weights, dtype=float)
     e = y - yh
     return float(np.sqrt(np.sum(w[:, None] * e**2) / e.size))
@@ -90,7 +90,7 @@ def theil_inequality(measured: FloatArray, predicted: FloatArray) -> FloatArray:
     y = np.atleast_2d(np.asarray(measured, dtype=float))
     yh = np.atleast_2d(np.asarray(predicted, dtype=float))
     if y.shape != yh.shape:
-        raise ValueError(f"measured shape {y.shape} and predicted shape {yh.shape} differ")
+        raise IdentificationError(f"measured shape {y.shape} and predicted shape {yh.shape} differ")
     rms = lambda x: np.sqrt(np.mean(x**2, axis=-1))  # noqa: E731
     den = rms(y) + rms(yh)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -133,11 +133,11 @@ def estimate_offsets(
     y = np.atleast_2d(np.asarray(measured, dtype=float))
     ys = np.atleast_2d(np.asarray(simulated, dtype=float))
     if y.shape != ys.shape:
-        raise ValueError(f"measured shape {y.shape} and simulated shape {ys.shape} differ")
+        raise IdentificationError(f"measured shape {y.shape} and simulated shape {ys.shape} differ")
     n_o, n_t = y.shape
     s = np.zeros((0, n_o, n_t)) if step_responses is None else np.asarray(step_responses, dtype=float)
     if s.shape[1:] != (n_o, n_t):
-        raise ValueError(f"step_responses has shape {s.shape}, expected (n_inputs, {n_o}, {n_t})")
+        raise IdentificationError(f"step_responses has shape {s.shape}, expected (n_inputs, {n_o}, {n_t})")
     n_u = s.shape[0]
     w = np.ones(n_o) if weights is None else np.asarray(weights, dtype=float)
     sw = np.sqrt(w)[:, None]
@@ -316,7 +316,7 @@ def verify(
     w = unit_weights(units)
     for name, value in (weights or {}).items():
         if name not in outputs:
-            raise ValueError(
+            raise IdentificationError(
                 f"a weight is given for {name!r}, which is not among the outputs {list(outputs)}"
             )
         w[outputs.index(name)] = float(value)
