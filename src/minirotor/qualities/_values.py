@@ -4,11 +4,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
+from typing import Protocol
 
 from ..errors import ParameterError
 from ..model import ParameterSet, Preset
 
-__all__ = ["parameter_values", "physical_values", "require"]
+__all__ = ["HasParameters", "ParameterSource", "parameter_values", "physical_values", "require"]
+
+
+class HasParameters(Protocol):
+    """A result carrying its parameter set (e.g. ``FitResult``)."""
+
+    @property
+    def parameters(self) -> ParameterSet: ...
+
+
+ParameterSource = Mapping[str, object] | ParameterSet | Preset | HasParameters
+"""What the qualities functions accept as parameters: a mapping of numbers (or of objects with a
+``.value``), a ParameterSet, a Preset (with its physical data and name), or a result with ``parameters``."""
 
 
 def _float_mapping(mapping: Mapping[str, object], what: str) -> dict[str, float]:
@@ -25,7 +38,7 @@ def _float_mapping(mapping: Mapping[str, object], what: str) -> dict[str, float]
     return out
 
 
-def parameter_values(source: object) -> tuple[dict[str, float], Mapping[str, object] | None, str]:
+def parameter_values(source: ParameterSource) -> tuple[dict[str, float], Mapping[str, object] | None, str]:
     """Return ``(values, physical, name)`` of a parameter source.
 
     ``source`` is a mapping of numbers, a ParameterSet (ties resolved by its ``values()``), a Preset

@@ -27,7 +27,7 @@ from typing import Literal
 from .._table import Table, check_format
 from ..errors import ParameterError, QualitiesError
 from ..scaling.laws import scaling_ratio
-from ._values import parameter_values, physical_values, require
+from ._values import ParameterSource, parameter_values, physical_values, require
 
 __all__ = [
     "AxisQualities",
@@ -270,7 +270,7 @@ def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
     return k_beta / (thrust * height)
 
 
-def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None = None,
+def flying_qualities(parameters: ParameterSource, *, physical: Mapping[str, float] | None = None,
                      name: str = "", axes: Iterable[Axis] | None = None) -> FlyingQualities:
     """Angular flying qualities of a vehicle from its model parameters (Table 3, Eqs. 13–16).
 

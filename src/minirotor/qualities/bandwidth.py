@@ -402,7 +402,12 @@ class FrequencyMetrics:
                 "notes": list(self.notes)}
 
 
-def frequency_metrics(source: object, output: str, input: str, *, omega: FloatArray | None = None,
+RateResponse = LinearModel | FrequencyResponse | tuple[FloatArray, ComplexArray] | tuple[
+    FloatArray, ComplexArray, FloatArray]
+"""What :func:`frequency_metrics` reads: a model, a measured response, or ``(omega, H[, coherence])``."""
+
+
+def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: FloatArray | None = None,
                       response_type: ResponseType = "rate") -> FrequencyMetrics:
     """Rate sensitivity, −135° phase bandwidth and ADS-33 bandwidth of a rate response.
 

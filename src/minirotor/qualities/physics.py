@@ -21,7 +21,7 @@ from typing import Literal
 from .._table import Table, check_format
 from ..constants import AIR_DENSITY
 from ..errors import QualitiesError
-from ._values import parameter_values, physical_values
+from ._values import ParameterSource, parameter_values, physical_values
 from .angular import stiffness_ratio
 
 __all__ = [
@@ -249,7 +249,7 @@ def _lock(p: Mapping[str, float], which: Literal["f", "s"]) -> tuple[float, str]
     return None
 
 
-def physical_predictions(source: object, *, physical: Mapping[str, object] | None = None,
+def physical_predictions(source: ParameterSource, *, physical: Mapping[str, object] | None = None,
                          name: str = "") -> PhysicsComparison:
     """Predict L_b, M_a, τ_f, τ_s, A_c, B_d from physical data, beside the identified values.
 

@@ -31,7 +31,7 @@ import numpy as np
 from .._typing import FloatArray
 from ..errors import ModelError, QualitiesError
 from ..model import LinearModel
-from ._values import parameter_values, require
+from ._values import ParameterSource, parameter_values, require
 
 __all__ = ["DEFAULT_FAST_STATES", "quasi_steady_model", "residualize", "departure_frequency"]
 
@@ -45,7 +45,7 @@ _AXES = {
 }
 
 
-def quasi_steady_model(parameters: object, *, stabilizer: bool = True, name: str = "") -> LinearModel:
+def quasi_steady_model(parameters: ParameterSource, *, stabilizer: bool = True, name: str = "") -> LinearModel:
     """The seed's quasi-steady roll and pitch rate model (Eq. 12 and its pitch analogue).
 
     States and outputs ``p, q``; inputs ``lat, lon``; diagonal (off-axis terms dropped, Eqs. 9–10):
