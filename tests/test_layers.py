@@ -8,7 +8,8 @@ only ``if TYPE_CHECKING:`` blocks are skipped, they import nothing at run time. 
 * inside the library (every layer below ``cli``) an import inside a function is an explicit
   exception: a lazy ``.plot()``, an optional or slow third-party package (``LAZY_PACKAGES``), or an
   entry of ``LAZY_MODULES`` with its reason; the verbs of ``cli`` import lazily on purpose (the parser
-  imports every verb module, so ``minirotor --help`` must not import numpy, scipy and matplotlib);
+  imports every verb module, so ``minirotor --help`` must not import matplotlib, minirotor.plotting
+  or minirotor.report: checked below);
 * no import cycle between modules, at module or function level (a graph over modules, not only the
   layer order), except the edges of ``TEMPORARY_CYCLES``.
 """
@@ -16,6 +17,9 @@ only ``if TYPE_CHECKING:`` blocks are skipped, they import nothing at run time. 
 from __future__ import annotations
 
 import ast
+import os
+import subprocess
+import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -296,3 +300,14 @@ def test_modules_stay_under_500_lines_or_are_named_with_a_reason():
     long = {_rel(p): len(p.read_text().splitlines()) for p in MODULES}
     unnamed = {f: n for f, n in long.items() if n > MAX_LINES and f"`{f}`" not in exceptions}
     assert not unnamed, f"modules over {MAX_LINES} lines not named in docs/architecture.md: {unnamed}"
+
+
+def test_the_parser_imports_no_plotting():
+    """``minirotor --help`` builds the parser from every verb module: none may import matplotlib on load."""
+    code = ("import sys; from minirotor.cli import build_parser; build_parser(); "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib' "
+            "or m.startswith(('minirotor.plotting', 'minirotor.report'))))")
+    env = {**os.environ, "PYTHONPATH": str(SRC.parent) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "[]"

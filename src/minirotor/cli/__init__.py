@@ -103,7 +103,7 @@ def _run_verb(args: argparse.Namespace) -> int:
         return int(args._run(args))
     except (MinirotorError, OSError) as exc:
         return _error(args, exc, _message(exc), EXIT_USAGE)
-    except Exception as exc:  # noqa: BLE001 - shown as what it is, an internal error
+    except Exception as exc:  # anything else is a bug: shown as what it is, an internal error
         message = (f"internal error: {type(exc).__name__}: {_message(exc)}; please report it with the "
                    "command line")
         return _error(args, exc, message, EXIT_INTERNAL)
