@@ -8,32 +8,25 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from .._json import jsonable
+from .._table import Table
+from ..errors import ArgumentError
 
 __all__ = ["to_jsonable", "print_json", "table", "Progress", "check_output"]
 
 
-def to_jsonable(obj: Any) -> Any:
+def to_jsonable(obj: object) -> Any:
     """JSON-ready form for ``--json`` output: non-finite floats become ``null``, complex ``[re, im]``."""
     return jsonable(obj, nonfinite="null")
 
 
-def print_json(obj: Any) -> None:
+def print_json(obj: object) -> None:
     """Print ``obj`` as indented JSON on stdout."""
     print(json.dumps(to_jsonable(obj), indent=2))
 
 
-def table(header: Sequence[str], rows: Iterable[Sequence[Any]], *, floatfmt: str = ".4g") -> str:
-    """Format a plain-text table with right-aligned columns."""
-    def fmt(v: Any) -> str:
-        if isinstance(v, float) or (hasattr(v, "dtype") and v.dtype.kind == "f"):
-            return format(float(v), floatfmt)
-        return str(v)
-
-    cells = [list(map(str, header))] + [[fmt(v) for v in r] for r in rows]
-    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+def table(header: Sequence[str], rows: Iterable[Sequence[object]], *, floatfmt: str = ".4g") -> str:
+    """A plain-text table of right-aligned columns (:class:`minirotor._table.Table`)."""
+    return Table.of(header, rows, floatfmt=floatfmt, align="right").render()
 
 
 def check_output(path: str | None, option: str, *, directory: bool = False) -> None:
@@ -49,16 +42,16 @@ def check_output(path: str | None, option: str, *, directory: bool = False) -> N
     p = Path(path)
     if directory:
         if p.exists() and not p.is_dir():
-            raise ValueError(f"{option} {path!r} is a file; expected a directory (created when missing)")
+            raise ArgumentError(f"{option} {path!r} is a file; expected a directory (created when missing)")
         parent = next((a for a in p.parents if a.exists()), None)
         if parent is not None and not parent.is_dir():
-            raise ValueError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
+            raise ArgumentError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
         return
     if p.is_dir():
-        raise ValueError(f"{option} {path!r} is a directory; expected a file name")
+        raise ArgumentError(f"{option} {path!r} is a directory; expected a file name")
     if not p.parent.is_dir():
         what = "is a file, not a directory" if p.parent.exists() else "does not exist"
-        raise ValueError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
+        raise ArgumentError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
 
 
 class Progress:

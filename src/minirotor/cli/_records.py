@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ..errors import ArgumentError
+
 RECORDS_HELP = (
     "flight records: canonical CSV/Parquet (.csv, .parquet, .pq), PX4 ULog (.ulg) or ArduPilot DataFlash "
     "(.bin; one record per SystemID test, input lat/lon/ped/col by the test's axis)"
@@ -15,7 +17,7 @@ def parse_pair(text: str, option: str = "--pairs") -> tuple[str, str]:
     """``OUT/IN`` -> (output, input)."""
     out, sep, inp = text.partition("/")
     if not sep or not out.strip() or not inp.strip() or "/" in inp:
-        raise ValueError(f"{option} {text!r}: expected OUT/IN, e.g. p/lat")
+        raise ArgumentError(f"{option} {text!r}: expected OUT/IN, e.g. p/lat")
     return out.strip(), inp.strip()
 
 
@@ -25,7 +27,7 @@ def parse_band(text: str) -> tuple[tuple[str, str], tuple[float, float]]:
         out, inp = pair.split("/")
         lo, hi = (float(x) for x in rng.split(":"))
     except ValueError:
-        raise ValueError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
+        raise ArgumentError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
     return (out.strip(), inp.strip()), (lo, hi)
 
 
@@ -47,14 +49,14 @@ def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
     """Free and fix parameters as the command line asks."""
     both = sorted(set(free) & {item.partition("=")[0] for item in fix})
     if both:
-        raise ValueError(f"parameters {both} are given to both --free and --fix; expected one or the other")
+        raise ArgumentError(f"parameters {both} are given to both --free and --fix; expected one or the other")
     for item in fix:
         name, _, value = item.partition("=")
         if value:
             try:
                 number = float(value)
             except ValueError:
-                raise ValueError(
+                raise ArgumentError(
                     f"--fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI"
                 ) from None
             parameters = parameters.with_values(**{name: number})
@@ -84,17 +86,17 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
     for item in signals or []:
         name, sep, spec = item.partition("=")
         if not sep or not name.strip() or not spec.strip():
-            raise ValueError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
+            raise ArgumentError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
         named[name.strip()] = spec.strip()
     logs = {p for p in paths if log_format(p) in ("ulog", "dataflash")}
     if mapping is not None and logs == set(paths):
-        raise ValueError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
+        raise ArgumentError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
     out = []
     for p in paths:
         if p in logs:
             records = read_flight_records(p, **({"signals": named} if named else {}))
         elif named:
-            raise ValueError(f"--signal applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
+            raise ArgumentError(f"--signal applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
         else:
             records = read_flight_records(p, mapping=mapping)
         out.extend((p, r) for r in records)

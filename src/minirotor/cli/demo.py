@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
 from ._ident_args import add_reduction_arguments, reduction_settings
 
 HELP = "run the whole identification pipeline on the simulated R-50 flight test and write a report"
@@ -39,11 +40,11 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     if not (math.isfinite(args.spread) and 0 <= args.spread < 1):
-        raise ValueError(f"--spread {args.spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3 for ±30 %")
+        raise ArgumentError(f"--spread {args.spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3 for ±30 %")
     if args.no_report and args.report is not None:
-        raise ValueError(f"--report {args.report!r} and --no-report contradict each other; give one")
+        raise ArgumentError(f"--report {args.report!r} and --no-report contradict each other; give one")
     if args.max_evaluations < 1:
-        raise ValueError(f"--max-evaluations {args.max_evaluations}: expected a positive number of evaluations")
+        raise ArgumentError(f"--max-evaluations {args.max_evaluations}: expected a positive number of evaluations")
     options = PipelineOptions(reduce=args.reduce, reduce_anyway=args.reduce_anyway,
                               reduction=reduction_settings(args),
                               fit=FitOptions(max_evaluations=args.max_evaluations))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
 from ._ident_args import add_fit_arguments, add_reduction_arguments, fit_settings, reduction_settings
 from ._records import (  # noqa: F401  (frequency and verify import these from here)
     RECORDS_HELP,
@@ -55,9 +56,9 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.output, "-o")
     check_output(args.report, "--report", directory=True)
     if args.output is not None and not args.output.lower().endswith(".toml"):
-        raise ValueError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
+        raise ArgumentError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
     if args.responses and (args.mapping is not None or args.signal):
-        raise ValueError("--mapping and --signal read flight records; with --responses the files are "
+        raise ArgumentError("--mapping and --signal read flight records; with --responses the files are "
                          "frequency-response CSV files")
     options = PipelineOptions(
         band=tuple(args.band_all), outputs=tuple(args.outputs) if args.outputs else None,

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
+
+from ..errors import ArgumentError
 
 HELP = "fly a simulated flight-test manoeuvre (sweep, doublet, 3-2-1-1) on a model and write the record"
 
@@ -39,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     if args.axis != "all" and args.sweeps is not None:
-        raise ValueError(
+        raise ArgumentError(
             f"--sweeps {args.sweeps} is the number of sweeps per axis of --axis all, not of --axis {args.axis}"
         )
     check_output(args.output, "-o", directory=args.axis == "all")
@@ -55,11 +58,11 @@ def run(args: argparse.Namespace) -> int:
         paths = [write_record(r, out / f"{r.name}.csv") for r in records]
     else:
         if not 1 <= args.index <= 3:
-            raise ValueError(f"--index {args.index}: expected 1, 2 or 3")
+            raise ArgumentError(f"--index {args.index}: expected 1, 2 or 3")
         records = (simulate_manoeuvre(model, args.axis, args.manoeuvre, index=args.index - 1,
                                       duration=args.duration, **kw),)
         paths = [write_record(records[0], out)]
-    summary = [{"file": str(p), "name": r.name, "duration_s": r.duration, "samples": len(r),
+    summary: list[dict[str, Any]] = [{"file": str(p), "name": r.name, "duration_s": r.duration, "samples": len(r),
                 "signals": list(r.names),
                 "rms": {k: float(np.sqrt(np.mean(np.square(r[k])))) for k in r.names}}
                for p, r in zip(paths, records, strict=True)]

@@ -31,9 +31,10 @@ import scipy.optimize
 from threadpoolctl import threadpool_limits
 
 from .._typing import ComplexArray, FloatArray
-from ..errors import ConvergenceWarning, IdentificationError, ModelError
+from ..errors import ArgumentError, ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
+from .selection import select_pairs, trusted_omega_min
 
 if TYPE_CHECKING:
     from ..model import ModelStructure, ParameterSet
@@ -88,9 +89,9 @@ class FitOptions:
 
     def __post_init__(self) -> None:
         if self.n_starts < 1:
-            raise ValueError(f"n_starts={self.n_starts} must be at least 1")
+            raise ArgumentError(f"n_starts={self.n_starts} must be at least 1")
         if not 0.0 <= self.start_spread < 1.0:
-            raise ValueError(f"start_spread={self.start_spread} must lie in [0, 1)")
+            raise ArgumentError(f"start_spread={self.start_spread} must lie in [0, 1)")
 
 
 _SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[ModelStructure, dict[str, tuple[np.ndarray, ...]]]] = {}
@@ -443,7 +444,6 @@ def fit_parameters(
         If there is nothing to fit, a pair has no path through the structure, or a start value lies
         outside its bounds.
     """
-    from .selection import select_pairs, trusted_omega_min
 
     options = options or FitOptions()
     if not isinstance(responses, Sequence):

@@ -5,22 +5,23 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
-matplotlib.use("Agg")
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
-
-from ..constants import GRAVITY  # noqa: E402
-from ..scaling.laws import CONSTANT_ROTOR_SPEED, FROUDE, MACH, ScalingLaw  # noqa: E402
-from ..scaling.performance import (  # noqa: E402
+from .._typing import FloatArray
+from ..constants import GRAVITY
+from ..errors import ArgumentError
+from ..scaling.agility import turn_radius_min
+from ..scaling.laws import CONSTANT_ROTOR_SPEED, FROUDE, MACH, ScalingLaw
+from ..scaling.performance import (
     CHARACTERISTICS,
     scaled_characteristics,
     thrust_to_weight_curve,
     vehicle_characteristics,
 )
-from ..scaling.vehicles import Vehicle, load_vehicle  # noqa: E402
+from ..scaling.vehicles import Vehicle, load_vehicle
 
 __all__ = ["fig11_plot", "design_space_plot", "turn_radius_plot"]
 
@@ -79,8 +80,8 @@ def fig11_plot(vehicles: Sequence[Vehicle | str] = SEED_VEHICLES, *,
         rv = _vehicle(ref)
         c = vehicle_characteristics(rv, reference=r50)
         if c.thrust_to_weight_max is None:
-            raise ValueError(f"reference {rv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
-        n_ref = float(c.scale_ratio)
+            raise ArgumentError(f"reference {rv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
+        n_ref = float(_known(c.scale_ratio, "scale_ratio"))
         for lw in laws:
             tw = thrust_to_weight_curve(float(c.thrust_to_weight_max), lw, n / n_ref)
             ax.plot(n, tw, LINESTYLES.get(lw.name, "-."), color=colours[i % len(colours)], lw=1.3,
@@ -90,8 +91,8 @@ def fig11_plot(vehicles: Sequence[Vehicle | str] = SEED_VEHICLES, *,
         vv = _vehicle(v)
         c = vehicle_characteristics(vv, reference=r50)
         if c.thrust_to_weight_max is None:
-            raise ValueError(f"vehicle {vv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
-        x, y = float(c.scale_ratio), float(c.thrust_to_weight_max)
+            raise ArgumentError(f"vehicle {vv.name!r} has no T_max/W (needs blade_area and blade_loading_max)")
+        x, y = float(_known(c.scale_ratio, "scale_ratio")), float(c.thrust_to_weight_max)
         top = max(top, y)
         ax.plot(x, y, "ko", ms=5)
         ax.annotate(vv.name, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=8)
@@ -115,7 +116,7 @@ def design_space_plot(vehicle: Vehicle | str, characteristic: str = "thrust_to_w
     prototype sits at N = 1.
     """
     if characteristic not in CHARACTERISTICS:
-        raise ValueError(f"unknown characteristic {characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
+        raise ArgumentError(f"unknown characteristic {characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
     fig, ax = _axes(ax)
     v = _vehicle(vehicle)
     n = np.geomspace(0.2, 5.0, 200) if scale is None else np.asarray(scale, dtype=float)
@@ -124,7 +125,7 @@ def design_space_plot(vehicle: Vehicle | str, characteristic: str = "thrust_to_w
     for lw in laws:
         values = getattr(scaled_characteristics(v, lw, n), characteristic)
         if values is None:
-            raise ValueError(f"{v.name!r} lacks the data for {characteristic!r}")
+            raise ArgumentError(f"{v.name!r} lacks the data for {characteristic!r}")
         positive = positive and bool(np.all(values > 0))
         ax.plot(n, values, LINESTYLES.get(lw.name, "-."), lw=1.5, label=lw.title or lw.name)
     base = getattr(vehicle_characteristics(v, reference=None), characteristic)
@@ -147,8 +148,6 @@ def turn_radius_plot(thrust_to_weight: dict[str, float], *, speed: np.ndarray | 
 
     ``speed`` defaults to 1–20 m/s [m/s]; ``gravity`` [m/s^2].
     """
-    from ..scaling.agility import turn_radius_min
-
     fig, ax = _axes(ax)
     v = np.linspace(1.0, 20.0, 200) if speed is None else np.asarray(speed, dtype=float)
     for label, lbar in thrust_to_weight.items():
@@ -159,3 +158,10 @@ def turn_radius_plot(thrust_to_weight: dict[str, float], *, speed: np.ndarray | 
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig
+
+
+def _known(x: FloatArray | None, name: str) -> FloatArray:
+    """A characteristic computed for this vehicle (with a reference every vehicle has a scale ratio)."""
+    if x is None:
+        raise ArgumentError(f"{name} is not computed for this vehicle")
+    return x

@@ -24,9 +24,10 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Literal
 
-from ..errors import ParameterError
-from ._table import render as _render
-from ._values import parameter_values, physical_values, require
+from .._table import Table, check_format
+from ..errors import ParameterError, QualitiesError
+from ..scaling.laws import scaling_ratio
+from ._values import ParameterSource, parameter_values, physical_values, require
 
 __all__ = [
     "AxisQualities",
@@ -42,7 +43,6 @@ __all__ = [
 ]
 
 Axis = Literal["roll", "pitch"]
-ScalingLaw = Literal["froude", "mach"]
 
 # Table 3: metric -> (label, unit, time exponent of the unit)
 METRICS: Mapping[str, tuple[str, str, int]] = {
@@ -89,7 +89,7 @@ class AxisQualities:
     def metric(self, name: str) -> float:
         """Value of the metric ``name`` (a key of :data:`METRICS`)."""
         if name not in METRICS:
-            raise ValueError(f"metric {name!r} is not one of {list(METRICS)}")
+            raise QualitiesError(f"metric {name!r} is not one of {list(METRICS)}")
         return float(getattr(self, name))
 
 
@@ -129,14 +129,14 @@ def axis_qualities(
     (-47.7, 27.5, 0.58)
     """
     if axis not in _SYMBOLS:
-        raise ValueError(f"axis {axis!r} is not 'roll' or 'pitch'")
+        raise QualitiesError(f"axis {axis!r} is not 'roll' or 'pitch'")
     for label, value in (("spring", spring), ("tau_f", tau_f), ("tau_s", tau_s)):
         if not math.isfinite(value) or value < 0.0 or (label != "tau_s" and value == 0.0):
-            raise ValueError(f"{label}={value!r} must be a positive finite number")
+            raise QualitiesError(f"{label}={value!r} must be a positive finite number")
     lag = tau_f + bar_gain * tau_s  # disc lag per unit rate, Eq. 11: b = −(τ_f + B_d τ_s) p + ...
     gain = cyclic + bar_gain * bar_cyclic  # Eq. 11: (B_lat + B_d D_lat) δ_lat
     if lag <= 0.0:
-        raise ValueError(f"tau_f + bar_gain*tau_s = {lag!r} s must be positive (bar_gain={bar_gain!r})")
+        raise QualitiesError(f"tau_f + bar_gain*tau_s = {lag!r} s must be positive (bar_gain={bar_gain!r})")
     damping = -spring * lag  # Eq. 13
     control = spring * gain  # Eq. 14
     return AxisQualities(
@@ -205,12 +205,12 @@ class FlyingQualities:
             When ``axis`` is not "roll" or "pitch".
         """
         if axis not in _SYMBOLS:
-            raise ValueError(f"axis {axis!r} is not 'roll' or 'pitch'")
+            raise QualitiesError(f"axis {axis!r} is not 'roll' or 'pitch'")
         if axis in self.missing:
             raise ParameterError(
                 f"the {axis} axis of {self.name or 'the model'} was not computed: {self.missing[axis]}")
-        q = getattr(self, axis if stabilizer else axis + "_bare")
-        return q  # type: ignore[no-any-return]
+        q: AxisQualities = getattr(self, axis if stabilizer else axis + "_bare")
+        return q
 
     def as_dict(self) -> dict[str, object]:
         """Plain nested mapping of every value (SI units), for JSON output; None for a missing axis."""
@@ -243,7 +243,8 @@ class FlyingQualities:
             foot.append("no stabilizer bar in the parameters: 'with' equals 'bare'")
         foot += [f"{axis} axis not computed: {reason}" for axis, reason in self.missing.items()]
         foot.append("sensitivities are per full deflection (input fraction 1)")
-        return _render(title, header, rows, foot, format)
+        check_format(format, ("text", "markdown"))
+        return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
 
 
 def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
@@ -265,11 +266,11 @@ def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
     """
     for label, value in (("k_beta", k_beta), ("thrust", thrust), ("height", height)):
         if not math.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{label}={value!r} must be a positive finite number")
+            raise QualitiesError(f"{label}={value!r} must be a positive finite number")
     return k_beta / (thrust * height)
 
 
-def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None = None,
+def flying_qualities(parameters: ParameterSource, *, physical: Mapping[str, float] | None = None,
                      name: str = "", axes: Iterable[Axis] | None = None) -> FlyingQualities:
     """Angular flying qualities of a vehicle from its model parameters (Table 3, Eqs. 13–16).
 
@@ -314,13 +315,13 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
     wanted = None if axes is None else list(axes)
     for a in wanted or ():
         if a not in _SYMBOLS:
-            raise ValueError(f"axis {a!r} is not 'roll' or 'pitch'")
+            raise QualitiesError(f"axis {a!r} is not 'roll' or 'pitch'")
     has_bar = any(k in values for k in ("tau_s", "Bd", "Dlat", "Ac", "Clon"))
     missing: dict[str, str] = {}
     for axis, symbols in _SYMBOLS.items():
         if not any(k in values for k in symbols):
-            spring, gain, cyclic, bar_cyclic = symbols
-            missing[axis] = (f"the parameters have none of its symbols {spring}, {cyclic}, {gain}, {bar_cyclic} "
+            s_spring, s_gain, s_cyclic, s_bar = symbols
+            missing[axis] = (f"the parameters have none of its symbols {s_spring}, {s_cyclic}, {s_gain}, {s_bar} "
                              f"(a model without the {axis} axis)")
     for a in wanted or ():
         if a in missing:
@@ -366,27 +367,6 @@ def flying_qualities(parameters: object, *, physical: Mapping[str, float] | None
         has_stabilizer=has_bar,
         missing=missing,
     )
-
-
-def scaling_ratio(time_exponent: int | float, scale_factor: float, law: ScalingLaw) -> float:
-    """Expected ratio model/prototype of a quantity of unit T^k under Froude or Mach scaling.
-
-    A model at scale N (R_m = R_p/N) has time scales T_m = T_p/√N (Froude, Eq. 19) or T_p/N (Mach,
-    Eq. 22), so a quantity whose unit is time^k (angles and input fractions are scale free) scales
-    as N^(−k/2) or N^(−k): Table 3's last two columns.
-
-    Examples
-    --------
-    >>> round(scaling_ratio(-2, 2.0, "froude"), 3), round(scaling_ratio(1, 2.0, "mach"), 3)
-    (2.0, 0.5)
-    """
-    if not math.isfinite(scale_factor) or scale_factor <= 0.0:
-        raise ValueError(f"scale_factor={scale_factor!r} must be a positive finite number")
-    if law == "froude":
-        return float(scale_factor ** (-time_exponent / 2.0))
-    if law == "mach":
-        return float(scale_factor ** (-time_exponent))
-    raise ValueError(f"law {law!r} is not 'froude' or 'mach'")
 
 
 @dataclass(frozen=True, slots=True)
@@ -445,7 +425,7 @@ class QualitiesComparison:
         for r in self.rows:
             if r.metric == metric:
                 return r
-        raise ValueError(f"metric {metric!r} is not one of {list(METRICS)}")
+        raise QualitiesError(f"metric {metric!r} is not one of {list(METRICS)}")
 
     def as_dict(self) -> dict[str, object]:
         """Plain mapping of every row, for JSON output."""
@@ -455,7 +435,7 @@ class QualitiesComparison:
             "scale_factor": self.scale_factor,
             "axis": self.axis,
             "rows": [
-                {f: getattr(r, f) for f in ComparisonRow.__slots__}  # type: ignore[attr-defined]
+                {f: getattr(r, f) for f in ComparisonRow.__slots__}
                 for r in self.rows
             ],
         }
@@ -471,7 +451,8 @@ class QualitiesComparison:
                  f"{_fmt(self.scale_factor)} (seed Table 7)")
         foot = ["w/ = with stabilizer bar, w/o = without; Ratio = " f"{b}/{a} with the bar",
                 "Froude ~ N^(-k/2), Mach ~ N^(-k) for a unit of time exponent k (Table 3)"]
-        return _render(title, header, rows, foot, format)
+        check_format(format, ("text", "markdown"))
+        return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
 
 
 def compare_qualities(reference: FlyingQualities, model: FlyingQualities, *, scale_factor: float,

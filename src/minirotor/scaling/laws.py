@@ -16,6 +16,7 @@ itself, which is why it alone gives dynamic similarity.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Literal
@@ -23,6 +24,7 @@ from typing import Literal
 import numpy as np
 
 from .._typing import FloatArray
+from ..errors import ScalingError
 
 __all__ = [
     "ScalingLaw",
@@ -36,6 +38,7 @@ __all__ = [
     "TABLE4_QUANTITIES",
     "SEED_TABLE4",
     "law",
+    "scaling_ratio",
 ]
 
 LawName = Literal["froude", "mach", "rotor-speed"]
@@ -137,7 +140,7 @@ class ScalingLaw:
         """A law with any rotor-speed exponent ``k`` (``Ω_m = Ω_p N^k``)."""
         k = float(rotor_speed_exponent)
         if not np.isfinite(k):
-            raise ValueError(f"{rotor_speed_exponent=} must be a finite number")
+            raise ScalingError(f"{rotor_speed_exponent=} must be a finite number")
         return cls(f"k={k:g}", k, f"rotor speed ~ N^{k:g}")
 
     def dimension_exponent(self, length: float, time: float, mass: float = 0.0) -> float:
@@ -155,7 +158,7 @@ class ScalingLaw:
             d = QUANTITIES[quantity]
         except KeyError:
             known = ", ".join(QUANTITIES)
-            raise ValueError(f"unknown quantity {quantity!r}; known quantities: {known}") from None
+            raise ScalingError(f"unknown quantity {quantity!r}; known quantities: {known}") from None
         return self.dimension_exponent(d.length, d.time, d.mass)
 
     def factor(self, quantity: str, scale: float | FloatArray) -> FloatArray:
@@ -175,7 +178,7 @@ class ScalingLaw:
 def _check_scale(scale: float | FloatArray) -> FloatArray:
     n = np.asarray(scale, dtype=float)
     if not np.all(np.isfinite(n)) or np.any(n <= 0):
-        raise ValueError(f"scale factor N must be positive and finite, got {scale!r}")
+        raise ScalingError(f"scale factor N must be positive and finite, got {scale!r}")
     return n
 
 
@@ -199,4 +202,21 @@ def law(name: str | ScalingLaw) -> ScalingLaw:
     try:
         return LAWS[name.strip().lower()]
     except KeyError:
-        raise ValueError(f"unknown scaling law {name!r}; expected one of {', '.join(LAWS)}") from None
+        raise ScalingError(f"unknown scaling law {name!r}; expected one of {', '.join(LAWS)}") from None
+
+
+def scaling_ratio(time_exponent: float, scale_factor: float, scaling_law: ScalingLaw | str) -> float:
+    """Expected ratio model/prototype of a quantity of unit T^k at scale N under a law.
+
+    A model at scale N (R_m = R_p/N) has time scales T_m = T_p/√N (Froude, Eq. 19) or T_p/N (Mach,
+    Eq. 22), so a quantity whose unit is time^k (angles and input fractions are scale free) scales
+    as N^(−k/2) or N^(−k): the last two columns of seed Table 3 (and of Table 7).
+
+    Examples
+    --------
+    >>> round(scaling_ratio(-2, 2.0, "froude"), 3), round(scaling_ratio(1, 2.0, "mach"), 3)
+    (2.0, 0.5)
+    """
+    if not math.isfinite(scale_factor) or scale_factor <= 0.0:
+        raise ScalingError(f"scale_factor={scale_factor!r} must be a positive finite number")
+    return float(scale_factor ** law(scaling_law).dimension_exponent(0.0, time_exponent))
