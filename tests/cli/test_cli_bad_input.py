@@ -220,12 +220,12 @@ def test_quiet_silences_progress_and_progress_shows_without(work, monkeypatch, c
     assert main(argv) == 0
     err = capsys.readouterr().err
     assert "fitting 7 free parameters" in err and "wrote quiet.toml" in err
-    assert main([*argv, "--quiet"]) == 0
+    assert main([*argv, "--quiet", "--force"]) == 0  # the second run replaces quiet.toml: --force
     assert capsys.readouterr().err == ""
     sim = ["simulate", "roll.toml", "--axis", "lat", "--manoeuvre", "doublet", "--fs", "50", "-o", "q.csv"]
     assert main([*sim, "--quiet"]) == 0
     assert capsys.readouterr().err == ""
-    assert main(sim) == 0
+    assert main([*sim, "--force"]) == 0
     assert "wrote q.csv" in capsys.readouterr().err
 
 

@@ -54,7 +54,7 @@ def test_frequency_text_table_and_usage_errors(sweeps, tmp_path, capsys):
                  "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "max γ²" in text and "lat" in text
-    assert main(["frequency", str(sweeps[0]), "--outputs", "p", "--windows", "500", "-o", str(out)]) == 2
+    assert main(["frequency", str(sweeps[0]), "--outputs", "p", "--windows", "500", "-o", str(out), "--force"]) == 2
     assert "longer than the shortest record" in capsys.readouterr().err
     assert main(["frequency", str(tmp_path / "nope.csv"), "-o", str(out)]) == 2
 

@@ -21,6 +21,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import NoReturn
 
+from .._files import output_transaction
 from ..errors import MinirotorError
 
 __all__ = ["main", "entry_point", "build_parser"]
@@ -28,6 +29,11 @@ __all__ = ["main", "entry_point", "build_parser"]
 EXIT_OK = 0
 EXIT_FAILURE = 1  # the job ran but its result fails a guideline the user asked to enforce
 EXIT_USAGE = 2  # bad input: a file, an option or a value that is not what was expected
+EXIT_INTERRUPTED = 130  # SIGINT (Ctrl-C): 128 + 2, as a shell reports it
+EXIT_BROKEN_PIPE = 141  # the reader of stdout went away: 128 + SIGPIPE, as a shell reports it
+
+OUTPUT_OPTIONS = ("output", "plot", "report")
+"""``argparse`` destinations of the write targets; a verb with any of them gets ``--force``."""
 
 
 class _UsageError(Exception):
@@ -63,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
         p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
         module.add_arguments(p)
+        if {a.dest for a in p._actions} & set(OUTPUT_OPTIONS):
+            p.add_argument("--force", action="store_true",
+                           help="replace existing output files (an input file is never overwritten)")
         p.set_defaults(_run=module.run)
     return parser
 
@@ -85,16 +94,52 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     formatwarning = warnings.formatwarning
     warnings.formatwarning = _warning_format(args.verb)
+    json_errors = getattr(args, "json", False)
     try:
-        return int(args._run(args))
-    except (MinirotorError, ValueError, KeyError, OSError) as exc:
+        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)):
+            return int(args._run(args))
+    except (MinirotorError, ValueError, KeyError, OSError, RecursionError, MemoryError, OverflowError) as exc:
+        if isinstance(exc, BrokenPipeError):
+            return _broken_pipe()
         message = _message(exc)
-        if getattr(args, "json", False):
-            print(json.dumps({"error": type(exc).__name__, "message": message}))
-        print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
+        try:
+            if json_errors:
+                print(json.dumps({"error": type(exc).__name__, "message": message}), flush=True)
+            print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
+        except BrokenPipeError:
+            return _broken_pipe()
         return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"minirotor {args.verb}: interrupted; no output file was changed", file=sys.stderr)
+        return EXIT_INTERRUPTED
     finally:
         warnings.formatwarning = formatwarning
+
+
+def _input_files(args: argparse.Namespace) -> list[str]:
+    """Every option value of ``args`` naming an existing file, but the write targets: the command's inputs."""
+    import os
+
+    found: list[str] = []
+    for dest, value in vars(args).items():
+        if dest.startswith("_") or dest in OUTPUT_OPTIONS:
+            continue
+        for v in value if isinstance(value, list | tuple) else (value,):
+            if isinstance(v, str) and v and os.path.isfile(v):
+                found.append(v)
+    return found
+
+
+def _broken_pipe() -> int:
+    """stdout was closed by its reader (``| head``): stop quietly, without Python's message at exit."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout is not a real file (captured in tests)
+        pass
+    return EXIT_BROKEN_PIPE
 
 
 def _message(exc: BaseException) -> str:
@@ -108,6 +153,12 @@ def _message(exc: BaseException) -> str:
         return f"{str(exc.filename)!r}: {reason}"
     if isinstance(exc, KeyError) and not isinstance(exc, MinirotorError):
         return repr(exc)
+    if isinstance(exc, RecursionError):
+        return f"RecursionError: an input nests or refers to itself too deeply ({exc})"
+    if isinstance(exc, MemoryError):
+        return f"MemoryError: the job needs more memory than there is{': ' + str(exc) if str(exc) else ''}"
+    if isinstance(exc, OverflowError):
+        return f"OverflowError: a value is out of the floating-point range ({exc})"
     return " ".join(str(exc).splitlines())
 
 

@@ -36,15 +36,20 @@ def table(header: Sequence[str], rows: Iterable[Sequence[Any]], *, floatfmt: str
     return "\n".join(lines)
 
 
-def check_output(path: str | None, option: str, *, directory: bool = False) -> None:
+def check_output(path: str | None, option: str, *, directory: bool = False, names: Sequence[str] = ()) -> None:
     """Raise ``ValueError`` before a long job if ``path`` cannot be written as a file (or ``directory``).
 
     A file target must not be a directory and its parent must be an existing directory; a directory
-    target may be missing (it is created) but not be a file, nor lie under a file.
+    target may be missing (it is created) but not be a file, nor lie under a file.  Under the command's
+    :func:`minirotor._files.output_transaction` a file target (and each of ``names`` inside a directory
+    target) is also refused when it is one of the command's inputs, or exists or is a symbolic link
+    without ``--force`` (:func:`minirotor._files.check_target`).
     """
     if path is None:
         return
     from pathlib import Path
+
+    from .._files import check_target
 
     p = Path(path)
     if directory:
@@ -53,12 +58,21 @@ def check_output(path: str | None, option: str, *, directory: bool = False) -> N
         parent = next((a for a in p.parents if a.exists()), None)
         if parent is not None and not parent.is_dir():
             raise ValueError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
+        for name in names:
+            check_target(p / name, option)
         return
     if p.is_dir():
         raise ValueError(f"{option} {path!r} is a directory; expected a file name")
-    if not p.parent.is_dir():
+    if not p.parent.is_dir() and not p.is_symlink():
         what = "is a file, not a directory" if p.parent.exists() else "does not exist"
         raise ValueError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
+    check_target(p, option)
+    import errno
+    import os
+
+    if not os.access(p.parent, os.W_OK):
+        raise PermissionError(errno.EACCES, f"Permission denied (the folder {str(p.parent)!r} is not writable)",
+                              str(path))
 
 
 class Progress:

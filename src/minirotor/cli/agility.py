@@ -17,6 +17,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._files import save_figure
     from pathlib import Path
 
     import numpy as np
@@ -55,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.plot)
         out.mkdir(parents=True, exist_ok=True)
         figure = out / "turn_radius.png"
-        turn_radius_plot({v.name: lbar}, gravity=GRAVITY).savefig(figure, dpi=120)
+        save_figure(turn_radius_plot({v.name: lbar}, gravity=GRAVITY), figure, dpi=120)
     if args.json:
         print_json({
             "vehicle": v.name, "thrust_to_weight": lbar, "thrust_to_weight_source": source,

@@ -33,6 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._files import safe_name, save_figure
     from pathlib import Path
 
     import numpy as np
@@ -90,8 +91,8 @@ def run(args: argparse.Namespace) -> int:
             for name in fr.inputs:
                 has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
                 fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
-                png = folder / f"bode_{o}_{name}.png"
-                fig.savefig(png, dpi=110)
+                png = folder / f"bode_{safe_name(o)}_{safe_name(name)}.png"
+                save_figure(fig, png, dpi=110)
                 plots.append(str(png))
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:

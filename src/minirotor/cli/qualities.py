@@ -44,6 +44,7 @@ def _scale_factor(reference, model, given: float | None) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._files import safe_name, save_figure
     from pathlib import Path
 
     from ..model import load_preset
@@ -79,8 +80,8 @@ def run(args: argparse.Namespace) -> int:
                                             quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
             figures = {"quasi-steady": fig, "rate-responses": rate_responses_plot(model)}
             for kind, figure in figures.items():
-                path = folder / f"{preset.name}-{kind}.png"
-                figure.savefig(path, dpi=120)
+                path = folder / f"{safe_name(preset.name)}-{kind}.png"
+                save_figure(figure, path, dpi=120)
                 written.append(str(path))
                 progress(f"wrote {path}")
     if args.json:

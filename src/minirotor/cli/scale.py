@@ -39,6 +39,7 @@ def _qualities(scaled):
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._files import save_figure
     from pathlib import Path
 
     from ..scaling import CHARACTERISTICS, ScalingLaw, law, predict_at_scale
@@ -64,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.plot)
         out.mkdir(parents=True, exist_ok=True)
         figure = out / "design_space.png"
-        design_space_plot(s.prototype, args.characteristic).savefig(figure, dpi=120)
+        save_figure(design_space_plot(s.prototype, args.characteristic), figure, dpi=120)
 
     if args.json:
         c0, c1 = s.prototype_characteristics.as_dict(), s.characteristics.as_dict()

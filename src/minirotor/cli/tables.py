@@ -52,6 +52,7 @@ def _table7():
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._files import save_figure
     from pathlib import Path
 
     from ..scaling import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY, SPEED_OF_SOUND, table4, table5, table6
@@ -68,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.plot)
         out.mkdir(parents=True, exist_ok=True)
         figure = out / "fig11.png"
-        fig11_plot().savefig(figure, dpi=120)
+        save_figure(fig11_plot(), figure, dpi=120)
     if args.json:
         print_json({
             "constants": constants,

@@ -24,6 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate the model with each record's inputs and report J_rms and TIC."""
+    from .._files import safe_name, save_figure
     from pathlib import Path
 
     from ..flight.readers import select_records
@@ -56,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
             folder.mkdir(parents=True, exist_ok=True)
             fig = verification_plot(res)
             stem = f"{Path(path).stem}_{rec.name}" if several else Path(path).stem
-            fig.savefig(folder / f"{stem}.png", dpi=110)
+            save_figure(fig, folder / f"{safe_name(stem)}.png", dpi=110)
     if args.json:
         print_json({"records": [r.as_dict() for r in results], "j_rms_max": J_RMS_MAX, "tic_max": TIC_MAX})
         return 0

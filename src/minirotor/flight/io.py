@@ -285,7 +285,9 @@ def write_csv(record: FlightRecord, path: str | Path) -> Path:
     header = ["time"] + [n if CANONICAL_UNITS.get(n) == record.units[n] else f"{n} [{record.units[n]}]"
                          for n in names]
     table = np.column_stack([record.time] + [record[n] for n in names])
-    with path.open("w") as f:
+    from .._files import open_atomic
+
+    with open_atomic(path, "w", encoding="utf-8") as f:
         f.write(f"# name: {record.name}\n")
         metadata = json.dumps(jsonable(dict(record.metadata), nonfinite="string"))
         f.write(f"# metadata: {metadata}\n")
@@ -312,7 +314,10 @@ def write_parquet(record: FlightRecord, path: str | Path) -> Path:
     metadata = jsonable(dict(record.metadata), nonfinite="string")
     info = {"name": record.name, "units": dict(record.units), "metadata": metadata}
     table = pa.table(cols).replace_schema_metadata({b"minirotor": json.dumps(info).encode()})
-    pa.parquet.write_table(table, path)
+    from .._files import open_atomic
+
+    with open_atomic(path, "wb") as f:
+        pa.parquet.write_table(table, f)
     return path
 
 

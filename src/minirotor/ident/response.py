@@ -175,7 +175,9 @@ class FrequencyResponse:
         path = Path(path)
         mag = db(self.H)
         ph = deg(self.phase())
-        with path.open("w", newline="") as f:
+        from .._files import open_atomic
+
+        with open_atomic(path, "w", newline="") as f:
             f.write(f"{_CSV_MAGIC}\n# method: {self.method}\n")
             provenance = json.dumps(jsonable(self.provenance, nonfinite="keep"))
             f.write(f"# provenance: {provenance}\n")

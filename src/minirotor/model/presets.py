@@ -225,8 +225,9 @@ class Preset:
         path = Path(path)
         if path.suffix.lower() != ".toml":
             raise ModelError(f"cannot write a preset to {str(path)!r}: suffix {path.suffix!r}; expected .toml")
-        path.write_text(self.to_toml(), encoding="utf-8")
-        return path
+        from .._files import write_text
+
+        return write_text(path, self.to_toml())
 
 
 def _str(s: str) -> str:

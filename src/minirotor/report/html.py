@@ -130,7 +130,10 @@ def write_identification_report(
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / "index.html"
-    path.write_text(
+    from .._files import write_text
+
+    write_text(
+        path,
         identification_html(fit, verifications=verifications, qualities=qualities, title=title, extra=extra),
         encoding="utf-8",
     )

@@ -365,6 +365,8 @@ def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
     dict
         ``{"html": path, "markdown": path, "figures": [paths]}``.
     """
+    from .._files import write_bytes, write_text
+
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
     sections = report.sections() if sections is None else list(sections)
@@ -376,12 +378,12 @@ def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
         for block in s.blocks:
             if isinstance(block, Figure):
                 path = figures / block.filename
-                path.write_bytes(block.png)
+                write_bytes(path, block.png)
                 written.append(path)
     page = folder / "index.html"
-    page.write_text(render_html(report.title, sections, intro=intro), encoding="utf-8")
+    write_text(page, render_html(report.title, sections, intro=intro))
     md = folder / "report.md"
-    md.write_text(render_markdown(report.title, sections, intro=intro, figure_dir="figures"), encoding="utf-8")
+    write_text(md, render_markdown(report.title, sections, intro=intro, figure_dir="figures"))
     return {"html": page, "markdown": md, "figures": written}
 
 
