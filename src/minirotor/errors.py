@@ -26,6 +26,7 @@ __all__ = [
     "AccuracyWarning",
     "ConvergenceWarning",
     "DataGapWarning",
+    "DamagedLogWarning",
     "SaturationWarning",
     "UnstableModelWarning",
     "WindowWarning",
@@ -93,6 +94,10 @@ class ConvergenceWarning(MinirotorWarning):
 
 class DataGapWarning(MinirotorWarning):
     """A flight log has gaps or dropouts in one of its signals."""
+
+
+class DamagedLogWarning(MinirotorWarning):
+    """A log ends in a zero-filled or damaged tail that was skipped (the warning says how many bytes)."""
 
 
 class SaturationWarning(MinirotorWarning):

@@ -22,6 +22,7 @@ import os
 import re
 import sys
 import tempfile
+import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,7 +31,7 @@ from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
-from ..errors import LogFormatError, MissingDependencyError, RecordError
+from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
@@ -98,8 +99,58 @@ _TIME_FIELDS = (("TimeUS", 1e-6), ("TimeMS", 1e-3))
 _HEADING_UNITS = frozenset({"degheading"})
 
 
+class _Notes(io.TextIOBase):
+    """What pymavlink prints about damage, summarised as it arrives (bounded memory for any damage).
+
+    Its per-byte "bad header ... at N" lines are counted (with the first offset); other lines are kept
+    once each, at most :attr:`MAX_LINES` of them; "unknown msg type ... at N" is where its indexer stopped.
+    """
+
+    MAX_LINES = 20
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.bad = 0
+        self.first_bad: int | None = None
+        self.stopped_at: int | None = None
+        self.other: dict[str, None] = {}
+        self._partial = ""
+
+    def write(self, text: str) -> int:
+        lines = (self._partial + text).split("\n")
+        self._partial = lines.pop()
+        for line in lines:
+            self._line(line)
+        return len(text)
+
+    def _line(self, line: str) -> None:
+        if not line.strip():
+            return
+        m = _BAD_HEADER.search(line)
+        if m:
+            self.bad += 1
+            if self.first_bad is None:
+                self.first_bad = int(m.group(1))
+            return
+        u = _UNKNOWN_TYPE.search(line)
+        if u and self.stopped_at is None:
+            self.stopped_at = int(u.group(1))
+        if len(self.other) < self.MAX_LINES:
+            self.other[line] = None
+
+    def summary(self) -> tuple[str, ...]:
+        if self._partial:
+            self._line(self._partial)
+            self._partial = ""
+        out = []
+        if self.bad:
+            out.append(f"{self.bad} damaged bytes skipped (no message header), the first at offset {self.first_bad}")
+        out.extend(self.other)
+        return tuple(out)
+
+
 @contextlib.contextmanager
-def _captured_output(notes: io.StringIO) -> Iterator[None]:
+def _captured_output(notes: _Notes) -> Iterator[None]:
     """Collect what pymavlink prints while it indexes, from Python and from its C indexer (fd 2)."""
     sys.stderr.flush()
     with tempfile.TemporaryFile() as tmp:
@@ -112,24 +163,12 @@ def _captured_output(notes: io.StringIO) -> Iterator[None]:
             os.dup2(saved, 2)
             os.close(saved)
             tmp.seek(0)
-            notes.write(tmp.read().decode("ascii", errors="replace"))
+            for raw in tmp:  # line by line: a long damaged stretch prints one line per byte
+                notes.write(raw.decode("ascii", errors="replace"))
 
 
 _BAD_HEADER = re.compile(r"bad header .* at (\d+)")
-
-
-def _summarise_notes(text: str) -> tuple[str, ...]:
-    """pymavlink's per-byte complaints about damage, as a few lines."""
-    lines = [line for line in text.splitlines() if line.strip()]
-    offsets = [int(m.group(1)) for line in lines if (m := _BAD_HEADER.search(line))]
-    other = [line for line in lines if not _BAD_HEADER.search(line)]
-    out = []
-    if offsets:
-        out.append(
-            f"{len(set(offsets))} damaged bytes skipped (no message header), the first at offset {min(offsets)}"
-        )
-    out.extend(dict.fromkeys(other))  # unique, in order
-    return tuple(out)
+_UNKNOWN_TYPE = re.compile(r"unknown msg type .* at (\d+)")
 
 
 def _pymavlink_reader() -> Any:
@@ -340,21 +379,34 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     """
     path = Path(path)
     DFReader = _pymavlink_reader()
-    data = path.read_bytes()  # FileNotFoundError / IsADirectoryError propagate as they are
-    if not data:
-        raise LogFormatError(f"{path}: the file is empty (0 bytes); expected an ArduPilot DataFlash log")
-    if data[:2] != b"\xa3\x95":
-        raise LogFormatError(
-            f"{path}: not an ArduPilot DataFlash log (starts with {data[:4]!r}, "
-            "expected the header 0xA3 0x95)"
-        )
-    notes = io.StringIO()
+    data, zero_tail = _read_bounded(path)
+    notes = _Notes()
 
     class _Index(DFReader.DFReader_binary):  # type: ignore[misc,name-defined]
-        """pymavlink's indexer without its clock search, which parses every message of a log without GPS."""
+        """pymavlink's indexer on the bytes read here (without a zero tail), without its clock search.
+
+        pymavlink maps the whole file; the indexer is given ``data`` instead, so a zero-filled tail is
+        never indexed byte by byte (each skipped byte costs a printed "bad header" line).
+        """
+
+        def init_arrays(self, progress_callback: Any = None) -> None:
+            self._use_data()
+            super().init_arrays(progress_callback)
+
+        def init_arrays_fast(self, progress_callback: Any = None) -> None:
+            self._use_data()
+            super().init_arrays_fast(progress_callback)
+
+        def _use_data(self) -> None:
+            self.data_map.close()
+            self.data_map = data
+            self.data_len = len(data)
 
         def init_clock(self) -> None:
             self.clock = None
+
+        def close(self) -> None:
+            self.filehandle.close()
 
     try:
         # pymavlink reports damaged bytes on stdout/stderr; keep them as notes instead.
@@ -408,7 +460,21 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     if truncated:
         last_end = max(int(o[-1]) + formats[n].length for n, o in offsets.items() if o.size)
         tail = len(data) - last_end
-    lines = _summarise_notes(notes.getvalue())
+    lines = notes.summary()
+    damage = []
+    if notes.bad:
+        damage.append(f"{notes.bad} damaged bytes skipped (no message header), the first at offset "
+                      f"{notes.first_bad}")
+    if notes.stopped_at is not None:
+        damage.append(f"reading stopped at an unknown message type at offset {notes.stopped_at}: the last "
+                      f"{len(data) - notes.stopped_at} bytes were not read")
+    if damage:
+        warnings.warn(f"{path}: {'; '.join(damage)} (garbage or a damaged tail)", DamagedLogWarning, stacklevel=2)
+    if zero_tail:
+        message = (f"{path}: the log ends in {zero_tail} zero bytes (from offset {len(data)}, as after a power "
+                   f"loss); skipped without reading them")
+        lines = (*lines, message)
+        warnings.warn(message, DamagedLogWarning, stacklevel=2)
     return DataFlashLog(
         str(path),
         data,
@@ -418,6 +484,45 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
         lines,
         tail,
     )
+
+
+ZERO_SCAN_CHUNK = 1 << 20
+"""Bytes read per step of the backward scan for a zero-filled tail (bounded memory)."""
+ZERO_TAIL_KEPT = 528
+"""Zero bytes after the last non-zero byte that are still read: the last message may end in zero fields
+(a message is at most 255 bytes; pymavlink also tolerates 528 bytes of end-of-file padding)."""
+
+
+def _read_bounded(path: Path) -> tuple[bytes, int]:
+    """The log's bytes without a zero-filled tail, and the tail's length.
+
+    The magic (``0xA3 0x95``) is checked on the first bytes before anything else is read; the tail is
+    found by one backward scan in :data:`ZERO_SCAN_CHUNK` steps, so a log padded with zeros costs one
+    pass over the padding and no more memory than the log itself.
+    """
+    with path.open("rb") as f:  # FileNotFoundError / IsADirectoryError propagate as they are
+        head = f.read(4)
+        if not head:
+            raise LogFormatError(f"{path}: the file is empty (0 bytes); expected an ArduPilot DataFlash log")
+        if head[:2] != b"\xa3\x95":
+            raise LogFormatError(
+                f"{path}: not an ArduPilot DataFlash log (starts with {head!r}, expected the header 0xA3 0x95)"
+            )
+        size = os.fstat(f.fileno()).st_size
+        end = size
+        while end > 0:
+            start = max(0, end - ZERO_SCAN_CHUNK)
+            f.seek(start)
+            chunk = np.frombuffer(f.read(end - start), dtype=np.uint8)
+            nonzero = np.flatnonzero(chunk)
+            if nonzero.size:
+                end = start + int(nonzero[-1]) + 1
+                break
+            end = start
+        end = min(size, end + ZERO_TAIL_KEPT)  # a last message may end in zero fields
+        f.seek(0)
+        data = f.read(end)
+    return data, size - end
 
 
 def _apply_units(
