@@ -151,8 +151,11 @@ def test_row08_duplicated_timestamps(tmp_path):
 def test_row09_large_gaps(tmp_path):
     t = np.concatenate([np.arange(100), np.arange(150, 250)]) * 10_000
     path = _att_log(tmp_path, t)
+    # 51 median steps > FILL_STEPS_MAX (25): refused by default, never smeared over
+    with pytest.raises(RecordError, match=r"longer than 25 median steps, the first in phi: 0.51 s from t=0.99 s"):
+        read_dataflash(path, {"phi": "ATT.Roll"})
     with pytest.warns(DataGapWarning, match=r"phi: 510 ms at t=0.99 s"):
-        rec = read_dataflash(path, {"phi": "ATT.Roll"})
+        rec = read_dataflash(path, {"phi": "ATT.Roll"}, on_gap="fill")
     assert rec.metadata["gaps"] == [("phi", pytest.approx(0.99), pytest.approx(1.5))]
     with pytest.raises(RecordError, match="1 gap"):
         read_dataflash(path, {"phi": "ATT.Roll"}, on_gap="error")

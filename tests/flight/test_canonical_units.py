@@ -63,7 +63,7 @@ def test_real_arduplane_pidr_act(real_data):
         read_log(path, {"p": "PIDR.Act"})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataGapWarning)  # the bench log's PIDR has gaps of 0.5-1.5 s
-        rec = read_log(path, {"p": "PIDR.Act"}, units={"PIDR.Act": "deg/s"})
+        rec = read_log(path, {"p": "PIDR.Act"}, units={"PIDR.Act": "deg/s"}, on_gap="fill")
     assert rec.units["p"] == "rad/s"
 
 

@@ -91,8 +91,11 @@ def test_arduplane_short_log_reads_with_legacy_units(real_data):
 @pytest.mark.realdata
 def test_arduplane_bench_log_reads_and_reports_its_gaps(real_data):
     path = real_data / "arduplane_bench_49s.bin"
+    # the 1.47 s dropout is 36.5 ATT steps (> FILL_STEPS_MAX = 25): refused unless asked to fill
+    with pytest.raises(RecordError, match=r"the first in phi: 1.4707 s from t=3.82229 s"):
+        read_dataflash(path)
     with pytest.warns(DataGapWarning, match=r"phi: 1471 ms at t=3.82"):
-        rec = read_dataflash(path)
+        rec = read_dataflash(path, on_gap="fill")
     assert rec.names == ("phi", "theta", "psi")  # no IMU or RATE messages in this log
     assert rec.duration == pytest.approx(48.9, abs=0.1)
     assert {g[0] for g in rec.metadata["gaps"]} == {"phi", "theta", "psi"}

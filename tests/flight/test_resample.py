@@ -58,8 +58,10 @@ def test_gaps_are_found_reported_and_refused_on_request():
     gaps = find_gaps(t, name="p")
     assert len(gaps) == 1 and gaps[0].start == pytest.approx(0.99) and gaps[0].stop == pytest.approx(1.5)
     sig = RawSignal("p", t, np.sin(t), "rad/s")
+    with pytest.raises(RecordError, match=r"1 gap\(s\) longer than 25 median steps.*--fill-gaps"):
+        resample([sig])  # 51 steps: not bridged unless asked
     with pytest.warns(DataGapWarning, match=r"p: 510 ms at t=0.99"):
-        rec = resample([sig])
+        rec = resample([sig], on_gap="fill")
     assert rec.metadata["gaps"] == [("p", pytest.approx(0.99), pytest.approx(1.5))]
     with pytest.raises(RecordError, match="1 gap"):
         resample([sig], on_gap="error")

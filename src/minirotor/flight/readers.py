@@ -57,7 +57,7 @@ class Resampling(TypedDict, total=False):
     """Keyword options of the autopilot-log readers, passed to :func:`minirotor.flight.resample.resample`.
 
     ``fs`` base rate [Hz] (default the slowest signal's); ``start``, ``stop`` time window [s since
-    boot]; ``on_gap`` ``"warn"`` or ``"error"`` and ``gap_factor`` the gap policy.
+    boot]; ``on_gap`` ``"error"`` (default) or ``"fill"`` and ``gap_factor`` the gap policy.
     """
 
     fs: float | None

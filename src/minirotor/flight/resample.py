@@ -6,9 +6,15 @@ needs one uniform base.  :func:`resample` builds it this way:
 
 1. Each :class:`RawSignal` is checked: finite values, finite and strictly increasing time (a repeated
    or decreasing timestamp is an error naming the sample, never sorted or averaged away).
+   A step longer than :data:`MAX_TIME_STEP` (1 h) is a corrupt time stamp (or two flights in one
+   log) and an error naming the sample: it is never resampled into millions of interpolated rows.
 2. Gaps are found per signal (:func:`find_gaps`): a step longer than ``gap_factor`` times the median
-   step.  ``on_gap="error"`` refuses the log; ``on_gap="warn"`` (default) interpolates across the gap,
-   warns with :class:`~minirotor.errors.DataGapWarning` and lists every gap in ``metadata["gaps"]``.
+   step.  By default (``on_gap="limit"``) a gap of at most :data:`FILL_STEPS_MAX` median steps (a
+   logger dropout of a few samples) is interpolated across, warned with
+   :class:`~minirotor.errors.DataGapWarning` and listed in ``metadata["gaps"]``; a longer gap is an
+   error naming it, never smeared over.  ``on_gap="fill"`` (``--fill-gaps``; ``"warn"`` is the same)
+   bridges every gap with the warning; ``on_gap="error"`` refuses every gap.  The default can be set
+   for a block with :func:`gap_policy` (the command line's ``--fill-gaps``).
 3. The base rate ``fs`` defaults to the slowest selected signal's median rate, so no signal is
    up-sampled beyond what it holds.  The base spans the interval common to all signals.
 4. Signals faster than ``fs`` (by more than :data:`RATE_TOLERANCE`) are decimated with anti-aliasing:
@@ -25,8 +31,10 @@ What was done to each signal (native rate, filter, interpolation) is recorded in
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -49,6 +57,12 @@ __all__ = [
     "RATE_TOLERANCE",
     "ANTI_ALIAS_ORDER",
     "ANTI_ALIAS_CORNER",
+    "MAX_TIME_STEP",
+    "FILL_STEPS_MAX",
+    "MAX_ARRAY_BYTES",
+    "check_array_size",
+    "gap_policy",
+    "current_gap_policy",
 ]
 
 GAP_FACTOR = 4.0
@@ -60,7 +74,52 @@ ANTI_ALIAS_ORDER = 8
 ANTI_ALIAS_CORNER = 0.8
 """Corner frequency of the anti-alias filter, as a fraction of the new Nyquist frequency fs/2."""
 
-OnGap = Literal["warn", "error"]
+MAX_TIME_STEP = 3600.0
+"""A step between two time stamps longer than this [s] is refused as a corrupt time stamp."""
+MAX_ARRAY_BYTES = 1 << 30
+"""An array larger than this (1 GiB) is refused before it is made, naming the option that asked for it."""
+
+FILL_STEPS_MAX = 25.0
+"""Longest gap [median steps] bridged by default (``on_gap="limit"``); a longer one is an error."""
+
+OnGap = Literal["limit", "error", "fill", "warn"]
+_GAP_POLICY: contextvars.ContextVar[OnGap] = contextvars.ContextVar("minirotor_gap_policy", default="limit")
+
+
+@contextlib.contextmanager
+def gap_policy(policy: OnGap) -> Iterator[None]:
+    """Within the block, readers that are not told ``on_gap`` use ``policy`` (``"error"`` or ``"fill"``)."""
+    if policy not in ("limit", "error", "fill", "warn"):
+        raise ValueError(f"gap policy {policy!r}; expected 'limit', 'error' or 'fill'")
+    token = _GAP_POLICY.set(policy)
+    try:
+        yield
+    finally:
+        _GAP_POLICY.reset(token)
+
+
+def current_gap_policy() -> OnGap:
+    """The gap policy in force (``"limit"`` unless a :func:`gap_policy` block says otherwise)."""
+    return _GAP_POLICY.get()
+
+
+def check_array_size(shape: Sequence[int] | int, what: str, option: str, *, itemsize: int = 8) -> None:
+    """Refuse, before it is made, an array of more than :data:`MAX_ARRAY_BYTES`, naming ``option``.
+
+    Raises
+    ------
+    RecordError
+        Naming the size, what it is for and the option (or value) that caused it.
+    """
+    n = 1
+    for k in (shape,) if isinstance(shape, int) else shape:
+        n *= max(int(k), 0)
+    size = n * itemsize
+    if size > MAX_ARRAY_BYTES:
+        raise RecordError(
+            f"{what} would need {size / 2**30:.3g} GiB ({n:.4g} values), more than the "
+            f"{MAX_ARRAY_BYTES / 2**30:g} GiB limit; caused by {option}"
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,6 +216,14 @@ def _check_time(sig: RawSignal) -> None:
     if t.size < 2:
         raise RecordError(f"{label} has {t.size} sample(s); at least 2 are needed")
     check_increasing_time(t, label)
+    step = np.diff(t)
+    k = int(np.argmax(step))
+    if step[k] > MAX_TIME_STEP:
+        raise RecordError(
+            f"{label}: time jumps by {step[k]:.6g} s at sample {k + 1} (t={t[k]:.6g} s then {t[k + 1]:.6g} s), "
+            f"more than {MAX_TIME_STEP:g} s: a corrupt time stamp or two flights in one log; it is not "
+            "resampled; read each side separately with start/stop"
+        )
     if not np.all(np.isfinite(sig.values)):
         bad_mask = ~np.isfinite(sig.values)
         bad = int(np.flatnonzero(bad_mask)[0])
@@ -190,7 +257,7 @@ def resample(
     fs: float | None = None,
     start: float | None = None,
     stop: float | None = None,
-    on_gap: OnGap = "warn",
+    on_gap: OnGap | None = None,
     gap_factor: float = GAP_FACTOR,
     metadata: Mapping[str, Any] | None = None,
     name: str = "",
@@ -205,9 +272,11 @@ def resample(
         Base sample rate [Hz]; default the slowest signal's median rate.
     start, stop : float, optional
         Keep only ``start <= time <= stop`` [s] of the interval common to all signals.
-    on_gap : {"warn", "error"}
-        A gap (step > ``gap_factor`` median steps) warns with ``DataGapWarning`` and is listed in
-        ``metadata["gaps"]``, or raises ``RecordError``.
+    on_gap : {"limit", "error", "fill", "warn"}, optional
+        A gap (step > ``gap_factor`` median steps) raises ``RecordError`` (``"error"``), or is
+        interpolated across with a ``DataGapWarning`` and listed in ``metadata["gaps"]`` (``"fill"``,
+        also spelled ``"warn"``); ``"limit"`` bridges gaps of at most :data:`FILL_STEPS_MAX` median
+        steps and refuses longer ones.  Default: :func:`current_gap_policy` (``"limit"``).
     gap_factor : float
         Gap threshold in median steps.
     metadata : Mapping, optional
@@ -226,8 +295,10 @@ def resample(
         No signals, bad time stamps, non-finite values, no common interval, or a gap with
         ``on_gap="error"``.
     """
-    if on_gap not in ("warn", "error"):
-        raise ValueError(f"on_gap={on_gap!r}; expected 'warn' or 'error'")
+    if on_gap is None:
+        on_gap = current_gap_policy()
+    if on_gap not in ("limit", "warn", "fill", "error"):
+        raise ValueError(f"on_gap={on_gap!r}; expected 'limit', 'error' or 'fill'")
     if not signals:
         raise RecordError("no signals to resample")
     names = [s.name for s in signals]
@@ -255,6 +326,8 @@ def resample(
             f"the signals share no interval of two samples at fs={fs:.6g} Hz "
             f"(common span [{t0:.6g}, {t1:.6g}] s; {spans})"
         )
+    check_array_size((n, len(signals) + 1), f"a uniform time base of {n} samples at fs={fs:.6g} Hz over "
+                     f"[{t0:.6g}, {t1:.6g}] s", "fs (--fs), or start/stop around the wanted part")
     base = t0 + np.arange(n) / fs
 
     gaps: list[Gap] = []
@@ -270,9 +343,19 @@ def resample(
         )
         more = f" and {len(gaps) - 8} more" if len(gaps) > 8 else ""
         message = f"{len(gaps)} gap(s) longer than {gap_factor:g} median steps: {listing}{more}"
+        long = [g for g in gaps if g.duration > FILL_STEPS_MAX * g.median_step]
+        if on_gap == "limit" and long:
+            g = long[0]
+            raise RecordError(
+                f"{len(long)} gap(s) longer than {FILL_STEPS_MAX:g} median steps, the first in {g.signal}: "
+                f"{g.duration:.6g} s from t={g.start:.6g} s to {g.stop:.6g} s ({g.duration / g.median_step:.4g} "
+                "steps); they are not interpolated across: choose start/stop around them, or give "
+                "on_gap='fill' (--fill-gaps on the command line) to interpolate across them"
+            )
         if on_gap == "error":
             raise RecordError(
-                message + "; choose start/stop around them, or on_gap='warn' to interpolate across"
+                message + "; they are not interpolated across: choose start/stop around them, or give "
+                "on_gap='fill' (--fill-gaps on the command line) to interpolate across them"
             )
         warnings.warn(
             message + "; interpolated across (listed in metadata['gaps'])", DataGapWarning, stacklevel=3

@@ -231,7 +231,7 @@ def read_sysid(
     extra: Mapping[str, str] | None = None,
     units: Mapping[str, str] | None = None,
     fs: float | None = None,
-    on_gap: OnGap = "warn",
+    on_gap: OnGap | None = None,
     segments: Sequence[int] | None = None,
 ) -> tuple[FlightRecord, ...]:
     """One FlightRecord per SystemID test: plant input, response, and the injected chirp.
@@ -252,7 +252,7 @@ def read_sysid(
         Field spec -> unit for fields without unit metadata.
     fs : float, optional
         Base rate [Hz]; default the slowest of the chosen signals.
-    on_gap : {"warn", "error"}
+    on_gap : {"error", "fill"}, optional (default: minirotor.flight.resample.current_gap_policy)
         Gap policy inside a test (see :func:`minirotor.flight.resample.resample`).
     segments : Sequence[int], optional
         Indices of the tests to read (default all).
