@@ -13,6 +13,7 @@ verb is a new file.  No algorithm lives here: only parsing, calling and formatti
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import pkgutil
@@ -72,6 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
         if {a.dest for a in p._actions} & set(OUTPUT_OPTIONS):
             p.add_argument("--force", action="store_true",
                            help="replace existing output files (an input file is never overwritten)")
+        if {a.dest for a in p._actions} & {"mapping", "signal"}:
+            p.add_argument("--fill-gaps", action="store_true",
+                           help="interpolate across gaps longer than 25 samples (refused by default)")
         p.set_defaults(_run=module.run)
     return parser
 
@@ -96,7 +100,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.formatwarning = _warning_format(args.verb)
     json_errors = getattr(args, "json", False)
     try:
-        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)):
+        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args):
             return int(args._run(args))
     except (MinirotorError, ValueError, KeyError, OSError, RecursionError, MemoryError, OverflowError) as exc:
         if isinstance(exc, BrokenPipeError):
@@ -114,6 +118,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     finally:
         warnings.formatwarning = formatwarning
+
+
+def _gaps(args: argparse.Namespace) -> contextlib.AbstractContextManager[None]:
+    """``--fill-gaps``: the readers interpolate across every gap (:func:`minirotor.flight.resample.gap_policy`)."""
+    if not getattr(args, "fill_gaps", False):
+        return contextlib.nullcontext()
+    from ..flight.resample import gap_policy
+
+    return gap_policy("fill")
 
 
 def _input_files(args: argparse.Namespace) -> list[str]:

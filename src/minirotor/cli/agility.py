@@ -17,12 +17,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._files import save_figure
     from pathlib import Path
 
     import numpy as np
 
     from .. import units
+    from .._files import save_figure
     from ..scaling import (
         FROUDE,
         GRAVITY,

@@ -33,11 +33,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._files import safe_name, save_figure
     from pathlib import Path
 
     import numpy as np
 
+    from .._files import safe_name, save_figure
     from ..flight.readers import default_inputs, select_records
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, check_output, print_json, table

@@ -44,9 +44,9 @@ def _scale_factor(reference, model, given: float | None) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._files import safe_name, save_figure
     from pathlib import Path
 
+    from .._files import safe_name, save_figure
     from ..model import load_preset
     from ..qualities import compare_qualities, flying_qualities, frequency_metrics
     from ._output import Progress, check_output, print_json, table

@@ -39,9 +39,9 @@ def _qualities(scaled):
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._files import save_figure
     from pathlib import Path
 
+    from .._files import save_figure
     from ..scaling import CHARACTERISTICS, ScalingLaw, law, predict_at_scale
     from ._output import print_json, table
 

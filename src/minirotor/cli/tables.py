@@ -52,9 +52,9 @@ def _table7():
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._files import save_figure
     from pathlib import Path
 
+    from .._files import save_figure
     from ..scaling import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY, SPEED_OF_SOUND, table4, table5, table6
     from ._output import print_json, table
 

@@ -24,9 +24,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate the model with each record's inputs and report J_rms and TIC."""
-    from .._files import safe_name, save_figure
     from pathlib import Path
 
+    from .._files import safe_name, save_figure
     from ..flight.readers import select_records
     from ..ident.verify import J_RMS_MAX, TIC_MAX, verify
     from ._output import Progress, check_output, print_json, table

@@ -37,7 +37,7 @@ from .record import FlightRecord
 from .resample import find_gaps, native_rate
 
 if TYPE_CHECKING:
-    from .readers import Resampling
+    from .signals import Resampling
 
 __all__ = [
     "MessageFormat",
@@ -598,7 +598,7 @@ def read_dataflash(
     units : Mapping[str, str], optional
         Field spec -> unit, for fields whose unit the log does not give.
     **resampling
-        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.readers.Resampling`):
+        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.signals.Resampling`):
         base rate [Hz], time window [s since boot], gap policy.
 
     Returns
@@ -614,7 +614,7 @@ def read_dataflash(
     RecordError
         A requested field is missing or has no convertible unit, or its time stamps are bad.
     """
-    from .readers import read_signals
+    from .signals import read_signals
 
     log = path if isinstance(path, DataFlashLog) else open_dataflash(path)
     return read_signals(log, signals, DEFAULT_SIGNALS, lambda spec: has_field(log, spec), units=units, **resampling)

@@ -88,12 +88,26 @@ class ColumnMapping:
     def __post_init__(self) -> None:
         if "time" not in self.columns:
             raise RecordError(f"column mapping {self.source or ''} has no 'time' column; it maps {list(self.columns)}")
+        where = f"column mapping {self.source}".rstrip()
         if self.resample not in ("none", "linear"):
-            raise RecordError(f"resample={self.resample!r}; expected 'none' or 'linear'")
+            raise RecordError(f"{where}: resample={self.resample!r}; expected 'none' or 'linear'")
+        if not isinstance(self.header, bool):
+            raise RecordError(f"{where}: header = {self.header!r}; expected true or false (a TOML boolean)")
+        if not isinstance(self.delimiter, str) or len(self.delimiter) != 1 or self.delimiter in "\n\r\"":
+            raise RecordError(f"{where}: delimiter = {self.delimiter!r}; expected one character such as ',' or ';'")
         for name, col in self.columns.items():
+            if isinstance(col.column, bool) or not isinstance(col.column, int | str):
+                raise RecordError(f"{where}: {name!r} has column = {col.column!r}; expected a column name (string) "
+                                  "or a 0-based index (integer)")
             if isinstance(col.column, int) and self.header:
-                raise RecordError(f"column of {name!r} is the index {col.column} but the mapping says header = true")
-            to_si(0.0, col.unit)  # raises naming an unknown unit
+                raise RecordError(f"{where}: column of {name!r} is the index {col.column} but the mapping says "
+                                  "header = true")
+            if not np.isfinite(col.scale) or col.scale == 0:
+                raise RecordError(f"{where}: {name!r} has scale = {col.scale!r}; expected a finite non-zero number")
+            _, si = to_si(0.0, col.unit)  # raises naming an unknown unit
+            if name == "time" and si != "s":
+                raise RecordError(f"{where}: 'time' has unit {col.unit!r} (SI {si!r}); expected a time unit "
+                                  "such as 's', 'ms' or 'us'")
         object.__setattr__(self, "columns", MappingProxyType(dict(self.columns)))
 
     @classmethod
@@ -122,9 +136,11 @@ class ColumnMapping:
                 raise RecordError(
                     f"column mapping {source}: {name!r} needs {{ column = ..., unit = ... }}, got {spec!r}"
                 )
-            cols[name] = Column(spec["column"], str(spec["unit"]), float(spec.get("scale", 1.0)))
-        return cls(cols, bool(doc.get("header", True)), str(doc.get("delimiter", ",")),
-                   doc.get("resample", "none"), source)
+            scale = spec.get("scale", 1.0)
+            if isinstance(scale, bool) or not isinstance(scale, int | float):
+                raise RecordError(f"column mapping {source}: {name!r} has scale = {scale!r}; expected a number")
+            cols[name] = Column(spec["column"], str(spec["unit"]), float(scale))
+        return cls(cols, doc.get("header", True), doc.get("delimiter", ","), doc.get("resample", "none"), source)
 
 
 # ------------------------------------------------------------------------------------------- CSV
@@ -134,9 +150,9 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     skip = 0
     if path.stat().st_size == 0:
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a CSV table with a header row")
-    with path.open(encoding="utf-8") as f:
+    with path.open(encoding="utf-8-sig") as f:  # a UTF-8 byte-order mark before the first line is dropped
         try:
-            lines = f.readlines()
+            lines = _head_lines(f)
         except UnicodeDecodeError as exc:
             raise LogFormatError(f"{path}: not a text CSV table (byte {exc.object[exc.start]:#04x} at offset "
                                  f"{exc.start} is not UTF-8)") from None
@@ -164,6 +180,37 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     return head, data, comments
 
 
+def _head_lines(f: Any) -> Any:
+    """The comment and blank lines and the first other line, read lazily (not the whole file)."""
+    for line in f:
+        yield line
+        if line.strip() and not line.startswith("#"):
+            return
+
+
+def _check_gaps(path: Path, time: np.ndarray) -> list[tuple[str, float, float]]:
+    """A mapping's ``resample = "linear"`` bridges no gap the readers would refuse (:mod:`.resample`)."""
+    import warnings
+
+    from ..errors import DataGapWarning
+    from .resample import FILL_STEPS_MAX, GAP_FACTOR, current_gap_policy, find_gaps
+
+    gaps = find_gaps(time, name="time")
+    if not gaps:
+        return []
+    policy = current_gap_policy()
+    g = max(gaps, key=lambda x: x.duration)
+    listing = f"{len(gaps)} gap(s) longer than {GAP_FACTOR:g} median steps, the longest {g.duration:.6g} s from " \
+              f"t={g.start:.6g} s ({g.duration / g.median_step:.4g} steps)"
+    too_long = g.duration > FILL_STEPS_MAX * g.median_step
+    if policy == "error" or (policy == "limit" and too_long):
+        raise RecordError(f"{path}: {listing}; resample = \"linear\" does not interpolate across them: cut the "
+                          "table around them, or give --fill-gaps (on_gap='fill') to interpolate across")
+    warnings.warn(f"{path}: {listing}; interpolated across (resample = \"linear\"; listed in metadata['gaps'])",
+                  DataGapWarning, stacklevel=4)
+    return [("time", x.start, x.stop) for x in gaps]
+
+
 def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], units: dict[str, str],
                  meta: dict[str, Any], name: str, resample: str) -> FlightRecord:
     bad = ~np.isfinite(time)
@@ -183,11 +230,12 @@ def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], u
             raise RecordError(
                 f"{path}: time is not strictly increasing at row {k + 1} (t={time[k]!r} then {time[k + 1]!r})"
             )
+        gaps = _check_gaps(path, time)
         dt = (time[-1] - time[0]) / (time.size - 1)
         jitter = float(np.max(np.abs(step - dt)) / dt)
         uniform = time[0] + dt * np.arange(time.size)
         signals = {k: np.interp(uniform, time, v) for k, v in signals.items()}
-        meta = {**meta, "resampled": {"method": "linear", "dt": dt, "max_step_deviation": jitter}}
+        meta = {**meta, "resampled": {"method": "linear", "dt": dt, "max_step_deviation": jitter}, "gaps": gaps}
         time = uniform
     try:
         return FlightRecord(time, signals, units, meta, name)
@@ -228,6 +276,11 @@ def read_csv(
             meta = json.loads(comments["metadata"])
         except json.JSONDecodeError as exc:
             raise LogFormatError(f"{path}: '# metadata:' line is not JSON: {exc}") from None
+        except RecursionError:
+            raise LogFormatError(f"{path}: '# metadata:' line nests too deeply") from None
+        if not isinstance(meta, dict):
+            raise LogFormatError(f"{path}: '# metadata:' line is {type(meta).__name__} "
+                                 f"{comments['metadata'][:40]!r}; expected a JSON object {{...}}")
     meta.setdefault("source", str(path))
     rec_name = name or comments.get("name") or path.stem
     signals: dict[str, np.ndarray] = {}
@@ -250,6 +303,8 @@ def read_csv(
             if key == "time":
                 if si != "s":
                     raise RecordError(f"{path}: time column has unit {unit!r}, not a time unit")
+                if time is not None:
+                    raise RecordError(f"{path}: column 'time' appears twice (columns {head}); expected one time column")
                 time = values
             else:
                 if key in signals:

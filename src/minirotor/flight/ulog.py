@@ -31,7 +31,7 @@ from .record import FlightRecord
 from .resample import find_gaps, native_rate
 
 if TYPE_CHECKING:
-    from .readers import Resampling
+    from .signals import Resampling
 
 __all__ = [
     "ULogFile",
@@ -345,7 +345,7 @@ def read_ulog(
     units : Mapping[str, str], optional
         Field spec -> unit, for fields PX4's conventions do not cover.
     **resampling
-        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.readers.Resampling`):
+        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.signals.Resampling`):
         base rate [Hz], time window [s since boot], gap policy.
 
     Raises
@@ -355,7 +355,7 @@ def read_ulog(
     RecordError
         A requested field is missing or has no known unit, or its time stamps are bad.
     """
-    from .readers import read_signals
+    from .signals import read_signals
 
     log = path if isinstance(path, ULogFile) else open_ulog(path)
     return read_signals(log, signals, DEFAULT_SIGNALS, lambda spec: has_field(log, spec), units=units, **resampling)
