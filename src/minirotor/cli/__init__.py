@@ -100,6 +100,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.formatwarning = _warning_format(args.verb)
     json_errors = getattr(args, "json", False)
     try:
+        _check_repeats(args)
         with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args):
             return int(args._run(args))
     except (MinirotorError, ValueError, KeyError, OSError, RecursionError, MemoryError, OverflowError) as exc:
@@ -118,6 +119,58 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     finally:
         warnings.formatwarning = formatwarning
+
+
+def _check_repeats(args: argparse.Namespace) -> None:
+    """Refuse a ``--signal NAME`` given twice, and a FLIGHT file given twice (same file or same bytes).
+
+    A record counted twice would weigh twice as independent data (a smaller J_ave, another verdict);
+    the last of two ``--signal`` options would otherwise win silently.
+    """
+    names: dict[str, str] = {}
+    for item in getattr(args, "signal", None) or []:
+        name = item.partition("=")[0].strip()
+        if name in names:
+            raise ValueError(f"--signal {name!r} is given twice ({names[name]!r} and {item!r}); expected one field "
+                             "per signal")
+        names[name] = item
+    records = [r for r in getattr(args, "records", None) or [] if isinstance(r, str)]
+    seen: dict[tuple[int, str], str] = {}
+    for path in records:
+        digest = _content_key(path)
+        if digest is None:
+            continue  # a missing file or a directory: the reader names it
+        if digest in seen:
+            same = "the same file as" if _same_file(path, seen[digest]) else "byte for byte the same as"
+            raise ValueError(f"FLIGHT {path!r} is {same} {seen[digest]!r}: one record would count twice as "
+                             "independent data; give each record once")
+        seen[digest] = path
+
+
+def _content_key(path: str) -> tuple[int, str] | None:
+    """(size, SHA-256) of a file, read in blocks; None when it is not a readable file."""
+    import hashlib
+    import os
+
+    try:
+        if not os.path.isfile(path):
+            return None
+        h = hashlib.sha256()
+        with open(path, "rb") as f:
+            while block := f.read(1 << 20):
+                h.update(block)
+        return os.path.getsize(path), h.hexdigest()
+    except OSError:
+        return None
+
+
+def _same_file(a: str, b: str) -> bool:
+    import os
+
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
 
 
 def _gaps(args: argparse.Namespace) -> contextlib.AbstractContextManager[None]:

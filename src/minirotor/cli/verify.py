@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+MIN_SAMPLES = 20
+MIN_DURATION_S = 2.0
+"""Shortest record verify compares: a J_rms of a few samples would pass any model (docs/bad-inputs.md)."""
+
 HELP = "check a model in the time domain against flight records or logs (J_rms, Theil inequality)"
 
 
@@ -45,6 +49,9 @@ def run(args: argparse.Namespace) -> int:
         if not any(rec is k for k in kept):
             progress(f"left out {label}: it lacks {[n for n in wanted if n not in rec.signals]}")
             continue
+        if len(rec) < MIN_SAMPLES or rec.duration < MIN_DURATION_S:
+            raise ValueError(f"record {label} has {len(rec)} samples over {rec.duration:.3g} s; verify needs at least "
+                             f"{MIN_SAMPLES} samples and {MIN_DURATION_S:g} s (a manoeuvre and the response to it)")
         progress(f"simulating {label} ({rec.duration:.3g} s)")
         res = verify(model, rec, outputs=args.outputs, estimate_bias=not args.no_bias,
                      estimate_shift=not args.no_shift)

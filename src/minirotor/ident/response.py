@@ -205,7 +205,10 @@ class FrequencyResponse:
             if line.startswith("# method:"):
                 method = line.split(":", 1)[1].strip()
             elif line.startswith("# provenance:"):
-                provenance = json.loads(line.split(":", 1)[1])
+                try:
+                    provenance = json.loads(line.split(":", 1)[1])
+                except (json.JSONDecodeError, RecursionError) as exc:
+                    raise EstimationError(f"{path}: the '# provenance:' line is not JSON ({exc})") from None
             elif not line.startswith("#"):
                 body.append(line)
         rows = list(csv.reader(body))
@@ -217,8 +220,26 @@ class FrequencyResponse:
         n_w = len(rows) // max(1, len(outputs) * len(inputs))
         if n_w * len(outputs) * len(inputs) != len(rows) or n_w == 0:
             raise EstimationError(f"{path}: {len(rows)} rows do not form a full outputs × inputs × omega grid")
-        num = np.array([[float(v) for v in r[2:7]] for r in rows]).reshape(len(outputs), len(inputs), n_w, 5)
+        num = np.empty((len(rows), 5))
+        for k, r in enumerate(rows):  # row k + 2 of the table (after the header)
+            try:
+                num[k] = [float(v) for v in r[2:7]]
+                if len(r) < 7:
+                    raise ValueError(f"{len(r)} fields")
+            except ValueError as exc:
+                raise EstimationError(f"{path}: data row {k + 1} ({','.join(r)[:60]!r}): {exc}; expected "
+                                      f"{len(_CSV_COLUMNS)} fields {','.join(_CSV_COLUMNS)}") from None
+            j, i = divmod(k // n_w, len(inputs))
+            if (r[0], r[1]) != (outputs[j], inputs[i]):
+                raise EstimationError(f"{path}: data row {k + 1} is {r[0]}/{r[1]} where {outputs[j]}/{inputs[i]} "
+                                      "was expected; rows must be grouped by output, input, then omega")
+        num = num.reshape(len(outputs), len(inputs), n_w, 5)
         omega = num[0, 0, :, 0]
+        differs = np.argwhere(np.any(num[..., 0] != omega, axis=-1))
+        if differs.size:
+            j, i = differs[0]
+            raise EstimationError(f"{path}: the pair {outputs[j]}/{inputs[i]} has other frequencies than "
+                                  f"{outputs[0]}/{inputs[0]}; expected one omega grid for every pair")
         return cls(omega, num[..., 1] + 1j * num[..., 2], num[..., 3], num[..., 4], outputs, inputs,
                    method, provenance)
 

@@ -32,6 +32,7 @@ Every parameter the structure uses needs a value, and every value must be used b
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -196,7 +197,7 @@ class Preset:
             lines.append(f"notes = {_str(self.notes)}")
         lines += ["", "[structure]"]
         for key, value in self.structure_table.items():
-            lines.append(f"{key} = {_value(value)}")
+            lines.append(f"{_key(key)} = {_value(value)}")
         lines += ["", "[parameters]"]
         for _, p in self.parameters.items():
             items = [f"value = {_num(p.value)}", f"unit = {_str(p.unit)}"]
@@ -212,12 +213,12 @@ class Preset:
                 items.append(f"source = {_str(p.source)}")
             if p.note:
                 items.append(f"note = {_str(p.note)}")
-            lines.append(f"{p.name} = {{ {', '.join(items)} }}")
+            lines.append(f"{_key(p.name)} = {{ {', '.join(items)} }}")
         if self.physical:
             lines += ["", "[physical]"]
             for qname, q in self.physical.items():
                 fields = f"value = {_num(q.value)}, unit = {_str(q.unit)}, source = {_str(q.source)}"
-                lines.append(f"{qname} = {{ {fields} }}")
+                lines.append(f"{_key(qname)} = {{ {fields} }}")
         return "\n".join(lines) + "\n"
 
     def write(self, path: str | Path) -> Path:
@@ -230,25 +231,38 @@ class Preset:
         return write_text(path, self.to_toml())
 
 
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _scalar(v: Any) -> str:
+    """One TOML scalar written by ``tomli_w`` (strings escaped, control characters as ``\\uXXXX``)."""
+    import tomli_w
+
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float) and not isinstance(v, bool):
+        v = float(v) if isinstance(v, float) else int(v)
+    return tomli_w.dumps({"v": v}).removeprefix("v = ").rstrip("\n")
+
+
+def _key(k: str) -> str:
+    """A TOML key: bare when it is ASCII letters, digits, ``_`` and ``-``; else a quoted string."""
+    return k if _BARE_KEY.fullmatch(k) else _scalar(str(k))
+
+
 def _str(s: str) -> str:
-    return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    return _scalar(str(s))
 
 
 def _num(x: float) -> str:
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return repr(float(x))
+    return _scalar(float(x))
 
 
 def _value(v: Any) -> str:
-    if isinstance(v, str):
-        return _str(v)
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return _num(v)
+    if isinstance(v, str | bool | int | float):
+        return _scalar(v)
     if isinstance(v, Mapping):
-        return "{ " + ", ".join(f"{k} = {_value(x)}" for k, x in v.items()) + " }"
+        return "{ " + ", ".join(f"{_key(str(k))} = {_value(x)}" for k, x in v.items()) + " }"
     return "[" + ", ".join(_value(x) for x in v) + "]"
 
 
