@@ -47,7 +47,12 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"vehicle {v.name!r} gives neither heave_acceleration_max nor blade_area and "
                              "blade_loading_max; pass --thrust-to-weight")
         lbar, source = float(tw), "T_max / W from the blade loading limit (Eq. 27)"
-    a = agility(lbar, np.asarray(args.speed, dtype=float), gravity=GRAVITY)
+    with np.errstate(over="ignore"):
+        a = agility(lbar, np.asarray(args.speed, dtype=float), gravity=GRAVITY)
+    overflow = [s for s, r in zip(args.speed, np.atleast_1d(a.turn_radius), strict=True) if not np.isfinite(r)]
+    if overflow:
+        raise ValueError(f"--speed {overflow}: the turn radius overflows the floating-point range; expected "
+                         "speeds of a flying vehicle (m/s)")
     laws = [manoeuvre_scaling(lw) for lw in (FROUDE, MACH)]
     figure = None
     if args.plot:

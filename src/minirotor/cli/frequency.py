@@ -68,6 +68,11 @@ def run(args: argparse.Namespace) -> int:
     if not outputs:
         raise ValueError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
     progress(f"{len(records)} records, {sum(r.duration for r in records):.1f} s; inputs {inputs}, outputs {outputs}")
+    from ..flight.resample import check_array_size
+
+    # the spectral matrices: n_omega x (inputs + outputs)^2 complex values per window
+    check_array_size((args.n_omega, (len(inputs) + len(outputs)) ** 2, 2), f"spectra at {args.n_omega} frequencies",
+                     f"--n-omega {args.n_omega}")
     fr = estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band), n_omega=args.n_omega,
                                       windows=args.windows, conditioning=args.conditioning)
     path = fr.to_csv(args.output)

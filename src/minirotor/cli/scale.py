@@ -54,7 +54,13 @@ def run(args: argparse.Namespace) -> int:
     if args.characteristic not in CHARACTERISTICS:
         raise ValueError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
     preset = "auto" if args.preset is None else (None if args.preset == "none" else args.preset)
-    s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    try:
+        s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    except OverflowError:
+        given = f"--factor {args.factor:g}" + (f" with --rotor-speed-exponent {args.rotor_speed_exponent:g}"
+                                               if args.rotor_speed_exponent is not None else "")
+        raise ValueError(f"{given}: a scaled quantity overflows the floating-point range; expected a factor "
+                         "(and exponent) that keeps N^k finite") from None
     fq = _qualities(s) if s.parameters is not None else None
     modes = s.model().modes() if s.parameters is not None else ()
 

@@ -122,6 +122,8 @@ class ColumnMapping:
             raise RecordError(f"column mapping {str(path)!r} is not a TOML text file") from None
         except tomllib.TOMLDecodeError as exc:
             raise RecordError(f"column mapping {path} is not valid TOML: {exc}") from None
+        except RecursionError:
+            raise RecordError(f"column mapping {path} nests tables or arrays too deeply") from None
         return cls.from_dict(doc, source=str(path))
 
     @classmethod

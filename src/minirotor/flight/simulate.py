@@ -179,9 +179,16 @@ def _foh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArra
     return e[:nx, :nx], e[:nx, nx:nx + nu], e[:nx, nx + nu:]
 
 
+MAX_DELAY_S = 10.0
+"""Longest pilot, actuator or model delay simulated [s]; a longer one is a typo (it would need a huge buffer)."""
+
+
 def _samples(delay: float, dt: float, what: str) -> int:
     if not math.isfinite(delay):
         raise ModelError(f"{what}={delay!r} s must be a finite, non-negative multiple of the sample interval {dt} s")
+    if delay > MAX_DELAY_S:
+        raise ModelError(f"{what}={delay!r} s is longer than {MAX_DELAY_S:g} s; expected a delay of a loop "
+                         "(milliseconds to a second)")
     k = round(delay / dt)
     if delay < 0 or abs(k * dt - delay) > 1e-6 * max(dt, delay):
         raise ModelError(f"{what}={delay!r} s must be a non-negative multiple of the sample interval {dt} s")
@@ -268,7 +275,15 @@ def simulate_manoeuvre(
     plan = plan or SWEEP_PLANS.get(axis) or SWEEP_PLANS["lat"]
     if duration is None:
         duration = plan.durations[index % len(plan.durations)] if manoeuvre == "sweep" else 10.0
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ModelError(f"seed={seed!r}; expected a non-negative integer (--seed)")
     n = round((duration + 2 * lead) * fs)
+    from .resample import check_array_size
+
+    # the state, input and output histories: about 4 arrays of (states + inputs + outputs) x n samples
+    check_array_size((4 * (len(model.states) + len(model.inputs) + len(model.outputs)), n),
+                     f"a simulated record of {n} samples ({duration:.6g} s at fs={fs:.6g} Hz)",
+                     f"duration={duration:.6g} s (--duration) and fs={fs:.6g} Hz (--fs)")
     time = np.arange(n) * dt
     rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), MANOEUVRES.index(manoeuvre)])
     ext = np.zeros((len(model.inputs), n))

@@ -196,7 +196,7 @@ class FrequencyResponse:
     def from_csv(cls, path: str | Path) -> FrequencyResponse:
         """Read a file written by :meth:`to_csv` (exact round trip of ω, H, γ², ε_r, labels)."""
         path = Path(path)
-        with path.open(newline="") as f:
+        with path.open(newline="", encoding="utf-8-sig") as f:  # a byte-order mark is dropped
             lines = f.read().splitlines()
         if not lines or lines[0] != _CSV_MAGIC:
             raise EstimationError(f"{path} is not a minirotor FrequencyResponse CSV (first line {lines[:1]})")

@@ -31,6 +31,7 @@ Every parameter the structure uses needs a value, and every value must be used b
 
 from __future__ import annotations
 
+import contextvars
 import math
 import re
 import tomllib
@@ -124,6 +125,8 @@ class Preset:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ModelError(f"model file {str(path)!r} is not valid TOML: {exc}") from None
+        except RecursionError:
+            raise ModelError(f"model file {str(path)!r} nests tables or arrays too deeply to be a preset") from None
         return cls.from_dict(data, origin=str(path))
 
     @classmethod
@@ -150,7 +153,7 @@ class Preset:
         notes = str(head.get("notes", ""))
         parent_name = head.get("parameters_from")
         if parent_name is not None:
-            parent = load_preset(_relative_to(str(parent_name), origin))
+            parent = _load_parent(str(parent_name), origin)
             used = set(structure.parameter_names)
             inherited = {k: p for k, p in parent.parameters.items() if k in used}
             physical = dict(parent.physical)
@@ -264,6 +267,31 @@ def _value(v: Any) -> str:
     if isinstance(v, Mapping):
         return "{ " + ", ".join(f"{_key(str(k))} = {_value(x)}" for k, x in v.items()) + " }"
     return "[" + ", ".join(_value(x) for x in v) + "]"
+
+
+_CHAIN: contextvars.ContextVar[tuple[str, ...]] = contextvars.ContextVar("minirotor_preset_chain", default=())
+
+
+def _load_parent(name: str, origin: str) -> Preset:
+    """The ``parameters_from`` preset of ``origin``; a cycle (or a file naming itself) is an error."""
+    target = _relative_to(name, origin)
+    key = _identity(target)
+    chain = _CHAIN.get() or ((_identity(origin),) if origin else ())
+    if key in chain:
+        names = " -> ".join([*chain, key])
+        raise ModelError(f"parameters_from of {origin!r} names {name!r}, which leads back to itself: {names}; "
+                         "expected a chain of presets that ends")
+    token = _CHAIN.set((*chain, key))
+    try:
+        return load_preset(target)
+    finally:
+        _CHAIN.reset(token)
+
+
+def _identity(name: str) -> str:
+    """A preset's identity in a ``parameters_from`` chain: a file's resolved path, or a built-in name."""
+    path = Path(name)
+    return str(path.resolve()) if path.suffix == ".toml" or path.exists() else name
 
 
 def _relative_to(name: str, origin: str) -> str:
