@@ -152,25 +152,25 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     skip = 0
     if path.stat().st_size == 0:
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a CSV table with a header row")
+    _refuse_binary(path)
     with path.open(encoding="utf-8-sig") as f:  # a UTF-8 byte-order mark before the first line is dropped
         try:
-            lines = _head_lines(f)
+            for line in _head_lines(f):
+                if line.startswith("#"):
+                    key, _, value = line[1:].partition(":")
+                    comments[key.strip()] = value.strip()
+                    skip += 1
+                    continue
+                if not line.strip():
+                    skip += 1
+                    continue
+                if header:
+                    head = [c.strip() for c in line.rstrip("\n").split(delimiter)]
+                    skip += 1
+                break
         except UnicodeDecodeError as exc:
             raise LogFormatError(f"{path}: not a text CSV table (byte {exc.object[exc.start]:#04x} at offset "
                                  f"{exc.start} is not UTF-8)") from None
-        for line in lines:
-            if line.startswith("#"):
-                key, _, value = line[1:].partition(":")
-                comments[key.strip()] = value.strip()
-                skip += 1
-                continue
-            if not line.strip():
-                skip += 1
-                continue
-            if header:
-                head = [c.strip() for c in line.rstrip("\n").split(delimiter)]
-                skip += 1
-            break
     try:
         data = np.loadtxt(path, delimiter=delimiter, skiprows=skip, comments="#", ndmin=2)
     except ValueError as exc:
@@ -180,6 +180,27 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     if head is not None and data.shape[1] != len(head):
         raise LogFormatError(f"{path}: header has {len(head)} columns but the rows have {data.shape[1]}")
     return head, data, comments
+
+
+TEXT_PROBE = 1 << 16
+"""Bytes probed at each end of a CSV file for NUL bytes before it is parsed."""
+
+
+def _refuse_binary(path: Path) -> None:
+    """A NUL byte near either end (a binary file, a sparse or zero-padded file) is refused before parsing.
+
+    Checked on :data:`TEXT_PROBE` bytes at the start and at the end, so a 2 GB file of zeros is refused
+    at once instead of being parsed in full.
+    """
+    size = path.stat().st_size
+    with path.open("rb") as f:
+        for start in sorted({0, max(0, size - TEXT_PROBE)}):
+            f.seek(start)
+            block = f.read(TEXT_PROBE)
+            k = block.find(b"\0")
+            if k >= 0:
+                raise LogFormatError(f"{path}: not a text CSV table (a NUL byte at offset {start + k} of "
+                                     f"{size} bytes: a binary, sparse or zero-padded file)")
 
 
 def _head_lines(f: Any) -> Any:
