@@ -35,6 +35,7 @@ from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, 
 from ..units import to_si
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
+from .tail import read_without_zero_tail
 
 if TYPE_CHECKING:
     from .signals import Resampling
@@ -486,43 +487,18 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     )
 
 
-ZERO_SCAN_CHUNK = 1 << 20
-"""Bytes read per step of the backward scan for a zero-filled tail (bounded memory)."""
 ZERO_TAIL_KEPT = 528
 """Zero bytes after the last non-zero byte that are still read: the last message may end in zero fields
 (a message is at most 255 bytes; pymavlink also tolerates 528 bytes of end-of-file padding)."""
 
 
 def _read_bounded(path: Path) -> tuple[bytes, int]:
-    """The log's bytes without a zero-filled tail, and the tail's length.
+    """The log's bytes without a zero-filled tail, and the tail's length (:func:`.tail.read_without_zero_tail`).
 
-    The magic (``0xA3 0x95``) is checked on the first bytes before anything else is read; the tail is
-    found by one backward scan in :data:`ZERO_SCAN_CHUNK` steps, so a log padded with zeros costs one
-    pass over the padding and no more memory than the log itself.
+    The magic (``0xA3 0x95``) is checked on the first bytes before anything else is read.
     """
-    with path.open("rb") as f:  # FileNotFoundError / IsADirectoryError propagate as they are
-        head = f.read(4)
-        if not head:
-            raise LogFormatError(f"{path}: the file is empty (0 bytes); expected an ArduPilot DataFlash log")
-        if head[:2] != b"\xa3\x95":
-            raise LogFormatError(
-                f"{path}: not an ArduPilot DataFlash log (starts with {head!r}, expected the header 0xA3 0x95)"
-            )
-        size = os.fstat(f.fileno()).st_size
-        end = size
-        while end > 0:
-            start = max(0, end - ZERO_SCAN_CHUNK)
-            f.seek(start)
-            chunk = np.frombuffer(f.read(end - start), dtype=np.uint8)
-            nonzero = np.flatnonzero(chunk)
-            if nonzero.size:
-                end = start + int(nonzero[-1]) + 1
-                break
-            end = start
-        end = min(size, end + ZERO_TAIL_KEPT)  # a last message may end in zero fields
-        f.seek(0)
-        data = f.read(end)
-    return data, size - end
+    return read_without_zero_tail(path, b"\xa3\x95", "an ArduPilot DataFlash log", "the header 0xA3 0x95",
+                                  keep=ZERO_TAIL_KEPT)
 
 
 def _apply_units(

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,10 +26,11 @@ from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
-from ..errors import LogFormatError, MissingDependencyError, RecordError
+from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
+from .tail import read_without_zero_tail
 
 if TYPE_CHECKING:
     from .signals import Resampling
@@ -272,6 +274,10 @@ def parse_field_spec(spec: str) -> tuple[str, str]:
     return topic, column
 
 
+ZERO_TAIL_KEPT = 4096
+"""Zero bytes after the last non-zero byte still given to pyulog (the last message may end in zeros)."""
+
+
 def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     """Parse a ULog file (optionally only some topics).
 
@@ -286,21 +292,23 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     """
     path = Path(path)
     pyulog = _pyulog()
-    size = path.stat().st_size  # FileNotFoundError propagates
-    if size == 0:
+    if path.stat().st_size == 0:  # FileNotFoundError propagates
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a PX4 ULog file")
-    with path.open("rb") as fh:
-        magic = fh.read(7)
-    if magic != b"ULog\x01\x12\x35":
-        raise LogFormatError(
-            f"{path}: not a PX4 ULog file (starts with {magic!r}, expected b'ULog\\x01\\x125')"
-        )
+    raw, zero_tail = read_without_zero_tail(path, b"ULog\x01\x12\x35", "a PX4 ULog file",
+                                            "b'ULog\\x01\\x125'", keep=ZERO_TAIL_KEPT)
     notes = io.StringIO()
     try:
         with contextlib.redirect_stdout(notes), contextlib.redirect_stderr(notes):
-            ulog = pyulog.ULog(str(path), topics)
+            ulog = pyulog.ULog(io.BytesIO(raw), topics)
     except Exception as exc:  # pyulog raises ULogException, struct.error, IndexError... on damage
         raise LogFormatError(f"{path}: not a readable ULog file ({type(exc).__name__}: {exc})") from exc
+    del raw
+    tail_note = ()
+    if zero_tail:
+        message = (f"{path}: the log ends in {zero_tail} zero bytes (as after a power loss); skipped "
+                   "without reading them")
+        tail_note = (message,)
+        warnings.warn(message, DamagedLogWarning, stacklevel=2)
     data: dict[str, dict[str, np.ndarray]] = {}
     for d in ulog.data_list:
         key = d.name if d.multi_id == 0 else f"{d.name}:{d.multi_id}"
@@ -313,7 +321,7 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
         with contextlib.suppress(TypeError, ValueError):
             params[str(k)] = float(v)
     dropouts = tuple((d.timestamp * 1e-6, d.duration * 1e-3) for d in ulog.dropouts)
-    lines = tuple(line for line in notes.getvalue().splitlines() if line.strip())
+    lines = (*dict.fromkeys(line for line in notes.getvalue().splitlines() if line.strip()), *tail_note)
     return ULogFile(
         str(path),
         MappingProxyType(data),
