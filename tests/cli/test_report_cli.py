@@ -296,7 +296,7 @@ def test_document_escapes_cells_in_both_renderings():
 
     t = Table(("a", "b"), (("x|y", "<b>"),), title="T")
     s = [Section("S", (t, Figure(PNG_SIGNATURE, "f.png", "cap")), anchor="s")]
-    assert "| x\\|y | <b> |" in render_markdown("R", s)
+    assert "| x\\|y | &lt;b&gt; |" in render_markdown("R", s)  # raw HTML would render in a Markdown viewer
     page = render_html("R", s)
     assert "&lt;b&gt;" in page and "<b>" not in page.split("<body>", 1)[1]
     assert 'href="#s"' in page and base64.b64encode(PNG_SIGNATURE).decode() in page

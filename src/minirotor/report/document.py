@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import base64
 import html
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -178,19 +179,29 @@ def _html_paragraph(p: Paragraph) -> str:
     return f'<p class="note">{lines}</p>' if p.note else f"<p>{lines}</p>"
 
 
+def _md(text: str) -> str:
+    """Text from names, titles and sources for Markdown: ``<``, ``>`` (and ``&`` of an entity) escaped.
+
+    A Markdown viewer renders raw HTML, so a ``<script>`` in a model's title would run; escaped it reads
+    as the text it is.
+    """
+    text = re.sub(r"&(?=#?\w+;)", "&amp;", str(text))  # a bare '&' (Tischler & Kanade) reads as itself
+    return text.replace("<", "&lt;").replace(">", "&gt;")
+
+
 def _md_paragraph(p: Paragraph) -> str:
     """Each line of the text its own paragraph (Markdown joins single newlines)."""
-    lines = [line.strip() for line in p.text.splitlines() if line.strip()]
+    lines = [_md(line.strip()) for line in p.text.splitlines() if line.strip()]
     text = "\n\n".join(lines)
     return f"*{text}*" if p.note and len(lines) == 1 else text
 
 
 def _md_cell(cell: str) -> str:
-    return cell.replace("|", "\\|").replace("\n", " ")
+    return _md(cell).replace("|", "\\|").replace("\n", " ")
 
 
 def _md_table(t: Table) -> str:
-    lines = [f"**{t.title}**", ""] if t.title else []
+    lines = [f"**{_md(t.title)}**", ""] if t.title else []
     numeric = _numeric_columns(t)
     lines.append("| " + " | ".join(_md_cell(h) for h in t.header) + " |")
     if t.matrix:
@@ -200,7 +211,7 @@ def _md_table(t: Table) -> str:
     lines.append("|" + "|".join(rule) + "|")
     lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in t.rows]
     if t.notes:
-        lines += [""] + [f"- {n}" for n in t.notes]
+        lines += [""] + [f"- {_md(n)}" for n in t.notes]
     return "\n".join(lines)
 
 
@@ -220,18 +231,18 @@ def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[
     -------
     str
     """
-    parts = [f"# {title}", ""]
+    parts = [f"# {_md(title)}", ""]
     for p in intro:
         parts += [_md_paragraph(p), ""]
     for s in sections:
-        parts += [f"{'#' * s.level} {s.title}", ""]
+        parts += [f"{'#' * s.level} {_md(s.title)}", ""]
         for block in s.blocks:
             if isinstance(block, Table):
                 parts.append(_md_table(block))
             elif isinstance(block, Figure):
-                parts.append(f"![{block.caption}]({figure_dir}/{block.filename})")
+                parts.append(f"![{_md(block.caption)}]({figure_dir}/{block.filename})")
                 if block.caption:
-                    parts += ["", f"*{block.caption}*"]
+                    parts += ["", f"*{_md(block.caption)}*"]
             else:
                 parts.append(_md_paragraph(block))
             parts.append("")
