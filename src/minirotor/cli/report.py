@@ -25,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.law is not None and args.scale is None:
         raise ValueError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
-    check_output(args.output, "-o", directory=True)
+    check_output(args.output, "-o", directory=True, names=("index.html", "report.md"))
     progress = Progress(args.quiet or args.json)
     report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")
     files = write_vehicle_report(args.output, report)
