@@ -40,6 +40,22 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (d / "empty.csv").write_text("")
     (d / "fake.csv").write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00binary")
     (d / "adir").mkdir()
+    # the second catalogue (docs/bad-inputs.md rows 38-...): outputs, repeats, hostile files
+    (d / "oldrep").mkdir()
+    (d / "oldrep" / "index.html").write_text("a previous report")
+    (d / "link.csv").symlink_to("empty.csv")
+    (d / "self.toml").write_text('[preset]\nname = "self"\nparameters_from = "self.toml"\n')
+    (d / "cyc_a.toml").write_text('[preset]\nname = "a"\nparameters_from = "cyc_b.toml"\n')
+    (d / "cyc_b.toml").write_text('[preset]\nname = "b"\nparameters_from = "cyc_a.toml"\n')
+    (d / "deep.toml").write_text("x = " + "[" * 200_000 + "]" * 200_000 + "\n")
+    mapping = '[columns]\ntime = {{ column = "time", unit = "{unit}" }}\np = {{ column = "p", unit = "rad/s"{extra} }}\n'
+    (d / "map_deg.toml").write_text(mapping.format(unit="deg", extra=""))
+    (d / "map_scale.toml").write_text(mapping.format(unit="s", extra=', scale = "abc"'))
+    (d / "map_delim.toml").write_text('delimiter = ""\n' + mapping.format(unit="s", extra=""))
+    (d / "map_header.toml").write_text('header = "false"\n' + mapping.format(unit="s", extra=""))
+    (d / "map_column.toml").write_text(mapping.format(unit="s", extra="").replace('column = "p"', "column = true"))
+    (d / "meta.csv").write_text("# metadata: [1,2,3]\ntime,p\n0,1\n0.01,2\n")
+    (d / "twotime.csv").write_text("time,p,time\n0,1,0\n0.01,2,0.01\n")
     # a 60 s record at 20 Hz: a chirp on lat and the roll model's exact outputs
     model = Preset.from_file(d / "roll.toml").model()
     t = np.arange(1200) / 20.0
@@ -47,7 +63,11 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     sim = model.simulate(t, lat[None, :])
     signals = {"lat": lat, **{o: sim.output(o) for o in ("v", "p", "phi", "ay")}}
     write_csv(FlightRecord(t, signals, name="chirp"), d / "chirp.csv")
+    write_csv(FlightRecord(t[:5], {k: v[:5] for k, v in signals.items()}, name="tiny"), d / "tiny.csv")
+    (d / "copy.csv").write_bytes((d / "chirp.csv").read_bytes())
     FrequencyResponse.from_model(model, np.geomspace(1.0, 20.0, 12), outputs=("p", "phi")).to_csv(d / "resp.csv")
+    text = (d / "resp.csv").read_text()
+    (d / "badprov.csv").write_text(text.replace("# provenance: {", "# provenance: {{", 1))
     return d
 
 
@@ -188,6 +208,48 @@ CASES = [
     ("argparse-not-a-number-json", "scale R-50 --factor abc --json", ["--factor", "invalid float value: 'abc'"]),
     ("argparse-missing-option", "simulate r50-hover", ["required", "-o/--output"]),
     ("demo-report-is-a-file", "demo --report empty.csv", ["'empty.csv'", "expected a directory"]),
+    # --- the second catalogue (docs/bad-inputs.md, rows 38-): outputs
+    ("frequency-out-is-its-input", "frequency chirp.csv -o chirp.csv", ["'chirp.csv'", "is an input of this command"]),
+    ("frequency-out-is-its-input-forced", "frequency chirp.csv -o ./chirp.csv --force",
+     ["'chirp.csv'", "is an input", "with or without --force"]),
+    ("identify-out-is-its-start", f"identify {R} -o roll.toml", ["'roll.toml'", "is an input of this command"]),
+    ("simulate-out-exists", "simulate roll.toml --axis lat --manoeuvre doublet -o resp.csv",
+     ["'resp.csv' exists", "--force"]),
+    ("simulate-out-is-a-symlink", "simulate roll.toml --axis lat --manoeuvre doublet -o link.csv",
+     ["'link.csv' is a symbolic link", "--force"]),
+    ("report-index-exists", "report r50-hover -o oldrep", ["index.html' exists", "--force"]),
+    # repeats
+    ("frequency-same-file-twice", "frequency chirp.csv chirp.csv -o r.csv", ["'chirp.csv'", "the same file"]),
+    ("frequency-same-content-twice", "frequency chirp.csv copy.csv -o r.csv",
+     ["'copy.csv'", "byte for byte the same", "count twice"]),
+    ("frequency-signal-twice", "frequency chirp.csv -o r.csv --signal p=IMU.GyrX --signal p=RATE.R",
+     ["--signal 'p' is given twice"]),
+    ("verify-record-too-short", "verify roll.toml tiny.csv", ["5 samples", "at least 20 samples"]),
+    # tracebacks before
+    ("model-parameters-from-itself", "model self.toml", ["'self.toml'", "leads back to itself"]),
+    ("model-parameters-from-cycle", "model cyc_a.toml --json", ["leads back to itself", "cyc_a.toml"]),
+    ("model-toml-too-deep", "model deep.toml", ["'deep.toml'", "too deeply"]),
+    ("inspect-mapping-delimiter-empty", "inspect chirp.csv --mapping map_delim.toml", ["delimiter = ''"]),
+    ("inspect-metadata-not-an-object", "inspect meta.csv --json", ["meta.csv", "expected a JSON object"]),
+    ("scale-factor-overflows", "scale R-50 --factor 1e-308", ["--factor 1e-308", "overflows"]),
+    ("scale-exponent-overflows", "scale R-50 --factor 2 --law rotor-speed --rotor-speed-exponent 1e6",
+     ["--rotor-speed-exponent 1e+06", "overflows"]),
+    ("frequency-n-omega-huge", "frequency chirp.csv -o r.csv --n-omega 100000000", ["--n-omega 100000000", "GiB"]),
+    ("simulate-duration-huge", "simulate roll.toml --axis lat --manoeuvre doublet --duration 1e9 -o s.csv",
+     ["--duration", "GiB"]),
+    ("simulate-actuator-delay-huge", "simulate roll.toml --axis lat --manoeuvre doublet --actuator-delay 1e9 "
+     "-o s.csv", ["actuator_delay=1000000000.0", "longer than 10 s"]),
+    ("simulate-seed-negative", "simulate roll.toml --axis lat --manoeuvre doublet --seed -1 -o s.csv",
+     ["seed=-1", "non-negative integer"]),
+    ("agility-speed-overflows", "agility 'CMU R-50' --speed 1e308", ["--speed [1e+308]", "overflows"]),
+    # messages that name the problem
+    ("inspect-mapping-time-unit", "inspect chirp.csv --mapping map_deg.toml", ["'time' has unit 'deg'", "time unit"]),
+    ("inspect-mapping-header-string", "inspect chirp.csv --mapping map_header.toml", ["header = 'false'", "true or false"]),
+    ("inspect-mapping-column-bool", "inspect chirp.csv --mapping map_column.toml", ["column = True", "column name"]),
+    ("inspect-mapping-scale-string", "inspect chirp.csv --mapping map_scale.toml", ["scale = 'abc'", "a number"]),
+    ("inspect-two-time-columns", "inspect twotime.csv", ["twotime.csv", "'time' appears twice"]),
+    ("identify-bad-provenance", "identify --responses badprov.csv --start roll.toml --no-reduce -o id.toml",
+     ["badprov.csv", "provenance", "not JSON"]),
 ]
 
 
