@@ -301,3 +301,77 @@ def test_corrupted_systemid_logs_raise_only_documented_errors(tmp_path):
             except (LogFormatError, RecordError):
                 outcomes["refused"] += 1
     assert outcomes["read"] >= 2 and outcomes["refused"] >= 2  # both outcomes are exercised
+
+
+FUZZ_SCRIPT = r'''
+import resource, sys, warnings
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from dfwriter import DataFlashWriter
+from minirotor.errors import LogFormatError, MinirotorWarning, RecordError
+from minirotor.flight.dataflash import open_dataflash, read_dataflash
+from minirotor.flight.io import read_csv
+
+rng = np.random.default_rng(20261216)
+folder = sys.argv[2]
+outcomes = {}
+for case in range(int(sys.argv[3])):
+    t = np.arange(1500) * 10_000  # 15 s at 100 Hz
+    kind = case % 4
+    if kind == 1:  # a time jump of 1e3 .. 1e13 us in the later part of the log
+        k = int(rng.integers(1, 1500))
+        t[k:] += int(10 ** rng.uniform(3, 13))
+    w = DataFlashWriter()
+    w.define("ATT", 71, "Qff", "TimeUS,Roll,Pitch", "sdd", "F00")
+    for j, ti in enumerate(t):
+        w.msg("ATT", int(ti), float(np.sin(0.01 * j)), 0.0)
+    data = w.bytes()
+    if kind == 0:  # a zero tail of up to 8 MiB
+        data += bytes(int(rng.integers(0, 8 << 20)))
+    elif kind == 2:  # a garbage tail of up to 256 KiB
+        data += rng.integers(0, 256, int(rng.integers(1, 256 << 10)), dtype=np.uint8).tobytes()
+    path = f"{folder}/case{case}.bin"
+    with open(path, "wb") as f:
+        f.write(data)
+    if kind == 3:  # a CSV whose header line is up to 4 MiB long, and a sparse tail
+        path = f"{folder}/case{case}.csv"
+        with open(path, "w") as f:
+            f.write(",".join(f"c{i} [rad/s]" for i in range(int(rng.integers(1, 300_000)))) + "\n0,1\n")
+            if rng.random() < 0.5:
+                f.truncate(f.tell() + (64 << 20))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MinirotorWarning)  # warnings are documented outcomes
+        try:
+            if kind == 3:
+                read_csv(path)
+            else:
+                open_dataflash(path)
+                read_dataflash(path, {"phi": "ATT.Roll"})
+            outcome = "read"
+        except (LogFormatError, RecordError) as exc:
+            outcome = type(exc).__name__
+    outcomes[(kind, outcome)] = outcomes.get((kind, outcome), 0) + 1
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+print(sorted(outcomes.items()))
+'''
+
+
+def test_zero_tails_time_jumps_and_huge_headers_stay_in_bounded_memory(tmp_path):
+    """24 seeded cases (bounded in examples, not in seconds): zero tails to 8 MiB, time jumps of 1e3-1e13 us,
+    garbage tails, CSV header lines to 4 MiB and sparse CSV tails of 64 MiB.  Only documented errors may
+    escape, and the peak memory (``resource.getrusage`` in a subprocess) stays under the issue's 500 MB
+    for inputs up to 10 MB (measured: 143 MB; before, a 1e11 us jump alone took 4.6 GB).
+    """
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    env = {**os.environ, "PYTHONPATH": str(here.parents[1] / "src")}
+    run = subprocess.run([sys.executable, "-c", FUZZ_SCRIPT, str(here), str(tmp_path), "24"], env=env,
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr[-2000:]
+    peak, outcomes = run.stdout.splitlines()
+    assert int(peak) < 500, f"peak {peak} MB; outcomes {outcomes}"
+    assert "(0, 'read')" in outcomes  # a zero tail never stops a good log from being read
