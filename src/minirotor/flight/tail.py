@@ -39,13 +39,15 @@ def read_without_zero_tail(path: Path, magic: bytes, what: str, expected: str, *
             raise LogFormatError(f"{path}: not {what} (starts with {head!r}, expected {expected})")
         size = os.fstat(f.fileno()).st_size
         end = size
+        buf = bytearray(ZERO_SCAN_CHUNK)  # one buffer for the whole scan
+        view = memoryview(buf)
         while end > 0:
             start = max(0, end - ZERO_SCAN_CHUNK)
             f.seek(start)
-            chunk = np.frombuffer(f.read(end - start), dtype=np.uint8)
-            nonzero = np.flatnonzero(chunk)
-            if nonzero.size:
-                end = start + int(nonzero[-1]) + 1
+            n = f.readinto(view[: end - start])
+            chunk = np.frombuffer(buf, dtype=np.uint8, count=n)
+            if chunk.any():
+                end = start + int(np.flatnonzero(chunk)[-1]) + 1
                 break
             end = start
         end = min(size, end + keep)  # the last message may end in zero fields

@@ -1,0 +1,65 @@
+"""A DataFlash log with a zero-filled tail (power loss): time and peak memory against the unpadded log.
+
+Builds a simulated 400 Hz SystemID log (tests/flight/sysid_sim.py), pads copies with 8 MiB and 200 MiB of
+zeros (sparse files, as erased flash reads), and opens each in a fresh subprocess (``open_dataflash`` and
+``message_table``, what ``minirotor inspect`` does), reporting wall time and ``ru_maxrss``.  A second
+line times one read of the padding (``cat > /dev/null``), the "one scan of the padding" of issue 11.
+Run: ``python benchmarks/bench_padded_log.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from flight.sysid_sim import write_sysid_log  # noqa: E402
+
+PROBE = """
+import resource, sys, time, warnings
+warnings.simplefilter("ignore")
+t = time.perf_counter()
+from minirotor.flight.dataflash import message_table, open_dataflash
+t0 = time.perf_counter()
+log = open_dataflash(sys.argv[1]); message_table(log)
+print(f"{time.perf_counter() - t0:.3f} {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024}")
+"""
+
+
+def measure(path: Path) -> tuple[float, int]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    out = subprocess.run([sys.executable, "-c", PROBE, str(path)], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()
+    return float(out[0]), int(out[1])
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        base = Path(tmp) / "sysid.bin"
+        write_sysid_log(base, np.random.default_rng(0))
+        rows = [("unpadded", base)]
+        for mib in (8, 200):
+            padded = Path(tmp) / f"pad{mib}.bin"
+            padded.write_bytes(base.read_bytes())
+            with padded.open("r+b") as f:
+                f.truncate(base.stat().st_size + (mib << 20))
+            rows.append((f"+{mib} MiB zeros", padded))
+        print(f"log {base.stat().st_size / 2**20:.2f} MiB")
+        for label, path in rows:
+            seconds, peak = measure(path)
+            t0 = time.perf_counter()
+            subprocess.run(["cat", str(path)], stdout=subprocess.DEVNULL, check=True)
+            scan = time.perf_counter() - t0
+            print(f"{label:>16}: {seconds:.3f} s, peak {peak} MB (one read of the file: {scan:.3f} s)")
+
+
+if __name__ == "__main__":
+    main()
