@@ -211,3 +211,22 @@ def test_a_preset_with_hostile_title_notes_and_sources_round_trips(tmp_path_fact
     path = new.write(tmp_path_factory.mktemp("toml") / "hostile.toml")
     back = Preset.from_file(path)
     assert (back.title, back.notes, back.parameters[first].source) == (title, notes, source)
+
+
+def test_signal_names_from_a_file_cannot_write_outside_the_plot_folder(tmp_path, monkeypatch):
+    """A column named ``a/../../../escaped`` becomes ``bode_a_.._.._.._escaped_lat.png`` inside --plot."""
+    from minirotor.flight.io import write_csv
+    from minirotor.flight.record import FlightRecord
+
+    monkeypatch.chdir(tmp_path)
+    t = np.arange(2400) / 20.0  # 120 s: windows up to 24 s
+    lat = 0.05 * np.sin(0.5 * t + 0.05 * t**2)
+    (tmp_path / "in").mkdir()
+    write_csv(FlightRecord(t, {"lat": lat, "a/../../../escaped": np.gradient(lat)},
+                           {"lat": "1", "a/../../../escaped": "rad/s"}), tmp_path / "in" / "r.csv")
+    argv = ["frequency", "in/r.csv", "--inputs", "lat", "-o", "r.csv", "--plot", "plots", "--n-omega", "10",
+            "--band", "1", "10", "--quiet"]
+    assert main(argv) == 0
+    assert [p.name for p in (tmp_path / "plots").iterdir()] == ["bode_a_.._.._.._escaped_lat.png"]
+    assert not (tmp_path.parent / "escaped_lat.png").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in", "plots", "r.csv"]
