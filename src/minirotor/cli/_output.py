@@ -36,6 +36,10 @@ def table(header: Sequence[str], rows: Iterable[Sequence[Any]], *, floatfmt: str
     return "\n".join(lines)
 
 
+REPORT_FILES = {"--report": ("index.html",)}
+"""Files a directory option always writes, checked up front when the call names none."""
+
+
 def check_output(path: str | None, option: str, *, directory: bool = False, names: Sequence[str] = ()) -> None:
     """Raise ``ValueError`` before a long job if ``path`` cannot be written as a file (or ``directory``).
 
@@ -58,7 +62,7 @@ def check_output(path: str | None, option: str, *, directory: bool = False, name
         parent = next((a for a in p.parents if a.exists()), None)
         if parent is not None and not parent.is_dir():
             raise ValueError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
-        for name in names:
+        for name in names or REPORT_FILES.get(option, ()):
             check_target(p / name, option)
         return
     if p.is_dir():

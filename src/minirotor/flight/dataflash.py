@@ -356,10 +356,19 @@ def parse_field_spec(spec: str) -> tuple[str, int | None, str]:
     return msg, instance, column
 
 
+DECODE_CHUNK = 1 << 16
+"""Messages gathered per step by :func:`_decode`: its byte-index matrix stays under 8 x 65536 x 255 B."""
+
+
 def _decode(data: bytes, fmt: MessageFormat, offs: np.ndarray) -> np.ndarray:
+    """Every message at ``offs`` as one structured array, gathered in chunks (bounded index memory)."""
     buf = np.frombuffer(data, dtype=np.uint8)
-    rows = buf[offs[:, None] + 3 + np.arange(fmt.length - 3)]
-    return np.ascontiguousarray(rows).view(fmt.dtype).ravel()
+    width = np.arange(fmt.length - 3)
+    out = np.empty((offs.size, fmt.length - 3), dtype=np.uint8)
+    for k in range(0, offs.size, DECODE_CHUNK):
+        part = offs[k:k + DECODE_CHUNK]
+        out[k:k + part.size] = buf[part[:, None] + 3 + width]
+    return out.view(fmt.dtype).ravel()
 
 
 def _text(b: bytes) -> str:
