@@ -2,7 +2,8 @@
 
 Builds a simulated 400 Hz SystemID log (tests/flight/sysid_sim.py), pads copies with 8 MiB and 200 MiB of
 zeros (sparse files, as erased flash reads), and opens each in a fresh subprocess (``open_dataflash`` and
-``message_table``, what ``minirotor inspect`` does), reporting wall time and ``ru_maxrss``.  A second
+``message_table``, what ``minirotor inspect`` does), reporting wall time and the peak resident memory
+(``VmHWM``).  A second
 line times one read of the padding (``cat > /dev/null``), the "one scan of the padding" of issue 11.
 Run: ``python benchmarks/bench_padded_log.py``.
 """
@@ -14,9 +15,9 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
-from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
@@ -30,7 +31,8 @@ t = time.perf_counter()
 from minirotor.flight.dataflash import message_table, open_dataflash
 t0 = time.perf_counter()
 log = open_dataflash(sys.argv[1]); message_table(log)
-print(f"{time.perf_counter() - t0:.3f} {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024}")
+hwm = next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmHWM:"))
+print(f"{time.perf_counter() - t0:.3f} {hwm // 1024}")
 """
 
 

@@ -48,7 +48,8 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (d / "cyc_a.toml").write_text('[preset]\nname = "a"\nparameters_from = "cyc_b.toml"\n')
     (d / "cyc_b.toml").write_text('[preset]\nname = "b"\nparameters_from = "cyc_a.toml"\n')
     (d / "deep.toml").write_text("x = " + "[" * 200_000 + "]" * 200_000 + "\n")
-    mapping = '[columns]\ntime = {{ column = "time", unit = "{unit}" }}\np = {{ column = "p", unit = "rad/s"{extra} }}\n'
+    mapping = ('[columns]\ntime = {{ column = "time", unit = "{unit}" }}\n'
+               'p = {{ column = "p", unit = "rad/s"{extra} }}\n')
     (d / "map_deg.toml").write_text(mapping.format(unit="deg", extra=""))
     (d / "map_scale.toml").write_text(mapping.format(unit="s", extra=', scale = "abc"'))
     (d / "map_delim.toml").write_text('delimiter = ""\n' + mapping.format(unit="s", extra=""))
@@ -244,7 +245,8 @@ CASES = [
     ("agility-speed-overflows", "agility 'CMU R-50' --speed 1e308", ["--speed [1e+308]", "overflows"]),
     # messages that name the problem
     ("inspect-mapping-time-unit", "inspect chirp.csv --mapping map_deg.toml", ["'time' has unit 'deg'", "time unit"]),
-    ("inspect-mapping-header-string", "inspect chirp.csv --mapping map_header.toml", ["header = 'false'", "true or false"]),
+    ("inspect-mapping-header-string", "inspect chirp.csv --mapping map_header.toml",
+     ["header = 'false'", "true or false"]),
     ("inspect-mapping-column-bool", "inspect chirp.csv --mapping map_column.toml", ["column = True", "column name"]),
     ("inspect-mapping-scale-string", "inspect chirp.csv --mapping map_scale.toml", ["scale = 'abc'", "a number"]),
     ("inspect-two-time-columns", "inspect twotime.csv", ["twotime.csv", "'time' appears twice"]),

@@ -25,6 +25,14 @@ from minirotor.flight.resample import MAX_TIME_STEP, RawSignal, gap_policy, resa
 from .dfwriter import DataFlashWriter
 
 SRC = Path(__file__).resolve().parents[2] / "src"
+PEAK = """def peak_mb():
+    # VmHWM: the peak RSS of this process image (ru_maxrss would carry the forking parent's peak across exec)
+    try:
+        with open("/proc/self/status") as f:
+            return next(int(line.split()[1]) for line in f if line.startswith("VmHWM:")) // 1024
+    except (OSError, StopIteration):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024
+"""
 
 
 def _att_log(tmp_path, times_us, *, name="att.bin"):
@@ -88,7 +96,7 @@ def test_row24_the_magic_is_checked_before_the_file_is_read(tmp_path, monkeypatc
 
 
 def test_row25_a_padded_log_is_read_in_bounded_memory(tmp_path):
-    """Peak memory (resource.getrusage in a subprocess) for a log padded with 64 MiB of zeros.
+    """Peak memory (VmHWM, else resource.getrusage, in a subprocess) for a log padded with 64 MiB of zeros.
 
     Measured: 118 MB peak for the padded log against 117 MB unpadded (the interpreter, numpy, scipy and
     pymavlink take ~115 MB); before, 1 MiB of zeros cost 337 MB.  The bound is the issue's 300 MB.
@@ -98,14 +106,13 @@ def test_row25_a_padded_log_is_read_in_bounded_memory(tmp_path):
     with padded.open("wb") as f:
         f.write(path.read_bytes())
         f.truncate(path.stat().st_size + (64 << 20))
-    script = textwrap.dedent(f"""
-        import resource, warnings
+    script = "import resource, warnings\n" + PEAK + textwrap.dedent(f"""
         from minirotor.flight.dataflash import open_dataflash, message_table
         with warnings.catch_warnings(record=True) as w:
             warnings.simplefilter("always")
             log = open_dataflash({str(padded)!r})
             message_table(log)
-        print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024, log.count("ATT"), len(w))
+        print(peak_mb(), log.count("ATT"), len(w))
     """)
     env = {**os.environ, "PYTHONPATH": str(SRC)}
     out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
@@ -130,7 +137,8 @@ def test_row27_a_time_jump_is_an_error_naming_the_sample_not_nan_rows(tmp_path):
     t = np.arange(400) * 10_000
     t[200:] += 10**11  # 1e11 us = 27.8 h jump in the second half (a corrupt TimeUS)
     path = _att_log(tmp_path, t)
-    with pytest.raises(RecordError, match=r"'phi' \(ATT.Roll\): time jumps by 100000 s at sample 200 \(t=1.99 s then 100002 s\).*not resampled"):
+    words = r"'phi' \(ATT.Roll\): time jumps by 100000 s at sample 200 \(t=1.99 s then 100002 s\).*not resampled"
+    with pytest.raises(RecordError, match=words):
         read_dataflash(path, {"phi": "ATT.Roll"})
     assert MAX_TIME_STEP == 3600.0
 
@@ -149,7 +157,8 @@ def _gap_signal():
 
 
 def test_row29_a_long_gap_is_never_interpolated_unless_asked():
-    with pytest.raises(RecordError, match=r"1 gap\(s\) longer than 25 median steps, the first in p: 1000.01 s from t=9.99"):
+    words = r"1 gap\(s\) longer than 25 median steps, the first in p: 1000.01 s from t=9.99"
+    with pytest.raises(RecordError, match=words):
         resample([_gap_signal()])
     with gap_policy("fill"), pytest.warns(DataGapWarning, match="interpolated across"):
         rec = resample([_gap_signal()])  # --fill-gaps

@@ -351,7 +351,12 @@ for case in range(int(sys.argv[3])):
         except (LogFormatError, RecordError) as exc:
             outcome = type(exc).__name__
     outcomes[(kind, outcome)] = outcomes.get((kind, outcome), 0) + 1
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+try:  # VmHWM: this process image's peak; ru_maxrss would carry the forking parent's peak across exec
+    with open("/proc/self/status") as f:
+        peak = next(int(line.split()[1]) for line in f if line.startswith("VmHWM:")) // 1024
+except (OSError, StopIteration):
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024
+print(peak)
 print(sorted(outcomes.items()))
 '''
 
@@ -359,7 +364,7 @@ print(sorted(outcomes.items()))
 def test_zero_tails_time_jumps_and_huge_headers_stay_in_bounded_memory(tmp_path):
     """24 seeded cases (bounded in examples, not in seconds): zero tails to 8 MiB, time jumps of 1e3-1e13 us,
     garbage tails, CSV header lines to 4 MiB and sparse CSV tails of 64 MiB.  Only documented errors may
-    escape, and the peak memory (``resource.getrusage`` in a subprocess) stays under the issue's 500 MB
+    escape, and the peak memory (VmHWM, else ``resource.getrusage``, in a subprocess) stays under the issue's 500 MB
     for inputs up to 10 MB (measured: 143 MB; before, a 1e11 us jump alone took 4.6 GB).
     """
     import os
