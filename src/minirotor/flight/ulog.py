@@ -303,7 +303,7 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     except Exception as exc:  # pyulog raises ULogException, struct.error, IndexError... on damage
         raise LogFormatError(f"{path}: not a readable ULog file ({type(exc).__name__}: {exc})") from exc
     del raw
-    tail_note = ()
+    tail_note: tuple[str, ...] = ()
     if zero_tail:
         message = (f"{path}: the log ends in {zero_tail} zero bytes (as after a power loss); skipped "
                    "without reading them")
