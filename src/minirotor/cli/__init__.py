@@ -73,7 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
         if {a.dest for a in p._actions} & set(OUTPUT_OPTIONS):
             p.add_argument("--force", action="store_true",
                            help="replace existing output files (an input file is never overwritten)")
-        if {a.dest for a in p._actions} & {"mapping", "signal"}:
+        if "signal" in {a.dest for a in p._actions}:  # the verbs that resample logs
             p.add_argument("--fill-gaps", action="store_true",
                            help="interpolate across gaps longer than 25 samples (refused by default)")
         p.set_defaults(_run=module.run)

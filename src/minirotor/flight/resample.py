@@ -210,9 +210,9 @@ def find_gaps(time: FloatArray, *, name: str = "", gap_factor: float = GAP_FACTO
     return tuple(Gap(name, float(t[i]), float(t[i + 1]), median) for i in idx)
 
 
-def _check_time(sig: RawSignal) -> None:
+def _check_time(sig: RawSignal, where: str = "") -> None:
     t = sig.time
-    label = f"signal {sig.name!r} ({sig.source or 'no source'})"
+    label = f"{where}signal {sig.name!r} ({sig.source or 'no source'})"
     if t.size < 2:
         raise RecordError(f"{label} has {t.size} sample(s); at least 2 are needed")
     check_increasing_time(t, label)
@@ -305,8 +305,9 @@ def resample(
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
         raise RecordError(f"signal names repeated: {dup}")
+    where = f"{metadata['source']}: " if metadata and metadata.get("source") else ""
     for sig in signals:
-        _check_time(sig)
+        _check_time(sig, where)
     rates = {s.name: native_rate(s.time) for s in signals}
     if fs is None:
         fs = min(rates.values())
@@ -342,12 +343,12 @@ def resample(
             for g in gaps[:8]
         )
         more = f" and {len(gaps) - 8} more" if len(gaps) > 8 else ""
-        message = f"{len(gaps)} gap(s) longer than {gap_factor:g} median steps: {listing}{more}"
+        message = f"{where}{len(gaps)} gap(s) longer than {gap_factor:g} median steps: {listing}{more}"
         long = [g for g in gaps if g.duration > FILL_STEPS_MAX * g.median_step]
         if on_gap == "limit" and long:
             g = long[0]
             raise RecordError(
-                f"{len(long)} gap(s) longer than {FILL_STEPS_MAX:g} median steps, the first in {g.signal}: "
+                f"{where}{len(long)} gap(s) longer than {FILL_STEPS_MAX:g} median steps, the first in {g.signal}: "
                 f"{g.duration:.6g} s from t={g.start:.6g} s to {g.stop:.6g} s ({g.duration / g.median_step:.4g} "
                 "steps); they are not interpolated across: choose start/stop around them, or give "
                 "on_gap='fill' (--fill-gaps on the command line) to interpolate across them"
