@@ -283,7 +283,7 @@ def test_row37_no_format_reader_imports_the_dispatcher():
 
 def test_dataflash_damage_notes_stay_bounded(tmp_path):
     """pymavlink prints one line per damaged byte; they are counted as they arrive, not kept."""
-    from minirotor.flight.dataflash import _Notes
+    from minirotor.flight.tail import DamageNotes as _Notes
 
     notes = _Notes()
     for k in range(100_000):

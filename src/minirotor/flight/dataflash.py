@@ -16,14 +16,9 @@ with no known unit is refused unless the caller gives one.
 from __future__ import annotations
 
 import contextlib
-import io
 import math
-import os
-import re
-import sys
-import tempfile
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -35,6 +30,8 @@ from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, 
 from ..units import to_si
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
+from .tail import DamageNotes as _Notes
+from .tail import captured_output as _captured_output
 from .tail import read_without_zero_tail
 
 if TYPE_CHECKING:
@@ -98,78 +95,6 @@ DEFAULT_SIGNALS: Mapping[str, tuple[str, ...]] = MappingProxyType({
 
 _TIME_FIELDS = (("TimeUS", 1e-6), ("TimeMS", 1e-3))
 _HEADING_UNITS = frozenset({"degheading"})
-
-
-class _Notes(io.TextIOBase):
-    """What pymavlink prints about damage, summarised as it arrives (bounded memory for any damage).
-
-    Its per-byte "bad header ... at N" lines are counted (with the first offset); other lines are kept
-    once each, at most :attr:`MAX_LINES` of them; "unknown msg type ... at N" is where its indexer stopped.
-    """
-
-    MAX_LINES = 20
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.bad = 0
-        self.first_bad: int | None = None
-        self.stopped_at: int | None = None
-        self.other: dict[str, None] = {}
-        self._partial = ""
-
-    def write(self, text: str) -> int:
-        lines = (self._partial + text).split("\n")
-        self._partial = lines.pop()
-        for line in lines:
-            self._line(line)
-        return len(text)
-
-    def _line(self, line: str) -> None:
-        if not line.strip():
-            return
-        m = _BAD_HEADER.search(line)
-        if m:
-            self.bad += 1
-            if self.first_bad is None:
-                self.first_bad = int(m.group(1))
-            return
-        u = _UNKNOWN_TYPE.search(line)
-        if u and self.stopped_at is None:
-            self.stopped_at = int(u.group(1))
-        if len(self.other) < self.MAX_LINES:
-            self.other[line] = None
-
-    def summary(self) -> tuple[str, ...]:
-        if self._partial:
-            self._line(self._partial)
-            self._partial = ""
-        out = []
-        if self.bad:
-            out.append(f"{self.bad} damaged bytes skipped (no message header), the first at offset {self.first_bad}")
-        out.extend(self.other)
-        return tuple(out)
-
-
-@contextlib.contextmanager
-def _captured_output(notes: _Notes) -> Iterator[None]:
-    """Collect what pymavlink prints while it indexes, from Python and from its C indexer (fd 2)."""
-    sys.stderr.flush()
-    with tempfile.TemporaryFile() as tmp:
-        saved = os.dup(2)
-        os.dup2(tmp.fileno(), 2)
-        try:
-            with contextlib.redirect_stderr(notes), contextlib.redirect_stdout(notes):
-                yield
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            tmp.seek(0)
-            for raw in tmp:  # line by line: a long damaged stretch prints one line per byte
-                notes.write(raw.decode("ascii", errors="replace"))
-
-
-_BAD_HEADER = re.compile(r"bad header .* at (\d+)")
-_UNKNOWN_TYPE = re.compile(r"unknown msg type .* at (\d+)")
 
 
 def _pymavlink_reader() -> Any:
