@@ -155,11 +155,14 @@ def test_sigint_exits_130_with_one_line_and_keeps_the_old_file(tmp_path, monkeyp
 
 
 def test_a_closed_stdout_exits_quietly(tmp_path):
+    """The reader of stdout goes away (``| head -1``): the read end is closed before the verb prints."""
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    cmd = f"'{sys.executable}' -m minirotor model r50-hover --json | head -c 10"
-    run = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], env=env, capture_output=True, text=True)
-    assert run.returncode == 141 and run.stdout == '{\n  "name"'  # 128 + SIGPIPE, as a shell reports it
-    assert run.stderr == ""  # no BrokenPipeError traceback, no "Exception ignored"
+    proc = subprocess.Popen([sys.executable, "-m", "minirotor", "model", "r50-hover", "--json"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # long before the interpreter has imported numpy and printed
+    err = proc.stderr.read().decode()
+    assert proc.wait() == 141  # 128 + SIGPIPE, as a shell reports it
+    assert err == ""  # no BrokenPipeError traceback, no "Exception ignored"
 
 
 def test_outside_a_command_writes_are_atomic_and_overwrite(tmp_path):
