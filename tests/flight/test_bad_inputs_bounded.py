@@ -248,7 +248,7 @@ def test_row35_each_responses_pair_has_its_omega_read(tmp_path):
     fields[2] = "1.5"  # the second pair's first frequency differs from the first pair's
     lines[k] = ",".join(fields)
     path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(EstimationError, match=r"resp.csv: the pair phi/lat has other frequencies than p/lat"):
+    with pytest.raises(EstimationError, match=r"resp.csv: pair phi/lat has its own omega grid, different from p/lat"):
         FrequencyResponse.from_csv(path)
 
 
@@ -266,7 +266,7 @@ def test_row36_bad_provenance_and_short_rows_name_the_file(tmp_path):
     lines[k] = ",".join(lines[k].split(",")[:4])
     short = tmp_path / "short.csv"
     short.write_text("\n".join(lines) + "\n")
-    with pytest.raises(EstimationError, match=r"short.csv: data row 1 .*expected 9 fields"):
+    with pytest.raises(EstimationError, match=r"short.csv: data row 1 .*expected 10 fields"):
         FrequencyResponse.from_csv(short)
 
 

@@ -11,8 +11,9 @@ at one frequency, with x = (sM − F)⁻¹ g_j and yᵀ = c_i(s)ᵀ (sM − F)�
     ∂T/∂θ_p = [ (∂H₀_p[i] + s ∂H₁_p[i]) x − yᵀ (s ∂M_p − ∂F_p) x + yᵀ ∂G_p[:, j] ] e^(−sτ_j) − s T ∂τ_j/∂θ_p
 
 Both solves are batched over every fitted point with ``numpy.linalg.solve``; there is no loop over
-frequency.  The cost is CIFER's (:mod:`minirotor.ident.cost`), minimised by
-``scipy.optimize.least_squares`` with this exact Jacobian.  Following §5.3 there is no stability
+frequency.  The cost is CIFER's, minimised by ``scipy.optimize.least_squares`` with this exact
+Jacobian; this module only evaluates T and ∂T/∂θ, while the residuals, their Jacobian and the cost
+per pair are :class:`~minirotor.ident.cost.CostData`'s.  Following §5.3 there is no stability
 constraint and no regularisation; bounds come from the parameter set, ties make several structure
 parameters follow one free parameter.
 """
@@ -23,17 +24,20 @@ import time as _time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.optimize
+from threadpoolctl import threadpool_limits
 
 from .._typing import ComplexArray, FloatArray
 from ..errors import ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
-from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data, stacked_jacobian, stacked_residuals
+from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
 
 if TYPE_CHECKING:
+    from ..model import ModelStructure, ParameterSet
+    from .response import FrequencyResponse
     from .results import FitResult
 
 __all__ = ["FitOptions", "ModelResponse", "fit_parameters", "fit_cost_data"]
@@ -54,8 +58,8 @@ class FitOptions:
     bands : mapping (output, input) -> (ω_min, ω_max) [rad/s]
         Per-pair bands overriding the coherent band.
     pairs : tuple of (output, input), optional
-        Pairs to fit (default: every pair of the responses that the structure has and whose data are
-        coherent).
+        Pairs to fit (default: :func:`minirotor.ident.selection.select_pairs`: independent outputs,
+        the widest trusted coherent run of at least an octave of each pair).
     n_starts : int
         Number of starts (default 1).  Starts after the first perturb every free parameter by a
         uniform relative factor in ±``start_spread`` (then clip to its bounds); the lowest J wins.
@@ -89,11 +93,11 @@ class FitOptions:
             raise ValueError(f"start_spread={self.start_spread} must lie in [0, 1)")
 
 
-_SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[Any, dict[str, tuple[np.ndarray, ...]]]] = {}
+_SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[ModelStructure, dict[str, tuple[np.ndarray, ...]]]] = {}
 """Nonzero sensitivity entries per (structure, parameters): fits, starts and reduction steps reuse them."""
 
 
-def _sparse_sensitivities(structure: Any, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
+def _sparse_sensitivities(structure: ModelStructure, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
     """Per matrix: rows, columns, coefficients and parameter index (into ``names``) of every nonzero
     entry of the constant sensitivities ∂M/∂θ, ..., ∂H1/∂θ."""
     key = (id(structure), names)
@@ -135,7 +139,7 @@ class ModelResponse:
         The pairs and their points.
     """
 
-    def __init__(self, structure: Any, parameters: Any, data: CostData) -> None:
+    def __init__(self, structure: ModelStructure, parameters: ParameterSet, data: CostData) -> None:
         self.structure = structure
         self.parameters = parameters
         self.data = data
@@ -180,7 +184,6 @@ class ModelResponse:
         self._s = 1j * np.concatenate([p.omega for p in data.pairs])
         self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
         self._inp = np.concatenate([[inputs.index(p.input)] * p.n_points for p in data.pairs])
-        self._splits = np.cumsum([p.n_points for p in data.pairs])[:-1]
         self._delay_index = np.array([names.index(delay_of[u]) if u in delay_of else -1 for u in inputs])
         self._point_delay = self._delay_index[self._inp]
         # one-hot masks of the stacked points for G (input) and H (output) entries
@@ -271,25 +274,16 @@ class ModelResponse:
         dt = (contrib @ self._to_free) * delay[:, None] - (s * t)[:, None] * self._delay_to_free
         return t, dt
 
-    def pair_costs(self, residuals: FloatArray) -> FloatArray:
-        """J_l of each pair from a stacked residual vector (magnitude block, then phase block)."""
-        n = residuals.size // 2
-        sq = residuals[:n] ** 2 + residuals[n:] ** 2
-        return np.add.reduceat(sq, np.concatenate([[0], self._splits]))
-
-    def split(self, stacked: ComplexArray) -> list[ComplexArray]:
-        """Split a stacked array (last axis over points) into one array per pair."""
-        return np.split(stacked, self._splits, axis=-1)
-
     def residuals(self, theta: FloatArray) -> FloatArray:
         """The cost's residual vector r(θ) (Σ r² = J), in the stacked layout of the cost module."""
         t, _ = self.evaluate(theta, derivatives=False)
-        return stacked_residuals(self.data, t)
+        return self.data.residuals(t)
 
     def jacobian(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """r(θ) and the exact ∂r/∂θ, shape (n_residuals, n_free)."""
         t, dt = self.evaluate(theta)
-        return stacked_residuals(self.data, t), stacked_jacobian(self.data, t, dt)
+        assert dt is not None  # asked for
+        return self.data.residuals(t), self.data.jacobian(t, dt)
 
 
 def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
@@ -298,7 +292,7 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
         zero = [n for n, v in evaluator.values(theta).items() if v == 0 and evaluator.structure.sensitivity(n).M.any()]
         raise ModelError(f"M is singular at the start values (zero M parameters: {zero}); A = M⁻¹F does not exist")
     t, _ = evaluator.evaluate(theta, derivatives=False)
-    for p, part in zip(evaluator.data.pairs, evaluator.split(t), strict=True):
+    for p, part in zip(evaluator.data.pairs, evaluator.data.split(t), strict=True):
         if np.any(np.abs(part) == 0) or not np.all(np.isfinite(part)):
             raise IdentificationError(
                 f"the start model has no response from {p.input} to {p.output} (|T| = 0 or not finite); "
@@ -314,27 +308,32 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
     def jac(theta: FloatArray) -> FloatArray:
         return evaluator.jacobian(theta)[1]
 
-    return scipy.optimize.least_squares(
-        fun,
-        theta0,
-        jac=jac,
-        bounds=(lower, upper),
-        method="trf",
-        x_scale=np.where(np.abs(theta0) > 0, np.abs(theta0), 1.0),  # relative steps: θ spans 1e-3..1e2
-        ftol=options.tolerance,
-        xtol=options.tolerance,
-        gtol=options.tolerance,
-        max_nfev=options.max_evaluations,
-    )
+    # the kernels solve thousands of n_x × n_x systems (n_x ≈ 13): a multi-threaded BLAS only adds
+    # synchronisation.  Measured on the shared 2-core machine, the demo's 33-parameter fit: 0.08–0.17 s
+    # with one OpenBLAS thread, 0.27–1.97 s with the default two (the issue's four-axis flight test:
+    # 3 s against 24 s), so the fit runs with one BLAS thread
+    with threadpool_limits(limits=1, user_api="blas"):
+        return scipy.optimize.least_squares(
+            fun,
+            theta0,
+            jac=jac,
+            bounds=(lower, upper),
+            method="trf",
+            x_scale=np.where(np.abs(theta0) > 0, np.abs(theta0), 1.0),  # relative steps: θ spans 1e-3..1e2
+            ftol=options.tolerance,
+            xtol=options.tolerance,
+            gtol=options.tolerance,
+            max_nfev=options.max_evaluations,
+        )
 
 
 def fit_cost_data(
-    structure: Any,
-    start: Any,
+    structure: ModelStructure,
+    start: ParameterSet,
     data: CostData,
     *,
     options: FitOptions | None = None,
-    responses: Sequence[Any] = (),
+    responses: Sequence[FrequencyResponse] = (),
     warn: bool = True,
 ) -> FitResult:
     """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`."""
@@ -370,17 +369,19 @@ def fit_cost_data(
             best = sol
     if best is None:
         raise IdentificationError("every start failed: s M − F was singular at a fitted frequency")
-    if warn and best.status == 0:
+    converged = bool(best.status > 0)  # 0: max_nfev reached; -1: failed (least_squares' status)
+    if warn and not converged:
         warnings.warn(
-            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance; "
-            "raise FitOptions.max_evaluations",
+            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
+            f"({best.message}); raise FitOptions.max_evaluations",
             ConvergenceWarning,
             stacklevel=3,
         )
     theta = best.x
     t, dt = evaluator.evaluate(theta)
-    r, jac = stacked_residuals(data, t), stacked_jacobian(data, t, dt)
-    parts = evaluator.split(t)
+    assert dt is not None  # asked for
+    r, jac = data.residuals(t), data.jacobian(t, dt)
+    parts = data.split(t)
     identified = start.with_vector(theta, source="identified (minirotor DERIVID)")
     accuracy = parameter_accuracy(
         jac, theta, evaluator.free, cost=float(r @ r), convention=options.convention
@@ -391,7 +392,7 @@ def fit_cost_data(
         start=start,
         data=data,
         model_responses=tuple(parts),
-        pair_costs=evaluator.pair_costs(r),
+        pair_costs=data.pair_costs(r),
         accuracy=accuracy,
         responses=tuple(responses),
         n_evaluations=int(n_eval),
@@ -399,6 +400,7 @@ def fit_cost_data(
         elapsed=_time.perf_counter() - t_start,
         start_costs=np.array(start_costs),
         options=options,
+        converged=converged,
     )
     if warn:
         result.warn_guidelines(stacklevel=3)
@@ -406,9 +408,9 @@ def fit_cost_data(
 
 
 def fit_parameters(
-    structure: Any,
-    responses: Any,
-    start: Any,
+    structure: ModelStructure,
+    responses: FrequencyResponse | Sequence[FrequencyResponse],
+    start: ParameterSet,
     *,
     options: FitOptions | None = None,
     warn: bool = True,
@@ -420,8 +422,9 @@ def fit_parameters(
     structure : ModelStructure
         The model structure (entries of M, F, G, H₀, H₁ and per-input delays).
     responses : FrequencyResponse or sequence of them
-        Estimated responses; each pair the structure has (output among its outputs, input among its
-        inputs) is fitted over its coherent band unless ``options.pairs`` says otherwise.
+        Estimated responses; without ``options.pairs`` the pairs and their bands are chosen by
+        :func:`~minirotor.ident.selection.select_pairs` (independent outputs, a contiguous trusted
+        coherent band of at least an octave above :func:`~minirotor.ident.selection.trusted_omega_min`).
     start : ParameterSet
         Starting values; free, fixed, bounded and tied parameters as in the set.
     options : FitOptions, optional
@@ -440,16 +443,28 @@ def fit_parameters(
         If there is nothing to fit, a pair has no path through the structure, or a start value lies
         outside its bounds.
     """
+    from .selection import select_pairs, trusted_omega_min
+
     options = options or FitOptions()
     if not isinstance(responses, Sequence):
         responses = [responses]
+    pairs, excluded = options.pairs, {}
+    if pairs is None:  # the library's selection (minirotor.ident.selection); a band given by hand adds its pair
+        selection = select_pairs(responses, outputs=structure.outputs, inputs=structure.inputs,
+                                 coherence_min=options.coherence_min,
+                                 omega_min=max(trusted_omega_min(fr)[0] for fr in responses))
+        bands = {**selection.bands, **options.bands}
+        pairs = tuple(bands)
+        excluded = {k: why for k, why in selection.excluded.items() if k not in bands}
+    else:
+        bands = dict(options.bands)
     data = cost_data(
         responses,
-        outputs=structure.outputs,
-        inputs=structure.inputs,
-        pairs=options.pairs,
+        pairs=pairs,
         n_points=options.n_points,
         coherence_min=options.coherence_min,
-        bands=options.bands,
+        bands=bands,
     )
+    if excluded:
+        data = CostData(data.pairs, tuple((o, i, why) for (o, i), why in excluded.items()))
     return fit_cost_data(structure, start, data, options=options, responses=responses, warn=warn)
