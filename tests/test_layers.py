@@ -28,8 +28,8 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "minirotor"
 RANK = {"errors": 0, "units": 0, "constants": 0, "_typing": 0, "_json": 0, "_table": 0, "_toml": 0, "_version": 0,
-        "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "plotting": 4, "report": 5, "cli": 6,
-        "__init__": 7, "__main__": 7}
+        "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "plotting": 4, "report": 5,
+        "cli": 6, "__init__": 7, "__main__": 7}
 MODULES = sorted(p for p in SRC.rglob("*.py"))
 
 # A result draws itself: ``.plot()`` imports its plotting function when called (an upward import by
@@ -51,14 +51,10 @@ LAZY_MODULES: dict[tuple[str, str], str] = {}
 # Known cycles that other branches remove; the coordinator deletes these entries when they land.
 # Each entry is an edge (importer, imported) left out of the cycle check.
 TEMPORARY_CYCLES: dict[tuple[str, str], str] = {
-    ("flight/ulog.py", "flight/readers.py"): "flight/readers: issue 11",
-    ("flight/dataflash.py", "flight/readers.py"): "flight/readers: issue 11",
     ("plotting/fit.py", "ident/verify.py"): "ident/verify<->plotting/fit: issue 10",
 }
 # Lazy imports of minirotor modules that the same branches remove (see TEMPORARY_CYCLES).
 TEMPORARY_LAZY: dict[tuple[str, str], str] = {
-    ("flight/ulog.py", "flight/readers.py"): "flight/readers: issue 11",
-    ("flight/dataflash.py", "flight/readers.py"): "flight/readers: issue 11",
     ("flight/readers.py", "flight/io.py"): "flight/readers: issue 11",
     ("flight/readers.py", "flight/ulog.py"): "flight/readers: issue 11",
     ("flight/readers.py", "flight/dataflash.py"): "flight/readers: issue 11",

@@ -21,13 +21,14 @@ tau_f   0.046
 from __future__ import annotations
 
 import html
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 from .errors import ArgumentError
 
-__all__ = ["FORMATS", "Format", "Table", "check_format", "format_cell", "is_numeric"]
+__all__ = ["FORMATS", "Format", "Table", "check_format", "format_cell", "is_numeric", "md_escape"]
 
 Format = Literal["text", "markdown", "html"]
 FORMATS: tuple[str, ...] = ("text", "markdown", "html")
@@ -142,9 +143,9 @@ class Table:
 
     def _markdown(self) -> str:
         def cell(c: str) -> str:
-            return c.replace("|", "\\|").replace("\n", " ")
+            return md_escape(c).replace("|", "\\|").replace("\n", " ")
 
-        out = [f"**{self.title}**", ""] if self.title else []
+        out = [f"**{md_escape(self.title)}**", ""] if self.title else []
         out.append("| " + " | ".join(cell(h) for h in self.header) + " |")
         if self.matrix:
             rule = ["---"] + [":---:"] * (len(self.header) - 1)
@@ -153,7 +154,7 @@ class Table:
         out.append("|" + "|".join(rule) + "|")
         out += ["| " + " | ".join(cell(c) for c in row) + " |" for row in self.rows]
         if self.notes:
-            out += [""] + [f"- {n}" for n in self.notes]
+            out += [""] + [f"- {md_escape(n)}" for n in self.notes]
         return "\n".join(out)
 
     def _html(self) -> str:
@@ -174,3 +175,13 @@ class Table:
         if self.notes:
             out.append('<ul class="tablenote">' + "".join(f"<li>{e(n)}</li>" for n in self.notes) + "</ul>")
         return "\n".join(out)
+
+
+def md_escape(text: str) -> str:
+    """Text from names, titles and sources for Markdown: ``<``, ``>`` (and ``&`` of an entity) escaped.
+
+    A Markdown viewer renders raw HTML, so a ``<script>`` in a model's title would run; escaped it reads
+    as the text it is.
+    """
+    text = re.sub(r"&(?=#?\w+;)", "&amp;", str(text))  # a bare '&' (Tischler & Kanade) reads as itself
+    return text.replace("<", "&lt;").replace(">", "&gt;")

@@ -50,3 +50,5 @@ def read_toml(path: str | Path, *, what: str, expected: str, error: type[Minirot
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise error(f"{what} {str(path)!r} nests tables or arrays too deeply; expected {expected}") from None

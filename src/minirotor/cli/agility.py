@@ -24,6 +24,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from .. import units
+    from .._files import save_figure
     from ..scaling import (
         FROUDE,
         GRAVITY,
@@ -48,7 +49,12 @@ def run(args: argparse.Namespace) -> int:
             raise ArgumentError(f"vehicle {v.name!r} gives neither heave_acceleration_max nor blade_area and "
                              "blade_loading_max; pass --thrust-to-weight")
         lbar, source = float(tw), "T_max / W from the blade loading limit (Eq. 27)"
-    a = agility(lbar, np.asarray(args.speed, dtype=float), gravity=GRAVITY)
+    with np.errstate(over="ignore"):
+        a = agility(lbar, np.asarray(args.speed, dtype=float), gravity=GRAVITY)
+    overflow = [s for s, r in zip(args.speed, np.atleast_1d(a.turn_radius), strict=True) if not np.isfinite(r)]
+    if overflow:
+        raise ArgumentError(f"--speed {overflow}: the turn radius overflows the floating-point range; expected "
+                         "speeds of a flying vehicle (m/s)")
     laws = [manoeuvre_scaling(lw) for lw in (FROUDE, MACH)]
     figure = None
     if args.plot:
@@ -57,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.plot)
         out.mkdir(parents=True, exist_ok=True)
         figure = out / "turn_radius.png"
-        turn_radius_plot({v.name: lbar}, gravity=GRAVITY).savefig(figure, dpi=120)
+        save_figure(turn_radius_plot({v.name: lbar}, gravity=GRAVITY), figure, dpi=120)
     if args.json:
         print_json({
             "vehicle": v.name, "thrust_to_weight": lbar, "thrust_to_weight_source": source,

@@ -39,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from .._files import safe_name, save_figure
     from ..flight.readers import default_inputs, select_records
     from ..ident.cost import COHERENCE_MIN
     from ..ident.frespid import estimate_frequency_responses
@@ -70,6 +71,11 @@ def run(args: argparse.Namespace) -> int:
     if not outputs:
         raise ArgumentError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
     progress(f"{len(records)} records, {sum(r.duration for r in records):.1f} s; inputs {inputs}, outputs {outputs}")
+    from ..flight.resample import check_array_size
+
+    # the spectral matrices: n_omega x (inputs + outputs)^2 complex values per window
+    check_array_size((args.n_omega, (len(inputs) + len(outputs)) ** 2, 2), f"spectra at {args.n_omega} frequencies",
+                     f"--n-omega {args.n_omega}")
     fr = estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band), n_omega=args.n_omega,
                                       windows=args.windows, conditioning=args.conditioning)
     path = fr.to_csv(args.output)
@@ -95,8 +101,8 @@ def run(args: argparse.Namespace) -> int:
             for name in fr.inputs:
                 has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
                 fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
-                png = folder / f"bode_{o}_{name}.png"
-                fig.savefig(png, dpi=110)
+                png = folder / f"bode_{safe_name(o)}_{safe_name(name)}.png"
+                save_figure(fig, png, dpi=110)
                 plots.append(str(png))
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:

@@ -43,6 +43,7 @@ def _qualities(scaled):
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .._files import save_figure
     from ..scaling import CHARACTERISTICS, ScalingLaw, law, predict_at_scale
     from ._output import print_json, table
 
@@ -55,7 +56,13 @@ def run(args: argparse.Namespace) -> int:
     if args.characteristic not in CHARACTERISTICS:
         raise ArgumentError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
     preset = "auto" if args.preset is None else (None if args.preset == "none" else args.preset)
-    s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    try:
+        s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    except OverflowError:
+        given = f"--factor {args.factor:g}" + (f" with --rotor-speed-exponent {args.rotor_speed_exponent:g}"
+                                               if args.rotor_speed_exponent is not None else "")
+        raise ArgumentError(f"{given}: a scaled quantity overflows the floating-point range; expected a factor "
+                         "(and exponent) that keeps N^k finite") from None
     fq = _qualities(s) if s.parameters is not None else None
     modes = s.model().modes() if s.parameters is not None else ()
 
@@ -66,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.plot)
         out.mkdir(parents=True, exist_ok=True)
         figure = out / "design_space.png"
-        design_space_plot(s.prototype, args.characteristic).savefig(figure, dpi=120)
+        save_figure(design_space_plot(s.prototype, args.characteristic), figure, dpi=120)
 
     if args.json:
         c0, c1 = s.prototype_characteristics.as_dict(), s.characteristics.as_dict()

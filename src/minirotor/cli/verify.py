@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
+MIN_SAMPLES = 20
+MIN_DURATION_S = 2.0
+"""Shortest record verify compares: a J_rms of a few samples would pass any model (docs/bad-inputs.md)."""
+
 HELP = "check a model in the time domain against flight records or logs (J_rms, Theil inequality)"
 
 
@@ -26,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     """Simulate the model with each record's inputs and report J_rms and TIC."""
     from pathlib import Path
 
+    from .._files import safe_name, save_figure
     from ..flight.readers import select_records
     from ..ident.verify import J_RMS_MAX, TIC_MAX, verify
     from ._output import Progress, check_output, print_json, table
@@ -44,6 +51,10 @@ def run(args: argparse.Namespace) -> int:
         if not any(rec is k for k in kept):
             progress(f"left out {label}: it lacks {[n for n in wanted if n not in rec.signals]}")
             continue
+        if len(rec) < MIN_SAMPLES or rec.duration < MIN_DURATION_S:
+            raise ArgumentError(f"record {label} has {len(rec)} samples over {rec.duration:.3g} s; verify needs "
+                                f"at least {MIN_SAMPLES} samples and {MIN_DURATION_S:g} s (a manoeuvre and the response "
+                                "to it)")
         progress(f"simulating {label} ({rec.duration:.3g} s)")
         res = verify(model, rec, outputs=args.outputs, estimate_bias=not args.no_bias,
                      estimate_shift=not args.no_shift)
@@ -56,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
             folder.mkdir(parents=True, exist_ok=True)
             fig = verification_plot(res)
             stem = f"{Path(path).stem}_{rec.name}" if several else Path(path).stem
-            fig.savefig(folder / f"{stem}.png", dpi=110)
+            save_figure(fig, folder / f"{safe_name(stem)}.png", dpi=110)
     if args.json:
         print_json({"records": [r.as_dict() for r in results], "j_rms_max": J_RMS_MAX, "tic_max": TIC_MAX})
         return 0

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .._files import open_atomic
 from .._json import jsonable
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
@@ -258,7 +259,8 @@ class FrequencyResponse:
         path = Path(path)
         mag = db(self.H)
         ph = deg(self.phase())
-        with path.open("w", newline="") as f:
+
+        with open_atomic(path, "w", newline="") as f:
             f.write(f"{_CSV_MAGIC}\n# method: {self.method}\n")
             provenance = json.dumps(jsonable(self.provenance, nonfinite="keep"))
             f.write(f"# provenance: {provenance}\n")
@@ -281,7 +283,7 @@ class FrequencyResponse:
         pair's own ω column is read and must equal the first pair's (one grid per response).
         """
         path = Path(path)
-        with path.open(newline="") as f:
+        with path.open(newline="", encoding="utf-8-sig") as f:  # a byte-order mark is dropped
             lines = f.read().splitlines()
         if not lines or lines[0] != _CSV_MAGIC:
             raise EstimationError(f"{path} is not a minirotor FrequencyResponse CSV (first line {lines[:1]})")
@@ -290,7 +292,10 @@ class FrequencyResponse:
             if line.startswith("# method:"):
                 method = line.split(":", 1)[1].strip()
             elif line.startswith("# provenance:"):
-                provenance = json.loads(line.split(":", 1)[1])
+                try:
+                    provenance = json.loads(line.split(":", 1)[1])
+                except (json.JSONDecodeError, RecursionError) as exc:
+                    raise EstimationError(f"{path}: the '# provenance:' line is not JSON ({exc})") from None
             elif not line.startswith("#"):
                 body.append(line)
         rows = list(csv.reader(body))
@@ -303,11 +308,22 @@ class FrequencyResponse:
         n_w = len(rows) // max(1, len(outputs) * len(inputs))
         if n_w * len(outputs) * len(inputs) != len(rows) or n_w == 0:
             raise EstimationError(f"{path}: {len(rows)} rows do not form a full outputs × inputs × omega grid")
-        try:
-            num = np.array([[float(v) for v in r[2:7]] for r in rows]).reshape(len(outputs), len(inputs), n_w, 5)
-            flags = np.array([r[len(_CSV_BASE)] for r in rows] if has_flag else ["0"] * len(rows))
-        except (ValueError, IndexError) as exc:
-            raise EstimationError(f"{path}: a row is not numeric or lacks a column ({exc})") from None
+        columns = _CSV_COLUMNS if has_flag else _CSV_BASE
+        num = np.empty((len(rows), 5))
+        for k, r in enumerate(rows):  # data row k + 1 (after the header)
+            try:
+                if len(r) < len(columns):
+                    raise ValueError(f"{len(r)} fields")
+                num[k] = [float(v) for v in r[2:7]]
+            except ValueError as exc:
+                raise EstimationError(f"{path}: data row {k + 1} ({','.join(r)[:60]!r}): {exc}; expected "
+                                      f"{len(columns)} fields {','.join(columns)}") from None
+            j, i = divmod(k // n_w, len(inputs))
+            if (r[0], r[1]) != (outputs[j], inputs[i]):
+                raise EstimationError(f"{path}: data row {k + 1} is {r[0]}/{r[1]} where {outputs[j]}/{inputs[i]} "
+                                      "was expected; rows must be grouped by output, input, then omega")
+        num = num.reshape(len(outputs), len(inputs), n_w, 5)
+        flags = np.array([r[len(_CSV_BASE)] for r in rows] if has_flag else ["0"] * len(rows))
         if not np.all(np.isin(flags, ("0", "1"))):
             raise EstimationError(f"{path}: the biased column must hold 0 or 1, got {sorted(set(flags) - {'0', '1'})}")
         omega_pairs = num[..., 0]

@@ -31,14 +31,19 @@ Every parameter the structure uses needs a value, and every value must be used b
 
 from __future__ import annotations
 
+import contextvars
 import math
-from collections.abc import Iterable, Mapping
+import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+import tomli_w
+
+from .._files import write_text
 from .._toml import read_toml
 from ..errors import ModelError, ParameterError
 from .hover import hover_structure
@@ -132,7 +137,7 @@ class Preset:
         notes = str(head.get("notes", ""))
         parent_name = head.get("parameters_from")
         if parent_name is not None:
-            parent = load_preset(_relative_to(str(parent_name), origin))
+            parent = _load_parent(str(parent_name), origin)
             used = set(structure.parameter_names)
             inherited = {k: p for k, p in parent.parameters.items() if k in used}
             physical = dict(parent.physical)
@@ -179,7 +184,7 @@ class Preset:
             lines.append(f"notes = {_str(self.notes)}")
         lines += ["", "[structure]"]
         for key, value in self.structure_table.items():
-            lines.append(f"{key} = {_value(value)}")
+            lines.append(f"{_key(key)} = {_value(value)}")
         lines += ["", "[parameters]"]
         for _, p in self.parameters.items():
             items = [f"value = {_num(p.value)}", f"unit = {_str(p.unit)}"]
@@ -195,12 +200,12 @@ class Preset:
                 items.append(f"source = {_str(p.source)}")
             if p.note:
                 items.append(f"note = {_str(p.note)}")
-            lines.append(f"{p.name} = {{ {', '.join(items)} }}")
+            lines.append(f"{_key(p.name)} = {{ {', '.join(items)} }}")
         if self.physical:
             lines += ["", "[physical]"]
             for qname, q in self.physical.items():
                 fields = f"value = {_num(q.value)}, unit = {_str(q.unit)}, source = {_str(q.source)}"
-                lines.append(f"{qname} = {{ {fields} }}")
+                lines.append(f"{_key(qname)} = {{ {fields} }}")
         return "\n".join(lines) + "\n"
 
     def write(self, path: str | Path) -> Path:
@@ -208,32 +213,69 @@ class Preset:
         path = Path(path)
         if path.suffix.lower() != ".toml":
             raise ModelError(f"cannot write a preset to {str(path)!r}: suffix {path.suffix!r}; expected .toml")
-        path.write_text(self.to_toml(), encoding="utf-8")
-        return path
+
+        return write_text(path, self.to_toml())
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _scalar(v: Any) -> str:
+    """One TOML scalar written by ``tomli_w`` (strings escaped, control characters as ``\\uXXXX``)."""
+
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float) and not isinstance(v, bool):
+        v = float(v) if isinstance(v, float) else int(v)
+    return tomli_w.dumps({"v": v}).removeprefix("v = ").rstrip("\n")
+
+
+def _key(k: str) -> str:
+    """A TOML key: bare when it is ASCII letters, digits, ``_`` and ``-``; else a quoted string."""
+    return k if _BARE_KEY.fullmatch(k) else _scalar(str(k))
 
 
 def _str(s: str) -> str:
-    return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    return _scalar(str(s))
 
 
 def _num(x: float) -> str:
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return repr(float(x))
+    return _scalar(float(x))
 
 
-def _value(v: object) -> str:
-    if isinstance(v, str):
-        return _str(v)
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return _num(v)
+def _value(v: Any) -> str:
+    if isinstance(v, str | bool | int | float):
+        return _scalar(v)
     if isinstance(v, Mapping):
-        return "{ " + ", ".join(f"{k} = {_value(x)}" for k, x in v.items()) + " }"
-    if isinstance(v, Iterable):
+        return "{ " + ", ".join(f"{_key(str(k))} = {_value(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, list | tuple):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     raise ModelError(f"cannot write {v!r} of type {type(v).__name__} to TOML")
+
+
+_CHAIN: contextvars.ContextVar[tuple[str, ...]] = contextvars.ContextVar("minirotor_preset_chain", default=())
+
+
+def _load_parent(name: str, origin: str) -> Preset:
+    """The ``parameters_from`` preset of ``origin``; a cycle (or a file naming itself) is an error."""
+    target = _relative_to(name, origin)
+    key = _identity(target)
+    chain = _CHAIN.get() or ((_identity(origin),) if origin else ())
+    if key in chain:
+        names = " -> ".join([*chain, key])
+        raise ModelError(f"parameters_from of {origin!r} names {name!r}, which leads back to itself: {names}; "
+                         "expected a chain of presets that ends")
+    token = _CHAIN.set((*chain, key))
+    try:
+        return load_preset(target)
+    finally:
+        _CHAIN.reset(token)
+
+
+def _identity(name: str) -> str:
+    """A preset's identity in a ``parameters_from`` chain: a file's resolved path, or a built-in name."""
+    path = Path(name)
+    return str(path.resolve()) if path.suffix == ".toml" or path.exists() else name
 
 
 def _relative_to(name: str, origin: str) -> str:

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, TypedDict
 
-from .._table import Table
+from .._files import write_bytes, write_text
+from .._table import Table, md_escape
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure as MplFigure
@@ -142,13 +143,14 @@ def _md_block(block: Block, figure_dir: str) -> str:
     if isinstance(block, Table):
         return block.render("markdown")
     if isinstance(block, Figure):
-        link = f"![{block.caption}]({figure_dir}/{block.filename})"
-        return link + (f"\n\n*{block.caption}*" if block.caption else "")
+        caption = md_escape(block.caption)
+        link = f"![{caption}]({figure_dir}/{block.filename})"
+        return link + (f"\n\n*{caption}*" if block.caption else "")
     if isinstance(block, Preformatted):
         return f"```text\n{block.text}\n```"
     if isinstance(block, Html):
         return block.markdown
-    lines = [line.strip() for line in block.text.splitlines() if line.strip()]  # Markdown joins single newlines
+    lines = [md_escape(line.strip()) for line in block.text.splitlines() if line.strip()]  # one paragraph each
     text = "\n\n".join(lines)
     return f"*{text}*" if block.note and len(lines) == 1 else text
 
@@ -201,12 +203,12 @@ def render_markdown(title: str, sections: Sequence[Section], *, intro: Sequence[
     -------
     str
     """
-    parts = [f"# {title}", ""]
+    parts = [f"# {md_escape(title)}", ""]
     for b in intro:
         parts += [_md_block(b, figure_dir), ""]
     for s in sections:
         if s.title:
-            parts += [f"{'#' * s.level} {s.title}", ""]
+            parts += [f"{'#' * s.level} {md_escape(s.title)}", ""]
         for b in s.blocks:
             text = _md_block(b, figure_dir)
             if text:
@@ -247,10 +249,10 @@ def write_document(directory: str | Path, title: str, sections: Sequence[Section
         for block in s.blocks:
             if isinstance(block, Figure):
                 path = figures / block.filename
-                path.write_bytes(block.png)
+                write_bytes(path, block.png)
                 written.append(path)
     page = folder / "index.html"
-    page.write_text(render_html(title, sections, intro=intro), encoding="utf-8")
+    write_text(page, render_html(title, sections, intro=intro))
     md = folder / "report.md"
-    md.write_text(render_markdown(title, sections, intro=intro, figure_dir="figures"), encoding="utf-8")
+    write_text(md, render_markdown(title, sections, intro=intro, figure_dir="figures"))
     return ReportFiles(html=page, markdown=md, figures=written)
