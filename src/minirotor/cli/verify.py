@@ -53,8 +53,8 @@ def run(args: argparse.Namespace) -> int:
             continue
         if len(rec) < MIN_SAMPLES or rec.duration < MIN_DURATION_S:
             raise ArgumentError(f"record {label} has {len(rec)} samples over {rec.duration:.3g} s; verify needs "
-                                f"at least {MIN_SAMPLES} samples and {MIN_DURATION_S:g} s (a manoeuvre and the response "
-                                "to it)")
+                                f"at least {MIN_SAMPLES} samples and {MIN_DURATION_S:g} s (a manoeuvre and its "
+                                "response)")
         progress(f"simulating {label} ({rec.duration:.3g} s)")
         res = verify(model, rec, outputs=args.outputs, estimate_bias=not args.no_bias,
                      estimate_shift=not args.no_shift)
