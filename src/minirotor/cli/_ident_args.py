@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import TYPE_CHECKING
 
 from ..errors import ArgumentError
 from ._records import parse_band, parse_pair
+
+if TYPE_CHECKING:  # the ident layer (scipy) loads only when a command runs
+    from ..ident.reduction import ReductionSettings
 
 __all__ = ["add_fit_arguments", "add_reduction_arguments", "reduction_settings", "fit_settings"]
 
@@ -40,7 +44,7 @@ def add_reduction_arguments(parser: argparse.ArgumentParser) -> None:
                              "minirotor.ident.reduction.F_REMOVE_MAX = 4; 0 or less switches the test off)")
 
 
-def reduction_settings(args: argparse.Namespace) -> dict[str, float | None]:
+def reduction_settings(args: argparse.Namespace) -> ReductionSettings:
     """Keyword arguments of ``reduce_structure`` from the options; bad combinations are errors."""
     if args.max_f is not None and math.isnan(args.max_f):
         raise ArgumentError("--max-f nan: expected a partial F-statistic (0 or less switches the test off)")
@@ -49,7 +53,7 @@ def reduction_settings(args: argparse.Namespace) -> dict[str, float | None]:
     if not args.reduce and (args.max_rise is not None or args.max_f is not None or args.reduce_anyway):
         raise ArgumentError("--max-rise, --max-f and --reduce-anyway set the structure-reduction loop, which "
                          "--no-reduce switches off")
-    out: dict[str, float | None] = {} if args.max_rise is None else {"j_ave_rise_max": args.max_rise}
+    out: ReductionSettings = {} if args.max_rise is None else {"j_ave_rise_max": args.max_rise}
     if args.max_f is not None:
         out["f_remove_max"] = args.max_f if args.max_f > 0 else None
     return out

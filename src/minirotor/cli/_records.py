@@ -91,10 +91,10 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
     logs = {p for p in paths if log_format(p) in ("ulog", "dataflash")}
     if mapping is not None and logs == set(paths):
         raise ArgumentError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
-    out = []
+    out: list[tuple[str, Any]] = []
     for p in paths:
         if p in logs:
-            records = read_flight_records(p, **({"signals": named} if named else {}))
+            records = read_flight_records(p, signals=named or None)
         elif named:
             raise ArgumentError(f"--signal applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
         else:

@@ -86,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
             g2 = fr.coherence[j, i]
             good = g2 >= COHERENCE_MIN
             lo, hi = (float(fr.omega[good][0]), float(fr.omega[good][-1])) if good.any() else (np.nan, np.nan)
+            assert fr.biased is not None  # FrequencyResponse.__post_init__ fills all-False flags when none given
             flagged = fr.biased[j, i]
             rows.append({"output": o, "input": name, "max_coherence": float(g2.max()),
                          "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi,

@@ -284,7 +284,7 @@ def simulate_manoeuvre(
     check_array_size((4 * (len(model.states) + len(model.inputs) + len(model.outputs)), n),
                      f"a simulated record of {n} samples ({duration:.6g} s at fs={fs:.6g} Hz)",
                      f"duration={duration:.6g} s (--duration) and fs={fs:.6g} Hz (--fs)")
-    time = np.arange(n) * dt
+    time = np.arange(n, dtype=float) * dt
     rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), MANOEUVRES.index(manoeuvre)])
     ext = np.zeros((len(model.inputs), n))
     ext[model.inputs.index(axis)] = _excitation(axis, manoeuvre, time, index, lead, plan, duration)

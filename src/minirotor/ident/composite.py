@@ -309,7 +309,10 @@ def composite_admitted(
     n_win = a.shape[0]
     flat_a = a.reshape(n_win, -1)
     flat_use = use.reshape(n_win, -1)
-    data = [np.broadcast_to(np.asarray(x), a.shape).reshape(n_win, -1) for x in (Gxx, Gyy, Gxy, coherence, error)]
+    xx, yy, g2, err = (
+        np.broadcast_to(np.asarray(x, dtype=float), a.shape).reshape(n_win, -1) for x in (Gxx, Gyy, coherence, error)
+    )
+    xy = np.broadcast_to(np.asarray(Gxy, dtype=complex), a.shape).reshape(n_win, -1)
     iterations = full.iterations
     for i in range(n_win):  # the windows (a few), each vectorised over its joining points
         cols = (flat_a[i] > 0) & (flat_a[i] < 1) & np.any(np.delete(flat_use, i, axis=0), axis=0)
@@ -317,7 +320,9 @@ def composite_admitted(
             continue
         keep = flat_use[:, cols].copy()
         keep[i] = False
-        sub = composite(*(x[:, cols] for x in data), keep, c_epsilon=c_epsilon, n_dof=n_dof)
+        sub = composite(
+            xx[:, cols], yy[:, cols], xy[:, cols], g2[:, cols], err[:, cols], keep, c_epsilon=c_epsilon, n_dof=n_dof
+        )
         iterations = max(iterations, sub.iterations)
         factor = 1.0 - flat_a[i, cols]
         for f in fields:

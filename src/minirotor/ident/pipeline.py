@@ -55,7 +55,7 @@ from ..flight.readers import group_records
 from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
 from .frespid import estimate_frequency_responses
-from .reduction import reduce_structure
+from .reduction import ReductionSettings, reduce_structure
 from .response import FrequencyResponse
 from .results import J_AVE_MAX, J_PAIR_MAX, FitResult, Report, Section
 from .selection import (
@@ -133,7 +133,7 @@ class PipelineOptions:
     fit: FitOptions = field(default_factory=FitOptions)
     reduce: bool = True
     reduce_anyway: bool = False
-    reduction: Mapping[str, float | None] = field(default_factory=dict)
+    reduction: ReductionSettings = field(default_factory=ReductionSettings)
 
     def __post_init__(self) -> None:
         if self.omega_min is not None and not (math.isfinite(self.omega_min) and self.omega_min >= 0):
@@ -161,7 +161,7 @@ def free_delays(structure: ModelStructure, start: ParameterSet, inputs: Sequence
         if p.is_free or p.tie:
             continue
         value = min(max(p.value, 0.0), DELAY_MAX) or DELAY_START
-        start = start.with_values(**{name: value}).bound(name, lower=0.0, upper=DELAY_MAX).free(name)
+        start = start.with_values(source=None, **{name: value}).bound(name, lower=0.0, upper=DELAY_MAX).free(name)
         freed.append(name)
     return start, tuple(freed)
 

@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 
@@ -45,7 +45,7 @@ from .results import FitResult, ReductionStep
 if TYPE_CHECKING:
     from ..model import ParameterSet
 
-__all__ = ["J_AVE_RISE_MAX", "F_REMOVE_MAX", "reduce_structure"]
+__all__ = ["J_AVE_RISE_MAX", "F_REMOVE_MAX", "ReductionSettings", "reduce_structure"]
 
 J_AVE_RISE_MAX = 1.0
 """Largest accepted rise of J_ave per removed parameter (sysid-method §5.5 says 'a few units' [U]).
@@ -60,6 +60,16 @@ F_REMOVE_MAX = 4.0
 """Largest partial F-statistic ΔJ/s² of an accepted removal (F-to-remove of stepwise regression,
 Klein & Morelli 2006, ch. 5: 4 is about the 95 % point of F(1, ν) for large ν).  A parameter that
 only carries noise raises J by about s²·χ²₁ (F ≈ 1); one the data need raises it by far more."""
+
+
+class ReductionSettings(TypedDict, total=False):
+    """Keyword arguments of :func:`reduce_structure` other than the fit and progress (any subset)."""
+
+    cr_max: float
+    insensitivity_max: float
+    j_ave_rise_max: float
+    f_remove_max: float | None
+    max_steps: int
 
 
 def _candidate(
@@ -97,7 +107,7 @@ def _predicted_start(fit: FitResult, name: str, value: float) -> ParameterSet:
         n = acc.names[k]
         j = free.index(n)
         moved[n] = float(np.clip(acc.values[k] + d, lower[j], upper[j]))
-    return fit.parameters.with_values(**moved, **{name: value}).fix(name)
+    return fit.parameters.with_values(source=None, **moved, **{name: value}).fix(name)
 
 
 def reduce_structure(
@@ -159,7 +169,7 @@ def reduce_structure(
         # zero from the quadratic-model start, else zero from the current values, else the estimate
         for start in (
             _predicted_start(current, name, 0.0),
-            current.parameters.with_values(**{name: 0.0}).fix(name),
+            current.parameters.with_values(source=None, **{name: 0.0}).fix(name),
             current.parameters.fix(name),  # at the estimate
         ):
             try:

@@ -192,6 +192,11 @@ class FrequencyResponse:
         object.__setattr__(self, "provenance", MappingProxyType(dict(self.provenance)))
 
     # ------------------------------------------------------------------------------------- access
+    def _flags(self) -> np.ndarray:
+        """The bias flags ``biased``; never None once built (``__post_init__`` fills all-False)."""
+        assert self.biased is not None, "FrequencyResponse.__post_init__ always sets biased"
+        return self.biased
+
     def _index(self, output: str, input: str) -> tuple[int, int]:
         if output not in self.outputs:
             raise EstimationError(f"output {output!r} is not in the response; outputs are {list(self.outputs)}")
@@ -212,7 +217,7 @@ class FrequencyResponse:
         """
         j, i = self._index(output, input)
         return ResponsePair(output, input, self.omega, self.H[j, i], self.coherence[j, i], self.random_error[j, i],
-                            self.biased[j, i])
+                            self._flags()[j, i])
 
     def random_error_of(self, output: str, input: str) -> FloatArray:
         """Normalised random error ε_r of one output to one input (n_ω,) [fraction of |H|; rad of phase]."""
@@ -227,7 +232,7 @@ class FrequencyResponse:
         ii = [self._index(self.outputs[0], i)[1] for i in inputs]
         ix = np.ix_(jj, ii)
         return FrequencyResponse(self.omega, self.H[ix], self.coherence[ix], self.random_error[ix],
-                                 outputs, inputs, self.method, self.provenance, self.biased[ix])
+                                 outputs, inputs, self.method, self.provenance, self._flags()[ix])
 
     def phase(self) -> FloatArray:
         """Phase of H [rad] (n_outputs, n_inputs, n_ω), anchored where the data are good.
@@ -259,6 +264,7 @@ class FrequencyResponse:
         path = Path(path)
         mag = db(self.H)
         ph = deg(self.phase())
+        flags = self._flags()
 
         with open_atomic(path, "w", newline="") as f:
             f.write(f"{_CSV_MAGIC}\n# method: {self.method}\n")
@@ -272,7 +278,7 @@ class FrequencyResponse:
                         h = self.H[j, i, k]
                         w.writerow([o, name, repr(float(om)), repr(float(h.real)), repr(float(h.imag)),
                                     repr(float(self.coherence[j, i, k])), repr(float(self.random_error[j, i, k])),
-                                    f"{mag[j, i, k]:.6g}", f"{ph[j, i, k]:.6g}", int(self.biased[j, i, k])])
+                                    f"{mag[j, i, k]:.6g}", f"{ph[j, i, k]:.6g}", int(flags[j, i, k])])
         return path
 
     @classmethod
@@ -309,7 +315,7 @@ class FrequencyResponse:
         if n_w * len(outputs) * len(inputs) != len(rows) or n_w == 0:
             raise EstimationError(f"{path}: {len(rows)} rows do not form a full outputs × inputs × omega grid")
         columns = _CSV_COLUMNS if has_flag else _CSV_BASE
-        num = np.empty((len(rows), 5))
+        num: FloatArray = np.empty((len(rows), 5))
         for k, r in enumerate(rows):  # data row k + 1 (after the header)
             try:
                 if len(r) < len(columns):

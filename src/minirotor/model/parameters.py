@@ -230,7 +230,11 @@ class ParameterSet(Mapping[str, Parameter]):
         return ParameterSet(replace(p, **changes) if k == name else p for k, p in self._params.items())
 
     def with_values(self, source: str | None = None, **values: float) -> ParameterSet:
-        """Return a set with new values (tied parameters cannot be set directly)."""
+        """Return a set with new values (tied parameters cannot be set directly).
+
+        ``source`` (None keeps each parameter's) is best given by keyword when the values come as
+        ``**mapping``: a type checker then knows the mapping cannot fill it.
+        """
         params = dict(self._params)
         for k, v in values.items():
             p = self[k]
