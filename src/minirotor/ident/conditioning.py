@@ -154,9 +154,9 @@ def condition(
 
     if warn and n_in > 1:
         frac = np.mean(input_coh > INPUT_COHERENCE_LIMIT, axis=0)
-        bad = np.flatnonzero(frac > INPUT_COHERENCE_FRACTION)
-        if bad.size:
-            which = ", ".join(f"{inputs[i]!r} on {100 * frac[i]:.0f} %" for i in bad)
+        correlated = np.flatnonzero(frac > INPUT_COHERENCE_FRACTION)
+        if correlated.size:
+            which = ", ".join(f"{inputs[i]!r} on {100 * frac[i]:.0f} %" for i in correlated.tolist())
             warnings.warn(
                 f"inputs correlated with the other inputs (multiple coherence > {INPUT_COHERENCE_LIMIT}): "
                 f"{which} of the band for the {spectra.window:.3g} s window; their conditioned responses "
