@@ -351,6 +351,7 @@ def read_csv(
                 time = values
             else:
                 signals[key], units[key] = values, si
+        assert time is not None  # ColumnMapping requires a 'time' column (checked when it is built)
         resample = mapping.resample
         meta["mapping"] = mapping.source or "inline"
     return _make_record(path, time, signals, units, meta, rec_name, resample)
