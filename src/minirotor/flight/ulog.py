@@ -228,7 +228,7 @@ class ULogFile:
             )
             values = angles[column]
             notes["derived"] = f"{column} from quaternion {base}.q[0..3] (3-2-1 Euler)"
-            logged_unit = "rad"
+            logged_unit: str | None = "rad"
         else:
             if column not in data:
                 raise RecordError(
