@@ -318,12 +318,16 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     data, zero_tail = _read_bounded(path)
     notes = _Notes()
 
-    class _Index(DFReader.DFReader_binary):  # type: ignore[misc,name-defined]
+    binary_reader: Any = DFReader.DFReader_binary  # pymavlink has no types
+
+    class _Index(binary_reader):
         """pymavlink's indexer on the bytes read here (without a zero tail), without its clock search.
 
         pymavlink maps the whole file; the indexer is given ``data`` instead, so a zero-filled tail is
         never indexed byte by byte (each skipped byte costs a printed "bad header" line).
         """
+
+        data_map: Any  # pymavlink's map of the file; replaced by ``data`` in _use_data
 
         def init_arrays(self, progress_callback: Any = None) -> None:
             self._use_data()
