@@ -194,11 +194,11 @@ def read_flight_records(
     from .dataflash import open_dataflash
     from .systemid import find_segments, read_sysid
 
-    log = open_dataflash(path)
-    if find_segments(log):
-        records = read_sysid(log, extra=signals, **options)
+    df_log = open_dataflash(path)
+    if find_segments(df_log):
+        records = read_sysid(df_log, extra=signals, **options)
         return [r.with_metadata(input_source=f"SystemID test: {r.metadata['signals']}") for r in records]
-    return [_dataflash_record(log, signals, options)]
+    return [_dataflash_record(df_log, signals, options)]
 
 
 SERVO_FUNCTIONS: Mapping[int, str] = MappingProxyType({4: "lat", 19: "lon", 21: "ped"})
