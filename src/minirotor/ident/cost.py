@@ -410,7 +410,7 @@ def cost_data(
         if key not in available:
             raise IdentificationError(f"a band is given for pair {key[0]}/{key[1]}, which no response holds")
     explicit = pairs is not None
-    if explicit:
+    if pairs is not None:
         wanted = [tuple(p) for p in pairs]
         missing = [f"{o}/{i}" for o, i in wanted if (o, i) not in available]
         if missing:
