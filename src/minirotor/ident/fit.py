@@ -106,7 +106,7 @@ def _sparse_sensitivities(structure: ModelStructure, names: tuple[str, ...]) -> 
     if hit is not None and hit[0] is structure:
         return hit[1]
     sens = [structure.sensitivity(n) for n in names]
-    out = {}
+    out: dict[str, tuple[np.ndarray, ...]] = {}
     for m in _MATRICES:
         parts = [np.nonzero(np.asarray(getattr(sm, m))) for sm in sens]
         rows = np.concatenate([r for r, _ in parts]) if parts else np.zeros(0, dtype=int)
