@@ -4,15 +4,26 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypedDict
 
 from ..errors import ArgumentError
 from ._records import parse_band, parse_pair
 
 if TYPE_CHECKING:  # the ident layer (scipy) loads only when a command runs
+    from ..ident.fit import FitOptions
     from ..ident.reduction import ReductionSettings
 
-__all__ = ["add_fit_arguments", "add_reduction_arguments", "reduction_settings", "fit_settings"]
+__all__ = ["add_fit_arguments", "add_reduction_arguments", "reduction_settings", "fit_settings", "FitSettings"]
+
+
+class FitSettings(TypedDict):
+    """The keywords of ``PipelineOptions`` that :func:`fit_settings` fills in."""
+
+    pairs: tuple[tuple[str, str], ...] | None
+    bands: dict[tuple[str, str], tuple[float, float]]
+    coherence_min: float
+    omega_min: float | None
+    fit: FitOptions
 
 
 def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
@@ -59,7 +70,7 @@ def reduction_settings(args: argparse.Namespace) -> ReductionSettings:
     return out
 
 
-def fit_settings(args: argparse.Namespace) -> dict[str, object]:
+def fit_settings(args: argparse.Namespace) -> FitSettings:
     """Selection and fit keywords of ``PipelineOptions`` (pairs, bands, thresholds, fit options)."""
     from ..ident.fit import FitOptions
 
