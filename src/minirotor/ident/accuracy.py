@@ -38,6 +38,7 @@ __all__ = [
     "INSENSITIVITY_PERCENT_MAX",
     "HIGH_CORRELATION",
     "SINGULAR_RCOND",
+    "CRAMER_RAO_CALIBRATION",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
@@ -53,6 +54,9 @@ HIGH_CORRELATION = 0.9
 """|ρ| above which a pair of parameters is reported as strongly correlated."""
 SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
+
+CRAMER_RAO_CALIBRATION = 1.0
+"""Placeholder until measured."""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
