@@ -42,6 +42,12 @@ STAGE_EVALUATIONS = 150
 """Evaluation limit of each first-stage fit."""
 STAGE_OMEGA_MIN = 2.0
 """First-stage points below this frequency [rad/s] are left out (translational coupling)."""
+STAGE_RANGE = 20.0
+"""First-stage box: a parameter whose start is θ₀ ≠ 0 stays within θ₀/STAGE_RANGE … θ₀·STAGE_RANGE (and its
+own bounds), so that the small first-stage problem cannot run off along a nearly flat valley."""
+STAGE_CR_PERCENT = 20.0
+"""A first-stage estimate with a larger Cramér–Rao bound [%] is not trusted as a start (see below)."""
+RESET_LOOSE = 1
 FULL_PROBE_EVALUATIONS = 60
 """Evaluation limit of the probing full fits; the best one then continues to convergence."""
 N_FULL_FITS = 2
@@ -73,10 +79,19 @@ def _map(executor: Executor | None, tasks: Sequence[_Task]) -> list[tuple[float,
     return [f.result() for f in futures]
 
 
-def _best(results: Sequence[tuple[float, Any]], n: int) -> list[int]:
-    """Indices of the n lowest finite costs, ties broken by index (independent of completion order)."""
+def _best(results: Sequence[tuple[float, Any]], n: int, distinct: float = 0.0) -> list[int]:
+    """Indices of the n lowest finite costs, ties broken by index (independent of completion order).
+
+    With ``distinct`` > 0, a cost within that relative distance of an already chosen one (the same
+    minimum reached from another start) is skipped."""
     order = sorted((j, k) for k, (j, _) in enumerate(results) if math.isfinite(j))
-    return [k for _, k in order[:n]]
+    out: list[int] = []
+    for j, k in order:
+        if len(out) == n:
+            break
+        if all(abs(j - results[m][0]) > distinct * max(j, 1e-300) for m in out):
+            out.append(k)
+    return out
 
 
 def _above(pair: Any, omega_min: float) -> Any:
@@ -89,6 +104,18 @@ def _above(pair: Any, omega_min: float) -> Any:
         return pair
     return FitPair(pair.output, pair.input, pair.omega[keep], pair.magnitude_db[keep], pair.phase_deg[keep],
                    pair.coherence[keep], pair.band)
+
+
+def _boxed(start: Any, names: Sequence[str], factor: float) -> Any:
+    out = start
+    for n in names:
+        p = start[n]
+        v = p.value
+        if v == 0 or not math.isfinite(factor):
+            continue
+        a, b = sorted((v / factor, v * factor))
+        out = out.bound(n, lower=max(a, p.lower), upper=min(b, p.upper))
+    return out
 
 
 def _spread(start: Any, names: Sequence[str], rng: np.random.Generator, factor: float) -> Any:
@@ -129,16 +156,23 @@ def robust_fit(
     if stage_pairs and stage_names:
         stage_data = CostData(stage_pairs)
         fixed = [n for n in free if n not in stage_names]
-        stage_start = start.fix(*fixed)
+        stage_start = _boxed(start.fix(*fixed), stage_names, STAGE_RANGE)
         starts = [stage_start] + [_spread(stage_start, stage_names, rng, STAGE_SPREAD)
                                   for _ in range(N_STAGE_STARTS - 1)]
         stage_options = replace(single, max_evaluations=STAGE_EVALUATIONS)
         results = _map(executor, [_Task(structure, s, stage_data, stage_options) for s in starts])
-        best = _best(results, N_FULL_FITS)
+        best = _best(results, N_FULL_FITS, distinct=1e-3)
         say(f"stage 1: {len(stage_pairs)} on-axis pairs, {len(stage_names)} parameters, {len(starts)} starts; "
             f"best J_ave {results[best[0]][0] / len(stage_pairs):.4g}" if best else "stage 1: no start fitted")
-        candidates += [start.with_values(**{n: results[k][1].parameters.value(n) for n in stage_names})
-                       for k in best]
+        for k in best:
+            stage_fit = results[k][1]
+            acc = stage_fit.accuracy
+            values = {n: stage_fit.parameters.value(n) for n in stage_names}
+            candidates.append(start.with_values(**values))
+            # the same with the parameters the first stage could not pin down back at their start values
+            loose = [n for n in stage_names if not acc.cramer_rao_percent[acc.index(n)] <= STAGE_CR_PERCENT]
+            if loose and RESET_LOOSE:
+                candidates.append(start.with_values(**{n: x for n, x in values.items() if n not in loose}))
     del fitted
     probe = replace(single, max_evaluations=FULL_PROBE_EVALUATIONS)
     full = _map(executor, [_Task(structure, c, data, probe) for c in candidates])

@@ -1,0 +1,104 @@
+"""Monte-Carlo calibration of the Cramér–Rao bounds of the angular parameters (issue 13).
+
+For a few random vehicles (``validation/random_vehicles.py``: drawn around both presets, flown by the
+project's simulator with its pilot, a transport delay and 30 dB output noise; turbulence in every
+other realisation), each flight test is repeated with independent noise (and gust) seeds and
+identified with the default pairs and bands (delays free), starting at the truth so that every
+realisation measures the estimator at its own minimum.  For each of the ten excited angular
+parameters of the seed's Table 1 and each realisation the error in CR units, z = (θ̂ − θ)/CR, is
+recorded.  Printed per parameter: the bias (mean z), the scatter (standard deviation of z) and the
+coverage of ±2 CR; then the pooled coverage of ±2 CR and of ±2 k CR for the factor
+``minirotor.ident.accuracy.CRAMER_RAO_CALIBRATION`` = k, and the factor the data ask for (the 95th
+percentile of |z| over 2).
+
+Run: ``nice env PYTHONPATH=src python validation/cr_calibration.py [--vehicles 0 2 3] [--runs 20]``
+(about 3 s of CPU per realisation; two worker processes by default).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+
+import random_vehicles as rv  # noqa: E402
+
+SEED_BASE = 1000
+"""Noise seeds of the realisations: SEED_BASE + run (the validation table uses 1 + index)."""
+
+
+def realisation(vehicle_index: int, run: int) -> tuple[int, int, list[float], list[float], float]:
+    """One noisy flight test of one vehicle, identified from its truth: (vehicle, run, errors, CRs, J_ave)."""
+    import warnings
+
+    from threadpoolctl import threadpool_limits
+
+    from minirotor.flight.simulate import Turbulence
+    from minirotor.ident.fit import fit_cost_data
+
+    warnings.simplefilter("ignore")
+    with threadpool_limits(1):
+        v = rv.draw_vehicle(vehicle_index)
+        turbulence = Turbulence(sigma=0.3) if run % 2 else None
+        fr = rv.fly(v, seed=SEED_BASE + run, turbulence=turbulence)
+        structure, start = rv.identification_start()
+        options, data = rv.fit_data(structure, fr)
+        s = start.with_values(**{n: v.truth.value(n) for n in start.free_names})
+        fit = fit_cost_data(structure, s, data, options=options, warn=False)
+    acc = fit.accuracy
+    err = [fit.parameters.value(n) - v.truth.value(n) for n in rv.EXCITED]
+    cr = [float(acc.cramer_rao[acc.index(n)]) for n in rv.EXCITED]
+    return vehicle_index, run, err, cr, fit.average_cost
+
+
+def summarise(z: np.ndarray, factor: float) -> str:
+    """The table of bias, scatter and coverage per parameter, pooled coverage before/after ``factor``."""
+    lines = [f"{'parameter':<9} {'bias [CR]':>10} {'scatter [CR]':>13} {'|z|<=2':>8} {'|z|<=2k':>8}"]
+    for j, n in enumerate(rv.EXCITED):
+        col = z[:, j]
+        lines.append(f"{n:<9} {np.mean(col):>+10.2f} {np.std(col, ddof=1):>13.2f} "
+                     f"{100 * np.mean(np.abs(col) <= 2):>7.0f}% {100 * np.mean(np.abs(col) <= 2 * factor):>7.0f}%")
+    a = np.abs(z).ravel()
+    need = float(np.quantile(a, 0.95)) / 2.0
+    lines.append(f"pooled ({z.shape[0]} realisations x {z.shape[1]} parameters): coverage of +/-2 CR "
+                 f"{100 * np.mean(a <= 2):.1f} %, of +/-2 calibrated CR (k = {factor:g}) {100 * np.mean(a <= 2 * factor):.1f} %; "
+                 f"95 % coverage needs k = {need:.2f}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from minirotor.ident.accuracy import CRAMER_RAO_CALIBRATION
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--vehicles", type=int, nargs="+", default=[0, 2, 3])
+    parser.add_argument("--runs", type=int, default=20, help="realisations per vehicle (default 20)")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--save", default=None, help="write the raw errors and bounds to this .npz")
+    args = parser.parse_args(argv)
+    jobs = [(k, r) for k in args.vehicles for r in range(args.runs)]
+    with ProcessPoolExecutor(args.workers) as pool:
+        out = list(pool.map(realisation, *zip(*jobs, strict=True)))
+    err = np.array([o[2] for o in out])
+    cr = np.array([o[3] for o in out])
+    veh = np.array([o[0] for o in out])
+    j_ave = np.array([o[4] for o in out])
+    z = err / cr
+    if args.save:
+        np.savez(args.save, err=err, cr=cr, vehicle=veh, j_ave=j_ave, names=np.array(rv.EXCITED))
+    print(f"J_ave over realisations: median {np.median(j_ave):.3g}, max {np.max(j_ave):.3g}")
+    for k in args.vehicles:
+        print(f"\nvehicle {k} ({rv.draw_vehicle(k).base}-based), {np.sum(veh == k)} realisations")
+        print(summarise(z[veh == k], CRAMER_RAO_CALIBRATION))
+    print("\nall vehicles")
+    print(summarise(z, CRAMER_RAO_CALIBRATION))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
