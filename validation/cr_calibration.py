@@ -67,7 +67,8 @@ def summarise(z: np.ndarray, factor: float) -> str:
     a = np.abs(z).ravel()
     need = float(np.quantile(a, 0.95)) / 2.0
     lines.append(f"pooled ({z.shape[0]} realisations x {z.shape[1]} parameters): coverage of +/-2 CR "
-                 f"{100 * np.mean(a <= 2):.1f} %, of +/-2 calibrated CR (k = {factor:g}) {100 * np.mean(a <= 2 * factor):.1f} %; "
+                 f"{100 * np.mean(a <= 2):.1f} %, of +/-2 calibrated CR (k = {factor:g}) "
+                 f"{100 * np.mean(a <= 2 * factor):.1f} %; "
                  f"95 % coverage needs k = {need:.2f}")
     return "\n".join(lines)
 
@@ -80,16 +81,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=20, help="realisations per vehicle (default 20)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--save", default=None, help="write the raw errors and bounds to this .npz")
+    parser.add_argument("--load", default=None, help="summarise a saved .npz instead of running")
     args = parser.parse_args(argv)
-    jobs = [(k, r) for k in args.vehicles for r in range(args.runs)]
-    with ProcessPoolExecutor(args.workers) as pool:
-        out = list(pool.map(realisation, *zip(*jobs, strict=True)))
-    err = np.array([o[2] for o in out])
-    cr = np.array([o[3] for o in out])
-    veh = np.array([o[0] for o in out])
-    j_ave = np.array([o[4] for o in out])
+    if args.load:
+        saved = np.load(args.load)
+        err, cr, veh, j_ave = saved["err"], saved["cr"], saved["vehicle"], saved["j_ave"]
+        args.vehicles = sorted({int(k) for k in veh})
+    else:
+        jobs = [(k, r) for k in args.vehicles for r in range(args.runs)]
+        with ProcessPoolExecutor(args.workers) as pool:
+            out = list(pool.map(realisation, *zip(*jobs, strict=True)))
+        err = np.array([o[2] for o in out])
+        cr = np.array([o[3] for o in out])
+        veh = np.array([o[0] for o in out])
+        j_ave = np.array([o[4] for o in out])
     z = err / cr
-    if args.save:
+    if args.save and not args.load:
         np.savez(args.save, err=err, cr=cr, vehicle=veh, j_ave=j_ave, names=np.array(rv.EXCITED))
     print(f"J_ave over realisations: median {np.median(j_ave):.3g}, max {np.max(j_ave):.3g}")
     for k in args.vehicles:

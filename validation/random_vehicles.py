@@ -163,14 +163,12 @@ class Assessment:
 
 def assess(fit: Any, truth: ParameterSet, names: tuple[str, ...] = EXCITED) -> Assessment:
     """Errors of ``names`` in % and in calibrated Cramér–Rao bounds, and the fit's guideline failures."""
-    from minirotor.ident.accuracy import CRAMER_RAO_CALIBRATION
-
     acc = fit.accuracy
     pct, ncr = {}, {}
     for n in names:
         est, true = fit.parameters.value(n), truth.value(n)
         pct[n] = 100.0 * (est - true) / abs(true)
-        cr = float(acc.cramer_rao[acc.index(n)]) * CRAMER_RAO_CALIBRATION if n in acc.names else math.inf
+        cr = float(acc.calibrated_cramer_rao[acc.index(n)]) if n in acc.names else math.inf
         ncr[n] = abs(est - true) / cr if cr > 0 else math.inf
     return Assessment(pct, ncr, fit.average_cost, tuple(fit.guideline_failures()))
 

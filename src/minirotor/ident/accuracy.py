@@ -55,8 +55,14 @@ HIGH_CORRELATION = 0.9
 SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
 
-CRAMER_RAO_CALIBRATION = 1.0
-"""Placeholder until measured."""
+CRAMER_RAO_CALIBRATION = 1.25
+"""Factor k on the Cramér–Rao bounds of the default fit (Gauss–Newton H, CIFER cost), measured by Monte
+Carlo (``validation/cr_calibration.py``, docs/conventions.md "Calibrated Cramér–Rao bounds"): on
+random vehicles flown by the project's simulator, ±2 CR held 90 % of the angular-parameter errors, and
+±2·k·CR holds 95 % (k = 1.24 measured on 60 realisations of four vehicles).  The errors are mostly a
+bias of about one bound (L_b, M_a high, A_c, B_d low), with a scatter of 0.3–0.9 bound: neighbouring
+frequency points are not independent, and the estimated responses carry a small systematic error
+that the bounds do not describe."""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
@@ -108,6 +114,16 @@ class Accuracy:
     def cramer_rao_percent(self) -> FloatArray:
         """CR_i% = 100 CR_i / |θ_i| (``inf`` for a zero estimate)."""
         return _percent(self.cramer_rao, self.values)
+
+    @property
+    def calibrated_cramer_rao(self) -> FloatArray:
+        """k·CR_i with k = :data:`CRAMER_RAO_CALIBRATION`, the Monte-Carlo calibrated bound [unit of θ_i]."""
+        return self.cramer_rao * CRAMER_RAO_CALIBRATION
+
+    @property
+    def calibrated_cramer_rao_percent(self) -> FloatArray:
+        """k·CR_i% (``inf`` for a zero estimate)."""
+        return _percent(self.calibrated_cramer_rao, self.values)
 
     @property
     def insensitivity_percent(self) -> FloatArray:

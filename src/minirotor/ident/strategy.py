@@ -1,11 +1,60 @@
-"""Convergence from a far start: staged, multi-start DERIVID fitting (issue 13).
+"""Convergence from a far start: a staged, multi-start DERIVID fit (issue 13; docs/conventions.md).
 
-(Measurements and the choice: see the bottom of this docstring once measured.)
+A user starts from the nearest preset.  A plain fit (:func:`~minirotor.ident.fit.fit_cost_data`) from
+there stops in a local minimum when the vehicle's gains are far from the preset's (the X-Cell's
+A_lon, B_lat are 11 and 6 times the R-50's, seed Table 1).  :func:`robust_fit` does, in order:
+
+1. **First stage: the angular block.**  Only the pairs p, q / δlat, δlon (:data:`ANGULAR_PAIRS`), above
+   :data:`STAGE_OMEGA_MIN` = 2 rad/s, and only the parameters that shape them (:data:`STAGE_PARAMETERS`:
+   the 14 rotor/bar parameters of Table 1, the speed derivatives L_u, L_v, M_u, M_v, and the lat/lon
+   input delays) are fitted; everything else stays at the start.  This problem is small (4 pairs,
+   ≤ 20 parameters, 50 ms a fit), so it is solved from :data:`N_STAGE_STARTS` = 8 starts: the given
+   one and 7 spread on a log scale (each parameter × e^U, U uniform in ±ln 2, :data:`STAGE_SPREAD`),
+   each kept within ×/÷ 20 of the start (:data:`STAGE_RANGE`) and limited to 150 evaluations.
+2. **Candidates.**  The start itself, and for each of the best 2 distinct first-stage minima the start
+   with that minimum's values, plus the same with the first-stage estimates whose Cramér–Rao bound
+   exceeds 20 % (typically the bar gains C_lon, D_lat) put back at their start values: those loose
+   estimates otherwise lead the full fit down the A_c·C_lon valley (A_c → 0, C_lon → ∞).
+3. **Probes.**  A full fit (every pair, every free parameter) from each candidate, limited to
+   :data:`PROBE_EVALUATIONS` = 60 evaluations; the lowest cost wins and, if it ran out of
+   evaluations, continues to convergence.
+
+Stages 1 and 3 go through ``executor``; the starts are drawn before anything runs and the winner is
+the lowest (cost, index), so the result is bit-identical for a seed whatever the executor.
+
+Measured (``validation/random_vehicles.py``: 20 vehicles, every Table 1 angular parameter of one of the
+two presets × ½–2 log-uniform, 10–40 ms transport delay, pilot, 30 dB noise, slow mode unstable in
+all; identified from ``r50-hover`` with the four input delays free, pairs by
+:func:`~minirotor.ident.selection.select_pairs` above 0.6 rad/s).  "Reached" means the J_ave of the
+fit started at the truth (±1 %):
+
+=====================================================  ========  ==================================
+strategy                                               reached   CPU per vehicle (BLAS 1 thread)
+=====================================================  ========  ==================================
+plain fit from the preset                              14 / 20   1.6 s mean, 10 s max (J_ave 55–162
+                                                                 when missed, 500 evaluations)
+stage 1 on p/δlat, q/δlon, r/δped, a_z/δcol only,      8 / 20    5.5 s mean
+rotor parameters free, then full fits
+stage 1 on the angular block (no L_u … M_v), all        9 / 20    5.3 s
+points
+stage 1 on the angular block with L_u, L_v, M_u, M_v,  19 / 20   0.8 s mean, 5.4 s max
+above 2 rad/s, 2 probes from its minima + the start
+the same with the loose estimates reset (this module)  20 / 20   0.57 s mean, 0.96 s max
+  the same, seed 1                                     20 / 20   0.61 s mean, 1.04 s max
+  four further vehicles (20–23)                        4 / 4
+=====================================================  ========  ==================================
+
+Reaching the global minimum is what the strategy can do; whether that minimum is within 10 % of the
+truth is a property of the flight test: for half of the X-Cell-based vehicles the bar gains C_lon and
+D_lat have Cramér–Rao bounds of 25–50 % even at the truth's own minimum, and the fit says so (CR
+guideline).  The first stage's errors in L_u … M_v do not matter: the probes free everything.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
@@ -14,44 +63,52 @@ from typing import Any
 import numpy as np
 
 from ..errors import IdentificationError, ModelError
-from .cost import CostData
+from .cost import CostData, FitPair
 from .fit import FitOptions, fit_cost_data
 
 __all__ = [
-    "ON_AXIS_PAIRS",
-    "ROTOR_PARAMETERS",
+    "ANGULAR_PAIRS",
+    "STAGE_PARAMETERS",
+    "STAGE_OMEGA_MIN",
     "N_STAGE_STARTS",
     "STAGE_SPREAD",
-    "N_FULL_FITS",
+    "STAGE_RANGE",
+    "STAGE_EVALUATIONS",
+    "STAGE_CR_PERCENT",
+    "N_STAGE_CANDIDATES",
+    "PROBE_EVALUATIONS",
     "robust_fit",
 ]
 
-ON_AXIS_PAIRS: tuple[tuple[str, str], ...] = (("p", "lat"), ("q", "lat"), ("p", "lon"), ("q", "lon"))
-"""The pairs of the first stage: each input to its own rate (heave: acceleration)."""
-ROTOR_PARAMETERS: tuple[str, ...] = (
+ANGULAR_PAIRS: tuple[tuple[str, str], ...] = (("p", "lat"), ("q", "lat"), ("p", "lon"), ("q", "lon"))
+"""The pairs of the first stage: roll and pitch rate to both cyclic inputs."""
+STAGE_PARAMETERS: tuple[str, ...] = (
     "Lb", "Ma", "tau_f", "tau_s", "Ab", "Ba", "Ac", "Bd", "Alat", "Alon", "Blat", "Blon", "Clon", "Dlat",
     "Lu", "Lv", "Mu", "Mv",
 )
-"""Parameters of the first stage (with the delays of the on-axis inputs): the seed's Table 1 angular
-parameters (rotor, bar; Fig. 4) and the yaw-damper and heave terms that shape r/δped and a_z/δcol."""
+"""Free in the first stage (with the delays of its inputs): the seed's Table 1 angular parameters
+(Fig. 4) and the speed derivatives of roll and pitch, which shape p/δlon and q/δlat even above 2 rad/s
+(with the R-50's L_u on an X-Cell-like vehicle the stage ends at J_ave ≈ 40 from the truth itself)."""
+STAGE_OMEGA_MIN = 2.0
+"""First-stage points below this frequency [rad/s] are left out: there the translational modes, fixed
+in the first stage, shape p and q."""
 N_STAGE_STARTS = 8
 """Starts of the first stage: the given one and this many minus one spread on a log scale."""
 STAGE_SPREAD = 2.0
-"""Log-scale spread of the first stage's starts: each parameter × e^U, U uniform in ±ln(STAGE_SPREAD)."""
+"""Log-scale spread of the first stage's extra starts: each parameter × e^U, U uniform in ±ln(2)."""
+STAGE_RANGE = 20.0
+"""First-stage box: a parameter whose start is θ₀ ≠ 0 stays within θ₀/20 … 20·θ₀ (and its own bounds),
+so that the small problem cannot run off along a nearly flat valley; the probes are not boxed."""
 STAGE_EVALUATIONS = 150
 """Evaluation limit of each first-stage fit."""
-STAGE_OMEGA_MIN = 2.0
-"""First-stage points below this frequency [rad/s] are left out (translational coupling)."""
-STAGE_RANGE = 20.0
-"""First-stage box: a parameter whose start is θ₀ ≠ 0 stays within θ₀/STAGE_RANGE … θ₀·STAGE_RANGE (and its
-own bounds), so that the small first-stage problem cannot run off along a nearly flat valley."""
 STAGE_CR_PERCENT = 20.0
-"""A first-stage estimate with a larger Cramér–Rao bound [%] is not trusted as a start (see below)."""
-RESET_LOOSE = 1
-FULL_PROBE_EVALUATIONS = 60
-"""Evaluation limit of the probing full fits; the best one then continues to convergence."""
-N_FULL_FITS = 2
-"""Full fits (every pair, every free parameter) run from the best first-stage solutions."""
+"""A first-stage estimate with a larger Cramér–Rao bound [%] is also tried at its start value (step 2)."""
+N_STAGE_CANDIDATES = 2
+"""Distinct first-stage minima (costs more than :data:`DISTINCT` apart) that seed a probe."""
+DISTINCT = 1e-3
+"""Relative cost difference below which two fits count as the same minimum."""
+PROBE_EVALUATIONS = 60
+"""Evaluation limit of the probes (full fits); the best one then continues to convergence."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,10 +120,10 @@ class _Task:
 
 
 def _run(task: _Task) -> tuple[float, Any]:
-    """One fit; (J, result) or (inf, None) when the start cannot be fitted."""
+    """One fit; (J, result), or (inf, None) when s M − F turns singular on the way."""
     try:
         fit = fit_cost_data(task.structure, task.start, task.data, options=task.options, warn=False)
-    except (ModelError, IdentificationError):
+    except ModelError:
         return math.inf, None
     j = fit.cost
     return (j if math.isfinite(j) else math.inf), fit
@@ -94,9 +151,8 @@ def _best(results: Sequence[tuple[float, Any]], n: int, distinct: float = 0.0) -
     return out
 
 
-def _above(pair: Any, omega_min: float) -> Any:
-    from .cost import FitPair
-
+def _above(pair: FitPair, omega_min: float) -> FitPair | None:
+    """The pair's points at or above ``omega_min`` (None when fewer than two remain)."""
     keep = pair.omega >= omega_min
     if keep.sum() < 2:
         return None
@@ -107,6 +163,7 @@ def _above(pair: Any, omega_min: float) -> Any:
 
 
 def _boxed(start: Any, names: Sequence[str], factor: float) -> Any:
+    """``start`` with each nonzero parameter of ``names`` bounded to ×/÷ ``factor`` of its value."""
     out = start
     for n in names:
         p = start[n]
@@ -119,6 +176,7 @@ def _boxed(start: Any, names: Sequence[str], factor: float) -> Any:
 
 
 def _spread(start: Any, names: Sequence[str], rng: np.random.Generator, factor: float) -> Any:
+    """``start`` with each parameter of ``names`` × e^U, U uniform in ±ln ``factor``, clipped to its bounds."""
     lo, hi = start.bounds()
     free = list(start.free_names)
     values = {}
@@ -140,48 +198,90 @@ def robust_fit(
     seed: int = 0,
     progress: Callable[[str], None] | None = None,
 ) -> Any:
-    """Fit ``structure`` to ``data`` from a far ``start``, by stages and multiple starts (module docstring)."""
+    """Fit ``structure`` to ``data`` from a far ``start``: first stage, probes, continuation.
+
+    Parameters
+    ----------
+    structure : ModelStructure
+    data : CostData
+        The selected pairs and points (:func:`minirotor.ident.cost.cost_data`).
+    start : ParameterSet
+        Start values, e.g. the nearest preset with the input delays freed.  Its free, fixed, tied and
+        bounded parameters are respected by every fit.
+    options : FitOptions, optional
+        Options of the fits (``n_points``, ``convention``, ``tolerance``, ``max_evaluations`` of the
+        final fit).  ``n_starts``, ``start_spread`` and ``seed`` are replaced by this function's own
+        starts and ``seed``.
+    executor : concurrent.futures.Executor, optional
+        Runs the first-stage starts and the probes (``submit``/``result``; e.g. a
+        ``ThreadPoolExecutor``).  ``None`` runs them one after the other.  The result does not
+        depend on it: every start is drawn before anything is submitted, and the winner is chosen
+        by (cost, position in the list), never by completion order.
+    seed : int
+        Seed of the first stage's log-spread starts; the same seed gives the same result, bit for bit.
+    progress : callable, optional
+        Receives one line per stage.
+
+    Returns
+    -------
+    FitResult
+        The winning fit, with ``start`` the given start, ``n_evaluations`` and ``elapsed`` over every
+        fit run, ``start_costs`` the J_ave each probe reached and ``message`` the final optimiser's.
+
+    Raises
+    ------
+    IdentificationError
+        As :func:`~minirotor.ident.fit.fit_cost_data` (a start outside its bounds, a pair without a path
+        through the structure), or when no candidate could be fitted at all.
+    """
+    t0 = time.perf_counter()
     options = options or FitOptions()
     say = progress or (lambda _msg: None)
     single = replace(options, n_starts=1)
     free = list(start.free_names)
-    fitted = {(p.output, p.input) for p in data.pairs}
-    stage_pairs = tuple(_above(p, STAGE_OMEGA_MIN) for p in data.pairs if (p.output, p.input) in set(ON_AXIS_PAIRS))
-    stage_pairs = tuple(p for p in stage_pairs if p is not None)
+    stage_pairs = tuple(q for q in (_above(p, STAGE_OMEGA_MIN) for p in data.pairs
+                                    if (p.output, p.input) in set(ANGULAR_PAIRS)) if q is not None)
     delays = dict(structure.delays)
-    stage_inputs = {p.input for p in stage_pairs}
-    stage_names = [n for n in free if n in ROTOR_PARAMETERS or n in {delays.get(u) for u in stage_inputs}]
+    stage_delays = {delays.get(p.input) for p in stage_pairs}
+    stage_names = [n for n in free if n in STAGE_PARAMETERS or n in stage_delays]
     rng = np.random.default_rng(seed)
     candidates = [start]
+    n_eval = 0
     if stage_pairs and stage_names:
         stage_data = CostData(stage_pairs)
-        fixed = [n for n in free if n not in stage_names]
-        stage_start = _boxed(start.fix(*fixed), stage_names, STAGE_RANGE)
+        others = [n for n in free if n not in stage_names]
+        stage_start = _boxed(start.fix(*others), stage_names, STAGE_RANGE)
         starts = [stage_start] + [_spread(stage_start, stage_names, rng, STAGE_SPREAD)
                                   for _ in range(N_STAGE_STARTS - 1)]
         stage_options = replace(single, max_evaluations=STAGE_EVALUATIONS)
         results = _map(executor, [_Task(structure, s, stage_data, stage_options) for s in starts])
-        best = _best(results, N_FULL_FITS, distinct=1e-3)
-        say(f"stage 1: {len(stage_pairs)} on-axis pairs, {len(stage_names)} parameters, {len(starts)} starts; "
-            f"best J_ave {results[best[0]][0] / len(stage_pairs):.4g}" if best else "stage 1: no start fitted")
+        n_eval += sum(f.n_evaluations for _, f in results if f is not None)
+        best = _best(results, N_STAGE_CANDIDATES, distinct=DISTINCT)
+        say(f"stage 1: {len(stage_pairs)} angular pairs, {len(stage_names)} parameters, {len(starts)} starts, "
+            + (f"{len(best)} distinct minima, best J_ave {results[best[0]][0] / len(stage_pairs):.4g}"
+               if best else "none fitted"))
         for k in best:
             stage_fit = results[k][1]
             acc = stage_fit.accuracy
             values = {n: stage_fit.parameters.value(n) for n in stage_names}
             candidates.append(start.with_values(**values))
-            # the same with the parameters the first stage could not pin down back at their start values
             loose = [n for n in stage_names if not acc.cramer_rao_percent[acc.index(n)] <= STAGE_CR_PERCENT]
-            if loose and RESET_LOOSE:
+            if loose:  # the same with what the first stage could not pin down back at the start values
                 candidates.append(start.with_values(**{n: x for n, x in values.items() if n not in loose}))
-    del fitted
-    probe = replace(single, max_evaluations=FULL_PROBE_EVALUATIONS)
+    probe = replace(single, max_evaluations=min(PROBE_EVALUATIONS, options.max_evaluations))
     full = _map(executor, [_Task(structure, c, data, probe) for c in candidates])
+    n_eval += sum(f.n_evaluations for _, f in full if f is not None)
     best = _best(full, 1)
     if not best:
-        raise IdentificationError("robust_fit: no candidate start could be fitted (s M − F singular)")
-    say("probes: " + ", ".join(f"{j / data.n_pairs:.4g}" for j, _ in full))
+        raise IdentificationError("robust_fit: no candidate start could be fitted (s M − F singular at a fitted "
+                                  "frequency from every start)")
+    probe_j = np.array([j / data.n_pairs for j, _ in full])
+    say(f"probes ({probe.max_evaluations} evaluations each): J_ave " + ", ".join(f"{j:.4g}" for j in probe_j))
     fit = full[best[0]][1]
-    if fit.message.startswith("The maximum number"):
-        fit = _run(_Task(structure, start.with_vector(fit.parameters.vector()), data, single))[1]
-    say(f"full fit: J_ave {fit.average_cost:.4g} (best of {len(candidates)})")
-    return fit
+    if fit.n_evaluations >= probe.max_evaluations and options.max_evaluations > probe.max_evaluations:
+        rest = replace(single, max_evaluations=options.max_evaluations - fit.n_evaluations)
+        fit = fit_cost_data(structure, start.with_vector(fit.parameters.vector()), data, options=rest, warn=False)
+        n_eval += fit.n_evaluations
+        say(f"continued the best probe: J_ave {fit.average_cost:.4g}")
+    return dataclasses.replace(fit, start=start, n_evaluations=n_eval, elapsed=time.perf_counter() - t0,
+                               start_costs=probe_j, options=options)
