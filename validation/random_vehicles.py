@@ -12,8 +12,9 @@ four input delays free (0–0.2 s), never from its truth.
 Run ``PYTHONPATH=src python validation/random_vehicles.py [--n 20] [--plain]`` to print the table:
 per vehicle, J_ave, the worst angular error [%] and [calibrated CR], the guideline failures, and the
 verdict: ``ok`` (all ten excited angular parameters within 10 % and 3 calibrated CR), ``flagged``
-(not ok, but the fit's guidelines say so) or ``WRONG`` (not ok and unflagged: the failure this
-validation exists to rule out).  ``tests/ident/test_random_vehicles.py`` runs three of them.
+(not ok, and a guideline fails on J or on one of those ten parameters itself: a failure on another
+parameter does not count) or ``WRONG`` (not ok and unflagged: the failure this validation exists to
+rule out).  ``tests/ident/test_random_vehicles.py`` runs three of them.
 """
 
 from __future__ import annotations
@@ -144,7 +145,13 @@ class Assessment:
 
     @property
     def flagged(self) -> bool:
-        return bool(self.failures)
+        """A guideline of the fit fails on J (J_ave, J_l) or on one of the assessed parameters themselves
+        (their CR or I %): a failure on, say, N_v alone does not flag wrong rotor parameters."""
+        return bool(self.relevant_failures)
+
+    @property
+    def relevant_failures(self) -> tuple[str, ...]:
+        return tuple(f for f in self.failures if f.startswith("J") or f.split(":")[0] in self.errors_percent)
 
     @property
     def verdict(self) -> str:
@@ -213,10 +220,10 @@ def main(argv: list[str] | None = None) -> int:
             counts[a.verdict] += 1
             times.append(dt)
             wp, wc = a.worst_percent, a.worst_cr
-            fails = "; ".join(a.failures[:3]) + (" ..." if len(a.failures) > 3 else "")
+            fails = "; ".join(a.relevant_failures[:3]) + (" ..." if len(a.relevant_failures) > 3 else "")
             print(f"{k:>2} {vehicle.base:<11} {1000 * vehicle.delay:>3.0f}ms {vehicle.slow_mode.real:+7.3f}"
                   f"{vehicle.slow_mode.imag:+7.3f}j {a.j_ave:>8.3g} {wp[0]:>6} {wp[1]:>+8.1f} {wc[0]:>6} {wc[1]:>7.2f} "
-                  f"{dt:>5.2f}  {a.verdict}" + (f" ({fails})" if a.failures else ""), flush=True)
+                  f"{dt:>5.2f}  {a.verdict}" + (f" ({fails})" if a.relevant_failures else ""), flush=True)
     print(f"\n{'plain fit' if args.plain else 'robust_fit'}: {counts['ok']} ok, {counts['flagged']} flagged, "
           f"{counts['WRONG']} wrong and unflagged, of {args.n}; identification {np.mean(times):.2f} s mean, "
           f"{np.max(times):.2f} s max (BLAS 1 thread, {args.workers} workers)")

@@ -1,0 +1,48 @@
+"""Three vehicles of the random test set (``validation/random_vehicles.py``, issue 13), identified by
+robust_fit from the R-50 preset with the input delays free.
+
+Tolerances, as the issue states them: the ten angular parameters the flight test excites (L_b, M_a,
+τ_f, τ_s, A_c, B_d, A_lon, B_lat, C_lon, D_lat) within 10 % of the truth and within 3 calibrated
+Cramér–Rao bounds (``Accuracy.calibrated_cramer_rao``), or else flagged by the fit's own guidelines
+on J or on one of those ten parameters.  Vehicles 0 and 6 are R-50-like (measured worst errors −1.9 %
+and −3.6 %, ≤ 0.8 calibrated CR); vehicle 7 is X-Cell-like with A_lon at 9× the R-50's, which the
+plain fit misses (J_ave 118 against 9.3) and whose bar gain C_lon has a CR bound above 20 % even at
+the truth's minimum: it must come out flagged, not wrong.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
+
+
+def load_random_vehicles():
+    """``validation/random_vehicles.py`` as a module (the validation scripts are not a package)."""
+    spec = importlib.util.spec_from_file_location("random_vehicles", PROJECT_ROOT / "validation" / "random_vehicles.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("index, expected", [(0, "ok"), (6, "ok"), (7, "flagged")])
+def test_random_vehicle_is_recovered_or_flagged(index, expected):
+    rv = load_random_vehicles()
+    vehicle, fit, _ = rv.run_vehicle(index)
+    assert vehicle.unstable  # the slow mode of the drawn vehicle is unstable, as in both presets
+    a = rv.assess(fit, vehicle.truth)
+    assert a.verdict == expected, (a.errors_percent, a.errors_cr, a.relevant_failures)
+    if expected == "ok":
+        assert max(abs(e) for e in a.errors_percent.values()) <= 10.0
+        assert max(a.errors_cr.values()) <= 3.0
+        # the four input delays are the transport delay, within 2 ms
+        for d in rv.DELAYS:
+            assert fit.parameters.value(d) == pytest.approx(vehicle.delay, abs=0.002)
+    else:
+        assert a.relevant_failures and fit.average_cost < 20  # the global minimum, J_ave 9.3, flagged by CR
