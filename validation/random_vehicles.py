@@ -13,8 +13,10 @@ Run ``PYTHONPATH=src python validation/random_vehicles.py [--n 20] [--plain]`` t
 per vehicle, J_ave, the worst angular error [%] and [calibrated CR], the guideline failures, and the
 verdict: ``ok`` (all ten excited angular parameters within 10 % and 3 calibrated CR), ``flagged``
 (not ok, and a guideline fails on J or on one of those ten parameters itself: a failure on another
-parameter does not count) or ``WRONG`` (not ok and unflagged: the failure this validation exists to
-rule out).  ``tests/ident/test_random_vehicles.py`` runs three of them.
+parameter does not count), ``LOOSE`` (unflagged, an error above 10 % but within 3 calibrated CR: the
+bounds were honest, the 10 % target is tighter than they promise) or ``WRONG`` (unflagged and beyond
+3 calibrated CR: confident and wrong, the failure this validation exists to rule out).  Both of the
+last two fail the issue's criterion.  ``tests/ident/test_random_vehicles.py`` runs three of them.
 """
 
 from __future__ import annotations
@@ -154,8 +156,16 @@ class Assessment:
         return tuple(f for f in self.failures if f.startswith("J") or f.split(":")[0] in self.errors_percent)
 
     @property
+    def within_bounds(self) -> bool:
+        return all(e <= CR_MULTIPLE for e in self.errors_cr.values())
+
+    @property
     def verdict(self) -> str:
-        return "ok" if self.ok else ("flagged" if self.flagged else "WRONG")
+        if self.ok:
+            return "ok"
+        if self.flagged:
+            return "flagged"
+        return "LOOSE" if self.within_bounds else "WRONG"
 
     @property
     def worst_percent(self) -> tuple[str, float]:
@@ -209,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from threadpoolctl import threadpool_limits
 
-    counts = {"ok": 0, "flagged": 0, "WRONG": 0}
+    counts = {"ok": 0, "flagged": 0, "LOOSE": 0, "WRONG": 0}
     times = []
     print(f"{'#':>2} {'base':<11} {'delay':>5} {'slow mode':>15} {'J_ave':>8} {'worst %':>16} {'worst CR':>15} "
           f"{'t [s]':>5}  verdict (guideline failures)")
@@ -225,9 +235,10 @@ def main(argv: list[str] | None = None) -> int:
                   f"{vehicle.slow_mode.imag:+7.3f}j {a.j_ave:>8.3g} {wp[0]:>6} {wp[1]:>+8.1f} {wc[0]:>6} {wc[1]:>7.2f} "
                   f"{dt:>5.2f}  {a.verdict}" + (f" ({fails})" if a.relevant_failures else ""), flush=True)
     print(f"\n{'plain fit' if args.plain else 'robust_fit'}: {counts['ok']} ok, {counts['flagged']} flagged, "
-          f"{counts['WRONG']} wrong and unflagged, of {args.n}; identification {np.mean(times):.2f} s mean, "
+          f"{counts['LOOSE']} unflagged beyond 10 % but within 3 calibrated CR, {counts['WRONG']} unflagged beyond "
+          f"3 calibrated CR, of {args.n}; identification {np.mean(times):.2f} s mean, "
           f"{np.max(times):.2f} s max (BLAS 1 thread, {args.workers} workers)")
-    return 0 if counts["WRONG"] == 0 else 1
+    return 0 if counts["WRONG"] + counts["LOOSE"] == 0 else 1
 
 
 if __name__ == "__main__":
