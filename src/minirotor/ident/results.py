@@ -11,7 +11,7 @@ import html
 import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,14 @@ from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
 from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
 from .cost import CostData
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from ..model import LinearModel, ModelStructure, ParameterSet, Preset
+    from ..model.presets import PhysicalQuantity
+    from .fit import FitOptions
+    from .response import FrequencyResponse
 
 __all__ = [
     "J_AVE_MAX",
@@ -207,22 +215,26 @@ class FitResult:
     options : FitOptions
     reduction : tuple of ReductionStep
         The reduction log (empty when no reduction was run).
+    converged : bool
+        True only when ``least_squares`` met a tolerance (status > 0) for the best start; False when
+        it ran out of evaluations (status 0) or failed.
     """
 
-    structure: Any
-    parameters: Any
-    start: Any
+    structure: ModelStructure
+    parameters: ParameterSet
+    start: ParameterSet
     data: CostData
     model_responses: tuple[ComplexArray, ...]
     pair_costs: FloatArray
     accuracy: Accuracy
-    responses: tuple[Any, ...]
+    responses: tuple[FrequencyResponse, ...]
     n_evaluations: int
     message: str
     elapsed: float
     start_costs: FloatArray
-    options: Any
+    options: FitOptions
     reduction: tuple[ReductionStep, ...] = field(default=())
+    converged: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "pair_costs", readonly(np.asarray(self.pair_costs, dtype=float)))
@@ -247,7 +259,7 @@ class FitResult:
 
     # ---- models and exports -----------------------------------------------------------------
     @property
-    def model(self) -> Any:
+    def model(self) -> LinearModel:
         """The identified LinearModel."""
         from ..model import LinearModel
 
@@ -257,7 +269,8 @@ class FitResult:
         """The identified model as a python-control ``StateSpace`` (delays as in ``LinearModel``)."""
         return self.model.to_control()
 
-    def to_preset(self, *, name: str = "identified", title: str = "", physical: Any = None) -> Any:
+    def to_preset(self, *, name: str = "identified", title: str = "",
+                  physical: Mapping[str, PhysicalQuantity] | None = None) -> Preset:
         """The identified model as a :class:`~minirotor.model.Preset`, provenance in each parameter.
 
         ``physical`` (a mapping name -> :class:`~minirotor.model.presets.PhysicalQuantity`, e.g. the
@@ -288,7 +301,8 @@ class FitResult:
             notes=notes,
         )
 
-    def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "", physical: Any = None) -> Path:
+    def to_toml(self, path: str | Path, *, name: str = "identified", title: str = "",
+                physical: Mapping[str, PhysicalQuantity] | None = None) -> Path:
         """Write the identified model in the preset TOML format; returns the path."""
         path = Path(path)
         return self.to_preset(name=name, title=title, physical=physical).write(path)
@@ -336,7 +350,7 @@ class FitResult:
                 f"({j_flag}: <= {J_AVE_EXCELLENT:g} excellent, <= {J_AVE_MAX:g} acceptable)",
                 f"J (sum)             = {self.cost:.4g}",
                 f"Hessian convention  = {_CONVENTION_TEXT[acc.convention]}",
-                f"optimiser           = {self.message}",
+                f"optimiser           = {'converged' if self.converged else 'NOT converged'}: {self.message}",
                 f"time                = {self.elapsed:.3g} s",
             ),
         )
@@ -413,8 +427,14 @@ class FitResult:
             "reduction": [s.describe() for s in self.reduction],
             "guideline_failures": self.guideline_failures(),
             "evaluations": self.n_evaluations,
+            "converged": self.converged,
+            "optimiser_message": self.message,
             "elapsed_s": self.elapsed,
         }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values for JSON output (the same as :meth:`as_dict`)."""
+        return self.as_dict()
 
     def plot(self, output: str | None = None, input: str | None = None, ax: Any = None) -> Any:
         """Bode overlay of data and model for one pair (default the first); see plotting.fit."""
