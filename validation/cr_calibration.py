@@ -3,15 +3,16 @@
 For a few random vehicles (``validation/random_vehicles.py``: drawn around both presets, flown by the
 project's simulator with its pilot, a transport delay and 30 dB output noise; turbulence in every
 other realisation), each flight test is repeated with independent noise (and gust) seeds and
-identified with the default pairs and bands (delays free), starting at the truth so that every
-realisation measures the estimator at its own minimum.  For each of the ten excited angular
-parameters of the seed's Table 1 and each realisation the error in CR units, z = (θ̂ − θ)/CR, is
-recorded.  Printed per parameter: the bias (mean z), the scatter (standard deviation of z) and the
+identified by the default pipeline (:func:`minirotor.ident.pipeline.identify`: trusted-frequency
+rule, pair selection, delays free; no reduction, so that every realisation has the same free set),
+starting at the truth so that every realisation measures the estimator at its own minimum.  For each
+of the ten excited angular parameters of the seed's Table 1 and each realisation the error in CR
+units, z = (θ̂ − θ)/CR, is recorded.  Printed per parameter: the bias (mean z), the scatter (standard deviation of z) and the
 coverage of ±2 CR; then the pooled coverage of ±2 CR and of ±2 k CR for the factor
 ``minirotor.ident.accuracy.CRAMER_RAO_CALIBRATION`` = k, and the factor the data ask for (the 95th
 percentile of |z| over 2).
 
-Run: ``nice env PYTHONPATH=src python validation/cr_calibration.py [--vehicles 0 2 3] [--runs 20]``
+Run: ``nice env PYTHONPATH=src python validation/cr_calibration.py [--vehicles 0 3 4 7] [--runs 13]``
 (about 3 s of CPU per realisation; two worker processes by default).
 """
 
@@ -34,23 +35,23 @@ SEED_BASE = 1000
 
 
 def realisation(vehicle_index: int, run: int) -> tuple[int, int, list[float], list[float], float]:
-    """One noisy flight test of one vehicle, identified from its truth: (vehicle, run, errors, CRs, J_ave)."""
+    """One noisy flight test of one vehicle, identified by the default pipeline (no reduction) from its
+    truth (with the R-50 start's free set): (vehicle, run, errors, CRs, J_ave)."""
     import warnings
 
     from threadpoolctl import threadpool_limits
 
-    from minirotor.flight.simulate import Turbulence
-    from minirotor.ident.fit import fit_cost_data
+    from minirotor.flight.simulate import Turbulence, simulate_flight_test
+    from minirotor.model import load_preset
 
     warnings.simplefilter("ignore")
     with threadpool_limits(1):
         v = rv.draw_vehicle(vehicle_index)
         turbulence = Turbulence(sigma=0.3) if run % 2 else None
-        fr = rv.fly(v, seed=SEED_BASE + run, turbulence=turbulence)
-        structure, start = rv.identification_start()
-        options, data = rv.fit_data(structure, fr)
-        s = start.with_values(**{n: v.truth.value(n) for n in start.free_names})
-        fit = fit_cost_data(structure, s, data, options=options, warn=False)
+        records = simulate_flight_test(v.model, seed=SEED_BASE + run, turbulence=turbulence)
+        start = load_preset("r50-hover").parameters
+        start = start.with_values(**{n: v.truth.value(n) for n in (*start.free_names, *rv.DELAYS)})
+        fit = rv.identify(records, start, reduce=False).fit
     acc = fit.accuracy
     err = [fit.parameters.value(n) - v.truth.value(n) for n in rv.EXCITED]
     cr = [float(acc.cramer_rao[acc.index(n)]) for n in rv.EXCITED]
@@ -77,8 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     from minirotor.ident.accuracy import CRAMER_RAO_CALIBRATION
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--vehicles", type=int, nargs="+", default=[0, 2, 3])
-    parser.add_argument("--runs", type=int, default=20, help="realisations per vehicle (default 20)")
+    parser.add_argument("--vehicles", type=int, nargs="+", default=[0, 3, 4, 7])
+    parser.add_argument("--runs", type=int, default=13, help="realisations per vehicle (default 13)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--save", default=None, help="write the raw errors and bounds to this .npz")
     parser.add_argument("--load", default=None, help="summarise a saved .npz instead of running")

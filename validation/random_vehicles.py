@@ -1,4 +1,5 @@
-"""Random vehicles around the presets, flown and identified from the R-50 preset (issue 13 acceptance).
+"""Random vehicles around the presets, flown and identified by the default pipeline from the R-50 preset
+(issue 13 acceptance).
 
 Each vehicle is one of the presets (``r50-hover``, ``xcell-hover``, alternately) with every angular
 parameter of the seed's Table 1 (L_b, M_a, τ_f, τ_s, A_b, B_a, A_c, B_d, A_lat, A_lon, B_lat, B_lon,
@@ -7,7 +8,8 @@ every input (the model's τ_lat…τ_col, between the recorded actuator position
 simulator's pilot (0.2 s reaction, 20 ms actuator), 3 sweeps per axis, 30 dB output noise.  A draw
 the simulated pilot cannot hold is redrawn; the low-frequency (|λ| < 1 rad/s) mode stays unstable in
 most draws, as in both presets.  Every vehicle is identified from the ``r50-hover`` preset with the
-four input delays free (0–0.2 s), never from its truth.
+four input delays free (0–0.2 s), never from its truth, by :func:`minirotor.ident.pipeline.identify`
+with its defaults (trusted-frequency rule, selection, reduction) and :func:`robust_fit` as DERIVID.
 
 Run ``PYTHONPATH=src python validation/random_vehicles.py [--n 20] [--plain]`` to print the table:
 per vehicle, J_ave, the worst angular error [%] and [calibrated CR], the guideline failures, and the
@@ -22,9 +24,11 @@ last two fail the issue's criterion.  ``tests/ident/test_random_vehicles.py`` ru
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -190,21 +194,52 @@ def assess(fit: Any, truth: ParameterSet, names: tuple[str, ...] = EXCITED) -> A
     return Assessment(pct, ncr, fit.average_cost, tuple(fit.guideline_failures()))
 
 
-def run_vehicle(index: int, *, plain: bool = False, seed: int = 0, executor: Any = None) -> tuple[Vehicle, Any, float]:
-    """Draw, fly and identify vehicle ``index``; returns (vehicle, fit, identification seconds)."""
+@contextlib.contextmanager
+def fit_step(plain: bool) -> Iterator[None]:
+    """Make :func:`minirotor.ident.pipeline.identify` fit with robust_fit (or the plain fit).
+
+    The pipeline's DERIVID step is ``pipeline._fit_step`` ("the far-start strategy replaces this call
+    at merge"); until it calls :func:`~minirotor.ident.strategy.robust_fit` itself, this swaps it in.
+    """
+    from minirotor.ident import pipeline
     from minirotor.ident.fit import fit_cost_data
     from minirotor.ident.strategy import robust_fit
 
+    def plain_step(structure: Any, data: Any, start: Any, options: Any, **_: Any) -> Any:
+        return fit_cost_data(structure, start, data, options=options, warn=False)
+
+    def robust_step(structure: Any, data: Any, start: Any, options: Any, *, executor: Any = None,
+                    seed: int = 0, progress: Any = None) -> Any:
+        return robust_fit(structure, data, start, options=options, executor=executor, seed=seed)
+
+    saved = pipeline._fit_step
+    pipeline._fit_step = plain_step if plain else robust_step
+    try:
+        yield
+    finally:
+        pipeline._fit_step = saved
+
+
+def identify(records: Any, start: ParameterSet | None = None, *, plain: bool = False, executor: Any = None,
+             reduce: bool = True) -> Any:
+    """The default ``identify`` of the library on ``records`` from the R-50 preset (or ``start``)."""
+    from minirotor.ident.pipeline import PipelineOptions
+    from minirotor.ident.pipeline import identify as run
+
+    preset = load_preset("r50-hover")
+    with fit_step(plain):
+        return run(records, preset.structure, preset.parameters if start is None else start,
+                   options=PipelineOptions(reduce=reduce), executor=executor)
+
+
+def run_vehicle(index: int, *, plain: bool = False, seed: int = 0, executor: Any = None) -> tuple[Vehicle, Any, float]:
+    """Draw, fly and identify vehicle ``index`` with the default pipeline; (vehicle, result, seconds of
+    the identification: estimation, selection, fit, reduction)."""
     vehicle = draw_vehicle(index, seed)
-    fr = fly(vehicle, seed=1 + index)
-    structure, start = identification_start()
-    options, data = fit_data(structure, fr)
+    records = simulate_flight_test(vehicle.model, seed=1 + index)
     t0 = time.perf_counter()
-    if plain:
-        fit = fit_cost_data(structure, start, data, options=options, responses=[fr], warn=False)
-    else:
-        fit = robust_fit(structure, data, start, options=options, executor=executor, seed=seed)
-    return vehicle, fit, time.perf_counter() - t0
+    result = identify(records, plain=plain, executor=executor)
+    return vehicle, result, time.perf_counter() - t0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -225,8 +260,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{'t [s]':>5}  verdict (guideline failures)")
     with threadpool_limits(1), ThreadPoolExecutor(args.workers) as pool:
         for k in range(args.first, args.first + args.n):
-            vehicle, fit, dt = run_vehicle(k, plain=args.plain, seed=args.seed, executor=pool)
-            a = assess(fit, vehicle.truth)
+            vehicle, result, dt = run_vehicle(k, plain=args.plain, seed=args.seed, executor=pool)
+            a = assess(result.fit, vehicle.truth)
             counts[a.verdict] += 1
             times.append(dt)
             wp, wc = a.worst_percent, a.worst_cr

@@ -34,7 +34,8 @@ def load_random_vehicles():
 @pytest.mark.parametrize("index, expected", [(0, "ok"), (6, "ok"), (7, "flagged")])
 def test_random_vehicle_is_recovered_or_flagged(index, expected):
     rv = load_random_vehicles()
-    vehicle, fit, _ = rv.run_vehicle(index)
+    vehicle, result, _ = rv.run_vehicle(index)
+    fit = result.fit
     assert vehicle.unstable  # the slow mode of the drawn vehicle is unstable, as in both presets
     a = rv.assess(fit, vehicle.truth)
     assert a.verdict == expected, (a.errors_percent, a.errors_cr, a.relevant_failures)

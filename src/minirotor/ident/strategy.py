@@ -278,7 +278,7 @@ def robust_fit(
     probe_j = np.array([j / data.n_pairs for j, _ in full])
     say(f"probes ({probe.max_evaluations} evaluations each): J_ave " + ", ".join(f"{j:.4g}" for j in probe_j))
     fit = full[best[0]][1]
-    if fit.n_evaluations >= probe.max_evaluations and options.max_evaluations > probe.max_evaluations:
+    if not fit.converged and options.max_evaluations > fit.n_evaluations:
         rest = replace(single, max_evaluations=options.max_evaluations - fit.n_evaluations)
         fit = fit_cost_data(structure, start.with_vector(fit.parameters.vector()), data, options=rest, warn=False)
         n_eval += fit.n_evaluations
