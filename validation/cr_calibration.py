@@ -1,16 +1,16 @@
 """Monte-Carlo calibration of the Cramér–Rao bounds of the angular parameters (issue 13).
 
-For a few random vehicles (``validation/random_vehicles.py``: drawn around both presets, flown by the
-project's simulator with its pilot, a transport delay and 30 dB output noise; turbulence in every
-other realisation), each flight test is repeated with independent noise (and gust) seeds and
+For a few random vehicles (``validation/random_vehicles.py``: drawn around both presets, flown by
+the project's simulator with its pilot, a transport delay and 30 dB output noise; turbulence in
+every other realisation), each flight test is repeated with independent noise (and gust) seeds and
 identified by the default pipeline (:func:`minirotor.ident.pipeline.identify`: trusted-frequency
 rule, pair selection, delays free; no reduction, so that every realisation has the same free set),
-starting at the truth so that every realisation measures the estimator at its own minimum.  For each
+starting at the truth so that every realisation measures the estimator at its own minimum. For each
 of the ten excited angular parameters of the seed's Table 1 and each realisation the error in CR
-units, z = (θ̂ − θ)/CR, is recorded.  Printed per parameter: the bias (mean z), the scatter (standard deviation of z) and the
-coverage of ±2 CR; then the pooled coverage of ±2 CR and of ±2 k CR for the factor
-``minirotor.ident.accuracy.CRAMER_RAO_CALIBRATION`` = k, and the factor the data ask for (the 95th
-percentile of |z| over 2).
+units, z = (θ̂ − θ)/CR, is recorded. Printed per parameter: the bias (mean z), the scatter (standard
+deviation of z) and the coverage of ±2 CR; then the pooled coverage of ±2 CR and of ±2 k CR for the
+factor ``minirotor.ident.accuracy.CRAMER_RAO_CALIBRATION`` = k, and the factor the data ask for (the
+95th percentile of |z| over 2).
 
 Run: ``nice env PYTHONPATH=src python validation/cr_calibration.py [--vehicles 0 3 4 7] [--runs 13]``
 (about 3 s of CPU per realisation; two worker processes by default).
