@@ -30,6 +30,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import random_vehicles as rv  # noqa: E402
 
+TURBULENCE = 0.0
+"""σ [m/s] of the Dryden gusts of every other realisation (0: noise only).  With σ = 0.3 the default
+pipeline's fits of the turbulent flight tests of vehicles 0 and 3 end at J_ave 90–330 (pairs above
+J_l = 200): the cost guidelines reject them, so they say nothing about the bounds of a trusted fit."""
 SEED_BASE = 1000
 """Noise seeds of the realisations: SEED_BASE + run (the validation table uses 1 + index)."""
 
@@ -47,7 +51,7 @@ def realisation(vehicle_index: int, run: int) -> tuple[int, int, list[float], li
     warnings.simplefilter("ignore")
     with threadpool_limits(1):
         v = rv.draw_vehicle(vehicle_index)
-        turbulence = Turbulence(sigma=0.3) if run % 2 else None
+        turbulence = Turbulence(sigma=TURBULENCE) if TURBULENCE and run % 2 else None
         records = simulate_flight_test(v.model, seed=SEED_BASE + run, turbulence=turbulence)
         start = load_preset("r50-hover").parameters
         start = start.with_values(**{n: v.truth.value(n) for n in (*start.free_names, *rv.DELAYS)})

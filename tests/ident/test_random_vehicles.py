@@ -1,13 +1,14 @@
 """Three vehicles of the random test set (``validation/random_vehicles.py``, issue 13), identified by
-robust_fit from the R-50 preset with the input delays free.
+the default pipeline (``pipeline.identify``: trusted band, selection, free delays, reduction) with
+robust_fit as DERIVID, from the R-50 preset.
 
 Tolerances, as the issue states them: the ten angular parameters the flight test excites (L_b, M_a,
 τ_f, τ_s, A_c, B_d, A_lon, B_lat, C_lon, D_lat) within 10 % of the truth and within 3 calibrated
 Cramér–Rao bounds (``Accuracy.calibrated_cramer_rao``), or else flagged by the fit's own guidelines
-on J or on one of those ten parameters.  Vehicles 0 and 6 are R-50-like (measured worst errors −1.9 %
-and −3.6 %, ≤ 0.8 calibrated CR); vehicle 7 is X-Cell-like with A_lon at 9× the R-50's, which the
-plain fit misses (J_ave 118 against 9.3) and whose bar gain C_lon has a CR bound above 20 % even at
-the truth's minimum: it must come out flagged, not wrong.
+on J or on one of those ten parameters.  Measured: vehicle 0 (R-50-like) worst error +1.4 % (τ_f);
+vehicle 3 (X-Cell-like, A_lon 10× the R-50's), which the plain fit misses (D_lat off by orders of
+magnitude, flagged), worst −6.9 % (D_lat); vehicle 9 (X-Cell-like), whose C_lon the reduction removes
+and whose D_lat has a CR bound of 58 %: flagged, not wrong.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def load_random_vehicles():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("index, expected", [(0, "ok"), (6, "ok"), (7, "flagged")])
+@pytest.mark.parametrize("index, expected", [(0, "ok"), (3, "ok"), (9, "flagged")])
 def test_random_vehicle_is_recovered_or_flagged(index, expected):
     rv = load_random_vehicles()
     vehicle, result, _ = rv.run_vehicle(index)
@@ -46,4 +47,4 @@ def test_random_vehicle_is_recovered_or_flagged(index, expected):
         for d in rv.DELAYS:
             assert fit.parameters.value(d) == pytest.approx(vehicle.delay, abs=0.002)
     else:
-        assert a.relevant_failures and fit.average_cost < 20  # the global minimum, J_ave 9.3, flagged by CR
+        assert a.relevant_failures and fit.average_cost < 1.0  # the global minimum (J_ave 0.18), flagged by CR

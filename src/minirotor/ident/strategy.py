@@ -24,9 +24,9 @@ the lowest (cost, index), so the result is bit-identical for a seed whatever the
 
 Measured (``validation/random_vehicles.py``: 20 vehicles, every Table 1 angular parameter of one of the
 two presets × ½–2 log-uniform, 10–40 ms transport delay, pilot, 30 dB noise, slow mode unstable in
-all; identified from ``r50-hover`` with the four input delays free, pairs by
-:func:`~minirotor.ident.selection.select_pairs` above 0.6 rad/s).  "Reached" means the J_ave of the
-fit started at the truth (±1 %):
+all; identified from ``r50-hover`` with the four input delays free).  First with the pairs of
+:func:`~minirotor.ident.selection.select_pairs` above a fixed 0.6 rad/s; "reached" means the J_ave of
+the fit started at the truth (±1 %):
 
 =====================================================  ========  ==================================
 strategy                                               reached   CPU per vehicle (BLAS 1 thread)
@@ -44,10 +44,19 @@ the same with the loose estimates reset (this module)  20 / 20   0.57 s mean, 0.
   four further vehicles (20–23)                        4 / 4
 =====================================================  ========  ==================================
 
+Then through the default pipeline (:func:`minirotor.ident.pipeline.identify`: trusted-frequency rule,
+bias flags, selection, reduction), whose cleaner bands bring J_ave at the minimum to 0.12–0.45: the
+plain fit reaches robust_fit's minimum on 18 of 20 (vehicle 3 stops at J_ave 0.36 with D_lat off by
+orders of magnitude after 500 evaluations, vehicle 11 at J_ave 99), robust_fit on all 20.  All ten
+excited angular parameters within 10 % and 3 calibrated CR: 18 of 20 with robust_fit, 16 with the
+plain fit; the two others (vehicles 9 and 13, X-Cell-like) have D_lat bounds of 41–58 % at their
+minimum and are flagged; none is wrong and unflagged.  ``identify`` end to end on the 12 sweeps
+(estimation, selection, robust_fit, reduction) took 2.7–3.5 s of CPU (one BLAS thread); a
+``ThreadPoolExecutor`` of 2 gains little (the fits are bound by Python-level work under the GIL).
+
 Reaching the global minimum is what the strategy can do; whether that minimum is within 10 % of the
-truth is a property of the flight test: for half of the X-Cell-based vehicles the bar gains C_lon and
-D_lat have Cramér–Rao bounds of 25–50 % even at the truth's own minimum, and the fit says so (CR
-guideline).  The first stage's errors in L_u … M_v do not matter: the probes free everything.
+truth is a property of the flight test: the bar gains C_lon and D_lat of X-Cell-like vehicles are
+barely separable from A_lon, B_lat, and the CR guideline says so.
 """
 
 from __future__ import annotations
