@@ -63,11 +63,11 @@ def test_strong_correlation_reported():
 
 
 def test_calibrated_bounds_scale_the_cramer_rao_bounds_by_the_measured_factor():
-    # k = 1.25: ±2 k·CR covers 95-97 % of the Monte-Carlo errors (validation/cr_calibration.py)
+    # k = 0.15: ±2 k·CR covers 96 % of the Monte-Carlo errors of the default pipeline (validation/cr_calibration.py)
     from minirotor.ident.accuracy import CRAMER_RAO_CALIBRATION
 
-    assert CRAMER_RAO_CALIBRATION == 1.25
+    assert CRAMER_RAO_CALIBRATION == 0.15
     acc = parameter_accuracy(_jacobian_with_hessian(), [1.0, 2.0], ["a", "b"])
-    np.testing.assert_allclose(acc.calibrated_cramer_rao, [1.25 * np.sqrt(0.5), 1.25], rtol=1e-12)
-    np.testing.assert_allclose(acc.calibrated_cramer_rao_percent, [125 * np.sqrt(0.5), 62.5], rtol=1e-12)
+    np.testing.assert_allclose(acc.calibrated_cramer_rao, [0.15 * np.sqrt(0.5), 0.15], rtol=1e-12)
+    np.testing.assert_allclose(acc.calibrated_cramer_rao_percent, [15 * np.sqrt(0.5), 7.5], rtol=1e-12)
     np.testing.assert_allclose(acc.cramer_rao, [np.sqrt(0.5), 1.0], rtol=1e-12)  # the plain bounds stay

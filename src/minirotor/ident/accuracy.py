@@ -55,14 +55,16 @@ HIGH_CORRELATION = 0.9
 SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
 
-CRAMER_RAO_CALIBRATION = 1.25
-"""Factor k on the Cramér–Rao bounds of the default fit (Gauss–Newton H, CIFER cost), measured by Monte
-Carlo (``validation/cr_calibration.py``, docs/conventions.md "Calibrated Cramér–Rao bounds"): on
-random vehicles flown by the project's simulator, ±2 CR held 90 % of the angular-parameter errors, and
-±2·k·CR holds 95 % (k = 1.24 measured on 60 realisations of four vehicles).  The errors are mostly a
-bias of about one bound (L_b, M_a high, A_c, B_d low), with a scatter of 0.3–0.9 bound: neighbouring
-frequency points are not independent, and the estimated responses carry a small systematic error
-that the bounds do not describe."""
+CRAMER_RAO_CALIBRATION = 0.15
+"""Factor k on the Cramér–Rao bounds (Gauss–Newton H of the CIFER cost) of the default pipeline's fit,
+measured by Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated
+Cramér–Rao bounds"): 52 noise realisations of four random vehicles flown by the project's simulator
+(30 dB output noise, J_ave 0.1–0.3 at the minimum), identified by ``pipeline.identify``.  The errors
+of the ten excited angular parameters are 0.1–0.2 CR (bias ≤ 0.17 CR): ±2 CR holds 100 % of them,
+±2 k·CR 96 % (93–100 % per vehicle).  The Gauss–Newton bound is the ΔJ = 1 ellipsoid and does not
+scale with the residual level, so k holds for data of this quality only: with the bands of a fixed
+0.6 rad/s floor (J_ave 1–2, biased low-frequency points) the same analysis asked for k = 1.24, and
+for a fit with J_ave ≫ 1 (real flight data) no factor has been measured: use the plain bounds."""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
