@@ -12,6 +12,7 @@ from __future__ import annotations
 
 __all__ = [
     "MinirotorError",
+    "ArgumentError",
     "ModelError",
     "ParameterError",
     "RecordError",
@@ -20,12 +21,16 @@ __all__ = [
     "EstimationError",
     "IdentificationError",
     "ConvergenceError",
+    "QualitiesError",
+    "ScalingError",
+    "MissingQuantityError",
     "MinirotorWarning",
     "LowCoherenceWarning",
     "PoorConditioningWarning",
     "AccuracyWarning",
     "ConvergenceWarning",
     "DataGapWarning",
+    "DamagedLogWarning",
     "SaturationWarning",
     "UnstableModelWarning",
     "WindowWarning",
@@ -34,6 +39,10 @@ __all__ = [
 
 class MinirotorError(Exception):
     """Base class of every error raised on purpose by minirotor."""
+
+
+class ArgumentError(MinirotorError, ValueError):
+    """An argument is not one the function accepts: an unknown name, format or option, a value out of range."""
 
 
 class ModelError(MinirotorError, ValueError):
@@ -71,6 +80,21 @@ class ConvergenceError(IdentificationError):
     """The optimiser did not converge to a usable minimum."""
 
 
+class QualitiesError(MinirotorError, ValueError):
+    """A flying-quality metric cannot be computed from this model or response (no crossing, wrong sense, ...)."""
+
+
+class ScalingError(MinirotorError, ValueError):
+    """A scaling law, scale factor, vehicle file or vehicle quantity is unknown or impossible."""
+
+
+class MissingQuantityError(ScalingError, KeyError):
+    """A vehicle does not give the quantity asked for (``vehicle["chord"]``)."""
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return str(self.args[0]) if self.args else ""
+
+
 class MinirotorWarning(UserWarning):
     """Base class of minirotor's warnings."""
 
@@ -93,6 +117,10 @@ class ConvergenceWarning(MinirotorWarning):
 
 class DataGapWarning(MinirotorWarning):
     """A flight log has gaps or dropouts in one of its signals."""
+
+
+class DamagedLogWarning(MinirotorWarning):
+    """A log ends in a zero-filled or damaged tail that was skipped (the warning says how many bytes)."""
 
 
 class SaturationWarning(MinirotorWarning):

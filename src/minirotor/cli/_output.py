@@ -8,57 +8,68 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 from .._json import jsonable
+from .._table import Table
+from ..errors import ArgumentError
 
 __all__ = ["to_jsonable", "print_json", "table", "Progress", "check_output"]
 
 
-def to_jsonable(obj: Any) -> Any:
+def to_jsonable(obj: object) -> Any:
     """JSON-ready form for ``--json`` output: non-finite floats become ``null``, complex ``[re, im]``."""
     return jsonable(obj, nonfinite="null")
 
 
-def print_json(obj: Any) -> None:
+def print_json(obj: object) -> None:
     """Print ``obj`` as indented JSON on stdout."""
     print(json.dumps(to_jsonable(obj), indent=2))
 
 
-def table(header: Sequence[str], rows: Iterable[Sequence[Any]], *, floatfmt: str = ".4g") -> str:
-    """Format a plain-text table with right-aligned columns."""
-    def fmt(v: Any) -> str:
-        if isinstance(v, float) or (hasattr(v, "dtype") and v.dtype.kind == "f"):
-            return format(float(v), floatfmt)
-        return str(v)
-
-    cells = [list(map(str, header))] + [[fmt(v) for v in r] for r in rows]
-    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+def table(header: Sequence[str], rows: Iterable[Sequence[object]], *, floatfmt: str = ".4g") -> str:
+    """A plain-text table of right-aligned columns (:class:`minirotor._table.Table`)."""
+    return Table.of(header, rows, floatfmt=floatfmt, align="right").render()
 
 
-def check_output(path: str | None, option: str, *, directory: bool = False) -> None:
+REPORT_FILES = {"--report": ("index.html",)}
+"""Files a directory option always writes, checked up front when the call names none."""
+
+
+def check_output(path: str | None, option: str, *, directory: bool = False, names: Sequence[str] = ()) -> None:
     """Raise ``ValueError`` before a long job if ``path`` cannot be written as a file (or ``directory``).
 
     A file target must not be a directory and its parent must be an existing directory; a directory
-    target may be missing (it is created) but not be a file, nor lie under a file.
+    target may be missing (it is created) but not be a file, nor lie under a file.  Under the command's
+    :func:`minirotor._files.output_transaction` a file target (and each of ``names`` inside a directory
+    target) is also refused when it is one of the command's inputs, or exists or is a symbolic link
+    without ``--force`` (:func:`minirotor._files.check_target`).
     """
     if path is None:
         return
     from pathlib import Path
 
+    from .._files import check_target
+
     p = Path(path)
     if directory:
         if p.exists() and not p.is_dir():
-            raise ValueError(f"{option} {path!r} is a file; expected a directory (created when missing)")
+            raise ArgumentError(f"{option} {path!r} is a file; expected a directory (created when missing)")
         parent = next((a for a in p.parents if a.exists()), None)
         if parent is not None and not parent.is_dir():
-            raise ValueError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
+            raise ArgumentError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
+        for name in names or REPORT_FILES.get(option, ()):
+            check_target(p / name, option)
         return
     if p.is_dir():
-        raise ValueError(f"{option} {path!r} is a directory; expected a file name")
-    if not p.parent.is_dir():
+        raise ArgumentError(f"{option} {path!r} is a directory; expected a file name")
+    if not p.parent.is_dir() and not p.is_symlink():
         what = "is a file, not a directory" if p.parent.exists() else "does not exist"
-        raise ValueError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
+        raise ArgumentError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
+    check_target(p, option)
+    import errno
+    import os
+
+    if not os.access(p.parent, os.W_OK):
+        raise PermissionError(errno.EACCES, f"Permission denied (the folder {str(p.parent)!r} is not writable)",
+                              str(path))
 
 
 class Progress:

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
+from ..errors import ArgumentError
 from .identify import add_log_arguments
 
 HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence from flight records or logs"
@@ -37,13 +39,15 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from .._files import safe_name, save_figure
     from ..flight.readers import default_inputs, select_records
+    from ..ident.cost import COHERENCE_MIN
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, check_output, print_json, table
     from .identify import read_records, record_label
 
     if args.model and not args.plot:
-        raise ValueError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
+        raise ArgumentError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
     check_output(args.output, "-o")
     check_output(args.plot, "--plot", directory=True)
     overlay = None
@@ -65,17 +69,22 @@ def run(args: argparse.Namespace) -> int:
     # a SystemID test's chirp is the injected excitation, not a response
     outputs = args.outputs or [n for n in records[0].names if n in present and n not in inputs and n != "chirp"]
     if not outputs:
-        raise ValueError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
+        raise ArgumentError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
     progress(f"{len(records)} records, {sum(r.duration for r in records):.1f} s; inputs {inputs}, outputs {outputs}")
+    from ..flight.resample import check_array_size
+
+    # the spectral matrices: n_omega x (inputs + outputs)^2 complex values per window
+    check_array_size((args.n_omega, (len(inputs) + len(outputs)) ** 2, 2), f"spectra at {args.n_omega} frequencies",
+                     f"--n-omega {args.n_omega}")
     fr = estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band), n_omega=args.n_omega,
                                       windows=args.windows, conditioning=args.conditioning)
     path = fr.to_csv(args.output)
     progress(f"windows {', '.join(f'{w:.3g}' for w in fr.provenance['windows'])} s; wrote {path}")
-    rows = []
+    rows: list[dict[str, Any]] = []  # JSON rows
     for j, o in enumerate(fr.outputs):
         for i, name in enumerate(fr.inputs):
             g2 = fr.coherence[j, i]
-            good = g2 >= 0.6
+            good = g2 >= COHERENCE_MIN
             lo, hi = (float(fr.omega[good][0]), float(fr.omega[good][-1])) if good.any() else (np.nan, np.nan)
             flagged = fr.biased[j, i]
             rows.append({"output": o, "input": name, "max_coherence": float(g2.max()),
@@ -92,8 +101,8 @@ def run(args: argparse.Namespace) -> int:
             for name in fr.inputs:
                 has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
                 fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
-                png = folder / f"bode_{o}_{name}.png"
-                fig.savefig(png, dpi=110)
+                png = folder / f"bode_{safe_name(o)}_{safe_name(name)}.png"
+                save_figure(fig, png, dpi=110)
                 plots.append(str(png))
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:
@@ -104,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
                     "records": [r.name for r in records], "left_out": left_out})
         return 0
     if not args.quiet:
-        print(table(["output", "input", "max γ²", "γ²≥0.6", "from [rad/s]", "to [rad/s]", "biased (γ²≥0.6)"],
+        print(table(["output", "input", "max γ²", f"γ²≥{COHERENCE_MIN:g}", "from [rad/s]", "to [rad/s]",
+                     f"biased (γ²≥{COHERENCE_MIN:g})"],
                     [(r["output"], r["input"], r["max_coherence"], f"{100 * r['fraction_coherent']:.0f} %",
                       r["coherent_from_rad_s"], r["coherent_to_rad_s"],
                       f"{r['biased_points']} ({r['biased_coherent_points']})") for r in rows], floatfmt=".3g"))

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "angular flying qualities (seed Table 3/7), rate sensitivity and ADS-33 bandwidth of a model"
 
 _PAIRS = (("p", "lat"), ("q", "lon"))
@@ -37,7 +39,7 @@ def _scale_factor(reference, model, given: float | None) -> float:
     try:
         return reference.physical["R"].value / model.physical["R"].value
     except KeyError:
-        raise ValueError(
+        raise ArgumentError(
             f"the rotor radius R is missing from the physical data of {reference.name!r} or {model.name!r}; "
             "give --scale-factor N"
         ) from None
@@ -46,12 +48,13 @@ def _scale_factor(reference, model, given: float | None) -> float:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .._files import safe_name, save_figure
     from ..model import load_preset
     from ..qualities import compare_qualities, flying_qualities, frequency_metrics
     from ._output import Progress, check_output, print_json, table
 
     if args.scale_factor is not None and not args.compare:
-        raise ValueError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")
+        raise ArgumentError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet or args.json)
     presets = [load_preset(args.model)]
@@ -79,8 +82,8 @@ def run(args: argparse.Namespace) -> int:
                                             quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
             figures = {"quasi-steady": fig, "rate-responses": rate_responses_plot(model)}
             for kind, figure in figures.items():
-                path = folder / f"{preset.name}-{kind}.png"
-                figure.savefig(path, dpi=120)
+                path = folder / f"{safe_name(preset.name)}-{kind}.png"
+                save_figure(figure, path, dpi=120)
                 written.append(str(path))
                 progress(f"wrote {path}")
     if args.json:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "predict a vehicle (and its model preset) at scale N by the Froude, Mach or rotor-speed law"
 
 
@@ -41,19 +43,26 @@ def _qualities(scaled):
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .._files import save_figure
     from ..scaling import CHARACTERISTICS, ScalingLaw, law, predict_at_scale
     from ._output import print_json, table
 
     if args.rotor_speed_exponent is not None:
         if args.law != "rotor-speed":
-            raise ValueError(f"--rotor-speed-exponent goes with --law rotor-speed, not --law {args.law}")
+            raise ArgumentError(f"--rotor-speed-exponent goes with --law rotor-speed, not --law {args.law}")
         lw = ScalingLaw.general(args.rotor_speed_exponent)
     else:
         lw = law(args.law)
     if args.characteristic not in CHARACTERISTICS:
-        raise ValueError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
+        raise ArgumentError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
     preset = "auto" if args.preset is None else (None if args.preset == "none" else args.preset)
-    s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    try:
+        s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    except OverflowError:
+        given = f"--factor {args.factor:g}" + (f" with --rotor-speed-exponent {args.rotor_speed_exponent:g}"
+                                               if args.rotor_speed_exponent is not None else "")
+        raise ArgumentError(f"{given}: a scaled quantity overflows the floating-point range; expected a factor "
+                         "(and exponent) that keeps N^k finite") from None
     fq = _qualities(s) if s.parameters is not None else None
     modes = s.model().modes() if s.parameters is not None else ()
 
@@ -64,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.plot)
         out.mkdir(parents=True, exist_ok=True)
         figure = out / "design_space.png"
-        design_space_plot(s.prototype, args.characteristic).savefig(figure, dpi=120)
+        save_figure(design_space_plot(s.prototype, args.characteristic), figure, dpi=120)
 
     if args.json:
         c0, c1 = s.prototype_characteristics.as_dict(), s.characteristics.as_dict()
@@ -80,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         if s.parameters is not None:
             sp = s.parameters
             payload["model"] = {
-                "preset": s.preset.name, "held": sp.held,
+                "preset": None if s.preset is None else s.preset.name, "held": sp.held,
                 "parameters": {k: {"prototype": sp.prototype[k].value, "scaled": sp.parameters[k].value,
                                    "unit": sp.parameters[k].unit, "exponent": sp.exponents[k]}
                                for k in sp.parameters.names},

@@ -16,13 +16,9 @@ with no known unit is refused unless the caller gives one.
 from __future__ import annotations
 
 import contextlib
-import io
 import math
-import os
-import re
-import sys
-import tempfile
-from collections.abc import Iterator, Mapping
+import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -30,13 +26,17 @@ from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
-from ..errors import LogFormatError, MissingDependencyError, RecordError
+from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
+from .signals import read_signals
+from .tail import DamageNotes as _Notes
+from .tail import captured_output as _captured_output
+from .tail import read_without_zero_tail
 
 if TYPE_CHECKING:
-    from .readers import Resampling
+    from .signals import Resampling
 
 __all__ = [
     "MessageFormat",
@@ -96,40 +96,6 @@ DEFAULT_SIGNALS: Mapping[str, tuple[str, ...]] = MappingProxyType({
 
 _TIME_FIELDS = (("TimeUS", 1e-6), ("TimeMS", 1e-3))
 _HEADING_UNITS = frozenset({"degheading"})
-
-
-@contextlib.contextmanager
-def _captured_output(notes: io.StringIO) -> Iterator[None]:
-    """Collect what pymavlink prints while it indexes, from Python and from its C indexer (fd 2)."""
-    sys.stderr.flush()
-    with tempfile.TemporaryFile() as tmp:
-        saved = os.dup(2)
-        os.dup2(tmp.fileno(), 2)
-        try:
-            with contextlib.redirect_stderr(notes), contextlib.redirect_stdout(notes):
-                yield
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            tmp.seek(0)
-            notes.write(tmp.read().decode("ascii", errors="replace"))
-
-
-_BAD_HEADER = re.compile(r"bad header .* at (\d+)")
-
-
-def _summarise_notes(text: str) -> tuple[str, ...]:
-    """pymavlink's per-byte complaints about damage, as a few lines."""
-    lines = [line for line in text.splitlines() if line.strip()]
-    offsets = [int(m.group(1)) for line in lines if (m := _BAD_HEADER.search(line))]
-    other = [line for line in lines if not _BAD_HEADER.search(line)]
-    out = []
-    if offsets:
-        out.append(
-            f"{len(set(offsets))} damaged bytes skipped (no message header), the first at offset {min(offsets)}"
-        )
-    out.extend(dict.fromkeys(other))  # unique, in order
-    return tuple(out)
 
 
 def _pymavlink_reader() -> Any:
@@ -303,23 +269,32 @@ class DataFlashLog:
 def parse_field_spec(spec: str) -> tuple[str, int | None, str]:
     """Split ``"MSG.Field"`` / ``"MSG[1].Field"`` into (message, instance or None, field)."""
     if not isinstance(spec, str) or spec.count(".") != 1:
-        raise ValueError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
+        raise RecordError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
     msg, column = spec.split(".")
     instance = None
     if msg.endswith("]") and "[" in msg:
         msg, _, idx = msg[:-1].partition("[")
         if not idx.isdigit():
-            raise ValueError(f"field spec {spec!r}: instance {idx!r} is not a non-negative integer")
+            raise RecordError(f"field spec {spec!r}: instance {idx!r} is not a non-negative integer")
         instance = int(idx)
     if not msg or not column:
-        raise ValueError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
+        raise RecordError(f"field spec {spec!r}: expected 'MESSAGE.Field' or 'MESSAGE[instance].Field'")
     return msg, instance, column
 
 
+DECODE_CHUNK = 1 << 16
+"""Messages gathered per step by :func:`_decode`: its byte-index matrix stays under 8 x 65536 x 255 B."""
+
+
 def _decode(data: bytes, fmt: MessageFormat, offs: np.ndarray) -> np.ndarray:
+    """Every message at ``offs`` as one structured array, gathered in chunks (bounded index memory)."""
     buf = np.frombuffer(data, dtype=np.uint8)
-    rows = buf[offs[:, None] + 3 + np.arange(fmt.length - 3)]
-    return np.ascontiguousarray(rows).view(fmt.dtype).ravel()
+    width = np.arange(fmt.length - 3)
+    out = np.empty((offs.size, fmt.length - 3), dtype=np.uint8)
+    for k in range(0, offs.size, DECODE_CHUNK):
+        part = offs[k:k + DECODE_CHUNK]
+        out[k:k + part.size] = buf[part[:, None] + 3 + width]
+    return out.view(fmt.dtype).ravel()
 
 
 def _text(b: bytes) -> str:
@@ -340,21 +315,34 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     """
     path = Path(path)
     DFReader = _pymavlink_reader()
-    data = path.read_bytes()  # FileNotFoundError / IsADirectoryError propagate as they are
-    if not data:
-        raise LogFormatError(f"{path}: the file is empty (0 bytes); expected an ArduPilot DataFlash log")
-    if data[:2] != b"\xa3\x95":
-        raise LogFormatError(
-            f"{path}: not an ArduPilot DataFlash log (starts with {data[:4]!r}, "
-            "expected the header 0xA3 0x95)"
-        )
-    notes = io.StringIO()
+    data, zero_tail = _read_bounded(path)
+    notes = _Notes()
 
     class _Index(DFReader.DFReader_binary):  # type: ignore[misc,name-defined]
-        """pymavlink's indexer without its clock search, which parses every message of a log without GPS."""
+        """pymavlink's indexer on the bytes read here (without a zero tail), without its clock search.
+
+        pymavlink maps the whole file; the indexer is given ``data`` instead, so a zero-filled tail is
+        never indexed byte by byte (each skipped byte costs a printed "bad header" line).
+        """
+
+        def init_arrays(self, progress_callback: Any = None) -> None:
+            self._use_data()
+            super().init_arrays(progress_callback)
+
+        def init_arrays_fast(self, progress_callback: Any = None) -> None:
+            self._use_data()
+            super().init_arrays_fast(progress_callback)
+
+        def _use_data(self) -> None:
+            self.data_map.close()
+            self.data_map = data
+            self.data_len = len(data)
 
         def init_clock(self) -> None:
             self.clock = None
+
+        def close(self) -> None:
+            self.filehandle.close()
 
     try:
         # pymavlink reports damaged bytes on stdout/stderr; keep them as notes instead.
@@ -408,7 +396,21 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     if truncated:
         last_end = max(int(o[-1]) + formats[n].length for n, o in offsets.items() if o.size)
         tail = len(data) - last_end
-    lines = _summarise_notes(notes.getvalue())
+    lines = notes.summary()
+    damage = []
+    if notes.bad:
+        damage.append(f"{notes.bad} damaged bytes skipped (no message header), the first at offset "
+                      f"{notes.first_bad}")
+    if notes.stopped_at is not None:
+        damage.append(f"reading stopped at an unknown message type at offset {notes.stopped_at}: the last "
+                      f"{len(data) - notes.stopped_at} bytes were not read")
+    if damage:
+        warnings.warn(f"{path}: {'; '.join(damage)} (garbage or a damaged tail)", DamagedLogWarning, stacklevel=2)
+    if zero_tail:
+        message = (f"{path}: the log ends in {zero_tail} zero bytes (from offset {len(data)}, as after a power "
+                   f"loss); skipped without reading them")
+        lines = (*lines, message)
+        warnings.warn(message, DamagedLogWarning, stacklevel=2)
     return DataFlashLog(
         str(path),
         data,
@@ -418,6 +420,20 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
         lines,
         tail,
     )
+
+
+ZERO_TAIL_KEPT = 528
+"""Zero bytes after the last non-zero byte that are still read: the last message may end in zero fields
+(a message is at most 255 bytes; pymavlink also tolerates 528 bytes of end-of-file padding)."""
+
+
+def _read_bounded(path: Path) -> tuple[bytes, int]:
+    """The log's bytes without a zero-filled tail, and the tail's length (:func:`.tail.read_without_zero_tail`).
+
+    The magic (``0xA3 0x95``) is checked on the first bytes before anything else is read.
+    """
+    return read_without_zero_tail(path, b"\xa3\x95", "an ArduPilot DataFlash log", "the header 0xA3 0x95",
+                                  keep=ZERO_TAIL_KEPT)
 
 
 def _apply_units(
@@ -493,7 +509,7 @@ def read_dataflash(
     units : Mapping[str, str], optional
         Field spec -> unit, for fields whose unit the log does not give.
     **resampling
-        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.readers.Resampling`):
+        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.signals.Resampling`):
         base rate [Hz], time window [s since boot], gap policy.
 
     Returns
@@ -509,7 +525,6 @@ def read_dataflash(
     RecordError
         A requested field is missing or has no convertible unit, or its time stamps are bad.
     """
-    from .readers import read_signals
 
     log = path if isinstance(path, DataFlashLog) else open_dataflash(path)
     return read_signals(log, signals, DEFAULT_SIGNALS, lambda spec: has_field(log, spec), units=units, **resampling)

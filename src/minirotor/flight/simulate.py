@@ -35,6 +35,7 @@ from ..errors import ModelError
 from ..model import manoeuvres
 from ..model.linear import LinearModel
 from .record import CANONICAL_UNITS, INPUT_NAMES, FlightRecord
+from .resample import check_array_size
 
 __all__ = [
     "Turbulence",
@@ -179,9 +180,16 @@ def _foh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArra
     return e[:nx, :nx], e[:nx, nx:nx + nu], e[:nx, nx + nu:]
 
 
+MAX_DELAY_S = 10.0
+"""Longest pilot, actuator or model delay simulated [s]; a longer one is a typo (it would need a huge buffer)."""
+
+
 def _samples(delay: float, dt: float, what: str) -> int:
     if not math.isfinite(delay):
         raise ModelError(f"{what}={delay!r} s must be a finite, non-negative multiple of the sample interval {dt} s")
+    if delay > MAX_DELAY_S:
+        raise ModelError(f"{what}={delay!r} s is longer than {MAX_DELAY_S:g} s; expected a delay of a loop "
+                         "(milliseconds to a second)")
     k = round(delay / dt)
     if delay < 0 or abs(k * dt - delay) > 1e-6 * max(dt, delay):
         raise ModelError(f"{what}={delay!r} s must be a non-negative multiple of the sample interval {dt} s")
@@ -268,7 +276,14 @@ def simulate_manoeuvre(
     plan = plan or SWEEP_PLANS.get(axis) or SWEEP_PLANS["lat"]
     if duration is None:
         duration = plan.durations[index % len(plan.durations)] if manoeuvre == "sweep" else 10.0
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ModelError(f"seed={seed!r}; expected a non-negative integer (--seed)")
     n = round((duration + 2 * lead) * fs)
+
+    # the state, input and output histories: about 4 arrays of (states + inputs + outputs) x n samples
+    check_array_size((4 * (len(model.states) + len(model.inputs) + len(model.outputs)), n),
+                     f"a simulated record of {n} samples ({duration:.6g} s at fs={fs:.6g} Hz)",
+                     f"duration={duration:.6g} s (--duration) and fs={fs:.6g} Hz (--fs)")
     time = np.arange(n) * dt
     rng = np.random.default_rng([seed, index, list(model.inputs).index(axis), MANOEUVRES.index(manoeuvre)])
     ext = np.zeros((len(model.inputs), n))
@@ -368,8 +383,11 @@ def simulate_flight_test(
     """
     if not 1 <= sweeps_per_axis <= 3:
         raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, sysid-method §1)")
-    kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
-    records = [simulate_manoeuvre(model, ax, "sweep", index=i, **kw) for ax in axes for i in range(sweeps_per_axis)]
+    def one(axis: str, manoeuvre: Manoeuvre, index: int = 0) -> FlightRecord:
+        return simulate_manoeuvre(model, axis, manoeuvre, index=index, seed=seed, fs=fs, snr_db=snr_db,
+                                  turbulence=turbulence, actuator_delay=actuator_delay)
+
+    records = [one(ax, "sweep", i) for ax in axes for i in range(sweeps_per_axis)]
     if verification:
-        records += [simulate_manoeuvre(model, ax, m, **kw) for ax in axes for m in ("doublet", "3211")]
+        records += [one(ax, m) for ax in axes for m in ("doublet", "3211")]
     return tuple(records)

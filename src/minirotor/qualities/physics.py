@@ -18,9 +18,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
+from .._table import Table, check_format
 from ..constants import AIR_DENSITY
-from ._table import render as _render
-from ._values import parameter_values, physical_values
+from ..errors import QualitiesError
+from ._values import ParameterSource, parameter_values, physical_values
+from .angular import stiffness_ratio
 
 __all__ = [
     "AIR_DENSITY",
@@ -41,7 +43,7 @@ TEETERING_ROTOR_CONSTANT = 16.0
 def _positive(**values: float) -> None:
     for label, value in values.items():
         if not math.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{label}={value!r} must be a positive finite number")
+            raise QualitiesError(f"{label}={value!r} must be a positive finite number")
 
 
 def flapping_spring(k_beta: float, thrust: float, height: float, inertia: float) -> float:
@@ -67,7 +69,7 @@ def flapping_spring(k_beta: float, thrust: float, height: float, inertia: float)
     """
     _positive(thrust=thrust, height=height, inertia=inertia)
     if not math.isfinite(k_beta) or k_beta < 0.0:
-        raise ValueError(f"k_beta={k_beta!r} must be a non-negative finite number [N*m/rad]")
+        raise QualitiesError(f"k_beta={k_beta!r} must be a non-negative finite number [N*m/rad]")
     return (k_beta + thrust * height) / inertia
 
 
@@ -125,7 +127,7 @@ def lock_number(chord: float, lift_slope: float, radius: float, flapping_inertia
     _positive(chord=chord, lift_slope=lift_slope, radius=radius, flapping_inertia=flapping_inertia,
               density=density)
     if not math.isfinite(inner_radius) or not 0.0 <= inner_radius < radius:
-        raise ValueError(f"inner_radius={inner_radius!r} must lie in [0, radius={radius!r}) [m]")
+        raise QualitiesError(f"inner_radius={inner_radius!r} must lie in [0, radius={radius!r}) [m]")
     return density * chord * lift_slope * (radius**4 - inner_radius**4) / flapping_inertia
 
 
@@ -144,7 +146,7 @@ def stabilizer_coupling(cyclic: float, mixer_gain: float) -> float:
         cyclic input contributions from the swashplate and stabilizer bar").
     """
     if not (math.isfinite(cyclic) and math.isfinite(mixer_gain)):
-        raise ValueError(f"cyclic={cyclic!r} and mixer_gain={mixer_gain!r} must be finite")
+        raise QualitiesError(f"cyclic={cyclic!r} and mixer_gain={mixer_gain!r} must be finite")
     return cyclic * mixer_gain
 
 
@@ -225,7 +227,8 @@ class PhysicsComparison:
                  r.equation] for r in self.rows]
         title = f"Physical predictions: {self.name or 'model'} (seed Eqs. 4, 6-8; Table 1 parentheses)"
         foot = [f"k_beta/(T h) = {_fmt(self.stiffness_ratio)} (Table 2)"] + list(self.notes)
-        return _render(title, header, rows, foot, format)
+        check_format(format, ("text", "markdown"))
+        return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
 
 
 def _fmt(value: float) -> str:
@@ -246,7 +249,7 @@ def _lock(p: Mapping[str, float], which: Literal["f", "s"]) -> tuple[float, str]
     return None
 
 
-def physical_predictions(source: object, *, physical: Mapping[str, object] | None = None,
+def physical_predictions(source: ParameterSource, *, physical: Mapping[str, object] | None = None,
                          name: str = "") -> PhysicsComparison:
     """Predict L_b, M_a, τ_f, τ_s, A_c, B_d from physical data, beside the identified values.
 
@@ -307,8 +310,6 @@ def physical_predictions(source: object, *, physical: Mapping[str, object] | Non
                                    f"Eq. 4: {cyclic} {gain if gain in data else 'K_c'} = "
                                    f"{values[cyclic]:.4g} x {k:.4g}"))
     if all(k in data for k in ("k_beta", "T", "h")):
-        from .angular import stiffness_ratio
-
         ratio = stiffness_ratio(data["k_beta"], data["T"], data["h"])
     else:
         ratio = math.nan

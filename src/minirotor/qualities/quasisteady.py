@@ -29,9 +29,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._typing import FloatArray
-from ..errors import ModelError
+from ..errors import ModelError, QualitiesError
 from ..model import LinearModel
-from ._values import parameter_values, require
+from ._values import ParameterSource, parameter_values, require
 
 __all__ = ["DEFAULT_FAST_STATES", "quasi_steady_model", "residualize", "departure_frequency"]
 
@@ -45,7 +45,7 @@ _AXES = {
 }
 
 
-def quasi_steady_model(parameters: object, *, stabilizer: bool = True, name: str = "") -> LinearModel:
+def quasi_steady_model(parameters: ParameterSource, *, stabilizer: bool = True, name: str = "") -> LinearModel:
     """The seed's quasi-steady roll and pitch rate model (Eq. 12 and its pitch analogue).
 
     States and outputs ``p, q``; inputs ``lat, lon``; diagonal (off-axis terms dropped, Eqs. 9–10):
@@ -181,7 +181,7 @@ def departure_frequency(full: LinearModel, reduced: LinearModel, output: str, in
                        np.abs(np.angle(ratio)) / tolerance_phase)  # > 1: outside a tolerance
     best = int(np.argmin(error))
     if error[best] > 1.0:
-        raise ValueError(
+        raise QualitiesError(
             f"{reduced.name!r} never agrees with {full.name!r} on {output}/{input} within "
             f"{tolerance_db} dB and {math.degrees(tolerance_phase):.3g} deg over omega = "
             f"[{omega[0]:.4g}, {omega[-1]:.4g}] rad/s"
