@@ -64,7 +64,9 @@ def test_reaches_the_minimum_that_the_plain_fit_misses(vehicle11):
     assert fit.start is start
     assert fit.n_evaluations > 8 * 10 and fit.start_costs.size >= 2
     assert fit.average_cost <= np.min(fit.start_costs) * (1 + 1e-12)  # the continuation only goes down
-    assert lines[0].startswith("stage 1: 3 angular pairs") and any(s.startswith("probes") for s in lines)
+    n_angular = sum((p.output, p.input) in ANGULAR_PAIRS and np.sum(p.omega >= 2.0) >= 2 for p in data.pairs)
+    assert lines[0].startswith(f"stage 1: {n_angular} angular pairs, 20 parameters, 8 starts")
+    assert any(s.startswith("probes") for s in lines)
 
 
 @pytest.mark.slow

@@ -225,7 +225,9 @@ def robust_fit(
         Runs the first-stage starts and the probes (``submit``/``result``; e.g. a
         ``ThreadPoolExecutor``).  ``None`` runs them one after the other.  The result does not
         depend on it: every start is drawn before anything is submitted, and the winner is chosen
-        by (cost, position in the list), never by completion order.
+        by (cost, position in the list), never by completion order.  A process pool or a Dask
+        cluster would need the tasks to pickle: ``ModelStructure`` and ``ParameterSet`` do not yet
+        (they hold ``mappingproxy`` objects), so use threads until the model layer allows it.
     seed : int
         Seed of the first stage's log-spread starts; the same seed gives the same result, bit for bit.
     progress : callable, optional
