@@ -38,6 +38,7 @@ __all__ = [
     "INSENSITIVITY_PERCENT_MAX",
     "HIGH_CORRELATION",
     "SINGULAR_RCOND",
+    "CRAMER_RAO_CALIBRATION",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
@@ -53,6 +54,17 @@ HIGH_CORRELATION = 0.9
 """|ρ| above which a pair of parameters is reported as strongly correlated."""
 SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
+
+CRAMER_RAO_CALIBRATION = 0.15
+"""Factor k on the Cramér–Rao bounds (Gauss–Newton H of the CIFER cost) of the default pipeline's fit,
+measured by Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated
+Cramér–Rao bounds"): 52 noise realisations of four random vehicles flown by the project's simulator
+(30 dB output noise, J_ave 0.1–0.3 at the minimum), identified by ``pipeline.identify``.  The errors
+of the ten excited angular parameters are 0.1–0.2 CR (bias ≤ 0.17 CR): ±2 CR holds 100 % of them,
+±2 k·CR 96 % (93–100 % per vehicle).  The Gauss–Newton bound is the ΔJ = 1 ellipsoid and does not
+scale with the residual level, so k holds for data of this quality only: with the bands of a fixed
+0.6 rad/s floor (J_ave 1–2, biased low-frequency points) the same analysis asked for k = 1.24, and
+for a fit with J_ave ≫ 1 (real flight data) no factor has been measured: use the plain bounds."""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
@@ -104,6 +116,16 @@ class Accuracy:
     def cramer_rao_percent(self) -> FloatArray:
         """CR_i% = 100 CR_i / |θ_i| (``inf`` for a zero estimate)."""
         return _percent(self.cramer_rao, self.values)
+
+    @property
+    def calibrated_cramer_rao(self) -> FloatArray:
+        """k·CR_i with k = :data:`CRAMER_RAO_CALIBRATION`, the Monte-Carlo calibrated bound [unit of θ_i]."""
+        return self.cramer_rao * CRAMER_RAO_CALIBRATION
+
+    @property
+    def calibrated_cramer_rao_percent(self) -> FloatArray:
+        """k·CR_i% (``inf`` for a zero estimate)."""
+        return _percent(self.calibrated_cramer_rao, self.values)
 
     @property
     def insensitivity_percent(self) -> FloatArray:

@@ -1,0 +1,50 @@
+"""Three vehicles of the random test set (``validation/random_vehicles.py``, issue 13), identified by
+the default pipeline (``pipeline.identify``: trusted band, selection, free delays, reduction) with
+robust_fit as DERIVID, from the R-50 preset.
+
+Tolerances, as the issue states them: the ten angular parameters the flight test excites (L_b, M_a,
+τ_f, τ_s, A_c, B_d, A_lon, B_lat, C_lon, D_lat) within 10 % of the truth and within 3 calibrated
+Cramér–Rao bounds (``Accuracy.calibrated_cramer_rao``), or else flagged by the fit's own guidelines
+on J or on one of those ten parameters.  Measured: vehicle 0 (R-50-like) worst error +1.4 % (τ_f);
+vehicle 3 (X-Cell-like, A_lon 10× the R-50's), which the plain fit misses (D_lat off by orders of
+magnitude, flagged), worst −6.9 % (D_lat); vehicle 9 (X-Cell-like), whose C_lon the reduction removes
+and whose D_lat has a CR bound of 58 %: flagged, not wrong.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
+
+
+def load_random_vehicles():
+    """``validation/random_vehicles.py`` as a module (the validation scripts are not a package)."""
+    spec = importlib.util.spec_from_file_location("random_vehicles", PROJECT_ROOT / "validation" / "random_vehicles.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("index, expected", [(0, "ok"), (3, "ok"), (9, "flagged")])
+def test_random_vehicle_is_recovered_or_flagged(index, expected):
+    rv = load_random_vehicles()
+    vehicle, result, _ = rv.run_vehicle(index)
+    fit = result.fit
+    assert vehicle.unstable  # the slow mode of the drawn vehicle is unstable, as in both presets
+    a = rv.assess(fit, vehicle.truth)
+    assert a.verdict == expected, (a.errors_percent, a.errors_cr, a.relevant_failures)
+    if expected == "ok":
+        assert max(abs(e) for e in a.errors_percent.values()) <= 10.0
+        assert max(a.errors_cr.values()) <= 3.0
+        # the four input delays are the transport delay, within 2 ms
+        for d in rv.DELAYS:
+            assert fit.parameters.value(d) == pytest.approx(vehicle.delay, abs=0.002)
+    else:
+        assert a.relevant_failures and fit.average_cost < 1.0  # the global minimum (J_ave 0.18), flagged by CR
