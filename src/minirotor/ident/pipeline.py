@@ -6,7 +6,8 @@ wrappers of it, and a Python user gets exactly what they print::
 
     FRESPID → MISOSA → COMPOSITE   estimate_frequency_responses (per group of records)
     pair/band selection            select_pairs (or the pairs named in PipelineOptions.pairs)
-    DERIVID                        _fit_step (fit_cost_data; equivalent input delays free)
+    DERIVID                        _fit_step (robust_fit: staged multi-start from a far start, ident/strategy.py;
+                                   equivalent input delays free)
     structure reduction            reduce_structure (only on a fit that met the cost guidelines)
     VERIFY                         verify (optional records of other manoeuvres)
 
@@ -45,6 +46,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -67,6 +69,7 @@ from .selection import (
     select_pairs,
     trusted_omega_min,
 )
+from .strategy import robust_fit
 from .verify import verify
 
 if TYPE_CHECKING:
@@ -112,6 +115,11 @@ class PipelineOptions:
         Parameters the user fixed: they stay fixed whatever ``free_delays`` says.
     fit : FitOptions
         DERIVID options (points per pair, starts, Hessian convention, evaluation limit).
+    far_start : bool
+        Fit with :func:`~minirotor.ident.strategy.robust_fit` (default: staged angular fit from
+        log-spread starts, then full fits from the best minima; 20 of 20 random vehicles reach the
+        truth's minimum from the R-50 preset against 14 of 20 for one plain fit, docs/conventions.md);
+        ``False`` runs one plain ``least_squares`` from the start.
     reduce, reduce_anyway : bool
         Run the structure reduction (default), also on a fit that failed the cost guidelines.
     reduction : mapping
@@ -131,6 +139,7 @@ class PipelineOptions:
     free_delays: bool = True
     pinned: tuple[str, ...] = ()
     fit: FitOptions = field(default_factory=FitOptions)
+    far_start: bool = True
     reduce: bool = True
     reduce_anyway: bool = False
     reduction: ReductionSettings = field(default_factory=ReductionSettings)
@@ -167,9 +176,12 @@ def free_delays(structure: ModelStructure, start: ParameterSet, inputs: Sequence
 
 
 def _fit_step(structure: ModelStructure, data: CostData, start: ParameterSet, options: FitOptions, *,
-              executor: object = None, seed: int = 0, progress: Progress | None = None) -> FitResult:
-    """DERIVID, in one place: the far-start strategy replaces this call at merge."""
-    return fit_cost_data(structure, start, data, options=options, warn=False)
+              far_start: bool = True, executor: Executor | None = None, seed: int = 0,
+              progress: Progress | None = None) -> FitResult:
+    """DERIVID, in one place: :func:`~minirotor.ident.strategy.robust_fit`, or one plain fit."""
+    if not far_start:
+        return fit_cost_data(structure, start, data, options=options, warn=False)
+    return robust_fit(structure, data, start, options=options, executor=executor, seed=seed, progress=progress)
 
 
 def _cost_failures(fit: FitResult) -> list[str]:
@@ -386,7 +398,7 @@ def identify(
     *,
     options: PipelineOptions | None = None,
     verification: Sequence[FlightRecord] = (),
-    executor: object = None,
+    executor: Executor | None = None,
     progress: Progress | None = None,
 ) -> IdentificationResult:
     """Identify ``structure`` from flight records (or frequency responses), starting at ``start``.
@@ -436,8 +448,8 @@ def identify(
         cdata = CostData(cdata.pairs, tuple((o, i, why) for (o, i), why in selection.excluded.items()))
         say(f"fitting {len(start.free_names)} free parameters"
             + (f" (freed delays {', '.join(freed)})" if freed else ""))
-        fit = _fit_step(structure, cdata, start, options.fit, executor=executor, seed=options.fit.seed,
-                        progress=progress)
+        fit = _fit_step(structure, cdata, start, options.fit, far_start=options.far_start, executor=executor,
+                        seed=options.fit.seed, progress=progress)
         fit = replace(fit, responses=tuple(responses))
         if not fit.converged:
             warnings.warn(f"least_squares stopped after {fit.n_evaluations} evaluations without meeting its "
