@@ -21,29 +21,66 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from . import constants, errors, units
-from .flight import FlightRecord, read_log, read_record, simulate_flight_test, write_record
-from .ident import (
-    FitOptions,
-    FitResult,
-    FrequencyResponse,
-    estimate_frequency_responses,
-    fit_parameters,
-    reduce_structure,
-    verify,
-)
-from .model import (
-    LinearModel,
-    ModelStructure,
-    Parameter,
-    ParameterSet,
-    Preset,
-    hover_structure,
-    list_presets,
-    load_preset,
-)
-from .qualities import bandwidth, flying_qualities, physical_predictions, quasi_steady_model, residualize
-from .scaling import load_vehicle
+
+# The front-door names are imported on first use (PEP 562), so that ``import minirotor`` and every
+# ``minirotor`` verb start without scipy.signal, matplotlib or python-control (``minirotor --version``
+# stays well under half a second; tests/test_imports.py checks which modules an import pulls in).
+_LAZY = {
+    "FlightRecord": "flight", "read_log": "flight", "read_record": "flight",
+    "simulate_flight_test": "flight", "write_record": "flight",
+    "FitOptions": "ident", "FitResult": "ident", "FrequencyResponse": "ident",
+    "estimate_frequency_responses": "ident", "fit_parameters": "ident", "reduce_structure": "ident",
+    "verify": "ident",
+    "LinearModel": "model", "ModelStructure": "model", "Parameter": "model", "ParameterSet": "model",
+    "Preset": "model", "hover_structure": "model", "list_presets": "model", "load_preset": "model",
+    "bandwidth": "qualities", "flying_qualities": "qualities", "physical_predictions": "qualities",
+    "quasi_steady_model": "qualities", "residualize": "qualities",
+    "load_vehicle": "scaling",
+}
+_SUBPACKAGES = ("model", "flight", "ident", "qualities", "scaling", "plotting", "report", "cli")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBPACKAGES))
+
+
+if TYPE_CHECKING:
+    from .flight import FlightRecord, read_log, read_record, simulate_flight_test, write_record
+    from .ident import (
+        FitOptions,
+        FitResult,
+        FrequencyResponse,
+        estimate_frequency_responses,
+        fit_parameters,
+        reduce_structure,
+        verify,
+    )
+    from .model import (
+        LinearModel,
+        ModelStructure,
+        Parameter,
+        ParameterSet,
+        Preset,
+        hover_structure,
+        list_presets,
+        load_preset,
+    )
+    from .qualities import bandwidth, flying_qualities, physical_predictions, quasi_steady_model, residualize
+    from .scaling import load_vehicle
 
 __all__ = [
     "__version__",

@@ -1,0 +1,61 @@
+"""Start-up cost of the command line: which modules ``import minirotor.cli`` pulls in.
+
+``minirotor --version`` and every verb's argument parsing must not pay for scipy.signal, matplotlib or
+python-control (together ~1–3 s on a 2-core machine); those are imported by the verbs when they run. The
+check is on the module list reported by ``python -X importtime`` in a fresh interpreter, not on a time,
+so it cannot flake on a busy machine.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+HEAVY = ("scipy.signal", "scipy.optimize", "scipy.stats", "matplotlib", "control", "pandas")
+
+
+def _imported(code: str) -> set[str]:
+    env = dict(os.environ, PYTHONPATH=str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    done = subprocess.run([sys.executable, "-X", "importtime", "-c", code], env=env, check=True,
+                          capture_output=True, text=True)
+    names = set()
+    for line in done.stderr.splitlines():
+        if line.startswith("import time:") and "|" in line:
+            names.add(line.rsplit("|", 1)[1].strip())
+    assert "minirotor" in names, done.stderr[-2000:]  # the parse found the import lines
+    return names
+
+
+def _heavy(names: set[str]) -> list[str]:
+    return sorted(n for n in names if any(n == h or n.startswith(h + ".") for h in HEAVY))
+
+
+@pytest.mark.parametrize("code", [
+    "import minirotor.cli",
+    "import minirotor.cli; minirotor.cli.build_parser()",  # what `minirotor --version` and --help run
+    "import minirotor",
+])
+def test_start_up_imports_no_heavy_module(code: str) -> None:
+    assert _heavy(_imported(code)) == []
+
+
+def test_front_door_names_still_resolve() -> None:
+    """The lazy front door gives the same objects as the layer packages."""
+    import minirotor as mr
+    from minirotor.model import load_preset
+    from minirotor.flight import FlightRecord
+
+    assert mr.load_preset is load_preset and mr.FlightRecord is FlightRecord
+    assert "load_preset" in dir(mr)
+    with pytest.raises(AttributeError, match="no_such_name"):
+        mr.no_such_name  # noqa: B018
+
+
+def test_using_a_verb_does_import_scipy_signal() -> None:
+    """The check above can fail: the same parse sees scipy.signal once the flight layer is used."""
+    assert "scipy.signal" in _imported("import minirotor; minirotor.FlightRecord")
