@@ -1,7 +1,7 @@
 """Imports go one way: model → flight → ident / qualities / scaling → plotting → report → cli.
 
 Only module-level imports count: a result's ``.plot()`` may import plotting lazily inside a function
-(DESIGN.md), and ``if TYPE_CHECKING:`` blocks import nothing at run time.
+(docs/architecture.md), and ``if TYPE_CHECKING:`` blocks import nothing at run time.
 """
 
 import ast

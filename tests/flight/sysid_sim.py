@@ -5,7 +5,7 @@ roll and pitch dynamics (Mettler et al., Fig. 4 hover model, lateral/longitudina
 
     p' = Lb b,   tau_f b' = -b - tau_f p + Blat lat        (and q' = Ma a, tau_f a' = -a - tau_f q + Blon lon)
 
-with R-50 values (vehicle-data.md: Lb 166, Ma 82.6 1/s^2, tau_f 0.046 s, Blat 0.14, Blon 0.07 rad).
+with R-50 values (docs/vehicle-data.md: Lb 166, Ma 82.6 1/s^2, tau_f 0.046 s, Blat 0.14, Blon 0.07 rad).
 A proportional rate loop closes around the plant, so ROut = chirp - Kp p is the plant input, as in
 ArduCopter's mixer-axis tests.  The chirp is ArduPilot's (minirotor.flight.systemid.ardupilot_chirp).
 """

@@ -111,7 +111,7 @@ def test_verify_on_a_systemid_log(identified, sysid_log, capsys):
     captured = capsys.readouterr()
     data = json.loads(captured.out)
     assert len(data["records"]) == 1  # the roll test; the pitch test has no lat
-    assert data["records"][0]["j_rms"] < 1.0  # the guideline J_rms <= 1-2 (sysid-method §6)
+    assert data["records"][0]["j_rms"] < 1.0  # the guideline J_rms <= 1-2 (docs/method.md §6)
     assert "left out SIM.bin:sysid1_mix_pitch" in captured.err
 
 

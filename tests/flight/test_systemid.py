@@ -102,7 +102,7 @@ def test_records_recover_the_simulated_input_output_and_chirp(sysid_log):
 
 
 def test_round_trip_roll_response_matches_the_model_where_coherent(sysid_log):
-    # H1 estimate p/lat from the record (Welch, Hann, 80 % overlap as sysid-method §3) against the exact
+    # H1 estimate p/lat from the record (Welch, Hann, 80 % overlap as docs/method.md §3) against the exact
     # plant.  Within 1 dB and 5 deg wherever gamma^2 >= 0.6 (issue 7); a timing error of the RATE
     # resampling (150 us offset) would show as phase, a unit error as magnitude.
     path, truth = sysid_log
@@ -122,7 +122,7 @@ def test_round_trip_roll_response_matches_the_model_where_coherent(sysid_log):
 
 def test_round_trip_through_frespid_matches_the_model_within_1_db_and_5_deg(sysid_log):
     # the issue's acceptance test: the simulated SystemID log, read back and put through minirotor's
-    # FRESPID -> COMPOSITE chain (five windows chosen by the sysid-method §2 guidelines, 80 % overlap):
+    # FRESPID -> COMPOSITE chain (five windows chosen by the docs/method.md §2 guidelines, 80 % overlap):
     # the roll response p/lat matches the simulated plant within 1 dB and 5 deg wherever gamma^2 >= 0.6.
     # Measured: 197 of 200 points coherent, worst 0.72 dB and 4.3 deg, both near 11 Hz at the top of
     # the sweep (where the exponential chirp dwells least: random error, not bias).

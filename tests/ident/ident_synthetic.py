@@ -46,7 +46,7 @@ def perturbed(params: ParameterSet, rng: np.random.Generator, spread: float = 0.
 
 
 def longitudinal_structure(*, redundant: bool = False) -> tuple[ModelStructure, ParameterSet]:
-    """3-state hover longitudinal model (u, q, θ; input lon) with an unstable phugoid (§11 test 6).
+    """3-state hover longitudinal model (u, q, θ; input lon) with an unstable phugoid (§8 test 6).
 
     u̇ = Xu u − g θ + Xlon δ,  q̇ = Mu u + Mq q + Mlon δ,  θ̇ = q.  With ``redundant`` a term
     ``F[u,q] = Xq`` whose true value is 0 is added: its effect on the responses is nil, so its CR %

@@ -1,4 +1,4 @@
-"""Accuracy maths (sysid-method §5.4; §11 test 7): CR bounds, insensitivities, correlation, conventions."""
+"""Accuracy maths (docs/method.md §5.4; §8 test 7): CR bounds, insensitivities, correlation, conventions."""
 
 from __future__ import annotations
 

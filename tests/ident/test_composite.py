@@ -1,4 +1,4 @@
-"""COMPOSITE (sysid-method §4): the vectorised Gauss–Newton solution is the per-point minimum of J."""
+"""COMPOSITE (docs/method.md §4): the vectorised Gauss–Newton solution is the per-point minimum of J."""
 
 from __future__ import annotations
 

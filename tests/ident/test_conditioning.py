@@ -1,4 +1,4 @@
-"""Multi-input conditioning (sysid-method §3 and §11 test 3)."""
+"""Multi-input conditioning (docs/method.md §3 and §8 test 3)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""CIFER cost (sysid-method §5.2; §11 test 4): W_γ table, 7.57° equivalence, wrapped phase, sampling."""
+"""CIFER cost (docs/method.md §5.2; §8 test 4): W_γ table, 7.57° equivalence, wrapped phase, sampling."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""DERIVID fit (sysid-method §5.1–5.3; §11 tests 6–7): exact Jacobian, recovery, multi-start."""
+"""DERIVID fit (docs/method.md §5.1–5.3; §8 tests 6–7): exact Jacobian, recovery, multi-start."""
 
 from __future__ import annotations
 
@@ -63,7 +63,7 @@ def test_r50_parameters_recovered_from_perturbed_start(rng):
 
 
 def test_hessian_gauss_newton_matches_finite_difference_hessian():
-    # §11 test 7: at the optimum of noise-free data ½∂²J/∂θ² (differences of the exact gradient 2Sᵀr)
+    # §8 test 7: at the optimum of noise-free data ½∂²J/∂θ² (differences of the exact gradient 2Sᵀr)
     # equals SᵀS to < 1 %
     structure, truth = r50_truth()
     fit = fit_parameters(structure, responses_of(structure, truth), truth, options=R50_OPTIONS, warn=False)
@@ -89,7 +89,7 @@ def test_hessian_gauss_newton_matches_finite_difference_hessian():
 
 
 def test_unstable_model_converges_without_stability_constraint(rng):
-    # §11 test 6: the 3-state hover model has one unstable root; no constraint keeps it from being found
+    # §8 test 6: the 3-state hover model has one unstable root; no constraint keeps it from being found
     structure, truth = longitudinal_structure()
     model = LinearModel.from_parameters(structure, truth)
     assert np.sum(model.eigenvalues().real > 0) >= 1

@@ -1,4 +1,4 @@
-"""The FRESPID → MISOSA → COMPOSITE pipeline (sysid-method §11 tests 2 and 10, bad records)."""
+"""The FRESPID → MISOSA → COMPOSITE pipeline (docs/method.md §8 tests 2 and 10, bad records)."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def _plant(omega):
 
 @pytest.fixture(scope="module")
 def sweep_record():
-    """§11 test 2: ω_n = 6 rad/s, ζ = 0.3, 0.05 s delay, 270 s log sweep 0.05–3 Hz, 2 % output noise."""
+    """§8 test 2: ω_n = 6 rad/s, ζ = 0.3, 0.05 s delay, 270 s log sweep 0.05–3 Hz, 2 % output noise."""
     rng = np.random.default_rng(7)
     t = np.arange(int(270 * FS)) / FS
     x = scipy.signal.chirp(t, 0.05, t[-1], 3.0, method="logarithmic")
@@ -48,7 +48,7 @@ def test_composite_matches_the_known_plant_and_removes_short_window_bias(sweep_r
     assert good.mean() > 0.95
     err_db = 20 * np.log10(np.abs(H / exact))
     err_deg = np.degrees(np.angle(H / exact))
-    assert np.max(np.abs(err_db[good])) < 0.5  # §11 test 2 tolerance
+    assert np.max(np.abs(err_db[good])) < 0.5  # §8 test 2 tolerance
     assert np.max(np.abs(err_deg[good])) < 3.0
     # the 10 s window is biased low at the resonance (§2: -0.33 dB measured), the composite is not
     k = np.argmin(np.abs(fr.omega - WN))
@@ -62,7 +62,7 @@ def test_composite_matches_the_known_plant_and_removes_short_window_bias(sweep_r
 
 
 def test_bookkeeping_counts_840_180_36():
-    """§0 / §11 test 10: 4 records (one per axis), 4 controls, 9 outputs, 5 windows."""
+    """§0 / §8 test 10: 4 records (one per axis), 4 controls, 9 outputs, 5 windows."""
     rng = np.random.default_rng(3)
     t = np.arange(6000) / FS
     inputs = ("lat", "lon", "ped", "col")

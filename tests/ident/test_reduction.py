@@ -1,4 +1,4 @@
-"""Structure reduction (sysid-method §5.5; §11 test 6): a redundant parameter is flagged and removed."""
+"""Structure reduction (docs/method.md §5.5; §8 test 6): a redundant parameter is flagged and removed."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def test_redundant_parameter_flagged_and_removed(rng):
     fit = fit_parameters(structure, fr, truth.with_values(Xq=0.05), warn=False)
     acc = fit.accuracy
     i = acc.index("Xq")
-    # §11 test 6: the CR % and I % of the deliberately redundant parameter exceed 20 % and 10 %
+    # §8 test 6: the CR % and I % of the deliberately redundant parameter exceed 20 % and 10 %
     assert acc.cramer_rao_percent[i] > 20 and acc.insensitivity_percent[i] > 10
     lines = []
     reduced = reduce_structure(fit, progress=lines.append)
@@ -28,7 +28,7 @@ def test_redundant_parameter_flagged_and_removed(rng):
     assert first.parameter == "Xq" and first.reason == "insensitive" and first.accepted
     assert first.value == 0.0 and reduced.parameters.value("Xq") == 0.0
     assert "Xq" not in reduced.accuracy.names
-    # J_ave rises by no more than "a few units" (§11 test 6); here the term carries only noise
+    # J_ave rises by no more than "a few units" (§8 test 6); here the term carries only noise
     assert first.j_ave_after - first.j_ave_before < 1.0
     assert reduced.meets_guidelines
     assert lines and "Xq" in lines[0]

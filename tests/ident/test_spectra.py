@@ -1,4 +1,4 @@
-"""Spectral identities of FRESPID (sysid-method §11 test 1) and the random-error formula (§2 step 7)."""
+"""Spectral identities of FRESPID (docs/method.md §8 test 1) and the random-error formula (§2 step 7)."""
 
 from __future__ import annotations
 
@@ -86,13 +86,13 @@ def test_white_noise_density_matches_analytic_psd_with_u_three_eighths(rng):
 
 
 def test_overlap_constant_matches_welch_values():
-    """C_ε for Hann: 0.694 at 80 % overlap and 0.727 at 50 % (sysid-method §2 step 7)."""
+    """C_ε for Hann: 0.694 at 80 % overlap and 0.727 at 50 % (docs/method.md §2 step 7)."""
     assert overlap_error_factor(6000, 0.8) == pytest.approx(0.694, abs=5e-4)
     assert overlap_error_factor(6000, 0.5) == pytest.approx(0.727, abs=1.5e-3)
 
 
 def test_random_error_reproduces_the_worked_values():
-    """ε_r without C_ε: 0.258 (γ²=0.6, n_d=5), 0.158 (0.8, 5), 0.075 (0.9, 10) (sysid-method §2)."""
+    """ε_r without C_ε: 0.258 (γ²=0.6, n_d=5), 0.158 (0.8, 5), 0.075 (0.9, 10) (docs/method.md §2)."""
     np.testing.assert_allclose(random_error(np.array([0.6, 0.8]), 5, 1.0), [0.258, 0.158], atol=5e-4)
     assert float(random_error(0.9, 10, 1.0)) == pytest.approx(0.0745, abs=5e-4)
     assert float(random_error(1.0, 10, 0.7)) == 0.0
@@ -132,7 +132,7 @@ def test_coherence_of_identical_signals_is_one(rng):
 
 
 def test_zoom_fft_response_equals_csd_response_on_fft_bins(rng):
-    """§11 test 1 literally: H from ZoomFFT segments equals H from scipy.signal.csd/welch to 1e-10."""
+    """§8 test 1 literally: H from ZoomFFT segments equals H from scipy.signal.csd/welch to 1e-10."""
     data = _two_channels(rng, 3000)
     n_window = 400
     step = segment_step(n_window)

@@ -1,4 +1,4 @@
-"""VERIFY maths (sysid-method §6; §11 test 8): bias and shift recovered, J_rms and TIC by hand."""
+"""VERIFY maths (docs/method.md §6; §8 test 8): bias and shift recovered, J_rms and TIC by hand."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""ADS-33 bandwidth and phase delay (sysid-method.md §7 golden case), phase bandwidth, rate sensitivity."""
+"""ADS-33 bandwidth and phase delay (docs/method.md §7 golden case), phase bandwidth, rate sensitivity."""
 
 from __future__ import annotations
 
@@ -29,9 +29,9 @@ def golden_phase(w):  # exact attitude phase [rad]
 
 
 def test_golden_case_to_three_figures():
-    # sysid-method.md §7: omega_180 = 13.065, omega_BW,phase = 5.560, omega_BW,gain = 8.293,
+    # docs/method.md §7: omega_180 = 13.065, omega_BW,phase = 5.560, omega_BW,gain = 8.293,
     # omega_BW = 5.560 (phase-limited), delta_phi = 53.92 deg, tau_p = 0.0360 s.  Three figures is the
-    # acceptance precision (§11.9); a 400-point log grid interpolates well inside it.
+    # acceptance precision (docs/method.md §8 test 9); a 400-point log grid interpolates well inside it.
     w = np.geomspace(0.1, 100.0, 400)
     bw = bandwidth(w, golden(w), response="attitude")
     assert f"{bw.omega_180:.2f}" == "13.07"

@@ -1,6 +1,6 @@
 """Read and write flight records: the canonical CSV and Parquet, and a column/unit mapping for others.
 
-Canonical CSV (``../DESIGN.md``): optional ``#`` comment lines (``# name: ...``, ``# metadata: {json}``),
+Canonical CSV (``docs/architecture.md``): optional ``#`` comment lines (``# name: ...``, ``# metadata: {json}``),
 then a header row and one row per sample.  The header names the columns: ``time`` [s] first, then
 canonical signals (``lat lon ped col u v w p q r phi theta psi ax ay az``) in their SI units, and
 any other signal as ``name [unit]``.  A canonical name may also carry a unit (``p [deg/s]``); it is

@@ -1,6 +1,6 @@
 """FlightRecord: one manoeuvre's time histories, in SI, on a uniform time base.
 
-Canonical signal names (``../DESIGN.md``): inputs ``lat lon ped col`` [fraction of full deflection,
+Canonical signal names (``docs/architecture.md``): inputs ``lat lon ped col`` [fraction of full deflection,
 -1..1]; ``u v w`` [m/s]; ``p q r`` [rad/s]; ``phi theta psi`` [rad]; ``ax ay az`` [m/s², body-axis
 specific force].  Other names are allowed; every signal carries an SI unit string from
 :data:`minirotor.units.SI_UNITS`.
@@ -224,7 +224,7 @@ class FlightRecord:
     def detrend(self, kind: Literal["linear", "constant"] = "linear") -> FlightRecord:
         """Remove the mean (``"constant"``) or the least-squares line (``"linear"``) from every signal.
 
-        Tischler & Remple pre-process each record this way before concatenation (sysid-method §1).
+        Tischler & Remple pre-process each record this way before concatenation (docs/method.md §1).
         """
         if kind not in ("linear", "constant"):
             raise ValueError(f"kind={kind!r}; expected 'linear' or 'constant'")

@@ -2,9 +2,9 @@
 
 For each axis, 2–3 frequency sweeps (dwell then exponential sweep, Tischler & Remple ch. 5; band and
 amplitude per axis) are flown while a simulated pilot holds all axes near trim with feedback, so the
-inputs are correlated as in real flight (sysid-method §1, §3).  The pilot sees the true motion
+inputs are correlated as in real flight (docs/method.md §1, §3).  The pilot sees the true motion
 (u v w p q r φ θ) after a reaction delay; the commands reach the rotor after an actuator delay; the
-recorded inputs are the actuator positions (bare-airframe identification, sysid-method §1); sensor
+recorded inputs are the actuator positions (bare-airframe identification, docs/method.md §1); sensor
 noise at a given signal-to-noise ratio is added to the recorded outputs; Dryden turbulence is
 optional.  Doublets and 3-2-1-1s are flown the same way for verification.  Everything is
 reproducible from ``seed``.
@@ -80,7 +80,7 @@ SWEEP_PLANS: dict[str, SweepPlan] = {
     "col": SweepPlan(0.4, 25.0, 0.06),  # first-order heave (0.6 1/s): az flat above a few rad/s
 }
 """Per-axis sweep plans: 2 dwell cycles at ω_min, exponential sweep to ω_max, ≥ 90 s, 3 sweeps
-(sysid-method §1: test from ½ ω_BW to 2 ω_180 and beyond the main rotor-body modes)."""
+(docs/method.md §1: test from ½ ω_BW to 2 ω_180 and beyond the main rotor-body modes)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -362,12 +362,12 @@ def simulate_flight_test(
     actuator_delay: float = 0.02,
 ) -> tuple[FlightRecord, ...]:
     """A whole flight test: ``sweeps_per_axis`` sweeps on each axis, plus (optionally) a doublet and
-    a 3-2-1-1 per axis for verification (sysid-method §1).
+    a 3-2-1-1 per axis for verification (docs/method.md §1).
 
     Returns the sweeps first (axis by axis), then the verification records.
     """
     if not 1 <= sweeps_per_axis <= 3:
-        raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, sysid-method §1)")
+        raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, docs/method.md §1)")
     kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
     records = [simulate_manoeuvre(model, ax, "sweep", index=i, **kw) for ax in axes for i in range(sweeps_per_axis)]
     if verification:

@@ -6,7 +6,8 @@ constant-frequency, record and fade-out times) and ``SIDD`` every loop while in 
 (waveform time ``Time``, waveform sample ``Targ``, frequency ``F`` [Hz], body rates ``Gx Gy Gz``
 [deg/s] and specific forces ``Ax Ay Az`` [m/s²]).  ``RATE`` holds the rate-controller outputs
 ``ROut POut YOut`` (the mixer inputs, fraction of full deflection), i.e. the plant input of a
-bare-airframe identification (sysid-method §9: "model data would have to be gathered in a rate mode").
+bare-airframe identification (docs/method.md §1: for a helicopter, ArduPilot's guidance is that model
+data "would have to be gathered in a rate mode").
 
 :func:`find_segments` finds the tests: every run of ``SIDD`` messages without a time gap is one test,
 trimmed to the samples where the waveform is non-zero, with the settings of the ``SIDS`` that opened

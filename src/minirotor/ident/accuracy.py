@@ -1,6 +1,6 @@
 """Accuracy of identified parameters: Cramér–Rao bounds, insensitivities, correlations.
 
-Convention (sysid-method §5.4).  With the residual vector r of :mod:`minirotor.ident.cost`
+Convention (docs/method.md §5.4).  With the residual vector r of :mod:`minirotor.ident.cost`
 (Σ r² = J, the CIFER cost including its 20/n_ω and W_g, W_p, W_γ weights) and its Jacobian
 S = ∂r/∂θ, the default Hessian is the Gauss–Newton form
 
@@ -18,7 +18,7 @@ known (§5.4 "convention risk"), so the convention is a switch:
 * ``"residual-variance"``: H = SᵀS / s² with s² = J/(m − n), the statistical covariance of
   weighted least squares (as lmfit and ``scipy.optimize.curve_fit`` report).
 
-The guidelines (sysid-method §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %.
+The guidelines (docs/method.md §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %.
 """
 
 from __future__ import annotations
@@ -46,9 +46,9 @@ __all__ = [
 HessianConvention = Literal["gauss-newton", "full", "residual-variance"]
 
 CR_PERCENT_MAX = 20.0
-"""Guideline for the Cramér–Rao bound [%] (sysid-method §5.4, [OH58D])."""
+"""Guideline for the Cramér–Rao bound [%] (docs/method.md §5.4, [OH58D])."""
 INSENSITIVITY_PERCENT_MAX = 10.0
-"""Guideline for the insensitivity [%] (sysid-method §5.4, [OH58D])."""
+"""Guideline for the insensitivity [%] (docs/method.md §5.4, [OH58D])."""
 HIGH_CORRELATION = 0.9
 """|ρ| above which a pair of parameters is reported as strongly correlated."""
 SINGULAR_RCOND = 1e-12
@@ -56,7 +56,7 @@ SINGULAR_RCOND = 1e-12
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
-    """H = Sᵀ S from the residual Jacobian S = ∂r/∂θ, shape (m, n) (sysid-method §5.4)."""
+    """H = Sᵀ S from the residual Jacobian S = ∂r/∂θ, shape (m, n) (docs/method.md §5.4)."""
     s = np.asarray(jacobian, dtype=float)
     if s.ndim != 2:
         raise ValueError(f"jacobian must be two-dimensional (residuals × parameters), got shape {s.shape}")

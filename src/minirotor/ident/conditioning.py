@@ -1,4 +1,4 @@
-"""Multi-input conditioning (MISOSA, sysid-method §3): responses free of correlated-input bias.
+"""Multi-input conditioning (MISOSA, docs/method.md §3): responses free of correlated-input bias.
 
 With inputs x (n_i) and outputs y (n_o), at every frequency at once:
 
@@ -31,7 +31,7 @@ __all__ = ["ConditionedSpectra", "condition", "INPUT_COHERENCE_LIMIT", "INPUT_CO
 INPUT_COHERENCE_LIMIT = 0.9
 """Multiple coherence of an input with the others above which it cannot be separated reliably.
 
-sysid-method §3 suggests warning above "about 0.5–0.7" and marks the threshold [U]; simulated
+docs/method.md §3 suggests warning above "about 0.5–0.7" and marks the threshold [U]; simulated
 piloted sweeps with off-axis feedback reach 0.5–0.7 over wide bands and still condition to within
 1 dB (tests/ident/test_frespid.py), so the warning is reserved for near-singular G_xx.
 """
@@ -80,7 +80,7 @@ def condition(
     *,
     warn: bool = True,
 ) -> ConditionedSpectra:
-    """Condition every output on all inputs at once (MISOSA, sysid-method §3).
+    """Condition every output on all inputs at once (MISOSA, docs/method.md §3).
 
     Parameters
     ----------

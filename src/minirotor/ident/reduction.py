@@ -1,4 +1,4 @@
-"""Model-structure reduction: remove unidentifiable parameters one at a time (sysid-method §5.5).
+"""Model-structure reduction: remove unidentifiable parameters one at a time (docs/method.md §5.5).
 
 Starting from a converged fit of a fully populated structure, each step
 
@@ -44,7 +44,7 @@ from .results import FitResult, ReductionStep
 __all__ = ["J_AVE_RISE_MAX", "F_REMOVE_MAX", "reduce_structure"]
 
 J_AVE_RISE_MAX = 1.0
-"""Largest accepted rise of J_ave per removed parameter (sysid-method §5.5 says 'a few units' [U]).
+"""Largest accepted rise of J_ave per removed parameter (docs/method.md §5.5 says 'a few units' [U]).
 
 With the Gauss–Newton convention of §5.4, fixing θ_i at 0 raises J (the sum over pairs) by about
 (θ_i/CR_i)² = (100/CR_i%)², so J_ave by that over n_TF.  One unit of J_ave per removal accepts the
@@ -107,7 +107,7 @@ def reduce_structure(
     progress: Any = None,
     warn: bool = True,
 ) -> FitResult:
-    """Remove insensitive and correlated parameters until the guidelines hold (sysid-method §5.5).
+    """Remove insensitive and correlated parameters until the guidelines hold (docs/method.md §5.5).
 
     Parameters
     ----------

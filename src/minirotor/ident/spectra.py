@@ -1,4 +1,4 @@
-"""Auto and cross spectra of every channel from one segmentation pass (FRESPID, sysid-method §2).
+"""Auto and cross spectra of every channel from one segmentation pass (FRESPID, docs/method.md §2).
 
 For a window of N samples the records are cut into Hann-tapered segments overlapping by 80 %, each
 segment is Fourier transformed at the frequencies ω_k of an arbitrary (usually log-spaced) grid,
@@ -241,7 +241,7 @@ def spectral_matrix(
 def random_error(
     coherence: FloatArray, n_independent: float, c_epsilon: float, n_conditioning: int = 0
 ) -> FloatArray:
-    """Normalised random error of |H| (fraction) and of ∠H [rad] (sysid-method §2 step 7).
+    """Normalised random error of |H| (fraction) and of ∠H [rad] (docs/method.md §2 step 7).
 
     ``ε_r = C_ε √(1-γ²) / (|γ| √(2 (n_d - q)))``, with |γ| = √γ², n_d the independent windows and q
     the number of conditioning inputs (§3, Bendat & Piersol).
@@ -263,7 +263,7 @@ def random_error(
 
 
 def coherence_random_error(coherence: FloatArray, n_independent: float, n_conditioning: int = 0) -> FloatArray:
-    """Normalised random error of γ²: ``√2 (1-γ²)/(|γ| √(n_d - q))`` (sysid-method §2 step 7)."""
+    """Normalised random error of γ²: ``√2 (1-γ²)/(|γ| √(n_d - q))`` (docs/method.md §2 step 7)."""
     g2 = np.clip(np.asarray(coherence, dtype=float), 0.0, 1.0)
     with np.errstate(divide="ignore"):
         return math.sqrt(2.0) * (1.0 - g2) / (np.sqrt(g2) * math.sqrt(n_independent - n_conditioning))

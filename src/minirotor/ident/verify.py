@@ -1,4 +1,4 @@
-"""VERIFY: time-domain check of an identified model on dissimilar manoeuvres (sysid-method §6).
+"""VERIFY: time-domain check of an identified model on dissimilar manoeuvres (docs/method.md §6).
 
 The identified model is simulated with the measured inputs of manoeuvres it was not fitted to
 (doublets, 3-2-1-1, pulses).  Its derivatives and time delays stay frozen; only nuisance parameters
@@ -51,11 +51,11 @@ VERIFY_UNITS: Mapping[str, tuple[str, float]] = MappingProxyType(
         "m/s^2": ("ft/s^2", FOOT),
     }
 )
-"""SI unit -> (unit in which J_rms weights an output by 1, its size in SI) (sysid-method §6)."""
+"""SI unit -> (unit in which J_rms weights an output by 1, its size in SI) (docs/method.md §6)."""
 J_RMS_MAX = 2.0
-"""Upper end of the J_rms guideline 1.0–2.0 (sysid-method §6)."""
+"""Upper end of the J_rms guideline 1.0–2.0 (docs/method.md §6)."""
 TIC_MAX = 0.3
-"""Upper end of the TIC guideline 0.25–0.30 (Jategaonkar, via sysid-method §6)."""
+"""Upper end of the TIC guideline 0.25–0.30 (Jategaonkar, via docs/method.md §6)."""
 
 
 def unit_weights(units: Sequence[str]) -> FloatArray:
@@ -64,7 +64,7 @@ def unit_weights(units: Sequence[str]) -> FloatArray:
 
 
 def rms_cost(measured: FloatArray, predicted: FloatArray, weights: FloatArray | None = None) -> float:
-    """J_rms of outputs ``measured`` and ``predicted`` of shape (n_o, n_t) (sysid-method §6).
+    """J_rms of outputs ``measured`` and ``predicted`` of shape (n_o, n_t) (docs/method.md §6).
 
     Parameters
     ----------
@@ -83,7 +83,7 @@ def rms_cost(measured: FloatArray, predicted: FloatArray, weights: FloatArray | 
 
 
 def theil_inequality(measured: FloatArray, predicted: FloatArray) -> FloatArray:
-    """Theil's inequality coefficient per output (0 perfect, 1 worst) (sysid-method §6).
+    """Theil's inequality coefficient per output (0 perfect, 1 worst) (docs/method.md §6).
 
     TIC = sqrt(mean((y − ŷ)²)) / (sqrt(mean(y²)) + sqrt(mean(ŷ²))), along the last axis.
     """
@@ -105,7 +105,7 @@ def estimate_offsets(
     weights: FloatArray | None = None,
     estimate_bias: bool = True,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Output biases and input reference shifts by weighted linear least squares (sysid-method §6).
+    """Output biases and input reference shifts by weighted linear least squares (docs/method.md §6).
 
     Parameters
     ----------
@@ -253,7 +253,7 @@ def verify(
     estimate_shift: bool = True,
     weights: Mapping[str, float] | None = None,
 ) -> VerificationResult:
-    """Simulate ``model`` with the inputs of ``record`` and compare with its outputs (sysid-method §6).
+    """Simulate ``model`` with the inputs of ``record`` and compare with its outputs (docs/method.md §6).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """Spectral windows: the Hann taper, segmentation, overlap statistics and window-length choice.
 
-Implements sysid-method §2 (FRESPID): Hann taper ``w[n] = 0.5 (1 - cos 2πn/(N-1))``, step
+Implements docs/method.md §2 (FRESPID): Hann taper ``w[n] = 0.5 (1 - cos 2πn/(N-1))``, step
 ``D = round((1 - r) N)`` with overlap ``r = 0.8`` (the CIFER default), ``n_r = ⌊(N_rec - N)/D⌋ + 1``
 segments, and the window-length guidelines (shortest window ≈ 20 cycles of the highest frequency,
 longest ≤ half the shortest record and ≤ a fifth of the total, five windows spread evenly between).
@@ -35,9 +35,9 @@ __all__ = [
 ]
 
 OVERLAP = 0.8
-"""Fraction of each segment shared with the next (CIFER default, sysid-method §2 step 1)."""
+"""Fraction of each segment shared with the next (CIFER default, docs/method.md §2 step 1)."""
 N_WINDOWS = 5
-"""Standard number of window lengths (Tischler & Remple §13.5, sysid-method §0)."""
+"""Standard number of window lengths (Tischler & Remple §13.5, docs/method.md §0)."""
 MIN_CYCLES = 2.0
 """Lowest usable frequency of a window: this many periods fit in it (czt_FRF.m rule, §2)."""
 SHORTEST_WINDOW_CYCLES = 20.0
@@ -47,7 +47,7 @@ MIN_INDEPENDENT_WINDOWS = 5.0
 
 
 def hann(n_window: int) -> FloatArray:
-    """Symmetric Hann taper ``w[n] = 0.5 (1 - cos(2πn/(N-1)))``, n = 0..N-1 (sysid-method §2 step 2)."""
+    """Symmetric Hann taper ``w[n] = 0.5 (1 - cos(2πn/(N-1)))``, n = 0..N-1 (docs/method.md §2 step 2)."""
     if n_window < 2:
         raise EstimationError(f"a spectral window needs at least 2 samples, got {n_window=}")
     return scipy.signal.windows.hann(n_window, sym=True)
@@ -56,7 +56,7 @@ def hann(n_window: int) -> FloatArray:
 def window_power(taper: FloatArray) -> float:
     """Mean-square power factor ``U = (1/N) Σ w[n]²`` [-].
 
-    For the symmetric Hann taper ``U = 3(N-1)/(8N)``, which tends to 3/8 = 0.375 (sysid-method §2
+    For the symmetric Hann taper ``U = 3(N-1)/(8N)``, which tends to 3/8 = 0.375 (docs/method.md §2
     step 2).  The exact finite-N value is used, so that the densities equal ``scipy.signal.csd``'s to
     rounding error; it differs from 0.375 by a factor (N-1)/N (< 0.1 % for N ≥ 1000).
     """
@@ -64,7 +64,7 @@ def window_power(taper: FloatArray) -> float:
 
 
 def segment_step(n_window: int, overlap: float = OVERLAP) -> int:
-    """Segment step ``D = round((1 - r) N)`` [samples] (sysid-method §2 step 1)."""
+    """Segment step ``D = round((1 - r) N)`` [samples] (docs/method.md §2 step 1)."""
     if not 0.0 <= overlap < 1.0:
         raise EstimationError(f"{overlap=} must lie in [0, 1)")
     return max(1, round((1.0 - overlap) * n_window))
@@ -93,7 +93,7 @@ def overlap_error_factor(n_window: int, overlap: float = OVERLAP) -> float:
     With ``n_d = T_rec/T_win`` independent windows, averaging K ≫ 1 overlapped segments reduces the
     variance of a spectral estimate by ``(D/N)(1 + 2 Σ_j ρ_j²)/n_d``, where ρ_j is the correlation of
     the taper with itself shifted by j·D samples.  C_ε is the square root of that factor, so that
-    ε_r = C_ε √(1-γ²)/(|γ| √(2 n_d)) (sysid-method §2 step 7, where C_ε is marked [U]).
+    ε_r = C_ε √(1-γ²)/(|γ| √(2 n_d)) (docs/method.md §2 step 7, where C_ε is marked [U]).
 
     Returns 0.694 for Hann with 80 % overlap and 0.726 with 50 % (the §2 table computes 0.694 and
     0.727).
@@ -117,7 +117,7 @@ def choose_windows(
     *,
     n_windows: int = N_WINDOWS,
 ) -> tuple[float, ...]:
-    """Window lengths [s] from the records and the band, by the guidelines of sysid-method §2.
+    """Window lengths [s] from the records and the band, by the guidelines of docs/method.md §2.
 
     ``T_min = 20·2π/ω_max`` (20 cycles of the highest frequency);
     ``T_max = min(T_shortest/2, T_total/5)``; the ``n_windows`` lengths are spread evenly between

@@ -114,7 +114,7 @@ def frequency_sweep(
     omega_min, omega_max : float
         Sweep band [rad/s].
     duration : float
-        Total length including the dwell [s] (≥ 90 s recommended, sysid-method §1).
+        Total length including the dwell [s] (≥ 90 s recommended, docs/method.md §1).
     start : float
         Start time [s].
     dwell_cycles : float

@@ -136,7 +136,7 @@ def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
 
 
 def verification_plot(result: Any, *, ax: Any = None) -> Any:
-    """Measured against predicted time histories of a verification manoeuvre (sysid-method §6).
+    """Measured against predicted time histories of a verification manoeuvre (docs/method.md §6).
 
     Parameters
     ----------

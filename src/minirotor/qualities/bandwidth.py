@@ -10,7 +10,7 @@ seed's Figs. 5–6:
   (−135°, 45° phase margin), the gain-limited ω_BW,gain (the first frequency below ω_180 at which the
   gain falls to 6 dB above the gain at ω_180, conservative when a resonance re-crosses it), their
   minimum for rate-response types (ω_BW,phase alone for attitude-command/attitude-hold), and the
-  phase delay τ_p = −(φ(2ω_180) + 180°) / (2ω_180) (``sysid-method.md`` §7).
+  phase delay τ_p = −(φ(2ω_180) + 180°) / (2ω_180) (``docs/method.md`` §7).
 
 Measured phase is not monotone.  Every crossing is therefore the *first* crossing in frequency order,
 located by linear interpolation against log ω (a monotone-phase table lookup such as
@@ -53,7 +53,7 @@ ResponseKind = Literal["rate", "attitude"]
 ResponseType = Literal["rate", "acah"]
 
 GAIN_MARGIN_DB = 6.0
-"""Gain margin defining ω_BW,gain [dB] (ADS-33E-PRF; ``sysid-method.md`` §7)."""
+"""Gain margin defining ω_BW,gain [dB] (ADS-33E-PRF; ``docs/method.md`` §7)."""
 PHASE_MARGIN = math.pi / 4.0
 """Phase margin defining ω_BW,phase [rad] (45°: the attitude phase −135°)."""
 RATE_SENSITIVITY_OMEGA = 1.0
@@ -194,7 +194,7 @@ def phase_bandwidth(omega: FloatArray, H: ComplexArray, *, phase: float = -3.0 *
 
 
 def phase_delay(omega: FloatArray, phase: FloatArray, omega_180: float) -> tuple[float, float]:
-    """ADS-33 phase delay from the attitude phase, two-point formula (``sysid-method.md`` §7).
+    """ADS-33 phase delay from the attitude phase, two-point formula (``docs/method.md`` §7).
 
     τ_p = Δφ_2ω180 / (2 ω_180),  Δφ_2ω180 = −(φ(2 ω_180) + π)   [φ in rad]
 
@@ -220,7 +220,7 @@ def phase_delay(omega: FloatArray, phase: FloatArray, omega_180: float) -> tuple
 
 @dataclass(frozen=True, slots=True)
 class Bandwidth:
-    """ADS-33E-PRF bandwidth and phase delay of an attitude response (``sysid-method.md`` §7).
+    """ADS-33E-PRF bandwidth and phase delay of an attitude response (``docs/method.md`` §7).
 
     Attributes
     ----------
@@ -290,7 +290,7 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
 
     Examples
     --------
-    The golden case of ``sysid-method.md`` §7, θ/δ = e^(−0.05 s) / (s (0.1 s + 1)):
+    The golden case of ``docs/method.md`` §7, θ/δ = e^(−0.05 s) / (s (0.1 s + 1)):
 
     >>> w = np.geomspace(0.1, 100.0, 2000)
     >>> s = 1j * w
@@ -362,7 +362,7 @@ DEFAULT_OMEGA.setflags(write=False)
 
 
 COHERENCE_GUIDELINE = 0.6
-"""Coherence γ² below which a measured point is unreliable (CIFER guideline; ``sysid-method.md`` §2)."""
+"""Coherence γ² below which a measured point is unreliable (CIFER guideline; ``docs/method.md`` §2)."""
 
 
 @dataclass(frozen=True, slots=True)
