@@ -19,7 +19,7 @@ from pymavlink import DFReader
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from flight.sysid_sim import write_sysid_log  # noqa: E402
+from minirotor.flight.sysid_log import write_sysid_log  # noqa: E402
 from minirotor.flight.dataflash import open_dataflash  # noqa: E402
 
 

@@ -11,9 +11,9 @@ directory:
 * ```` ```text ```` right after a python or console block: its expected output.  Each non-blank line
   (whitespace collapsed) must appear in the captured stdout, in order; a line ``...`` stands for lines
   left out.  This is what keeps every number the guide prints equal to the program's real output.
-* ``logs/`` of the working directory holds a simulated ArduCopter SystemID log (written by
-  ``tests/flight/sysid_sim.py``) and links to the real flight logs (``<project>/../shared/data/real`` or
-  ``$MINIROTOR_REAL_DATA``, see ``tests/conftest.py``).  A block whose info string contains ``realdata``
+* ``logs/`` of the working directory links to the real flight logs (``<project>/../shared/data/real`` or
+  ``$MINIROTOR_REAL_DATA``, see ``tests/conftest.py``); the simulated SystemID log is written by the
+  guide itself (``minirotor simulate --format bin``), so every other block runs from an install.  A block whose info string contains ``realdata``
   reads a real log: without them it is skipped (with its output block), and the test says so.
 
 Run ``python tests/test_guide.py`` to print every block's output (to update the guide after a change).
@@ -118,18 +118,12 @@ def check_output(expected: str, actual: str, where: str) -> None:
 
 
 def prepare_logs(workdir: Path, real: Path | None) -> None:
-    """``logs/``: the real flight logs (linked) and a simulated ArduCopter SystemID log."""
+    """``logs/``: the real flight logs (linked), when there are any."""
     logs = workdir / "logs"
     logs.mkdir()
     for name in REAL_LOGS:
         if real is not None and (real / name).exists():
             (logs / name).symlink_to(real / name)
-    sys.path.insert(0, str(ROOT))
-    try:
-        from tests.flight.sysid_sim import write_sysid_log
-    finally:
-        sys.path.remove(str(ROOT))
-    write_sysid_log(logs / "copter_sysid.bin", np.random.default_rng(1))
 
 
 def run_guide(workdir: Path, *, real: Path | None, echo: bool = False) -> list[str]:

@@ -48,6 +48,8 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     signals = {"lat": lat, **{o: sim.output(o) for o in ("v", "p", "phi", "ay")}}
     write_csv(FlightRecord(t, signals, name="chirp"), d / "chirp.csv")
     FrequencyResponse.from_model(model, np.geomspace(1.0, 20.0, 12), outputs=("p", "phi")).to_csv(d / "resp.csv")
+    # the same record without its header row (what a logger's export often is)
+    np.savetxt(d / "noheader.csv", np.column_stack([t, lat, signals["p"]]), delimiter=",")
     return d
 
 
@@ -110,6 +112,10 @@ CASES = [
      ["'empty.csv'", "not a directory"]),
     ("simulate-read-only-target", "simulate roll.toml --axis lat --manoeuvre doublet --fs 50 --duration 1 "
      "-o /sys/minirotor-qa.csv --json", ["'/sys/minirotor-qa.csv'", "ermission denied"]),
+    ("simulate-bin-not-bin", "simulate r50-hover --format bin -o s.csv", ["'s.csv'", "expected a .bin"]),
+    ("simulate-bin-roll-only-model", "simulate roll.toml --format bin -o s.bin", ["'roll.toml'", "lacks", "'Ma'"]),
+    ("simulate-bin-manoeuvre", "simulate r50-hover --format bin --manoeuvre doublet -o s.bin",
+     ["--format bin", "--manoeuvre"]),
     # frequency
     ("frequency-missing-file", "frequency missing.csv -o r.csv", ["missing.csv", "does not exist"]),
     ("frequency-directory", "frequency adir -o r.csv", ["adir", "is a directory", "expected a flight record"]),
@@ -129,6 +135,16 @@ CASES = [
     ("frequency-out-is-a-directory", "frequency chirp.csv -o adir", ["'adir'", "is a directory"]),
     ("frequency-plot-is-a-file", "frequency chirp.csv -o r.csv --plot empty.csv",
      ["'empty.csv'", "expected a directory"]),
+    ("frequency-window-syntax", "frequency chirp.csv -o r.csv --window 10-20", ["'10-20'", "T0:T1"]),
+    ("frequency-window-reversed", "frequency chirp.csv -o r.csv --window 20:10", ["'20:10'", "after the start"]),
+    ("frequency-window-outside", "frequency chirp.csv -o r.csv --window 100:200",
+     ["--window 100:200", "0 samples", "chirp.csv", "from 0 to 59.95 s"]),
+    ("frequency-unit-syntax", "frequency chirp.csv -o r.csv --unit PIDR.Act", ["'PIDR.Act'", "FIELD=UNIT"]),
+    ("frequency-unit-unknown", "frequency chirp.csv -o r.csv --unit PIDR.Act=furlong", ["'furlong'", "known units"]),
+    ("frequency-unit-on-a-table", "frequency chirp.csv -o r.csv --unit PIDR.Act=deg/s",
+     ["--unit", ".ulg and .bin logs", "--mapping"]),
+    ("frequency-header-less-csv", "frequency noheader.csv -o r.csv",
+     ["is not canonical", "no header row", "--mapping FILE"]),
     # identify
     ("identify-unknown-start", f"identify {R.replace('roll.toml', 'nosuch')} -o id.toml", ["'nosuch'"]),
     ("identify-start-typo", f"identify {R.replace('roll.toml', 'typo.toml')} -o id.toml", ["'bb'", "not a state"]),
@@ -156,6 +172,7 @@ CASES = [
     ("verify-png-model", "verify fake.csv chirp.csv", ["'fake.csv'", "not UTF-8"]),
     ("verify-empty-record", "verify roll.toml empty.csv", ["empty.csv", "empty (0 bytes)"]),
     ("verify-unknown-output", "verify roll.toml chirp.csv --outputs bogus --json", ["'bogus'", "holds"]),
+    ("verify-window-outside", "verify roll.toml chirp.csv --window :-1", ["--window :-1", "0 samples"]),
     ("verify-plot-is-a-file", "verify roll.toml chirp.csv --plot empty.csv", ["'empty.csv'", "expected a directory"]),
     # scale / agility
     ("scale-factor-negative", "scale R-50 --factor -2 --json", ["-2.0", "positive and finite"]),
@@ -166,6 +183,9 @@ CASES = [
     ("scale-exponent-without-law", "scale R-50 --factor 2 --rotor-speed-exponent 0.5",
      ["--rotor-speed-exponent", "--law rotor-speed"]),
     ("scale-unknown-characteristic", "scale R-50 --factor 2 --characteristic nosuch", ["'nosuch'", "known:"]),
+    ("scale-out-not-toml", "scale R-50 --factor 2 -o scaled.csv", ["'scaled.csv'", "expected a .toml"]),
+    ("scale-out-without-model", "scale R22 --factor 2 -o scaled.toml", ["-o 'scaled.toml'", "no model preset"]),
+    ("scale-out-is-a-directory", "scale R-50 --factor 2 -o adir", ["'adir'", "is a directory"]),
     ("scale-plot-is-a-file", "scale R-50 --factor 2 --plot empty.csv", ["'empty.csv'", "expected a directory"]),
     ("agility-speed-nan", "agility 'CMU R-50' --speed nan --json", ["[nan]", "positive finite"]),
     ("agility-speed-negative", "agility 'CMU R-50' --speed -5", ["[-5.0]", "positive finite"]),
@@ -175,6 +195,7 @@ CASES = [
     ("inspect-directory", "inspect adir", ["adir", "is a directory"]),
     ("inspect-empty-file", "inspect empty.csv", ["empty.csv", "empty (0 bytes)"]),
     ("inspect-png-renamed", "inspect fake.csv --json", ["fake.csv", "not a text CSV"]),
+    ("inspect-header-less-csv", "inspect noheader.csv", ["is not canonical", "no header row", "--mapping FILE"]),
     ("inspect-unknown-suffix", "inspect notpreset.toml", ["'.toml'", "expected one of"]),
     # demo: every check runs before the flight test is flown
     ("demo-spread-negative", "demo --spread -1 --no-report", ["--spread -1.0", "[0, 1)"]),

@@ -30,7 +30,7 @@ from minirotor.flight.systemid import read_sysid
 from minirotor.flight.ulog import open_ulog
 from minirotor.units import to_si
 
-from .dfwriter import DataFlashWriter
+from minirotor.flight.dfwrite import DataFlashWriter
 
 
 def _att_log(tmp_path, times_us, rolls=None, *, name="att.bin"):
@@ -292,7 +292,7 @@ def test_row20_all_coherence_below_threshold(rng):
     from minirotor.ident.frespid import estimate_frequency_responses
     from minirotor.qualities.bandwidth import frequency_metrics
 
-    from .sysid_sim import LB, plant_response
+    from minirotor.flight.sysid_log import LB, plant_response
 
     # an output independent of the input: the estimate reports its low coherence, it does not hide it
     fr = estimate_frequency_responses(_noise_record(rng), ["lat"], ["p"], band=(1.1, 40.0))

@@ -15,7 +15,7 @@ from minirotor.errors import DataGapWarning, RecordError
 from minirotor.flight.dataflash import read_dataflash
 from minirotor.flight.readers import read_log
 
-from .dfwriter import DataFlashWriter
+from minirotor.flight.dfwrite import DataFlashWriter
 
 
 def _pid_log(tmp_path):

@@ -9,7 +9,7 @@ from minirotor.errors import DataGapWarning, RecordError
 from minirotor.flight.dataflash import open_dataflash, parse_field_spec, read_dataflash
 from minirotor.units import DEG, G0
 
-from .dfwriter import DataFlashWriter
+from minirotor.flight.dfwrite import DataFlashWriter
 
 
 def _imu_log(tmp_path, *, with_units=True, n=200, fs=100.0):

@@ -1,15 +1,14 @@
 """Fuzzing: property tests of the field-spec and input-mapping parsers, and a bounded fuzz of the
 ULog/DataFlash readers over corrupted copies (truncations, flipped bytes) of the real logs.
 
-The fuzz is bounded twice: a fixed seed and count of cases per log, and a wall-clock budget
-(:data:`BUDGET_S`) after which it stops.  Only the documented errors may escape: ``LogFormatError``
-and ``RecordError`` (docs/bad-inputs.md).
+The fuzz is bounded by a fixed seed and a fixed count of cases per log (:data:`CASES`), never by a
+clock, so the same cases run on a fast or a busy machine.  Only the documented errors may escape:
+``LogFormatError`` and ``RecordError`` (docs/bad-inputs.md).
 """
 
 from __future__ import annotations
 
 import contextlib
-import time
 import warnings
 
 import numpy as np
@@ -23,10 +22,8 @@ from minirotor.flight.normalise import InputMapping
 from minirotor.flight.readers import describe_log, read_log
 from minirotor.flight.resample import RawSignal, resample
 
-BUDGET_S = 2.5
-"""Wall-clock budget of each log's corruption fuzz [s]."""
 CASES = 40
-"""Corrupted copies tried per log (the budget may stop earlier)."""
+"""Corrupted copies tried per log."""
 
 names = st.text(alphabet=st.characters(codec="ascii", exclude_characters="\0"), max_size=24)
 
@@ -88,8 +85,8 @@ def test_resampling_reproduces_a_ramp_or_refuses_the_time_base(steps, offset, sl
         )
 
 
-def _corruptions(data: bytes, rng: np.random.Generator):
-    for k in range(CASES):
+def _corruptions(data: bytes, rng: np.random.Generator, cases: int = CASES):
+    for k in range(cases):
         buf = bytearray(data)
         if k % 3 == 0:
             yield bytes(buf[: int(rng.integers(0, len(buf)))])  # truncation anywhere
@@ -103,14 +100,11 @@ def _corruptions(data: bytes, rng: np.random.Generator):
             yield bytes(buf)
 
 
-def _fuzz(real_data, name, tmp_path, rng):
+def _fuzz(real_data, name, tmp_path, rng, cases):
     original = (real_data / name).read_bytes()
     path = tmp_path / name
-    start = time.perf_counter()
     outcomes = {"read": 0, "refused": 0}
-    for case in _corruptions(original, rng):
-        if time.perf_counter() - start > BUDGET_S:
-            break
+    for case in _corruptions(original, rng, cases):
         path.write_bytes(case)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", MinirotorWarning)  # warnings are documented outcomes
@@ -125,12 +119,15 @@ def _fuzz(real_data, name, tmp_path, rng):
 
 @pytest.mark.realdata
 @pytest.mark.parametrize(
-    "name",
-    ["arduplane_short.bin", "arduplane_bench_49s.bin", "px4_bench_disarmed.ulg", "px4_s250_quad_flight.ulg"],
+    ("name", "cases"),
+    # fewer cases for the multi-megabyte ULogs (each read of them takes ~0.3 s): bounded in cases, not time
+    [("arduplane_short.bin", CASES), ("arduplane_bench_49s.bin", CASES), ("px4_bench_disarmed.ulg", 12),
+     ("px4_s250_quad_flight.ulg", 20)],
 )
-def test_corrupted_logs_raise_only_documented_errors(real_data, tmp_path, name):
-    outcomes = _fuzz(real_data, name, tmp_path, np.random.default_rng(20040101))
-    assert sum(outcomes.values()) >= 5  # the budget allows a useful number of cases
+def test_corrupted_logs_raise_only_documented_errors(real_data, tmp_path, name, cases):
+    outcomes = _fuzz(real_data, name, tmp_path, np.random.default_rng(20040101), cases)
+    assert sum(outcomes.values()) == cases  # every case ended in a read or a documented refusal
+    assert outcomes["refused"] >= 1  # the corruptions do reach the error paths
 
 
 _INT_RANGES = {
@@ -173,7 +170,7 @@ def _messages(draw):
 @settings(max_examples=60, deadline=None)
 @given(_messages())
 def test_every_format_character_round_trips_through_the_decoder(tmp_path_factory, message):
-    from .dfwriter import DataFlashWriter
+    from minirotor.flight.dfwrite import DataFlashWriter
 
     chars, rows = message
     columns = [f"F{i}" for i in range(len(chars))]
@@ -281,16 +278,14 @@ def test_options_of_autopilot_logs_are_refused_for_tables(tmp_path):
 def test_corrupted_systemid_logs_raise_only_documented_errors(tmp_path):
     from minirotor.flight.systemid import find_segments, read_sysid
 
-    from .sysid_sim import write_sysid_log
+    from minirotor.flight.sysid_log import write_sysid_log
 
     write_sysid_log(tmp_path / "sysid.bin", np.random.default_rng(3))
     data = (tmp_path / "sysid.bin").read_bytes()
     path = tmp_path / "bad.bin"
     rng = np.random.default_rng(20040101)
-    start, outcomes = time.perf_counter(), {"read": 0, "refused": 0}
+    outcomes = {"read": 0, "refused": 0}
     for case in _corruptions(data, rng):
-        if time.perf_counter() - start > BUDGET_S:
-            break
         path.write_bytes(case)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", MinirotorWarning)

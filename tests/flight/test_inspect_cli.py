@@ -9,7 +9,7 @@ import pytest
 
 from minirotor.cli import main
 
-from .sysid_sim import write_sysid_log
+from minirotor.flight.sysid_log import write_sysid_log
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 """``frequency``, ``identify`` and ``verify`` read .bin and .ulg logs directly (issue 7, item 6).
 
-The log is the simulated ArduCopter SystemID flight of :mod:`.sysid_sim` (mixer roll then mixer pitch,
+The log is the simulated ArduCopter SystemID flight of :mod:`minirotor.flight.sysid_log` (mixer roll then mixer pitch,
 R-50 rotor-body dynamics of the seed's Fig. 4: Lb 166 1/s², tau_f 0.046 s, Blat 0.14 rad).
 """
 
@@ -18,9 +18,9 @@ from minirotor.flight.readers import group_records, read_flight_records, select_
 from minirotor.ident.response import FrequencyResponse
 from minirotor.units import DEG
 
-from .sysid_sim import BLAT, LB, SETTINGS, TAU_F, plant_response, write_sysid_log
+from minirotor.flight.sysid_log import BLAT, LB, SETTINGS, TAU_F, plant_response, write_sysid_log
 
-# The simulated plant (sysid_sim.plant): p' = Lb b, tau_f b' = -b - tau_f p + Blat lat, output p.
+# The simulated plant (minirotor.flight.sysid_log.plant): p' = Lb b, tau_f b' = -b - tau_f p + Blat lat, output p.
 ROLL_TOML = """
 [preset]
 name = "sim-roll"

@@ -77,7 +77,7 @@ def test_arduplane_stick_inputs_use_the_rc_calibration(real_data):
 def test_pwm_fields_are_read_raw_for_normalisation(tmp_path):
     from minirotor.flight.dataflash import read_dataflash
 
-    from .dfwriter import DataFlashWriter
+    from minirotor.flight.dfwrite import DataFlashWriter
 
     w = DataFlashWriter()
     w.define("RCOU", 75, "QHH", "TimeUS,C1,C2", "sYY", "F--")  # 'Y': PWM pulse width [us]

@@ -10,7 +10,7 @@ from minirotor.errors import RecordError
 from minirotor.flight.systemid import AXES, ardupilot_chirp, find_segments, read_sysid
 from minirotor.units import DEG
 
-from .sysid_sim import DELAY, FS, SETTINGS, plant_response, write_sysid_log
+from minirotor.flight.sysid_log import DELAY, FS, SETTINGS, plant_response, write_sysid_log
 
 CHIRP = dict(
     magnitude=2.0,
@@ -150,7 +150,7 @@ def test_chosen_input_and_output_fields(sysid_log):
 
 
 def test_a_log_without_sysid_has_no_segments(tmp_path):
-    from .dfwriter import DataFlashWriter
+    from minirotor.flight.dfwrite import DataFlashWriter
 
     w = DataFlashWriter()
     w.define("ATT", 71, "Qcc", "TimeUS,Roll,Pitch", "sdd", "FBB")
@@ -169,7 +169,7 @@ def test_every_axis_has_its_default_fields():
 
 
 def test_a_test_without_sids_is_found_with_an_unknown_axis(tmp_path):
-    from .dfwriter import DataFlashWriter
+    from minirotor.flight.dfwrite import DataFlashWriter
 
     w = DataFlashWriter()
     w.define("SIDS", 65, "QBfffffff", "TimeUS,Ax,Mag,FSt,FSp,TFin,TC,TR,TFout", "s--ssssss", "F--------")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .identify import add_log_arguments
+from ._records import add_log_arguments
 
 HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence from flight records or logs"
 
@@ -40,7 +40,8 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.readers import default_inputs, select_records
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, check_output, print_json, table
-    from .identify import read_records, record_label
+    from ._records import parse_window, read_records, window_records
+    from .identify import record_label
 
     if args.model and not args.plot:
         raise ValueError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
@@ -52,12 +53,15 @@ def run(args: argparse.Namespace) -> int:
 
         overlay = load_preset(args.model).model()
     progress = Progress(args.quiet or args.json)
-    pairs = read_records(args.records, args.mapping, args.signal)
+    window = parse_window(args.window)
+    pairs = read_records(args.records, args.mapping, args.signal, args.unit)
+    several = len(pairs) > len(args.records)
+    labels = [record_label(p, r, several) for p, r in pairs]
+    pairs = list(zip([p for p, _ in pairs], window_records([r for _, r in pairs], window, labels), strict=True))
     every = [r for _, r in pairs]
     source = ", ".join(args.records)
     inputs = list(args.inputs or default_inputs(every, source=source))
     records = select_records(every, inputs, args.outputs or (), source=source)
-    several = len(pairs) > len(args.records)
     left_out = [record_label(p, r, several) for p, r in pairs if not any(r is k for k in records)]
     if left_out:
         progress(f"left out {', '.join(left_out)}: without all of {inputs + list(args.outputs or [])}")

@@ -36,7 +36,16 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.readers import describe_log
     from ._output import print_json, table
 
-    summary = describe_log(args.log, mapping=args.mapping)
+    from ..errors import MinirotorError
+    from ._records import cli_hint
+
+    try:
+        summary = describe_log(args.log, mapping=args.mapping)
+    except MinirotorError as exc:
+        hinted = cli_hint(str(exc), mapping=args.mapping is not None)
+        if hinted == str(exc):
+            raise
+        raise type(exc)(hinted) from exc
     if args.json:
         print_json(summary.to_dict())
         return 0

@@ -22,6 +22,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--characteristic", default="thrust_to_weight_max",
                         help="characteristic of the --plot design-space chart (default thrust_to_weight_max)")
     parser.add_argument("--plot", metavar="DIR", help="write the design-space chart (design_space.png) into DIR")
+    parser.add_argument("-o", "--output", metavar="model.toml",
+                        help="write the scaled model as a preset TOML file (usable by model, qualities, report, "
+                             "simulate); the prototype's lab data are left out: they do not scale with the model")
 
 
 def _qualities(scaled):
@@ -38,11 +41,28 @@ def _qualities(scaled):
     return rows
 
 
+def _scaled_preset(s, lw, factor: float):
+    """The scaled model as a Preset: the prototype's structure with the scaled parameter set."""
+    from ..model import Preset
+
+    proto = s.preset
+    name = f"{proto.name}-{lw.name}-x{factor:g}"
+    notes = (f"{proto.title} scaled by N = {factor:g} with the {lw.name} law (rotor speed x N^{-lw.rotor_speed_exponent:g}), "
+             "written by minirotor scale: each derivative is multiplied by N^e by its unit (seed Table 4). "
+             "The prototype's physical (lab) data are left out: they do not scale with the model.")
+    return Preset(name, f"{proto.title}, {lw.name}-scaled N = {factor:g}", proto.structure, s.parameters.parameters,
+                  {}, notes)
+
+
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..scaling import CHARACTERISTICS, ScalingLaw, law, predict_at_scale
-    from ._output import print_json, table
+    from ._output import check_output, print_json, table
+
+    check_output(args.output, "-o")
+    if args.output is not None and not args.output.lower().endswith(".toml"):
+        raise ValueError(f"-o {args.output!r}: the scaled model is a preset TOML file; expected a .toml name")
 
     if args.rotor_speed_exponent is not None:
         if args.law != "rotor-speed":
@@ -54,7 +74,11 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"unknown --characteristic {args.characteristic!r}; known: {', '.join(CHARACTERISTICS)}")
     preset = "auto" if args.preset is None else (None if args.preset == "none" else args.preset)
     s = predict_at_scale(args.vehicle, lw, args.factor, preset=preset)
+    if args.output is not None and s.parameters is None:
+        raise ValueError(f"-o {args.output!r} writes the scaled model, but no model preset was scaled "
+                         f"(vehicle {s.prototype.name!r} names none, or --preset none); give --preset NAME|FILE")
     fq = _qualities(s) if s.parameters is not None else None
+    written = _scaled_preset(s, lw, args.factor).write(args.output) if args.output is not None else None
     modes = s.model().modes() if s.parameters is not None else ()
 
     figure = None
@@ -76,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
             "characteristics": {k: {"prototype": c0[k], "scaled": c1[k], "unit": CHARACTERISTICS[k][1]}
                                 for k in CHARACTERISTICS if c0[k] is not None and c1[k] is not None},
             "figures": [str(figure)] if figure else [],
+            "model_file": str(written) if written else None,
         }
         if s.parameters is not None:
             sp = s.parameters
@@ -105,4 +130,6 @@ def run(args: argparse.Namespace) -> int:
                       r["scaled"] / r["prototype"]) for r in fq]))
     if figure:
         print(f"\nwrote {figure}")
+    if written:
+        print(f"\nwrote the scaled model {written}")
     return 0

@@ -10,7 +10,8 @@ HELP = "check a model in the time domain against flight records or logs (J_rms, 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``verify``."""
     parser.add_argument("model", metavar="MODEL", help="a preset name or a model TOML file (e.g. from identify)")
-    from .identify import RECORDS_HELP, add_log_arguments
+    from ._records import add_log_arguments
+    from .identify import RECORDS_HELP
 
     parser.add_argument("records", nargs="+", metavar="FLIGHT",
                         help=f"manoeuvres not used in the fit: {RECORDS_HELP}; records without all the model's "
@@ -29,13 +30,17 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.readers import select_records
     from ..ident.verify import J_RMS_MAX, TIC_MAX, verify
     from ._output import Progress, check_output, print_json, table
-    from .identify import load_start, read_records, record_label
+    from ._records import parse_window, read_records, window_records
+    from .identify import load_start, record_label
 
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet)
+    window = parse_window(args.window)
     model = load_start(args.model).model()
-    pairs = read_records(args.records, args.mapping, args.signal)
+    pairs = read_records(args.records, args.mapping, args.signal, args.unit)
     several = len(pairs) > len(args.records)
+    labels = [record_label(p, r, several) for p, r in pairs]
+    pairs = list(zip([p for p, _ in pairs], window_records([r for _, r in pairs], window, labels), strict=True))
     kept = select_records([r for _, r in pairs], model.inputs, args.outputs or (), source=", ".join(args.records))
     wanted = (*model.inputs, *(args.outputs or ()))
     labels, results = [], []

@@ -1,4 +1,7 @@
-"""A small, independent ArduPilot DataFlash writer for tests (FMT first, then UNIT/MULT/FMTU, then data).
+"""A small, independent ArduPilot DataFlash writer (FMT first, then UNIT/MULT/FMTU, then data).
+
+Used by ``minirotor simulate --format bin`` (a simulated SystemID flight as an ArduPilot log, see
+:mod:`minirotor.flight.sysid_log`) and by the tests that build good and damaged logs.
 
 pymavlink has no writer of whole logs, only ``make_msgbuf`` on an open reader, so this module writes
 the format itself: each message is ``0xA3 0x95 <type>`` followed by the little-endian packed fields of
@@ -33,7 +36,7 @@ _STRUCT = {
 }
 _HEAD = b"\xa3\x95"
 
-# ArduPilot's UNIT and MULT tables (AP_Logger/LogStructure.h, the subset these tests use)
+# ArduPilot's UNIT and MULT tables (AP_Logger/LogStructure.h, the subset minirotor writes)
 UNITS = {
     "-": "",
     "#": "instance",
@@ -96,8 +99,21 @@ class DataFlashWriter:
         self._buf += data
 
     def bytes(self) -> bytes:
+        """The log so far."""
         return bytes(self._buf)
 
-    def write(self, path: Path) -> Path:
-        path.write_bytes(self._buf)
+    def write(self, path: str | Path) -> Path:
+        """Save the log to ``path`` through a temporary file and a rename (no half-written log)."""
+        import os
+        import tempfile
+
+        path = Path(path)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(self._buf)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
         return path

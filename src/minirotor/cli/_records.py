@@ -1,0 +1,164 @@
+"""Reading flight records on the command line: ``--mapping``, ``--signal``, ``--unit`` and ``--window``.
+
+Shared by the verbs that read flight records (``frequency``, ``identify``, ``verify``, ``inspect``):
+:func:`add_log_arguments` adds the options, :func:`read_records` reads the files with them and
+:func:`window_records` cuts every record to ``--window T0:T1``.  Library errors that suggest a Python
+keyword (``units={'PIDR.Act': 'deg/s'}``, ``signals={...}``, ``mapping=``) are re-worded here with the
+command-line option that does the same, so a message never tells a shell user to write Python.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from typing import Any
+
+__all__ = ["add_log_arguments", "add_window_argument", "parse_window", "parse_units", "read_records",
+           "window_records", "cli_hint"]
+
+WINDOW_HELP = ("use only the samples with T0 <= time < T1 [s] of every record (time as the record holds it, "
+               "e.g. since boot for a log); either end may be left out: 30:90, 30:, :90")
+
+
+def add_window_argument(parser: argparse.ArgumentParser) -> None:
+    """``--window T0:T1``: the time slice of every record (see :func:`window_records`)."""
+    parser.add_argument("--window", metavar="T0:T1", default=None, help=WINDOW_HELP)
+
+
+def add_log_arguments(parser: argparse.ArgumentParser, *, window: bool = True) -> None:
+    """``--mapping`` (tables), ``--signal`` and ``--unit`` (logs) and ``--window`` (all records)."""
+    parser.add_argument("--mapping", metavar="FILE", default=None,
+                        help="TOML column/unit mapping for non-canonical CSV files (e.g. header-less logs)")
+    parser.add_argument("--signal", action="append", default=[], metavar="NAME=FIELD",
+                        help="logs: read FIELD as signal NAME, added to the defaults (repeatable), e.g. "
+                             "lat=RCOU.C1 or lat=actuator_controls_0.control[0]")
+    parser.add_argument("--unit", action="append", default=[], metavar="FIELD=UNIT",
+                        help="logs: the unit of a log FIELD the log gives wrongly or not at all (repeatable), "
+                             "e.g. PIDR.Act=deg/s; converted to SI on reading")
+    if window:
+        add_window_argument(parser)
+
+
+def parse_window(text: str | None) -> tuple[float, float] | None:
+    """``"T0:T1"`` -> (t0, t1) [s]; a missing end is ∓inf.  None stays None."""
+    if text is None:
+        return None
+    start, sep, stop = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        t0 = float(start) if start.strip() else -math.inf
+        t1 = float(stop) if stop.strip() else math.inf
+    except ValueError:
+        raise ValueError(f"--window {text!r}: expected T0:T1 in seconds, e.g. 30:90, 30: or :90") from None
+    if not (math.isfinite(t0) or math.isfinite(t1)) or math.isnan(t0) or math.isnan(t1):
+        raise ValueError(f"--window {text!r}: give at least one finite end, e.g. 30:90, 30: or :90")
+    if t1 <= t0:
+        raise ValueError(f"--window {text!r}: the end {t1:g} s must be after the start {t0:g} s")
+    return t0, t1
+
+
+def window_records(records: list[Any], window: tuple[float, float] | None, labels: list[str] | None = None) -> list[Any]:
+    """Every record cut to ``t0 <= time < t1``; a record the window leaves (nearly) empty is an error."""
+    if window is None:
+        return records
+    t0, t1 = window
+    out = []
+    for k, rec in enumerate(records):
+        label = labels[k] if labels else (rec.name or "(unnamed)")
+        inside = int(((rec.time >= t0) & (rec.time < t1)).sum())
+        if inside < 2:
+            raise ValueError(
+                f"--window {_fmt(t0)}:{_fmt(t1)} holds {inside} samples of {label}, whose time runs from "
+                f"{rec.time[0]:.6g} to {rec.time[-1]:.6g} s; expected a window inside that span"
+            )
+        cut = rec.segment(t0, t1)
+        out.append(cut.with_metadata(window_s=[float(cut.time[0]), float(cut.time[-1])]))
+    return out
+
+
+def _fmt(t: float) -> str:
+    return "" if math.isinf(t) else f"{t:g}"
+
+
+def parse_units(items: list[str] | None) -> dict[str, str]:
+    """``["PIDR.Act=deg/s"]`` -> ``{"PIDR.Act": "deg/s"}``, checking each unit converts to SI."""
+    from ..units import to_si
+
+    out: dict[str, str] = {}
+    for item in items or []:
+        field, sep, unit = item.partition("=")
+        if not sep or not field.strip() or not unit.strip():
+            raise ValueError(f"--unit {item!r}: expected FIELD=UNIT, e.g. PIDR.Act=deg/s")
+        to_si(1.0, unit.strip())  # raises naming the unit and the known ones
+        out[field.strip()] = unit.strip()
+    return out
+
+
+_UNITS_HINT = re.compile(r"units=\{'([^']+)': '([^']+)'\}")
+_SIGNALS_HINT = re.compile(r"signals=\{'([^']+)': '([^']+)'\}")
+
+
+_NUMERIC_COLUMN = re.compile(r"column '([-+0-9.eE]+)' is not canonical")
+
+MAPPING_HINT = ("the file seems to have no header row (its first line is numbers): describe its columns in a "
+                "TOML mapping (header = false, [columns] time = {{ column = 0, unit = \"s\" }}, ...; "
+                "docs/guide.md, 'CSV with a column mapping') and pass it with --mapping FILE")
+
+
+def cli_hint(message: str, *, mapping: bool = False) -> str:
+    """A library message re-worded with the command-line options (``--unit``, ``--signal``, ``--mapping``).
+
+    ``mapping`` says whether ``--mapping`` was given (then a header-less table is not the likely cause).
+    """
+    message = _UNITS_HINT.sub(r"--unit \1=\2", message)
+    message = _SIGNALS_HINT.sub(r"--signal \1=\2", message)
+    message = message.replace("signals={...}", "--signal NAME=FIELD")
+    if not mapping and _NUMERIC_COLUMN.search(message):
+        message = f"{message}; {MAPPING_HINT.format()}"
+    return message
+
+
+def read_records(paths: list[str], mapping: str | None, signals: list[str] | None = None,
+                 units: list[str] | None = None) -> list[tuple[str, Any]]:
+    """(file, record) pairs: every record of each file (a SystemID log gives one per test).
+
+    ``mapping`` applies to the CSV tables among ``paths``; ``signals`` (``NAME=FIELD``) and ``units``
+    (``FIELD=UNIT``) to the logs.
+    """
+    from ..errors import MinirotorError
+    from ..flight.readers import log_format, read_flight_records
+
+    named = {}
+    for item in signals or []:
+        name, sep, spec = item.partition("=")
+        if not sep or not name.strip() or not spec.strip():
+            raise ValueError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
+        named[name.strip()] = spec.strip()
+    given_units = parse_units(units)
+    logs = {p for p in paths if log_format(p) in ("ulog", "dataflash")}
+    if mapping is not None and logs == set(paths):
+        raise ValueError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
+    out = []
+    for p in paths:
+        try:
+            if p in logs:
+                options: dict[str, Any] = {}
+                if named:
+                    options["signals"] = named
+                if given_units:
+                    options["units"] = given_units
+                records = read_flight_records(p, **options)
+            elif named or given_units:
+                option = "--signal" if named else "--unit"
+                raise ValueError(f"{option} applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
+            else:
+                records = read_flight_records(p, mapping=mapping)
+        except MinirotorError as exc:
+            hinted = cli_hint(str(exc), mapping=mapping is not None)
+            if hinted == str(exc):
+                raise
+            raise type(exc)(hinted) from exc
+        out.extend((p, r) for r in records)
+    return out

@@ -1,0 +1,157 @@
+"""Command-line gaps a first-time user meets (issue 10): each option does what its help says.
+
+Inputs are small (the 5-state roll preset of examples/, 60 s records at 20 Hz, 10 s doublets) so the
+file runs in seconds.  The bad-input side of each option is a row of tests/cli/test_cli_bad_input.py.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from minirotor.cli import main
+from minirotor.flight.io import read_csv
+
+ROLL = Path(__file__).resolve().parents[2] / "examples" / "r50_roll.toml"
+
+
+@pytest.fixture(scope="module")
+def chirp(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 60 s, 20 Hz chirp on lat with the roll model's exact outputs."""
+    from minirotor.flight.io import write_csv
+    from minirotor.flight.record import FlightRecord
+    from minirotor.model import Preset
+
+    d = tmp_path_factory.mktemp("newcomer")
+    model = Preset.from_file(ROLL).model()
+    t = np.arange(1200) / 20.0
+    lat = 0.05 * np.sin(0.5 * t + 0.3 * t**2)
+    sim = model.simulate(t, lat[None, :])
+    return write_csv(FlightRecord(t, {"lat": lat, **{o: sim.output(o) for o in ("p", "phi")}}, name="chirp"),
+                     d / "chirp.csv")
+
+
+# ---------------------------------------------------------------------------------- --window T0:T1
+def test_parse_window_ends():
+    from minirotor.cli._records import parse_window
+
+    assert parse_window("30:90") == (30.0, 90.0)
+    assert parse_window("30:") == (30.0, math.inf) and parse_window(":90") == (-math.inf, 90.0)
+    assert parse_window(None) is None
+
+
+def test_frequency_window_uses_only_the_slice(chirp, tmp_path, capsys):
+    out = tmp_path / "r.csv"
+    assert main(["frequency", str(chirp), "--window", "10:50", "--band", "2", "20", "--windows", "4", "8", "--n-omega", "10",
+                 "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    # 10 <= t < 50 at 20 Hz: 800 samples = 40.0 s (the whole record is 60.0 s)
+    assert "1 records, 40.0 s" in err, err
+
+
+def test_verify_window_cuts_every_record(chirp, tmp_path, capsys):
+    assert main(["verify", str(ROLL), str(chirp), "--window", ":20", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    (rec,) = doc["records"]
+    # the exact outputs of the model itself: a perfect match on the slice too
+    assert rec["j_rms"] == pytest.approx(0.0, abs=1e-6)
+    assert main(["verify", str(ROLL), str(chirp), "--window", "20:", "--quiet"]) == 0
+    capsys.readouterr()
+
+
+def test_window_records_keeps_the_samples_inside():
+    from minirotor.cli._records import window_records
+    from minirotor.flight.record import FlightRecord
+
+    rec = FlightRecord(np.arange(100) / 10.0, {"p": np.arange(100.0)}, name="r")
+    (cut,) = window_records([rec], (2.0, 3.0))
+    assert cut.time[0] == pytest.approx(2.0) and cut.time[-1] == pytest.approx(2.9) and len(cut) == 10
+    assert cut["p"][0] == 20.0 and cut.metadata["window_s"] == pytest.approx([2.0, 2.9])
+
+
+# --------------------------------------------------------------------------------- --unit FIELD=UNIT
+def _pid_log(tmp_path: Path) -> Path:
+    """PIDR.Act dimensionless ('-') in FMTU, as ArduPlane logs it (deg/s in fact)."""
+    from minirotor.flight.dfwrite import DataFlashWriter
+
+    w = DataFlashWriter()
+    w.define("PIDR", 90, "Qff", "TimeUS,Tar,Act", "s--", "F00")
+    for k in range(50):
+        w.msg("PIDR", 10_000 * k, 0.0, 57.29577951308232 * np.sin(0.1 * k))
+    return w.write(tmp_path / "pid.bin")
+
+
+def test_unit_mismatch_error_gives_the_command_line_fix(tmp_path, capsys):
+    log = _pid_log(tmp_path)
+    code = main(["frequency", str(log), "--signal", "p=PIDR.Act", "--inputs", "lat", "-o", str(tmp_path / "r.csv")])
+    err = capsys.readouterr().err
+    assert code == 2 and "--unit PIDR.Act=deg/s" in err and "units={" not in err, err
+    # the fix it names works: the unit error is gone (what is left: the log has no input signal)
+    code = main(["frequency", str(log), "--signal", "p=PIDR.Act", "--unit", "PIDR.Act=deg/s", "--inputs", "lat",
+                 "-o", str(tmp_path / "r.csv")])
+    err = capsys.readouterr().err
+    assert code == 2 and "no record holds the input 'lat'" in err and "PIDR.Act" not in err, err
+
+
+def test_unit_option_converts_to_si(tmp_path):
+    from minirotor.cli._records import read_records
+
+    ((_, rec),) = read_records([str(_pid_log(tmp_path))], None, ["p=PIDR.Act"], ["PIDR.Act=deg/s"])
+    # 57.29...deg/s * sin(0.1 k) is sin(0.1 k) rad/s; float32 storage: rel 1e-6
+    assert rec.units["p"] == "rad/s"
+    assert rec["p"][:10] == pytest.approx(np.sin(0.1 * np.arange(10)), rel=1e-6, abs=1e-7)
+
+
+# --------------------------------------------------------------------------------------- simulate
+def test_simulate_all_axes_honours_the_manoeuvre(tmp_path, capsys):
+    out = tmp_path / "doublets"
+    assert main(["simulate", "r50-hover", "--axis", "all", "--manoeuvre", "doublet", "--fs", "50",
+                 "--quiet", "-o", str(out)]) == 0
+    names = sorted(p.stem for p in out.glob("*.csv"))
+    assert names == ["doublet_col_1", "doublet_lat_1", "doublet_lon_1", "doublet_ped_1"]
+    assert all(read_csv(p).metadata["manoeuvre"] == "doublet" for p in out.glob("*.csv"))
+
+
+def test_simulate_index_is_the_record_number_and_metadata_counts_from_zero(tmp_path, capsys):
+    path = tmp_path / "s.csv"
+    assert main(["simulate", str(ROLL), "--axis", "lat", "--index", "2", "--duration", "40", "--fs", "50",
+                 "--quiet", "-o", str(path)]) == 0
+    rec = read_csv(path)
+    assert rec.name == "sweep_lat_2" and rec.metadata["index"] == 1  # as the help says
+    assert main(["simulate", "r50-hover", "--help"]) == 0
+    assert "metadata 'index' counts from 0" in " ".join(capsys.readouterr().out.split())
+
+
+# ------------------------------------------------------------------------------------------ scale -o
+def test_scale_writes_the_scaled_model(tmp_path, capsys):
+    path = tmp_path / "r50x2.toml"
+    assert main(["scale", "R-50", "--factor", "2", "--law", "mach", "-o", str(path)]) == 0
+    assert f"wrote the scaled model {path}" in capsys.readouterr().out
+    data = tomllib.loads(path.read_text())
+    # Mach scaling N = 2: L_b [1/s^2] x N^2 (seed Table 4): 166 -> 664; tau_f [s] x N^-1: 0.046 -> 0.023
+    assert data["parameters"]["Lb"]["value"] == pytest.approx(664.0)
+    assert data["parameters"]["tau_f"]["value"] == pytest.approx(0.023)
+    # the written file is a preset the other verbs read
+    assert main(["qualities", str(path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc  # a flying-qualities report of the scaled model
+
+
+# ------------------------------------------------------------------------------- simulate --format bin
+def test_simulate_bin_writes_a_systemid_log_the_log_verbs_read(tmp_path, capsys):
+    from minirotor.flight.systemid import read_sysid
+
+    path = tmp_path / "copter_sysid.bin"
+    assert main(["simulate", "r50-hover", "--format", "bin", "--seed", "1", "--json", "-o", str(path)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["log"]["plant"] == {"Lb": 166.0, "Ma": 82.6, "tau_f": 0.046, "Blat": 0.07, "Alon": 0.05}
+    roll, pitch = read_sysid(path)
+    assert (roll.name, pitch.name) == ("sysid0_mix_roll", "sysid1_mix_pitch")
+    assert roll.fs == pytest.approx(400.0) and roll.names == ("lat", "p", "chirp")
+    assert main(["inspect", str(path), "--json"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["segments"]) == 2
