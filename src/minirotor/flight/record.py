@@ -14,7 +14,6 @@ from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
-import scipy.signal
 
 from .._typing import FloatArray, readonly
 from ..errors import RecordError
@@ -230,6 +229,8 @@ class FlightRecord:
             raise ValueError(f"kind={kind!r}; expected 'linear' or 'constant'")
         if not self.signals:
             return self
+        import scipy.signal  # imported here: start-up of the CLI stays free of scipy.signal
+
         data = scipy.signal.detrend(self.matrix(self.names), axis=-1, type=kind)
         return FlightRecord(self.time, dict(zip(self.names, data, strict=True)), self.units, self.metadata, self.name)
 
@@ -238,6 +239,90 @@ class FlightRecord:
         meta = dict(self.metadata)
         meta.update(items)
         return FlightRecord(self.time, self.signals, self.units, meta, self.name)
+
+    # ------------------------------------------------------------------------------------ pandas
+    @classmethod
+    def from_dataframe(cls, frame: Any, *, time: str | None = "time", time_unit: str = "s",
+                       units: Mapping[str, str] | None = None, metadata: Mapping[str, Any] | None = None,
+                       name: str | None = None) -> FlightRecord:
+        """A record from a pandas DataFrame: one column per signal (what pyulog and pymavlink users hold).
+
+        Parameters
+        ----------
+        frame : pandas.DataFrame
+            Numeric columns.  ``frame.attrs`` written by :meth:`to_dataframe` (units, metadata, name)
+            are used when the arguments do not give them.
+        time : str or None
+            The time column (default ``"time"``); None takes the index (numbers, or a datetime or
+            timedelta index, counted in seconds from its first entry).
+        time_unit : str
+            Unit of a numeric time column or index, e.g. ``"us"`` for a ULog ``timestamp``.
+        units : Mapping[str, str], optional
+            Column -> unit, converted to SI (:func:`minirotor.units.to_si`); canonical names default to
+            their SI unit, any other column needs one.
+
+        Raises
+        ------
+        RecordError
+            A missing time column, a non-numeric column, or what :class:`FlightRecord` refuses.
+        """
+        from ..units import to_si
+
+        pd = _pandas()
+
+        attrs = dict(getattr(frame, "attrs", {}) or {})
+        given = dict(attrs.get("units", {}))
+        given.update(units or {})
+        if time is None:
+            index = frame.index
+            if isinstance(index, pd.DatetimeIndex | pd.TimedeltaIndex):
+                t = np.asarray((index - index[0]) / pd.Timedelta(seconds=1), dtype=float)
+            else:
+                t = to_si(np.asarray(index, dtype=float), time_unit)[0]
+            columns = list(frame.columns)
+        else:
+            if time not in frame.columns:
+                raise RecordError(f"no time column {time!r} in the DataFrame; it has {list(frame.columns)} "
+                                  "(pass time=None to use the index)")
+            t = to_si(np.asarray(frame[time], dtype=float), given.pop(time, time_unit))[0]
+            columns = [c for c in frame.columns if c != time]
+        bad = [c for c in columns if not pd.api.types.is_numeric_dtype(frame[c])]
+        if bad:
+            raise RecordError(f"columns {bad} are not numeric; a flight record holds numeric signals only")
+        signals, si_units = {}, {}
+        for c in columns:
+            key = str(c)
+            unit = given.pop(key, None)
+            values = np.asarray(frame[c], dtype=float)
+            if unit is not None:
+                values, unit = to_si(values, unit)
+                si_units[key] = unit
+            signals[key] = values
+        if given:
+            raise RecordError(f"units given for columns that are not in the DataFrame: {sorted(given)}")
+        meta = {**dict(attrs.get("metadata", {})), **dict(metadata or {})}
+        return cls(t, signals, si_units, meta, attrs.get("name", "") if name is None else name)
+
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame: a ``time`` column [s] and one column per signal, in SI.
+
+        ``attrs`` holds ``units`` (signal -> SI unit), ``metadata`` and ``name``, so
+        :meth:`from_dataframe` gives the record back.
+        """
+        frame = _pandas().DataFrame({"time": np.array(self.time), **{k: np.array(v) for k, v in self.signals.items()}})
+        frame.attrs.update(units=dict(self.units), metadata=dict(self.metadata), name=self.name)
+        return frame
+
+
+def _pandas() -> Any:
+    """pandas, imported on first use (an optional dependency: only the DataFrame conversions need it)."""
+    try:
+        import pandas
+    except ImportError:
+        from ..errors import MissingDependencyError
+
+        raise MissingDependencyError("FlightRecord.from_dataframe/to_dataframe need pandas: pip install pandas") from None
+    return pandas
 
 
 def concatenate(records: Sequence[FlightRecord], *, name: str = "") -> FlightRecord:

@@ -386,6 +386,40 @@ class LinearModel:
         return phi, gam_new, gam_old, u_new, u_old
 
     # --------------------------------------------------------------------------------- interop
+    @classmethod
+    def from_control(cls, system: object, *, states: Sequence[str] | None = None,
+                     inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None,
+                     delays: Sequence[float] = (), name: str | None = None) -> LinearModel:
+        """A LinearModel from a continuous-time python-control ``StateSpace`` (e.g. an external model).
+
+        The signal names are the system's labels unless ``states``, ``inputs``, ``outputs`` give
+        them; use the canonical names (``lat``, ``p``, ``phi`` ...) to analyse it with
+        :func:`minirotor.qualities.frequency_metrics` or :meth:`frequency_response`.  ``delays`` are
+        per-input dead times [s] (python-control has none).
+
+        Raises
+        ------
+        ModelError
+            A discrete-time system, or names whose count does not match the system.
+        """
+        dt = getattr(system, "dt", 0)
+        if dt not in (0, None):
+            raise ModelError(f"the python-control system is discrete-time (dt={dt!r} s); expected continuous "
+                             "time (dt=0): convert it first, e.g. with control.d2c")
+        A, B, C, D = (np.atleast_2d(np.asarray(getattr(system, m), dtype=float)) for m in "ABCD")
+        labels = {}
+        for kind, given, attr, size in (("states", states, "state_labels", A.shape[0]),
+                                        ("inputs", inputs, "input_labels", B.shape[1]),
+                                        ("outputs", outputs, "output_labels", C.shape[0])):
+            names = list(given) if given is not None else list(getattr(system, attr, None) or
+                                                               [f"{kind[0]}{k}" for k in range(size)])
+            if len(names) != size:
+                raise ModelError(f"{len(names)} {kind} names {names} for a system with {size} {kind}")
+            labels[kind] = tuple(str(n) for n in names)
+        sys_name = getattr(system, "name", "") or ""
+        return cls(A, B, C, D, labels["states"], labels["inputs"], labels["outputs"], tuple(delays),
+                   sys_name if name is None else name)
+
     def to_control(self, *, pade_order: int = 3):  # -> control.StateSpace
         """Return a python-control ``StateSpace`` with named states, inputs and outputs.
 
