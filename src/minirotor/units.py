@@ -26,6 +26,8 @@ __all__ = [
     "si_unit",
     "db",
     "deg",
+    "DISPLAY_UNITS",
+    "display",
 ]
 
 FOOT = 0.3048
@@ -112,3 +114,19 @@ def db(magnitude: np.ndarray | float) -> np.ndarray:
 def deg(angle_rad: np.ndarray | float) -> np.ndarray:
     """Radians to degrees (presentation only)."""
     return np.asarray(angle_rad, dtype=float) / DEG
+
+
+DISPLAY_UNITS: dict[str, tuple[str, float]] = {
+    "rad": ("deg", DEG),
+    "rad/s": ("deg/s", DEG),
+    "rad/s^2": ("deg/s^2", DEG),
+}
+"""SI unit -> (unit printed and plotted, its size in SI): angles in degrees, everything else in SI.
+
+The one display convention of every verb, report and plot (docs/conventions.md, Units and signals)."""
+
+
+def display(values: np.ndarray | float, si: str) -> tuple[np.ndarray, str]:
+    """SI ``values`` in the display unit of :data:`DISPLAY_UNITS` (degrees for angles; SI otherwise)."""
+    shown, factor = DISPLAY_UNITS.get(si, (si, 1.0))
+    return np.asarray(values, dtype=float) / factor, shown

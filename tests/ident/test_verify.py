@@ -128,3 +128,47 @@ def test_verify_names_missing_inputs():
     t = np.arange(0.0, 1.0, 0.01)
     with pytest.raises(RecordError, match="lon"):
         verify(model, FlightRecord(t, {"q": 0 * t}))
+
+
+def test_unexcited_outputs_are_flagged_and_left_out_of_the_verdict():
+    """A pedal doublet on the R-50 drives w, r, az; u, v, p, q, φ, θ, ax, ay move only by the pilot's
+    corrections (≤ 5·10⁻⁵ of r in weight units) and score TIC 0.1-0.7 even against the true model."""
+    from minirotor.flight.simulate import simulate_manoeuvre
+    from minirotor.ident.verify import EXCITATION_MIN, excited_outputs, verify
+    from minirotor.model import load_preset
+
+    model = load_preset("r50-hover").model()
+    res = verify(model, simulate_manoeuvre(model, "ped", "doublet", seed=0))
+    excited = dict(zip(res.outputs, res.excited, strict=True))
+    assert [o for o, e in excited.items() if e] == ["w", "r", "az"]
+    assert max(t for t, e in zip(res.tic, res.excited, strict=True) if not e) > 0.3  # why they are flagged
+    assert res.largest_excited_tic < 0.05 and res.is_acceptable  # the true model passes on what it drives
+    assert "not excited: TIC not meaningful" in res.summary() and "deg/s" in res.summary()
+    assert res.as_dict()["excited"]["p"] is False
+    # the threshold itself: an output at exactly EXCITATION_MIN of the largest counts as excited
+    y = np.vstack([np.sin(np.arange(100.0)), EXCITATION_MIN * np.sin(np.arange(100.0)),
+                   0.5 * EXCITATION_MIN * np.sin(np.arange(100.0))])
+    assert excited_outputs(y, np.ones(3)) == (True, True, False)
+
+
+def test_verification_summary_prints_si_and_degrees():
+    """Biases print in SI with angles in degrees (minirotor.units.display), no feet."""
+    from minirotor.units import display
+
+    assert display(np.pi, "rad")[1] == "deg" and float(display(np.pi, "rad")[0]) == pytest.approx(180.0)
+    assert display(2.0, "m/s") == (pytest.approx(2.0), "m/s")
+
+
+def test_verification_plot_has_an_input_trace():
+    from minirotor.flight.simulate import simulate_manoeuvre
+    from minirotor.ident.verify import verify
+    from minirotor.model import load_preset
+
+    model = load_preset("r50-hover").model()
+    res = verify(model, simulate_manoeuvre(model, "lat", "doublet", seed=0), outputs=["p", "phi"])
+    fig = res.plot()
+    top, p_ax, phi_ax = fig.axes
+    assert top.get_ylabel() == "input [fraction]" and p_ax.get_ylabel() == "p [deg/s]"
+    assert phi_ax.get_ylabel() == "phi [deg]"
+    lat = next(line for line in top.get_lines() if line.get_label() == "lat")
+    assert np.max(np.abs(lat.get_ydata())) == pytest.approx(np.max(np.abs(res.input_signals[0])))

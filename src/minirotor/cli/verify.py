@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..flight.readers import select_records
-    from ..ident.verify import J_RMS_MAX, TIC_MAX, verify
+    from ..ident.verify import EXCITATION_MIN, J_RMS_MAX, TIC_MAX, verify
     from ._output import Progress, check_output, print_json, table
     from ._records import parse_window, read_records, window_records
     from .identify import load_start, record_label
@@ -65,10 +65,15 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"records": [r.as_dict() for r in results], "j_rms_max": J_RMS_MAX, "tic_max": TIC_MAX})
         return 0
-    rows = [(label, r.j_rms, ", ".join(f"{o} {t:.3f}" for o, t in zip(r.outputs, r.tic, strict=True)))
+    rows = [(label, r.j_rms, r.largest_excited_tic,
+             ", ".join(f"{o} {t:.3f}" + ("" if e else "*") for o, t, e in zip(r.outputs, r.tic, r.excited, strict=True)))
             for label, r in zip(labels, results, strict=True)]
-    print(table(("record", "J_rms", "TIC per output"), rows))
-    print(f"guidelines: J_rms <= 1-{J_RMS_MAX:g} (unit weights deg, deg/s, ft/s, ft/s^2), TIC <= 0.25-{TIC_MAX:g}")
+    print(table(("record", "J_rms", "max TIC (excited)", "TIC per output"), rows, floatfmt=".3g"))
+    print(f"guidelines: J_rms <= 1-{J_RMS_MAX:g} (unit weights per deg, deg/s, ft/s, ft/s^2, the book's units), "
+          f"TIC <= 0.25-{TIC_MAX:g}")
+    if any(not all(r.excited) for r in results):
+        print(f"* not excited: the manoeuvre moves the output less than {EXCITATION_MIN:g} of its most-moved one; "
+              "its TIC measures the fitted nuisance shifts, not the model, and is left out of the verdict")
     for r in results:
         print()
         print(r.summary())

@@ -14,12 +14,20 @@ The fit is judged by
 
     J_rms = sqrt( (1/(n_t n_o)) Σ_i (y(t_i) − ŷ(t_i))ᵀ W (y(t_i) − ŷ(t_i)) )       (guideline ≤ 1–2)
 
-with W diagonal and unity in the units deg, deg/s, ft/s, ft/s² (:data:`VERIFY_UNITS`), and per output by
-Theil's inequality coefficient TIC = rms(y − ŷ) / (rms(y) + rms(ŷ)) (guideline ≤ 0.25–0.30).
+with W diagonal and unity in the units deg, deg/s, ft/s, ft/s² (:data:`VERIFY_UNITS`, the book's
+weighting, so that its guideline applies), and per output by Theil's inequality coefficient
+TIC = rms(y − ŷ) / (rms(y) + rms(ŷ)) (guideline ≤ 0.25–0.30).  Results are kept in SI and printed and
+plotted in SI with angles in degrees (:func:`minirotor.units.display`), as by every other verb.
+
+An output the manoeuvre hardly moves (rms about its mean, in the weight units, below
+:data:`EXCITATION_MIN` of the record's most-moved output) is flagged *not excited*: its TIC is near 1
+even for the true model, because it measures the fitted nuisance shifts rather than the model, so it is
+left out of :attr:`VerificationResult.is_acceptable` and of :attr:`~VerificationResult.largest_excited_tic`.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -29,14 +37,16 @@ import numpy as np
 
 from .._typing import FloatArray, readonly
 from ..errors import IdentificationError, RecordError
-from ..units import DEG, FOOT
+from ..units import DEG, FOOT, display
 
 __all__ = [
     "VERIFY_UNITS",
+    "EXCITATION_MIN",
     "J_RMS_MAX",
     "TIC_MAX",
     "VerificationResult",
     "estimate_offsets",
+    "excited_outputs",
     "rms_cost",
     "theil_inequality",
     "unit_weights",
@@ -52,10 +62,25 @@ VERIFY_UNITS: Mapping[str, tuple[str, float]] = MappingProxyType(
     }
 )
 """SI unit -> (unit in which J_rms weights an output by 1, its size in SI) (docs/method.md §6)."""
+EXCITATION_MIN = 1e-3
+"""An output is *excited* when its rms motion (about the mean, in the J_rms weight units) is at least this
+fraction of the record's most-moved output.  On the R-50's doublets and 3-2-1-1s the outputs a manoeuvre
+drives move ≥ 8·10⁻³ of the largest, those it does not ≤ 5·10⁻⁵ (a pedal doublet's u, v, p, q, φ, θ,
+ax, ay: the pilot's corrections only), so the threshold sits a decade inside the gap
+(tests/ident/test_verify.py)."""
 J_RMS_MAX = 2.0
 """Upper end of the J_rms guideline 1.0–2.0 (docs/method.md §6)."""
 TIC_MAX = 0.3
 """Upper end of the TIC guideline 0.25–0.30 (Jategaonkar, via docs/method.md §6)."""
+
+
+def excited_outputs(measured: FloatArray, weights: FloatArray) -> tuple[bool, ...]:
+    """Which outputs a manoeuvre excites: rms motion (about the mean, weighted) ≥ :data:`EXCITATION_MIN`
+    of the largest.  ``measured`` has shape (n_o, n_t); ``weights`` is the diagonal of W."""
+    y = np.atleast_2d(np.asarray(measured, dtype=float))
+    motion = np.sqrt(np.asarray(weights, dtype=float) * np.mean((y - y.mean(axis=1, keepdims=True)) ** 2, axis=1))
+    top = float(np.max(motion, initial=0.0))
+    return tuple(bool(top > 0 and m >= EXCITATION_MIN * top) for m in motion)
 
 
 def unit_weights(units: Sequence[str]) -> FloatArray:
@@ -188,6 +213,11 @@ class VerificationResult:
         J_rms.
     tic : FloatArray
         Theil's inequality coefficient per output.
+    excited : tuple[bool, ...]
+        Whether the manoeuvre excites each output (:data:`EXCITATION_MIN`); computed from ``measured``
+        and ``weights`` when not given.
+    input_signals : FloatArray, optional
+        The model inputs of the record, shape (n_u, n_t) [fraction of full deflection].
     """
 
     name: str
@@ -202,15 +232,30 @@ class VerificationResult:
     weights: FloatArray
     j_rms: float
     tic: FloatArray
+    excited: tuple[bool, ...] | None = None
+    input_signals: FloatArray | None = None
 
     def __post_init__(self) -> None:
         for f in ("time", "measured", "predicted", "bias", "shift", "weights", "tic"):
             object.__setattr__(self, f, readonly(np.asarray(getattr(self, f), dtype=float)))
+        if self.input_signals is not None:
+            object.__setattr__(self, "input_signals", readonly(np.asarray(self.input_signals, dtype=float)))
+        if self.excited is None:
+            object.__setattr__(self, "excited", excited_outputs(self.measured, self.weights))
+        else:
+            object.__setattr__(self, "excited", tuple(bool(x) for x in self.excited))
+
+    @property
+    def largest_excited_tic(self) -> float:
+        """The largest TIC of an excited output (NaN when none is excited)."""
+        tics = [t for t, e in zip(self.tic, self.excited, strict=True) if e]
+        return float(max(tics)) if tics else math.nan
 
     @property
     def is_acceptable(self) -> bool:
-        """J_rms ≤ :data:`J_RMS_MAX` and every TIC ≤ :data:`TIC_MAX`."""
-        return bool(self.j_rms <= J_RMS_MAX and np.all(self.tic <= TIC_MAX))
+        """J_rms ≤ :data:`J_RMS_MAX` and the TIC of every excited output ≤ :data:`TIC_MAX`."""
+        tic = self.largest_excited_tic
+        return bool(self.j_rms <= J_RMS_MAX and (math.isnan(tic) or tic <= TIC_MAX))
 
     def as_dict(self) -> dict[str, Any]:
         """Plain summary (costs and nuisance estimates) for JSON output."""
@@ -221,18 +266,21 @@ class VerificationResult:
             "bias": dict(zip(self.outputs, self.bias.tolist(), strict=True)),
             "shift": dict(zip(self.inputs, self.shift.tolist(), strict=True)),
             "units": dict(zip(self.outputs, self.units, strict=True)),
+            "excited": dict(zip(self.outputs, self.excited, strict=True)),
+            "largest_excited_tic": self.largest_excited_tic,
         }
 
     def summary(self) -> str:
-        """Fixed-format text: J_rms, then TIC and bias per output, shift per input."""
+        """Fixed-format text: J_rms, then TIC and bias per output (SI, angles in deg), shift per input."""
         lines = [
             f"[[Verification: {self.name or 'record'}]]",
             f"    J_rms = {self.j_rms:.4g}   (guideline <= {J_RMS_MAX:g}; "
-            "unit weights in deg, deg/s, ft/s, ft/s^2)",
+            "unit weights per deg, deg/s, ft/s, ft/s^2, the book's units)",
         ]
-        for o, u, t, b in zip(self.outputs, self.units, self.tic, self.bias, strict=True):
-            shown, factor = VERIFY_UNITS.get(u, (u, 1.0))
-            lines.append(f"    {o:<8s} TIC = {t:6.3f}   bias = {b / factor:+.4g} {shown}")
+        for o, u, t, b, e in zip(self.outputs, self.units, self.tic, self.bias, self.excited, strict=True):
+            value, shown = display(b, u)
+            flag = "" if e else "   not excited: TIC not meaningful"
+            lines.append(f"    {o:<8s} TIC = {t:6.3f}   bias = {float(value):+.4g} {shown}{flag}")
         for i, s in zip(self.inputs, self.shift, strict=True):
             lines.append(f"    {i:<8s} reference shift = {s:+.4g}")
         return "\n".join(lines)
@@ -338,4 +386,5 @@ def verify(
         weights=w,
         j_rms=rms_cost(measured, predicted, w),
         tic=theil_inequality(measured, predicted),
+        input_signals=u,
     )

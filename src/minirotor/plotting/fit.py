@@ -1,6 +1,6 @@
 """Plots of identification results: Bode overlays with coherence, CR/I bars, verification histories.
 
-Presentation units only here: dB, degrees, deg/s, ft/s (through :mod:`minirotor.units`).
+Presentation units only here: dB, and SI with angles in degrees (:func:`minirotor.units.display`).
 """
 
 from __future__ import annotations
@@ -138,30 +138,45 @@ def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
 def verification_plot(result: Any, *, ax: Any = None) -> Any:
     """Measured against predicted time histories of a verification manoeuvre (docs/method.md §6).
 
+    The top axes show the inputs (fraction of full deflection) when the result holds them; then one
+    axes per compared output, in SI with angles in degrees, its TIC in the corner and "not excited"
+    where the manoeuvre hardly moves it.
+
     Parameters
     ----------
     result : VerificationResult
     ax : sequence of Axes, optional
-        One per compared output.
+        One per compared output, plus one first for the inputs when ``result.input_signals`` is set.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    from ..ident.verify import VERIFY_UNITS
-
     n = len(result.outputs)
-    axs = _axes(ax, n, (7.0, 1.2 + 1.7 * n))
+    inputs = getattr(result, "input_signals", None)
+    extra = 0 if inputs is None else 1
+    axs = _axes(ax, n + extra, (7.0, 1.2 + 1.7 * (n + extra)))
     t = result.time - result.time[0]
-    for k, (a, name, unit) in enumerate(zip(axs, result.outputs, result.units, strict=True)):
-        shown, factor = VERIFY_UNITS.get(unit, (unit, 1.0))
-        a.plot(t, result.measured[k] / factor, color=_DATA, lw=1.2, label="measured")
-        a.plot(t, result.predicted[k] / factor, color=_MODEL, lw=1.2, ls="--", label="predicted")
+    if inputs is not None:
+        a = axs[0]
+        for name, u in zip(result.inputs, inputs, strict=True):
+            if np.any(u != 0):
+                a.plot(t, u, lw=1.2, label=name)
+        a.set_ylabel("input [fraction]")
+        a.legend(loc="upper right", fontsize=7, ncol=4)
+        a.grid(True, lw=0.4, alpha=0.5)
+    excited = getattr(result, "excited", None) or (True,) * n
+    for k, (a, name, unit) in enumerate(zip(axs[extra:], result.outputs, result.units, strict=True)):
+        measured, shown = units.display(result.measured[k], unit)
+        predicted, _ = units.display(result.predicted[k], unit)
+        a.plot(t, measured, color=_DATA, lw=1.2, label="measured")
+        a.plot(t, predicted, color=_MODEL, lw=1.2, ls="--", label="predicted")
         a.set_ylabel(f"{name} [{shown}]")
-        a.text(0.99, 0.95, f"TIC {result.tic[k]:.3f}", transform=a.transAxes, ha="right", va="top", fontsize=8)
+        note = f"TIC {result.tic[k]:.3f}" + ("" if excited[k] else " (not excited)")
+        a.text(0.99, 0.95, note, transform=a.transAxes, ha="right", va="top", fontsize=8)
         a.grid(True, lw=0.4, alpha=0.5)
     axs[0].set_title(f"Verification: {result.name or 'record'}    J_rms = {result.j_rms:.3g}")
-    axs[0].legend(loc="lower right", fontsize=8)
+    axs[extra].legend(loc="lower right", fontsize=8)
     axs[-1].set_xlabel("time [s]")
     fig = axs[0].figure
     fig.tight_layout()
