@@ -155,3 +155,27 @@ def test_simulate_bin_writes_a_systemid_log_the_log_verbs_read(tmp_path, capsys)
     assert roll.fs == pytest.approx(400.0) and roll.names == ("lat", "p", "chirp")
     assert main(["inspect", str(path), "--json"]) == 0
     assert len(json.loads(capsys.readouterr().out)["segments"]) == 2
+
+
+# ---------------------------------------------------------------------- frequency --plot / --plot-all
+def test_frequency_plots_only_coherent_pairs_unless_plot_all(tmp_path, capsys):
+    from minirotor.flight.io import write_csv
+    from minirotor.flight.record import FlightRecord
+    from minirotor.model import Preset
+
+    model = Preset.from_file(ROLL).model()
+    t = np.arange(1200) / 20.0
+    lat = 0.05 * np.sin(0.5 * t + 0.3 * t**2)
+    p = model.simulate(t, lat[None, :]).output("p")
+    q = np.random.default_rng(0).standard_normal(t.size)  # unrelated to lat: γ² stays far below 0.6
+    path = write_csv(FlightRecord(t, {"lat": lat, "p": p, "q": q}, name="mixed"), tmp_path / "mixed.csv")
+    argv = ["frequency", str(path), "--band", "2", "20", "--windows", "6", "12", "--n-omega", "20",
+            "-o", str(tmp_path / "r.csv"), "--json"]
+    assert main([*argv, "--plot", str(tmp_path / "coherent")]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    coherence = {r["output"]: r["max_coherence"] for r in doc["pairs"]}
+    assert coherence["p"] > 0.99 and coherence["q"] < 0.6  # the premise of the test
+    assert [Path(f).name for f in doc["plots"]] == ["bode_p_lat.png"]
+    assert main([*argv, "--plot", str(tmp_path / "all"), "--plot-all"]) == 0
+    assert sorted(Path(f).name for f in json.loads(capsys.readouterr().out)["plots"]) == [
+        "bode_p_lat.png", "bode_q_lat.png"]

@@ -28,7 +28,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="condition on all inputs (miso, default) or ordinary single-input spectra")
     add_log_arguments(parser)
     parser.add_argument("-o", "--output", required=True, help="responses CSV to write")
-    parser.add_argument("--plot", metavar="DIR", help="write one Bode PNG (with coherence) per pair into DIR")
+    parser.add_argument("--plot", metavar="DIR",
+                        help="write one Bode PNG (with coherence) per pair with coherent data (γ² ≥ 0.6 somewhere) "
+                             "into DIR")
+    parser.add_argument("--plot-all", action="store_true",
+                        help="with --plot, also plot the pairs whose coherence never reaches 0.6")
     parser.add_argument("--model", help="overlay this preset (name or TOML file) on the Bode plots")
 
 
@@ -43,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
     from ._records import parse_window, read_records, window_records
     from .identify import record_label
 
+    if args.plot_all and not args.plot:
+        raise ValueError("--plot-all chooses which pairs --plot DIR draws; give --plot DIR")
     if args.model and not args.plot:
         raise ValueError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
     check_output(args.output, "-o")
@@ -90,13 +96,18 @@ def run(args: argparse.Namespace) -> int:
         folder = Path(args.plot)
         folder.mkdir(parents=True, exist_ok=True)
         units = records[0].units
-        for o in fr.outputs:
-            for name in fr.inputs:
-                has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
-                fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
-                png = folder / f"bode_{o}_{name}.png"
-                fig.savefig(png, dpi=110)
-                plots.append(str(png))
+        chosen = [(r["output"], r["input"]) for r in rows if args.plot_all or r["fraction_coherent"] > 0]
+        skipped = len(rows) - len(chosen)
+        if skipped:
+            progress(f"plotting {len(chosen)} of {len(rows)} pairs: {skipped} never reach γ² = 0.6 "
+                     "(--plot-all draws them too)")
+        for k, (o, name) in enumerate(chosen, 1):
+            has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
+            fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
+            png = folder / f"bode_{o}_{name}.png"
+            fig.savefig(png, dpi=110)
+            plots.append(str(png))
+            progress(f"[{k}/{len(chosen)}] wrote {png}")
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:
         print_json({"responses": str(path), "method": fr.method, "windows_s": fr.provenance["windows"],
