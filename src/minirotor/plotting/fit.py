@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from .. import units  # noqa: E402
+from ..flight.record import CANONICAL_UNITS  # noqa: E402
 
 __all__ = ["fit_bode_plot", "accuracy_plot", "verification_plot"]
 
@@ -66,22 +67,38 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     omega = np.geomspace(lo, hi, 400)
     model = fit.model
     t = model.frequency_response(omega, outputs=[pair.output], inputs=[pair.input])[0, 0]
-    if omega_data is not None:
-        mag_ax.semilogx(omega_data, units.db(h_data), color=_DATA, lw=1.2, label="flight data")
-        ph_ax.semilogx(omega_data, units.deg(np.unwrap(np.angle(h_data))), color=_DATA, lw=1.2)
-        coh_ax.semilogx(omega_data, g2_data, color=_DATA, lw=1.2)
-    # the model phase is aligned with the data phase branch at the first fitted point
+    # phase: the model's and the data's unwrapped phase are both put on the branch of the fitted points
+    # (the cost's own phase), so the plot shows what the fit compared; noisy stretches (γ² below the
+    # fit's threshold) are drawn light and do not set the axis limits
     ph_model = units.deg(np.unwrap(np.angle(t)))
     ref = np.interp(np.log(pair.omega[0]), np.log(omega), ph_model)
     ph_model += 360.0 * np.round((pair.phase_deg[0] - ref) / 360.0)
+    if omega_data is not None:
+        ph_data = units.deg(np.unwrap(np.angle(h_data)))
+        ref = np.interp(np.log(pair.omega[0]), np.log(omega_data), ph_data)
+        ph_data += 360.0 * np.round((pair.phase_deg[0] - ref) / 360.0)
+        good = np.asarray(g2_data) >= fit.options.coherence_min
+        mag_ax.semilogx(omega_data, units.db(h_data), color=_DATA, lw=0.8, alpha=0.35)
+        ph_ax.semilogx(omega_data, ph_data, color=_DATA, lw=0.8, alpha=0.35)
+        mag_ax.semilogx(omega_data, np.where(good, units.db(h_data), np.nan), color=_DATA, lw=1.2,
+                        label="flight data")
+        ph_ax.semilogx(omega_data, np.where(good, ph_data, np.nan), color=_DATA, lw=1.2)
+        coh_ax.semilogx(omega_data, g2_data, color=_DATA, lw=1.2)
     mag_ax.semilogx(omega, units.db(t), color=_MODEL, lw=1.4, ls="--", label="identified model")
     ph_ax.semilogx(omega, ph_model, color=_MODEL, lw=1.4, ls="--")
     mag_ax.plot(pair.omega, pair.magnitude_db, "o", ms=4, color=_POINTS, label="fitted points")
     ph_ax.plot(pair.omega, pair.phase_deg, "o", ms=4, color=_POINTS)
     coh_ax.plot(pair.omega, pair.coherence, "o", ms=3, color=_POINTS)
     coh_ax.axhline(fit.options.coherence_min, color="0.5", lw=0.8, ls=":")
+    for a, values in ((mag_ax, np.concatenate([units.db(t), pair.magnitude_db])),
+                      (ph_ax, np.concatenate([ph_model, pair.phase_deg]))):
+        lo_v, hi_v = float(np.min(values)), float(np.max(values))
+        margin = max(0.25 * (hi_v - lo_v), 10.0 if a is mag_ax else 45.0)
+        a.set_ylim(lo_v - margin, hi_v + margin)
     j = float(fit.pair_costs[fit.pair_labels.index(pair.label)])
-    mag_ax.set_title(f"{pair.output} / {pair.input}    J = {j:.3g}")
+    out_unit = CANONICAL_UNITS.get(pair.output, "SI")
+    mag_ax.set_title(f"{pair.output} / {pair.input}  [{out_unit} per full deflection]    J = {j:.3g}",
+                     fontsize=10)
     mag_ax.set_ylabel("magnitude [dB]")
     ph_ax.set_ylabel("phase [deg]")
     coh_ax.set_ylabel("coherence γ²")
@@ -93,6 +110,10 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     fig = mag_ax.figure
     fig.tight_layout()
     return fig
+
+
+ACCURACY_AXIS_MAX = 1e4
+"""Right end of the accuracy chart [%]: larger bounds are drawn to it and labelled with their value."""
 
 
 def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
@@ -110,26 +131,36 @@ def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
     acc = fit.accuracy
     n = len(acc.names)
     if ax is None:
-        ax = Figure(figsize=(7.0, 0.9 + 0.26 * n)).subplots()
+        ax = Figure(figsize=(7.0, 1.4 + 0.26 * n)).subplots()
     y = np.arange(n)
-    cap = 1e4
-    cr = np.minimum(np.asarray(acc.cramer_rao_percent), cap)
-    ins = np.minimum(np.asarray(acc.insensitivity_percent), cap)
+    cr_all = np.asarray(acc.cramer_rao_percent, dtype=float)
+    ins_all = np.asarray(acc.insensitivity_percent, dtype=float)
+    finite = np.concatenate([cr_all[np.isfinite(cr_all)], ins_all[np.isfinite(ins_all)]])
+    positive = finite[finite > 0]
+    lo = 0.5 * min(0.5, float(np.min(positive, initial=0.5)))
+    hi = min(ACCURACY_AXIS_MAX, 2.0 * max(100.0, float(np.max(positive, initial=100.0))))
+    # a bound beyond the axis (infinite: not identifiable) is drawn to the axis end and labelled with its
+    # value, never clipped silently
+    cr = np.minimum(cr_all, hi)
+    ins = np.minimum(ins_all, hi)
     ax.barh(y - 0.2, cr, height=0.38, color="#5b8cc0", label="Cramér–Rao bound [%]")
     ax.barh(y + 0.2, ins, height=0.38, color="#e39b3b", label="insensitivity [%]")
+    for values, dy in ((cr_all, -0.2), (ins_all, 0.2)):
+        for k in np.flatnonzero(values > hi):
+            text = "∞: not identifiable" if np.isinf(values[k]) else f"{values[k]:.2g} %"
+            ax.text(hi / 1.15, y[k] + dy, text, ha="right", va="center", fontsize=7, color="white")
     ax.axvline(20.0, color="#5b8cc0", ls="--", lw=1, label="CR guideline 20 %")
     ax.axvline(10.0, color="#e39b3b", ls="--", lw=1, label="I guideline 10 %")
     ax.set_yticks(y, acc.names)
     ax.invert_yaxis()
     ax.set_xscale("log")
-    positive = np.concatenate([ins[ins > 0], cr[cr > 0]])
-    lo = 0.5 * min(0.5, float(np.min(positive, initial=0.5)))
-    hi = 2.0 * max(100.0, float(np.max(cr, initial=100.0)))
     ax.set_xlim(lo, hi)
     ax.set_xlabel("percent of the estimate")
     ax.set_title(f"Parameter accuracy ({acc.convention} Hessian)")
     ax.grid(True, axis="x", which="both", lw=0.4, alpha=0.5)
-    ax.legend(loc="lower right", fontsize=7)
+    # the legend goes below the axes, where no bar can hide under it
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.5 / (1.4 + 0.26 * n) - 0.12), ncol=4, fontsize=7,
+              frameon=False)
     fig = ax.figure
     fig.tight_layout()
     return fig

@@ -11,7 +11,6 @@ Markdown, and as plain data (:meth:`VehicleReport.as_dict`).
 
 from __future__ import annotations
 
-import base64
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -386,8 +385,8 @@ def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
 
 
 def png_bytes(fig: Any) -> bytes:
-    """PNG bytes of a matplotlib figure, through :func:`minirotor.report.html.figure_to_data_uri`."""
-    from .html import figure_to_data_uri
+    """PNG bytes of a matplotlib figure (:func:`minirotor.report.html.png_bytes`, palette-reduced)."""
+    from .html import png_bytes as _png
 
-    return base64.b64decode(figure_to_data_uri(fig).split(",", 1)[1])
+    return _png(fig)
 
