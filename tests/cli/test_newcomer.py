@@ -179,3 +179,43 @@ def test_frequency_plots_only_coherent_pairs_unless_plot_all(tmp_path, capsys):
     assert main([*argv, "--plot", str(tmp_path / "all"), "--plot-all"]) == 0
     assert sorted(Path(f).name for f in json.loads(capsys.readouterr().out)["plots"]) == [
         "bode_p_lat.png", "bode_q_lat.png"]
+
+
+# --------------------------------------------------------------- caveats, bandwidth limits, vehicle names
+def test_physics_prints_the_seed_caveat_where_the_prediction_does_not_match(capsys):
+    assert main(["physics", "xcell-hover"]) == 0
+    out = capsys.readouterr().out
+    assert "724.9" in out  # Eq. 6 with seed Table 2: (112 + 77 x 0.24) / 0.18 = 725 against the flown 320
+    assert "caveat: The lab data (seed Table 2) are not from the X-Cell configuration that was flown" in out
+    assert main(["physics", "r50-hover"]) == 0
+    assert "caveat" not in capsys.readouterr().out  # the R-50's lab data are its own
+    assert main(["physics", "xcell-hover", "--json"]) == 0
+    assert "Lb 725" in json.loads(capsys.readouterr().out)["caveats"][0]
+
+
+def test_preset_caveats_round_trip(tmp_path):
+    from minirotor.model import Preset, load_preset
+
+    xcell = load_preset("xcell-hover")
+    path = tmp_path / "x.toml"
+    path.write_text(xcell.to_toml(), encoding="utf-8")
+    assert Preset.from_file(path).caveats == xcell.caveats and len(xcell.caveats) == 1
+    assert load_preset("r50-hover").caveats == ()
+
+
+def test_qualities_shows_both_bandwidth_limits_and_says_which_sets_it(capsys):
+    assert main(["qualities", "r50-hover"]) == 0
+    out = capsys.readouterr().out
+    assert "BW phase [rad/s]" in out and "BW gain [rad/s]" in out
+    row = next(line for line in out.splitlines() if line.strip().startswith("p/lat"))
+    cells = row.split()
+    # p/lat: phase bandwidth 11.16, gain bandwidth 1.751 -> the bandwidth is the smaller, gain-limited
+    assert cells[4:8] == ["11.16", "1.751", "1.751", "gain"]
+    assert "'gain' means the 6 dB margin is reached first" in out
+
+
+def test_tables_say_which_configuration_each_vehicle_is(capsys):
+    assert main(["tables"]) == 0
+    out = capsys.readouterr().out
+    assert "R-50        Yamaha R-50, nominal (empty) weight, W = 431 N" in out
+    assert "CMU R-50    Yamaha R-50, CMU instrumented weight, W = 667 N" in out

@@ -22,12 +22,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "responses with their markers (Figs. 5-6)")
 
 
+BANDWIDTH_NOTE = (
+    "ADS-33 bandwidth of the attitude response (rate/s), rate response type: the smaller of BW phase (phase "
+    "-135 deg, 45 deg margin) and BW gain (gain 6 dB above the gain at omega_180); 'gain' means the 6 dB "
+    "margin is reached first. A small model change can move the limit from one to the other, so the "
+    "bandwidth can jump while both frequencies change smoothly (docs/method.md §7).")
+
+
 def _frequency_rows(metrics) -> list[tuple]:
     rows = []
     for m in metrics:
         bw = m.ads33
         rows.append((f"{m.output}/{m.input}", m.rate_sensitivity, m.phase_bandwidth, bw.omega_180,
-                     bw.omega_bw, bw.limited_by, bw.phase_delay))
+                     bw.omega_bw_phase, bw.omega_bw_gain, bw.omega_bw, bw.limited_by, bw.phase_delay))
     return rows
 
 
@@ -95,7 +102,9 @@ def run(args: argparse.Namespace) -> int:
         print(fq.summary())
         print()
         print(table(["response", "|H(1 rad/s)| [rad/s]", "-135 deg rate [rad/s]", "omega_180 [rad/s]",
-                     "ADS-33 BW [rad/s]", "limited by", "tau_p [s]"], _frequency_rows(fm)))
+                     "BW phase [rad/s]", "BW gain [rad/s]", "ADS-33 BW [rad/s]", "limited by", "tau_p [s]"],
+                    _frequency_rows(fm)))
+        print(BANDWIDTH_NOTE)
         for m in fm:
             for note in (*m.ads33.notes, *m.notes):
                 print(f"  {m.output}/{m.input}: {note}")

@@ -86,6 +86,12 @@ def run(args: argparse.Namespace) -> int:
                  for c in tables["table4"]]))
     notes: list[str] = []
     header = ["vehicle", "quantity", "minirotor", "seed", "difference", "note"]
+    from ..scaling.vehicles import load_vehicle, vehicle_names
+
+    print("\nVehicles (seed Table 5 lists the model helicopters at their nominal and instrumented weights):")
+    for name in vehicle_names():
+        v = load_vehicle(name)
+        print(f"  {v.name:<11s} {v.title}, W = {v.weight:g} N")
     print("\nTable 5  computed characteristics (N against the R-50)")
     print(table(header, _rows(tables["table5"], notes)))
     print("\nTable 6  rotor aerodynamic parameters near hover")

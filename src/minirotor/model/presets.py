@@ -52,7 +52,7 @@ BASE_STRUCTURES = {"hover": hover_structure}
 """Built-in structures a preset's ``[structure] base`` may name."""
 
 _PARAMETER_KEYS = {"value", "unit", "free", "lower", "upper", "tie", "source", "note"}
-_HEAD_KEYS = {"name", "title", "notes", "parameters_from"}
+_HEAD_KEYS = {"name", "title", "notes", "parameters_from", "caveats"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,6 +75,9 @@ class Preset:
     physical: Mapping[str, PhysicalQuantity] = field(default_factory=dict)
     notes: str = ""
     structure_table: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    caveats: tuple[str, ...] = ()
+    """Predictions from this preset's physical data that its source says do not match the flown vehicle
+    (printed by ``minirotor physics`` and the reports beside the numbers they concern)."""
 
     def __post_init__(self) -> None:
         used = set(self.structure.parameter_names)
@@ -99,7 +102,7 @@ class Preset:
     def with_parameters(self, parameters: ParameterSet, *, name: str | None = None, notes: str | None = None) -> Preset:
         """Return the preset with another parameter set (e.g. identified values)."""
         return Preset(name or self.name, self.title, self.structure, parameters, self.physical,
-                      self.notes if notes is None else notes, self.structure_table)
+                      self.notes if notes is None else notes, self.structure_table, self.caveats)
 
     # ---------------------------------------------------------------------------------------- TOML
     @classmethod
@@ -147,12 +150,16 @@ class Preset:
         inherited: dict[str, Parameter] = {}
         physical: dict[str, PhysicalQuantity] = {}
         notes = str(head.get("notes", ""))
+        caveats = head.get("caveats", [])
+        if not isinstance(caveats, list) or not all(isinstance(c, str) for c in caveats):
+            raise ModelError(f"[preset] caveats{where} = {caveats!r}; expected a list of strings")
         parent_name = head.get("parameters_from")
         if parent_name is not None:
             parent = load_preset(_relative_to(str(parent_name), origin))
             used = set(structure.parameter_names)
             inherited = {k: p for k, p in parent.parameters.items() if k in used}
             physical = dict(parent.physical)
+            caveats = [*parent.caveats, *caveats]
             dropped = [k for k in parent.parameters if k not in used]
             notes = (notes + "\n" if notes else "") + (
                 f"Parameters and physical data from preset {parent.name!r}"
@@ -187,13 +194,15 @@ class Preset:
             physical[qname] = PhysicalQuantity(float(spec["value"]), str(spec.get("unit", "1")),
                                                str(spec.get("source", "")))
         return cls(str(head.get("name", Path(origin).stem if origin else "model")), str(head.get("title", "")),
-                   structure, ParameterSet(params.values()), physical, notes, table)
+                   structure, ParameterSet(params.values()), physical, notes, table, tuple(caveats))
 
     def to_toml(self) -> str:
         """The preset as TOML text (readable by :meth:`from_file`)."""
         lines = ["[preset]", f"name = {_str(self.name)}", f"title = {_str(self.title)}"]
         if self.notes:
             lines.append(f"notes = {_str(self.notes)}")
+        if self.caveats:
+            lines.append("caveats = [" + ", ".join(_str(c) for c in self.caveats) + "]")
         lines += ["", "[structure]"]
         for key, value in self.structure_table.items():
             lines.append(f"{key} = {_value(value)}")

@@ -250,7 +250,8 @@ def _vehicle_sections(a: Any, *, heading: str, slug: str, matrices: bool = True,
         out.append(Section("System matrices (seed Fig. 4)", tuple(blocks), level=3))
     out.append(Section("On-axis frequency responses", tuple(_response_figures(a, slug, rates=rates)), level=3))
     out.append(Section("Flying qualities", _qualities_blocks(a), level=3))
-    out.append(Section("Physical predictions against the model", (_physics_table(a.physics),), level=3))
+    caveats = tuple(Paragraph(f"Caveat: {c}", note=True) for c in getattr(p, "caveats", ()))
+    out.append(Section("Physical predictions against the model", (_physics_table(a.physics), *caveats), level=3))
     return out
 
 
@@ -299,12 +300,18 @@ def _scaled_sections(s: Any) -> list[Section]:
     return out
 
 
-def report_sections(report: Any) -> list[Section]:
-    """All sections of a :class:`~minirotor.report.vehicle.VehicleReport`, figures drawn."""
+def report_sections(report: Any, progress: Any = None) -> list[Section]:
+    """All sections of a :class:`~minirotor.report.vehicle.VehicleReport`, figures drawn.
+
+    ``progress`` (a callable, optional) gets one line before each part's figures are drawn.
+    """
+    say = progress or (lambda message: None)
     v = report.vehicle
+    say(f"report: tables and figures of {v.preset.name}")
     out = _vehicle_sections(v, heading=f"Model: {v.preset.title or v.preset.name}", slug=_slug(v.preset.name))
     if report.compare is not None:
         c = report.compare
+        say(f"report: comparison with {c.preset.name}")
         blocks: list[Any] = [_comparison_table(report.comparisons[0], "seed Table 7")]
         blocks += [_comparison_table(x, "Table 7 layout") for x in report.comparisons[1:]]
         overlay = _overlay_figure(v, c, _slug(f"{v.preset.name}-{c.preset.name}"))
@@ -315,5 +322,6 @@ def report_sections(report: Any) -> list[Section]:
         out += _vehicle_sections(c, heading=f"Compared model: {c.preset.title or c.preset.name}",
                                  slug=_slug(c.preset.name), matrices=False, rates=overlay is None)
     if report.scaled is not None:
+        say(f"report: the design at scale N = {report.scaled.scale:g}")
         out += _scaled_sections(report.scaled)
     return out

@@ -184,11 +184,11 @@ class VehicleReport:
             "scaled": None if self.scaled is None else self.scaled.as_dict(),
         }
 
-    def sections(self) -> list[Section]:
-        """The document: tables and figures (drawn here, once)."""
+    def sections(self, progress: Any = None) -> list[Section]:
+        """The document: tables and figures (drawn here, once); ``progress`` gets a line per part."""
         from ._vehicle_sections import report_sections
 
-        return report_sections(self)
+        return report_sections(self, progress)
 
     def intro(self) -> list[Paragraph]:
         """Paragraphs under the title."""
@@ -348,7 +348,7 @@ def vehicle_report(model: str | Path | Preset, *, compare: str | Path | Preset |
 
 
 def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
-                         sections: Sequence[Section] | None = None) -> dict[str, Path]:
+                         sections: Sequence[Section] | None = None, progress: Any = None) -> dict[str, Path]:
     """Write ``index.html`` (self-contained), ``report.md`` and the PNGs it links into ``directory``.
 
     Parameters
@@ -358,6 +358,8 @@ def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
     report : VehicleReport
     sections : sequence of Section, optional
         Already built ``report.sections()`` (default: built here).
+    progress : callable, optional
+        Gets one line per part while the figures are drawn.
 
     Returns
     -------
@@ -366,7 +368,7 @@ def write_vehicle_report(directory: str | Path, report: VehicleReport, *,
     """
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
-    sections = report.sections() if sections is None else list(sections)
+    sections = report.sections(progress) if sections is None else list(sections)
     intro = report.intro()
     figures = folder / "figures"
     figures.mkdir(exist_ok=True)
