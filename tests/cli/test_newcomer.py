@@ -219,3 +219,23 @@ def test_tables_say_which_configuration_each_vehicle_is(capsys):
     out = capsys.readouterr().out
     assert "R-50        Yamaha R-50, nominal (empty) weight, W = 431 N" in out
     assert "CMU R-50    Yamaha R-50, CMU instrumented weight, W = 667 N" in out
+
+
+def test_qualities_compare_plots_one_figure_per_pair_with_both_models(tmp_path, capsys):
+    folder = tmp_path / "plots"
+    assert main(["qualities", "r50-hover", "--compare", "xcell-hover", "--plot", str(folder), "--quiet"]) == 0
+    capsys.readouterr()
+    assert sorted(p.name for p in folder.glob("*.png")) == [
+        "r50-hover-quasi-steady.png", "r50-hover-vs-xcell-hover-p-lat.png", "r50-hover-vs-xcell-hover-q-lon.png",
+        "xcell-hover-quasi-steady.png"]
+    from minirotor.model import load_preset
+    from minirotor.plotting.qualities import compared_rate_responses_plot
+
+    fig = compared_rate_responses_plot(load_preset("r50-hover").model(), load_preset("xcell-hover").model(),
+                                       pairs=[("p", "lat")])
+    mag = fig.axes[0]
+    labels = [line.get_label() for line in mag.get_lines()]
+    assert "r50-hover p/lat" in labels and "xcell-hover p/lat" in labels
+    # the two rate-sensitivity labels sit on opposite sides of their markers: never on each other
+    offsets = sorted(t.xyann[1] for t in mag.texts)
+    assert offsets == [-14, 6]

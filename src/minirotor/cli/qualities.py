@@ -76,17 +76,31 @@ def run(args: argparse.Namespace) -> int:
                                        scale_factor=_scale_factor(presets[0], presets[1], args.scale_factor))
     written = []
     if args.plot:
-        from ..plotting.qualities import quasi_steady_plot, rate_responses_plot
+        from ..plotting.qualities import compared_rate_responses_plot, quasi_steady_plot, rate_responses_plot
         from ..qualities import quasi_steady_model, residualize
 
         folder = Path(args.plot)
         folder.mkdir(parents=True, exist_ok=True)
+        compared = len(results) > 1
         for preset, model, _, _ in results:
             fig = quasi_steady_plot(model, [residualize(model, name="residualised a,b,c,d"),
                                             quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
-            figures = {"quasi-steady": fig, "rate-responses": rate_responses_plot(model)}
+            figures = {"quasi-steady": fig}
+            if not compared:
+                figures["rate-responses"] = rate_responses_plot(model)
             for kind, figure in figures.items():
                 path = folder / f"{preset.name}-{kind}.png"
+                figure.savefig(path, dpi=120)
+                written.append(str(path))
+                progress(f"wrote {path}")
+        if compared:  # one figure per pair, both models on the same axes
+            (a, ma, _, fa), (b, mb, _, fb) = results
+            common = [(m.output, m.input) for m in fa if (m.output, m.input) in {(n.output, n.input) for n in fb}]
+            for pair in common:
+                figure = compared_rate_responses_plot(ma, mb, pairs=[pair], title=(
+                    f"{a.name} and {b.name}: {pair[0]}/{pair[1]}\nrate sensitivity at 1 rad/s, -135 deg crossing "
+                    "(seed Figs. 5-6)"))
+                path = folder / f"{a.name}-vs-{b.name}-{pair[0]}-{pair[1]}.png"
                 figure.savefig(path, dpi=120)
                 written.append(str(path))
                 progress(f"wrote {path}")

@@ -22,7 +22,7 @@ from ..model import LinearModel  # noqa: E402
 from ..qualities.bandwidth import RATE_SENSITIVITY_OMEGA, FrequencyMetrics  # noqa: E402
 from ..qualities.quasisteady import departure_frequency  # noqa: E402
 
-__all__ = ["quasi_steady_plot", "rate_response_plot", "rate_responses_plot"]
+__all__ = ["quasi_steady_plot", "rate_response_plot", "rate_responses_plot", "compared_rate_responses_plot"]
 
 _LABELS = {"lat": r"\delta_{lat}", "lon": r"\delta_{lon}", "ped": r"\delta_{ped}", "col": r"\delta_{col}"}
 _STYLES = ("--", "-.", ":")
@@ -181,4 +181,26 @@ def rate_responses_plot(model: LinearModel, *, pairs: Sequence[tuple[str, str]] 
         grid[0, column].set_title(f"${output}/{_LABELS.get(inp, inp)}$", fontsize=11)
     fig.suptitle(f"{model.name or 'model'}: rate responses, rate sensitivity and -135 deg bandwidth "
                  "(seed Figs. 5-6)", fontsize=11)
+    return fig
+
+
+def compared_rate_responses_plot(first: LinearModel, second: LinearModel, *,
+                                 pairs: Sequence[tuple[str, str]] = (("p", "lat"), ("q", "lon")),
+                                 title: str = "") -> Figure:
+    """Two models' rate responses on the same axes, one column per pair, with both sets of markers.
+
+    Where the two models mark the same metric, the higher marker's label goes above it and the lower
+    one's below, so the labels of the two never lie on each other.
+    """
+    fig = rate_responses_plot(first, pairs=pairs)
+    grid = np.asarray(fig.axes[: 2 * len(pairs)], dtype=object).reshape(2, len(pairs))
+    before = [len(ax.texts) for ax in grid.flat]
+    rate_responses_plot(second, pairs=pairs, ax=grid)
+    for ax, n in zip(grid.flat, before, strict=True):
+        texts = list(ax.texts)
+        for a, b in zip(texts[:n], texts[n:2 * n], strict=False):
+            upper, lower = (a, b) if a.xy[1] >= b.xy[1] else (b, a)
+            upper.xyann, lower.xyann = (6, 6), (6, -14)
+    fig.suptitle(title or f"{first.name or 'model'} and {second.name or 'model'}: rate responses, rate sensitivity "
+                 "at 1 rad/s and -135 deg crossing (seed Figs. 5-6)", fontsize=10)
     return fig

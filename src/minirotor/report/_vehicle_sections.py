@@ -207,23 +207,15 @@ def _response_figures(a: Any, slug: str, *, quasi_steady: bool = True, rates: bo
 
 
 def _overlay_figure(a: Any, b: Any, slug: str) -> Figure | None:
-    import numpy as np
-
-    from ..plotting.qualities import rate_responses_plot
+    from ..plotting.qualities import compared_rate_responses_plot
 
     pairs = tuple((m.output, m.input) for m in a.metrics if (m.output, m.input) in
                   {(n.output, n.input) for n in b.metrics})
     if not pairs:
         return None
-    fig = rate_responses_plot(a.model, pairs=pairs)
-    grid = np.asarray(fig.axes[: 2 * len(pairs)], dtype=object).reshape(2, len(pairs))
-    before = [len(ax.texts) for ax in grid.flat]
-    rate_responses_plot(b.model, pairs=pairs, ax=grid)
-    for ax, n in zip(grid.flat, before, strict=True):  # the second vehicle's marker labels below its points
-        for text in ax.texts[n:]:
-            text.xyann = (6, -14)
-    fig.suptitle(f"{a.preset.name} and {b.preset.name}: rate responses, rate sensitivity at 1 rad/s and "
-                 "-135 deg crossing (seed Figs. 5-6)", fontsize=11)
+    fig = compared_rate_responses_plot(a.model, b.model, pairs=pairs, title=(
+        f"{a.preset.name} and {b.preset.name}: rate responses, rate sensitivity at 1 rad/s and "
+        "-135 deg crossing (seed Figs. 5-6)"))
     return _figure(fig, f"{slug}-rate-responses-compared.png",
                    f"Rate responses of {a.preset.name} and {b.preset.name} on the same axes (seed Figs. 5-6).")
 
