@@ -22,6 +22,16 @@ def real_data_dir() -> Path | None:
     return None
 
 
+def pytest_report_header(config: pytest.Config) -> list[str]:
+    """Say at the top of every run where the real flight logs were looked for, and what was found, so a
+    run without them does not skip their tests silently."""
+    folder = real_data_dir()
+    if folder is not None:
+        return [f"minirotor real flight logs: {folder}"]
+    return ["minirotor real flight logs: NOT FOUND (looked in ../shared/data/real beside the checkout); set "
+            "MINIROTOR_REAL_DATA=/path/to/logs to run the realdata tests, which skip without them"]
+
+
 @pytest.fixture
 def real_data() -> Path:
     """Path of the real-data folder; skips the test when it is absent."""

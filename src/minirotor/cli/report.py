@@ -27,10 +27,10 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
     check_output(args.output, "-o", directory=True)
     progress = Progress(args.quiet or args.json)
-    progress(f"analysing {args.model}" + (f" and {args.compare}" if args.compare else "")
+    report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")
+    progress(f"analysed {args.model}" + (f" and {args.compare}" if args.compare else "")
              + (f", and at scale N = {args.scale:g}" if args.scale is not None else "")
              + ": modes, flying qualities, ADS-33 bandwidth, physical predictions")
-    report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")
     files = write_vehicle_report(args.output, report, progress=progress)
     if args.json:
         print_json({**report.as_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),
