@@ -139,7 +139,7 @@ CASES = [
     ("frequency-window-syntax", "frequency chirp.csv -o r.csv --window 10-20", ["'10-20'", "T0:T1"]),
     ("frequency-window-reversed", "frequency chirp.csv -o r.csv --window 20:10", ["'20:10'", "after the start"]),
     ("frequency-window-outside", "frequency chirp.csv -o r.csv --window 100:200",
-     ["--window 100:200", "0 samples", "chirp.csv", "from 0 to 59.95 s"]),
+     ["--window 100:200", "fewer than 2 samples of every record", "chirp.csv from 0 to 59.95 s"]),
     ("frequency-unit-syntax", "frequency chirp.csv -o r.csv --unit PIDR.Act", ["'PIDR.Act'", "FIELD=UNIT"]),
     ("frequency-unit-unknown", "frequency chirp.csv -o r.csv --unit PIDR.Act=furlong", ["'furlong'", "known units"]),
     ("frequency-unit-on-a-table", "frequency chirp.csv -o r.csv --unit PIDR.Act=deg/s",
@@ -173,7 +173,7 @@ CASES = [
     ("verify-png-model", "verify fake.csv chirp.csv", ["'fake.csv'", "not UTF-8"]),
     ("verify-empty-record", "verify roll.toml empty.csv", ["empty.csv", "empty (0 bytes)"]),
     ("verify-unknown-output", "verify roll.toml chirp.csv --outputs bogus --json", ["'bogus'", "holds"]),
-    ("verify-window-outside", "verify roll.toml chirp.csv --window :-1", ["--window :-1", "0 samples"]),
+    ("verify-window-outside", "verify roll.toml chirp.csv --window :-1", ["--window :-1", "fewer than 2 samples"]),
     ("verify-plot-is-a-file", "verify roll.toml chirp.csv --plot empty.csv", ["'empty.csv'", "expected a directory"]),
     # scale / agility
     ("scale-factor-negative", "scale R-50 --factor -2 --json", ["-2.0", "positive and finite"]),

@@ -69,9 +69,12 @@ def test_window_records_keeps_the_samples_inside():
     from minirotor.flight.record import FlightRecord
 
     rec = FlightRecord(np.arange(100) / 10.0, {"p": np.arange(100.0)}, name="r")
-    (cut,) = window_records([rec], (2.0, 3.0))
+    (cut,), outside = window_records([rec], (2.0, 3.0))
     assert cut.time[0] == pytest.approx(2.0) and cut.time[-1] == pytest.approx(2.9) and len(cut) == 10
-    assert cut["p"][0] == 20.0 and cut.metadata["window_s"] == pytest.approx([2.0, 2.9])
+    assert cut["p"][0] == 20.0 and cut.metadata["window_s"] == pytest.approx([2.0, 2.9]) and outside == []
+    late = FlightRecord(50.0 + np.arange(100) / 10.0, {"p": np.zeros(100)}, name="late")
+    kept, outside = window_records([rec, late], (2.0, 3.0), ["a.csv", "b.csv"])
+    assert len(kept) == 1 and outside == ["b.csv"]  # a record outside the window is left out by name
 
 
 # --------------------------------------------------------------------------------- --unit FIELD=UNIT

@@ -59,23 +59,30 @@ def parse_window(text: str | None) -> tuple[float, float] | None:
     return t0, t1
 
 
-def window_records(records: list[Any], window: tuple[float, float] | None, labels: list[str] | None = None) -> list[Any]:
-    """Every record cut to ``t0 <= time < t1``; a record the window leaves (nearly) empty is an error."""
+def window_records(records: list[Any], window: tuple[float, float] | None,
+                   labels: list[str] | None = None) -> tuple[list[Any], list[str]]:
+    """Every record cut to ``t0 <= time < t1``, and the labels of the records the window leaves out.
+
+    A record with fewer than 2 samples in the window (e.g. another SystemID test of the same log) is
+    left out and named; when the window leaves out every record, the error names each record's span.
+    """
     if window is None:
-        return records
+        return list(records), []
     t0, t1 = window
-    out = []
+    kept, left_out, spans = [], [], []
     for k, rec in enumerate(records):
         label = labels[k] if labels else (rec.name or "(unnamed)")
         inside = int(((rec.time >= t0) & (rec.time < t1)).sum())
         if inside < 2:
-            raise ValueError(
-                f"--window {_fmt(t0)}:{_fmt(t1)} holds {inside} samples of {label}, whose time runs from "
-                f"{rec.time[0]:.6g} to {rec.time[-1]:.6g} s; expected a window inside that span"
-            )
+            left_out.append(label)
+            spans.append(f"{label} from {rec.time[0]:.6g} to {rec.time[-1]:.6g} s")
+            continue
         cut = rec.segment(t0, t1)
-        out.append(cut.with_metadata(window_s=[float(cut.time[0]), float(cut.time[-1])]))
-    return out
+        kept.append(cut.with_metadata(window_s=[float(cut.time[0]), float(cut.time[-1])]))
+    if not kept:
+        raise ValueError(f"--window {_fmt(t0)}:{_fmt(t1)} holds fewer than 2 samples of every record "
+                         f"({'; '.join(spans)}); expected a window inside a record's span")
+    return kept, left_out
 
 
 def _fmt(t: float) -> str:

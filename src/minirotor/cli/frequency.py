@@ -62,8 +62,13 @@ def run(args: argparse.Namespace) -> int:
     window = parse_window(args.window)
     pairs = read_records(args.records, args.mapping, args.signal, args.unit)
     several = len(pairs) > len(args.records)
-    labels = [record_label(p, r, several) for p, r in pairs]
-    pairs = list(zip([p for p, _ in pairs], window_records([r for _, r in pairs], window, labels), strict=True))
+    if window is not None:
+        labels = [record_label(p, r, several) for p, r in pairs]
+        cut, outside = window_records([r for _, r in pairs], window, labels)
+        pairs = [(p, c) for (p, _), c in zip([q for q, lab in zip(pairs, labels, strict=True) if lab not in outside],
+                                             cut, strict=True)]
+        if outside:
+            progress(f"left out {', '.join(outside)}: no samples in --window {args.window}")
     every = [r for _, r in pairs]
     source = ", ".join(args.records)
     inputs = list(args.inputs or default_inputs(every, source=source))
