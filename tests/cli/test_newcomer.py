@@ -242,3 +242,16 @@ def test_qualities_compare_plots_one_figure_per_pair_with_both_models(tmp_path, 
     # the two rate-sensitivity labels sit on opposite sides of their markers: never on each other
     offsets = sorted(t.xyann[1] for t in mag.texts)
     assert offsets == [-14, 6]
+
+
+def test_quasi_steady_figure_cites_figs_8_9_only_for_their_pairs():
+    from minirotor.model import load_preset
+    from minirotor.plotting.qualities import quasi_steady_plot
+    from minirotor.qualities import residualize
+
+    model = load_preset("r50-hover").model()
+    reduced = residualize(model, name="residualised")
+    angular = quasi_steady_plot(model, [reduced], pairs=[("p", "lat"), ("q", "lon")])
+    other = quasi_steady_plot(model, [reduced], pairs=[("r", "ped"), ("az", "col")])
+    assert "seed Figs. 8-9" in angular._suptitle.get_text()
+    assert "seed Figs. 8-9" not in other._suptitle.get_text() and "r/ped, az/col" in other._suptitle.get_text()

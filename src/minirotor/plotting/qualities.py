@@ -103,7 +103,10 @@ def quasi_steady_plot(full: LinearModel, reduced: LinearModel | Sequence[LinearM
         for a in (mag_ax, phase_ax):
             a.grid(True, which="both", alpha=0.3)
         mag_ax.legend(fontsize=8, loc="best")
-    fig.suptitle(f"{full.name or 'model'}: full order vs quasi-steady (seed Figs. 8-9)", fontsize=11)
+    # the seed's Figs. 8-9 are the angular responses p/lat and q/lon; other pairs are not in them
+    seed = " (seed Figs. 8-9)" if all(p in (("p", "lat"), ("q", "lon")) for p in pairs) else ""
+    shown = ", ".join(f"{o}/{i}" for o, i in pairs)
+    fig.suptitle(f"{full.name or 'model'}: {shown}, full order vs quasi-steady{seed}", fontsize=11)
     return fig
 
 
