@@ -1,7 +1,7 @@
 """Start-up cost of the command line: which modules ``import minirotor.cli`` pulls in.
 
-``minirotor --version`` and every verb's argument parsing must not pay for scipy.signal, matplotlib or
-python-control (together ~1–3 s on a 2-core machine); those are imported by the verbs when they run. The
+``minirotor --version`` and every verb's argument parsing must not pay for numpy, scipy, matplotlib or
+python-control (scipy.signal alone took ~1 s on a 2-core machine); the verbs import them when they run. The
 check is on the module list reported by ``python -X importtime`` in a fresh interpreter, not on a time,
 so it cannot flake on a busy machine.
 """
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
-HEAVY = ("scipy.signal", "scipy.optimize", "scipy.stats", "matplotlib", "control", "pandas")
+HEAVY = ("numpy", "scipy", "matplotlib", "control", "pandas")
 
 
 def _imported(code: str) -> set[str]:

@@ -24,11 +24,12 @@ __version__ = "0.1.0"
 import importlib
 from typing import TYPE_CHECKING, Any
 
-from . import constants, errors, units
+from . import errors
 
-# The front-door names are imported on first use (PEP 562), so that ``import minirotor`` and every
-# ``minirotor`` verb start without scipy.signal, matplotlib or python-control (``minirotor --version``
-# stays well under half a second; tests/test_imports.py checks which modules an import pulls in).
+# The front-door names, and the modules but ``errors``, are imported on first use (PEP 562), so that
+# ``import minirotor`` and the command line's start (``minirotor --version``, ``--help``) load neither
+# numpy nor scipy, matplotlib or python-control; tests/test_imports.py checks which modules an import
+# pulls in.
 _LAZY = {
     "FlightRecord": "flight", "read_log": "flight", "read_record": "flight",
     "simulate_flight_test": "flight", "write_record": "flight",
@@ -41,7 +42,7 @@ _LAZY = {
     "quasi_steady_model": "qualities", "residualize": "qualities",
     "load_vehicle": "scaling",
 }
-_SUBPACKAGES = ("model", "flight", "ident", "qualities", "scaling", "plotting", "report", "cli")
+_SUBPACKAGES = ("constants", "units", "model", "flight", "ident", "qualities", "scaling", "plotting", "report", "cli")
 
 
 def __getattr__(name: str) -> Any:
@@ -59,6 +60,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from . import constants, units
     from .flight import FlightRecord, read_log, read_record, simulate_flight_test, write_record
     from .ident import (
         FitOptions,
