@@ -19,8 +19,8 @@ from pymavlink import DFReader
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from minirotor.flight.sysid_log import write_sysid_log  # noqa: E402
 from minirotor.flight.dataflash import open_dataflash  # noqa: E402
+from minirotor.flight.sysid_log import write_sysid_log  # noqa: E402
 
 
 def ours(path: Path) -> dict[str, np.ndarray]:

@@ -13,8 +13,9 @@ directory:
   left out.  This is what keeps every number the guide prints equal to the program's real output.
 * ``logs/`` of the working directory links to the real flight logs (``<project>/../shared/data/real`` or
   ``$MINIROTOR_REAL_DATA``, see ``tests/conftest.py``); the simulated SystemID log is written by the
-  guide itself (``minirotor simulate --format bin``), so every other block runs from an install.  A block whose info string contains ``realdata``
-  reads a real log: without them it is skipped (with its output block), and the test says so.
+  guide itself (``minirotor simulate --format bin``), so every other block runs from an install.  A
+  block whose info string contains ``realdata`` reads a real log: without them it is skipped (with its
+  output block), and the test says so.
 
 Run ``python tests/test_guide.py`` to print every block's output (to update the guide after a change).
 """
@@ -32,7 +33,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -47,8 +47,8 @@ def test_start_up_imports_no_heavy_module(code: str) -> None:
 def test_front_door_names_still_resolve() -> None:
     """The lazy front door gives the same objects as the layer packages."""
     import minirotor as mr
-    from minirotor.model import load_preset
     from minirotor.flight import FlightRecord
+    from minirotor.model import load_preset
 
     assert mr.load_preset is load_preset and mr.FlightRecord is FlightRecord
     assert "load_preset" in dir(mr)

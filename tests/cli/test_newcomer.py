@@ -47,8 +47,8 @@ def test_parse_window_ends():
 
 def test_frequency_window_uses_only_the_slice(chirp, tmp_path, capsys):
     out = tmp_path / "r.csv"
-    assert main(["frequency", str(chirp), "--window", "10:50", "--band", "2", "20", "--windows", "4", "8", "--n-omega", "10",
-                 "-o", str(out)]) == 0
+    assert main(["frequency", str(chirp), "--window", "10:50", "--band", "2", "20", "--windows", "4", "8",
+                 "--n-omega", "10", "-o", str(out)]) == 0
     err = capsys.readouterr().err
     # 10 <= t < 50 at 20 Hz: 800 samples = 40.0 s (the whole record is 60.0 s)
     assert "1 records, 40.0 s" in err, err

@@ -22,6 +22,7 @@ from minirotor.errors import (
     UnstableModelWarning,
 )
 from minirotor.flight.dataflash import open_dataflash, read_dataflash
+from minirotor.flight.dfwrite import DataFlashWriter
 from minirotor.flight.normalise import InputMapping, normalise_inputs
 from minirotor.flight.readers import describe_log, read_flight_records, read_log
 from minirotor.flight.record import FlightRecord
@@ -29,8 +30,6 @@ from minirotor.flight.resample import RawSignal, resample
 from minirotor.flight.systemid import read_sysid
 from minirotor.flight.ulog import open_ulog
 from minirotor.units import to_si
-
-from minirotor.flight.dfwrite import DataFlashWriter
 
 
 def _att_log(tmp_path, times_us, rolls=None, *, name="att.bin"):
@@ -289,10 +288,9 @@ def test_row13_record_shorter_than_the_analysis_window(rng, tmp_path):
 
 def test_row20_all_coherence_below_threshold(rng):
     from minirotor.errors import LowCoherenceWarning
+    from minirotor.flight.sysid_log import LB, plant_response
     from minirotor.ident.frespid import estimate_frequency_responses
     from minirotor.qualities.bandwidth import frequency_metrics
-
-    from minirotor.flight.sysid_log import LB, plant_response
 
     # an output independent of the input: the estimate reports its low coherence, it does not hide it
     fr = estimate_frequency_responses(_noise_record(rng), ["lat"], ["p"], band=(1.1, 40.0))

@@ -13,9 +13,8 @@ import pytest
 
 from minirotor.errors import DataGapWarning, RecordError
 from minirotor.flight.dataflash import read_dataflash
-from minirotor.flight.readers import read_log
-
 from minirotor.flight.dfwrite import DataFlashWriter
+from minirotor.flight.readers import read_log
 
 
 def _pid_log(tmp_path):

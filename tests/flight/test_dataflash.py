@@ -7,9 +7,8 @@ import pytest
 
 from minirotor.errors import DataGapWarning, RecordError
 from minirotor.flight.dataflash import open_dataflash, parse_field_spec, read_dataflash
-from minirotor.units import DEG, G0
-
 from minirotor.flight.dfwrite import DataFlashWriter
+from minirotor.units import DEG, G0
 
 
 def _imu_log(tmp_path, *, with_units=True, n=200, fs=100.0):

@@ -276,9 +276,8 @@ def test_options_of_autopilot_logs_are_refused_for_tables(tmp_path):
 
 
 def test_corrupted_systemid_logs_raise_only_documented_errors(tmp_path):
-    from minirotor.flight.systemid import find_segments, read_sysid
-
     from minirotor.flight.sysid_log import write_sysid_log
+    from minirotor.flight.systemid import find_segments, read_sysid
 
     write_sysid_log(tmp_path / "sysid.bin", np.random.default_rng(3))
     data = (tmp_path / "sysid.bin").read_bytes()

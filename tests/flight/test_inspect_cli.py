@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from minirotor.cli import main
-
 from minirotor.flight.sysid_log import write_sysid_log
 
 

@@ -15,10 +15,9 @@ import pytest
 from minirotor.cli import main
 from minirotor.errors import DataGapWarning, LogFormatError, RecordError
 from minirotor.flight.readers import group_records, read_flight_records, select_records
+from minirotor.flight.sysid_log import BLAT, LB, SETTINGS, TAU_F, plant_response, write_sysid_log
 from minirotor.ident.response import FrequencyResponse
 from minirotor.units import DEG
-
-from minirotor.flight.sysid_log import BLAT, LB, SETTINGS, TAU_F, plant_response, write_sysid_log
 
 # The simulated plant (minirotor.flight.sysid_log.plant): p' = Lb b, tau_f b' = -b - tau_f p + Blat lat, output p.
 ROLL_TOML = """

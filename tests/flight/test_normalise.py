@@ -76,7 +76,6 @@ def test_arduplane_stick_inputs_use_the_rc_calibration(real_data):
 
 def test_pwm_fields_are_read_raw_for_normalisation(tmp_path):
     from minirotor.flight.dataflash import read_dataflash
-
     from minirotor.flight.dfwrite import DataFlashWriter
 
     w = DataFlashWriter()

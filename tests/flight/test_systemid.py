@@ -7,10 +7,9 @@ import pytest
 import scipy.signal
 
 from minirotor.errors import RecordError
+from minirotor.flight.sysid_log import DELAY, FS, SETTINGS, plant_response, write_sysid_log
 from minirotor.flight.systemid import AXES, ardupilot_chirp, find_segments, read_sysid
 from minirotor.units import DEG
-
-from minirotor.flight.sysid_log import DELAY, FS, SETTINGS, plant_response, write_sysid_log
 
 CHIRP = dict(
     magnitude=2.0,

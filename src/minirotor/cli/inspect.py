@@ -33,10 +33,9 @@ def _fields(fields: tuple[str, ...], everything: bool) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Describe the log on stdout (text, or JSON with --json)."""
+    from ..errors import MinirotorError
     from ..flight.readers import describe_log
     from ._output import print_json, table
-
-    from ..errors import MinirotorError
     from ._records import cli_hint
 
     try:

@@ -47,7 +47,8 @@ def _scaled_preset(s, lw, factor: float):
 
     proto = s.preset
     name = f"{proto.name}-{lw.name}-x{factor:g}"
-    notes = (f"{proto.title} scaled by N = {factor:g} with the {lw.name} law (rotor speed x N^{-lw.rotor_speed_exponent:g}), "
+    notes = (f"{proto.title} scaled by N = {factor:g} with the {lw.name} law "
+             f"(rotor speed x N^{lw.rotor_speed_exponent:g}), "
              "written by minirotor scale: each derivative is multiplied by N^e by its unit (seed Table 4). "
              "The prototype's physical (lab) data are left out: they do not scale with the model.")
     return Preset(name, f"{proto.title}, {lw.name}-scaled N = {factor:g}", proto.structure, s.parameters.parameters,

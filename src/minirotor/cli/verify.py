@@ -71,7 +71,8 @@ def run(args: argparse.Namespace) -> int:
         print_json({"records": [r.as_dict() for r in results], "j_rms_max": J_RMS_MAX, "tic_max": TIC_MAX})
         return 0
     rows = [(label, r.j_rms, r.largest_excited_tic,
-             ", ".join(f"{o} {t:.3f}" + ("" if e else "*") for o, t, e in zip(r.outputs, r.tic, r.excited, strict=True)))
+             ", ".join(f"{o} {t:.3f}" + ("" if e else "*")
+                       for o, t, e in zip(r.outputs, r.tic, r.excited, strict=True)))
             for label, r in zip(labels, results, strict=True)]
     print(table(("record", "J_rms", "max TIC (excited)", "TIC per output"), rows, floatfmt=".3g"))
     print(f"guidelines: J_rms <= 1-{J_RMS_MAX:g} (unit weights per deg, deg/s, ft/s, ft/s^2, the book's units), "

@@ -321,7 +321,8 @@ def _pandas() -> Any:
     except ImportError:
         from ..errors import MissingDependencyError
 
-        raise MissingDependencyError("FlightRecord.from_dataframe/to_dataframe need pandas: pip install pandas") from None
+        raise MissingDependencyError(
+            "FlightRecord.from_dataframe/to_dataframe need pandas: pip install pandas") from None
     return pandas
 
 

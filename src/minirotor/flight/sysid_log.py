@@ -71,7 +71,8 @@ class Truth:
     segments: list[dict[str, Any]] = field(default_factory=list)
 
 
-def _simulate(sys: scipy.signal.StateSpace, chirp: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def _simulate(sys: scipy.signal.StateSpace, chirp: np.ndarray,
+              rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     ad, bd, *_ = scipy.signal.cont2discrete((sys.A, sys.B, sys.C, sys.D), DT, method="zoh")
     x = np.zeros(2)
     n = chirp.size
