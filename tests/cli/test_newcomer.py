@@ -255,3 +255,11 @@ def test_quasi_steady_figure_cites_figs_8_9_only_for_their_pairs():
     other = quasi_steady_plot(model, [reduced], pairs=[("r", "ped"), ("az", "col")])
     assert "seed Figs. 8-9" in angular._suptitle.get_text()
     assert "seed Figs. 8-9" not in other._suptitle.get_text() and "r/ped, az/col" in other._suptitle.get_text()
+
+
+def test_simulate_all_axes_flies_the_axes_the_model_has_with_a_line_per_record(tmp_path, capsys):
+    out = tmp_path / "flight"
+    assert main(["simulate", str(ROLL), "--axis", "all", "--sweeps", "1", "--fs", "50", "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert sorted(p.stem for p in out.glob("*.csv")) == ["3211_lat_1", "doublet_lat_1", "sweep_lat_1"]
+    assert "[1/3] flew sweep_lat_1 (96 s)" in err and "[3/3] flew 3211_lat_1 (16 s)" in err

@@ -66,13 +66,16 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--sweeps {args.sweeps} counts sweeps; --manoeuvre {args.manoeuvre} flies one per axis")
     if args.axis == "all":
         sweeps = 3 if args.sweeps is None else args.sweeps
+        kw["axes"] = [ax for ax in AXES if ax in model.inputs]  # a roll-only model flies its one axis
         if args.manoeuvre is None:
-            records = simulate_flight_test(model, sweeps_per_axis=sweeps, verification=True, **kw)
+            records = simulate_flight_test(model, sweeps_per_axis=sweeps, verification=True, progress=progress, **kw)
         elif args.manoeuvre == "sweep":
-            records = simulate_flight_test(model, sweeps_per_axis=sweeps, verification=False, **kw)
+            records = simulate_flight_test(model, sweeps_per_axis=sweeps, verification=False, progress=progress,
+                                           **kw)
         else:
+            axes = kw.pop("axes")
             records = tuple(simulate_manoeuvre(model, ax, args.manoeuvre, duration=args.duration, **kw)
-                            for ax in model.inputs if ax in AXES)
+                            for ax in axes)
         out.mkdir(parents=True, exist_ok=True)
         paths = [write_record(r, out / f"{r.name}.csv") for r in records]
     else:

@@ -22,7 +22,7 @@ exponential), so the recorded 100 Hz samples relate to the outputs with no half-
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -360,16 +360,23 @@ def simulate_flight_test(
     snr_db: float = 30.0,
     turbulence: Turbulence | None = None,
     actuator_delay: float = 0.02,
+    progress: Callable[[str], None] | None = None,
 ) -> tuple[FlightRecord, ...]:
     """A whole flight test: ``sweeps_per_axis`` sweeps on each axis, plus (optionally) a doublet and
     a 3-2-1-1 per axis for verification (docs/method.md §1).
 
-    Returns the sweeps first (axis by axis), then the verification records.
+    Returns the sweeps first (axis by axis), then the verification records.  ``progress`` (optional)
+    gets one line per record flown.
     """
     if not 1 <= sweeps_per_axis <= 3:
         raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, docs/method.md §1)")
     kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
-    records = [simulate_manoeuvre(model, ax, "sweep", index=i, **kw) for ax in axes for i in range(sweeps_per_axis)]
+    plan = [(ax, "sweep", i) for ax in axes for i in range(sweeps_per_axis)]
     if verification:
-        records += [simulate_manoeuvre(model, ax, m, **kw) for ax in axes for m in ("doublet", "3211")]
+        plan += [(ax, m, 0) for ax in axes for m in ("doublet", "3211")]
+    records = []
+    for k, (ax, manoeuvre, index) in enumerate(plan, 1):
+        records.append(simulate_manoeuvre(model, ax, manoeuvre, index=index, **kw))
+        if progress is not None:
+            progress(f"[{k}/{len(plan)}] flew {records[-1].name} ({records[-1].duration:.0f} s)")
     return tuple(records)
