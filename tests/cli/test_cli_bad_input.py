@@ -136,6 +136,7 @@ CASES = [
     ("frequency-plot-is-a-file", "frequency chirp.csv -o r.csv --plot empty.csv",
      ["'empty.csv'", "expected a directory"]),
     ("frequency-plot-all-without-plot", "frequency chirp.csv -o r.csv --plot-all", ["--plot-all", "--plot DIR"]),
+    ("frequency-plot-grid-without-plot", "frequency chirp.csv -o r.csv --plot-grid", ["--plot-grid", "--plot DIR"]),
     ("frequency-window-syntax", "frequency chirp.csv -o r.csv --window 10-20", ["'10-20'", "T0:T1"]),
     ("frequency-window-reversed", "frequency chirp.csv -o r.csv --window 20:10", ["'20:10'", "after the start"]),
     ("frequency-window-outside", "frequency chirp.csv -o r.csv --window 100:200",

@@ -182,6 +182,14 @@ def test_frequency_plots_only_coherent_pairs_unless_plot_all(tmp_path, capsys):
     assert main([*argv, "--plot", str(tmp_path / "all"), "--plot-all"]) == 0
     assert sorted(Path(f).name for f in json.loads(capsys.readouterr().out)["plots"]) == [
         "bode_p_lat.png", "bode_q_lat.png"]
+    # --plot-grid: one figure for the input, a column of (magnitude, phase, coherence) per plotted output
+    assert main([*argv, "--plot", str(tmp_path / "grid"), "--plot-grid", "--plot-all"]) == 0
+    (grid,) = json.loads(capsys.readouterr().out)["plots"]
+    assert Path(grid).name == "bode_lat.png"
+    from PIL import Image
+
+    width, height = Image.open(grid).size
+    assert width == pytest.approx(2 * 3.6 * 90, abs=2) and height == pytest.approx(5.2 * 90, abs=2)
 
 
 # --------------------------------------------------------------- caveats, bandwidth limits, vehicle names

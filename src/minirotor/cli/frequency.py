@@ -6,6 +6,9 @@ import argparse
 
 from ._records import add_log_arguments
 
+GRID_COLUMNS = 4
+"""Pairs per row of a ``--plot-grid`` figure."""
+
 HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence from flight records or logs"
 
 
@@ -33,6 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "into DIR")
     parser.add_argument("--plot-all", action="store_true",
                         help="with --plot, also plot the pairs whose coherence never reaches 0.6")
+    parser.add_argument("--plot-grid", action="store_true",
+                        help="with --plot, one grid figure per input (bode_INPUT.png, a column per plotted output) "
+                             "instead of one PNG per pair")
     parser.add_argument("--model", help="overlay this preset (name or TOML file) on the Bode plots")
 
 
@@ -47,8 +53,9 @@ def run(args: argparse.Namespace) -> int:
     from ._records import parse_window, read_records, window_records
     from .identify import record_label
 
-    if args.plot_all and not args.plot:
-        raise ValueError("--plot-all chooses which pairs --plot DIR draws; give --plot DIR")
+    if (args.plot_all or args.plot_grid) and not args.plot:
+        option = "--plot-all" if args.plot_all else "--plot-grid"
+        raise ValueError(f"{option} chooses what --plot DIR draws; give --plot DIR")
     if args.model and not args.plot:
         raise ValueError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
     check_output(args.output, "-o")
@@ -106,7 +113,33 @@ def run(args: argparse.Namespace) -> int:
         if skipped:
             progress(f"plotting {len(chosen)} of {len(rows)} pairs: {skipped} never reach γ² = 0.6 "
                      "(--plot-all draws them too)")
-        for k, (o, name) in enumerate(chosen, 1):
+        if args.plot_grid:
+            from matplotlib.figure import Figure
+
+            by_input = {name: [o for o, i in chosen if i == name] for name in fr.inputs}
+            by_input = {name: outs for name, outs in by_input.items() if outs}
+            for k, (name, outs) in enumerate(by_input.items(), 1):
+                ncol = min(GRID_COLUMNS, len(outs))
+                blocks = -(-len(outs) // ncol)  # rows of pairs, each 3 axes high
+                fig = Figure(figsize=(3.6 * ncol, 5.2 * blocks))
+                grid = fig.subplots(3 * blocks, ncol, squeeze=False,
+                                    gridspec_kw={"height_ratios": [3, 3, 1.4] * blocks})
+                for c, o in enumerate(outs):
+                    b, col = divmod(c, ncol)
+                    has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
+                    bode_plot(fr, o, name, units=(units[o], units[name]), ax=list(grid[3 * b:3 * b + 3, col]),
+                              model=overlay if has_pair else None, title=f"{o} / {name}")
+                for c in range(len(outs), blocks * ncol):  # empty cells of the last row
+                    b, col = divmod(c, ncol)
+                    for a in grid[3 * b:3 * b + 3, col]:
+                        a.set_visible(False)
+                fig.suptitle(f"responses to {name}: magnitude, phase, coherence γ²")
+                fig.tight_layout()
+                png = folder / f"bode_{name}.png"
+                fig.savefig(png, dpi=90)
+                plots.append(str(png))
+                progress(f"[{k}/{len(by_input)}] wrote {png}")
+        for k, (o, name) in enumerate([] if args.plot_grid else chosen, 1):
             has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
             fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
             png = folder / f"bode_{o}_{name}.png"
