@@ -75,7 +75,7 @@ def test_frequency_response_csv_reads_into_pandas(tmp_path):
     fr = FrequencyResponse.from_model(model, np.geomspace(1.0, 10.0, 5), outputs=("p",), inputs=("lat",))
     path = fr.to_csv(tmp_path / "fr.csv")
     frame = pd.read_csv(path, comment="#")
-    assert list(frame.columns) == ["output", "input", "omega", "H_real", "H_imag", "coherence", "random_error",
-                                   "magnitude_db", "phase_deg"]
+    assert list(frame.columns[:9]) == ["output", "input", "omega", "H_real", "H_imag", "coherence",
+                                       "random_error", "magnitude_db", "phase_deg"]
     np.testing.assert_allclose(frame["omega"], fr.omega, rtol=1e-15)  # written with repr: exact
     np.testing.assert_allclose(frame["H_real"] + 1j * frame["H_imag"], fr.H[0, 0], rtol=1e-15)

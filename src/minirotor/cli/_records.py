@@ -1,6 +1,7 @@
-"""Reading flight records on the command line: ``--mapping``, ``--signal``, ``--unit`` and ``--window``.
+"""Flight-record and start-model helpers shared by ``identify``, ``frequency``, ``verify``, ``inspect`` and
+``demo``: ``--mapping``, ``--signal``, ``--unit`` and ``--window``, the start model, ``--free``/``--fix``.
 
-Shared by the verbs that read flight records (``frequency``, ``identify``, ``verify``, ``inspect``):
+For the records:
 :func:`add_log_arguments` adds the options, :func:`read_records` reads the files with them and
 :func:`window_records` cuts every record to ``--window T0:T1``.  Library errors that suggest a Python
 keyword (``units={'PIDR.Act': 'deg/s'}``, ``signals={...}``, ``mapping=``) are re-worded here with the
@@ -14,8 +15,64 @@ import math
 import re
 from typing import Any
 
-__all__ = ["add_log_arguments", "add_window_argument", "parse_window", "parse_units", "read_records",
-           "window_records", "cli_hint"]
+RECORDS_HELP = (
+    "flight records: canonical CSV/Parquet (.csv, .parquet, .pq), PX4 ULog (.ulg) or ArduPilot DataFlash "
+    "(.bin; one record per SystemID test, input lat/lon/ped/col by the test's axis)"
+)
+
+
+def parse_pair(text: str, option: str = "--pairs") -> tuple[str, str]:
+    """``OUT/IN`` -> (output, input)."""
+    out, sep, inp = text.partition("/")
+    if not sep or not out.strip() or not inp.strip() or "/" in inp:
+        raise ValueError(f"{option} {text!r}: expected OUT/IN, e.g. p/lat")
+    return out.strip(), inp.strip()
+
+
+def parse_band(text: str) -> tuple[tuple[str, str], tuple[float, float]]:
+    try:
+        pair, rng = text.split("=")
+        out, inp = pair.split("/")
+        lo, hi = (float(x) for x in rng.split(":"))
+    except ValueError:
+        raise ValueError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
+    return (out.strip(), inp.strip()), (lo, hi)
+
+
+def load_start(spec: str) -> Any:
+    """A preset from its name or TOML file."""
+    from pathlib import Path
+
+    from ..model import Preset, load_preset
+
+    path = Path(spec)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise FileNotFoundError(f"start model file {spec!r} not found")
+        return Preset.from_file(path)
+    return load_preset(spec)
+
+
+def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
+    """Free and fix parameters as the command line asks."""
+    both = sorted(set(free) & {item.partition("=")[0] for item in fix})
+    if both:
+        raise ValueError(f"parameters {both} are given to both --free and --fix; expected one or the other")
+    for item in fix:
+        name, _, value = item.partition("=")
+        if value:
+            try:
+                number = float(value)
+            except ValueError:
+                raise ValueError(
+                    f"--fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI"
+                ) from None
+            parameters = parameters.with_values(**{name: number})
+        parameters = parameters.fix(name)
+    for name in free:
+        parameters = parameters.free(name)
+    return parameters
+
 
 WINDOW_HELP = ("use only the samples with T0 <= time < T1 [s] of every record (time as the record holds it, "
                "e.g. since boot for a log); either end may be left out: 30:90, 30:, :90")
@@ -26,16 +83,20 @@ def add_window_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--window", metavar="T0:T1", default=None, help=WINDOW_HELP)
 
 
-def add_log_arguments(parser: argparse.ArgumentParser, *, window: bool = True) -> None:
-    """``--mapping`` (tables), ``--signal`` and ``--unit`` (logs) and ``--window`` (all records)."""
+def add_log_arguments(parser: argparse.ArgumentParser, *, units: bool = False, window: bool = False) -> None:
+    """``--mapping`` (tables) and ``--signal`` (logs); with ``units`` ``--unit FIELD=UNIT`` (logs), with
+    ``window`` ``--window T0:T1`` (every record).  A verb asks for the last two only when its ``run``
+    passes ``args.unit`` to :func:`read_records` and ``args.window`` to :func:`window_records`, so no
+    option is ever accepted and ignored."""
     parser.add_argument("--mapping", metavar="FILE", default=None,
                         help="TOML column/unit mapping for non-canonical CSV files (e.g. header-less logs)")
     parser.add_argument("--signal", action="append", default=[], metavar="NAME=FIELD",
                         help="logs: read FIELD as signal NAME, added to the defaults (repeatable), e.g. "
                              "lat=RCOU.C1 or lat=actuator_controls_0.control[0]")
-    parser.add_argument("--unit", action="append", default=[], metavar="FIELD=UNIT",
-                        help="logs: the unit of a log FIELD the log gives wrongly or not at all (repeatable), "
-                             "e.g. PIDR.Act=deg/s; converted to SI on reading")
+    if units:
+        parser.add_argument("--unit", action="append", default=[], metavar="FIELD=UNIT",
+                            help="logs: the unit of a log FIELD the log gives wrongly or not at all "
+                                 "(repeatable), e.g. PIDR.Act=deg/s; converted to SI on reading")
     if window:
         add_window_argument(parser)
 
@@ -169,3 +230,10 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
             raise type(exc)(hinted) from exc
         out.extend((p, r) for r in records)
     return out
+
+
+def record_label(path: str, record: Any, several: bool) -> str:
+    """The file's name, with the record's when the file holds several (SystemID tests)."""
+    from pathlib import Path
+
+    return f"{Path(path).name}:{record.name}" if several else Path(path).name

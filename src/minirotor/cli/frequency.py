@@ -13,7 +13,7 @@ HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from .identify import RECORDS_HELP
+    from ._records import RECORDS_HELP
 
     parser.add_argument("records", nargs="+", metavar="FLIGHT", help=f"{RECORDS_HELP}, e.g. the sweeps")
     parser.add_argument("--inputs", nargs="+",
@@ -29,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="window lengths [s] (default: five chosen from the records and band)")
     parser.add_argument("--conditioning", choices=("miso", "siso"), default="miso",
                         help="condition on all inputs (miso, default) or ordinary single-input spectra")
-    add_log_arguments(parser)
+    add_log_arguments(parser, units=True, window=True)
     parser.add_argument("-o", "--output", required=True, help="responses CSV to write")
     parser.add_argument("--plot", metavar="DIR",
                         help="write one Bode PNG (with coherence) per pair with coherent data (γ² ≥ 0.6 somewhere) "
@@ -50,8 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.readers import default_inputs, select_records
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, check_output, print_json, table
-    from ._records import parse_window, read_records, window_records
-    from .identify import record_label
+    from ._records import parse_window, read_records, record_label, window_records
 
     if (args.plot_all or args.plot_grid) and not args.plot:
         option = "--plot-all" if args.plot_all else "--plot-grid"
@@ -99,8 +98,10 @@ def run(args: argparse.Namespace) -> int:
             g2 = fr.coherence[j, i]
             good = g2 >= 0.6
             lo, hi = (float(fr.omega[good][0]), float(fr.omega[good][-1])) if good.any() else (np.nan, np.nan)
+            flagged = fr.biased[j, i]
             rows.append({"output": o, "input": name, "max_coherence": float(g2.max()),
-                         "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi})
+                         "fraction_coherent": float(good.mean()), "coherent_from_rad_s": lo, "coherent_to_rad_s": hi,
+                         "biased_points": int(flagged.sum()), "biased_coherent_points": int((flagged & good).sum())})
     plots = []
     if args.plot:
         from ..plotting.bode import bode_plot
@@ -149,11 +150,14 @@ def run(args: argparse.Namespace) -> int:
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:
         print_json({"responses": str(path), "method": fr.method, "windows_s": fr.provenance["windows"],
-                    "counts": fr.provenance["counts"], "band_rad_s": list(args.band), "pairs": rows, "plots": plots,
+                    "counts": fr.provenance["counts"],
+                    "leakage_orders": fr.provenance["leakage_orders"], "band_rad_s": list(args.band), "pairs": rows,
+                    "plots": plots,
                     "records": [r.name for r in records], "left_out": left_out})
         return 0
     if not args.quiet:
-        print(table(["output", "input", "max γ²", "γ²≥0.6", "from [rad/s]", "to [rad/s]"],
+        print(table(["output", "input", "max γ²", "γ²≥0.6", "from [rad/s]", "to [rad/s]", "biased (γ²≥0.6)"],
                     [(r["output"], r["input"], r["max_coherence"], f"{100 * r['fraction_coherent']:.0f} %",
-                      r["coherent_from_rad_s"], r["coherent_to_rad_s"]) for r in rows], floatfmt=".3g"))
+                      r["coherent_from_rad_s"], r["coherent_to_rad_s"],
+                      f"{r['biased_points']} ({r['biased_coherent_points']})") for r in rows], floatfmt=".3g"))
     return 0

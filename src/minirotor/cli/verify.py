@@ -10,13 +10,12 @@ HELP = "check a model in the time domain against flight records or logs (J_rms, 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``verify``."""
     parser.add_argument("model", metavar="MODEL", help="a preset name or a model TOML file (e.g. from identify)")
-    from ._records import add_log_arguments
-    from .identify import RECORDS_HELP
+    from ._records import RECORDS_HELP, add_log_arguments
 
     parser.add_argument("records", nargs="+", metavar="FLIGHT",
                         help=f"manoeuvres not used in the fit: {RECORDS_HELP}; records without all the model's "
                              "inputs are left out (named)")
-    add_log_arguments(parser)
+    add_log_arguments(parser, units=True, window=True)
     parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to compare")
     parser.add_argument("--no-bias", action="store_true", help="do not estimate output biases")
     parser.add_argument("--no-shift", action="store_true", help="do not estimate input reference shifts")
@@ -30,8 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.readers import select_records
     from ..ident.verify import EXCITATION_MIN, J_RMS_MAX, TIC_MAX, verify
     from ._output import Progress, check_output, print_json, table
-    from ._records import parse_window, read_records, window_records
-    from .identify import load_start, record_label
+    from ._records import load_start, parse_window, read_records, record_label, window_records
 
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet)
