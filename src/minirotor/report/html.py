@@ -73,7 +73,7 @@ def failures_box(failures: Sequence[str], *, passed: str = "Every guideline is m
     if not failures:
         return f'<div class="passed">{html.escape(passed)}</div>'
     items = "".join(f"<li>{html.escape(f)}</li>" for f in failures)
-    return (f'<div class="failures"><h2>Needs attention ({len(failures)})</h2><ul>{items}</ul>'
+    return (f'<div class="failures"><h2>Guidelines not met ({len(failures)})</h2><ul>{items}</ul>'
             '<p class="note">Guidelines: J_ave ≤ 100, J per pair ≤ 200, CR ≤ 20 %, I ≤ 10 % (docs/method.md §5); '
             "J_rms ≤ 2 and TIC ≤ 0.3 on the outputs a manoeuvre excites (§6).</p></div>")
 
