@@ -271,3 +271,26 @@ def test_simulate_all_axes_flies_the_axes_the_model_has_with_a_line_per_record(t
     err = capsys.readouterr().err
     assert sorted(p.stem for p in out.glob("*.csv")) == ["3211_lat_1", "doublet_lat_1", "sweep_lat_1"]
     assert "[1/3] flew sweep_lat_1 (96 s)" in err and "[3/3] flew 3211_lat_1 (16 s)" in err
+
+
+# ------------------------------------------------------------------------------- identification report
+def test_identification_report_has_the_box_the_contents_and_small_figures(tmp_path, capsys):
+    import re
+
+    from minirotor.ident.response import FrequencyResponse
+    from minirotor.model import Preset
+
+    model = Preset.from_file(ROLL).model()
+    FrequencyResponse.from_model(model, np.geomspace(1.0, 20.0, 30), outputs=("p", "phi")).to_csv(
+        tmp_path / "resp.csv")
+    assert main(["identify", str(tmp_path / "resp.csv"), "--responses", "--start", str(ROLL), "--no-reduce",
+                 "--report", str(tmp_path / "rep"), "--quiet"]) == 0
+    capsys.readouterr()
+    page = (tmp_path / "rep" / "index.html").read_text(encoding="utf-8")
+    # the guideline box comes before the contents, the contents before the first section
+    box = page.find('class="failures"') if 'class="failures"' in page else page.find('class="passed"')
+    assert 0 < box < page.index('<nav class="toc">') < page.index('id="fit"')
+    anchors = re.findall(r'<a href="#([\w-]+)">', page)
+    assert anchors and all(f'id="{a}"' in page for a in anchors)  # every contents entry leads somewhere
+    pngs = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", page)
+    assert pngs and max(len(p) * 3 // 4 for p in pngs) < 120_000  # palette PNGs: ~40-80 kB each
