@@ -19,12 +19,11 @@ Examples
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
 import importlib
 from typing import TYPE_CHECKING, Any
 
 from . import errors
+from ._version import __version__
 
 # The front-door names, and the modules but ``errors``, are imported on first use (PEP 562), so that
 # ``import minirotor`` and the command line's start (``minirotor --version``, ``--help``) load neither

@@ -172,8 +172,8 @@ def test_frequency_plots_only_coherent_pairs_unless_plot_all(tmp_path, capsys):
     p = model.simulate(t, lat[None, :]).output("p")
     q = np.random.default_rng(0).standard_normal(t.size)  # unrelated to lat: γ² stays far below 0.6
     path = write_csv(FlightRecord(t, {"lat": lat, "p": p, "q": q}, name="mixed"), tmp_path / "mixed.csv")
-    argv = ["frequency", str(path), "--band", "2", "20", "--windows", "6", "12", "--n-omega", "20",
-            "-o", str(tmp_path / "r.csv"), "--json"]
+    argv = ["frequency", str(path), "--band", "2", "20", "--windows", "6", "12", "--n-omega", "20", "--json",
+            "--force", "-o", str(tmp_path / "r.csv")]
     assert main([*argv, "--plot", str(tmp_path / "coherent")]) == 0
     doc = json.loads(capsys.readouterr().out)
     coherence = {r["output"]: r["max_coherence"] for r in doc["pairs"]}
@@ -289,7 +289,7 @@ def test_identification_report_has_the_box_the_contents_and_small_figures(tmp_pa
     page = (tmp_path / "rep" / "index.html").read_text(encoding="utf-8")
     # the guideline box comes before the contents, the contents before the first section
     box = page.find('class="failures"') if 'class="failures"' in page else page.find('class="passed"')
-    assert 0 < box < page.index('<nav class="toc">') < page.index('id="fit"')
+    assert 0 < box < page.index("<nav") < page.index("<h2", page.index("<nav"))
     anchors = re.findall(r'<a href="#([\w-]+)">', page)
     assert anchors and all(f'id="{a}"' in page for a in anchors)  # every contents entry leads somewhere
     pngs = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", page)

@@ -13,6 +13,7 @@ verb is a new file.  No algorithm lives here: only parsing, calling and formatti
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import pkgutil
@@ -21,13 +22,20 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import NoReturn
 
-from ..errors import MinirotorError
+from .._files import output_transaction
+from ..errors import ArgumentError, MinirotorError
 
 __all__ = ["main", "entry_point", "build_parser"]
 
 EXIT_OK = 0
 EXIT_FAILURE = 1  # the job ran but its result fails a guideline the user asked to enforce
 EXIT_USAGE = 2  # bad input: a file, an option or a value that is not what was expected
+EXIT_INTERNAL = 3  # a bug in minirotor: an exception that is not a MinirotorError nor a bad path
+EXIT_INTERRUPTED = 130  # SIGINT (Ctrl-C): 128 + 2, as a shell reports it
+EXIT_BROKEN_PIPE = 141  # the reader of stdout went away: 128 + SIGPIPE, as a shell reports it
+
+OUTPUT_OPTIONS = ("output", "plot", "report")
+"""``argparse`` destinations of the write targets; a verb with any of them gets ``--force``."""
 
 
 class _UsageError(Exception):
@@ -49,7 +57,7 @@ def _verbs() -> list[str]:
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the top-level parser with one sub-parser per verb module."""
-    from .. import __version__
+    from .._version import __version__
 
     parser = _Parser(
         prog="minirotor",
@@ -63,6 +71,12 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
         p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
         module.add_arguments(p)
+        if {a.dest for a in p._actions} & set(OUTPUT_OPTIONS):
+            p.add_argument("--force", action="store_true",
+                           help="replace existing output files (an input file is never overwritten)")
+        if "signal" in {a.dest for a in p._actions}:  # the verbs that resample logs
+            p.add_argument("--fill-gaps", action="store_true",
+                           help="interpolate across gaps longer than 25 samples (refused by default)")
         p.set_defaults(_run=module.run)
     return parser
 
@@ -86,15 +100,135 @@ def main(argv: Sequence[str] | None = None) -> int:
     formatwarning = warnings.formatwarning
     warnings.formatwarning = _warning_format(args.verb)
     try:
-        return int(args._run(args))
-    except (MinirotorError, ValueError, KeyError, OSError) as exc:
-        message = _message(exc)
-        if getattr(args, "json", False):
-            print(json.dumps({"error": type(exc).__name__, "message": message}))
-        print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
-        return EXIT_USAGE
+        return _run_verb(args)
     finally:
         warnings.formatwarning = formatwarning
+
+
+RESOURCE_ERRORS = (RecursionError, MemoryError, OverflowError)
+"""Raised by the input's size or depth (a TOML nested 200,000 deep, a factor of 1e-308): bad input, exit 2."""
+
+
+def _run_verb(args: argparse.Namespace) -> int:
+    """Run the verb in an output transaction; its errors become one line on stderr (JSON with ``--json``).
+
+    Bad input is a :class:`~minirotor.errors.MinirotorError` (every error minirotor raises on purpose),
+    an ``OSError`` of a path the user gave, or a resource error the input's size caused: exit 2.
+    Ctrl-C exits 130 and a closed stdout 141, changing no file.  Anything else is a bug in minirotor,
+    not the user's fault: exit 3 with a request to report it.
+    """
+    try:
+        _check_repeats(args)
+        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args):
+            return int(args._run(args))
+    except BrokenPipeError:
+        return _broken_pipe()
+    except (MinirotorError, OSError, *RESOURCE_ERRORS) as exc:
+        return _error(args, exc, _message(exc), EXIT_USAGE)
+    except KeyboardInterrupt:
+        print(f"minirotor {args.verb}: interrupted; no output file was changed", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # anything else is a bug: shown as what it is, an internal error
+        message = (f"internal error: {type(exc).__name__}: {_message(exc)}; please report it with the "
+                   "command line")
+        return _error(args, exc, message, EXIT_INTERNAL)
+
+
+def _error(args: argparse.Namespace, exc: BaseException, message: str, code: int) -> int:
+    try:
+        if getattr(args, "json", False):
+            print(json.dumps({"error": type(exc).__name__, "message": message}), flush=True)
+        print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
+    except BrokenPipeError:
+        return _broken_pipe()
+    return code
+
+
+def _check_repeats(args: argparse.Namespace) -> None:
+    """Refuse a ``--signal NAME`` given twice, and a FLIGHT file given twice (same file or same bytes).
+
+    A record counted twice would weigh twice as independent data (a smaller J_ave, another verdict);
+    the last of two ``--signal`` options would otherwise win silently.
+    """
+    names: dict[str, str] = {}
+    for item in getattr(args, "signal", None) or []:
+        name = item.partition("=")[0].strip()
+        if name in names:
+            raise ArgumentError(f"--signal {name!r} is given twice ({names[name]!r} and {item!r}); expected one field "
+                             "per signal")
+        names[name] = item
+    records = [r for r in getattr(args, "records", None) or [] if isinstance(r, str)]
+    seen: dict[tuple[int, str], str] = {}
+    for path in records:
+        digest = _content_key(path)
+        if digest is None:
+            continue  # a missing file or a directory: the reader names it
+        if digest in seen:
+            same = "the same file as" if _same_file(path, seen[digest]) else "byte for byte the same as"
+            raise ArgumentError(f"FLIGHT {path!r} is {same} {seen[digest]!r}: one record would count twice as "
+                             "independent data; give each record once")
+        seen[digest] = path
+
+
+def _content_key(path: str) -> tuple[int, str] | None:
+    """(size, SHA-256) of a file, read in blocks; None when it is not a readable file."""
+    import hashlib
+    import os
+
+    try:
+        if not os.path.isfile(path):
+            return None
+        h = hashlib.sha256()
+        with open(path, "rb") as f:
+            while block := f.read(1 << 20):
+                h.update(block)
+        return os.path.getsize(path), h.hexdigest()
+    except OSError:
+        return None
+
+
+def _same_file(a: str, b: str) -> bool:
+    import os
+
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def _gaps(args: argparse.Namespace) -> contextlib.AbstractContextManager[None]:
+    """``--fill-gaps``: the readers interpolate across every gap (:func:`minirotor.flight.resample.gap_policy`)."""
+    if not getattr(args, "fill_gaps", False):
+        return contextlib.nullcontext()
+    from ..flight.resample import gap_policy
+
+    return gap_policy("fill")
+
+
+def _input_files(args: argparse.Namespace) -> list[str]:
+    """Every option value of ``args`` naming an existing file, but the write targets: the command's inputs."""
+    import os
+
+    found: list[str] = []
+    for dest, value in vars(args).items():
+        if dest.startswith("_") or dest in OUTPUT_OPTIONS:
+            continue
+        for v in value if isinstance(value, list | tuple) else (value,):
+            if isinstance(v, str) and v and os.path.isfile(v):
+                found.append(v)
+    return found
+
+
+def _broken_pipe() -> int:
+    """stdout was closed by its reader (``| head``): stop quietly, without Python's message at exit."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout is not a real file (captured in tests)
+        pass
+    return EXIT_BROKEN_PIPE
 
 
 def _message(exc: BaseException) -> str:
@@ -108,6 +242,12 @@ def _message(exc: BaseException) -> str:
         return f"{str(exc.filename)!r}: {reason}"
     if isinstance(exc, KeyError) and not isinstance(exc, MinirotorError):
         return repr(exc)
+    if isinstance(exc, RecursionError):
+        return f"RecursionError: an input nests or refers to itself too deeply ({exc})"
+    if isinstance(exc, MemoryError):
+        return f"MemoryError: the job needs more memory than there is{': ' + str(exc) if str(exc) else ''}"
+    if isinstance(exc, OverflowError):
+        return f"OverflowError: a value is out of the floating-point range ({exc})"
     return " ".join(str(exc).splitlines())
 
 

@@ -15,6 +15,8 @@ import math
 import re
 from typing import Any
 
+from ..errors import ArgumentError
+
 RECORDS_HELP = (
     "flight records: canonical CSV/Parquet (.csv, .parquet, .pq), PX4 ULog (.ulg) or ArduPilot DataFlash "
     "(.bin; one record per SystemID test, input lat/lon/ped/col by the test's axis)"
@@ -25,7 +27,7 @@ def parse_pair(text: str, option: str = "--pairs") -> tuple[str, str]:
     """``OUT/IN`` -> (output, input)."""
     out, sep, inp = text.partition("/")
     if not sep or not out.strip() or not inp.strip() or "/" in inp:
-        raise ValueError(f"{option} {text!r}: expected OUT/IN, e.g. p/lat")
+        raise ArgumentError(f"{option} {text!r}: expected OUT/IN, e.g. p/lat")
     return out.strip(), inp.strip()
 
 
@@ -35,7 +37,7 @@ def parse_band(text: str) -> tuple[tuple[str, str], tuple[float, float]]:
         out, inp = pair.split("/")
         lo, hi = (float(x) for x in rng.split(":"))
     except ValueError:
-        raise ValueError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
+        raise ArgumentError(f"--band {text!r}: expected OUT/IN=LO:HI, e.g. p/lat=2:40") from None
     return (out.strip(), inp.strip()), (lo, hi)
 
 
@@ -57,14 +59,14 @@ def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
     """Free and fix parameters as the command line asks."""
     both = sorted(set(free) & {item.partition("=")[0] for item in fix})
     if both:
-        raise ValueError(f"parameters {both} are given to both --free and --fix; expected one or the other")
+        raise ArgumentError(f"parameters {both} are given to both --free and --fix; expected one or the other")
     for item in fix:
         name, _, value = item.partition("=")
         if value:
             try:
                 number = float(value)
             except ValueError:
-                raise ValueError(
+                raise ArgumentError(
                     f"--fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI"
                 ) from None
             parameters = parameters.with_values(**{name: number})
@@ -112,11 +114,11 @@ def parse_window(text: str | None) -> tuple[float, float] | None:
         t0 = float(start) if start.strip() else -math.inf
         t1 = float(stop) if stop.strip() else math.inf
     except ValueError:
-        raise ValueError(f"--window {text!r}: expected T0:T1 in seconds, e.g. 30:90, 30: or :90") from None
+        raise ArgumentError(f"--window {text!r}: expected T0:T1 in seconds, e.g. 30:90, 30: or :90") from None
     if not (math.isfinite(t0) or math.isfinite(t1)) or math.isnan(t0) or math.isnan(t1):
-        raise ValueError(f"--window {text!r}: give at least one finite end, e.g. 30:90, 30: or :90")
+        raise ArgumentError(f"--window {text!r}: give at least one finite end, e.g. 30:90, 30: or :90")
     if t1 <= t0:
-        raise ValueError(f"--window {text!r}: the end {t1:g} s must be after the start {t0:g} s")
+        raise ArgumentError(f"--window {text!r}: the end {t1:g} s must be after the start {t0:g} s")
     return t0, t1
 
 
@@ -141,7 +143,7 @@ def window_records(records: list[Any], window: tuple[float, float] | None,
         cut = rec.segment(t0, t1)
         kept.append(cut.with_metadata(window_s=[float(cut.time[0]), float(cut.time[-1])]))
     if not kept:
-        raise ValueError(f"--window {_fmt(t0)}:{_fmt(t1)} holds fewer than 2 samples of every record "
+        raise ArgumentError(f"--window {_fmt(t0)}:{_fmt(t1)} holds fewer than 2 samples of every record "
                          f"({'; '.join(spans)}); expected a window inside a record's span")
     return kept, left_out
 
@@ -158,7 +160,7 @@ def parse_units(items: list[str] | None) -> dict[str, str]:
     for item in items or []:
         field, sep, unit = item.partition("=")
         if not sep or not field.strip() or not unit.strip():
-            raise ValueError(f"--unit {item!r}: expected FIELD=UNIT, e.g. PIDR.Act=deg/s")
+            raise ArgumentError(f"--unit {item!r}: expected FIELD=UNIT, e.g. PIDR.Act=deg/s")
         to_si(1.0, unit.strip())  # raises naming the unit and the known ones
         out[field.strip()] = unit.strip()
     return out
@@ -202,13 +204,13 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
     for item in signals or []:
         name, sep, spec = item.partition("=")
         if not sep or not name.strip() or not spec.strip():
-            raise ValueError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
+            raise ArgumentError(f"--signal {item!r}: expected NAME=FIELD, e.g. lat=RCOU.C1")
         named[name.strip()] = spec.strip()
     given_units = parse_units(units)
     logs = {p for p in paths if log_format(p) in ("ulog", "dataflash")}
     if mapping is not None and logs == set(paths):
-        raise ValueError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
-    out = []
+        raise ArgumentError(f"--mapping applies to CSV tables, not to the logs {sorted(logs)}; use --signal NAME=FIELD")
+    out: list[tuple[str, Any]] = []
     for p in paths:
         try:
             if p in logs:
@@ -220,7 +222,7 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
                 records = read_flight_records(p, **options)
             elif named or given_units:
                 option = "--signal" if named else "--unit"
-                raise ValueError(f"{option} applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
+                raise ArgumentError(f"{option} applies to .ulg and .bin logs, not to {p}; use --mapping for tables")
             else:
                 records = read_flight_records(p, mapping=mapping)
         except MinirotorError as exc:

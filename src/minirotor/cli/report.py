@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ArgumentError
+
 HELP = "write a self-contained HTML and Markdown report of a vehicle model (modes, flying qualities, scaling)"
 
 
@@ -24,14 +26,14 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     if args.law is not None and args.scale is None:
-        raise ValueError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
-    check_output(args.output, "-o", directory=True)
+        raise ArgumentError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
+    check_output(args.output, "-o", directory=True, names=("index.html", "report.md"))
     progress = Progress(args.quiet or args.json)
     report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")
     progress(f"analysed {args.model}" + (f" and {args.compare}" if args.compare else "")
              + (f", and at scale N = {args.scale:g}" if args.scale is not None else "")
              + ": modes, flying qualities, ADS-33 bandwidth, physical predictions")
-    files = write_vehicle_report(args.output, report, progress=progress)
+    files = write_vehicle_report(args.output, report)
     if args.json:
         print_json({**report.as_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),
                                                   "figures": [str(p) for p in files["figures"]]}})

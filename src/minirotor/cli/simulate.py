@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
+
+from ..errors import ArgumentError
 
 HELP = "fly a simulated flight-test manoeuvre (sweep, doublet, 3-2-1-1) on a model and write the record"
 
@@ -49,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     if args.axis != "all" and args.sweeps is not None:
-        raise ValueError(
+        raise ArgumentError(
             f"--sweeps {args.sweeps} is the number of sweeps per axis of --axis all, not of --axis {args.axis}"
         )
     if args.format == "bin":
@@ -61,9 +64,9 @@ def run(args: argparse.Namespace) -> int:
     kw = dict(seed=args.seed, fs=args.fs, snr_db=args.snr, turbulence=turbulence, actuator_delay=args.actuator_delay)
     out = Path(args.output)
     if not 1 <= args.index <= 3:
-        raise ValueError(f"--index {args.index}: expected 1, 2 or 3")
+        raise ArgumentError(f"--index {args.index}: expected 1, 2 or 3")
     if args.axis == "all" and args.sweeps is not None and args.manoeuvre not in (None, "sweep"):
-        raise ValueError(f"--sweeps {args.sweeps} counts sweeps; --manoeuvre {args.manoeuvre} flies one per axis")
+        raise ArgumentError(f"--sweeps {args.sweeps} counts sweeps; --manoeuvre {args.manoeuvre} flies one per axis")
     if args.axis == "all":
         sweeps = 3 if args.sweeps is None else args.sweeps
         kw["axes"] = [ax for ax in AXES if ax in model.inputs]  # a roll-only model flies its one axis
@@ -82,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         records = (simulate_manoeuvre(model, args.axis, args.manoeuvre or "sweep", index=args.index - 1,
                                       duration=args.duration, **kw),)
         paths = [write_record(records[0], out)]
-    summary = [{"file": str(p), "name": r.name, "duration_s": r.duration, "samples": len(r),
+    summary: list[dict[str, Any]] = [{"file": str(p), "name": r.name, "duration_s": r.duration, "samples": len(r),
                 "signals": list(r.names),
                 "rms": {k: float(np.sqrt(np.mean(np.square(r[k])))) for k in r.names}}
                for p, r in zip(paths, records, strict=True)]
@@ -110,15 +113,15 @@ def _run_bin(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     if args.axis == "all" or args.manoeuvre not in (None, "sweep") or args.sweeps is not None:
-        raise ValueError("--format bin flies ArduCopter's SystemID chirps on roll and pitch; it takes no "
+        raise ArgumentError("--format bin flies ArduCopter's SystemID chirps on roll and pitch; it takes no "
                          "--axis all, --manoeuvre or --sweeps")
     check_output(args.output, "-o")
     if not args.output.lower().endswith(".bin"):
-        raise ValueError(f"-o {args.output!r}: --format bin writes an ArduPilot DataFlash log; expected a .bin name")
+        raise ArgumentError(f"-o {args.output!r}: --format bin writes an ArduPilot DataFlash log; expected a .bin name")
     preset = load_preset(args.model)
     missing = [p for p in BIN_PARAMETERS.values() if p not in preset.parameters]
     if missing:
-        raise ValueError(f"--format bin needs the rotor-body parameters {list(BIN_PARAMETERS.values())}; model "
+        raise ArgumentError(f"--format bin needs the rotor-body parameters {list(BIN_PARAMETERS.values())}; model "
                          f"{args.model!r} lacks {missing}")
     values = {k: float(preset.parameters[p].value) for k, p in BIN_PARAMETERS.items()}
     truth = write_sysid_log(args.output, args.seed, **values)

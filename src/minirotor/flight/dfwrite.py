@@ -10,7 +10,9 @@ its ``FMT`` format string (AP_Logger, ``LogStructure.h``).
 
 from __future__ import annotations
 
+import os
 import struct
+import tempfile
 from pathlib import Path
 
 _STRUCT = {
@@ -104,9 +106,6 @@ class DataFlashWriter:
 
     def write(self, path: str | Path) -> Path:
         """Save the log to ``path`` through a temporary file and a rename (no half-written log)."""
-        import os
-        import tempfile
-
         path = Path(path)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         try:

@@ -16,8 +16,8 @@ from typing import Any, Literal
 import numpy as np
 
 from .._typing import FloatArray, readonly
-from ..errors import RecordError
-from ..units import SI_UNITS
+from ..errors import MissingDependencyError, RecordError
+from ..units import SI_UNITS, to_si
 
 __all__ = ["FlightRecord", "CANONICAL_UNITS", "INPUT_NAMES", "concatenate"]
 
@@ -226,12 +226,16 @@ class FlightRecord:
         Tischler & Remple pre-process each record this way before concatenation (docs/method.md §1).
         """
         if kind not in ("linear", "constant"):
-            raise ValueError(f"kind={kind!r}; expected 'linear' or 'constant'")
+            raise RecordError(f"kind={kind!r}; expected 'linear' or 'constant'")
         if not self.signals:
             return self
-        import scipy.signal  # imported here: start-up of the CLI stays free of scipy.signal
-
-        data = scipy.signal.detrend(self.matrix(self.names), axis=-1, type=kind)
+        # least squares on the sample index, as scipy.signal.detrend (numpy only: importing scipy.signal
+        # costs the command line ~1 s at start-up)
+        data = self.matrix(self.names)
+        data = data - data.mean(axis=1, keepdims=True)
+        if kind == "linear":
+            x = np.arange(data.shape[1]) - 0.5 * (data.shape[1] - 1)
+            data = data - np.outer(data @ x / (x @ x), x)
         return FlightRecord(self.time, dict(zip(self.names, data, strict=True)), self.units, self.metadata, self.name)
 
     def with_metadata(self, **items: Any) -> FlightRecord:
@@ -266,8 +270,6 @@ class FlightRecord:
         RecordError
             A missing time column, a non-numeric column, or what :class:`FlightRecord` refuses.
         """
-        from ..units import to_si
-
         pd = _pandas()
 
         attrs = dict(getattr(frame, "attrs", {}) or {})
@@ -319,8 +321,6 @@ def _pandas() -> Any:
     try:
         import pandas
     except ImportError:
-        from ..errors import MissingDependencyError
-
         raise MissingDependencyError(
             "FlightRecord.from_dataframe/to_dataframe need pandas: pip install pandas") from None
     return pandas

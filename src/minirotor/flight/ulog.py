@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,13 +26,15 @@ from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
-from ..errors import LogFormatError, MissingDependencyError, RecordError
+from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
+from .signals import read_signals
+from .tail import read_without_zero_tail
 
 if TYPE_CHECKING:
-    from .readers import Resampling
+    from .signals import Resampling
 
 __all__ = [
     "ULogFile",
@@ -262,14 +265,18 @@ class ULogFile:
 def parse_field_spec(spec: str) -> tuple[str, str]:
     """Split ``"topic.field"`` or ``"topic:1.field"`` into (topic key, field)."""
     if not isinstance(spec, str) or "." not in spec:
-        raise ValueError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
+        raise RecordError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
     topic, column = spec.split(".", 1)
     if topic.endswith(":0"):
         topic = topic[:-2]
     name, _, inst = topic.partition(":")
     if not name or not column or (inst and not inst.isdigit()):
-        raise ValueError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
+        raise RecordError(f"field spec {spec!r}: expected 'topic.field' or 'topic:instance.field'")
     return topic, column
+
+
+ZERO_TAIL_KEPT = 4096
+"""Zero bytes after the last non-zero byte still given to pyulog (the last message may end in zeros)."""
 
 
 def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
@@ -286,21 +293,23 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     """
     path = Path(path)
     pyulog = _pyulog()
-    size = path.stat().st_size  # FileNotFoundError propagates
-    if size == 0:
+    if path.stat().st_size == 0:  # FileNotFoundError propagates
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a PX4 ULog file")
-    with path.open("rb") as fh:
-        magic = fh.read(7)
-    if magic != b"ULog\x01\x12\x35":
-        raise LogFormatError(
-            f"{path}: not a PX4 ULog file (starts with {magic!r}, expected b'ULog\\x01\\x125')"
-        )
+    raw, zero_tail = read_without_zero_tail(path, b"ULog\x01\x12\x35", "a PX4 ULog file",
+                                            "b'ULog\\x01\\x125'", keep=ZERO_TAIL_KEPT)
     notes = io.StringIO()
     try:
         with contextlib.redirect_stdout(notes), contextlib.redirect_stderr(notes):
-            ulog = pyulog.ULog(str(path), topics)
+            ulog = pyulog.ULog(io.BytesIO(raw), topics)
     except Exception as exc:  # pyulog raises ULogException, struct.error, IndexError... on damage
         raise LogFormatError(f"{path}: not a readable ULog file ({type(exc).__name__}: {exc})") from exc
+    del raw
+    tail_note: tuple[str, ...] = ()
+    if zero_tail:
+        message = (f"{path}: the log ends in {zero_tail} zero bytes (as after a power loss); skipped "
+                   "without reading them")
+        tail_note = (message,)
+        warnings.warn(message, DamagedLogWarning, stacklevel=2)
     data: dict[str, dict[str, np.ndarray]] = {}
     for d in ulog.data_list:
         key = d.name if d.multi_id == 0 else f"{d.name}:{d.multi_id}"
@@ -313,7 +322,7 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
         with contextlib.suppress(TypeError, ValueError):
             params[str(k)] = float(v)
     dropouts = tuple((d.timestamp * 1e-6, d.duration * 1e-3) for d in ulog.dropouts)
-    lines = tuple(line for line in notes.getvalue().splitlines() if line.strip())
+    lines = (*dict.fromkeys(line for line in notes.getvalue().splitlines() if line.strip()), *tail_note)
     return ULogFile(
         str(path),
         MappingProxyType(data),
@@ -345,7 +354,7 @@ def read_ulog(
     units : Mapping[str, str], optional
         Field spec -> unit, for fields PX4's conventions do not cover.
     **resampling
-        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.readers.Resampling`):
+        ``fs``, ``start``, ``stop``, ``on_gap``, ``gap_factor`` (:class:`~minirotor.flight.signals.Resampling`):
         base rate [Hz], time window [s since boot], gap policy.
 
     Raises
@@ -355,7 +364,6 @@ def read_ulog(
     RecordError
         A requested field is missing or has no known unit, or its time stamps are bad.
     """
-    from .readers import read_signals
 
     log = path if isinstance(path, ULogFile) else open_ulog(path)
     return read_signals(log, signals, DEFAULT_SIGNALS, lambda spec: has_field(log, spec), units=units, **resampling)

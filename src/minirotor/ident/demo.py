@@ -23,8 +23,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..errors import IdentificationError
+from ..flight.simulate import simulate_flight_test
+from ..model import load_preset
 from .pipeline import IdentificationResult, PipelineOptions, identify
 from .results import Report, Section
+from .verify import verify
 
 if TYPE_CHECKING:
     from ..model import ParameterSet, Preset
@@ -168,10 +172,6 @@ class DemoResult:
 def run_demo(*, seed: int = 1, spread: float = 0.3, options: PipelineOptions | None = None,
              progress: Callable[[str], None] | None = None) -> DemoResult:
     """Simulate the R-50 flight test, identify it from a ±``spread`` start, compare with the truth."""
-    from ..errors import IdentificationError
-    from ..flight.simulate import simulate_flight_test
-    from ..model import load_preset
-    from .verify import verify
 
     if not (math.isfinite(spread) and 0 <= spread < 1):
         raise IdentificationError(f"spread={spread!r}: expected a relative perturbation in [0, 1), e.g. 0.3")

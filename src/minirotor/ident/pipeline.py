@@ -51,9 +51,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ConvergenceWarning, IdentificationError
+from ..flight.readers import group_records
 from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
-from .reduction import reduce_structure
+from .frespid import estimate_frequency_responses
+from .reduction import ReductionSettings, reduce_structure
+from .response import FrequencyResponse
 from .results import J_AVE_MAX, J_PAIR_MAX, FitResult, Report, Section
 from .selection import (
     MIN_OCTAVES,
@@ -64,11 +67,11 @@ from .selection import (
     select_pairs,
     trusted_omega_min,
 )
+from .verify import verify
 
 if TYPE_CHECKING:
     from ..flight.record import FlightRecord
     from ..model import ModelStructure, ParameterSet
-    from .response import FrequencyResponse
     from .verify import VerificationResult
 
 __all__ = ["DELAY_MAX", "DELAY_START", "TRUSTED_CYCLES", "PipelineOptions", "IdentificationResult", "identify",
@@ -130,7 +133,7 @@ class PipelineOptions:
     fit: FitOptions = field(default_factory=FitOptions)
     reduce: bool = True
     reduce_anyway: bool = False
-    reduction: Mapping[str, float | None] = field(default_factory=dict)
+    reduction: ReductionSettings = field(default_factory=ReductionSettings)
 
     def __post_init__(self) -> None:
         if self.omega_min is not None and not (math.isfinite(self.omega_min) and self.omega_min >= 0):
@@ -158,7 +161,7 @@ def free_delays(structure: ModelStructure, start: ParameterSet, inputs: Sequence
         if p.is_free or p.tie:
             continue
         value = min(max(p.value, 0.0), DELAY_MAX) or DELAY_START
-        start = start.with_values(**{name: value}).bound(name, lower=0.0, upper=DELAY_MAX).free(name)
+        start = start.with_values(source=None, **{name: value}).bound(name, lower=0.0, upper=DELAY_MAX).free(name)
         freed.append(name)
     return start, tuple(freed)
 
@@ -315,10 +318,6 @@ class IdentificationResult:
 
 def _responses(data: Sequence[FlightRecord] | Sequence[FrequencyResponse], structure: ModelStructure,
                options: PipelineOptions, progress: Progress | None) -> list[FrequencyResponse]:
-    from ..flight.readers import group_records
-    from .frespid import estimate_frequency_responses
-    from .response import FrequencyResponse
-
     outputs = options.outputs or tuple(structure.outputs)
     inputs = options.inputs or tuple(structure.inputs)
     items = list(data)
@@ -469,7 +468,6 @@ def identify(
 
 def _verify(fit: FitResult, responses: list[FrequencyResponse], records: Sequence[FlightRecord], omega_min: float,
             options: PipelineOptions) -> tuple[VerificationResult, ...]:
-    from .verify import verify
 
     if not records:
         return ()

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .._files import open_atomic
 from .._json import jsonable
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
@@ -191,6 +192,11 @@ class FrequencyResponse:
         object.__setattr__(self, "provenance", MappingProxyType(dict(self.provenance)))
 
     # ------------------------------------------------------------------------------------- access
+    def _flags(self) -> np.ndarray:
+        """The bias flags ``biased``; never None once built (``__post_init__`` fills all-False)."""
+        assert self.biased is not None, "FrequencyResponse.__post_init__ always sets biased"
+        return self.biased
+
     def _index(self, output: str, input: str) -> tuple[int, int]:
         if output not in self.outputs:
             raise EstimationError(f"output {output!r} is not in the response; outputs are {list(self.outputs)}")
@@ -211,7 +217,7 @@ class FrequencyResponse:
         """
         j, i = self._index(output, input)
         return ResponsePair(output, input, self.omega, self.H[j, i], self.coherence[j, i], self.random_error[j, i],
-                            self.biased[j, i])
+                            self._flags()[j, i])
 
     def random_error_of(self, output: str, input: str) -> FloatArray:
         """Normalised random error ε_r of one output to one input (n_ω,) [fraction of |H|; rad of phase]."""
@@ -226,7 +232,7 @@ class FrequencyResponse:
         ii = [self._index(self.outputs[0], i)[1] for i in inputs]
         ix = np.ix_(jj, ii)
         return FrequencyResponse(self.omega, self.H[ix], self.coherence[ix], self.random_error[ix],
-                                 outputs, inputs, self.method, self.provenance, self.biased[ix])
+                                 outputs, inputs, self.method, self.provenance, self._flags()[ix])
 
     def phase(self) -> FloatArray:
         """Phase of H [rad] (n_outputs, n_inputs, n_ω), anchored where the data are good.
@@ -258,7 +264,9 @@ class FrequencyResponse:
         path = Path(path)
         mag = db(self.H)
         ph = deg(self.phase())
-        with path.open("w", newline="") as f:
+        flags = self._flags()
+
+        with open_atomic(path, "w", newline="") as f:
             f.write(f"{_CSV_MAGIC}\n# method: {self.method}\n")
             provenance = json.dumps(jsonable(self.provenance, nonfinite="keep"))
             f.write(f"# provenance: {provenance}\n")
@@ -270,7 +278,7 @@ class FrequencyResponse:
                         h = self.H[j, i, k]
                         w.writerow([o, name, repr(float(om)), repr(float(h.real)), repr(float(h.imag)),
                                     repr(float(self.coherence[j, i, k])), repr(float(self.random_error[j, i, k])),
-                                    f"{mag[j, i, k]:.6g}", f"{ph[j, i, k]:.6g}", int(self.biased[j, i, k])])
+                                    f"{mag[j, i, k]:.6g}", f"{ph[j, i, k]:.6g}", int(flags[j, i, k])])
         return path
 
     @classmethod
@@ -281,7 +289,7 @@ class FrequencyResponse:
         pair's own ω column is read and must equal the first pair's (one grid per response).
         """
         path = Path(path)
-        with path.open(newline="") as f:
+        with path.open(newline="", encoding="utf-8-sig") as f:  # a byte-order mark is dropped
             lines = f.read().splitlines()
         if not lines or lines[0] != _CSV_MAGIC:
             raise EstimationError(f"{path} is not a minirotor FrequencyResponse CSV (first line {lines[:1]})")
@@ -290,7 +298,10 @@ class FrequencyResponse:
             if line.startswith("# method:"):
                 method = line.split(":", 1)[1].strip()
             elif line.startswith("# provenance:"):
-                provenance = json.loads(line.split(":", 1)[1])
+                try:
+                    provenance = json.loads(line.split(":", 1)[1])
+                except (json.JSONDecodeError, RecursionError) as exc:
+                    raise EstimationError(f"{path}: the '# provenance:' line is not JSON ({exc})") from None
             elif not line.startswith("#"):
                 body.append(line)
         rows = list(csv.reader(body))
@@ -303,11 +314,22 @@ class FrequencyResponse:
         n_w = len(rows) // max(1, len(outputs) * len(inputs))
         if n_w * len(outputs) * len(inputs) != len(rows) or n_w == 0:
             raise EstimationError(f"{path}: {len(rows)} rows do not form a full outputs × inputs × omega grid")
-        try:
-            num = np.array([[float(v) for v in r[2:7]] for r in rows]).reshape(len(outputs), len(inputs), n_w, 5)
-            flags = np.array([r[len(_CSV_BASE)] for r in rows] if has_flag else ["0"] * len(rows))
-        except (ValueError, IndexError) as exc:
-            raise EstimationError(f"{path}: a row is not numeric or lacks a column ({exc})") from None
+        columns = _CSV_COLUMNS if has_flag else _CSV_BASE
+        num: FloatArray = np.empty((len(rows), 5))
+        for k, r in enumerate(rows):  # data row k + 1 (after the header)
+            try:
+                if len(r) < len(columns):
+                    raise ValueError(f"{len(r)} fields")
+                num[k] = [float(v) for v in r[2:7]]
+            except ValueError as exc:
+                raise EstimationError(f"{path}: data row {k + 1} ({','.join(r)[:60]!r}): {exc}; expected "
+                                      f"{len(columns)} fields {','.join(columns)}") from None
+            j, i = divmod(k // n_w, len(inputs))
+            if (r[0], r[1]) != (outputs[j], inputs[i]):
+                raise EstimationError(f"{path}: data row {k + 1} is {r[0]}/{r[1]} where {outputs[j]}/{inputs[i]} "
+                                      "was expected; rows must be grouped by output, input, then omega")
+        num = num.reshape(len(outputs), len(inputs), n_w, 5)
+        flags = np.array([r[len(_CSV_BASE)] for r in rows] if has_flag else ["0"] * len(rows))
         if not np.all(np.isin(flags, ("0", "1"))):
             raise EstimationError(f"{path}: the biased column must hold 0 or 1, got {sorted(set(flags) - {'0', '1'})}")
         omega_pairs = num[..., 0]

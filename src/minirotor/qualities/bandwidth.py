@@ -30,7 +30,10 @@ from typing import Literal
 import numpy as np
 
 from .._typing import ComplexArray, FloatArray
-from ..errors import LowCoherenceWarning
+from ..errors import LowCoherenceWarning, QualitiesError
+from ..ident.cost import COHERENCE_MIN
+from ..ident.response import FrequencyResponse
+from ..model import LinearModel
 
 __all__ = [
     "Bandwidth",
@@ -64,17 +67,17 @@ def _check(omega: FloatArray, H: ComplexArray) -> tuple[FloatArray, ComplexArray
     omega = np.asarray(omega, dtype=float)
     H = np.asarray(H, dtype=complex)
     if omega.ndim != 1 or omega.size < 2:
-        raise ValueError(f"omega must be a 1-D array of at least 2 frequencies, got shape {omega.shape}")
+        raise QualitiesError(f"omega must be a 1-D array of at least 2 frequencies, got shape {omega.shape}")
     if H.shape != omega.shape:
-        raise ValueError(f"H has shape {H.shape}; expected {omega.shape}, one value per frequency in omega")
+        raise QualitiesError(f"H has shape {H.shape}; expected {omega.shape}, one value per frequency in omega")
     if not np.all(np.isfinite(omega)) or omega[0] <= 0.0:
-        raise ValueError(f"omega must be positive and finite [rad/s]; got minimum {omega.min()!r}")
+        raise QualitiesError(f"omega must be positive and finite [rad/s]; got minimum {omega.min()!r}")
     if np.any(np.diff(omega) <= 0.0):
         i = int(np.argmax(np.diff(omega) <= 0.0))
-        raise ValueError(f"omega must increase strictly; omega[{i + 1}]={omega[i + 1]!r} <= {omega[i]!r}")
+        raise QualitiesError(f"omega must increase strictly; omega[{i + 1}]={omega[i + 1]!r} <= {omega[i]!r}")
     if not np.all(np.isfinite(H)) or np.any(H == 0.0):
         i = int(np.argmax(~np.isfinite(H) | (H == 0.0)))
-        raise ValueError(f"H must be finite and non-zero; H[{i}]={H[i]!r} at omega={omega[i]!r} rad/s")
+        raise QualitiesError(f"H must be finite and non-zero; H[{i}]={H[i]!r} at omega={omega[i]!r} rad/s")
     return omega, H
 
 
@@ -123,7 +126,7 @@ def crossing(omega: FloatArray, values: FloatArray, level: float, *,
     if direction == "up":
         v = -v
     elif direction != "down":
-        raise ValueError(f"direction {direction!r} is not 'down' or 'up'")
+        raise QualitiesError(f"direction {direction!r} is not 'down' or 'up'")
     hits = np.flatnonzero((v[:-1] >= 0.0) & (v[1:] < 0.0))
     if hits.size == 0:
         return math.nan
@@ -161,7 +164,7 @@ def rate_sensitivity(omega: FloatArray, H: ComplexArray, *, at: float = RATE_SEN
     """
     omega, H = _check(omega, H)
     if not omega[0] <= at <= omega[-1]:
-        raise ValueError(f"at={at!r} rad/s lies outside the response's range [{omega[0]!r}, {omega[-1]!r}]")
+        raise QualitiesError(f"at={at!r} rad/s lies outside the response's range [{omega[0]!r}, {omega[-1]!r}]")
     return math.exp(_at(omega, np.log(np.abs(H)), at))
 
 
@@ -258,7 +261,7 @@ class Bandwidth:
 
     def as_dict(self) -> dict[str, object]:
         """Plain mapping of every field, for JSON output."""
-        return {f: getattr(self, f) for f in self.__slots__}  # type: ignore[attr-defined]
+        return {f: getattr(self, f) for f in self.__slots__}
 
 
 def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "rate",
@@ -302,22 +305,22 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
     if response == "rate":
         H = H / (1j * omega)  # attitude = rate / s
     elif response != "attitude":
-        raise ValueError(f"response {response!r} is not 'rate' or 'attitude'")
+        raise QualitiesError(f"response {response!r} is not 'rate' or 'attitude'")
     if response_type not in ("rate", "acah"):
-        raise ValueError(f"response_type {response_type!r} is not 'rate' or 'acah'")
+        raise QualitiesError(f"response_type {response_type!r} is not 'rate' or 'acah'")
     phase = unwrapped_phase(H, branch_start=-math.pi / 2.0)
     gain_db = 20.0 * np.log10(np.abs(H))
     notes: list[str] = []
 
     if not -math.pi < phase[0] <= 0.0:  # positive sense: -90 deg +- 90 at low frequency
-        raise ValueError(
+        raise QualitiesError(
             f"the attitude phase at the lowest frequency, {omega[0]:.4g} rad/s, is "
             f"{math.degrees(phase[0]):.1f} deg, outside (-180, 0] deg: either the response has negative "
             "sense (the output opposes the input; negate H) or the data start above omega_180"
         )
     w_phase = crossing(omega, phase, -math.pi + PHASE_MARGIN)
     if math.isnan(w_phase):
-        raise ValueError(
+        raise QualitiesError(
             f"the attitude phase never falls through -135 deg over omega = [{omega[0]:.4g}, "
             f"{omega[-1]:.4g}] rad/s (from {math.degrees(phase[0]):.1f} to {math.degrees(phase[-1]):.1f} "
             "deg): no bandwidth; extend the frequency range"
@@ -341,6 +344,7 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
         if math.isnan(tau):
             notes.append(f"2*omega_180 = {2 * w180:.4g} rad/s lies beyond the data "
                          f"(up to {omega[-1]:.4g} rad/s): no phase delay")
+    limited: Literal["phase", "gain"]
     if response_type == "rate" and not math.isnan(w_gain) and w_gain < w_phase:
         w_bw, limited = w_gain, "gain"
     else:
@@ -361,8 +365,9 @@ the crossings below 1e-5 relative)."""
 DEFAULT_OMEGA.setflags(write=False)
 
 
-COHERENCE_GUIDELINE = 0.6
-"""Coherence γ² below which a measured point is unreliable (CIFER guideline; ``docs/method.md`` §2)."""
+COHERENCE_GUIDELINE = COHERENCE_MIN
+"""Coherence γ² below which a measured point is unreliable: the one guideline value, defined as
+:data:`minirotor.ident.cost.COHERENCE_MIN` (0.6, docs/conventions.md)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -397,7 +402,12 @@ class FrequencyMetrics:
                 "notes": list(self.notes)}
 
 
-def frequency_metrics(source: object, output: str, input: str, *, omega: FloatArray | None = None,
+RateResponse = LinearModel | FrequencyResponse | tuple[FloatArray, ComplexArray] | tuple[
+    FloatArray, ComplexArray, FloatArray]
+"""What :func:`frequency_metrics` reads: a model, a measured response, or ``(omega, H[, coherence])``."""
+
+
+def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: FloatArray | None = None,
                       response_type: ResponseType = "rate") -> FrequencyMetrics:
     """Rate sensitivity, −135° phase bandwidth and ADS-33 bandwidth of a rate response.
 
@@ -423,8 +433,6 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
     LowCoherenceWarning
         When a metric is read at a frequency where the coherence γ² is below 0.6.
     """
-    from ..model import LinearModel
-
     coherence = None
     if isinstance(source, LinearModel):
         w = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
@@ -433,11 +441,7 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
         w, H = source[0], source[1]
         coherence = None if len(source) == 2 else np.asarray(source[2], dtype=float)
     else:
-        try:
-            from ..ident.response import FrequencyResponse
-        except ImportError:  # pragma: no cover - the ident layer is built on another branch
-            FrequencyResponse = None  # type: ignore[assignment,misc]
-        if FrequencyResponse is None or not isinstance(source, FrequencyResponse):
+        if not isinstance(source, FrequencyResponse):
             raise TypeError(f"source of type {type(source).__name__} is not a LinearModel, "
                             "FrequencyResponse or (omega, H[, coherence]) tuple")
         w = source.omega
@@ -459,7 +463,7 @@ def frequency_metrics(source: object, output: str, input: str, *, omega: FloatAr
 def _coherence_notes(omega: FloatArray, coherence: FloatArray, m: FrequencyMetrics) -> list[str]:
     """Warn (and note) for each metric read where γ² < COHERENCE_GUIDELINE."""
     if coherence.shape != omega.shape:
-        raise ValueError(f"coherence has shape {coherence.shape}; expected {omega.shape}")
+        raise QualitiesError(f"coherence has shape {coherence.shape}; expected {omega.shape}")
     where = {
         "rate sensitivity (1 rad/s)": RATE_SENSITIVITY_OMEGA,
         "-135 deg phase bandwidth": m.phase_bandwidth,
