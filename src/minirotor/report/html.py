@@ -115,11 +115,16 @@ def _problems(fit: FitResult, verifications: Sequence[VerificationResult]) -> li
     return out
 
 
+def _with_extra(extra: str, sections: list[Section]) -> list[Section]:
+    """The caller's fragment first, after the contents (so the contents stay at the top of the page)."""
+    return ([Section("", (Html(extra),))] if extra else []) + sections
+
+
 def _intro(fit: FitResult, extra: str, verifications: Sequence[VerificationResult] = ()) -> list[Block]:
     box = Html(_BOX_STYLE + failures_box(_problems(fit, verifications)))
     return [box, Paragraph(f"generated {datetime.now(UTC):%Y-%m-%d %H:%M UTC} by minirotor; cost and accuracy "
                       "conventions of CIFER (J per pair with W_g = 1, W_p = 0.01745, coherence weighting; "
-                      f"Hessian convention: {fit.accuracy.convention}).", note=True), Html(extra)]
+                      f"Hessian convention: {fit.accuracy.convention}).", note=True)]
 
 
 def identification_html(
@@ -146,7 +151,7 @@ def identification_html(
     str
     """
     sections = identification_sections(fit, verifications=verifications, qualities=qualities)
-    return render_html(title, sections, intro=_intro(fit, extra, verifications))
+    return render_html(title, _with_extra(extra, sections), intro=_intro(fit, extra, verifications))
 
 
 def write_identification_report(
@@ -166,4 +171,5 @@ def write_identification_report(
         The ``index.html`` written.
     """
     sections = identification_sections(fit, verifications=verifications, qualities=qualities)
-    return write_document(directory, title, sections, intro=_intro(fit, extra, verifications))["html"]
+    files = write_document(directory, title, _with_extra(extra, sections), intro=_intro(fit, extra, verifications))
+    return files["html"]
