@@ -51,7 +51,6 @@ LAZY_MODULES: dict[tuple[str, str], str] = {}
 # Known cycles that other branches remove; the coordinator deletes these entries when they land.
 # Each entry is an edge (importer, imported) left out of the cycle check.
 TEMPORARY_CYCLES: dict[tuple[str, str], str] = {
-    ("plotting/fit.py", "ident/verify.py"): "ident/verify<->plotting/fit: issue 10",
 }
 # Lazy imports of minirotor modules that the same branches remove (see TEMPORARY_CYCLES).
 TEMPORARY_LAZY: dict[tuple[str, str], str] = {
@@ -60,7 +59,6 @@ TEMPORARY_LAZY: dict[tuple[str, str], str] = {
     ("flight/readers.py", "flight/dataflash.py"): "flight/readers: issue 11",
     ("flight/readers.py", "flight/systemid.py"): "flight/readers: issue 11",
     ("flight/readers.py", "flight/normalise.py"): "flight/readers: issue 11",
-    ("plotting/fit.py", "ident/verify.py"): "ident/verify<->plotting/fit: issue 10",
     ("ident/fit.py", "ident/results.py"): "ident pipeline: issue 12 (pipeline helper)",
     ("ident/results.py", "model/__init__.py"): "ident pipeline: issue 12 (pipeline helper)",
 }

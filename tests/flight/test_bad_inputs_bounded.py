@@ -22,7 +22,7 @@ from minirotor.flight.io import ColumnMapping, read_csv
 from minirotor.flight.readers import describe_log
 from minirotor.flight.resample import MAX_TIME_STEP, RawSignal, gap_policy, resample
 
-from .dfwriter import DataFlashWriter
+from minirotor.flight.dfwrite import DataFlashWriter
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 PEAK = """def peak_mb():

@@ -24,12 +24,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "responses with their markers (Figs. 5-6)")
 
 
+BANDWIDTH_NOTE = (
+    "ADS-33 bandwidth of the attitude response (rate/s), rate response type: the smaller of BW phase (phase "
+    "-135 deg, 45 deg margin) and BW gain (gain 6 dB above the gain at omega_180); 'gain' means the 6 dB "
+    "margin is reached first. A small model change can move the limit from one to the other, so the "
+    "bandwidth can jump while both frequencies change smoothly (docs/method.md §7).")
+
+
 def _frequency_rows(metrics) -> list[tuple]:
     rows = []
     for m in metrics:
         bw = m.ads33
         rows.append((f"{m.output}/{m.input}", m.rate_sensitivity, m.phase_bandwidth, bw.omega_180,
-                     bw.omega_bw, bw.limited_by, bw.phase_delay))
+                     bw.omega_bw_phase, bw.omega_bw_gain, bw.omega_bw, bw.limited_by, bw.phase_delay))
     return rows
 
 
@@ -72,18 +79,32 @@ def run(args: argparse.Namespace) -> int:
                                        scale_factor=_scale_factor(presets[0], presets[1], args.scale_factor))
     written = []
     if args.plot:
-        from ..plotting.qualities import quasi_steady_plot, rate_responses_plot
+        from ..plotting.qualities import compared_rate_responses_plot, quasi_steady_plot, rate_responses_plot
         from ..qualities import quasi_steady_model, residualize
 
         folder = Path(args.plot)
         folder.mkdir(parents=True, exist_ok=True)
+        compared = len(results) > 1
         for preset, model, _, _ in results:
             fig = quasi_steady_plot(model, [residualize(model, name="residualised a,b,c,d"),
                                             quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
-            figures = {"quasi-steady": fig, "rate-responses": rate_responses_plot(model)}
+            figures = {"quasi-steady": fig}
+            if not compared:
+                figures["rate-responses"] = rate_responses_plot(model)
             for kind, figure in figures.items():
                 path = folder / f"{safe_name(preset.name)}-{kind}.png"
                 save_figure(figure, path, dpi=120)
+                written.append(str(path))
+                progress(f"wrote {path}")
+        if compared:  # one figure per pair, both models on the same axes
+            (a, ma, _, fa), (b, mb, _, fb) = results
+            common = [(m.output, m.input) for m in fa if (m.output, m.input) in {(n.output, n.input) for n in fb}]
+            for pair in common:
+                figure = compared_rate_responses_plot(ma, mb, pairs=[pair], title=(
+                    f"{a.name} and {b.name}: {pair[0]}/{pair[1]}\nrate sensitivity at 1 rad/s, -135 deg crossing "
+                    "(seed Figs. 5-6)"))
+                path = folder / f"{a.name}-vs-{b.name}-{pair[0]}-{pair[1]}.png"
+                figure.savefig(path, dpi=120)
                 written.append(str(path))
                 progress(f"wrote {path}")
     if args.json:
@@ -98,7 +119,9 @@ def run(args: argparse.Namespace) -> int:
         print(fq.summary())
         print()
         print(table(["response", "|H(1 rad/s)| [rad/s]", "-135 deg rate [rad/s]", "omega_180 [rad/s]",
-                     "ADS-33 BW [rad/s]", "limited by", "tau_p [s]"], _frequency_rows(fm)))
+                     "BW phase [rad/s]", "BW gain [rad/s]", "ADS-33 BW [rad/s]", "limited by", "tau_p [s]"],
+                    _frequency_rows(fm)))
+        print(BANDWIDTH_NOTE)
         for m in fm:
             for note in (*m.ads33.notes, *m.notes):
                 print(f"  {m.output}/{m.input}: {note}")

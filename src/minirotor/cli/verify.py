@@ -16,12 +16,12 @@ HELP = "check a model in the time domain against flight records or logs (J_rms, 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``verify``."""
     parser.add_argument("model", metavar="MODEL", help="a preset name or a model TOML file (e.g. from identify)")
-    from .identify import RECORDS_HELP, add_log_arguments
+    from ._records import RECORDS_HELP, add_log_arguments
 
     parser.add_argument("records", nargs="+", metavar="FLIGHT",
                         help=f"manoeuvres not used in the fit: {RECORDS_HELP}; records without all the model's "
                              "inputs are left out (named)")
-    add_log_arguments(parser)
+    add_log_arguments(parser, units=True, window=True)
     parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to compare")
     parser.add_argument("--no-bias", action="store_true", help="do not estimate output biases")
     parser.add_argument("--no-shift", action="store_true", help="do not estimate input reference shifts")
@@ -34,15 +34,23 @@ def run(args: argparse.Namespace) -> int:
 
     from .._files import safe_name, save_figure
     from ..flight.readers import select_records
-    from ..ident.verify import J_RMS_MAX, TIC_MAX, verify
+    from ..ident.verify import EXCITATION_MIN, J_RMS_MAX, TIC_MAX, verify
     from ._output import Progress, check_output, print_json, table
-    from .identify import load_start, read_records, record_label
+    from ._records import load_start, parse_window, read_records, record_label, window_records
 
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet)
+    window = parse_window(args.window)
     model = load_start(args.model).model()
-    pairs = read_records(args.records, args.mapping, args.signal)
+    pairs = read_records(args.records, args.mapping, args.signal, args.unit)
     several = len(pairs) > len(args.records)
+    if window is not None:
+        labels = [record_label(p, r, several) for p, r in pairs]
+        cut, outside = window_records([r for _, r in pairs], window, labels)
+        pairs = [(p, c) for (p, _), c in zip([q for q, lab in zip(pairs, labels, strict=True) if lab not in outside],
+                                             cut, strict=True)]
+        if outside:
+            progress(f"left out {', '.join(outside)}: no samples in --window {args.window}")
     kept = select_records([r for _, r in pairs], model.inputs, args.outputs or (), source=", ".join(args.records))
     wanted = (*model.inputs, *(args.outputs or ()))
     labels, results = [], []
@@ -71,10 +79,16 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"records": [r.as_dict() for r in results], "j_rms_max": J_RMS_MAX, "tic_max": TIC_MAX})
         return 0
-    rows = [(label, r.j_rms, ", ".join(f"{o} {t:.3f}" for o, t in zip(r.outputs, r.tic, strict=True)))
+    rows = [(label, r.j_rms, r.largest_excited_tic,
+             ", ".join(f"{o} {t:.3f}" + ("" if e else "*")
+                       for o, t, e in zip(r.outputs, r.tic, r.excited, strict=True)))
             for label, r in zip(labels, results, strict=True)]
-    print(table(("record", "J_rms", "TIC per output"), rows))
-    print(f"guidelines: J_rms <= 1-{J_RMS_MAX:g} (unit weights deg, deg/s, ft/s, ft/s^2), TIC <= 0.25-{TIC_MAX:g}")
+    print(table(("record", "J_rms", "max TIC (excited)", "TIC per output"), rows, floatfmt=".3g"))
+    print(f"guidelines: J_rms <= 1-{J_RMS_MAX:g} (unit weights per deg, deg/s, ft/s, ft/s^2, the book's units), "
+          f"TIC <= 0.25-{TIC_MAX:g}")
+    if any(not all(r.excited) for r in results):
+        print(f"* not excited: the manoeuvre moves the output less than {EXCITATION_MIN:g} of its most-moved one; "
+              "its TIC measures the fitted nuisance shifts, not the model, and is left out of the verdict")
     for r in results:
         print()
         print(r.summary())
