@@ -18,11 +18,10 @@ import pytest
 
 from minirotor.errors import DamagedLogWarning, DataGapWarning, EstimationError, LogFormatError, RecordError
 from minirotor.flight.dataflash import open_dataflash, read_dataflash
+from minirotor.flight.dfwrite import DataFlashWriter
 from minirotor.flight.io import ColumnMapping, read_csv
 from minirotor.flight.readers import describe_log
 from minirotor.flight.resample import MAX_TIME_STEP, RawSignal, gap_policy, resample
-
-from minirotor.flight.dfwrite import DataFlashWriter
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 PEAK = """def peak_mb():

@@ -74,7 +74,8 @@ def test_pinned_delay_stays_fixed_and_costs_the_fit(roll):
 def test_out_of_evaluations_warns_is_untrustworthy_and_is_not_reduced(roll):
     preset, _, records, _ = roll
     options = PipelineOptions(band=BAND, fit=FitOptions(max_evaluations=2))
-    with pytest.warns(ConvergenceWarning, match="stopped after 2 evaluations"):
+    # robust_fit: every least_squares call is limited to 2 evaluations; the message counts them all
+    with pytest.warns(ConvergenceWarning, match=r"stopped after \d+ evaluations without meeting"):
         result = identify(records, preset.structure, preset.parameters, options=options)
     assert not result.converged and not result.trustworthy
     assert "did not converge" in result.reasons[0] and "--max-evaluations" in result.reasons[0]
@@ -107,7 +108,7 @@ def test_cli_pairs_fix_and_max_evaluations(roll, tmp_path, capsys):
     assert run.returncode == 0  # a failed fit is a result: exit 0
     data = json.loads(run.stdout)
     assert data["trustworthy"] is False and data["converged"] is False and data["reduction"] == []
-    assert "minirotor identify: warning: ConvergenceWarning: least_squares stopped after 2" in run.stderr
+    assert "minirotor identify: warning: ConvergenceWarning: least_squares stopped after " in run.stderr
     assert "NOT converged: J_ave" in run.stderr and "\nconverged" not in run.stderr
 
 

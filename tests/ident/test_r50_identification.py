@@ -13,7 +13,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from minirotor.errors import ConvergenceWarning
 from minirotor.flight.simulate import simulate_flight_test
 from minirotor.ident.fit import FitOptions, fit_parameters
 from minirotor.ident.frespid import estimate_frequency_responses
@@ -127,18 +126,19 @@ def test_twenty_perturbed_starts_reach_the_same_minimum_on_the_demo_pairs(r50_fi
 @pytest.mark.slow
 def test_another_vehicles_preset_as_start_is_flagged_not_trustworthy(r50_fit):
     # issue 13: the X-Cell preset as the start for R-50 data stopped at J_ave 1595 and printed
-    # "converged".  Measured now: least_squares meets its tolerance at a local minimum, J_ave 1810;
-    # the verdict says NOT TRUSTWORTHY with the pairs that dominate J, and the reduction is skipped.
+    # "converged".  The X-Cell differs from the R-50 in every derivative (all Mach-scaled, N = 2), beyond
+    # the x0.5-x2 angular range that robust_fit is validated on.  Measured with robust_fit: it converges
+    # at a local minimum, J_ave 1508 with tau_f at its bound 0; the verdict says NOT TRUSTWORTHY with
+    # the pairs that dominate J and the parameter stuck at a bound, and the reduction is skipped.
     from minirotor.ident.pipeline import identify
 
     _, _, fr, _, _ = r50_fit
     xcell = load_preset("xcell-hover")
-    # with the leakage-corrected responses (issue 14) the optimiser runs out of evaluations from this start
-    with pytest.warns(ConvergenceWarning, match="evaluations"):
-        result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
+    result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
     assert not result.trustworthy and result.fit.average_cost > 100
     assert any(r.startswith("J_ave = ") and "dominate J" in r for r in result.reasons)
     assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
+    assert any(r.startswith("stopped at a bound") for r in result.reasons)
     head = result.summary().as_text().splitlines()[2]
-    assert head.startswith("    NOT TRUSTWORTHY: did NOT converge, J_ave = ")
+    assert head.startswith("    NOT TRUSTWORTHY: J_ave = ")
     assert result.to_dict()["trustworthy"] is False

@@ -234,6 +234,23 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
     return out
 
 
+def read_windowed_records(args: argparse.Namespace, progress: Any) -> tuple[list[tuple[str, Any]], bool]:
+    """The (file, record) pairs of ``args.records`` (``--mapping``, ``--signal``, ``--unit``) cut to
+    ``--window``, and whether a file held several records; a record the window misses is left out
+    with a progress line naming it."""
+    window = parse_window(args.window)
+    pairs = read_records(args.records, args.mapping, args.signal, args.unit)
+    several = len(pairs) > len(args.records)
+    if window is not None:
+        labels = [record_label(p, r, several) for p, r in pairs]
+        cut, outside = window_records([r for _, r in pairs], window, labels)
+        kept = [q for q, lab in zip(pairs, labels, strict=True) if lab not in outside]
+        pairs = [(p, c) for (p, _), c in zip(kept, cut, strict=True)]
+        if outside:
+            progress(f"left out {', '.join(outside)}: no samples in --window {args.window}")
+    return pairs, several
+
+
 def record_label(path: str, record: Any, several: bool) -> str:
     """The file's name, with the record's when the file holds several (SystemID tests)."""
     from pathlib import Path

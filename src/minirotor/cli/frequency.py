@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     from ..ident.cost import COHERENCE_MIN
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, check_output, print_json, table
-    from ._records import parse_window, read_records, record_label, window_records
+    from ._records import read_windowed_records, record_label
 
     if (args.plot_all or args.plot_grid) and not args.plot:
         option = "--plot-all" if args.plot_all else "--plot-grid"
@@ -69,16 +69,7 @@ def run(args: argparse.Namespace) -> int:
 
         overlay = load_preset(args.model).model()
     progress = Progress(args.quiet or args.json)
-    window = parse_window(args.window)
-    pairs = read_records(args.records, args.mapping, args.signal, args.unit)
-    several = len(pairs) > len(args.records)
-    if window is not None:
-        labels = [record_label(p, r, several) for p, r in pairs]
-        cut, outside = window_records([r for _, r in pairs], window, labels)
-        pairs = [(p, c) for (p, _), c in zip([q for q, lab in zip(pairs, labels, strict=True) if lab not in outside],
-                                             cut, strict=True)]
-        if outside:
-            progress(f"left out {', '.join(outside)}: no samples in --window {args.window}")
+    pairs, several = read_windowed_records(args, progress)
     every = [r for _, r in pairs]
     source = ", ".join(args.records)
     inputs = list(args.inputs or default_inputs(every, source=source))

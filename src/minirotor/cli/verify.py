@@ -36,21 +36,12 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.readers import select_records
     from ..ident.verify import EXCITATION_MIN, J_RMS_MAX, TIC_MAX, verify
     from ._output import Progress, check_output, print_json, table
-    from ._records import load_start, parse_window, read_records, record_label, window_records
+    from ._records import load_start, read_windowed_records, record_label
 
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet)
-    window = parse_window(args.window)
     model = load_start(args.model).model()
-    pairs = read_records(args.records, args.mapping, args.signal, args.unit)
-    several = len(pairs) > len(args.records)
-    if window is not None:
-        labels = [record_label(p, r, several) for p, r in pairs]
-        cut, outside = window_records([r for _, r in pairs], window, labels)
-        pairs = [(p, c) for (p, _), c in zip([q for q, lab in zip(pairs, labels, strict=True) if lab not in outside],
-                                             cut, strict=True)]
-        if outside:
-            progress(f"left out {', '.join(outside)}: no samples in --window {args.window}")
+    pairs, several = read_windowed_records(args, progress)
     kept = select_records([r for _, r in pairs], model.inputs, args.outputs or (), source=", ".join(args.records))
     wanted = (*model.inputs, *(args.outputs or ()))
     labels, results = [], []
