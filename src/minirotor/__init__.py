@@ -71,8 +71,10 @@ if TYPE_CHECKING:
         fit_parameters,
         identify,
         reduce_structure,
-        verify,
     )
+    # from the module itself: ``minirotor.ident.verify`` is both a submodule and this function, and
+    # mypy reads ``from .ident import verify`` as a second binding of the name (no-redef)
+    from .ident.verify import verify
     from .model import (
         LinearModel,
         ModelStructure,

@@ -72,12 +72,12 @@ def run(args: argparse.Namespace) -> int:
         return 0
     rows = [(label, r.j_rms, r.largest_excited_tic,
              ", ".join(f"{o} {t:.3f}" + ("" if e else "*")
-                       for o, t, e in zip(r.outputs, r.tic, r.excited, strict=True)))
+                       for o, t, e in zip(r.outputs, r.tic, r.excited_flags, strict=True)))
             for label, r in zip(labels, results, strict=True)]
     print(table(("record", "J_rms", "max TIC (excited)", "TIC per output"), rows, floatfmt=".3g"))
     print(f"guidelines: J_rms <= 1-{J_RMS_MAX:g} (unit weights per deg, deg/s, ft/s, ft/s^2, the book's units), "
           f"TIC <= 0.25-{TIC_MAX:g}")
-    if any(not all(r.excited) for r in results):
+    if any(not all(r.excited_flags) for r in results):
         print(f"* not excited: the manoeuvre moves the output less than {EXCITATION_MIN:g} of its most-moved one; "
               "its TIC measures the fitted nuisance shifts, not the model, and is left out of the verdict")
     for r in results:

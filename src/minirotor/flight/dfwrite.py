@@ -71,8 +71,8 @@ class DataFlashWriter:
             self._fmt("FMTU", 179, "QBNN", "TimeUS,FmtType,UnitIds,MultIds")
             for k, v in UNITS.items():
                 self.msg("UNIT", 0, ord(k), v.encode())
-            for k, v in MULTS.items():
-                self.msg("MULT", 0, ord(k), v)
+            for k, mult in MULTS.items():
+                self.msg("MULT", 0, ord(k), mult)
 
     def _fmt(self, name: str, type_id: int, fmt: str, columns: str) -> None:
         size = 3 + struct.calcsize("<" + "".join(_STRUCT[c] for c in fmt))

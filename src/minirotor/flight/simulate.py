@@ -385,13 +385,14 @@ def simulate_flight_test(
     """
     if not 1 <= sweeps_per_axis <= 3:
         raise ModelError(f"{sweeps_per_axis=}; expected 1-3 (2-3 recommended, docs/method.md §1)")
-    kw = dict(seed=seed, fs=fs, snr_db=snr_db, turbulence=turbulence, actuator_delay=actuator_delay)
-    plan = [(ax, "sweep", i) for ax in axes for i in range(sweeps_per_axis)]
+    verification_manoeuvres: tuple[Manoeuvre, ...] = ("doublet", "3211")
+    plan: list[tuple[str, Manoeuvre, int]] = [(ax, "sweep", i) for ax in axes for i in range(sweeps_per_axis)]
     if verification:
-        plan += [(ax, m, 0) for ax in axes for m in ("doublet", "3211")]
+        plan += [(ax, m, 0) for ax in axes for m in verification_manoeuvres]
     records = []
     for k, (ax, manoeuvre, index) in enumerate(plan, 1):
-        records.append(simulate_manoeuvre(model, ax, manoeuvre, index=index, **kw))
+        records.append(simulate_manoeuvre(model, ax, manoeuvre, index=index, seed=seed, fs=fs, snr_db=snr_db,
+                                          turbulence=turbulence, actuator_delay=actuator_delay))
         if progress is not None:
             progress(f"[{k}/{len(plan)}] flew {records[-1].name} ({records[-1].duration:.0f} s)")
     return tuple(records)

@@ -246,9 +246,16 @@ class VerificationResult:
             object.__setattr__(self, "excited", tuple(bool(x) for x in self.excited))
 
     @property
+    def excited_flags(self) -> tuple[bool, ...]:
+        """:attr:`excited` as filled in by ``__post_init__`` (one flag per output, never None)."""
+        if self.excited is None:  # pragma: no cover - __post_init__ always sets it
+            raise AssertionError("VerificationResult.excited was not set by __post_init__")
+        return self.excited
+
+    @property
     def largest_excited_tic(self) -> float:
         """The largest TIC of an excited output (NaN when none is excited)."""
-        tics = [t for t, e in zip(self.tic, self.excited, strict=True) if e]
+        tics = [t for t, e in zip(self.tic, self.excited_flags, strict=True) if e]
         return float(max(tics)) if tics else math.nan
 
     @property
@@ -266,7 +273,7 @@ class VerificationResult:
             "bias": dict(zip(self.outputs, self.bias.tolist(), strict=True)),
             "shift": dict(zip(self.inputs, self.shift.tolist(), strict=True)),
             "units": dict(zip(self.outputs, self.units, strict=True)),
-            "excited": dict(zip(self.outputs, self.excited, strict=True)),
+            "excited": dict(zip(self.outputs, self.excited_flags, strict=True)),
             "largest_excited_tic": self.largest_excited_tic,
         }
 
@@ -277,7 +284,7 @@ class VerificationResult:
             f"    J_rms = {self.j_rms:.4g}   (guideline <= {J_RMS_MAX:g}; "
             "unit weights per deg, deg/s, ft/s, ft/s^2, the book's units)",
         ]
-        for o, u, t, b, e in zip(self.outputs, self.units, self.tic, self.bias, self.excited, strict=True):
+        for o, u, t, b, e in zip(self.outputs, self.units, self.tic, self.bias, self.excited_flags, strict=True):
             value, shown = display(b, u)
             flag = "" if e else "   not excited: TIC not meaningful"
             lines.append(f"    {o:<8s} TIC = {t:6.3f}   bias = {float(value):+.4g} {shown}{flag}")

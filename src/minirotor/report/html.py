@@ -67,7 +67,7 @@ def identification_sections(
     if verifications:
         rows = tuple((v.name, f"{v.j_rms:.3g}", f"{v.largest_excited_tic:.3f}",
                       ", ".join(f"{o} {t:.3f}" + ("" if x else "*")
-                                for o, t, x in zip(v.outputs, v.tic, v.excited, strict=True)))
+                                for o, t, x in zip(v.outputs, v.tic, v.excited_flags, strict=True)))
                      for v in verifications)
         blocks: list[Block] = [
             Table(("manoeuvre", "J_rms", "max TIC (excited)", "TIC per output"), rows),
