@@ -72,6 +72,7 @@ if TYPE_CHECKING:
         identify,
         reduce_structure,
     )
+
     # from the module itself: ``minirotor.ident.verify`` is both a submodule and this function, and
     # mypy reads ``from .ident import verify`` as a second binding of the name (no-redef)
     from .ident.verify import verify

@@ -67,13 +67,17 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import IdentificationError, ModelError
 from .cost import CostData, FitPair
 from .fit import FitOptions, fit_cost_data
+
+if TYPE_CHECKING:
+    from ..model import ModelStructure, ParameterSet
+    from .results import FitResult
 
 __all__ = [
     "ANGULAR_PAIRS",
@@ -122,13 +126,13 @@ PROBE_EVALUATIONS = 60
 
 @dataclass(frozen=True, slots=True)
 class _Task:
-    structure: Any
-    start: Any
+    structure: ModelStructure
+    start: ParameterSet
     data: CostData
     options: FitOptions
 
 
-def _run(task: _Task) -> tuple[float, Any]:
+def _run(task: _Task) -> tuple[float, FitResult | None]:
     """One fit; (J, result), or (inf, None) when s M − F turns singular on the way."""
     try:
         fit = fit_cost_data(task.structure, task.start, task.data, options=task.options, warn=False)
@@ -138,14 +142,14 @@ def _run(task: _Task) -> tuple[float, Any]:
     return (j if math.isfinite(j) else math.inf), fit
 
 
-def _map(executor: Executor | None, tasks: Sequence[_Task]) -> list[tuple[float, Any]]:
+def _map(executor: Executor | None, tasks: Sequence[_Task]) -> list[tuple[float, FitResult | None]]:
     if executor is None:
         return [_run(t) for t in tasks]
     futures = [executor.submit(_run, t) for t in tasks]
     return [f.result() for f in futures]
 
 
-def _best(results: Sequence[tuple[float, Any]], n: int, distinct: float = 0.0) -> list[int]:
+def _best(results: Sequence[tuple[float, FitResult | None]], n: int, distinct: float = 0.0) -> list[int]:
     """Indices of the n lowest finite costs, ties broken by index (independent of completion order).
 
     With ``distinct`` > 0, a cost within that relative distance of an already chosen one (the same
@@ -160,6 +164,13 @@ def _best(results: Sequence[tuple[float, Any]], n: int, distinct: float = 0.0) -
     return out
 
 
+def _fitted(results: Sequence[tuple[float, FitResult | None]], k: int) -> FitResult:
+    """The fit of result ``k``, one that :func:`_best` chose: its cost is finite, so it is not a failed start."""
+    fit = results[k][1]
+    assert fit is not None, f"result {k} has cost {results[k][0]} but no fit"
+    return fit
+
+
 def _above(pair: FitPair, omega_min: float) -> FitPair | None:
     """The pair's points at or above ``omega_min`` (None when fewer than two remain)."""
     keep = pair.omega >= omega_min
@@ -171,7 +182,7 @@ def _above(pair: FitPair, omega_min: float) -> FitPair | None:
                    pair.coherence[keep], pair.band)
 
 
-def _boxed(start: Any, names: Sequence[str], factor: float) -> Any:
+def _boxed(start: ParameterSet, names: Sequence[str], factor: float) -> ParameterSet:
     """``start`` with each nonzero parameter of ``names`` bounded to ×/÷ ``factor`` of its value."""
     out = start
     for n in names:
@@ -184,7 +195,7 @@ def _boxed(start: Any, names: Sequence[str], factor: float) -> Any:
     return out
 
 
-def _spread(start: Any, names: Sequence[str], rng: np.random.Generator, factor: float) -> Any:
+def _spread(start: ParameterSet, names: Sequence[str], rng: np.random.Generator, factor: float) -> ParameterSet:
     """``start`` with each parameter of ``names`` × e^U, U uniform in ±ln ``factor``, clipped to its bounds."""
     lo, hi = start.bounds()
     free = list(start.free_names)
@@ -194,19 +205,19 @@ def _spread(start: Any, names: Sequence[str], rng: np.random.Generator, factor: 
         k = free.index(n)
         v = start.value(n) * math.exp(rng.uniform(-log, log))
         values[n] = float(np.clip(v, lo[k], hi[k]))
-    return start.with_values(**values)
+    return start.with_values(source=None, **values)
 
 
 def robust_fit(
-    structure: Any,
+    structure: ModelStructure,
     data: CostData,
-    start: Any,
+    start: ParameterSet,
     *,
     options: FitOptions | None = None,
     executor: Executor | None = None,
     seed: int = 0,
     progress: Callable[[str], None] | None = None,
-) -> Any:
+) -> FitResult:
     """Fit ``structure`` to ``data`` from a far ``start``: first stage, probes, continuation.
 
     Parameters
@@ -272,13 +283,13 @@ def robust_fit(
             + (f"{len(best)} distinct minima, best J_ave {results[best[0]][0] / len(stage_pairs):.4g}"
                if best else "none fitted"))
         for k in best:
-            stage_fit = results[k][1]
+            stage_fit = _fitted(results, k)
             acc = stage_fit.accuracy
             values = {n: stage_fit.parameters.value(n) for n in stage_names}
-            candidates.append(start.with_values(**values))
+            candidates.append(start.with_values(source=None, **values))
             loose = [n for n in stage_names if not acc.cramer_rao_percent[acc.index(n)] <= STAGE_CR_PERCENT]
             if loose:  # the same with what the first stage could not pin down back at the start values
-                candidates.append(start.with_values(**{n: x for n, x in values.items() if n not in loose}))
+                candidates.append(start.with_values(source=None, **{n: x for n, x in values.items() if n not in loose}))
     probe = replace(single, max_evaluations=min(PROBE_EVALUATIONS, options.max_evaluations))
     full = _map(executor, [_Task(structure, c, data, probe) for c in candidates])
     n_eval += sum(f.n_evaluations for _, f in full if f is not None)
@@ -288,7 +299,7 @@ def robust_fit(
                                   "frequency from every start)")
     probe_j = np.array([j / data.n_pairs for j, _ in full])
     say(f"probes ({probe.max_evaluations} evaluations each): J_ave " + ", ".join(f"{j:.4g}" for j in probe_j))
-    fit = full[best[0]][1]
+    fit = _fitted(full, best[0])
     if not fit.converged and options.max_evaluations > fit.n_evaluations:
         rest = replace(single, max_evaluations=options.max_evaluations - fit.n_evaluations)
         fit = fit_cost_data(structure, start.with_vector(fit.parameters.vector()), data, options=rest, warn=False)

@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from .. import units  # noqa: E402
+from .._typing import ComplexArray, FloatArray  # noqa: E402
 from ..flight.record import CANONICAL_UNITS  # noqa: E402
 
 __all__ = ["fit_bode_plot", "accuracy_plot", "verification_plot"]
@@ -25,10 +26,10 @@ def _axes(ax: Any, n: int, figsize: tuple[float, float], heights: Sequence[float
     if ax is None:
         # a Figure outside pyplot's registry: reports draw many, nothing accumulates
         fig = Figure(figsize=figsize)
-        axs = fig.subplots(
+        grid = fig.subplots(
             n, 1, sharex=True, squeeze=False, gridspec_kw={"height_ratios": list(heights)} if heights else None
         )
-        return list(axs[:, 0])
+        return list(grid[:, 0])
     axs = list(np.ravel(ax)) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
     if len(axs) != n:
         raise ValueError(f"this plot needs {n} axes, got {len(axs)}")
@@ -52,15 +53,15 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     """
     pair = fit.data.pairs[0] if output is None and input is None else fit.data.pair(output, input)
     mag_ax, ph_ax, coh_ax = _axes(ax, 3, (7.0, 6.5), (3, 3, 1.4))
-    omega_data = h_data = g2_data = None
+    data: tuple[FloatArray, ComplexArray, FloatArray] | None = None  # ω, H, γ² of the pair's spectral estimate
     for fr in fit.responses:
         if pair.output in fr.outputs and pair.input in fr.inputs:
-            h_data, g2_data = fr.pair(pair.output, pair.input)
-            omega_data = np.asarray(fr.omega)
+            h, g2 = fr.pair(pair.output, pair.input)
+            data = (np.asarray(fr.omega), h, g2)
             break
     lo, hi = pair.band
-    if omega_data is not None:
-        lo, hi = float(omega_data[0]), float(omega_data[-1])
+    if data is not None:
+        lo, hi = float(data[0][0]), float(data[0][-1])
     omega = np.geomspace(lo, hi, 400)
     model = fit.model
     t = model.frequency_response(omega, outputs=[pair.output], inputs=[pair.input])[0, 0]
@@ -70,7 +71,8 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     ph_model = units.deg(np.unwrap(np.angle(t)))
     ref = np.interp(np.log(pair.omega[0]), np.log(omega), ph_model)
     ph_model += 360.0 * np.round((pair.phase_deg[0] - ref) / 360.0)
-    if omega_data is not None:
+    if data is not None:
+        omega_data, h_data, g2_data = data
         ph_data = units.deg(np.unwrap(np.angle(h_data)))
         ref = np.interp(np.log(pair.omega[0]), np.log(omega_data), ph_data)
         ph_data += 360.0 * np.round((pair.phase_deg[0] - ref) / 360.0)
