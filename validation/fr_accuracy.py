@@ -36,7 +36,7 @@ INPUTS = ("lat", "lon", "ped", "col")
 OUTPUTS = ("u", "v", "w", "p", "q", "r", "phi", "theta", "ax", "ay", "az")
 ON_AXIS = (("p", "lat"), ("q", "lon"), ("r", "ped"), ("az", "col"))
 GOOD = 0.6
-"""γ² of the points assessed (the fit's guideline, sysid-method §5.2)."""
+"""γ² of the points assessed (the fit's guideline, docs/method.md §5.2)."""
 LOW = 1.0
 """Upper end of the low-frequency band [rad/s] (issue 14: below 1 rad/s, > 1 dB / 5° fixed or flagged)."""
 

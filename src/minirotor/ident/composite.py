@@ -1,4 +1,4 @@
-"""COMPOSITE (sysid-method §4): one response from the estimates of several window lengths.
+"""COMPOSITE (docs/method.md §4): one response from the estimates of several window lengths.
 
 CIFER chooses, at each frequency, the composite spectra (G_xx,c, G_yy,c, Re G_xy,c, Im G_xy,c) that
 minimise
@@ -55,9 +55,9 @@ __all__ = ["CompositeSpectra", "composite", "admission", "bias_flags", "ADMISSIO
            "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
 
 WEIGHT_POWER = 4.0
-"""Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in sysid-method §4)."""
+"""Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in docs/method.md §4)."""
 COHERENCE_WEIGHT = 5.0
-"""Relative weight of the coherence term in J (sysid-method §4 step 4)."""
+"""Relative weight of the coherence term in J (docs/method.md §4 step 4)."""
 OUTLIER_SIGMAS = 3.0
 """A window whose response differs from the most coherent window's by more than this many combined random
 errors (and more than :data:`BIAS_TOLERANCE`) is faded out of the composite at that point (smoothly, to
@@ -152,7 +152,7 @@ def composite(
     c_epsilon: FloatArray,
     n_dof: FloatArray,
 ) -> CompositeSpectra:
-    """Merge per-window spectra into the composite of sysid-method §4, for all pairs and ω at once.
+    """Merge per-window spectra into the composite of docs/method.md §4, for all pairs and ω at once.
 
     Parameters
     ----------

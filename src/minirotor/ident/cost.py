@@ -1,6 +1,6 @@
 """CIFER's frequency-domain cost: J per response pair, J_ave, and its residual-vector form.
 
-For each frequency-response pair l (one output over one input) the cost is (sysid-method §5.2)
+For each frequency-response pair l (one output over one input) the cost is (docs/method.md §5.2)
 
     J_l = (20/n_ω) Σ_k W_γ(ω_k) [ W_g (|T̂|_dB − |T|_dB)² + W_p (∠T̂ − ∠T)²_deg ]
 
@@ -50,9 +50,9 @@ __all__ = [
 ]
 
 MAGNITUDE_WEIGHT = 1.0
-"""W_g, weight of the magnitude error [1/dB²] (sysid-method §5.2)."""
+"""W_g, weight of the magnitude error [1/dB²] (docs/method.md §5.2)."""
 PHASE_WEIGHT = 0.01745
-"""W_p, weight of the phase error [1/deg²] (sysid-method §5.2; ≈ π/180, so 1 dB ≙ 7.57°)."""
+"""W_p, weight of the phase error [1/deg²] (docs/method.md §5.2; ≈ π/180, so 1 dB ≙ 7.57°)."""
 COHERENCE_WEIGHT_GAIN = 1.58
 """The 1.58 in W_γ = [1.58 (1 − e^(−γ²))]², which normalises W_γ(γ² = 1) to 0.998 (§5.2)."""
 COST_SCALE = 20.0
@@ -66,7 +66,7 @@ DB_PER_NEPER = 20.0 / math.log(10.0)
 
 
 def coherence_weight(coherence: FloatArray | float) -> FloatArray:
-    """CIFER's coherence weighting W_γ = [1.58 (1 − e^(−γ²))]² (sysid-method §5.2).
+    """CIFER's coherence weighting W_γ = [1.58 (1 − e^(−γ²))]² (docs/method.md §5.2).
 
     Parameters
     ----------
@@ -85,7 +85,7 @@ def coherence_weight(coherence: FloatArray | float) -> FloatArray:
 
     Examples
     --------
-    >>> round(float(coherence_weight(0.6)), 3)  # sysid-method §5.2 table
+    >>> round(float(coherence_weight(0.6)), 3)  # docs/method.md §5.2 table
     0.508
     """
     g2 = np.asarray(coherence, dtype=float)
@@ -274,7 +274,7 @@ def select_points(
     coherence_min: float = COHERENCE_MIN,
     band: tuple[float, float] | None = None,
 ) -> FitPair:
-    """Sample one pair at n_ω log-spaced points over its coherent band (sysid-method §5.2).
+    """Sample one pair at n_ω log-spaced points over its coherent band (docs/method.md §5.2).
 
     Parameters
     ----------
@@ -374,7 +374,7 @@ def cost_data(
     coherence_min: float = COHERENCE_MIN,
     bands: Mapping[tuple[str, str], tuple[float, float]] | None = None,
 ) -> CostData:
-    """Collect the fitted pairs from one or more frequency responses (sysid-method §5.2).
+    """Collect the fitted pairs from one or more frequency responses (docs/method.md §5.2).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""DERIVID: fit the parameters of a model structure to frequency responses (sysid-method §5).
+"""DERIVID: fit the parameters of a model structure to frequency responses (docs/method.md §5).
 
 The model is M ẋ = F x + G u(t − τ), y = H₀ x + H₁ ẋ, whose transfer matrix is
 
@@ -416,7 +416,7 @@ def fit_parameters(
     options: FitOptions | None = None,
     warn: bool = True,
 ) -> FitResult:
-    """Identify the free parameters of ``structure`` from frequency responses (sysid-method §5).
+    """Identify the free parameters of ``structure`` from frequency responses (docs/method.md §5).
 
     Parameters
     ----------

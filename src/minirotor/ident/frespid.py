@@ -1,4 +1,4 @@
-"""The frequency-response pipeline: FRESPID → MISOSA → COMPOSITE (sysid-method §0–4).
+"""The frequency-response pipeline: FRESPID → MISOSA → COMPOSITE (docs/method.md §0–4).
 
 ``estimate_frequency_responses(records, inputs, outputs)`` detrends each record, forms the spectral
 matrix of every channel for each window length in one segmentation pass per window
@@ -10,7 +10,7 @@ and slow modes — and merges the windows (:func:`~minirotor.ident.composite.com
 joining smoothly over 2–3 cycles.  Every point carries a bias flag
 (:func:`~minirotor.ident.composite.bias_flags`, ``FrequencyResponse.biased``).
 
-Bookkeeping (sysid-method §0, Tischler & Remple §13.5): for n_c controls, n_o outputs, n_w windows
+Bookkeeping (docs/method.md §0, Tischler & Remple §13.5): for n_c controls, n_o outputs, n_w windows
 and n_a records (one per axis) the database holds n_a·n_w·(n_c n_o + n_c(n_c-1)/2) SISO responses
 (each record's own spectra: control→output and control→control), n_w·n_c n_o conditioned (MISO)
 responses over the pooled records, and n_c n_o composites: 840/180/36 for 4 records, 4 controls,
@@ -37,7 +37,7 @@ from .windows import MIN_INDEPENDENT_WINDOWS, OVERLAP, check_windows, choose_win
 __all__ = ["SpectralDatabase", "spectral_database", "estimate_frequency_responses", "DEFAULT_BAND", "N_OMEGA"]
 
 DEFAULT_BAND = (0.3, 40.0)
-"""Default band [rad/s]: about 0.05–6 Hz, the handling-qualities range of sysid-method §1 widened."""
+"""Default band [rad/s]: about 0.05–6 Hz, the handling-qualities range of docs/method.md §1 widened."""
 N_OMEGA = 200
 """Default number of log-spaced frequencies."""
 
@@ -67,7 +67,7 @@ class SpectralDatabase:
 
     @property
     def counts(self) -> dict[str, int]:
-        """Responses in the database: ``siso``, ``miso``, ``composite`` (sysid-method §0, test 10)."""
+        """Responses in the database: ``siso``, ``miso``, ``composite`` (docs/method.md §0, test 10)."""
         n_c, n_o, n_w, n_a = len(self.inputs), len(self.outputs), len(self.spectra), len(self.records)
         return {"siso": n_a * n_w * (n_c * n_o + n_c * (n_c - 1) // 2), "miso": n_w * n_c * n_o,
                 "composite": n_c * n_o}
@@ -198,7 +198,7 @@ def estimate_frequency_responses(
     inputs, outputs : Sequence[str]
         Signal names of the controls and of the responses.
     windows : Sequence[float], optional
-        Window lengths [s]; by default five chosen by the guidelines of sysid-method §2
+        Window lengths [s]; by default five chosen by the guidelines of docs/method.md §2
         (:func:`~minirotor.ident.windows.choose_windows`).
     band : tuple[float, float]
         Frequency band [rad/s] of the log-spaced grid (ignored when ``omega`` is given).

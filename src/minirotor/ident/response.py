@@ -36,7 +36,7 @@ _CSV_BASE = ("output", "input", "omega", "H_real", "H_imag", "coherence", "rando
              "magnitude_db", "phase_deg")
 _CSV_COLUMNS = _CSV_BASE + ("biased",)
 PHASE_COHERENCE = 0.6
-"""γ² at or above which a point belongs to a coherent run of :func:`anchored_phase` (sysid-method §5.2)."""
+"""γ² at or above which a point belongs to a coherent run of :func:`anchored_phase` (docs/method.md §5.2)."""
 
 
 def anchored_phase(H: ComplexArray, coherence: FloatArray, threshold: float = PHASE_COHERENCE) -> FloatArray:

@@ -2,7 +2,7 @@
 
 ``FitResult.summary()`` reads like lmfit's ``fit_report``: fit statistics, the cost per pair, each
 estimate ± its Cramér–Rao bound with CR % and I %, the strong correlations and the structure-reduction
-log, with the guideline flags of sysid-method §5.2 and §5.4.
+log, with the guideline flags of docs/method.md §5.2 and §5.4.
 """
 
 from __future__ import annotations
@@ -39,11 +39,11 @@ __all__ = [
 ]
 
 J_AVE_MAX = 100.0
-"""Guideline J_ave ≤ 100: acceptable for flight-dynamics modelling (sysid-method §5.2)."""
+"""Guideline J_ave ≤ 100: acceptable for flight-dynamics modelling (docs/method.md §5.2)."""
 J_AVE_EXCELLENT = 50.0
-"""J_ave ≤ 50: nearly indistinguishable from the data (sysid-method §5.2)."""
+"""J_ave ≤ 50: nearly indistinguishable from the data (docs/method.md §5.2)."""
 J_PAIR_MAX = 200.0
-"""An individual J_l ≤ 150–200 is tolerable when J_ave ≤ 100; the upper end (sysid-method §5.2)."""
+"""An individual J_l ≤ 150–200 is tolerable when J_ave ≤ 100; the upper end (docs/method.md §5.2)."""
 
 _CONVENTION_TEXT = {
     "gauss-newton": "gauss-newton, H = S'S = 1/2 d2J/dtheta2",
@@ -119,7 +119,7 @@ class Report:
 
 @dataclass(frozen=True, slots=True)
 class ReductionStep:
-    """One step of the structure-reduction loop (sysid-method §5.5).
+    """One step of the structure-reduction loop (docs/method.md §5.5).
 
     Parameters
     ----------
@@ -185,7 +185,7 @@ class ReductionStep:
 
 @dataclass(frozen=True, slots=True)
 class FitResult:
-    """The outcome of a frequency-domain parameter fit (sysid-method §5).
+    """The outcome of a frequency-domain parameter fit (docs/method.md §5).
 
     Parameters
     ----------
@@ -249,7 +249,7 @@ class FitResult:
 
     @property
     def average_cost(self) -> float:
-        """J_ave = J / n_TF (sysid-method §5.2)."""
+        """J_ave = J / n_TF (docs/method.md §5.2)."""
         return float(np.mean(self.pair_costs))
 
     @property

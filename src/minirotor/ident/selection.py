@@ -38,8 +38,22 @@ MIN_OCTAVES = 1.0
 """Shortest fitted band [octaves]: a pair whose coherent run is shorter is not fitted."""
 
 TRUSTED_CYCLES = 5.0
-"""Periods of the longest spectral window below which no point is trusted (measured: the docstring of
-:mod:`minirotor.ident.pipeline`)."""
+"""Periods of the longest spectral window below which no point is trusted.
+
+A point is trusted from :data:`TRUSTED_CYCLES` periods of the
+longest spectral window upwards: ω_min = 2π·:data:`TRUSTED_CYCLES`/T_win,max.  FRESPID already
+refuses frequencies with fewer than 2 periods in a window (:data:`~minirotor.ident.windows.MIN_CYCLES`),
+but between 2 and ~5 periods of the longest window the coherent estimates still carry the leakage of
+the pilot's low-frequency corrections.  Measured against the exact responses (a point is biased when
+off by more than 1.5 dB or 10° at γ² ≥ 0.6): on the simulated R-50 flight test (3 sweeps of
+90–110 s per axis, windows up to 48 s) the biased points reach 4.7 periods (ax/lon at 0.61 rad/s),
+on the X-Cell's 4.8 (v/lon), on one 120 s sweep per axis of the R-50 (windows up to 63 s) 4.6
+(v/lon) except u/lat, biased up to 7.4 periods (0.74 rad/s).  Five periods bound all of them but
+that one; the flags of ``FrequencyResponse.biased`` (when the estimate carries them) remove such
+further points.  The demo's former constant 0.6 rad/s was this rule for its windows
+(2π·5/48 = 0.65 rad/s), tuned by eye.  Measured with the composite before its leakage correction
+(docs/conventions.md); the rule stays as a floor under the bias flags.
+"""
 
 REDUNDANT_OUTPUTS: Mapping[str, str] = {"phi": "p", "theta": "q", "psi": "r", "w": "az"}
 """Output -> the output that carries the same information (φ = p/s, θ = q/s, ψ = r/s, a_z = s·w)."""

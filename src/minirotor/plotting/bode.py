@@ -1,7 +1,7 @@
 """Bode plots of frequency responses with a coherence panel and an optional model overlay.
 
 Magnitude in dB, phase in degrees (anchored at the most coherent point, ``FrequencyResponse.phase``),
-coherence γ² with the 0.6 guideline line, frequency in rad/s on a log axis (sysid-method §2 step 6,
+coherence γ² with the 0.6 guideline line, frequency in rad/s on a log axis (docs/method.md §2 step 6,
 §5.2).  Points flagged as biased (``FrequencyResponse.biased``) are marked with crosses on the
 magnitude and phase panels and shaded on the coherence panel.
 """
@@ -20,7 +20,7 @@ from ..units import db, deg  # noqa: E402
 __all__ = ["bode_plot", "COHERENCE_GUIDELINE"]
 
 COHERENCE_GUIDELINE = 0.6
-"""γ² below which data are not used for fitting (sysid-method §5.2, Tischler Eq. 7.54)."""
+"""γ² below which data are not used for fitting (docs/method.md §5.2, Tischler Eq. 7.54)."""
 
 _UNIT_LABELS = {"rad/s": "rad/s", "rad": "rad", "m/s": "m/s", "m/s^2": "m/s²", "1": "-"}
 
