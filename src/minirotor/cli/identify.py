@@ -10,14 +10,7 @@ import argparse
 
 from ..errors import ArgumentError
 from ._ident_args import add_fit_arguments, add_reduction_arguments, fit_settings, reduction_settings
-from ._records import (  # noqa: F401  (frequency and verify import these from here)
-    RECORDS_HELP,
-    add_log_arguments,
-    apply_free_fix,
-    load_start,
-    read_records,
-    record_label,
-)
+from ._records import RECORDS_HELP, add_log_arguments, apply_free_fix, load_start, read_windowed_records
 
 HELP = "identify model parameters from flight records or logs (CIFER-style frequency-domain fit)"
 
@@ -36,13 +29,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_reduction_arguments(parser)
     parser.add_argument("--responses", action="store_true",
                         help="the files are frequency-response CSV files (FrequencyResponse.to_csv)")
-    add_log_arguments(parser)
+    add_log_arguments(parser, units=True, window=True)
     parser.add_argument("--band-all", nargs=2, type=float, metavar=("MIN", "MAX"), default=(0.3, 40.0),
                         help="band [rad/s] of the frequency-response estimate (default 0.3 40)")
     parser.add_argument("--inputs", nargs="+", default=None, metavar="NAME", help="inputs to fit (default all)")
     parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to fit (default all)")
     add_fit_arguments(parser)
     parser.add_argument("--starts", type=int, default=1, help="number of starts (±30 %% perturbations)")
+    parser.add_argument("--plain-fit", action="store_true",
+                        help="one least_squares from the start instead of the staged multi-start from a far "
+                             "start (minirotor.ident.strategy.robust_fit, the default)")
     parser.add_argument("-o", "--output", metavar="model.toml", default=None,
                         help="write the identified model (preset TOML format)")
     parser.add_argument("--report", metavar="DIR", default=None, help="write an HTML report into DIR")
@@ -57,14 +53,15 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.report, "--report", directory=True)
     if args.output is not None and not args.output.lower().endswith(".toml"):
         raise ArgumentError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
-    if args.responses and (args.mapping is not None or args.signal):
-        raise ArgumentError("--mapping and --signal read flight records; with --responses the files are "
-                         "frequency-response CSV files")
+    if args.responses and (args.mapping is not None or args.signal or args.unit or args.window is not None):
+        raise ArgumentError("--mapping, --signal, --unit and --window read flight records; with --responses the "
+                            "files are frequency-response CSV files")
     options = PipelineOptions(
         band=tuple(args.band_all), outputs=tuple(args.outputs) if args.outputs else None,
         inputs=tuple(args.inputs) if args.inputs else None, free_delays=not args.fixed_delays,
         pinned=tuple(item.partition("=")[0] for item in args.fix), reduce=args.reduce,
-        reduce_anyway=args.reduce_anyway, reduction=reduction_settings(args), **fit_settings(args),
+        reduce_anyway=args.reduce_anyway, reduction=reduction_settings(args), far_start=not args.plain_fit,
+        **fit_settings(args),
     )
     progress = Progress(args.quiet)
     preset = load_start(args.start)
@@ -75,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         data = [FrequencyResponse.from_csv(p) for p in args.records]
         progress(f"read {len(data)} frequency-response files")
     else:
-        data = [r for _, r in read_records(args.records, args.mapping, args.signal)]
+        data = [r for _, r in read_windowed_records(args, progress)[0]]
     result = identify(data, preset.structure, start, options=options, progress=progress)
     fit = result.fit
     if args.output:
