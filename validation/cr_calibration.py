@@ -38,9 +38,12 @@ SEED_BASE = 1000
 """Noise seeds of the realisations: SEED_BASE + run (the validation table uses 1 + index)."""
 
 
-def realisation(vehicle_index: int, run: int) -> tuple[int, int, list[float], list[float], float]:
-    """One noisy flight test of one vehicle, identified by the default pipeline (no reduction) from its
-    truth (with the R-50 start's free set): (vehicle, run, errors, CRs, J_ave)."""
+def realisation(
+    vehicle_index: int, run: int, snr_db: float = 30.0
+) -> tuple[int, int, list[float], list[float], float, float]:
+    """One noisy flight test of one vehicle (output noise ``snr_db``), identified by the default
+    pipeline (no reduction) from its truth (with the R-50 start's free set):
+    (vehicle, run, errors, Gauss–Newton CRs, J_ave, residual standard deviation s)."""
     import warnings
 
     from threadpoolctl import threadpool_limits
@@ -52,63 +55,82 @@ def realisation(vehicle_index: int, run: int) -> tuple[int, int, list[float], li
     with threadpool_limits(1):
         v = rv.draw_vehicle(vehicle_index)
         turbulence = Turbulence(sigma=TURBULENCE) if TURBULENCE and run % 2 else None
-        records = simulate_flight_test(v.model, seed=SEED_BASE + run, turbulence=turbulence)
+        records = simulate_flight_test(v.model, seed=SEED_BASE + run, turbulence=turbulence, snr_db=snr_db)
         start = load_preset("r50-hover").parameters
         start = start.with_values(**{n: v.truth.value(n) for n in (*start.free_names, *rv.DELAYS)})
         fit = rv.identify(records, start, reduce=False).fit
     acc = fit.accuracy
     err = [fit.parameters.value(n) - v.truth.value(n) for n in rv.EXCITED]
     cr = [float(acc.cramer_rao[acc.index(n)]) for n in rv.EXCITED]
-    return vehicle_index, run, err, cr, fit.average_cost
+    return vehicle_index, run, err, cr, fit.average_cost, acc.residual_std
 
 
-def summarise(z: np.ndarray, factor: float) -> str:
-    """The table of bias, scatter and coverage per parameter, pooled coverage before/after ``factor``."""
-    lines = [f"{'parameter':<9} {'bias [CR]':>10} {'scatter [CR]':>13} {'|z|<=2':>8} {'|z|<=2k':>8}"]
+def needed_factor(z: np.ndarray, coverage: float = 0.95) -> float:
+    """c such that ±2 c·s·CR holds ``coverage`` of the errors, from z = (θ̂ − θ)/(s·CR)."""
+    return float(np.quantile(np.abs(z).ravel(), coverage)) / 2.0
+
+
+def summarise(z: np.ndarray, s: np.ndarray, factor: float) -> str:
+    """Bias and scatter per parameter in plain CR and in calibrated CR (c·s·CR, c = ``factor``), and the
+    coverage of ±2 plain CR, ±2 c·s·CR and ±2 max(c·s, 1)·CR; z = (θ̂ − θ)/CR (plain), s per row."""
+    scale = factor * s[:, None]
+    zc = z / scale
+    zf = z / np.maximum(scale, 1.0)
+    lines = [f"{'parameter':<9} {'bias[CR]':>9} {'scat[CR]':>9} {'bias[cal]':>10} {'scat[cal]':>10} "
+             f"{'|z|<=2':>7} {'cal<=2':>7} {'floor<=2':>8}"]
     for j, n in enumerate(rv.EXCITED):
-        col = z[:, j]
-        lines.append(f"{n:<9} {np.mean(col):>+10.2f} {np.std(col, ddof=1):>13.2f} "
-                     f"{100 * np.mean(np.abs(col) <= 2):>7.0f}% {100 * np.mean(np.abs(col) <= 2 * factor):>7.0f}%")
-    a = np.abs(z).ravel()
-    need = float(np.quantile(a, 0.95)) / 2.0
-    lines.append(f"pooled ({z.shape[0]} realisations x {z.shape[1]} parameters): coverage of +/-2 CR "
-                 f"{100 * np.mean(a <= 2):.1f} %, of +/-2 calibrated CR (k = {factor:g}) "
-                 f"{100 * np.mean(a <= 2 * factor):.1f} %; "
-                 f"95 % coverage needs k = {need:.2f}")
+        col, cc = z[:, j], zc[:, j]
+        lines.append(f"{n:<9} {np.mean(col):>+9.2f} {np.std(col, ddof=1):>9.2f} {np.mean(cc):>+10.2f} "
+                     f"{np.std(cc, ddof=1):>10.2f} {100 * np.mean(np.abs(col) <= 2):>6.0f}% "
+                     f"{100 * np.mean(np.abs(cc) <= 2):>6.0f}% {100 * np.mean(np.abs(zf[:, j]) <= 2):>7.0f}%")
+    a, ac, af = np.abs(z).ravel(), np.abs(zc).ravel(), np.abs(zf).ravel()
+    lines.append(f"pooled ({z.shape[0]} realisations x {z.shape[1]} parameters; s median {np.median(s):.3g}, "
+                 f"range {np.min(s):.3g}-{np.max(s):.3g}): bias {np.mean(z):+.3f} CR = {np.mean(zc):+.3f} cal, "
+                 f"scatter {np.std(z, ddof=1):.3f} CR = {np.std(zc, ddof=1):.3f} cal")
+    lines.append(f"  coverage of +/-2 plain CR {100 * np.mean(a <= 2):.1f} %, of +/-2 c*s*CR (c = {factor:.3g}) "
+                 f"{100 * np.mean(ac <= 2):.1f} %, of +/-2 max(c*s, 1)*CR {100 * np.mean(af <= 2):.1f} %; "
+                 f"95 % coverage needs c = {needed_factor(z / s[:, None]):.3g}")
     return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
-    from minirotor.ident.accuracy import CRAMER_RAO_CALIBRATION
+    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicles", type=int, nargs="+", default=[0, 3, 4, 7])
     parser.add_argument("--runs", type=int, default=13, help="realisations per vehicle (default 13)")
+    parser.add_argument("--snr", type=float, default=30.0, help="output noise SNR [dB] (default 30)")
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--save", default=None, help="write the raw errors and bounds to this .npz")
+    parser.add_argument("--factor", type=float, default=None,
+                        help="c to judge (default: CRAMER_RAO_CORRELATION_FACTOR, or the measured one if unset)")
+    parser.add_argument("--save", default=None, help="write the raw errors, bounds and s to this .npz")
     parser.add_argument("--load", default=None, help="summarise a saved .npz instead of running")
     args = parser.parse_args(argv)
     if args.load:
         saved = np.load(args.load)
-        err, cr, veh, j_ave = saved["err"], saved["cr"], saved["vehicle"], saved["j_ave"]
+        err, cr, veh, j_ave, s = saved["err"], saved["cr"], saved["vehicle"], saved["j_ave"], saved["s"]
         args.vehicles = sorted({int(k) for k in veh})
     else:
-        jobs = [(k, r) for k in args.vehicles for r in range(args.runs)]
+        jobs = [(k, r, args.snr) for k in args.vehicles for r in range(args.runs)]
         with ProcessPoolExecutor(args.workers) as pool:
             out = list(pool.map(realisation, *zip(*jobs, strict=True)))
         err = np.array([o[2] for o in out])
         cr = np.array([o[3] for o in out])
         veh = np.array([o[0] for o in out])
         j_ave = np.array([o[4] for o in out])
+        s = np.array([o[5] for o in out])
     z = err / cr
     if args.save and not args.load:
-        np.savez(args.save, err=err, cr=cr, vehicle=veh, j_ave=j_ave, names=np.array(rv.EXCITED))
+        np.savez(args.save, err=err, cr=cr, vehicle=veh, j_ave=j_ave, s=s, names=np.array(rv.EXCITED))
+    factor = args.factor if args.factor is not None else CRAMER_RAO_CORRELATION_FACTOR
+    if not np.isfinite(factor):
+        factor = needed_factor(z / s[:, None])
     print(f"J_ave over realisations: median {np.median(j_ave):.3g}, max {np.max(j_ave):.3g}")
     for k in args.vehicles:
         print(f"\nvehicle {k} ({rv.draw_vehicle(k).base}-based), {np.sum(veh == k)} realisations")
-        print(summarise(z[veh == k], CRAMER_RAO_CALIBRATION))
+        print(summarise(z[veh == k], s[veh == k], factor))
     print("\nall vehicles")
-    print(summarise(z, CRAMER_RAO_CALIBRATION))
+    print(summarise(z, s, factor))
     return 0
 
 

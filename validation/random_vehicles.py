@@ -24,11 +24,9 @@ last two fail the issue's criterion.  ``tests/ident/test_random_vehicles.py`` ru
 from __future__ import annotations
 
 import argparse
-import contextlib
 import math
 import sys
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -194,32 +192,6 @@ def assess(fit: Any, truth: ParameterSet, names: tuple[str, ...] = EXCITED) -> A
     return Assessment(pct, ncr, fit.average_cost, tuple(fit.guideline_failures()))
 
 
-@contextlib.contextmanager
-def fit_step(plain: bool) -> Iterator[None]:
-    """Make :func:`minirotor.ident.pipeline.identify` fit with robust_fit (or the plain fit).
-
-    The pipeline's DERIVID step is ``pipeline._fit_step`` ("the far-start strategy replaces this call
-    at merge"); until it calls :func:`~minirotor.ident.strategy.robust_fit` itself, this swaps it in.
-    """
-    from minirotor.ident import pipeline
-    from minirotor.ident.fit import fit_cost_data
-    from minirotor.ident.strategy import robust_fit
-
-    def plain_step(structure: Any, data: Any, start: Any, options: Any, **_: Any) -> Any:
-        return fit_cost_data(structure, start, data, options=options, warn=False)
-
-    def robust_step(structure: Any, data: Any, start: Any, options: Any, *, executor: Any = None,
-                    seed: int = 0, progress: Any = None) -> Any:
-        return robust_fit(structure, data, start, options=options, executor=executor, seed=seed)
-
-    saved = pipeline._fit_step
-    pipeline._fit_step = plain_step if plain else robust_step
-    try:
-        yield
-    finally:
-        pipeline._fit_step = saved
-
-
 def identify(records: Any, start: ParameterSet | None = None, *, plain: bool = False, executor: Any = None,
              reduce: bool = True) -> Any:
     """The default ``identify`` of the library on ``records`` from the R-50 preset (or ``start``)."""
@@ -227,9 +199,8 @@ def identify(records: Any, start: ParameterSet | None = None, *, plain: bool = F
     from minirotor.ident.pipeline import identify as run
 
     preset = load_preset("r50-hover")
-    with fit_step(plain):
-        return run(records, preset.structure, preset.parameters if start is None else start,
-                   options=PipelineOptions(reduce=reduce), executor=executor)
+    return run(records, preset.structure, preset.parameters if start is None else start,
+               options=PipelineOptions(reduce=reduce, far_start=not plain), executor=executor)
 
 
 def run_vehicle(index: int, *, plain: bool = False, seed: int = 0, executor: Any = None) -> tuple[Vehicle, Any, float]:

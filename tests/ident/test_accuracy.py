@@ -7,6 +7,8 @@ import pytest
 
 from minirotor.ident.accuracy import parameter_accuracy
 
+MEASURED_C = 2.0  # validation/cr_calibration.py: ±2 c·s·CR holds 94.6 % of 520 Monte-Carlo errors (30 dB)
+
 
 def _jacobian_with_hessian():
     # S with SᵀS = [[4, 2], [2, 2]]: C = H⁻¹ = [[0.5, -0.5], [-0.5, 1]]
@@ -62,12 +64,31 @@ def test_strong_correlation_reported():
     assert acc.max_correlation("a")[0] == "b"
 
 
-def test_calibrated_bounds_scale_the_cramer_rao_bounds_by_the_measured_factor():
-    # k = 0.15: ±2 k·CR covers 96 % of the Monte-Carlo errors of the default pipeline (validation/cr_calibration.py)
-    from minirotor.ident.accuracy import CRAMER_RAO_CALIBRATION
+def test_calibrated_bounds_are_c_times_the_residual_std_times_the_cramer_rao_bounds():
+    # identity: calibrated CR = c·s·CR with s = sqrt(J / (m − n)); here m = 4 residuals, n = 2, J = 8 → s = 2
+    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR as c
 
-    assert CRAMER_RAO_CALIBRATION == 0.15
-    acc = parameter_accuracy(_jacobian_with_hessian(), [1.0, 2.0], ["a", "b"])
-    np.testing.assert_allclose(acc.calibrated_cramer_rao, [0.15 * np.sqrt(0.5), 0.15], rtol=1e-12)
-    np.testing.assert_allclose(acc.calibrated_cramer_rao_percent, [15 * np.sqrt(0.5), 7.5], rtol=1e-12)
+    assert c == MEASURED_C
+    s4 = np.vstack([_jacobian_with_hessian(), [[0.0, 0.0], [0.0, 0.0]]])  # SᵀS unchanged: CR = [√0.5, 1]
+    acc = parameter_accuracy(s4, [1.0, 2.0], ["a", "b"], cost=8.0)
+    assert acc.n_residuals == 4 and acc.cost == 8.0
+    assert acc.residual_std == pytest.approx(2.0, rel=1e-15)
+    np.testing.assert_allclose(acc.calibrated_cramer_rao, [c * 2 * np.sqrt(0.5), c * 2], rtol=1e-12)
+    np.testing.assert_allclose(acc.calibrated_cramer_rao_percent, [100 * c * 2 * np.sqrt(0.5), 100 * c], rtol=1e-12)
     np.testing.assert_allclose(acc.cramer_rao, [np.sqrt(0.5), 1.0], rtol=1e-12)  # the plain bounds stay
+    # the calibrated bound does not depend on the Hessian convention (each CR is brought back to Gauss–Newton)
+    for convention in ("full", "residual-variance"):
+        other = parameter_accuracy(s4, [1.0, 2.0], ["a", "b"], cost=8.0, convention=convention)
+        np.testing.assert_allclose(other.calibrated_cramer_rao, acc.calibrated_cramer_rao, rtol=1e-12)
+    # it scales with the data: 100 × the residual level (J × 10⁴) widens it 100 ×, the plain bound not at all
+    noisy = parameter_accuracy(s4, [1.0, 2.0], ["a", "b"], cost=8.0e4)
+    np.testing.assert_allclose(noisy.calibrated_cramer_rao, 100 * acc.calibrated_cramer_rao, rtol=1e-12)
+    np.testing.assert_allclose(noisy.cramer_rao, acc.cramer_rao, rtol=1e-12)
+
+
+def test_calibrated_bounds_are_nan_without_the_cost():
+    # no J, no residual level: nothing to scale by, so no number is guessed
+    acc = parameter_accuracy(_jacobian_with_hessian(), [1.0, 2.0], ["a", "b"])
+    assert np.isnan(acc.residual_std) and np.all(np.isnan(acc.calibrated_cramer_rao))
+    # m = n: no residual degree of freedom either
+    assert np.isnan(parameter_accuracy(_jacobian_with_hessian(), [1.0, 2.0], ["a", "b"], cost=1.0).residual_std)

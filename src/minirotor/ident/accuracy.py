@@ -38,7 +38,7 @@ __all__ = [
     "INSENSITIVITY_PERCENT_MAX",
     "HIGH_CORRELATION",
     "SINGULAR_RCOND",
-    "CRAMER_RAO_CALIBRATION",
+    "CRAMER_RAO_CORRELATION_FACTOR",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
@@ -55,16 +55,8 @@ HIGH_CORRELATION = 0.9
 SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
 
-CRAMER_RAO_CALIBRATION = 0.15
-"""Factor k on the Cramér–Rao bounds (Gauss–Newton H of the CIFER cost) of the default pipeline's fit,
-measured by Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated
-Cramér–Rao bounds"): 52 noise realisations of four random vehicles flown by the project's simulator
-(30 dB output noise, J_ave 0.1–0.3 at the minimum), identified by ``pipeline.identify``.  The errors
-of the ten excited angular parameters are 0.1–0.2 CR (bias ≤ 0.17 CR): ±2 CR holds 100 % of them,
-±2 k·CR 96 % (93–100 % per vehicle).  The Gauss–Newton bound is the ΔJ = 1 ellipsoid and does not
-scale with the residual level, so k holds for data of this quality only: with the bands of a fixed
-0.6 rad/s floor (J_ave 1–2, biased low-frequency points) the same analysis asked for k = 1.24, and
-for a fit with J_ave ≫ 1 (real flight data) no factor has been measured: use the plain bounds."""
+CRAMER_RAO_CORRELATION_FACTOR = 2.0
+"""PLACEHOLDER"""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
@@ -97,6 +89,10 @@ class Accuracy:
         ρ_ij; ``nan`` for a parameter J does not depend on at all.  For parameters along an
         unidentifiable direction it comes from a ridge-regularised inverse and tends to ±1.
     convention : HessianConvention
+    cost : float
+        J = Σ r² at the optimum (``nan`` when not given to :func:`parameter_accuracy`).
+    n_residuals : int
+        m, the number of residuals (rows of the Jacobian: 2 per fitted frequency point).
     """
 
     names: tuple[str, ...]
@@ -107,6 +103,8 @@ class Accuracy:
     insensitivity: FloatArray
     correlation: FloatArray
     convention: HessianConvention
+    cost: float = float("nan")
+    n_residuals: int = 0
 
     def __post_init__(self) -> None:
         for name in ("values", "hessian", "covariance", "cramer_rao", "insensitivity", "correlation"):
@@ -118,13 +116,28 @@ class Accuracy:
         return _percent(self.cramer_rao, self.values)
 
     @property
+    def residual_std(self) -> float:
+        """s = sqrt(J / (m − n)), the standard deviation of the weighted residuals at the optimum
+        (``nan`` when J is unknown or m ≤ n)."""
+        dof = self.n_residuals - len(self.names)
+        if not np.isfinite(self.cost) or dof <= 0:
+            return float("nan")
+        return float(np.sqrt(self.cost / dof))
+
+    @property
     def calibrated_cramer_rao(self) -> FloatArray:
-        """k·CR_i with k = :data:`CRAMER_RAO_CALIBRATION`, the Monte-Carlo calibrated bound [unit of θ_i]."""
-        return self.cramer_rao * CRAMER_RAO_CALIBRATION
+        """c·s·CR_i [unit of θ_i]: the Gauss–Newton bound scaled by the residual standard deviation s
+        (:attr:`residual_std`) and by c = :data:`CRAMER_RAO_CORRELATION_FACTOR`, whatever ``convention``
+        (its CR is first brought back to the Gauss–Newton one).  ``nan`` when J is unknown."""
+        s = self.residual_std
+        if self.convention == "residual-variance":  # CR already carries s
+            return self.cramer_rao * CRAMER_RAO_CORRELATION_FACTOR
+        to_gauss_newton = np.sqrt(2.0) if self.convention == "full" else 1.0
+        return self.cramer_rao * (to_gauss_newton * CRAMER_RAO_CORRELATION_FACTOR * s)
 
     @property
     def calibrated_cramer_rao_percent(self) -> FloatArray:
-        """k·CR_i% (``inf`` for a zero estimate)."""
+        """c·s·CR_i% (``inf`` for a zero estimate)."""
         return _percent(self.calibrated_cramer_rao, self.values)
 
     @property
@@ -271,4 +284,6 @@ def parameter_accuracy(
         insensitivity=insensitivity,
         correlation=correlation,
         convention=convention,
+        cost=float("nan") if cost is None else float(cost),
+        n_residuals=int(m),
     )

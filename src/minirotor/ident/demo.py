@@ -44,7 +44,8 @@ TABLE1_CR_MULTIPLE = 3.0
 
 
 def compare_to_truth(result: IdentificationResult, truth: ParameterSet) -> list[dict[str, Any]]:
-    """One row per free parameter of ``truth``: true, identified, error %, CR %, |error|/CR, removal."""
+    """One row per free parameter of ``truth``: true, identified, error %, CR %, |error|/CR, |error| over
+    the calibrated bound (:attr:`~minirotor.ident.accuracy.Accuracy.calibrated_cramer_rao`), removal."""
     fit = result.fit
     acc = fit.accuracy
     removed = {s.parameter: s.describe() for s in fit.reduction if s.accepted}
@@ -53,11 +54,13 @@ def compare_to_truth(result: IdentificationResult, truth: ParameterSet) -> list[
         est, true = fit.parameters.value(name), truth.value(name)
         free = name in acc.names
         cr = float(acc.cramer_rao[acc.index(name)]) if free else math.nan
+        cr_cal = float(acc.calibrated_cramer_rao[acc.index(name)]) if free else math.nan
         rows.append({
             "name": name, "true": true, "identified": est, "table1": name in TABLE1,
             "error_percent": 100.0 * (est - true) / abs(true) if true else math.nan,
             "cramer_rao_percent": float(acc.cramer_rao_percent[acc.index(name)]) if free else math.nan,
             "error_in_cr": abs(est - true) / cr if cr > 0 else math.nan,
+            "error_in_calibrated_cr": abs(est - true) / cr_cal if cr_cal > 0 else math.nan,
             "free": free, "removed_because": removed.get(name, ""),
         })
     return rows
@@ -111,10 +114,11 @@ class DemoResult:
         verdict = Section("Verdict", lines=(res.headline(), *(f"reason: {r}" for r in res.reasons)))
         compare = Section(
             f"{self.preset.title}: identified against true (simulated flight test, seed {self.seed})",
-            header=("parameter", "true", "identified", "error %", "CR %", "|err|/CR", ""),
+            header=("parameter", "true", "identified", "error %", "CR %", "|err|/CR", "|err|/CRcal", ""),
             rows=tuple((str(r["name"]), f"{r['true']:.4g}", f"{r['identified']:.4g}", f"{r['error_percent']:+.2f}",
                         f"{r['cramer_rao_percent']:.3g}" if r["free"] else "(removed, see the reduction)",
-                        f"{r['error_in_cr']:.2f}" if r["free"] else "", "Table 1" if r["table1"] else "")
+                        f"{r['error_in_cr']:.2f}" if r["free"] else "",
+                        f"{r['error_in_calibrated_cr']:.2f}" if r["free"] else "", "Table 1" if r["table1"] else "")
                        for r in self.rows))
         costs = dict(zip(fit.pair_labels, fit.pair_costs.tolist(), strict=True))
         labels = [f"{o}/{i} {lo:.2g}-{hi:.3g} (J {costs[f'{o}/{i}']:.2f})"
@@ -155,11 +159,11 @@ class DemoResult:
         """HTML fragment: the verdict, identified against true parameters, the excited outputs."""
         e = html.escape
         head = ("<tr><th>parameter</th><th>true</th><th>identified</th><th>error %</th><th>CR %</th>"
-                "<th>|error|/CR</th></tr>")
+                "<th>|error|/CR</th><th>|error|/CRcal</th></tr>")
         body = "".join(
             f"<tr><td>{e(str(r['name']))}{' (Table 1)' if r['table1'] else ''}</td><td>{r['true']:.4g}</td>"
             f"<td>{r['identified']:.4g}</td><td>{r['error_percent']:+.2f}</td><td>{r['cramer_rao_percent']:.3g}</td>"
-            f"<td>{r['error_in_cr']:.2f}</td></tr>" for r in self.rows)
+            f"<td>{r['error_in_cr']:.2f}</td><td>{r['error_in_calibrated_cr']:.2f}</td></tr>" for r in self.rows)
         rows = "".join(f"<tr><td>{e(k)}</td><td>{', '.join(v)}</td></tr>" for k, v in self.excited.items())
         return (self.result.report_html()
                 + "<h2>Identified against true parameters (simulated R-50)</h2>"

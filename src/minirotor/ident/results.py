@@ -379,15 +379,17 @@ class FitResult:
                     f for f, bad in (("CR", cr > CR_PERCENT_MAX), ("I", ins > INSENSITIVITY_PERCENT_MAX)) if bad
                 )
                 rows.append((
-                    p.name, f"{p.value:.5g}", f"+/- {acc.cramer_rao[i]:.3g}", f"{cr:.3g}", f"{ins:.3g}",
+                    p.name, f"{p.value:.5g}", f"+/- {acc.cramer_rao[i]:.3g}", f"{cr:.3g}",
+                    f"{acc.calibrated_cramer_rao_percent[i]:.3g}", f"{ins:.3g}",
                     f"{start_values[p.name]:.4g}", p.unit, flag,
                 ))
             else:
                 status = f"tied to {p.tie}" if p.tie else "fixed"
-                rows.append((p.name, f"{self.parameters.value(p.name):.5g}", f"({status})", "", "", "", p.unit, ""))
+                rows.append((p.name, f"{self.parameters.value(p.name):.5g}", f"({status})", "", "", "", "", p.unit,
+                             ""))
         params = Section(
             "Parameters",
-            header=("name", "value", "CR bound", "CR %", "I %", "start", "unit", "flag"),
+            header=("name", "value", "CR bound", "CR %", "CR cal %", "I %", "start", "unit", "flag"),
             rows=tuple(rows),
         )
         strong = acc.strong_correlations(HIGH_CORRELATION)
@@ -418,6 +420,8 @@ class FitResult:
                     "value": float(v),
                     "cramer_rao": float(acc.cramer_rao[i]),
                     "cramer_rao_percent": float(acc.cramer_rao_percent[i]),
+                    "cramer_rao_calibrated": float(acc.calibrated_cramer_rao[i]),
+                    "cramer_rao_calibrated_percent": float(acc.calibrated_cramer_rao_percent[i]),
                     "insensitivity_percent": float(acc.insensitivity_percent[i]),
                 }
                 for i, (n, v) in enumerate(zip(acc.names, acc.values, strict=True))
