@@ -7,12 +7,15 @@ identified by the default pipeline (:func:`minirotor.ident.pipeline.identify`: t
 rule, pair selection, delays free; no reduction, so that every realisation has the same free set),
 starting at the truth so that every realisation measures the estimator at its own minimum. For each
 of the ten excited angular parameters of the seed's Table 1 and each realisation the error in CR
-units, z = (θ̂ − θ)/CR, is recorded. Printed per parameter: the bias (mean z), the scatter (standard
-deviation of z) and the coverage of ±2 CR; then the pooled coverage of ±2 CR and of ±2 k CR for the
-factor ``minirotor.ident.accuracy.CRAMER_RAO_CALIBRATION`` = k, and the factor the data ask for (the
-95th percentile of |z| over 2).
+units, z = (θ̂ − θ)/CR (Gauss–Newton CR), and the residual standard deviation s = sqrt(J/(m − n)) of
+the fit are recorded.  Printed per parameter: the bias (mean) and scatter (standard deviation) of z
+and of z/(c·s), the coverage of ±2 CR, of ±2 c·s·CR and of ±2 max(c·s, 1)·CR; then the pooled numbers,
+the c that 95 % coverage asks for, and the coverage of the library's bound max(c·s, f)·CR
+(``minirotor.ident.accuracy``: c = CRAMER_RAO_CORRELATION_FACTOR, f = CRAMER_RAO_FLOOR).
+``--snr`` and ``--turbulence`` change the data quality: c must hold across them.
 
-Run: ``nice env PYTHONPATH=src python validation/cr_calibration.py [--vehicles 0 3 4 7] [--runs 13]``
+Run: ``nice env PYTHONPATH=src python validation/cr_calibration.py [--vehicles 0 3 4 7] [--runs 13]
+[--snr 30] [--turbulence SIGMA] [--save F.npz | --load F.npz]``
 (about 3 s of CPU per realisation; two worker processes by default).
 """
 
@@ -39,10 +42,11 @@ SEED_BASE = 1000
 
 
 def realisation(
-    vehicle_index: int, run: int, snr_db: float = 30.0
+    vehicle_index: int, run: int, snr_db: float = 30.0, sigma: float | None = None
 ) -> tuple[int, int, list[float], list[float], float, float]:
-    """One noisy flight test of one vehicle (output noise ``snr_db``), identified by the default
-    pipeline (no reduction) from its truth (with the R-50 start's free set):
+    """One noisy flight test of one vehicle (output noise ``snr_db``; Dryden gusts of σ = ``sigma``
+    [m/s] in every realisation, or by default :data:`TURBULENCE` in every other one), identified by the
+    default pipeline (no reduction) from its truth (with the R-50 start's free set):
     (vehicle, run, errors, Gauss–Newton CRs, J_ave, residual standard deviation s)."""
     import warnings
 
@@ -54,7 +58,10 @@ def realisation(
     warnings.simplefilter("ignore")
     with threadpool_limits(1):
         v = rv.draw_vehicle(vehicle_index)
-        turbulence = Turbulence(sigma=TURBULENCE) if TURBULENCE and run % 2 else None
+        if sigma is not None:
+            turbulence = Turbulence(sigma=sigma) if sigma > 0 else None
+        else:
+            turbulence = Turbulence(sigma=TURBULENCE) if TURBULENCE and run % 2 else None
         records = simulate_flight_test(v.model, seed=SEED_BASE + run, turbulence=turbulence, snr_db=snr_db)
         start = load_preset("r50-hover").parameters
         start = start.with_values(**{n: v.truth.value(n) for n in (*start.free_names, *rv.DELAYS)})
@@ -70,12 +77,12 @@ def needed_factor(z: np.ndarray, coverage: float = 0.95) -> float:
     return float(np.quantile(np.abs(z).ravel(), coverage)) / 2.0
 
 
-def summarise(z: np.ndarray, s: np.ndarray, factor: float) -> str:
-    """Bias and scatter per parameter in plain CR and in calibrated CR (c·s·CR, c = ``factor``), and the
-    coverage of ±2 plain CR, ±2 c·s·CR and ±2 max(c·s, 1)·CR; z = (θ̂ − θ)/CR (plain), s per row."""
+def summarise(z: np.ndarray, s: np.ndarray, factor: float, floor: float = 1.0) -> str:
+    """Bias and scatter per parameter in plain CR and in c·s·CR (c = ``factor``), and the coverage of
+    ±2 plain CR, ±2 c·s·CR and ±2 max(c·s, ``floor``)·CR; z = (θ̂ − θ)/CR (plain), s per row."""
     scale = factor * s[:, None]
     zc = z / scale
-    zf = z / np.maximum(scale, 1.0)
+    zf = z / np.maximum(scale, floor)
     lines = [f"{'parameter':<9} {'bias[CR]':>9} {'scat[CR]':>9} {'bias[cal]':>10} {'scat[cal]':>10} "
              f"{'|z|<=2':>7} {'cal<=2':>7} {'floor<=2':>8}"]
     for j, n in enumerate(rv.EXCITED):
@@ -88,18 +95,20 @@ def summarise(z: np.ndarray, s: np.ndarray, factor: float) -> str:
                  f"range {np.min(s):.3g}-{np.max(s):.3g}): bias {np.mean(z):+.3f} CR = {np.mean(zc):+.3f} cal, "
                  f"scatter {np.std(z, ddof=1):.3f} CR = {np.std(zc, ddof=1):.3f} cal")
     lines.append(f"  coverage of +/-2 plain CR {100 * np.mean(a <= 2):.1f} %, of +/-2 c*s*CR (c = {factor:.3g}) "
-                 f"{100 * np.mean(ac <= 2):.1f} %, of +/-2 max(c*s, 1)*CR {100 * np.mean(af <= 2):.1f} %; "
+                 f"{100 * np.mean(ac <= 2):.1f} %, of +/-2 max(c*s, {floor:g})*CR {100 * np.mean(af <= 2):.1f} %; "
                  f"95 % coverage needs c = {needed_factor(z / s[:, None]):.3g}")
     return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
-    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR
+    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR, CRAMER_RAO_FLOOR
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicles", type=int, nargs="+", default=[0, 3, 4, 7])
     parser.add_argument("--runs", type=int, default=13, help="realisations per vehicle (default 13)")
     parser.add_argument("--snr", type=float, default=30.0, help="output noise SNR [dB] (default 30)")
+    parser.add_argument("--turbulence", type=float, default=None,
+                        help="Dryden gust sigma [m/s] in every realisation (default: TURBULENCE, every other one)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--factor", type=float, default=None,
                         help="c to judge (default: CRAMER_RAO_CORRELATION_FACTOR, or the measured one if unset)")
@@ -111,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
         err, cr, veh, j_ave, s = saved["err"], saved["cr"], saved["vehicle"], saved["j_ave"], saved["s"]
         args.vehicles = sorted({int(k) for k in veh})
     else:
-        jobs = [(k, r, args.snr) for k in args.vehicles for r in range(args.runs)]
+        jobs = [(k, r, args.snr, args.turbulence) for k in args.vehicles for r in range(args.runs)]
         with ProcessPoolExecutor(args.workers) as pool:
             out = list(pool.map(realisation, *zip(*jobs, strict=True)))
         err = np.array([o[2] for o in out])
@@ -131,6 +140,8 @@ def main(argv: list[str] | None = None) -> int:
         print(summarise(z[veh == k], s[veh == k], factor))
     print("\nall vehicles")
     print(summarise(z, s, factor))
+    print(f"with the library's floor f = {CRAMER_RAO_FLOOR:g}:")
+    print(summarise(z, s, factor, CRAMER_RAO_FLOOR).splitlines()[-1])
     return 0
 
 

@@ -8,6 +8,7 @@ import pytest
 from minirotor.ident.accuracy import parameter_accuracy
 
 MEASURED_C = 2.0  # validation/cr_calibration.py: ±2 c·s·CR holds 94.6 % of 520 Monte-Carlo errors (30 dB)
+MEASURED_FLOOR = 0.17  # the same at 40 dB: errors 0.17 CR whatever s (docs/conventions.md)
 
 
 def _jacobian_with_hessian():
@@ -67,8 +68,9 @@ def test_strong_correlation_reported():
 def test_calibrated_bounds_are_c_times_the_residual_std_times_the_cramer_rao_bounds():
     # identity: calibrated CR = c·s·CR with s = sqrt(J / (m − n)); here m = 4 residuals, n = 2, J = 8 → s = 2
     from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR as c
+    from minirotor.ident.accuracy import CRAMER_RAO_FLOOR
 
-    assert c == MEASURED_C
+    assert c == MEASURED_C and CRAMER_RAO_FLOOR == MEASURED_FLOOR
     s4 = np.vstack([_jacobian_with_hessian(), [[0.0, 0.0], [0.0, 0.0]]])  # SᵀS unchanged: CR = [√0.5, 1]
     acc = parameter_accuracy(s4, [1.0, 2.0], ["a", "b"], cost=8.0)
     assert acc.n_residuals == 4 and acc.cost == 8.0
@@ -84,6 +86,15 @@ def test_calibrated_bounds_are_c_times_the_residual_std_times_the_cramer_rao_bou
     noisy = parameter_accuracy(s4, [1.0, 2.0], ["a", "b"], cost=8.0e4)
     np.testing.assert_allclose(noisy.calibrated_cramer_rao, 100 * acc.calibrated_cramer_rao, rtol=1e-12)
     np.testing.assert_allclose(noisy.cramer_rao, acc.cramer_rao, rtol=1e-12)
+
+
+def test_calibrated_bounds_never_fall_below_the_floor():
+    # c·s = 2·sqrt(1e-4/2) = 0.014 < f = 0.17: the bound is f·CR, not c·s·CR
+    s4 = np.vstack([_jacobian_with_hessian(), [[0.0, 0.0], [0.0, 0.0]]])
+    acc = parameter_accuracy(s4, [1.0, 2.0], ["a", "b"], cost=1e-4)
+    assert MEASURED_C * acc.residual_std < MEASURED_FLOOR
+    assert acc.calibration_multiple == MEASURED_FLOOR
+    np.testing.assert_allclose(acc.calibrated_cramer_rao, [MEASURED_FLOOR * np.sqrt(0.5), MEASURED_FLOOR], rtol=1e-12)
 
 
 def test_calibrated_bounds_are_nan_without_the_cost():

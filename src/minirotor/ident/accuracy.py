@@ -39,6 +39,7 @@ __all__ = [
     "HIGH_CORRELATION",
     "SINGULAR_RCOND",
     "CRAMER_RAO_CORRELATION_FACTOR",
+    "CRAMER_RAO_FLOOR",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
@@ -56,7 +57,24 @@ SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
 
 CRAMER_RAO_CORRELATION_FACTOR = 2.0
-"""PLACEHOLDER"""
+"""c in the calibrated bound max(c·s, f)·CR (:attr:`Accuracy.calibrated_cramer_rao`), s = sqrt(J/(m − n))
+the residual standard deviation of the fit: the textbook residual-variance scaling (convention
+``"residual-variance"``) times c, which accounts for the correlation of neighbouring frequency points
+(the m residuals are not independent, so the residual-variance bound is optimistic).  Measured by
+Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated Cramér–Rao bounds") on
+the ten excited angular parameters of four random vehicles identified by ``pipeline.identify``:
+30 dB noise, 52 realisations, J_ave 0.1–0.3, s 0.055–0.093: ±2 c·s·CR holds 94.6 % of the errors
+(95 % needs c = 2.02); 20 dB, 32 realisations, s 0.08–0.12: 94.7 % (c = 2.11); Dryden gusts of
+0.1 m/s, 24 realisations, s 0.12–2.0 (two fits at J_ave 135–152): 97.5 %, where ±2 plain CR holds
+93.8 % only (errors up to 6.6 CR).  Below s ≈ 0.08 (40 dB: 83 %) the errors stop shrinking with s:
+hence :data:`CRAMER_RAO_FLOOR`."""
+CRAMER_RAO_FLOOR = 0.17
+"""f, the smallest calibrated bound in Gauss–Newton bounds: with 40 dB noise (24 realisations,
+s 0.04–0.07) the errors are still 0.17 CR (scatter) whatever s, an error floor of the estimator that
+the residual level does not see; ±2 max(c·s, f)·CR holds 93.8 % there, and 97.3 %, 95.0 %, 97.5 % of
+the 30 dB, 20 dB and gust sets.  The floor is not 1 (never tighter than the plain bound): that holds
+100 % of the simulator's errors with bounds 5–7× wider than they are, and for J_ave ≳ 10 c·s > 1
+anyway, so it would only widen bounds the data justify tighter."""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
@@ -125,15 +143,21 @@ class Accuracy:
         return float(np.sqrt(self.cost / dof))
 
     @property
+    def calibration_multiple(self) -> float:
+        """max(c·s, f): the calibrated bound over the Gauss–Newton one, with s = :attr:`residual_std`,
+        c = :data:`CRAMER_RAO_CORRELATION_FACTOR`, f = :data:`CRAMER_RAO_FLOOR` (``nan`` when J is unknown)."""
+        return float(np.maximum(CRAMER_RAO_CORRELATION_FACTOR * self.residual_std, CRAMER_RAO_FLOOR))
+
+    @property
     def calibrated_cramer_rao(self) -> FloatArray:
-        """c·s·CR_i [unit of θ_i]: the Gauss–Newton bound scaled by the residual standard deviation s
-        (:attr:`residual_std`) and by c = :data:`CRAMER_RAO_CORRELATION_FACTOR`, whatever ``convention``
-        (its CR is first brought back to the Gauss–Newton one).  ``nan`` when J is unknown."""
+        """max(c·s, f)·CR_i [unit of θ_i] (:attr:`calibration_multiple`), CR_i being the Gauss–Newton
+        bound whatever ``convention`` (its CR is first brought back to the Gauss–Newton one).  ``nan``
+        when J is unknown: nothing to scale by, so no number is guessed."""
         s = self.residual_std
-        if self.convention == "residual-variance":  # CR already carries s
-            return self.cramer_rao * CRAMER_RAO_CORRELATION_FACTOR
-        to_gauss_newton = np.sqrt(2.0) if self.convention == "full" else 1.0
-        return self.cramer_rao * (to_gauss_newton * CRAMER_RAO_CORRELATION_FACTOR * s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            to_gauss_newton = {"gauss-newton": 1.0, "full": np.sqrt(2.0),
+                               "residual-variance": np.float64(1.0) / s}[self.convention]
+        return self.cramer_rao * (to_gauss_newton * self.calibration_multiple)
 
     @property
     def calibrated_cramer_rao_percent(self) -> FloatArray:
