@@ -18,7 +18,10 @@ known (§5.4 "convention risk"), so the convention is a switch:
 * ``"residual-variance"``: H = SᵀS / s² with s² = J/(m − n), the statistical covariance of
   weighted least squares (as lmfit and ``scipy.optimize.curve_fit`` report).
 
-The guidelines (sysid-method §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %.
+The guidelines (sysid-method §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %; they are judged on the plain
+Gauss–Newton CR.  ``Accuracy.calibrated_cramer_rao`` = max(c·s, f)·CR scales it with the residual
+standard deviation s of the fit, c and f measured by Monte Carlo (docs/conventions.md "Calibrated
+Cramér–Rao bounds").
 """
 
 from __future__ import annotations
@@ -64,15 +67,16 @@ the residual standard deviation of the fit: the textbook residual-variance scali
 Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated Cramér–Rao bounds") on
 the ten excited angular parameters of four random vehicles identified by ``pipeline.identify``:
 30 dB noise, 52 realisations, J_ave 0.1–0.3, s 0.055–0.093: ±2 c·s·CR holds 94.6 % of the errors
-(95 % needs c = 2.02); 20 dB, 32 realisations, s 0.08–0.12: 94.7 % (c = 2.11); Dryden gusts of
+(95 % needs c = 2.02); 20 dB, 32 realisations, s 0.08–0.12: 94.7 % (c = 2.11); 10 dB, 24
+realisations, s 0.11–0.21: 92.9 % (c = 2.30; the errors' scatter doubles with s); Dryden gusts of
 0.1 m/s, 24 realisations, s 0.12–2.0 (two fits at J_ave 135–152): 97.5 %, where ±2 plain CR holds
 93.8 % only (errors up to 6.6 CR).  Below s ≈ 0.08 (40 dB: 83 %) the errors stop shrinking with s:
 hence :data:`CRAMER_RAO_FLOOR`."""
 CRAMER_RAO_FLOOR = 0.17
 """f, the smallest calibrated bound in Gauss–Newton bounds: with 40 dB noise (24 realisations,
 s 0.04–0.07) the errors are still 0.17 CR (scatter) whatever s, an error floor of the estimator that
-the residual level does not see; ±2 max(c·s, f)·CR holds 93.8 % there, and 97.3 %, 95.0 %, 97.5 % of
-the 30 dB, 20 dB and gust sets.  The floor is not 1 (never tighter than the plain bound): that holds
+the residual level does not see; ±2 max(c·s, f)·CR holds 93.8 % there, and 97.3 %, 95.0 %, 92.9 %,
+97.5 % of the 30 dB, 20 dB, 10 dB and gust sets.  The floor is not 1 (never tighter than the plain bound): that holds
 100 % of the simulator's errors with bounds 5–7× wider than they are, and for J_ave ≳ 10 c·s > 1
 anyway, so it would only widen bounds the data justify tighter."""
 
