@@ -15,7 +15,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SCANNED = [p for folder in ("src", "docs", "tests", "examples") for p in (ROOT / folder).rglob("*")
            if p.suffix in (".py", ".md", ".toml") and p.is_file()]
-OUTSIDE = re.compile(r"(?<![\w/])(?:sysid-method\.md|sysid-method §|vehicle-data\.md|DESIGN\.md)|shared/reference|\.\./DESIGN")
+OUTSIDE = re.compile(r"(?<![\w/])(?:sysid-method\.md|sysid-method §|vehicle-data\.md|DESIGN\.md)"
+                     r"|shared/reference|\.\./DESIGN")
 DOC = re.compile(r"docs/([\w-]+\.md)")
 SECTION = re.compile(r"docs/(method|vehicle-data)\.md`{0,2},? §\s?(\d+(?:\.\d+)?)")
 

@@ -80,7 +80,7 @@ def test_out_of_evaluations_warns_is_untrustworthy_and_is_not_reduced(roll):
     assert not result.converged and not result.trustworthy
     assert "did not converge" in result.reasons[0] and "--max-evaluations" in result.reasons[0]
     assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
-    assert result.summary().as_text().splitlines()[2].startswith("    NOT TRUSTWORTHY: did NOT converge")
+    assert result.summary().splitlines()[2].startswith("    NOT TRUSTWORTHY: did NOT converge")
     data = result.to_dict()
     assert data["trustworthy"] is False and data["converged"] is False
     assert [w["category"] for w in data["warnings"]] == ["ConvergenceWarning"]

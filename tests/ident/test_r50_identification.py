@@ -139,6 +139,6 @@ def test_another_vehicles_preset_as_start_is_flagged_not_trustworthy(r50_fit):
     assert any(r.startswith("J_ave = ") and "dominate J" in r for r in result.reasons)
     assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
     assert any(r.startswith("stopped at a bound") for r in result.reasons)
-    head = result.summary().as_text().splitlines()[2]
+    head = result.summary().splitlines()[2]
     assert head.startswith("    NOT TRUSTWORTHY: J_ave = ")
     assert result.to_dict()["trustworthy"] is False

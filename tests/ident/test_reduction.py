@@ -32,7 +32,7 @@ def test_redundant_parameter_flagged_and_removed(rng):
     assert first.j_ave_after - first.j_ave_before < 1.0
     assert reduced.meets_guidelines
     assert lines and "Xq" in lines[0]
-    assert "fix Xq = 0" in reduced.summary().as_text()
+    assert "fix Xq = 0" in reduced.summary()
 
 
 def test_correlated_parameter_removed_when_none_is_insensitive(rng):
@@ -62,7 +62,7 @@ def test_rejected_step_is_undone_and_logged(rng):
         reduced = reduce_structure(fit, j_ave_rise_max=-1.0)
     assert len(reduced.reduction) == 1 and not reduced.reduction[0].accepted
     assert "Xq" in reduced.accuracy.names
-    assert "REJECTED" in reduced.summary().as_text()
+    assert "REJECTED" in reduced.summary()
 
 
 def test_significance_test_keeps_what_the_data_need_and_drops_noise(rng):

@@ -23,7 +23,7 @@ def fit(rng):
 
 
 def test_summary_has_fixed_sections_and_numbers(fit):
-    text = fit.summary().as_text()
+    text = fit.summary()
     for heading in ("[[Fit Statistics]]", "[[Costs per pair]]", "[[Parameters]]", "[[Correlations",
                     "[[Structure reduction]]", "[[Guidelines]]"):
         assert heading in text
@@ -33,9 +33,9 @@ def test_summary_has_fixed_sections_and_numbers(fit):
     row = next(line for line in text.splitlines() if line.strip().startswith("Mlon"))
     assert f"{fit.parameters.value('Mlon'):.5g}" in row and f"{acc.cramer_rao_percent[i]:.3g}" in row
     assert "(fixed)" in next(line for line in text.splitlines() if line.strip().startswith("Xq"))
-    md = fit.summary().as_markdown()
+    md = fit.summary(format="markdown")
     assert "| name | value |" in md
-    assert "<table>" in fit.summary()._repr_html_()
+    assert "<table>" in fit.report()._repr_html_()
 
 
 def test_export_to_preset_toml_round_trips(fit, tmp_path):

@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
         print_json({**demo.to_dict(), "qualities": qualities.as_dict(), "qualities_true": true_qualities.as_dict(),
                     "elapsed_s": time.perf_counter() - t0})
         return 0
-    print(demo.summary().as_text())
+    print(demo.summary())
     print()
     print(qualities.summary())
     print()

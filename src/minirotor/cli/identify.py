@@ -91,5 +91,5 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result.to_dict())
     else:
-        print(result.summary().as_text())
+        print(result.summary())
     return 0

@@ -105,7 +105,11 @@ class DemoResult:
             "fitted_pairs": {f"{o}/{i}": list(b) for (o, i), b in self.result.selection.bands.items()},
         }
 
-    def summary(self) -> Report:
+    def summary(self, format: str = "text") -> str:
+        """:meth:`report` as ``"text"`` (default), ``"markdown"`` or ``"html"``, like every ``summary()``."""
+        return self.report().render(format)
+
+    def report(self) -> Report:
         """The demo's report: verdict, identified against true, pairs, reduction, verification."""
         res, fit = self.result, self.result.fit
         verdict = Section("Verdict", lines=(res.headline(), *(f"reason: {r}" for r in res.reasons)))

@@ -272,7 +272,11 @@ class IdentificationResult:
             return f"NOT TRUSTWORTHY: did NOT converge, {core}"
         return f"NOT TRUSTWORTHY: {core} (the reasons follow)"
 
-    def summary(self) -> Report:
+    def summary(self, format: str = "text") -> str:
+        """:meth:`report` as ``"text"`` (default), ``"markdown"`` or ``"html"``, like every ``summary()``."""
+        return self.report().render(format)
+
+    def report(self) -> Report:
         """The report, verdict first: trust, pairs and bands, the fit's report, verification."""
         trust = Section("Verdict", lines=(self.headline(), *(f"reason: {r}" for r in self.reasons),
                                           *((self.reduction_note,) if self.reduction_note else ())))
@@ -285,7 +289,7 @@ class IdentificationResult:
             header=("pair", "from [rad/s]", "to [rad/s]"), rows=fitted,
         )
         fit_sections = [replace(x, lines=()) if x.title == "Costs per pair" else x  # excluded: listed above
-                        for x in self.fit.summary().sections]
+                        for x in self.fit.report().sections]
         sections = [trust, sel, *fit_sections]
         if self.verifications:
             sections.append(Section(
@@ -299,7 +303,7 @@ class IdentificationResult:
 
     def report_html(self) -> str:
         """The verdict and the selection as an HTML fragment (the top of the HTML report)."""
-        sections = self.summary().sections[:2]
+        sections = self.report().sections[:2]
         return Report("Verdict", sections).as_html()
 
     def to_dict(self) -> dict[str, object]:

@@ -1,8 +1,8 @@
 """Identification results: FitResult, the reduction log, and a fixed-format Report.
 
-``FitResult.summary()`` reads like lmfit's ``fit_report``: fit statistics, the cost per pair, each
-estimate ± its Cramér–Rao bound with CR % and I %, the strong correlations and the structure-reduction
-log, with the guideline flags of docs/method.md §5.2 and §5.4.
+``FitResult.summary()`` (text; ``report()`` is the structured report) reads like lmfit's ``fit_report``:
+fit statistics, the cost per pair, each estimate ± its Cramér–Rao bound with CR % and I %, the strong
+correlations and the structure-reduction log, with the guideline flags of docs/method.md §5.2 and §5.4.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._table import check_format
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
 from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
@@ -109,6 +110,11 @@ class Report:
                 body = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in sec.rows)
                 out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
         return "\n".join(out)
+
+    def render(self, format: str = "text") -> str:
+        """The report as ``"text"``, ``"markdown"`` or ``"html"`` (the ``format`` of every ``summary()``)."""
+        check_format(format)
+        return {"text": self.as_text, "markdown": self.as_markdown, "html": self.as_html}[format]()
 
     def _repr_html_(self) -> str:
         return self.as_html()
@@ -332,7 +338,11 @@ class FitResult:
             )
 
     # ---- report ------------------------------------------------------------------------------
-    def summary(self) -> Report:
+    def summary(self, format: str = "text") -> str:
+        """:meth:`report` as ``"text"`` (default), ``"markdown"`` or ``"html"``, like every ``summary()``."""
+        return self.report().render(format)
+
+    def report(self) -> Report:
         """The fit report: statistics, costs per pair, estimates, correlations, reduction log."""
         acc = self.accuracy
         start_values = self.start.values()

@@ -56,7 +56,7 @@ def identification_sections(
     -------
     list of Section
     """
-    report = fit.summary()
+    report = fit.report()
     # every chapter has an anchor, so the page opens with a table of contents (document.render_html)
     out = [Section("Fit report", (Html(report.as_html(), report.as_markdown()),), anchor="fit"),
            Section("Frequency responses: flight data against identified model",
