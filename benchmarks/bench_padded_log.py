@@ -1,6 +1,6 @@
 """A DataFlash log with a zero-filled tail (power loss): time and peak memory against the unpadded log.
 
-Builds a simulated 400 Hz SystemID log (tests/flight/sysid_sim.py), pads copies with 8 MiB and 200 MiB of
+Builds a simulated 400 Hz SystemID log (minirotor.flight.sysid_log), pads copies with 8 MiB and 200 MiB of
 zeros (sparse files, as erased flash reads), and opens each in a fresh subprocess (``open_dataflash`` and
 ``message_table``, what ``minirotor inspect`` does), reporting wall time and the peak resident memory
 (``VmHWM``).  A second
@@ -22,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from flight.sysid_sim import write_sysid_log  # noqa: E402
+from minirotor.flight.sysid_log import write_sysid_log  # noqa: E402
 
 PROBE = """
 import resource, sys, time, warnings

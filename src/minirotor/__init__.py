@@ -19,33 +19,72 @@ Examples
 
 from __future__ import annotations
 
-from . import constants, errors, units
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from . import errors
 from ._version import __version__
-from .flight import FlightRecord, read_log, read_record, simulate_flight_test, write_record
-from .ident import (
-    FitOptions,
-    FitResult,
-    FrequencyResponse,
-    IdentificationResult,
-    PipelineOptions,
-    estimate_frequency_responses,
-    fit_parameters,
-    identify,
-    reduce_structure,
-    verify,
-)
-from .model import (
-    LinearModel,
-    ModelStructure,
-    Parameter,
-    ParameterSet,
-    Preset,
-    hover_structure,
-    list_presets,
-    load_preset,
-)
-from .qualities import bandwidth, flying_qualities, physical_predictions, quasi_steady_model, residualize
-from .scaling import load_vehicle
+
+# The front-door names, and the modules but ``errors``, are imported on first use (PEP 562), so that
+# ``import minirotor`` and the command line's start (``minirotor --version``, ``--help``) load neither
+# numpy nor scipy, matplotlib or python-control; tests/test_imports.py checks which modules an import
+# pulls in.
+_LAZY = {
+    "FlightRecord": "flight", "read_log": "flight", "read_record": "flight",
+    "simulate_flight_test": "flight", "write_record": "flight",
+    "FitOptions": "ident", "FitResult": "ident", "FrequencyResponse": "ident",
+    "estimate_frequency_responses": "ident", "fit_parameters": "ident", "reduce_structure": "ident",
+    "verify": "ident", "IdentificationResult": "ident", "PipelineOptions": "ident", "identify": "ident",
+    "LinearModel": "model", "ModelStructure": "model", "Parameter": "model", "ParameterSet": "model",
+    "Preset": "model", "hover_structure": "model", "list_presets": "model", "load_preset": "model",
+    "bandwidth": "qualities", "flying_qualities": "qualities", "physical_predictions": "qualities",
+    "quasi_steady_model": "qualities", "residualize": "qualities",
+    "load_vehicle": "scaling",
+}
+_SUBPACKAGES = ("constants", "units", "model", "flight", "ident", "qualities", "scaling", "plotting", "report", "cli")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBPACKAGES))
+
+
+if TYPE_CHECKING:
+    from . import constants, units
+    from .flight import FlightRecord, read_log, read_record, simulate_flight_test, write_record
+    from .ident import (
+        FitOptions,
+        FitResult,
+        FrequencyResponse,
+        IdentificationResult,
+        PipelineOptions,
+        estimate_frequency_responses,
+        fit_parameters,
+        identify,
+        reduce_structure,
+        verify,
+    )
+    from .model import (
+        LinearModel,
+        ModelStructure,
+        Parameter,
+        ParameterSet,
+        Preset,
+        hover_structure,
+        list_presets,
+        load_preset,
+    )
+    from .qualities import bandwidth, flying_qualities, physical_predictions, quasi_steady_model, residualize
+    from .scaling import load_vehicle
 
 __all__ = [
     "__version__",

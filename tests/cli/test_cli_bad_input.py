@@ -67,6 +67,8 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     write_csv(FlightRecord(t[:5], {k: v[:5] for k, v in signals.items()}, name="tiny"), d / "tiny.csv")
     (d / "copy.csv").write_bytes((d / "chirp.csv").read_bytes())
     FrequencyResponse.from_model(model, np.geomspace(1.0, 20.0, 12), outputs=("p", "phi")).to_csv(d / "resp.csv")
+    # the same record without its header row (what a logger's export often is)
+    np.savetxt(d / "noheader.csv", np.column_stack([t, lat, signals["p"]]), delimiter=",")
     text = (d / "resp.csv").read_text()
     (d / "badprov.csv").write_text(text.replace("# provenance: {", "# provenance: {{", 1))
     return d
@@ -131,6 +133,10 @@ CASES = [
      ["'empty.csv'", "not a directory"]),
     ("simulate-read-only-target", "simulate roll.toml --axis lat --manoeuvre doublet --fs 50 --duration 1 "
      "-o /sys/minirotor-qa.csv --json", ["'/sys/minirotor-qa.csv'", "ermission denied"]),
+    ("simulate-bin-not-bin", "simulate r50-hover --format bin -o s.csv", ["'s.csv'", "expected a .bin"]),
+    ("simulate-bin-roll-only-model", "simulate roll.toml --format bin -o s.bin", ["'roll.toml'", "lacks", "'Ma'"]),
+    ("simulate-bin-manoeuvre", "simulate r50-hover --format bin --manoeuvre doublet -o s.bin",
+     ["--format bin", "--manoeuvre"]),
     # frequency
     ("frequency-missing-file", "frequency missing.csv -o r.csv", ["missing.csv", "does not exist"]),
     ("frequency-directory", "frequency adir -o r.csv", ["adir", "is a directory", "expected a flight record"]),
@@ -150,6 +156,18 @@ CASES = [
     ("frequency-out-is-a-directory", "frequency chirp.csv -o adir", ["'adir'", "is a directory"]),
     ("frequency-plot-is-a-file", "frequency chirp.csv -o r.csv --plot empty.csv",
      ["'empty.csv'", "expected a directory"]),
+    ("frequency-plot-all-without-plot", "frequency chirp.csv -o r.csv --plot-all", ["--plot-all", "--plot DIR"]),
+    ("frequency-plot-grid-without-plot", "frequency chirp.csv -o r.csv --plot-grid", ["--plot-grid", "--plot DIR"]),
+    ("frequency-window-syntax", "frequency chirp.csv -o r.csv --window 10-20", ["'10-20'", "T0:T1"]),
+    ("frequency-window-reversed", "frequency chirp.csv -o r.csv --window 20:10", ["'20:10'", "after the start"]),
+    ("frequency-window-outside", "frequency chirp.csv -o r.csv --window 100:200",
+     ["--window 100:200", "fewer than 2 samples of every record", "chirp.csv from 0 to 59.95 s"]),
+    ("frequency-unit-syntax", "frequency chirp.csv -o r.csv --unit PIDR.Act", ["'PIDR.Act'", "FIELD=UNIT"]),
+    ("frequency-unit-unknown", "frequency chirp.csv -o r.csv --unit PIDR.Act=furlong", ["'furlong'", "known units"]),
+    ("frequency-unit-on-a-table", "frequency chirp.csv -o r.csv --unit PIDR.Act=deg/s",
+     ["--unit", ".ulg and .bin logs", "--mapping"]),
+    ("frequency-header-less-csv", "frequency noheader.csv -o r.csv",
+     ["is not canonical", "no header row", "--mapping FILE"]),
     # identify
     ("identify-unknown-start", f"identify {R.replace('roll.toml', 'nosuch')} -o id.toml", ["'nosuch'"]),
     ("identify-start-typo", f"identify {R.replace('roll.toml', 'typo.toml')} -o id.toml", ["'bb'", "not a state"]),
@@ -177,6 +195,7 @@ CASES = [
     ("verify-png-model", "verify fake.csv chirp.csv", ["'fake.csv'", "not UTF-8"]),
     ("verify-empty-record", "verify roll.toml empty.csv", ["empty.csv", "empty (0 bytes)"]),
     ("verify-unknown-output", "verify roll.toml chirp.csv --outputs bogus --json", ["'bogus'", "holds"]),
+    ("verify-window-outside", "verify roll.toml chirp.csv --window :-1", ["--window :-1", "fewer than 2 samples"]),
     ("verify-plot-is-a-file", "verify roll.toml chirp.csv --plot empty.csv", ["'empty.csv'", "expected a directory"]),
     # scale / agility
     ("scale-factor-negative", "scale R-50 --factor -2 --json", ["-2.0", "positive and finite"]),
@@ -187,6 +206,9 @@ CASES = [
     ("scale-exponent-without-law", "scale R-50 --factor 2 --rotor-speed-exponent 0.5",
      ["--rotor-speed-exponent", "--law rotor-speed"]),
     ("scale-unknown-characteristic", "scale R-50 --factor 2 --characteristic nosuch", ["'nosuch'", "known:"]),
+    ("scale-out-not-toml", "scale R-50 --factor 2 -o scaled.csv", ["'scaled.csv'", "expected a .toml"]),
+    ("scale-out-without-model", "scale R22 --factor 2 -o scaled.toml", ["-o 'scaled.toml'", "no model preset"]),
+    ("scale-out-is-a-directory", "scale R-50 --factor 2 -o adir", ["'adir'", "is a directory"]),
     ("scale-plot-is-a-file", "scale R-50 --factor 2 --plot empty.csv", ["'empty.csv'", "expected a directory"]),
     ("agility-speed-nan", "agility 'CMU R-50' --speed nan --json", ["[nan]", "positive finite"]),
     ("agility-speed-negative", "agility 'CMU R-50' --speed -5", ["[-5.0]", "positive finite"]),
@@ -196,6 +218,7 @@ CASES = [
     ("inspect-directory", "inspect adir", ["adir", "is a directory"]),
     ("inspect-empty-file", "inspect empty.csv", ["empty.csv", "empty (0 bytes)"]),
     ("inspect-png-renamed", "inspect fake.csv --json", ["fake.csv", "not a text CSV"]),
+    ("inspect-header-less-csv", "inspect noheader.csv", ["is not canonical", "no header row", "--mapping FILE"]),
     ("inspect-unknown-suffix", "inspect notpreset.toml", ["'.toml'", "expected one of"]),
     # demo: every check runs before the flight test is flown
     ("demo-spread-negative", "demo --spread -1 --no-report", ["--spread -1.0", "[0, 1)"]),

@@ -1,4 +1,4 @@
-"""COMPOSITE (sysid-method §4): the vectorised Gauss–Newton solution is the per-point minimum of J.
+"""COMPOSITE (docs/method.md §4): the vectorised Gauss–Newton solution is the per-point minimum of J.
 
 J is evaluated on each window's spectra normalised by its own input auto-spectrum (1, G_yy/G_xx, H),
 so that a window's pull is set by its weight alone (issue 14; composite.py docstring).

@@ -6,13 +6,16 @@ import argparse
 from typing import Any
 
 from ..errors import ArgumentError
-from .identify import add_log_arguments
+from ._records import add_log_arguments
+
+GRID_COLUMNS = 4
+"""Pairs per row of a ``--plot-grid`` figure."""
 
 HELP = "estimate frequency responses (FRESPID, MISOSA, COMPOSITE) with coherence from flight records or logs"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from .identify import RECORDS_HELP
+    from ._records import RECORDS_HELP
 
     parser.add_argument("records", nargs="+", metavar="FLIGHT", help=f"{RECORDS_HELP}, e.g. the sweeps")
     parser.add_argument("--inputs", nargs="+",
@@ -28,9 +31,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="window lengths [s] (default: five chosen from the records and band)")
     parser.add_argument("--conditioning", choices=("miso", "siso"), default="miso",
                         help="condition on all inputs (miso, default) or ordinary single-input spectra")
-    add_log_arguments(parser)
+    add_log_arguments(parser, units=True, window=True)
     parser.add_argument("-o", "--output", required=True, help="responses CSV to write")
-    parser.add_argument("--plot", metavar="DIR", help="write one Bode PNG (with coherence) per pair into DIR")
+    parser.add_argument("--plot", metavar="DIR",
+                        help="write one Bode PNG (with coherence) per pair with coherent data (γ² ≥ 0.6 somewhere) "
+                             "into DIR")
+    parser.add_argument("--plot-all", action="store_true",
+                        help="with --plot, also plot the pairs whose coherence never reaches 0.6")
+    parser.add_argument("--plot-grid", action="store_true",
+                        help="with --plot, one grid figure per input (bode_INPUT.png, a column per plotted output) "
+                             "instead of one PNG per pair")
     parser.add_argument("--model", help="overlay this preset (name or TOML file) on the Bode plots")
 
 
@@ -44,8 +54,11 @@ def run(args: argparse.Namespace) -> int:
     from ..ident.cost import COHERENCE_MIN
     from ..ident.frespid import estimate_frequency_responses
     from ._output import Progress, check_output, print_json, table
-    from .identify import read_records, record_label
+    from ._records import read_windowed_records, record_label
 
+    if (args.plot_all or args.plot_grid) and not args.plot:
+        option = "--plot-all" if args.plot_all else "--plot-grid"
+        raise ArgumentError(f"{option} chooses what --plot DIR draws; give --plot DIR")
     if args.model and not args.plot:
         raise ArgumentError(f"--model {args.model!r} is overlaid on the Bode plots; give --plot DIR")
     check_output(args.output, "-o")
@@ -56,12 +69,11 @@ def run(args: argparse.Namespace) -> int:
 
         overlay = load_preset(args.model).model()
     progress = Progress(args.quiet or args.json)
-    pairs = read_records(args.records, args.mapping, args.signal)
+    pairs, several = read_windowed_records(args, progress)
     every = [r for _, r in pairs]
     source = ", ".join(args.records)
     inputs = list(args.inputs or default_inputs(every, source=source))
     records = select_records(every, inputs, args.outputs or (), source=source)
-    several = len(pairs) > len(args.records)
     left_out = [record_label(p, r, several) for p, r in pairs if not any(r is k for k in records)]
     if left_out:
         progress(f"left out {', '.join(left_out)}: without all of {inputs + list(args.outputs or [])}")
@@ -98,13 +110,44 @@ def run(args: argparse.Namespace) -> int:
         folder = Path(args.plot)
         folder.mkdir(parents=True, exist_ok=True)
         units = records[0].units
-        for o in fr.outputs:
-            for name in fr.inputs:
-                has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
-                fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
-                png = folder / f"bode_{safe_name(o)}_{safe_name(name)}.png"
-                save_figure(fig, png, dpi=110)
+        chosen = [(r["output"], r["input"]) for r in rows if args.plot_all or r["fraction_coherent"] > 0]
+        skipped = len(rows) - len(chosen)
+        if skipped:
+            progress(f"plotting {len(chosen)} of {len(rows)} pairs: {skipped} never reach γ² = 0.6 "
+                     "(--plot-all draws them too)")
+        if args.plot_grid:
+            from matplotlib.figure import Figure
+
+            by_input = {name: [o for o, i in chosen if i == name] for name in fr.inputs}
+            by_input = {name: outs for name, outs in by_input.items() if outs}
+            for k, (name, outs) in enumerate(by_input.items(), 1):
+                ncol = min(GRID_COLUMNS, len(outs))
+                blocks = -(-len(outs) // ncol)  # rows of pairs, each 3 axes high
+                fig = Figure(figsize=(3.6 * ncol, 5.2 * blocks))
+                grid = fig.subplots(3 * blocks, ncol, squeeze=False,
+                                    gridspec_kw={"height_ratios": [3, 3, 1.4] * blocks})
+                for c, o in enumerate(outs):
+                    b, col = divmod(c, ncol)
+                    has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
+                    bode_plot(fr, o, name, units=(units[o], units[name]), ax=list(grid[3 * b:3 * b + 3, col]),
+                              model=overlay if has_pair else None, title=f"{o} / {name}")
+                for c in range(len(outs), blocks * ncol):  # empty cells of the last row
+                    b, col = divmod(c, ncol)
+                    for a in grid[3 * b:3 * b + 3, col]:
+                        a.set_visible(False)
+                fig.suptitle(f"responses to {name}: magnitude, phase, coherence γ²")
+                fig.tight_layout()
+                png = folder / f"bode_{safe_name(name)}.png"
+                save_figure(fig, png, dpi=90)
                 plots.append(str(png))
+                progress(f"[{k}/{len(by_input)}] wrote {png}")
+        for k, (o, name) in enumerate([] if args.plot_grid else chosen, 1):
+            has_pair = overlay is not None and o in overlay.outputs and name in overlay.inputs
+            fig = bode_plot(fr, o, name, units=(units[o], units[name]), model=overlay if has_pair else None)
+            png = folder / f"bode_{safe_name(o)}_{safe_name(name)}.png"
+            save_figure(fig, png, dpi=110)
+            plots.append(str(png))
+            progress(f"[{k}/{len(chosen)}] wrote {png}")
         progress(f"wrote {len(plots)} Bode plots into {folder}")
     if args.json:
         print_json({"responses": str(path), "method": fr.method, "windows_s": fr.provenance["windows"],

@@ -33,10 +33,18 @@ def _fields(fields: tuple[str, ...], everything: bool) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Describe the log on stdout (text, or JSON with --json)."""
+    from ..errors import MinirotorError
     from ..flight.readers import describe_log
     from ._output import print_json, table
+    from ._records import cli_hint
 
-    summary = describe_log(args.log, mapping=args.mapping)
+    try:
+        summary = describe_log(args.log, mapping=args.mapping)
+    except MinirotorError as exc:
+        hinted = cli_hint(str(exc), mapping=args.mapping is not None)
+        if hinted == str(exc):
+            raise
+        raise type(exc)(hinted) from exc
     if args.json:
         print_json(summary.to_dict())
         return 0

@@ -30,6 +30,9 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.output, "-o", directory=True, names=("index.html", "report.md"))
     progress = Progress(args.quiet or args.json)
     report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")
+    progress(f"analysed {args.model}" + (f" and {args.compare}" if args.compare else "")
+             + (f", and at scale N = {args.scale:g}" if args.scale is not None else "")
+             + ": modes, flying qualities, ADS-33 bandwidth, physical predictions")
     files = write_vehicle_report(args.output, report)
     if args.json:
         print_json({**report.as_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),

@@ -1,8 +1,8 @@
 """Identification results: FitResult, the reduction log, and a fixed-format Report.
 
-``FitResult.summary()`` reads like lmfit's ``fit_report``: fit statistics, the cost per pair, each
-estimate ± its Cramér–Rao bound with CR % and I %, the strong correlations and the structure-reduction
-log, with the guideline flags of sysid-method §5.2 and §5.4.
+``FitResult.summary()`` (text; ``report()`` is the structured report) reads like lmfit's ``fit_report``:
+fit statistics, the cost per pair, each estimate ± its Cramér–Rao bound with CR % and I %, the strong
+correlations and the structure-reduction log, with the guideline flags of docs/method.md §5.2 and §5.4.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._table import check_format
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
 from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
@@ -39,11 +40,11 @@ __all__ = [
 ]
 
 J_AVE_MAX = 100.0
-"""Guideline J_ave ≤ 100: acceptable for flight-dynamics modelling (sysid-method §5.2)."""
+"""Guideline J_ave ≤ 100: acceptable for flight-dynamics modelling (docs/method.md §5.2)."""
 J_AVE_EXCELLENT = 50.0
-"""J_ave ≤ 50: nearly indistinguishable from the data (sysid-method §5.2)."""
+"""J_ave ≤ 50: nearly indistinguishable from the data (docs/method.md §5.2)."""
 J_PAIR_MAX = 200.0
-"""An individual J_l ≤ 150–200 is tolerable when J_ave ≤ 100; the upper end (sysid-method §5.2)."""
+"""An individual J_l ≤ 150–200 is tolerable when J_ave ≤ 100; the upper end (docs/method.md §5.2)."""
 
 _CONVENTION_TEXT = {
     "gauss-newton": "gauss-newton, H = S'S = 1/2 d2J/dtheta2",
@@ -110,6 +111,11 @@ class Report:
                 out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
         return "\n".join(out)
 
+    def render(self, format: str = "text") -> str:
+        """The report as ``"text"``, ``"markdown"`` or ``"html"`` (the ``format`` of every ``summary()``)."""
+        check_format(format)
+        return {"text": self.as_text, "markdown": self.as_markdown, "html": self.as_html}[format]()
+
     def _repr_html_(self) -> str:
         return self.as_html()
 
@@ -119,7 +125,7 @@ class Report:
 
 @dataclass(frozen=True, slots=True)
 class ReductionStep:
-    """One step of the structure-reduction loop (sysid-method §5.5).
+    """One step of the structure-reduction loop (docs/method.md §5.5).
 
     Parameters
     ----------
@@ -185,7 +191,7 @@ class ReductionStep:
 
 @dataclass(frozen=True, slots=True)
 class FitResult:
-    """The outcome of a frequency-domain parameter fit (sysid-method §5).
+    """The outcome of a frequency-domain parameter fit (docs/method.md §5).
 
     Parameters
     ----------
@@ -249,7 +255,7 @@ class FitResult:
 
     @property
     def average_cost(self) -> float:
-        """J_ave = J / n_TF (sysid-method §5.2)."""
+        """J_ave = J / n_TF (docs/method.md §5.2)."""
         return float(np.mean(self.pair_costs))
 
     @property
@@ -332,7 +338,11 @@ class FitResult:
             )
 
     # ---- report ------------------------------------------------------------------------------
-    def summary(self) -> Report:
+    def summary(self, format: str = "text") -> str:
+        """:meth:`report` as ``"text"`` (default), ``"markdown"`` or ``"html"``, like every ``summary()``."""
+        return self.report().render(format)
+
+    def report(self) -> Report:
         """The fit report: statistics, costs per pair, estimates, correlations, reduction log."""
         acc = self.accuracy
         start_values = self.start.values()

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..plotting.qualities import quasi_steady_plot, rate_responses_plot
+from ..plotting.qualities import compared_rate_responses_plot, quasi_steady_plot, rate_responses_plot
 from ..qualities import DEFAULT_FAST_STATES, METRICS, quasi_steady_model, residualize
 from ..scaling import CHARACTERISTICS
 from ..scaling.laws import TABLE4_QUANTITIES
@@ -224,15 +224,9 @@ def _overlay_figure(a: VehicleAnalysis, b: VehicleAnalysis, slug: str) -> Figure
                   {(n.output, n.input) for n in b.metrics})
     if not pairs:
         return None
-    fig = rate_responses_plot(a.model, pairs=pairs)
-    grid = np.asarray(fig.axes[: 2 * len(pairs)], dtype=object).reshape(2, len(pairs))
-    before = [len(ax.texts) for ax in grid.flat]
-    rate_responses_plot(b.model, pairs=pairs, ax=grid)
-    for ax, n in zip(grid.flat, before, strict=True):  # the second vehicle's marker labels below its points
-        for text in ax.texts[n:]:
-            text.xyann = (6, -14)
-    fig.suptitle(f"{a.preset.name} and {b.preset.name}: rate responses, rate sensitivity at 1 rad/s and "
-                 "-135 deg crossing (seed Figs. 5-6)", fontsize=11)
+    fig = compared_rate_responses_plot(a.model, b.model, pairs=pairs, title=(
+        f"{a.preset.name} and {b.preset.name}: rate responses, rate sensitivity at 1 rad/s and "
+        "-135 deg crossing (seed Figs. 5-6)"))
     return _figure(fig, f"{slug}-rate-responses-compared.png",
                    f"Rate responses of {a.preset.name} and {b.preset.name} on the same axes (seed Figs. 5-6).")
 
@@ -259,7 +253,8 @@ def _vehicle_sections(a: VehicleAnalysis, *, heading: str, slug: str, matrices: 
         out.append(Section("System matrices (seed Fig. 4)", tuple(blocks), level=3))
     out.append(Section("On-axis frequency responses", tuple(_response_figures(a, slug, rates=rates)), level=3))
     out.append(Section("Flying qualities", _qualities_blocks(a), level=3))
-    out.append(Section("Physical predictions against the model", (_physics_table(a.physics),), level=3))
+    caveats = tuple(Paragraph(f"Caveat: {c}", note=True) for c in getattr(p, "caveats", ()))
+    out.append(Section("Physical predictions against the model", (_physics_table(a.physics), *caveats), level=3))
     return out
 
 

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, TypedDict
 
+from PIL import Image  # a dependency of matplotlib: the palette reduction of png_bytes
+
 from .._files import write_bytes, write_text
 from .._table import Table, md_escape
 
@@ -97,10 +99,21 @@ class Figure:
 
 
 def png_bytes(fig: MplFigure, *, dpi: int = 110) -> bytes:
-    """PNG bytes of a matplotlib figure (the one conversion: reports keep these bytes)."""
+    """PNG bytes of a matplotlib figure (the one conversion: reports keep these bytes).
+
+    The PNG is reduced to an adaptive 256-colour palette (Pillow, a dependency of matplotlib): line plots
+    keep their look at a third to a quarter of the size, which keeps a demo report of ~28 figures near
+    1 MB (issue 10's budget is 1.5 MB).  When Pillow cannot quantise it, the full-colour PNG is kept.
+    """
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    return buf.getvalue()
+    try:
+        small = io.BytesIO()
+        image = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
+        image.quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(small, format="PNG", optimize=True)
+    except (OSError, ValueError):
+        return buf.getvalue()
+    return small.getvalue() if small.tell() < buf.tell() else buf.getvalue()
 
 
 Block = Paragraph | Preformatted | Html | Table | Figure
