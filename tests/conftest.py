@@ -1,9 +1,12 @@
-"""Shared test fixtures: seeded random generators and the real-data folder."""
+"""Shared test fixtures: seeded random generators, the real-data folder, the random-vehicle generator."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import sys
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -55,3 +58,14 @@ def real_data_or_none() -> Path | None:
 def rng() -> np.random.Generator:
     """A seeded generator: every random test is reproducible."""
     return np.random.default_rng(20040101)
+
+
+@pytest.fixture(scope="session")
+def random_vehicles() -> ModuleType:
+    """``validation/random_vehicles.py`` as a module (the validation scripts are not a package)."""
+    spec = importlib.util.spec_from_file_location("random_vehicles", PROJECT_ROOT / "validation" / "random_vehicles.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module

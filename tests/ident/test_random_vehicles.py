@@ -13,28 +13,13 @@ and whose D_lat has a CR bound of 58 %: flagged, not wrong.
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
-
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
-
-
-def load_random_vehicles():
-    """``validation/random_vehicles.py`` as a module (the validation scripts are not a package)."""
-    spec = importlib.util.spec_from_file_location("random_vehicles", PROJECT_ROOT / "validation" / "random_vehicles.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("index, expected", [(0, "ok"), (3, "ok"), (9, "flagged")])
-def test_random_vehicle_is_recovered_or_flagged(index, expected):
-    rv = load_random_vehicles()
+def test_random_vehicle_is_recovered_or_flagged(index, expected, random_vehicles):
+    rv = random_vehicles
     vehicle, result, _ = rv.run_vehicle(index)
     fit = result.fit
     assert vehicle.unstable  # the slow mode of the drawn vehicle is unstable, as in both presets

@@ -9,10 +9,7 @@ at the truth ends at J_ave 1.76; robust_fit reaches 1.76 as well.
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,21 +17,10 @@ import pytest
 from minirotor.ident.fit import fit_cost_data
 from minirotor.ident.strategy import ANGULAR_PAIRS, robust_fit
 
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
-
-
-def load_random_vehicles():
-    """``validation/random_vehicles.py`` as a module (the validation scripts are not a package)."""
-    spec = importlib.util.spec_from_file_location("random_vehicles", PROJECT_ROOT / "validation" / "random_vehicles.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
-
 
 @pytest.fixture(scope="module")
-def vehicle11():
-    rv = load_random_vehicles()
+def vehicle11(random_vehicles):
+    rv = random_vehicles
     vehicle = rv.draw_vehicle(11)
     fr = rv.fly(vehicle, seed=12)
     structure, start = rv.identification_start()
