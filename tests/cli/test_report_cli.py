@@ -245,7 +245,7 @@ def test_scaling_a_model_without_vehicle_data_scales_the_model_only(tmp_path):
     path.write_text(preset.to_toml().replace('name = "r50-hover"', 'name = "my-heli"'), encoding="utf-8")
     report = vehicle_report(path, scale=2.0, law="mach")
     assert report.scaled.vehicle is None
-    data = report.as_dict()["scaled"]
+    data = report.to_dict()["scaled"]
     assert data["model"]["parameters"]["Lb"]["value"] == pytest.approx(4.0 * 166.0)  # 1/s^2 ~ N^2 (Mach)
     assert data["model"]["parameters"]["Lb"]["derived"]
 

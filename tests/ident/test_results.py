@@ -61,7 +61,7 @@ def test_export_to_python_control(fit):
 def test_as_dict_is_json_ready(fit):
     from minirotor.cli._output import to_jsonable
 
-    d = json.loads(json.dumps(to_jsonable(fit.as_dict())))
+    d = json.loads(json.dumps(to_jsonable(fit.to_dict())))
     assert d["j_ave"] == pytest.approx(fit.average_cost)
     assert set(d["parameters"]) == set(fit.accuracy.names)
     assert d["reduction"][0].startswith("fix Xq = 0")

@@ -92,7 +92,7 @@ def test_verify_recovers_shift_and_bias_of_a_linear_model():
     raw = verify(model, record, estimate_bias=False, estimate_shift=False)
     assert raw.j_rms == pytest.approx(rms_cost(raw.measured, raw.predicted, unit_weights(raw.units)), rel=1e-12)
     assert raw.j_rms > 1.0
-    assert "J_rms" in res.summary() and res.as_dict()["shift"]["lon"] == pytest.approx(0.004, abs=1e-10)
+    assert "J_rms" in res.summary() and res.to_dict()["shift"]["lon"] == pytest.approx(0.004, abs=1e-10)
 
 
 def test_verify_of_a_wrong_model_reports_theil_inequality():
@@ -144,7 +144,7 @@ def test_unexcited_outputs_are_flagged_and_left_out_of_the_verdict():
     assert max(t for t, e in zip(res.tic, res.excited, strict=True) if not e) > 0.3  # why they are flagged
     assert res.largest_excited_tic < 0.05 and res.is_acceptable  # the true model passes on what it drives
     assert "not excited: TIC not meaningful" in res.summary() and "deg/s" in res.summary()
-    assert res.as_dict()["excited"]["p"] is False
+    assert res.to_dict()["excited"]["p"] is False
     # the threshold itself: an output at exactly EXCITATION_MIN of the largest counts as excited
     y = np.vstack([np.sin(np.arange(100.0)), EXCITATION_MIN * np.sin(np.arange(100.0)),
                    0.5 * EXCITATION_MIN * np.sin(np.arange(100.0))])

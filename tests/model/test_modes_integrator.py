@@ -35,7 +35,7 @@ def test_double_integrator_textbook_modes():
     assert integ.dominant_states == ("x0",)
     assert not lag.is_integrator and lag.damping == pytest.approx(1.0, rel=1e-12)
     assert lag.time_constant == pytest.approx(0.5, rel=1e-12)
-    assert integ.as_dict()["integrator"] is True and lag.as_dict()["time_constant_s"] == pytest.approx(0.5)
+    assert integ.to_dict()["integrator"] is True and lag.to_dict()["time_constant_s"] == pytest.approx(0.5)
 
 
 def test_rounding_sized_eigenvalue_is_an_integrator_but_a_slow_mode_is_not():

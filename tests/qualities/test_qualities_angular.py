@@ -165,7 +165,7 @@ def test_summary_has_table7_layout(table7):
     assert md.count("\n|") == 6  # header, rule, four metrics
     with pytest.raises(ValueError, match="format"):
         table7.summary("html")  # type: ignore[arg-type]
-    assert table7.as_dict()["rows"][1]["model"] == pytest.approx(320 * (0.42 + 1.15 * 0.11))
+    assert table7.to_dict()["rows"][1]["model"] == pytest.approx(320 * (0.42 + 1.15 * 0.11))
 
 
 def test_presets_give_the_same_qualities_as_table1(r50, xcell):

@@ -45,7 +45,7 @@ def test_missing_axis_is_named_in_summary_and_dict_and_is_an_error_to_ask_for(r5
     text = fq.summary()
     assert "Roll bare" in text and "Pitch" not in text.splitlines()[2]  # header row has no pitch columns
     assert "pitch axis not computed" in text and "Ma, Alon, Ac, Clon" in text
-    d = fq.as_dict()
+    d = fq.to_dict()
     assert d["pitch"] is None and "Ma" in d["missing"]["pitch"] and d["roll"]["damping"] == fq.roll.damping
     with pytest.raises(ParameterError, match="pitch axis of roll only was not computed.*Ma"):
         fq.axis("pitch")

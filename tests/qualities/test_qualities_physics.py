@@ -83,7 +83,7 @@ def test_r50_comparison_table(r50, r50_physical):
     assert table.notes == ()
     text = table.summary()
     assert "Eq. 6" in text and "Eq. 7" in text and "Eq. 4" in text and "143.6" in text
-    assert table.as_dict()["rows"][0]["symbol"] == "tau_f"
+    assert table.to_dict()["rows"][0]["symbol"] == "tau_f"
 
 
 def test_missing_data_are_reported_not_dropped(r50):

@@ -93,7 +93,7 @@ def test_characteristics_broadcast_over_a_grid_of_designs():
     w = np.array([[400.0], [600.0], [800.0]])
     r = np.array([1.0, 1.5, 2.0, 2.5])
     c = rotor_characteristics(w, r, 90.0, blade_area=0.3, chord=0.1, blade_loading_max=0.1, reference_radius=1.52)
-    for key, value in c.as_dict().items():
+    for key, value in c.to_dict().items():
         if value is not None:
             assert value.shape == (3, 4), key
             assert not value.flags.writeable, key

@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
             title="minirotor demo: identification of the simulated Yamaha R-50 in hover", extra=extra)
         progress(f"report: {path}")
     if args.json:
-        print_json({**demo.to_dict(), "qualities": qualities.as_dict(), "qualities_true": true_qualities.as_dict(),
+        print_json({**demo.to_dict(), "qualities": qualities.to_dict(), "qualities_true": true_qualities.to_dict(),
                     "elapsed_s": time.perf_counter() - t0})
         return 0
     print(demo.summary())

@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
             "parameters": {k: {"value": p.value, "unit": p.unit, "free": p.is_free, "source": p.source}
                            for k, p in preset.parameters.items()},
             "M": mats.M, "F": mats.F, "G": mats.G, "A": model.A, "B": model.B, "C": model.C, "D": model.D,
-            "modes": [m.as_dict() for m in model.modes()],
+            "modes": [m.to_dict() for m in model.modes()],
         })
         return 0
     print(f"{preset.title or preset.name}  ({len(model.states)} states, {len(model.inputs)} inputs, "

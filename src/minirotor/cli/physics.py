@@ -25,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
         physical["K_c"] = args.mixer_gain
     result = physical_predictions(preset, physical=physical)
     if args.json:
-        print_json({**result.as_dict(), "caveats": list(preset.caveats)})
+        print_json({**result.to_dict(), "caveats": list(preset.caveats)})
     else:
         print(result.summary())
         for caveat in preset.caveats:

@@ -109,9 +109,9 @@ def run(args: argparse.Namespace) -> int:
                 progress(f"wrote {path}")
     if args.json:
         print_json({
-            "vehicles": [{"qualities": fq.as_dict(), "frequency": [m.as_dict() for m in fm]}
+            "vehicles": [{"qualities": fq.to_dict(), "frequency": [m.to_dict() for m in fm]}
                          for _, _, fq, fm in results],
-            "comparison": None if comparison is None else comparison.as_dict(),
+            "comparison": None if comparison is None else comparison.to_dict(),
             "plots": written,
         })
         return 0

@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
              + ": modes, flying qualities, ADS-33 bandwidth, physical predictions")
     files = write_vehicle_report(args.output, report)
     if args.json:
-        print_json({**report.as_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),
+        print_json({**report.to_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),
                                                   "figures": [str(p) for p in files["figures"]]}})
         return 0
     progress(f"wrote {files['html']} and {files['markdown']} ({len(files['figures'])} figures)")

@@ -101,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         save_figure(design_space_plot(s.prototype, args.characteristic), figure, dpi=120)
 
     if args.json:
-        c0, c1 = s.prototype_characteristics.as_dict(), s.characteristics.as_dict()
+        c0, c1 = s.prototype_characteristics.to_dict(), s.characteristics.to_dict()
         payload = {
             "vehicle": s.prototype.name, "law": lw.name, "rotor_speed_exponent": lw.rotor_speed_exponent,
             "factor": s.scale,

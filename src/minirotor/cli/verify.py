@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
             stem = f"{Path(path).stem}_{rec.name}" if several else Path(path).stem
             save_figure(fig, folder / f"{safe_name(stem)}.png", dpi=110)
     if args.json:
-        print_json({"records": [r.as_dict() for r in results], "j_rms_max": J_RMS_MAX, "tic_max": TIC_MAX})
+        print_json({"records": [r.to_dict() for r in results], "j_rms_max": J_RMS_MAX, "tic_max": TIC_MAX})
         return 0
     rows = [(label, r.j_rms, r.largest_excited_tic,
              ", ".join(f"{o} {t:.3f}" + ("" if e else "*")

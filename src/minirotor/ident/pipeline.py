@@ -318,8 +318,8 @@ class IdentificationResult:
             "omega_min_rule": self.omega_min_rule,
             "freed_delays": list(self.freed_delays),
             "reduction_note": self.reduction_note,
-            **self.fit.as_dict(),
-            "verification": [v.as_dict() for v in self.verifications],
+            **self.fit.to_dict(),
+            "verification": [v.to_dict() for v in self.verifications],
         }
 
 

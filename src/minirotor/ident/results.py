@@ -418,7 +418,7 @@ class FitResult:
                                                                    "J_ave <= 100, J <= 200 per pair)",)))
         return Report("Frequency-domain fit (DERIVID)", tuple(sections))
 
-    def as_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """Plain values for JSON output."""
         acc = self.accuracy
         return {
@@ -445,10 +445,6 @@ class FitResult:
             "optimiser_message": self.message,
             "elapsed_s": self.elapsed,
         }
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain values for JSON output (the same as :meth:`as_dict`)."""
-        return self.as_dict()
 
     def plot(self, output: str | None = None, input: str | None = None, ax: Any = None) -> Any:
         """Bode overlay of data and model for one pair (default the first); see plotting.fit."""

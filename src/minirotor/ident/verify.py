@@ -257,7 +257,7 @@ class VerificationResult:
         tic = self.largest_excited_tic
         return bool(self.j_rms <= J_RMS_MAX and (math.isnan(tic) or tic <= TIC_MAX))
 
-    def as_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """Plain summary (costs and nuisance estimates) for JSON output."""
         return {
             "name": self.name,

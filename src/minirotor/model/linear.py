@@ -81,7 +81,7 @@ class Mode:
         """True for a zero eigenvalue (a pure integrator: ``damping`` and ``time_constant`` are None)."""
         return self.eigenvalue == 0
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain mapping for JSON: eigenvalue, frequency [rad/s], damping, time constant [s] (None for
         an integrator), ``integrator`` flag and dominant states."""
         return {"eigenvalue": self.eigenvalue, "frequency_rad_s": self.frequency, "damping": self.damping,

@@ -212,7 +212,7 @@ class FlyingQualities:
         q: AxisQualities = getattr(self, axis if stabilizer else axis + "_bare")
         return q
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain nested mapping of every value (SI units), for JSON output; None for a missing axis."""
         def one(q: AxisQualities | None) -> dict[str, float] | None:
             return None if q is None else {m: q.metric(m) for m in METRICS}
@@ -427,7 +427,7 @@ class QualitiesComparison:
                 return r
         raise QualitiesError(f"metric {metric!r} is not one of {list(METRICS)}")
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain mapping of every row, for JSON output."""
         return {
             "reference": self.reference.name,

@@ -259,7 +259,7 @@ class Bandwidth:
     response_type: ResponseType
     notes: tuple[str, ...]
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain mapping of every field, for JSON output."""
         return {f: getattr(self, f) for f in self.__slots__}
 
@@ -395,10 +395,10 @@ class FrequencyMetrics:
     ads33: Bandwidth
     notes: tuple[str, ...] = ()
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain mapping of every value, for JSON output."""
         return {"output": self.output, "input": self.input, "rate_sensitivity": self.rate_sensitivity,
-                "phase_bandwidth": self.phase_bandwidth, "ads33": self.ads33.as_dict(),
+                "phase_bandwidth": self.phase_bandwidth, "ads33": self.ads33.to_dict(),
                 "notes": list(self.notes)}
 
 

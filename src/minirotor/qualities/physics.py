@@ -208,7 +208,7 @@ class PhysicsComparison:
                 return r
         raise KeyError(f"no prediction for {symbol!r}; predicted: {[r.symbol for r in self.rows]}")
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain mapping of every value, for JSON output."""
         return {
             "name": self.name,

@@ -6,7 +6,7 @@ sensitivity, −135° phase bandwidth and ADS-33 bandwidth and phase delay of th
 (Figs. 5–6), the physical predictions of Table 1's parentheses (Eqs. 4, 6–8), optionally the Table 7
 comparison with a second vehicle, and optionally the design and model at scale N (Tables 4–6 and the
 flying-quality ratios).  :class:`VehicleReport` renders the result as a self-contained HTML page, as
-Markdown, and as plain data (:meth:`VehicleReport.as_dict`).
+Markdown, and as plain data (:meth:`VehicleReport.to_dict`).
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ class VehicleAnalysis:
         m = self.model
         return tuple(p for p in (*RATE_PAIRS, HEAVE_PAIR) if p[0] in m.outputs and p[1] in m.inputs)
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data (SI units) of every value shown."""
         p, m = self.preset, self.model
         return {
@@ -103,13 +103,13 @@ class VehicleAnalysis:
                                "source": q.source, "note": q.note, "derived": is_derived(q)}
                            for k, q in p.parameters.items()},
             "physical": {k: {"value": q.value, "unit": q.unit, "source": q.source} for k, q in p.physical.items()},
-            "modes": [md.as_dict() for md in m.modes()],
+            "modes": [md.to_dict() for md in m.modes()],
             "entries": [str(e) for e in p.structure.entries],
             "A": m.A, "B": m.B,
-            "qualities": None if self.qualities is None else self.qualities.as_dict(),
-            "frequency": [fm.as_dict() for fm in self.metrics],
+            "qualities": None if self.qualities is None else self.qualities.to_dict(),
+            "frequency": [fm.to_dict() for fm in self.metrics],
             "heave_sensitivity_m_s2": self.heave_sensitivity,
-            "physics": self.physics.as_dict(),
+            "physics": self.physics.to_dict(),
             "analysis_notes": list(self.notes),
         }
 
@@ -139,20 +139,20 @@ class ScaledAnalysis:
     analysis: VehicleAnalysis
     comparisons: tuple[QualitiesComparison, ...]
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data of the scaled design and model."""
         out: dict[str, object] = {
             "law": self.law.name, "rotor_speed_exponent": self.law.rotor_speed_exponent, "scale": self.scale,
             "table4": {q: self.law.exponent(q) for q in TABLE4_QUANTITIES},
             "held": list(self.parameters.held),
             "exponents": dict(self.parameters.exponents),
-            "model": self.analysis.as_dict(),
-            "comparisons": [c.as_dict() for c in self.comparisons],
+            "model": self.analysis.to_dict(),
+            "comparisons": [c.to_dict() for c in self.comparisons],
             "vehicle": None,
         }
         if self.vehicle is not None:
             s = self.vehicle
-            c0, c1 = s.prototype_characteristics.as_dict(), s.characteristics.as_dict()
+            c0, c1 = s.prototype_characteristics.to_dict(), s.characteristics.to_dict()
             out["vehicle"] = {
                 "prototype": s.prototype.name,
                 "quantities": {k: {"prototype": s.prototype[k], "scaled": q.value, "unit": q.unit}
@@ -187,13 +187,13 @@ class VehicleReport:
         p = self.vehicle.preset
         return f"minirotor vehicle report: {p.title or p.name}"
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         """Plain data of everything the report shows (SI units, radians)."""
         return {
-            "vehicle": self.vehicle.as_dict(),
-            "compare": None if self.compare is None else self.compare.as_dict(),
-            "comparisons": [c.as_dict() for c in self.comparisons],
-            "scaled": None if self.scaled is None else self.scaled.as_dict(),
+            "vehicle": self.vehicle.to_dict(),
+            "compare": None if self.compare is None else self.compare.to_dict(),
+            "comparisons": [c.to_dict() for c in self.comparisons],
+            "scaled": None if self.scaled is None else self.scaled.to_dict(),
         }
 
     def sections(self) -> list[Section]:

@@ -127,7 +127,7 @@ class RotorCharacteristics:
     thrust_to_weight_max: FloatArray | None
     climb_velocity_max: FloatArray | None
 
-    def as_dict(self) -> dict[str, FloatArray | None]:
+    def to_dict(self) -> dict[str, FloatArray | None]:
         """The characteristics by field name."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
