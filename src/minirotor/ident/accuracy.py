@@ -18,7 +18,10 @@ known (§5.4 "convention risk"), so the convention is a switch:
 * ``"residual-variance"``: H = SᵀS / s² with s² = J/(m − n), the statistical covariance of
   weighted least squares (as lmfit and ``scipy.optimize.curve_fit`` report).
 
-The guidelines (docs/method.md §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %.
+The guidelines (docs/method.md §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %; they are judged on the plain
+Gauss–Newton CR.  ``Accuracy.calibrated_cramer_rao`` = max(c·s, f)·CR scales it with the residual
+standard deviation s of the fit, c and f measured by Monte Carlo (docs/conventions.md "Calibrated
+Cramér–Rao bounds").
 """
 
 from __future__ import annotations
@@ -38,7 +41,8 @@ __all__ = [
     "INSENSITIVITY_PERCENT_MAX",
     "HIGH_CORRELATION",
     "SINGULAR_RCOND",
-    "CRAMER_RAO_CALIBRATION",
+    "CRAMER_RAO_CORRELATION_FACTOR",
+    "CRAMER_RAO_FLOOR",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
@@ -55,16 +59,26 @@ HIGH_CORRELATION = 0.9
 SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
 
-CRAMER_RAO_CALIBRATION = 0.15
-"""Factor k on the Cramér–Rao bounds (Gauss–Newton H of the CIFER cost) of the default pipeline's fit,
-measured by Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated
-Cramér–Rao bounds"): 52 noise realisations of four random vehicles flown by the project's simulator
-(30 dB output noise, J_ave 0.1–0.3 at the minimum), identified by ``pipeline.identify``.  The errors
-of the ten excited angular parameters are 0.1–0.2 CR (bias ≤ 0.17 CR): ±2 CR holds 100 % of them,
-±2 k·CR 96 % (93–100 % per vehicle).  The Gauss–Newton bound is the ΔJ = 1 ellipsoid and does not
-scale with the residual level, so k holds for data of this quality only: with the bands of a fixed
-0.6 rad/s floor (J_ave 1–2, biased low-frequency points) the same analysis asked for k = 1.24, and
-for a fit with J_ave ≫ 1 (real flight data) no factor has been measured: use the plain bounds."""
+CRAMER_RAO_CORRELATION_FACTOR = 2.0
+"""c in the calibrated bound max(c·s, f)·CR (:attr:`Accuracy.calibrated_cramer_rao`), s = sqrt(J/(m − n))
+the residual standard deviation of the fit: the textbook residual-variance scaling (convention
+``"residual-variance"``) times c, which accounts for the correlation of neighbouring frequency points
+(the m residuals are not independent, so the residual-variance bound is optimistic).  Measured by
+Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated Cramér–Rao bounds") on
+the ten excited angular parameters of four random vehicles identified by ``pipeline.identify``:
+30 dB noise, 52 realisations, J_ave 0.1–0.3, s 0.055–0.093: ±2 c·s·CR holds 94.6 % of the errors
+(95 % needs c = 2.02); 20 dB, 32 realisations, s 0.08–0.12: 94.7 % (c = 2.11); 10 dB, 24
+realisations, s 0.11–0.21: 92.9 % (c = 2.30; the errors' scatter doubles with s); Dryden gusts of
+0.1 m/s, 24 realisations, s 0.12–2.0 (two fits at J_ave 135–152): 97.5 %, where ±2 plain CR holds
+93.8 % only (errors up to 6.6 CR).  Below s ≈ 0.08 (40 dB: 83 %) the errors stop shrinking with s:
+hence :data:`CRAMER_RAO_FLOOR`."""
+CRAMER_RAO_FLOOR = 0.17
+"""f, the smallest calibrated bound in Gauss–Newton bounds: with 40 dB noise (24 realisations,
+s 0.04–0.07) the errors are still 0.17 CR (scatter) whatever s, an error floor of the estimator that
+the residual level does not see; ±2 max(c·s, f)·CR holds 93.8 % there, and 97.3 %, 95.0 %, 92.9 %,
+97.5 % of the 30 dB, 20 dB, 10 dB and gust sets.  The floor is not 1 (never tighter than the plain bound): that holds
+100 % of the simulator's errors with bounds 5–7× wider than they are, and for J_ave ≳ 10 c·s > 1
+anyway, so it would only widen bounds the data justify tighter."""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
@@ -97,6 +111,10 @@ class Accuracy:
         ρ_ij; ``nan`` for a parameter J does not depend on at all.  For parameters along an
         unidentifiable direction it comes from a ridge-regularised inverse and tends to ±1.
     convention : HessianConvention
+    cost : float
+        J = Σ r² at the optimum (``nan`` when not given to :func:`parameter_accuracy`).
+    n_residuals : int
+        m, the number of residuals (rows of the Jacobian: 2 per fitted frequency point).
     """
 
     names: tuple[str, ...]
@@ -107,6 +125,8 @@ class Accuracy:
     insensitivity: FloatArray
     correlation: FloatArray
     convention: HessianConvention
+    cost: float = float("nan")
+    n_residuals: int = 0
 
     def __post_init__(self) -> None:
         for name in ("values", "hessian", "covariance", "cramer_rao", "insensitivity", "correlation"):
@@ -118,13 +138,34 @@ class Accuracy:
         return _percent(self.cramer_rao, self.values)
 
     @property
+    def residual_std(self) -> float:
+        """s = sqrt(J / (m − n)), the standard deviation of the weighted residuals at the optimum
+        (``nan`` when J is unknown or m ≤ n)."""
+        dof = self.n_residuals - len(self.names)
+        if not np.isfinite(self.cost) or dof <= 0:
+            return float("nan")
+        return float(np.sqrt(self.cost / dof))
+
+    @property
+    def calibration_multiple(self) -> float:
+        """max(c·s, f): the calibrated bound over the Gauss–Newton one, with s = :attr:`residual_std`,
+        c = :data:`CRAMER_RAO_CORRELATION_FACTOR`, f = :data:`CRAMER_RAO_FLOOR` (``nan`` when J is unknown)."""
+        return float(np.maximum(CRAMER_RAO_CORRELATION_FACTOR * self.residual_std, CRAMER_RAO_FLOOR))
+
+    @property
     def calibrated_cramer_rao(self) -> FloatArray:
-        """k·CR_i with k = :data:`CRAMER_RAO_CALIBRATION`, the Monte-Carlo calibrated bound [unit of θ_i]."""
-        return self.cramer_rao * CRAMER_RAO_CALIBRATION
+        """max(c·s, f)·CR_i [unit of θ_i] (:attr:`calibration_multiple`), CR_i being the Gauss–Newton
+        bound whatever ``convention`` (its CR is first brought back to the Gauss–Newton one).  ``nan``
+        when J is unknown: nothing to scale by, so no number is guessed."""
+        s = self.residual_std
+        with np.errstate(divide="ignore", invalid="ignore"):
+            to_gauss_newton = {"gauss-newton": 1.0, "full": np.sqrt(2.0),
+                               "residual-variance": np.float64(1.0) / s}[self.convention]
+        return self.cramer_rao * (to_gauss_newton * self.calibration_multiple)
 
     @property
     def calibrated_cramer_rao_percent(self) -> FloatArray:
-        """k·CR_i% (``inf`` for a zero estimate)."""
+        """c·s·CR_i% (``inf`` for a zero estimate)."""
         return _percent(self.calibrated_cramer_rao, self.values)
 
     @property
@@ -271,4 +312,6 @@ def parameter_accuracy(
         insensitivity=insensitivity,
         correlation=correlation,
         convention=convention,
+        cost=float("nan") if cost is None else float(cost),
+        n_residuals=int(m),
     )

@@ -1,8 +1,8 @@
 """Identification results: FitResult, the reduction log, and a fixed-format Report.
 
-``FitResult.summary()`` reads like lmfit's ``fit_report``: fit statistics, the cost per pair, each
-estimate ± its Cramér–Rao bound with CR % and I %, the strong correlations and the structure-reduction
-log, with the guideline flags of docs/method.md §5.2 and §5.4.
+``FitResult.summary()`` (text; ``report()`` is the structured report) reads like lmfit's ``fit_report``:
+fit statistics, the cost per pair, each estimate ± its Cramér–Rao bound with CR % and I %, the strong
+correlations and the structure-reduction log, with the guideline flags of docs/method.md §5.2 and §5.4.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._table import check_format
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
 from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
@@ -109,6 +110,11 @@ class Report:
                 body = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in sec.rows)
                 out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
         return "\n".join(out)
+
+    def render(self, format: str = "text") -> str:
+        """The report as ``"text"``, ``"markdown"`` or ``"html"`` (the ``format`` of every ``summary()``)."""
+        check_format(format)
+        return {"text": self.as_text, "markdown": self.as_markdown, "html": self.as_html}[format]()
 
     def _repr_html_(self) -> str:
         return self.as_html()
@@ -332,7 +338,11 @@ class FitResult:
             )
 
     # ---- report ------------------------------------------------------------------------------
-    def summary(self) -> Report:
+    def summary(self, format: str = "text") -> str:
+        """:meth:`report` as ``"text"`` (default), ``"markdown"`` or ``"html"``, like every ``summary()``."""
+        return self.report().render(format)
+
+    def report(self) -> Report:
         """The fit report: statistics, costs per pair, estimates, correlations, reduction log."""
         acc = self.accuracy
         start_values = self.start.values()
@@ -379,15 +389,17 @@ class FitResult:
                     f for f, bad in (("CR", cr > CR_PERCENT_MAX), ("I", ins > INSENSITIVITY_PERCENT_MAX)) if bad
                 )
                 rows.append((
-                    p.name, f"{p.value:.5g}", f"+/- {acc.cramer_rao[i]:.3g}", f"{cr:.3g}", f"{ins:.3g}",
+                    p.name, f"{p.value:.5g}", f"+/- {acc.cramer_rao[i]:.3g}", f"{cr:.3g}",
+                    f"{acc.calibrated_cramer_rao_percent[i]:.3g}", f"{ins:.3g}",
                     f"{start_values[p.name]:.4g}", p.unit, flag,
                 ))
             else:
                 status = f"tied to {p.tie}" if p.tie else "fixed"
-                rows.append((p.name, f"{self.parameters.value(p.name):.5g}", f"({status})", "", "", "", p.unit, ""))
+                rows.append((p.name, f"{self.parameters.value(p.name):.5g}", f"({status})", "", "", "", "", p.unit,
+                             ""))
         params = Section(
             "Parameters",
-            header=("name", "value", "CR bound", "CR %", "I %", "start", "unit", "flag"),
+            header=("name", "value", "CR bound", "CR %", "CR cal %", "I %", "start", "unit", "flag"),
             rows=tuple(rows),
         )
         strong = acc.strong_correlations(HIGH_CORRELATION)
@@ -406,7 +418,7 @@ class FitResult:
                                                                    "J_ave <= 100, J <= 200 per pair)",)))
         return Report("Frequency-domain fit (DERIVID)", tuple(sections))
 
-    def as_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """Plain values for JSON output."""
         acc = self.accuracy
         return {
@@ -418,6 +430,8 @@ class FitResult:
                     "value": float(v),
                     "cramer_rao": float(acc.cramer_rao[i]),
                     "cramer_rao_percent": float(acc.cramer_rao_percent[i]),
+                    "cramer_rao_calibrated": float(acc.calibrated_cramer_rao[i]),
+                    "cramer_rao_calibrated_percent": float(acc.calibrated_cramer_rao_percent[i]),
                     "insensitivity_percent": float(acc.insensitivity_percent[i]),
                 }
                 for i, (n, v) in enumerate(zip(acc.names, acc.values, strict=True))
@@ -431,10 +445,6 @@ class FitResult:
             "optimiser_message": self.message,
             "elapsed_s": self.elapsed,
         }
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain values for JSON output (the same as :meth:`as_dict`)."""
-        return self.as_dict()
 
     def plot(self, output: str | None = None, input: str | None = None, ax: Any = None) -> Any:
         """Bode overlay of data and model for one pair (default the first); see plotting.fit."""
