@@ -16,11 +16,9 @@ Decisions, each measured (docs/method.md):
 * **Lowest trusted frequency.**  :data:`~minirotor.ident.selection.TRUSTED_CYCLES` periods of the
   longest spectral window, measured against exact responses (its docstring), and the points that
   ``FrequencyResponse.biased`` flags.
-* **Equivalent delays free by default.**  Every CIFER derivative model carries one equivalent time
-  delay per input (docs/method.md); the presets fix them at 0, which forces the rotor parameters to
-  absorb the actuator and sensor lags.  Each delay of a fitted input that the start leaves fixed is
-  freed, bounded to [0, :data:`DELAY_MAX`], from :data:`DELAY_START` when its start value is 0.  The
-  ``pinned`` names (``--fix tau_lat=0``) stay fixed.
+* **Equivalent delays free by default**, as in every CIFER derivative model (docs/method.md): fixed at 0
+  the rotor parameters absorb the actuator and sensor lags.  Each fitted input's delay is freed in
+  [0, :data:`DELAY_MAX`] from :data:`DELAY_START`; ``pinned`` names (``--fix tau_lat=0``) stay fixed.
 * **Honesty.**  ``converged`` only when ``least_squares`` met a tolerance; running out of evaluations
   is a :class:`~minirotor.errors.ConvergenceWarning`.  A fit that misses the cost guidelines
   (J_ave ≤ 100, J_l ≤ 200) or did not converge is not reduced (unless ``reduce_anyway``): removing
