@@ -60,7 +60,7 @@ def run_cli(paths: list[Path], folder: Path) -> tuple[float, dict]:
     env = {k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}
     env["PYTHONPATH"] = str(SRC)
     cmd = [sys.executable, "-c", "from minirotor.cli import entry_point; entry_point()", "identify",
-           *map(str, paths), "--start", "r50-hover", "-o", str(folder / "model.toml"), "--json", "--quiet"]
+           *map(str, paths), "--start", "r50-hover", "-o", str(folder / "model.toml"), "--force", "--json", "--quiet"]
     t0 = time.perf_counter()
     out = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
     return time.perf_counter() - t0, json.loads(out.stdout)
