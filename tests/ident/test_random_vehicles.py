@@ -33,3 +33,19 @@ def test_random_vehicle_is_recovered_or_flagged(index, expected, random_vehicles
             assert fit.parameters.value(d) == pytest.approx(vehicle.delay, abs=0.002)
     else:
         assert a.relevant_failures and fit.average_cost < 1.0  # the global minimum (J_ave 0.18), flagged by CR
+
+
+@pytest.mark.slow
+def test_estimates_made_precise_only_by_a_removal_carry_a_caution(random_vehicles):
+    # Vehicle 9 (X-Cell-like): the reduction fixes C_lon = 0 (F = 0.64, the data do not need it), which
+    # takes A_lon's Cramér–Rao bound from 372 % to 3.6 % and leaves A_lon 16 % off the truth (measured).
+    # No cost guideline fails, so the verdict cannot say NOT TRUSTWORTHY; it must say that A_lon, B_lat
+    # are determined only with C_lon fixed.
+    vehicle, result, _ = random_vehicles.run_vehicle(9)
+    assert "Clon" in [s.parameter for s in result.fit.reduction if s.accepted]
+    assert len(result.cautions) == 1
+    caution = result.cautions[0]
+    assert "Alon" in caution and "Blat" in caution and "determined only with Clon" in caution
+    assert caution in result.summary() and result.to_dict()["cautions"] == [caution]
+    alon = result.fit.parameters.value("Alon") / vehicle.truth.value("Alon") - 1.0
+    assert abs(alon) > 0.10  # why the caution exists: the reduced structure's A_lon is not the vehicle's

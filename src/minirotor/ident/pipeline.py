@@ -43,6 +43,7 @@ import numpy as np
 
 from ..errors import ConvergenceWarning, IdentificationError
 from ..flight.readers import group_records
+from .accuracy import CR_PERCENT_MAX
 from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
 from .frespid import estimate_frequency_responses
@@ -260,6 +261,24 @@ class IdentificationResult:
         """True when the optimiser met its tolerance (for the final fit)."""
         return self.fit.converged
 
+    @property
+    def cautions(self) -> tuple[str, ...]:
+        """Estimates the reduction made precise: CR above the guideline in the full fit, within it only
+        with the removed parameters fixed (the data did not separate them: measured on a random
+        X-Cell-like vehicle, fixing C_lon = 0 at F = 0.64 took A_lon's CR from 372 % to 3.6 % and left it
+        16 % off the truth).  Their values hold for the reduced structure, not necessarily the vehicle."""
+        removed = [st.parameter for st in self.fit.reduction if st.accepted]
+        before, after = self.unreduced.accuracy, self.fit.accuracy
+        names = [n for n in after.names if removed and n in before.names
+                 and before.cramer_rao_percent[before.index(n)] > CR_PERCENT_MAX >= after.cramer_rao_percent[
+                     after.index(n)]]
+        if not names:
+            return ()
+        detail = ", ".join(f"{n} (CR {before.cramer_rao_percent[before.index(n)]:.3g} % -> "
+                           f"{after.cramer_rao_percent[after.index(n)]:.3g} %)" for n in names)
+        return (f"{detail}: determined only with {', '.join(removed)} fixed by the reduction; the full fit did "
+                "not separate them, so read them as parameters of the reduced structure, not of the vehicle",)
+
     def headline(self) -> str:
         """One line: the verdict, J_ave and the pairs."""
         core = (f"J_ave = {self.fit.average_cost:.4g} over {self.fit.data.n_pairs} pairs, "
@@ -277,6 +296,7 @@ class IdentificationResult:
     def report(self) -> Report:
         """The report, verdict first: trust, pairs and bands, the fit's report, verification."""
         trust = Section("Verdict", lines=(self.headline(), *(f"reason: {r}" for r in self.reasons),
+                                          *(f"caution: {c}" for c in self.cautions),
                                           *((self.reduction_note,) if self.reduction_note else ())))
         fitted = tuple((f"{o}/{i}", f"{lo:.3g}", f"{hi:.3g}") for (o, i), (lo, hi) in self.selection.bands.items())
         sel = Section(
@@ -309,6 +329,7 @@ class IdentificationResult:
         return {
             "trustworthy": self.trustworthy,
             "untrustworthy_because": list(self.reasons),
+            "cautions": list(self.cautions),
             "converged": self.converged,
             "warnings": [{"category": c, "message": m} for c, m in self.warnings],
             "selection": self.selection.to_dict(),
