@@ -48,19 +48,16 @@ LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control"}
 # Imports of minirotor modules inside library functions, each with its reason.
 LAZY_MODULES: dict[tuple[str, str], str] = {}
 
-# Known cycles that other branches remove; the coordinator deletes these entries when they land.
-# Each entry is an edge (importer, imported) left out of the cycle check.
+# Known cycles left out of the cycle check, as edges (importer, imported): none.
 TEMPORARY_CYCLES: dict[tuple[str, str], str] = {
 }
-# Lazy imports of minirotor modules that the same branches remove (see TEMPORARY_CYCLES).
+# Imports of minirotor modules kept inside functions on purpose, each with its reason.
 TEMPORARY_LAZY: dict[tuple[str, str], str] = {
-    ("flight/readers.py", "flight/io.py"): "flight/readers: issue 11",
-    ("flight/readers.py", "flight/ulog.py"): "flight/readers: issue 11",
-    ("flight/readers.py", "flight/dataflash.py"): "flight/readers: issue 11",
-    ("flight/readers.py", "flight/systemid.py"): "flight/readers: issue 11",
-    ("flight/readers.py", "flight/normalise.py"): "flight/readers: issue 11",
-    ("ident/fit.py", "ident/results.py"): "ident pipeline: issue 12 (pipeline helper)",
-    ("ident/results.py", "model/__init__.py"): "ident pipeline: issue 12 (pipeline helper)",
+    ("flight/readers.py", "flight/io.py"): "the dispatcher loads a format's reader only for a file of it",
+    ("flight/readers.py", "flight/ulog.py"): "pyulog is optional: loaded only for a .ulg file",
+    ("flight/readers.py", "flight/dataflash.py"): "pymavlink is optional: loaded only for a .bin file",
+    ("flight/readers.py", "flight/systemid.py"): "SystemID tests exist only in DataFlash logs",
+    ("flight/readers.py", "flight/normalise.py"): "the dispatcher loads a format's reader only for a file of it",
 }
 
 

@@ -34,12 +34,12 @@ from .._typing import ComplexArray, FloatArray
 from ..errors import ArgumentError, ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
+from .results import FitResult
 from .selection import select_pairs, trusted_omega_min
 
 if TYPE_CHECKING:
     from ..model import ModelStructure, ParameterSet
     from .response import FrequencyResponse
-    from .results import FitResult
 
 __all__ = ["FitOptions", "ModelResponse", "fit_parameters", "fit_cost_data"]
 
@@ -338,7 +338,6 @@ def fit_cost_data(
     warn: bool = True,
 ) -> FitResult:
     """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`."""
-    from .results import FitResult
 
     options = options or FitOptions()
     t_start = _time.perf_counter()

@@ -18,13 +18,14 @@ import numpy as np
 from .._table import check_format
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
+from ..model import LinearModel, ParameterSet, Preset
 from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
 from .cost import CostData
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
-    from ..model import LinearModel, ModelStructure, ParameterSet, Preset
+    from ..model import ModelStructure
     from ..model.presets import PhysicalQuantity
     from .fit import FitOptions
     from .response import FrequencyResponse
@@ -267,7 +268,6 @@ class FitResult:
     @property
     def model(self) -> LinearModel:
         """The identified LinearModel."""
-        from ..model import LinearModel
 
         return LinearModel.from_parameters(self.structure, self.parameters)
 
@@ -283,7 +283,6 @@ class FitResult:
         start preset's ``physical``) is carried over, so that flying qualities of the identified model
         can use the thrust, inertias and hub height (k_β/(T h), seed Table 3).
         """
-        from ..model import ParameterSet, Preset
 
         params = []
         acc = self.accuracy
