@@ -69,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
                  f"<pre>{html.escape(true_qualities.summary())}</pre>")
         path = write_identification_report(
             report_dir, fit, verifications=demo.result.verifications, qualities=qualities,
-            title="minirotor demo: identification of the simulated Yamaha R-50 in hover", extra=extra)
+            title="minirotor demo: identification of the simulated Yamaha R-50 in hover", extra=extra,
+            progress=progress)
         progress(f"report: {path}")
     if args.json:
         print_json({**demo.to_dict(), "qualities": qualities.to_dict(), "qualities_true": true_qualities.to_dict(),

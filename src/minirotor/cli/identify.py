@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         from ..report.html import write_identification_report
 
         path = write_identification_report(args.report, fit, verifications=result.verifications,
-                                           extra=result.report_html())
+                                           extra=result.report_html(), progress=progress)
         progress(f"wrote {path}")
     if args.json:
         print_json(result.to_dict())

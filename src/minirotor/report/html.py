@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import html
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
@@ -42,6 +42,7 @@ def identification_sections(
     *,
     verifications: Sequence[VerificationResult] = (),
     qualities: Summarised | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> list[Section]:
     """The identification report as a document (:mod:`minirotor.report.document`), figures drawn once.
 
@@ -51,17 +52,24 @@ def identification_sections(
     verifications : sequence of VerificationResult
     qualities : object with a text ``summary()``, optional
         Flying qualities of the identified model (``minirotor.qualities``); its summary is embedded.
+    progress : callable(str), optional
+        Called with one line per figure drawn (the command line prints it on stderr).
 
     Returns
     -------
     list of Section
     """
+    say = progress or (lambda _m: None)
     report = fit.report()
+    bode = []
+    for k, p in enumerate(fit.data.pairs, 1):
+        bode.append(Figure.of(fit_bode_plot(fit, output=p.output, input=p.input), f"bode-{_slug(p.label)}.png",
+                              p.label))
+        say(f"report: Bode plot {k}/{fit.data.n_pairs} ({p.label})")
     # every chapter has an anchor, so the page opens with a table of contents (document.render_html)
     out = [Section("Fit report", (Html(report.as_html(), report.as_markdown()),), anchor="fit"),
-           Section("Frequency responses: flight data against identified model",
-                   tuple(Figure.of(fit_bode_plot(fit, output=p.output, input=p.input), f"bode-{_slug(p.label)}.png",
-                                   p.label) for p in fit.data.pairs), grid=True, anchor="responses"),
+           Section("Frequency responses: flight data against identified model", tuple(bode), grid=True,
+                   anchor="responses"),
            Section("Parameter accuracy", (Figure.of(accuracy_plot(fit), "accuracy.png", "CR and I bar chart"),),
                    anchor="accuracy")]
     if verifications:
@@ -77,6 +85,7 @@ def identification_sections(
                       "degrees.", note=True)]
         for v in verifications:
             blocks += [Preformatted(v.summary()), Figure.of(verification_plot(v), f"verify-{_slug(v.name)}.png")]
+            say(f"report: verification plot ({v.name})")
         out.append(Section("Time-domain verification (VERIFY)", tuple(blocks), anchor="verification"))
     if qualities is not None:
         out.append(Section("Flying qualities of the identified model", (Preformatted(qualities.summary()),),
@@ -162,6 +171,7 @@ def write_identification_report(
     qualities: Summarised | None = None,
     title: str = "minirotor identification report",
     extra: str = "",
+    progress: Callable[[str], None] | None = None,
 ) -> Path:
     """Write ``index.html`` (self-contained), ``report.md`` and its PNGs into ``directory``.
 
@@ -170,6 +180,6 @@ def write_identification_report(
     Path
         The ``index.html`` written.
     """
-    sections = identification_sections(fit, verifications=verifications, qualities=qualities)
+    sections = identification_sections(fit, verifications=verifications, qualities=qualities, progress=progress)
     files = write_document(directory, title, _with_extra(extra, sections), intro=_intro(fit, extra, verifications))
     return files["html"]
