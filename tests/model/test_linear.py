@@ -8,7 +8,7 @@ import scipy.signal
 from minirotor.errors import ModelError, UnstableModelWarning
 from minirotor.model import LinearModel, load_preset
 
-# docs/vehicle-data.md §1.3: eigenvalues of A = M⁻¹F for the R-50 preset's conversion
+# docs/vehicles.md §1.3: eigenvalues of A = M⁻¹F for the R-50 preset's conversion
 # (seed angular values, smaller N_v/N_w). Printed to 3 decimals, so the tolerance is 0.0015.
 R50_EIGENVALUES = [
     0.307 + 0.094j, -0.402 + 0.086j, -0.608 + 0j, -1.705 + 8.191j,

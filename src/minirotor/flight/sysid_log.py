@@ -12,7 +12,7 @@ settings), ``SIDD`` (waveform, rates in deg/s, accelerations) and ``RATE`` (the 
 ArduPilot's ``FMTU`` units, so every reader of real SystemID logs reads it the same way
 (docs/guide.md, "ArduPilot DataFlash and SystemID").  ``minirotor simulate MODEL --format bin`` writes
 it with the model's L_b, M_a, τ_f, B_lat and A_lon; the defaults are R-50-like values (L_b 166,
-M_a 82.6 1/s², τ_f 0.046 s, docs/vehicle-data.md §1.1) with the larger 1999 cyclic gains 0.14 and 0.07
+M_a 82.6 1/s², τ_f 0.046 s, docs/vehicles.md §1.1) with the larger 1999 cyclic gains 0.14 and 0.07
 (§1.2), so the rate response is well above the gyro noise.
 """
 
