@@ -1,7 +1,7 @@
 """DERIVID fit: minirotor's exact-Jacobian fit against least_squares over python-control responses.
 
 The 13-state R-50 hover structure with 35 free parameters (seed Table 1 angular parameters, the other
-derivatives, two input delays), 12 response pairs × 20 points, noisy synthetic data (2 % magnitude,
+derivatives, two input delays), 12 response pairs × 40 points (the default), noisy synthetic data (2 % magnitude,
 1° phase, γ² = 0.9), the same start (every free parameter perturbed ±30 %, seeded).
 
 * minirotor: ``fit_parameters`` (exact Jacobian, batched solves over the fitted points);
@@ -74,7 +74,7 @@ def main() -> None:
     start = perturbed(truth, rng)
     options = FitOptions(pairs=R50_PAIRS, bands=R50_BANDS)
     data = cost_data([fr], pairs=R50_PAIRS, bands=R50_BANDS)
-    print(f"13-state R-50: {len(start.free_names)} free parameters, {data.n_pairs} pairs x 20 points")
+    print(f"13-state R-50: {len(start.free_names)} free parameters, {data.n_pairs} pairs x {options.n_points} points")
     fit_parameters(structure, fr, start, options=options, warn=False)  # warm-up (imports, caches)
     times = []
     for _ in range(3):

@@ -62,13 +62,15 @@ def errors(fr: FrequencyResponse, exact: FrequencyResponse) -> tuple[np.ndarray,
 
 
 def join_steps(fr: FrequencyResponse, dmag: np.ndarray, coherent: float = 0.9,
-               pairs: tuple[tuple[str, str], ...] | None = None) -> tuple[float, str]:
+               pairs: tuple[tuple[str, str], ...] | None = None, max_error: float = 0.01) -> tuple[float, str]:
     """Largest step of the magnitude error [dB] where a window joins: its second difference.
 
     Over each window's admission ramp (its lowest usable frequency to 1.5 times it, and the step into
     it) where another window is already admitted (below that the window is alone: no join), for every
-    pair with γ² ≥ ``coherent`` at both points and neither flagged as biased.  Meant for a noise-free
-    flight (``snr_db=inf``), where the change cannot be random error.  The error against the exact
+    pair with γ² ≥ ``coherent`` and random error ≤ ``max_error`` (0.087 dB) at the three points and none
+    flagged as biased.  Meant for a noise-free flight (``snr_db=inf``); even there the leakage of the
+    other inputs leaves a random error (w/δlon, a −48 dB cross-coupling at 4.2 rad/s: γ² 0.91, ε 0.046 =
+    0.4 dB, point-to-point scatter 0.12 dB), which a join step must not be confused with.  The error against the exact
     response removes the response's own shape, and its second difference ``e[k+1] - 2e[k] + e[k-1]``
     removes the error's own slope (the longest windows' residual bias near 2-3 cycles changes by up to
     0.16 dB per point but smoothly), so what is left is the step a join makes (a step s shows as |s|).
@@ -91,7 +93,7 @@ def join_steps(fr: FrequencyResponse, dmag: np.ndarray, coherent: float = 0.9,
             continue
         seg = slice(max(start - 1, 0), min(last + 2, w.size))
         d = np.abs(np.diff(dmag[..., seg], n=2, axis=-1))
-        g = fr.coherence[..., seg] >= coherent
+        g = (fr.coherence[..., seg] >= coherent) & (fr.random_error[..., seg] <= max_error)
         b = fr.biased[..., seg]
         good = g & ~b
         ok = good[..., 2:] & good[..., 1:-1] & good[..., :-2] & chosen[..., None]
@@ -171,8 +173,8 @@ def main() -> None:
           f"{low_total['points']} points, {low_total['off']} more than 1 dB / 5° off, "
           f"{low_total['flagged']} of them flagged, {low_total['unflagged']} unflagged; "
           f"{low_total['flagged_good']} points flagged that are within 1 dB / 5°")
-    print(f"  largest step of the error where a window joins, noise-free flight (seed {args.seeds[0]}), γ² ≥ 0.9, "
-          "unflagged: "
+    print(f"  largest step of the error where a window joins, noise-free flight (seed {args.seeds[0]}), "
+          "γ² ≥ 0.9, ε ≤ 0.01, unflagged: "
           f"{worst_step[0]:.3f} dB ({worst_step[1]}); on-axis pairs {on_axis_step[0]:.3f} dB ({on_axis_step[1]}) "
           "(limit 0.1 dB)")
 

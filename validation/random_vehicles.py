@@ -14,9 +14,10 @@ with its defaults (trusted-frequency rule, selection, reduction) and :func:`robu
 Run ``PYTHONPATH=src python validation/random_vehicles.py [--n 20] [--plain]`` to print the table:
 per vehicle, J_ave, the worst angular error [%] and [calibrated CR], the guideline failures, and the
 verdict: ``ok`` (all ten excited angular parameters within 10 % and 3 calibrated CR), ``flagged``
-(not ok, and a guideline fails on J or on one of those ten parameters itself: a failure on another
-parameter does not count), ``LOOSE`` (unflagged, an error above 10 % but within 3 calibrated CR: the
-bounds were honest, the 10 % target is tighter than they promise) or ``WRONG`` (unflagged and beyond
+(not ok, and the pipeline does not trust the result, or a guideline fails on J or on one of those ten
+parameters itself: a failure on another parameter does not count), ``LOOSE`` (unflagged, an error
+above 10 % but within 3 calibrated CR: the bounds were honest, the 10 % target is tighter than they
+promise) or ``WRONG`` (unflagged and beyond
 3 calibrated CR: confident and wrong, the failure this validation exists to rule out).  Both of the
 last two fail the issue's criterion.  ``tests/ident/test_random_vehicles.py`` runs three of them.
 """
@@ -155,7 +156,9 @@ class Assessment:
 
     @property
     def relevant_failures(self) -> tuple[str, ...]:
-        return tuple(f for f in self.failures if f.startswith("J") or f.split(":")[0] in self.errors_percent)
+        """The guideline failures on J or on the assessed parameters, and the pipeline's own reasons."""
+        return tuple(f for f in self.failures if f.startswith("J") or f.split(":")[0] in self.errors_percent
+                     or f.startswith("untrustworthy"))
 
     @property
     def within_bounds(self) -> bool:
@@ -180,8 +183,10 @@ class Assessment:
         return n, self.errors_cr[n]
 
 
-def assess(fit: Any, truth: ParameterSet, names: tuple[str, ...] = EXCITED) -> Assessment:
-    """Errors of ``names`` in % and in calibrated Cramér–Rao bounds, and the fit's guideline failures."""
+def assess(fit: Any, truth: ParameterSet, names: tuple[str, ...] = EXCITED,
+           reasons: tuple[str, ...] = ()) -> Assessment:
+    """Errors of ``names`` in % and in calibrated Cramér–Rao bounds, the fit's guideline failures and
+    the pipeline's reasons not to trust it (``IdentificationResult.reasons``, each as 'untrustworthy: ...')."""
     acc = fit.accuracy
     pct, ncr = {}, {}
     for n in names:
@@ -189,7 +194,8 @@ def assess(fit: Any, truth: ParameterSet, names: tuple[str, ...] = EXCITED) -> A
         pct[n] = 100.0 * (est - true) / abs(true)
         cr = float(acc.calibrated_cramer_rao[acc.index(n)]) if n in acc.names else math.inf
         ncr[n] = abs(est - true) / cr if cr > 0 else math.inf
-    return Assessment(pct, ncr, fit.average_cost, tuple(fit.guideline_failures()))
+    return Assessment(pct, ncr, fit.average_cost,
+                      tuple(fit.guideline_failures()) + tuple(f"untrustworthy: {r}" for r in reasons))
 
 
 def identify(records: Any, start: ParameterSet | None = None, *, plain: bool = False, executor: Any = None,
@@ -232,7 +238,7 @@ def main(argv: list[str] | None = None) -> int:
     with threadpool_limits(1), ThreadPoolExecutor(args.workers) as pool:
         for k in range(args.first, args.first + args.n):
             vehicle, result, dt = run_vehicle(k, plain=args.plain, seed=args.seed, executor=pool)
-            a = assess(result.fit, vehicle.truth)
+            a = assess(result.fit, vehicle.truth, reasons=result.reasons)
             counts[a.verdict] += 1
             times.append(dt)
             wp, wc = a.worst_percent, a.worst_cr

@@ -115,12 +115,12 @@ def test_identify_tradheli_roll_example_header_command(real_data, tmp_path, caps
                  "--band", "p/lat=3:50", "--json", "-o", str(out)])
     assert code == 0
     data = json.loads(capsys.readouterr().out)
-    # measured: J_ave 49.9 (one pair, 20 points), tau_f 0.0379 s (CR 7.0 %), Lb 364 (CR 3.2 %); the
-    # reduction removes tau_lat (F < 0) and keeps Lp (F = 49)
+    # measured: J_ave 45.2 (one pair, 40 points), tau_f 0.0389 s (CR 6.8 %), Lb 367 (CR 3.2 %); the
+    # reduction removes tau_lat (F ≈ 0) and keeps Lp (F = 96)
     assert data["trustworthy"] and data["converged"] and data["untrustworthy_because"] == []
-    assert data["j_ave"] == pytest.approx(49.94, rel=0.01)  # 1 %: the fit is deterministic; BLAS rounding
+    assert data["j_ave"] == pytest.approx(45.22, rel=0.01)  # 1 %: the fit is deterministic; BLAS rounding
     p = data["parameters"]
-    assert 0 < p["tau_f"]["value"] < 1.0 and p["tau_f"]["value"] == pytest.approx(0.0376, rel=0.02)
+    assert 0 < p["tau_f"]["value"] < 1.0 and p["tau_f"]["value"] == pytest.approx(0.0389, rel=0.02)
     assert all(np.isfinite(v["cramer_rao"]) and v["cramer_rao_percent"] < 20 for v in p.values())
     assert Preset.from_file(out).parameters.value("Lb") == pytest.approx(p["Lb"]["value"])
 
@@ -130,8 +130,8 @@ def test_identify_tradheli_default_selection_leaves_out_the_flagged_feedback_ban
     # The same example with the default selection.  Below about 3 rad/s the roll-mixer signal carries
     # the rate loop's feedback; with the old composite the default band began at 1.5 rad/s and the
     # result was NOT TRUSTWORTHY (J_ave 356).  The bias flags of issue 14 mark those points, so the
-    # selection starts above them (measured 3.81-54.1 rad/s) and the fit is trustworthy (J_ave 17.1,
-    # tau_f 0.043 s), within 15 % of the hand-chosen 3-50 rad/s band's tau_f 0.038 s.
+    # selection starts above them (measured 3.81-60 rad/s) and the fit is trustworthy (J_ave 16.4,
+    # tau_f 0.0438 s), within 15 % of the hand-chosen 3-50 rad/s band's tau_f 0.0389 s.
     path = real_data / "tradheli_x8_roll_mixer_chirp.csv"
     if not path.exists():
         pytest.skip(f"{path} not found")
@@ -144,7 +144,7 @@ def test_identify_tradheli_default_selection_leaves_out_the_flagged_feedback_ban
     assert 3.0 <= lo <= 4.5 and hi >= 40.0  # starts above the feedback band, ends near the grid's top
     assert data["j_ave"] <= 50
     tau_f = data["parameters"]["tau_f"]["value"]
-    assert 0.0 < tau_f < 1.0 and tau_f == pytest.approx(0.038, rel=0.15)
+    assert 0.0 < tau_f < 1.0 and tau_f == pytest.approx(0.0389, rel=0.15)
 
 
 @pytest.mark.slow

@@ -1,4 +1,5 @@
-"""COMPOSITE (docs/method.md §4): the vectorised Gauss–Newton solution is the per-point minimum of J.
+"""COMPOSITE (docs/method.md §4): the vectorised Gauss–Newton solution is the per-point minimum of J,
+and the composite coherence is never below that of a window the composite is consistent with.
 
 J is evaluated on each window's spectra normalised by its own input auto-spectrum (1, G_yy/G_xx, H),
 so that a window's pull is set by its weight alone (issue 14; composite.py docstring).
@@ -10,7 +11,14 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from minirotor.ident.composite import BIAS_TOLERANCE, COHERENCE_WEIGHT, OUTLIER_SIGMAS, WEIGHT_POWER, composite
+from minirotor.ident.composite import (
+    BIAS_TOLERANCE,
+    COHERENCE_WEIGHT,
+    OUTLIER_SIGMAS,
+    REFERENCE_ERROR_RATIO,
+    WEIGHT_POWER,
+    composite,
+)
 
 
 def _windows(rng, n_win=5, n_pts=40):
@@ -41,14 +49,18 @@ def test_vectorised_composite_equals_a_per_point_optimiser(rng):
     usable = np.ones(gxx.shape, dtype=bool)
     out = composite(gxx, gyy, gxy, g2, err, usable, c_epsilon=np.full(5, 0.7), n_dof=np.array([40, 20, 10, 6, 4.0]))
     w = (err / err.min(axis=0)) ** -WEIGHT_POWER
-    # windows inconsistent with the most coherent one (3 combined random errors) are faded out
+    # windows inconsistent with the most coherent one of comparable random error (within
+    # REFERENCE_ERROR_RATIO of the smallest; 3 combined random errors) are faded out
     h = gxy / gxx
-    best = np.argmax(g2, axis=0)
+    eligible = err <= REFERENCE_ERROR_RATIO * err.min(axis=0)
+    assert np.any(~eligible & (g2 > np.max(np.where(eligible, g2, 0), axis=0)))  # the rule matters here
+    best = np.argmax(np.where(eligible, g2, -1), axis=0)
     dev = np.abs(np.log(h / h[best, np.arange(h.shape[1])]))
     x = np.clip(dev / np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(err, err[best, np.arange(h.shape[1])]))
                 - 1, 0, 1)  # faded out from the limit (x = 0) to twice it (x = 1)
     assert 0 < np.sum(x > 0) < x.size and np.any(x == 1)  # the scatter of the test data exercises the rule
-    w = w * (1 - x * x * (3 - 2 * x))
+    fade = 1 - x * x * (3 - 2 * x)
+    w = w * fade
     np.testing.assert_allclose(out.weights, w)
     data = (gxx, gyy, gxy, g2, w)
     for i in range(0, 40, 7):  # reference: scipy's Nelder–Mead on J at a few points
@@ -59,7 +71,12 @@ def test_vectorised_composite_equals_a_per_point_optimiser(rng):
         np.testing.assert_allclose(start, best.x, rtol=1e-4, atol=1e-6)
         a, b, c, d = best.x
         np.testing.assert_allclose(out.H[i], (c + 1j * d) / a, rtol=1e-4)
-        np.testing.assert_allclose(out.coherence[i], (c * c + d * d) / (a * b), rtol=1e-4)
+        # the reported coherence: the fitted one lifted to the most coherent consistent window, in
+        # proportion to how consistent it is (composite.py "Coherence")
+        fitted = (c * c + d * d) / (a * b)
+        lifted = fitted + np.max(np.where(w[:, i] > 0, fade[:, i], 0.0) * np.maximum(g2[:, i] - fitted, 0.0))
+        np.testing.assert_allclose(out.coherence[i], lifted, rtol=1e-4)
+        assert out.coherence[i] >= np.max(np.where(fade[:, i] == 1, g2[:, i], 0.0)) - 1e-6
     np.testing.assert_allclose(out.H, out.Gxy / out.Gxx)
     np.testing.assert_allclose(out.coherence, np.abs(out.Gxy) ** 2 / (out.Gxx * out.Gyy), rtol=1e-10)
 

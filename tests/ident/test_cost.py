@@ -82,7 +82,7 @@ def test_select_points_spans_coherent_band_and_drops_incoherent_points():
     assert pair.band[1] == pytest.approx(w[w < 40][-1])
     assert np.all(pair.coherence >= 0.6)
     assert not np.any((pair.omega > 5.05) & (pair.omega < 5.95))
-    assert 16 <= pair.n_points < 20  # ~1 of 20 log points falls in the notch (plus edge interpolation)
+    assert 36 <= pair.n_points < 40  # ~2 of the 40 log points fall in the notch (plus edge interpolation)
     # magnitude interpolated in dB against log ω: within 1e-3 dB of the exact first-order lag
     exact_db = -10 * np.log10(1 + pair.omega**2)
     assert np.max(np.abs(pair.magnitude_db - exact_db)) < 1e-3

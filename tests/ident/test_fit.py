@@ -19,7 +19,8 @@ from minirotor.ident.cost import cost_data
 from minirotor.ident.fit import FitOptions, ModelResponse, fit_parameters
 from minirotor.model import LinearModel
 
-R50_OPTIONS = FitOptions(pairs=R50_PAIRS, bands=R50_BANDS)
+R50_OPTIONS = FitOptions(pairs=R50_PAIRS, bands=R50_BANDS, n_points=20)
+"""20 points per pair: on the grid of the noise-free responses, so that the fit is exact (no interpolation)."""
 
 
 def _central_jacobian(ev: ModelResponse, theta: np.ndarray, rel: float = 1e-6) -> np.ndarray:

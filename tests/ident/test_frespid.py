@@ -166,9 +166,10 @@ def _roll_chirp(real_data):
 def test_real_roll_chirp_phase_is_anchored_and_composite_coherence_follows_its_windows(real_data):
     """Issue 14 on the ArduPilot TradHeli roll chirp: the roll-rate phase is on its physical branch,
     −180…0° over 2–20 rad/s (measured −169…−106°; unwrapping from the first frequency read +232…+252°);
-    the composite coherence is the weighted mean of its windows' (to 0.001) and so never falls below the
-    least coherent window that makes it (measured at most 0.031 from the window of smallest random error,
-    which governs the composite)."""
+    the composite coherence is within 0.01 of the best single window's wherever that window is fully
+    admitted (≥ 3 cycles) and γ² ≥ 0.6, over 0.6–40 rad/s (measured 0.000; the weighted fit alone was up
+    to 0.075 below it, the short windows' coherence being diluted by segments without excitation), and
+    never above the most coherent window that is admitted at all."""
     chirp = _roll_chirp(real_data)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WindowWarning)  # 106 s cannot reach 0.3 rad/s: flagged below
@@ -181,12 +182,13 @@ def test_real_roll_chirp_phase_is_anchored_and_composite_coherence_follows_its_w
     from minirotor.ident.composite import admission
     from minirotor.ident.windows import lowest_frequency
 
-    admit = admission(w, np.array([lowest_frequency(t) for t in fr.provenance["windows"]])) > 0
+    a = admission(w, np.array([lowest_frequency(t) for t in fr.provenance["windows"]]))
     g2 = np.stack([db.miso(k).coherence[0, 0] for k in range(len(fr.provenance["windows"]))])
-    mid = (w >= 2.0) & (w <= 40.0)
-    lowest = np.min(np.where(admit, g2, 1.0), axis=0)
-    assert np.all(fr.coherence[0, 0][mid] >= lowest[mid] - 1e-3)
-    assert np.all(fr.coherence[0, 0][mid] <= np.max(np.where(admit, g2, 0.0), axis=0)[mid] + 1e-3)
+    best = np.max(np.where(a >= 1.0, g2, 0.0), axis=0)
+    band = (w >= 0.6) & (w <= 40.0) & (best >= 0.6)
+    assert band.sum() > 100
+    assert np.all(fr.coherence[0, 0][band] >= best[band] - 0.01)
+    assert np.all(fr.coherence[0, 0][band] <= np.max(np.where(a > 0, g2, 0.0), axis=0)[band] + 1e-3)
     # below 2 cycles of the longest window (0.59 rad/s) every point is flagged
     assert np.all(fr.biased[0, 0][w < 0.59])
 

@@ -82,9 +82,9 @@ def test_fit_from_the_truth_stays_within_two_cramer_rao_bounds(r50_fit):
 def test_reduction_keeps_the_derivatives_the_data_need(r50_fit):
     _, truth, _, _, fit = r50_fit
     reduced = reduce_structure(fit, warn=False)
-    assert reduced.reduction, "the guidelines flag Nv, Mu, Nr: the loop must try them"
+    assert reduced.reduction, "the guidelines flag Nv, Za, Nr: the loop must try them"
     assert not any(s.accepted for s in reduced.reduction)
-    assert {s.parameter for s in reduced.reduction} >= {"Mu", "Nr"}
+    assert {s.parameter for s in reduced.reduction} >= {"Nv", "Nr"}
     for s in reduced.reduction:
         assert s.f_statistic > 50 * F_REMOVE_MAX and s.rejected_because in ("rise", "significant")
         assert "REJECTED" in s.describe() and "F = " in s.describe()
@@ -127,18 +127,20 @@ def test_twenty_perturbed_starts_reach_the_same_minimum_on_the_demo_pairs(r50_fi
 def test_another_vehicles_preset_as_start_is_flagged_not_trustworthy(r50_fit):
     # issue 13: the X-Cell preset as the start for R-50 data stopped at J_ave 1595 and printed
     # "converged".  The X-Cell differs from the R-50 in every derivative (all Mach-scaled, N = 2), beyond
-    # the x0.5-x2 angular range that robust_fit is validated on.  Measured with robust_fit: it converges
-    # at a local minimum, J_ave 1508 with tau_f at its bound 0; the verdict says NOT TRUSTWORTHY with
-    # the pairs that dominate J and the parameter stuck at a bound, and the reduction is skipped.
+    # the x0.5-x2 angular range that robust_fit is validated on.  Measured with robust_fit: its final
+    # fit runs out of evaluations at J_ave 1583 (a ConvergenceWarning); the verdict says NOT TRUSTWORTHY,
+    # did not converge, with the pairs that dominate J, and the reduction is skipped.
+    from minirotor.errors import ConvergenceWarning
     from minirotor.ident.pipeline import identify
 
     _, _, fr, _, _ = r50_fit
     xcell = load_preset("xcell-hover")
-    result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
-    assert not result.trustworthy and result.fit.average_cost > 100
+    with pytest.warns(ConvergenceWarning, match="raise --max-evaluations"):
+        result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
+    assert not result.trustworthy and not result.converged and result.fit.average_cost > 100
     assert any(r.startswith("J_ave = ") and "dominate J" in r for r in result.reasons)
     assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
-    assert any(r.startswith("stopped at a bound") for r in result.reasons)
+    assert any(r.startswith("the optimiser did not converge") for r in result.reasons)
     head = result.summary().splitlines()[2]
-    assert head.startswith("    NOT TRUSTWORTHY: J_ave = ")
+    assert head.startswith("    NOT TRUSTWORTHY: did NOT converge, J_ave = ")
     assert result.to_dict()["trustworthy"] is False

@@ -22,7 +22,8 @@ resonance is as sharp as the windows with the smallest random error resolve it. 
 spectra reported are the fitted normalised ones times the W²-weighted reference input spectrum Ḡ_xx
 (H and γ² do not depend on that common factor).
 
-Outliers: at each point a window whose response differs from that of the most coherent window by more
+Outliers: at each point a window whose response differs from that of the most coherent window (among
+those whose random error is within :data:`REFERENCE_ERROR_RATIO` of the smallest) by more
 than :data:`OUTLIER_SIGMAS` combined random errors (and more than :data:`BIAS_TOLERANCE`) is left out,
 faded smoothly to zero weight at twice that limit so that no step appears where it turns outlier.
 The most coherent window is the reference because bias (smearing of a peak, leakage near a slow mode)
@@ -31,6 +32,18 @@ pull grows with its |H_i|; a window whose conditioning broke down where it has a
 (e.g. +30 dB at the top of a sweep) would otherwise move the composite even at a weight of 10⁻³.  At
 a resonance this leaves out the short windows that smear it even where their many segments give them
 the smallest random error.
+
+Coherence (a deviation, docs/conventions.md): the composite's γ²_c is the fitted one lifted to the
+most coherent window the composite is consistent with, ``γ²_fit + max_i c_i (γ²_i - γ²_fit)⁺``, with
+c_i in [0, 1] how consistent window i is (1 within the outlier limit, fading to 0 at twice it, times
+its admission).  The random error stays that of the fit.  Why: windows of one record differ in
+coherence for reasons that are not noise.  A short window of a sweep averages many segments in which
+the input has no power at ω; their output noise enters G_yy and lowers γ², while the H estimate and
+its random error ε ∝ √(1-γ²)/(|γ|√n_d) are unchanged by them (with a fraction f of excited segments
+(1-γ²)/γ² grows by 1/f and n_d by 1/f: the product does not move).  The weighted fit alone followed
+the short window, 0.01–0.08 below the longer windows on a real roll chirp.  The lifted γ²_c is never
+below that of a consistent, fully admitted window, and never above the most coherent admitted one.
+``G_yy,c`` is reported consistent with it (``|G_xy,c|²/(G_xx,c γ²_c)``).
 
 A window joins gradually above its lowest usable frequency (:func:`composite_admitted`), so that no
 step appears where it joins.
@@ -52,7 +65,7 @@ from .._typing import ComplexArray, FloatArray, readonly
 
 __all__ = ["CompositeSpectra", "composite", "admission", "bias_flags", "ADMISSION_RATIO", "WEIGHT_POWER",
            "COHERENCE_WEIGHT", "OUTLIER_SIGMAS", "composite_admitted", "BIAS_TOLERANCE", "BIAS_SIGMAS",
-           "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS"]
+           "COMPARABLE_WEIGHT", "CORRECTION_SIGMAS", "REFERENCE_ERROR_RATIO"]
 
 WEIGHT_POWER = 4.0
 """Exponent of ``W_i = (ε_i/ε_min)^-p`` (pyAircraftIden; marked [U] in docs/method.md §4)."""
@@ -62,6 +75,11 @@ OUTLIER_SIGMAS = 3.0
 """A window whose response differs from the most coherent window's by more than this many combined random
 errors (and more than :data:`BIAS_TOLERANCE`) is faded out of the composite at that point (smoothly, to
 zero weight at twice that limit)."""
+REFERENCE_ERROR_RATIO = 2.0
+"""The reference window of the outlier test is the most coherent one whose random error is at most this
+multiple of the smallest.  Measured on the simulated R-50 (one sweep per axis): at 39 rad/s a_x/δlon's
+48 s window (5 segments, conditioning broken down: +16 dB) had γ² 0.65 by chance and ε 3.1× the
+3.14 s window's (γ² 0.45, right to 0.2 dB); as the reference it made the good window the outlier."""
 BIAS_TOLERANCE = 0.0576
 """Bias worth flagging, as |ln(H_a/H_b)|: 0.5 dB of magnitude (ln 10^(0.5/20)) or 3.3° of phase."""
 _MAX_ITER = 50
@@ -177,9 +195,10 @@ def composite(
     Returns
     -------
     CompositeSpectra
-        With ``H = G_xy,c/G_xx,c``, the composite coherence γ²_c and the random error of the window
-        that dominates the weights at each point, evaluated with γ²_c:
-        ε_c = C_ε √(1-γ²_c)/(|γ_c| √(2 (n_d - q))) of that window (a choice; [U] in §4).
+        With ``H = G_xy,c/G_xx,c``, the composite coherence γ²_c (module docstring, "Coherence") and
+        the random error of the window that dominates the weights at each point, evaluated with the
+        fitted coherence γ²_fit:
+        ε_c = C_ε √(1-γ²_fit)/(|γ_fit| √(2 (n_d - q))) of that window (a choice; [U] in §4).
     """
     raw_xx = np.asarray(Gxx, dtype=float)
     admit = np.broadcast_to(np.asarray(usable, dtype=float), raw_xx.shape)
@@ -201,13 +220,18 @@ def composite(
         w = np.where(np.isfinite(eps), admit * (eps / eps_min) ** -WEIGHT_POWER, 0.0)
         # windows inconsistent with the most coherent one (beyond OUTLIER_SIGMAS random errors and the
         # tolerance) carry a bias of their own: they are left out, not averaged in (module docstring)
-        ref = np.argmax(np.where(w > 0, g2, -1.0), axis=0)[None]  # the most coherent window: least biased
+        # the reference: the most coherent window among those of comparable random error (least biased;
+        # a few-segment window whose coherence is high by chance where its conditioning broke down does
+        # not qualify: module docstring)
+        eligible = (w > 0) & (eps <= REFERENCE_ERROR_RATIO * eps_min)
+        ref = np.argmax(np.where(eligible, g2, -1.0), axis=0)[None]
         best_h = np.take_along_axis(gxy, ref, axis=0)[0]
         best_eps = np.take_along_axis(eps, ref, axis=0)[0]
         dev = np.abs(np.log(gxy / best_h))
         candidates = w
         limit = np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(eps, best_eps))
         x = np.clip(np.nan_to_num(dev / limit, nan=np.inf) - 1.0, 0.0, 1.0)  # 0 within the limit, 1 at twice it
+        consistent = np.where(w > 0, admit * (1.0 - x * x * (3.0 - 2.0 * x)), 0.0)
         w = w * (1.0 - x * x * (3.0 - 2.0 * x))  # faded out smoothly: no step where a window turns outlier
     w2 = w**2
     w2sum = np.sum(w2, axis=0)
@@ -235,10 +259,15 @@ def composite(
     g2c = (theta[2] ** 2 + theta[3] ** 2) / (theta[0] * theta[1])
     a, b, c, d = theta
     g2c = np.clip(g2c, 0.0, 1.0)
+    # the reported coherence: lifted to the most coherent consistent window (module docstring, "Coherence")
+    lift = np.max(consistent * np.maximum(g2 - g2c, 0.0), axis=0)
+    coh = np.clip(g2c + lift, 0.0, 1.0)
     level = np.sum(w2 * np.where(use, raw_xx, 0.0), axis=0) / w2sum  # Ḡ_xx: back to spectral units
     h_c = (c + 1j * d) / a
-    a, b = level, b / a * level
     gxy_c = h_c * level
+    a = level
+    with np.errstate(divide="ignore", invalid="ignore"):  # G_yy,c consistent with the reported γ²_c
+        b = np.where(coh > 0, np.abs(gxy_c) ** 2 / (level * coh), b / theta[0] * level)
     best = np.argmax(w, axis=0)  # the window of largest weight dominates
     c_eps = np.asarray(c_epsilon, dtype=float)[best]
     dof = np.asarray(n_dof, dtype=float)[best]
@@ -249,7 +278,7 @@ def composite(
         Gxx=readonly(a),
         Gyy=readonly(b),
         Gxy=readonly(gxy_c),
-        coherence=readonly(g2c),
+        coherence=readonly(coh),
         random_error=readonly(err),
         weights=readonly(w),
         iterations=int(iterations),

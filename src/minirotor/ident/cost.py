@@ -5,8 +5,9 @@ For each frequency-response pair l (one output over one input) the cost is (docs
     J_l = (20/n_ω) Σ_k W_γ(ω_k) [ W_g (|T̂|_dB − |T|_dB)² + W_p (∠T̂ − ∠T)²_deg ]
 
 with W_g = 1, W_p = 0.01745 (1 dB costs as much as 7.57°) and W_γ = [1.58 (1 − e^(−γ²))]².
-The n_ω ≈ 20 points are log-spaced over the band where the data are coherent (γ² ≥ 0.6); points whose
-coherence falls below the threshold inside that band are dropped, so n_ω may be smaller than 20.
+The n_ω points (:data:`N_POINTS`, 40 by default) are log-spaced over the band where the data are coherent
+(γ² ≥ 0.6); points whose coherence falls below the threshold inside that band are dropped, so n_ω may
+be smaller.
 The data are sampled by interpolating the magnitude in dB and the *unwrapped* phase against log ω
 (never the complex value), and the phase error is wrapped into (−180°, 180°].
 
@@ -57,8 +58,13 @@ COHERENCE_WEIGHT_GAIN = 1.58
 """The 1.58 in W_γ = [1.58 (1 − e^(−γ²))]², which normalises W_γ(γ² = 1) to 0.998 (§5.2)."""
 COST_SCALE = 20.0
 """The 20 in J_l = (20/n_ω) Σ ... (CIFER's normalisation to 20 frequency points, §5.2)."""
-N_POINTS = 20
-"""Default number of log-spaced frequency points per pair (§5.2)."""
+N_POINTS = 40
+"""Default number of log-spaced frequency points per pair (§5.2; CIFER's convention is 20, a deviation,
+docs/conventions.md).  J_l is a mean over the points (the 20/n_ω factor), so J and its guidelines do
+not depend on n_ω; the estimate does: on the 20 random vehicles of ``validation/random_vehicles.py``,
+20 points spread over bands of up to six octaves (3–4 per octave) leave most of a window's resolved
+frequencies unused, and D_lat of an X-Cell-like vehicle came out 13 % off where 40 points give
+under 3 % (19 of 20 vehicles within 10 %, against 18 of 20 with 20 points)."""
 COHERENCE_MIN = 0.6
 """Default coherence threshold γ² of the fitted band (§5.2, 'Tischler Eq. 7.54')."""
 DB_PER_NEPER = 20.0 / math.log(10.0)

@@ -178,8 +178,8 @@ def _cost_failures(fit: FitResult) -> list[str]:
     """Why a fit cannot be trusted on its cost and convergence (the reduction's precondition)."""
     out = []
     if not fit.converged:
-        out.append(f"the optimiser did not converge ({fit.message}; {fit.n_evaluations} evaluations, "
-                   f"limit {fit.options.max_evaluations}: raise --max-evaluations)")
+        out.append(f"the optimiser did not converge ({fit.message}; {fit.n_evaluations} evaluations in all, "
+                   f"limit {fit.options.max_evaluations} per fit: raise --max-evaluations)")
     costs = dict(zip(fit.pair_labels, fit.pair_costs.tolist(), strict=True))
     top = sorted(costs, key=lambda k: costs[k], reverse=True)
     share = ", ".join(f"{k} {costs[k]:.4g} ({100 * costs[k] / max(fit.cost, 1e-300):.0f} % of J)" for k in top[:3])
@@ -189,6 +189,50 @@ def _cost_failures(fit: FitResult) -> list[str]:
     if high:
         out.append(f"J_l > {J_PAIR_MAX:g} for {', '.join(f'{k} ({costs[k]:.4g})' for k in high)}")
     return out
+
+
+SHIFT_MAX_CR = 1.0
+"""Largest move of a kept parameter, in its own Cramér–Rao bounds after the reduction, that the
+reduction may cause.  A removal the data do not need (J barely rises) that moves another estimate by
+more than its new bound shows that the data fit as well at both values: the new, tighter bound is
+conditional on the zero the reduction assumed, not a property of the data, and the result is not
+trusted.  A removal of a parameter that is zero in truth moves the others by noise, about its own
+calibrated bound (≈ 0.12–0.17 CR) times their correlation.  Measured on a random X-Cell-like vehicle whose
+flap and bar lags nearly coincide (τ_f 0.096 s, τ_s 0.12 s): fixing C_lon = 0 (J_ave 0.2312 -> 0.2317)
+moved A_lon from +3.6 % to +16.4 % of the truth (3.2 of its new 3.5 % bounds), τ_f from +4.1 % to
++17.1 % (1.8 bounds); on the other 19 vehicles of ``validation/random_vehicles.py`` (up to four
+removals each) no move exceeds 0.09 bounds."""
+
+
+CAUTION_CR_RATIO = 0.5
+"""A removal that takes an estimate's CR across the guideline earns a caution only when it at least
+halves it: the demo's removal of four zero delays takes N_rfb from 20.8 % to 17.8 %, which is noise
+across a line, not precision the removal created (X-Cell-like vehicles: C_lon 46.9 % -> 19.9 %)."""
+
+
+def _made_precise(before: FitResult, after: FitResult, lower: float) -> list[str]:
+    """Free parameters of ``after`` with CR within the guideline whose CR in ``before`` exceeded ``lower``
+    and at least doubled it, while the reduction removed something in between."""
+    if not any(st.accepted for st in after.reduction[len(before.reduction):]):
+        return []
+    b, a = before.accuracy, after.accuracy
+    out = []
+    for n in a.names:
+        if n not in b.names:
+            continue
+        old, new = b.cramer_rao_percent[b.index(n)], a.cramer_rao_percent[a.index(n)]
+        if old > lower and new <= CR_PERCENT_MAX and new <= CAUTION_CR_RATIO * old:
+            out.append(n)
+    return out
+
+
+def _precise_note(before: FitResult, after: FitResult, names: list[str]) -> str:
+    removed = [st.parameter for st in after.reduction[len(before.reduction):] if st.accepted]
+    b, a = before.accuracy, after.accuracy
+    detail = ", ".join(f"{n} (CR {b.cramer_rao_percent[b.index(n)]:.3g} % -> {a.cramer_rao_percent[a.index(n)]:.3g} %)"
+                       for n in names)
+    return (f"{detail}: determined only with {', '.join(removed)} fixed by the reduction; the full fit did "
+            "not separate them, so read them as parameters of the reduced structure, not of the vehicle")
 
 
 def _distrust(fit: FitResult) -> list[str]:
@@ -263,21 +307,12 @@ class IdentificationResult:
 
     @property
     def cautions(self) -> tuple[str, ...]:
-        """Estimates the reduction made precise: CR above the guideline in the full fit, within it only
-        with the removed parameters fixed (the data did not separate them: measured on a random
-        X-Cell-like vehicle, fixing C_lon = 0 at F = 0.64 took A_lon's CR from 372 % to 3.6 % and left it
-        16 % off the truth).  Their values hold for the reduced structure, not necessarily the vehicle."""
-        removed = [st.parameter for st in self.fit.reduction if st.accepted]
-        before, after = self.unreduced.accuracy, self.fit.accuracy
-        names = [n for n in after.names if removed and n in before.names
-                 and before.cramer_rao_percent[before.index(n)] > CR_PERCENT_MAX >= after.cramer_rao_percent[
-                     after.index(n)]]
-        if not names:
-            return ()
-        detail = ", ".join(f"{n} (CR {before.cramer_rao_percent[before.index(n)]:.3g} % -> "
-                           f"{after.cramer_rao_percent[after.index(n)]:.3g} %)" for n in names)
-        return (f"{detail}: determined only with {', '.join(removed)} fixed by the reduction; the full fit did "
-                "not separate them, so read them as parameters of the reduced structure, not of the vehicle",)
+        """Estimates the reduction made precise: CR above the guideline in the full fit, within it and at
+        most half of it (:data:`CAUTION_CR_RATIO`) only with the removed parameters fixed.  Their values
+        hold for the reduced structure, not necessarily the vehicle.  (When the removal also moved them
+        beyond their new bounds, that is a reason not to trust the result: :data:`SHIFT_MAX_CR`.)"""
+        names = _made_precise(self.unreduced, self.fit, CR_PERCENT_MAX)
+        return (_precise_note(self.unreduced, self.fit, names),) if names else ()
 
     def headline(self) -> str:
         """One line: the verdict, J_ave and the pairs."""
@@ -488,8 +523,30 @@ def identify(
     return IdentificationResult(
         fit=fit, unreduced=unreduced, selection=selection, responses=tuple(responses), omega_min=omega_min,
         omega_min_rule=rule, freed_delays=freed, reduction_note=note, verifications=checks,
-        warnings=_rewarn(caught), reasons=tuple(_distrust(fit)),
+        warnings=_rewarn(caught), reasons=tuple(_distrust(fit) + _moved(unreduced, fit)),
     )
+
+
+def _moved(unreduced: FitResult, fit: FitResult) -> list[str]:
+    """Why the reduction's bounds cannot be trusted: kept parameters it moved by more than
+    :data:`SHIFT_MAX_CR` of their new Cramér–Rao bounds (empty when it removed nothing)."""
+    removed = [st.parameter for st in fit.reduction[len(unreduced.reduction):] if st.accepted]
+    if not removed:
+        return []
+    before, acc = unreduced.parameters, fit.accuracy
+    moves = []
+    for n, cr in zip(acc.names, np.asarray(acc.cramer_rao_percent), strict=True):
+        new, old = fit.parameters.value(n), before.value(n)
+        bound = abs(new) * cr / 100.0
+        if np.isfinite(bound) and bound > 0 and abs(new - old) > SHIFT_MAX_CR * bound:
+            moves.append((abs(new - old) / bound, f"{n} {old:.4g} -> {new:.4g} ({abs(new - old) / bound:.2g} CR)"))
+    if not moves:
+        return []
+    moves.sort(reverse=True)
+    return [f"removing {', '.join(removed)} moved {', '.join(m for _, m in moves)} while J_ave rose only "
+            f"{unreduced.average_cost:.4g} -> {fit.average_cost:.4g}: the data fit as well at both values, so the "
+            "reduced model's bounds hold only if the removed parameters are zero; the full model is not "
+            "identifiable from these data (excite what separates them, or fix what is known, docs/guide.md)"]
 
 
 def _verify(fit: FitResult, responses: list[FrequencyResponse], records: Sequence[FlightRecord], omega_min: float,

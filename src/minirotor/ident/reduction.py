@@ -7,7 +7,9 @@ Starting from a converged fit of a fully populated structure, each step
    else the most **correlated** one (largest CR %, when above the CR guideline);
 3. removes it by fixing it at 0 (which deletes its term from M, F, G, H₀, H₁ or its delay) and
    reconverges.  When a zero would break the model (a singular M, or a fitted pair losing its only
-   path) it is fixed at its current estimate instead, and the log says so;
+   path) the parameter is kept, and the log says why: fixing it at its estimate instead would remove
+   nothing from the structure and only make the other bounds conditional on a value the data did not
+   determine;
 4. a removal is undone, logged as rejected, and the parameter kept for good when either
 
    * J_ave rises by more than the allowance (:data:`J_AVE_RISE_MAX`), or
@@ -166,11 +168,13 @@ def reduce_structure(
         partner, rho = acc.max_correlation(name)
         trial = None
         failure = ""
-        # zero from the quadratic-model start, else zero from the current values, else the estimate
+        # zero from the quadratic-model start, else zero from the current values.  Never fixed at the
+        # estimate: that removes nothing from the structure and only makes the others' bounds conditional
+        # on a value the data did not determine (measured: a random X-Cell-like vehicle's A_lon CR went
+        # from 16.6 % to 4.4 % with τ_f "removed" at its estimate, the structure unchanged)
         for start in (
             _predicted_start(current, name, 0.0),
             current.parameters.with_values(source=None, **{name: 0.0}).fix(name),
-            current.parameters.fix(name),  # at the estimate
         ):
             try:
                 trial = fit_cost_data(
