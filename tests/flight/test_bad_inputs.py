@@ -222,6 +222,10 @@ def test_row17_singular_mass_matrix_tau_zero():
 
     data = _preset_dict()
     data["parameters"]["tau_f"]["value"] = 0.0
+    # the presets bound the time constants below by 1 ms: a zero is refused as out of bounds ...
+    with pytest.raises(ModelError, match=r"'tau_f' = 0.0 lies outside its bounds \[0.001, inf\]"):
+        Preset.from_dict(data)
+    data["parameters"]["tau_f"]["lower"] = 0.0  # ... and where a user's file allows it, M is singular
     with pytest.raises(ModelError, match=r"M is singular .*rows \['a', 'b'\] of M are zero"):
         Preset.from_dict(data).model()
 

@@ -7,7 +7,7 @@ import pytest
 
 from minirotor.ident.accuracy import parameter_accuracy
 
-MEASURED_C = 2.6  # validation/cr_calibration.py: ±2 c·s·CR holds 95.2 % of 520 Monte-Carlo errors (30 dB)
+MEASURED_C = 2.9  # own Monte Carlo 93.8-97.8 %, independent simulator 91.8 % within ±2 (docs/conventions.md)
 MEASURED_FLOOR = 0.12  # at 40 dB the errors scatter 0.13 CR whatever s (docs/conventions.md)
 
 
@@ -89,7 +89,7 @@ def test_calibrated_bounds_are_c_times_the_residual_std_times_the_cramer_rao_bou
 
 
 def test_calibrated_bounds_never_fall_below_the_floor():
-    # c·s = 2.6·sqrt(1e-4/2) = 0.018 < f = 0.12: the bound is f·CR, not c·s·CR
+    # c·s = 2.9·sqrt(1e-4/2) = 0.021 < f = 0.12: the bound is f·CR, not c·s·CR
     s4 = np.vstack([_jacobian_with_hessian(), [[0.0, 0.0], [0.0, 0.0]]])
     acc = parameter_accuracy(s4, [1.0, 2.0], ["a", "b"], cost=1e-4)
     assert MEASURED_C * acc.residual_std < MEASURED_FLOOR

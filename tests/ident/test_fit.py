@@ -145,7 +145,8 @@ def test_singular_mass_matrix_is_refused():
     structure, truth = r50_truth()
     fr = responses_of(structure, truth)
     with pytest.raises(ModelError, match="singular"):
-        fit_parameters(structure, fr, truth.with_values(tau_f=0.0).fix("tau_f"), options=R50_OPTIONS)
+        fit_parameters(structure, fr, truth.bound("tau_f", lower=0.0).with_values(tau_f=0.0).fix("tau_f"),
+                       options=R50_OPTIONS)
 
 
 @pytest.mark.slow

@@ -100,8 +100,12 @@ def test_unstable_long_simulation_warns(r50):
 
 def test_singular_mass_matrix_is_refused():
     preset = load_preset("r50-hover")
+    # the presets bound time constants below by 1 ms (docs/conventions.md): a zero is refused as a bound
+    with pytest.raises(ModelError, match=r"tau_f' = 0.0 lies outside its bounds \[0.001, inf\]"):
+        preset.parameters.with_values(tau_f=0.0)
+    widened = preset.parameters.bound("tau_f", lower=0.0).with_values(tau_f=0.0)
     with pytest.raises(ModelError, match="M is singular"):
-        preset.with_parameters(preset.parameters.with_values(tau_f=0.0)).model()
+        preset.with_parameters(widened).model()
 
 
 def test_select_keeps_labels(r50):

@@ -59,28 +59,32 @@ HIGH_CORRELATION = 0.9
 SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
 
-CRAMER_RAO_CORRELATION_FACTOR = 2.6
+CRAMER_RAO_CORRELATION_FACTOR = 2.9
 """c in the calibrated bound max(c·s, f)·CR (:attr:`Accuracy.calibrated_cramer_rao`), s = sqrt(J/(m − n))
 the residual standard deviation of the fit: the textbook residual-variance scaling (convention
 ``"residual-variance"``) times c, which accounts for the correlation of neighbouring frequency points
 (the m residuals are not independent, so the residual-variance bound is optimistic; with 40 points per
-pair they are denser, hence more correlated, than with CIFER's 20, for which c was 2.0).  Measured by
-Monte Carlo (``validation/cr_calibration.py``; docs/conventions.md "Calibrated Cramér–Rao bounds") on
-the ten excited angular parameters of four random vehicles identified by ``pipeline.identify``, 40
-points per pair: 30 dB noise, 52 realisations, s 0.043–0.061: ±2 c·s·CR holds 95.2 % of the errors
-(95 % needs c = 2.57); 20 dB, 32 realisations, s 0.054–0.089: 96.6 % (c = 2.21); 10 dB, 24
-realisations, s 0.081–0.15: 91.7 % (c = 3.07); Dryden gusts of 0.1 m/s, 24 realisations, s 0.086–0.13:
-93.8 % (c = 2.71).  Below s ≈ 0.045 (40 dB: 87.5 %) the errors stop shrinking with s: hence
+pair they are denser, hence more correlated, than with CIFER's 20, for which c was 2.0).  Measured
+(docs/conventions.md "Calibrated Cramér–Rao bounds") on the ten excited angular parameters, 40 points
+per pair, two sources:
+
+* minirotor's simulator, Monte Carlo (``validation/cr_calibration.py``, four random vehicles by
+  ``pipeline.identify`` from their truth): 95 % coverage of ±2 c·s·CR needs c = 2.57 at 30 dB
+  (52 realisations, s 0.043–0.061), 2.21 at 20 dB, 3.07 at 10 dB, 2.71 with gusts of 0.1 m/s;
+* flight tests the model did not generate (``validation/independent_flight_tests.py``: its own ZOH,
+  pilot, sweeps and delays; 11 vehicles, 110 estimates, s 0.069–0.195, identified from the R-50
+  preset as a user would): c = 2.6 held 87.3 %, 2.8 90.0 %, 3.0 91.8 %.
+
+c = 2.9 is the smallest that keeps every set within 90–98 % (own sets 93.8–97.8 %, independent 91.8 %).
+Below s ≈ 0.045 (40 dB: c·s alone holds 87.5 %) the errors stop shrinking with s: hence
 :data:`CRAMER_RAO_FLOOR`."""
 CRAMER_RAO_FLOOR = 0.12
 """f, the smallest calibrated bound in Gauss–Newton bounds: with 40 dB noise (24 realisations,
 s 0.025–0.052) the errors still scatter by 0.13 CR whatever s, an error floor of the estimator that the
-residual level does not see; ±2 max(c·s, f)·CR holds 94.2 % there, and 95.6 %, 96.6 %, 91.7 %, 93.8 %
-of the 30 dB, 20 dB, 10 dB and gust sets (c and f chosen together to bring the five sets close to
-95 %; the minimax choice, c = 2.7, differs by less than the sets' sampling error).  The floor is
-not 1 (never tighter than the plain bound): that holds 100 % of the simulator's errors with bounds
-5–8× wider than they are, and for J_ave ≳ 10 c·s > 1 anyway, so it would only widen
-bounds the data justify tighter."""
+residual level does not see; ±2 max(c·s, f)·CR holds 94.6 % there, and 97.7 %, 97.8 %, 93.8 %, 96.2 %
+of the 30 dB, 20 dB, 10 dB and gust sets.  The floor is not 1 (never tighter than the plain bound):
+that holds 100 % of the simulator's errors with bounds 5–8× wider than they are, and for J_ave ≳ 10
+c·s > 1 anyway, so it would only widen bounds the data justify tighter."""
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:

@@ -289,9 +289,14 @@ class ModelResponse:
 
 def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
     m = evaluator.matrices(theta)["M"]
-    if np.linalg.cond(m) > 1e12:
-        zero = [n for n, v in evaluator.values(theta).items() if v == 0 and evaluator.structure.sensitivity(n).M.any()]
-        raise ModelError(f"M is singular at the start values (zero M parameters: {zero}); A = M⁻¹F does not exist")
+    cond = np.linalg.cond(m)
+    if cond > 1e12:
+        in_m = {n: v for n, v in evaluator.values(theta).items() if evaluator.structure.sensitivity(n).M.any()}
+        zero = [n for n, v in in_m.items() if v == 0]
+        smallest = sorted(in_m, key=lambda n: abs(in_m[n]))[:3]
+        raise ModelError(f"M is singular at the start values (condition number {cond:.3g}; zero M parameters: "
+                         f"{zero}; smallest: {', '.join(f'{n} = {in_m[n]:.3g}' for n in smallest)}); "
+                         "A = M⁻¹F does not exist")
     t, _ = evaluator.evaluate(theta, derivatives=False)
     for p, part in zip(evaluator.data.pairs, evaluator.data.split(t), strict=True):
         if np.any(np.abs(part) == 0) or not np.all(np.isfinite(part)):

@@ -108,7 +108,7 @@ class PipelineOptions:
     far_start : bool
         Fit with :func:`~minirotor.ident.strategy.robust_fit` (default: staged angular fit from
         log-spread starts, then full fits from the best minima; 20 of 20 random vehicles reach the
-        truth's minimum from the R-50 preset against 14 of 20 for one plain fit, docs/conventions.md);
+        truth's minimum from the R-50 preset against 19 of 20 for one plain fit, docs/conventions.md);
         ``False`` runs one plain ``least_squares`` from the start.
     reduce, reduce_anyway : bool
         Run the structure reduction (default), also on a fit that failed the cost guidelines.
@@ -543,9 +543,14 @@ def _moved(unreduced: FitResult, fit: FitResult) -> list[str]:
     if not moves:
         return []
     moves.sort(reverse=True)
-    return [f"removing {', '.join(removed)} moved {', '.join(m for _, m in moves)} while J_ave rose only "
-            f"{unreduced.average_cost:.4g} -> {fit.average_cost:.4g}: the data fit as well at both values, so the "
-            "reduced model's bounds hold only if the removed parameters are zero; the full model is not "
+    j0, j1 = unreduced.average_cost, fit.average_cost
+    if j1 < j0:  # the reduced fit found a lower minimum: the full fit had stopped short of its own
+        change = (f"while J_ave fell {j0:.4g} -> {j1:.4g} (the full fit had not reached its minimum, so its "
+                  "values are not a reference either)")
+    else:
+        change = f"while J_ave rose only {j0:.4g} -> {j1:.4g}: the data fit as well at both values"
+    return [f"removing {', '.join(removed)} moved {', '.join(m for _, m in moves)} {change}; the reduced "
+            "model's bounds hold only if the removed parameters are zero, and the full model is not "
             "identifiable from these data (excite what separates them, or fix what is known, docs/guide.md)"]
 
 

@@ -168,14 +168,18 @@ def reduce_structure(
         partner, rho = acc.max_correlation(name)
         trial = None
         failure = ""
+        bounds = current.parameters[name]
+        if not bounds.lower <= 0.0 <= bounds.upper:  # e.g. a time constant bounded below by 1 ms
+            starts: tuple[ParameterSet, ...] = ()
+            failure = f"0 lies outside its bounds [{bounds.lower:g}, {bounds.upper:g}]"
+        else:
+            starts = (_predicted_start(current, name, 0.0),
+                      current.parameters.with_values(source=None, **{name: 0.0}).fix(name))
         # zero from the quadratic-model start, else zero from the current values.  Never fixed at the
         # estimate: that removes nothing from the structure and only makes the others' bounds conditional
         # on a value the data did not determine (measured: a random X-Cell-like vehicle's A_lon CR went
         # from 16.6 % to 4.4 % with τ_f "removed" at its estimate, the structure unchanged)
-        for start in (
-            _predicted_start(current, name, 0.0),
-            current.parameters.with_values(source=None, **{name: 0.0}).fix(name),
-        ):
+        for start in starts:
             try:
                 trial = fit_cost_data(
                     current.structure, start, current.data, options=options, responses=current.responses, warn=False

@@ -302,8 +302,15 @@ def robust_fit(
     fit = _fitted(full, best[0])
     if not fit.converged and options.max_evaluations > fit.n_evaluations:
         rest = replace(single, max_evaluations=options.max_evaluations - fit.n_evaluations)
-        fit = fit_cost_data(structure, start.with_vector(fit.parameters.vector()), data, options=rest, warn=False)
-        n_eval += fit.n_evaluations
-        say(f"continued the best probe: J_ave {fit.average_cost:.4g}")
+        try:
+            fit = fit_cost_data(structure, start.with_vector(fit.parameters.vector()), data, options=rest, warn=False)
+        except (ModelError, IdentificationError) as exc:
+            # the probe ended where the model breaks down (e.g. a time constant at its bound 0 makes M
+            # singular): it cannot be continued, so it is returned as it is, not converged, and the
+            # caller says so (measured on a gusty flight test of an independent simulator)
+            say(f"the best probe cannot be continued ({exc}); it is returned unconverged")
+        else:
+            n_eval += fit.n_evaluations
+            say(f"continued the best probe: J_ave {fit.average_cost:.4g}")
     return dataclasses.replace(fit, start=start, n_evaluations=n_eval, elapsed=time.perf_counter() - t0,
                                start_costs=probe_j, options=options)
