@@ -16,6 +16,7 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from minirotor.cli import main
@@ -130,3 +131,26 @@ def test_parameter_held_by_its_bound_is_a_reason(roll):
     result = identify(records, preset.structure, start, options=PipelineOptions(band=BAND, reduce=False))
     assert result.fit.parameters.value("tau_f") == pytest.approx(0.04, rel=1e-9)
     assert not result.trustworthy and any(r.startswith("stopped at a bound: tau_f = 0.04") for r in result.reasons)
+
+
+def test_an_input_that_does_not_move_is_left_out_of_the_conditioning_with_a_warning():
+    # pipeline.INPUT_RMS_MIN: conditioning on an input recorded at 1e-5 of the cyclic's rms divides by
+    # its near-zero auto-spectrum (a hostile-user audit: two sweeps fitted at J_ave 1.4e6); it is left
+    # out, by name, when the user did not name the inputs, and kept when they did
+    from minirotor.errors import PoorConditioningWarning
+    from minirotor.flight.record import FlightRecord
+    from minirotor.ident.pipeline import INPUT_RMS_MIN, _moving_inputs
+
+    t = np.arange(0, 10, 0.01)
+    rng = np.random.default_rng(0)
+    rec = FlightRecord(t, {"lat": 0.05 * np.sin(t), "lon": 0.02 * rng.standard_normal(t.size),
+                           "ped": 0.4 * INPUT_RMS_MIN * 0.05 * rng.standard_normal(t.size) + 3.0,
+                           "col": 0.01 * np.cos(3 * t), "p": np.sin(t)})
+    with pytest.warns(PoorConditioningWarning, match=r"left out of the conditioning: ped \(rms .*of lat's\)"):
+        kept = _moving_inputs([rec], ("lat", "lon", "ped", "col"))
+    assert kept == ("lat", "lon", "col")  # the constant offset of ped (3.0) does not count as motion
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _moving_inputs([rec], ("lat", "lon", "col")) == ("lat", "lon", "col")

@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ConvergenceWarning, IdentificationError
+from ..errors import ConvergenceWarning, IdentificationError, PoorConditioningWarning
 from ..flight.readers import group_records
 from .accuracy import CR_PERCENT_MAX
 from .cost import COHERENCE_MIN, CostData, cost_data
@@ -387,6 +387,8 @@ def _responses(data: Sequence[FlightRecord] | Sequence[FrequencyResponse], struc
     if all(isinstance(d, FrequencyResponse) for d in items):
         given: list[FrequencyResponse] = items  # type: ignore[assignment]
     else:
+        if options.inputs is None:
+            inputs = _moving_inputs(items, inputs)  # type: ignore[arg-type]
         given = []
         for ins, outs, group in group_records(items, inputs, outputs):  # type: ignore[arg-type]
             if progress is not None:
@@ -402,6 +404,36 @@ def _responses(data: Sequence[FlightRecord] | Sequence[FrequencyResponse], struc
         raise IdentificationError(f"no response holds one of the inputs {list(inputs)} with one of the outputs "
                                   f"{list(outputs)}")
     return out
+
+
+INPUT_RMS_MIN = 1e-3
+"""An input whose rms (over the records that hold it, each less its mean) is below this fraction of
+the most-moved input's is left out of the conditioning when the user did not name the inputs, with a
+:class:`~minirotor.errors.PoorConditioningWarning`.  Conditioning on an input that does not move
+divides by its near-zero auto-spectrum: two sweeps (lateral, longitudinal) with the pedal and
+collective recorded at rms 1e-5 of the cyclic's excluded p/δlat and q/δlon and ended at J_ave 1.4e6;
+without the two still inputs the same records fit at J_ave 3.4."""
+
+
+def _moving_inputs(records: Sequence[FlightRecord], inputs: tuple[str, ...]) -> tuple[str, ...]:
+    rms = {}
+    for name in inputs:
+        parts = [np.asarray(r.signals[name], dtype=float) for r in records if name in r.signals]
+        if parts:
+            rms[name] = float(np.sqrt(np.mean(np.concatenate([p - np.mean(p) for p in parts]) ** 2)))
+    if not rms:
+        return inputs
+    top = max(rms.values())
+    still = [n for n, v in rms.items() if v < INPUT_RMS_MIN * top]
+    if not still or top == 0.0:
+        return inputs
+    loudest = max(rms, key=lambda n: rms[n])
+    warnings.warn(
+        "inputs that barely move are left out of the conditioning: " + ", ".join(
+            f"{n} (rms {rms[n]:.3g}, {rms[n] / top:.1e} of {loudest}'s)" for n in still)
+        + f"; below {INPUT_RMS_MIN:g} of the most-moved input they only make the conditioning singular "
+        "(name the inputs with --inputs to keep them)", PoorConditioningWarning, stacklevel=4)
+    return tuple(n for n in inputs if n not in still)
 
 
 def _select(responses: list[FrequencyResponse], structure: ModelStructure,
