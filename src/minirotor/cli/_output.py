@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 from typing import Any
 
 from .._json import jsonable
@@ -44,8 +45,6 @@ def check_output(path: str | None, option: str, *, directory: bool = False, name
     """
     if path is None:
         return
-    from pathlib import Path
-
     from .._files import check_target
 
     p = Path(path)
@@ -57,6 +56,7 @@ def check_output(path: str | None, option: str, *, directory: bool = False, name
             raise ArgumentError(f"{option} {path!r} lies under the file {str(parent)!r}; expected a directory")
         for name in names or REPORT_FILES.get(option, ()):
             check_target(p / name, option)
+        _probe_writable(p if p.is_dir() else parent, path)
         return
     if p.is_dir():
         raise ArgumentError(f"{option} {path!r} is a directory; expected a file name")
@@ -64,12 +64,30 @@ def check_output(path: str | None, option: str, *, directory: bool = False, name
         what = "is a file, not a directory" if p.parent.exists() else "does not exist"
         raise ArgumentError(f"{option} {path!r}: the directory {str(p.parent)!r} {what}")
     check_target(p, option)
+    _probe_writable(p.parent, path)
+
+
+def _probe_writable(folder: Path | None, path: str) -> None:
+    """Raise ``OSError`` naming ``path`` unless a file can be created in ``folder`` (then deleted at once).
+
+    ``os.access`` alone is not enough: for root it says every folder is writable, ``/proc`` and
+    read-only mounts included, and the job would run to its end before the write fails.  So a
+    temporary file is created the way :func:`minirotor._files.open_atomic` will create its own.
+    """
     import errno
     import os
+    import tempfile
 
-    if not os.access(p.parent, os.W_OK):
-        raise PermissionError(errno.EACCES, f"Permission denied (the folder {str(p.parent)!r} is not writable)",
+    folder = Path(".") if folder is None or not str(folder) else folder
+    if not os.access(folder, os.W_OK):
+        raise PermissionError(errno.EACCES, f"Permission denied (the folder {str(folder)!r} is not writable)",
                               str(path))
+    try:
+        fd, name = tempfile.mkstemp(prefix=".minirotor-probe.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise OSError(exc.errno, f"{exc.strerror} (cannot create a file in {str(folder)!r})", str(path)) from None
+    os.close(fd)
+    os.unlink(name)
 
 
 class Progress:
