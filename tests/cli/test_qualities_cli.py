@@ -55,3 +55,32 @@ def test_physics_text_and_json(capsys):
     assert rows["Ac"]["predicted"] == pytest.approx(0.68)  # Table 1 parenthesis, Eq. 4
     assert f"{rows['Bd']['predicted']:.2f}" == "0.95"
     assert rows["tau_f"]["predicted"] == pytest.approx(16 / (3.8 * 89))
+
+
+COMPARED = ("r50-hover-quasi-steady.png", "xcell-hover-quasi-steady.png", "r50-hover-vs-xcell-hover-p-lat.png",
+            "r50-hover-vs-xcell-hover-q-lon.png")
+
+
+def test_qualities_compare_plot_refuses_an_existing_png_and_writes_none(tmp_path, capsys):
+    """An existing PNG is refused without --force, before any figure is drawn; nothing else is written."""
+    folder = tmp_path / "plots"
+    folder.mkdir()
+    (folder / COMPARED[2]).write_bytes(b"my own figure")
+    assert main(["qualities", "r50-hover", "--compare", "xcell-hover", "--plot", str(folder), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"--plot '{folder / COMPARED[2]}' exists; refusing to overwrite it; give --force" in err
+    assert sorted(p.name for p in folder.iterdir()) == [COMPARED[2]]
+    assert (folder / COMPARED[2]).read_bytes() == b"my own figure"
+    assert main(["qualities", "r50-hover", "--compare", "xcell-hover", "--plot", str(folder), "--quiet",
+                 "--force"]) == 0
+    assert sorted(p.name for p in folder.iterdir()) == sorted(COMPARED)
+    assert (folder / COMPARED[2]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_qualities_compare_plot_with_a_directory_in_the_way_leaves_no_png(tmp_path, capsys):
+    folder = tmp_path / "plots"
+    (folder / COMPARED[3]).mkdir(parents=True)
+    assert main(["qualities", "r50-hover", "--compare", "xcell-hover", "--plot", str(folder), "--quiet",
+                 "--force"]) == 2
+    assert f"'{folder / COMPARED[3]}' is a directory; expected a file name" in capsys.readouterr().err
+    assert [p.name for p in folder.iterdir()] == [COMPARED[3]]  # the other three PNGs are not written

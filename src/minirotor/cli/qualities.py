@@ -52,6 +52,30 @@ def _scale_factor(reference, model, given: float | None) -> float:
         ) from None
 
 
+def _common_pairs(results: list) -> list[tuple[str, str]]:
+    """The (output, input) pairs both compared vehicles have, in the first vehicle's order."""
+    (_, _, _, fa), (_, _, _, fb) = results
+    second = {(n.output, n.input) for n in fb}
+    return [(m.output, m.input) for m in fa if (m.output, m.input) in second]
+
+
+def _compared_name(a: str, b: str, pair: tuple[str, str]) -> str:
+    from .._files import safe_name
+
+    return safe_name(f"{a}-vs-{b}-{pair[0]}-{pair[1]}") + ".png"
+
+
+def _plot_names(results: list, common: list[tuple[str, str]]) -> list[str]:
+    """The file names ``--plot DIR`` receives, in the order they are written."""
+    from .._files import safe_name
+
+    kinds = ("quasi-steady",) if len(results) > 1 else ("quasi-steady", "rate-responses")
+    names = [f"{safe_name(preset.name)}-{kind}.png" for preset, *_ in results for kind in kinds]
+    if len(results) > 1:
+        names += [_compared_name(results[0][0].name, results[1][0].name, pair) for pair in common]
+    return names
+
+
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -83,8 +107,12 @@ def run(args: argparse.Namespace) -> int:
         from ..qualities import quasi_steady_model, residualize
 
         folder = Path(args.plot)
-        folder.mkdir(parents=True, exist_ok=True)
         compared = len(results) > 1
+        common = _common_pairs(results) if compared else []
+        # every PNG is checked (exists without --force, a directory, an input) before the first is drawn;
+        # the output transaction then renames them into place together, or none when one fails
+        check_output(args.plot, "--plot", directory=True, names=_plot_names(results, common))
+        folder.mkdir(parents=True, exist_ok=True)
         for preset, model, _, _ in results:
             fig = quasi_steady_plot(model, [residualize(model, name="residualised a,b,c,d"),
                                             quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
@@ -97,14 +125,13 @@ def run(args: argparse.Namespace) -> int:
                 written.append(str(path))
                 progress(f"wrote {path}")
         if compared:  # one figure per pair, both models on the same axes
-            (a, ma, _, fa), (b, mb, _, fb) = results
-            common = [(m.output, m.input) for m in fa if (m.output, m.input) in {(n.output, n.input) for n in fb}]
+            (a, ma, _, _), (b, mb, _, _) = results
             for pair in common:
                 figure = compared_rate_responses_plot(ma, mb, pairs=[pair], title=(
                     f"{a.name} and {b.name}: {pair[0]}/{pair[1]}\nrate sensitivity at 1 rad/s, -135 deg crossing "
                     "(seed Figs. 5-6)"))
-                path = folder / f"{a.name}-vs-{b.name}-{pair[0]}-{pair[1]}.png"
-                figure.savefig(path, dpi=120)
+                path = folder / _compared_name(a.name, b.name, pair)
+                save_figure(figure, path, dpi=120)
                 written.append(str(path))
                 progress(f"wrote {path}")
     if args.json:
