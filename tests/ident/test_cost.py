@@ -147,3 +147,24 @@ def test_docstring_examples_run():
 
     failures, tried = doctest.testmod(module)
     assert tried >= 2 and failures == 0
+
+
+def test_select_points_names_the_frequency_of_a_non_finite_or_zero_response():
+    w = np.geomspace(1.0, 10.0, 5)  # 1, 1.778, 3.162, 5.623, 10 rad/s
+    h = 1 / (1j * w + 1)
+    h[2], h[4] = np.nan, 0.0
+    with pytest.raises(ValueError, match=r"pair p/lat: response is \(nan\+0j\) at omega = 3\.16228 rad/s "
+                                         r"\(point 2 of 5; 2 such points\)"):
+        select_points(w, h, np.ones(5), output="p", input="lat")
+
+
+def test_a_model_response_of_exactly_zero_gives_an_infinite_residual_without_a_numpy_warning():
+    """A trial step may put a zero of T on a point: J is +inf there (least_squares shrinks its step)."""
+    import warnings
+
+    w = np.geomspace(1, 20, 4)
+    data = CostData((FitPair("p", "lat", w, np.zeros(4), np.zeros(4), np.ones(4), (1.0, 20.0)),))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = data.residuals(np.array([1.0, 0.0, 1.0, 1.0], dtype=complex))
+    assert np.isposinf(np.abs(r[1])) and np.all(np.isfinite(np.delete(r, 1)))

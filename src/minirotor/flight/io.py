@@ -175,7 +175,9 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
             raise LogFormatError(f"{path}: not a text CSV table (byte {exc.object[exc.start]:#04x} at offset "
                                  f"{exc.start} is not UTF-8)") from None
     try:
-        data = np.loadtxt(path, delimiter=delimiter, skiprows=skip, comments="#", ndmin=2)
+        with warnings.catch_warnings():  # no rows is refused just below, in minirotor's words
+            warnings.filterwarnings("ignore", message="loadtxt: input contained no data", category=UserWarning)
+            data = np.loadtxt(path, delimiter=delimiter, skiprows=skip, comments="#", ndmin=2)
     except ValueError as exc:
         raise LogFormatError(f"{path}: cannot parse the numbers: {exc}") from None
     if data.size == 0:
@@ -244,7 +246,7 @@ def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], u
         if nan.any():
             k = int(np.flatnonzero(nan)[0])
             raise RecordError(
-                f"{path}: signal {key!r} is not finite at row {k} (t={time[k]:.6g} s, value {values[k]!r})"
+                f"{path}: signal {key!r} is not finite at row {k} (t={time[k]:.6g} s, value {float(values[k])!r})"
             )
     if resample == "linear":
         step = np.diff(time)

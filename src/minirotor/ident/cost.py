@@ -234,7 +234,10 @@ class CostData:
         t = np.asarray(response)
         if t.shape != (self.n_points,):
             raise ValueError(f"model response has shape {t.shape}, expected ({self.n_points},): one value per point")
-        d_db = self.magnitude_db - DB_PER_NEPER * np.log(np.abs(t))
+        # a trial step of the fit may put a zero of the model's response exactly on a point (a gain stepped
+        # through 0): its residual is then infinite, which least_squares rejects by shrinking its step
+        with np.errstate(divide="ignore"):
+            d_db = self.magnitude_db - DB_PER_NEPER * np.log(np.abs(t))
         d_deg = wrap_phase_deg(self.phase_deg - np.degrees(np.angle(t)))
         return np.concatenate([self.magnitude_scale * d_db, self.phase_scale * d_deg])
 
@@ -325,8 +328,11 @@ def select_points(
         raise ArgumentError(f"{n_points=} must be at least 2")
     if not 0.0 <= coherence_min < 1.0:
         raise ArgumentError(f"{coherence_min=} must lie in [0, 1)")
-    if np.any(h == 0) or not np.all(np.isfinite(h)):
-        raise ArgumentError(f"pair {output}/{input}: response has zero or non-finite values")
+    bad = (h == 0) | ~np.isfinite(h)
+    if bad.any():
+        k = np.flatnonzero(bad)
+        raise ArgumentError(f"pair {output}/{input}: response is {h[k[0]]} at omega = {w[k[0]]:.6g} rad/s (point "
+                            f"{int(k[0])} of {w.size}; {k.size} such points); expected finite, non-zero values")
     if band is None:
         good = np.flatnonzero(g2 >= coherence_min)
         if good.size == 0:

@@ -328,6 +328,11 @@ class FrequencyResponse:
             if (r[0], r[1]) != (outputs[j], inputs[i]):
                 raise EstimationError(f"{path}: data row {k + 1} is {r[0]}/{r[1]} where {outputs[j]}/{inputs[i]} "
                                       "was expected; rows must be grouped by output, input, then omega")
+        bad = ~np.isfinite(num[:, :4])  # omega, H, coherence; a random error is inf where γ² = 0
+        if bad.any():
+            k, c = (int(x) for x in np.argwhere(bad)[0])
+            raise EstimationError(f"{path}: data row {k + 1} (pair {rows[k][0]}/{rows[k][1]}, omega {rows[k][2]}): "
+                                  f"{columns[2 + c]} is {rows[k][2 + c]!r}; expected a finite number")
         num = num.reshape(len(outputs), len(inputs), n_w, 5)
         flags = np.array([r[len(_CSV_BASE)] for r in rows] if has_flag else ["0"] * len(rows))
         if not np.all(np.isin(flags, ("0", "1"))):
