@@ -71,6 +71,20 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     np.savetxt(d / "noheader.csv", np.column_stack([t, lat, signals["p"]]), delimiter=",")
     text = (d / "resp.csv").read_text()
     (d / "badprov.csv").write_text(text.replace("# provenance: {", "# provenance: {{", 1))
+    # a NaN in H_real of the 3rd p/lat row (data row 3), and in the signal p of a flight record (row 7)
+    lines = text.splitlines(keepends=True)
+    k = [i for i, line in enumerate(lines) if line.startswith("p,lat,")][2]
+    fields = lines[k].split(",")
+    lines[k] = ",".join([*fields[:3], "nan", *fields[4:]])
+    (d / "respnan.csv").write_text("".join(lines))
+    rows = (d / "chirp.csv").read_text().splitlines(keepends=True)
+    head = [i for i, line in enumerate(rows) if not line.startswith("#")][0]
+    col = rows[head].strip().split(",").index("p")
+    cells = rows[head + 8].rstrip("\n").split(",")
+    cells[col] = "nan"
+    rows[head + 8] = ",".join(cells) + "\n"
+    (d / "nanrow.csv").write_text("".join(rows))
+    (d / "headeronly.csv").write_text("".join(rows[: head + 1]))
     return d
 
 
@@ -181,7 +195,7 @@ CASES = [
     ("identify-band-syntax", f"identify {R} --band p/lat=nonsense -o id.toml", ["'p/lat=nonsense'", "OUT/IN=LO:HI"]),
     ("identify-band-unknown-pair", f"identify {R} --band zz/lat=1:10 -o id.toml", ["zz/lat", "no response holds"]),
     ("identify-coherence-out-of-range", f"identify {R} --coherence-min 2 -o id.toml", ["coherence_min=2.0", "[0, 1)"]),
-    ("identify-starts-zero", f"identify {R} --starts 0 -o id.toml", ["n_starts=0", "at least 1"]),
+    ("identify-starts-zero", f"identify {R} --plain-fit --starts 0 -o id.toml", ["n_starts=0", "at least 1"]),
     ("identify-max-rise-without-reduce", f"identify {R} --max-rise 1 -o id.toml", ["--max-rise", "--no-reduce"]),
     ("identify-max-rise-nan", f"identify {R.replace('--no-reduce', '')} --max-rise nan -o id.toml",
      ["j_ave_rise_max=nan", "expected a rise of J_ave"]),
@@ -273,6 +287,29 @@ CASES = [
     ("inspect-mapping-column-bool", "inspect chirp.csv --mapping map_column.toml", ["column = True", "column name"]),
     ("inspect-mapping-scale-string", "inspect chirp.csv --mapping map_scale.toml", ["scale = 'abc'", "a number"]),
     ("inspect-two-time-columns", "inspect twotime.csv", ["twotime.csv", "'time' appears twice"]),
+    # the command-line audit: nothing given is ignored, no write target found unwritable after the job
+    ("identify-out-in-proc", f"identify {R} -o /proc/model.toml", ["'/proc/model.toml'",
+                                                                   "cannot create a file in '/proc'"]),
+    ("identify-report-in-proc", f"identify {R} --report /proc/rep", ["'/proc/rep'", "cannot create a file in"]),
+    ("identify-band-for-an-unfitted-pair", f"identify {R} --pairs p/lat --band phi/lat=2:10 -o id.toml",
+     ["--band 'phi/lat=2:10'", "not fitted", "--pairs fits p/lat"]),
+    ("identify-band-twice", f"identify {R} --band p/lat=2:10 --band p/lat=3:12 -o id.toml",
+     ["--band for pair p/lat is given twice", "'p/lat=2:10'", "'p/lat=3:12'"]),
+    ("identify-fix-twice", f"identify {R} --fix Lb Lb=100 -o id.toml", ["--fix 'Lb' is given twice", "'Lb=100'"]),
+    ("identify-free-twice", f"identify {R} --free Lb Lb -o id.toml", ["--free 'Lb' is given twice"]),
+    ("identify-fix-empty-value", f"identify {R} --fix Lb= -o id.toml", ["'Lb='", "value ''", "not a number"]),
+    ("identify-pairs-twice", f"identify {R} --pairs p/lat phi/lat p/lat -o id.toml",
+     ["--pairs p/lat is given twice", "each pair once"]),
+    ("identify-starts-without-plain-fit", f"identify {R} --starts 5 -o id.toml",
+     ["--starts 5", "--plain-fit only", "draws its own starts"]),
+    ("identify-band-all-with-responses", f"identify {R} --band-all 1 10 -o id.toml",
+     ["--band-all", "with --responses", "--band OUT/IN=LO:HI"]),
+    ("identify-max-evaluations-huge", f"identify {R} --max-evaluations 99999999999999999999 -o id.toml",
+     ["--max-evaluations 99999999999999999999", "from 1 to 1,000,000"]),
+    ("identify-responses-nan", "identify --responses respnan.csv --start roll.toml --no-reduce -o id.toml",
+     ["respnan.csv: data row", "pair p/lat", "H_real is 'nan'", "expected a finite number"]),
+    ("frequency-nan-row", "frequency nanrow.csv -o r.csv", ["nanrow.csv", "signal 'p' is not finite at row 7",
+                                                             "value nan)"]),
     ("identify-bad-provenance", "identify --responses badprov.csv --start roll.toml --no-reduce -o id.toml",
      ["badprov.csv", "provenance", "not JSON"]),
 ]
@@ -280,8 +317,9 @@ CASES = [
 
 @pytest.mark.parametrize(("argv", "words"), [pytest.param(a, w, id=i) for i, a, w in CASES])
 def test_bad_input_exits_2_with_one_line_naming_the_value(work, monkeypatch, capsys, argv, words):
-    if "/sys/" in argv and not Path("/sys").is_dir():
-        pytest.skip("no /sys: no read-only folder to write into")
+    for folder in ("/sys", "/proc"):
+        if f" {folder}/" in f" {argv}" and not Path(folder).is_dir():
+            pytest.skip(f"no {folder}: no read-only folder to write into")
     monkeypatch.chdir(work)
     before = {p.name for p in work.iterdir()}
     args = shlex.split(argv)
@@ -329,3 +367,25 @@ def test_warnings_are_one_line_each(work):
     lines = run.stderr.strip().splitlines()
     assert lines, "a 60 s record gives a WindowWarning below 2 cycles of its longest window"
     assert all(line.startswith("minirotor frequency: warning: WindowWarning: ") for line in lines), run.stderr
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="no /proc: no folder where no file can be created")
+def test_an_unwritable_target_is_refused_before_anything_is_read(work, monkeypatch, capsys):
+    """``os.access`` says yes to root everywhere; the probe file says no in ``/proc`` before the job starts."""
+    monkeypatch.chdir(work)
+    for target in (["-o", "/proc/model.toml"], ["--report", "/proc/rep"]):
+        assert main(["identify", *shlex.split(R), *target]) == 2
+        err = capsys.readouterr().err
+        # one line: no "read 1 frequency-response files", no "fitting ..." progress came before it
+        assert err.count("\n") == 1 and "cannot create a file in '/proc'" in err, err
+
+
+def test_a_csv_with_a_header_and_no_rows_gives_minirotor_s_error_only(work, monkeypatch, capsys):
+    import warnings
+
+    monkeypatch.chdir(work)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert main(["identify", "headeronly.csv", "--start", "roll.toml", "--plain-fit"]) == 2
+    assert [str(w.message) for w in caught] == []  # numpy's "loadtxt: input contained no data" is not shown
+    assert capsys.readouterr().err == "minirotor identify: error: headeronly.csv: no data rows\n"

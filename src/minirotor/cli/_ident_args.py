@@ -26,6 +26,11 @@ class FitSettings(TypedDict):
     fit: FitOptions
 
 
+MAX_EVALUATIONS = 10**6
+"""Largest ``--max-evaluations``: a fit converges in tens to a few thousand evaluations (docs/bad-inputs.md);
+a million is hours of work, and a larger limit is a typo, not a wish."""
+
+
 def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
     """``--pairs``, ``--band``, ``--coherence-min``, ``--omega-min``, ``--max-evaluations``, ``--hessian``."""
     parser.add_argument("--pairs", nargs="+", default=None, metavar="OUT/IN",
@@ -36,7 +41,7 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--omega-min", type=float, default=None, metavar="W",
                         help="lowest trusted frequency [rad/s] (default: 5 periods of the longest window)")
     parser.add_argument("--max-evaluations", type=int, default=500, metavar="N",
-                        help="limit on cost evaluations of the fit (default 500)")
+                        help=f"limit on cost evaluations of the fit (default 500, at most {MAX_EVALUATIONS:,})")
     parser.add_argument("--hessian", choices=["gauss-newton", "full", "residual-variance"], default="gauss-newton",
                         help="Hessian convention of the CR bounds (default gauss-newton, H = ½∂²J/∂θ²)")
 
@@ -74,14 +79,50 @@ def fit_settings(args: argparse.Namespace) -> FitSettings:
     """Selection and fit keywords of ``PipelineOptions`` (pairs, bands, thresholds, fit options)."""
     from ..ident.fit import FitOptions
 
-    if args.max_evaluations < 1:
-        raise ArgumentError(f"--max-evaluations {args.max_evaluations}: expected a positive number of evaluations")
-    pairs = None if args.pairs is None else tuple(parse_pair(p) for p in args.pairs)
+    if not 1 <= args.max_evaluations <= MAX_EVALUATIONS:
+        raise ArgumentError(f"--max-evaluations {args.max_evaluations}: expected a number of evaluations from 1 to "
+                            f"{MAX_EVALUATIONS:,}")
+    pairs = None if args.pairs is None else _unique_pairs(args.pairs)
+    bands = _bands(args.band, pairs)
+    starts = getattr(args, "starts", None)
+    fit = FitOptions(n_starts=1 if starts is None else starts, convention=args.hessian,
+                     max_evaluations=args.max_evaluations)
+    if starts is not None and not getattr(args, "plain_fit", False):
+        raise ArgumentError(f"--starts {starts} applies to --plain-fit only: the default fit from a far start "
+                            "(minirotor.ident.strategy.robust_fit) draws its own starts; give --plain-fit, or "
+                            "leave --starts out")
     return {
         "pairs": pairs,
-        "bands": dict(parse_band(b) for b in args.band),
+        "bands": bands,
         "coherence_min": args.coherence_min,
         "omega_min": args.omega_min,
-        "fit": FitOptions(n_starts=getattr(args, "starts", 1), convention=args.hessian,
-                          max_evaluations=args.max_evaluations),
+        "fit": fit,
     }
+
+
+def _unique_pairs(items: list[str]) -> tuple[tuple[str, str], ...]:
+    """``--pairs``: each pair once (a pair given twice is a typo for another, never fitted twice)."""
+    pairs: dict[tuple[str, str], str] = {}
+    for item in items:
+        pair = parse_pair(item)
+        if pair in pairs:
+            raise ArgumentError(f"--pairs {'/'.join(pair)} is given twice ({pairs[pair]!r} and {item!r}); expected "
+                                "each pair once")
+        pairs[pair] = item
+    return tuple(pairs)
+
+
+def _bands(items: list[str], pairs: tuple[tuple[str, str], ...] | None) -> dict[tuple[str, str], tuple[float, float]]:
+    """``--band``: each pair's band once, and with ``--pairs`` only for the pairs fitted."""
+    bands: dict[tuple[str, str], tuple[float, float]] = {}
+    given: dict[tuple[str, str], str] = {}
+    for item in items:
+        pair, band = parse_band(item)
+        if pair in given:
+            raise ArgumentError(f"--band for pair {'/'.join(pair)} is given twice ({given[pair]!r} and {item!r}); "
+                                "expected one band per pair")
+        if pairs is not None and pair not in pairs:
+            raise ArgumentError(f"--band {item!r} is for pair {'/'.join(pair)}, which is not fitted: --pairs "
+                                f"fits {' '.join('/'.join(p) for p in pairs)}; add it to --pairs or drop the band")
+        given[pair], bands[pair] = item, band
+    return bands

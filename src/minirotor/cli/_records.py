@@ -60,9 +60,17 @@ def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
     both = sorted(set(free) & {item.partition("=")[0] for item in fix})
     if both:
         raise ArgumentError(f"parameters {both} are given to both --free and --fix; expected one or the other")
+    for option, items in (("--free", free), ("--fix", fix)):
+        seen: dict[str, str] = {}
+        for item in items:
+            name = item.partition("=")[0]
+            if name in seen:
+                raise ArgumentError(f"{option} {name!r} is given twice ({seen[name]!r} and {item!r}); expected each "
+                                    "parameter once")
+            seen[name] = item
     for item in fix:
-        name, _, value = item.partition("=")
-        if value:
+        name, sep, value = item.partition("=")
+        if sep:
             try:
                 number = float(value)
             except ValueError:

@@ -30,12 +30,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--responses", action="store_true",
                         help="the files are frequency-response CSV files (FrequencyResponse.to_csv)")
     add_log_arguments(parser, units=True, window=True)
-    parser.add_argument("--band-all", nargs=2, type=float, metavar=("MIN", "MAX"), default=(0.3, 40.0),
-                        help="band [rad/s] of the frequency-response estimate (default 0.3 40)")
+    parser.add_argument("--band-all", nargs=2, type=float, metavar=("MIN", "MAX"), default=None,
+                        help="band [rad/s] of the frequency-response estimate from the flight records (default "
+                             "PipelineOptions.band, 0.3 40); --band OUT/IN=LO:HI sets a fitted band")
     parser.add_argument("--inputs", nargs="+", default=None, metavar="NAME", help="inputs to fit (default all)")
     parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to fit (default all)")
     add_fit_arguments(parser)
-    parser.add_argument("--starts", type=int, default=1, help="number of starts (±30 %% perturbations)")
+    parser.add_argument("--starts", type=int, default=None, metavar="N",
+                        help="with --plain-fit: number of starts (±30 %% perturbations; default 1); the default "
+                             "fit from a far start draws its own")
     parser.add_argument("--plain-fit", action="store_true",
                         help="one least_squares from the start instead of the staged multi-start from a far "
                              "start (minirotor.ident.strategy.robust_fit, the default)")
@@ -53,11 +56,15 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.report, "--report", directory=True)
     if args.output is not None and not args.output.lower().endswith(".toml"):
         raise ArgumentError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
-    if args.responses and (args.mapping is not None or args.signal or args.unit or args.window is not None):
-        raise ArgumentError("--mapping, --signal, --unit and --window read flight records; with --responses the "
-                            "files are frequency-response CSV files")
+    if args.responses and (args.mapping is not None or args.signal or args.unit or args.window is not None
+                           or args.band_all is not None):
+        raise ArgumentError("--mapping, --signal, --unit, --window and --band-all read flight records (--band-all "
+                            "is the band of the frequency-response estimate); with --responses the files are "
+                            "frequency-response CSV files, already estimated: set a fitted band with "
+                            "--band OUT/IN=LO:HI")
     options = PipelineOptions(
-        band=tuple(args.band_all), outputs=tuple(args.outputs) if args.outputs else None,
+        band=PipelineOptions().band if args.band_all is None else (args.band_all[0], args.band_all[1]),
+        outputs=tuple(args.outputs) if args.outputs else None,
         inputs=tuple(args.inputs) if args.inputs else None, free_delays=not args.fixed_delays,
         pinned=tuple(item.partition("=")[0] for item in args.fix), reduce=args.reduce,
         reduce_anyway=args.reduce_anyway, reduction=reduction_settings(args), far_start=not args.plain_fit,
