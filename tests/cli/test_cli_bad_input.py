@@ -43,6 +43,8 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     # the second catalogue (docs/bad-inputs.md rows 38-...): outputs, repeats, hostile files
     (d / "oldrep").mkdir()
     (d / "oldrep" / "index.html").write_text("a previous report")
+    (d / "oldplot").mkdir()
+    (d / "oldplot" / "turn_radius.png").write_text("a previous figure")
     (d / "link.csv").symlink_to("empty.csv")
     (d / "self.toml").write_text('[preset]\nname = "self"\nparameters_from = "self.toml"\n')
     (d / "cyc_a.toml").write_text('[preset]\nname = "a"\nparameters_from = "cyc_b.toml"\n')
@@ -308,6 +310,9 @@ CASES = [
      ["--max-evaluations 99999999999999999999", "from 1 to 1,000,000"]),
     ("identify-responses-nan", "identify --responses respnan.csv --start roll.toml --no-reduce -o id.toml",
      ["respnan.csv: data row", "pair p/lat", "H_real is 'nan'", "expected a finite number"]),
+    ("tables-plot-in-proc", "tables --plot /proc/minirotor", ["'/proc/minirotor'", "cannot create a file in"]),
+    ("scale-plot-in-proc", "scale R-50 --factor 2 --plot /proc/minirotor", ["'/proc/minirotor'", "cannot create"]),
+    ("agility-plot-png-exists", "agility 'CMU R-50' --plot oldplot", ["'oldplot/turn_radius.png' exists", "--force"]),
     ("frequency-nan-row", "frequency nanrow.csv -o r.csv", ["nanrow.csv", "signal 'p' is not finite at row 7",
                                                              "value nan)"]),
     ("identify-bad-provenance", "identify --responses badprov.csv --start roll.toml --no-reduce -o id.toml",

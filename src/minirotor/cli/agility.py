@@ -35,7 +35,9 @@ def run(args: argparse.Namespace) -> int:
         thrust_to_weight_from_heave,
         vehicle_characteristics,
     )
-    from ._output import print_json, table
+    from ._output import check_output, print_json, table
+
+    check_output(args.plot, "--plot", directory=True, names=("turn_radius.png",))
 
     v = load_vehicle(args.vehicle)
     if args.thrust_to_weight is not None:

@@ -65,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import check_output, print_json, table
 
     check_output(args.output, "-o")
+    check_output(args.plot, "--plot", directory=True, names=("design_space.png",))
     if args.output is not None and not args.output.lower().endswith(".toml"):
         raise ArgumentError(f"-o {args.output!r}: the scaled model is a preset TOML file; expected a .toml name")
 

@@ -56,7 +56,9 @@ def run(args: argparse.Namespace) -> int:
 
     from .._files import save_figure
     from ..scaling import AIR_DENSITY, DYNAMIC_VISCOSITY, GRAVITY, SPEED_OF_SOUND, table4, table5, table6
-    from ._output import print_json, table
+    from ._output import check_output, print_json, table
+
+    check_output(args.plot, "--plot", directory=True, names=("fig11.png",))
 
     tables = {"table4": table4(), "table5": table5(), "table6": table6()}
     table7 = _table7()
