@@ -307,7 +307,7 @@ CASES = [
     ("identify-band-all-with-responses", f"identify {R} --band-all 1 10 -o id.toml",
      ["--band-all", "with --responses", "--band OUT/IN=LO:HI"]),
     ("identify-max-evaluations-huge", f"identify {R} --max-evaluations 99999999999999999999 -o id.toml",
-     ["--max-evaluations 99999999999999999999", "from 1 to 1,000,000"]),
+     ["--max-evaluations 99999999999999999999", "at most 1,000,000"]),
     ("identify-responses-nan", "identify --responses respnan.csv --start roll.toml --no-reduce -o id.toml",
      ["respnan.csv: data row", "pair p/lat", "H_real is 'nan'", "expected a finite number"]),
     ("tables-plot-in-proc", "tables --plot /proc/minirotor", ["'/proc/minirotor'", "cannot create a file in"]),

@@ -80,8 +80,8 @@ def fit_settings(args: argparse.Namespace) -> FitSettings:
     from ..ident.fit import FitOptions
 
     if not 1 <= args.max_evaluations <= MAX_EVALUATIONS:
-        raise ArgumentError(f"--max-evaluations {args.max_evaluations}: expected a number of evaluations from 1 to "
-                            f"{MAX_EVALUATIONS:,}")
+        raise ArgumentError(f"--max-evaluations {args.max_evaluations}: expected a positive number of evaluations, "
+                            f"at most {MAX_EVALUATIONS:,}")
     pairs = None if args.pairs is None else _unique_pairs(args.pairs)
     bands = _bands(args.band, pairs)
     starts = getattr(args, "starts", None)
