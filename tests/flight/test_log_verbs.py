@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from minirotor.cli import main
-from minirotor.errors import DataGapWarning, LogFormatError, RecordError
+from minirotor.errors import DataGapWarning, LogFormatError, RecordError, WindowWarning
 from minirotor.flight.readers import group_records, read_flight_records, select_records
 from minirotor.flight.sysid_log import BLAT, LB, SETTINGS, TAU_F, plant_response, write_sysid_log
 from minirotor.ident.response import FrequencyResponse
@@ -52,8 +52,10 @@ def identified(sysid_log, tmp_path_factory):
     start = folder / "roll.toml"
     start.write_text(ROLL_TOML)
     out = folder / "identified.toml"
-    code = main(["identify", str(sysid_log), "--start", str(start), "--no-reduce", "--band-all", *BAND,
-                 "--band", f"p/lat={BAND[0]}:{BAND[1]}", "--quiet", "--json", "-o", str(out)])
+    # the hand-chosen band starts below 5 periods of the 8 s window (3.93 rad/s): kept, with a warning
+    with pytest.warns(WindowWarning, match="below the lowest trusted frequency, 5 periods of the longest window"):
+        code = main(["identify", str(sysid_log), "--start", str(start), "--no-reduce", "--band-all", *BAND,
+                     "--band", f"p/lat={BAND[0]}:{BAND[1]}", "--quiet", "--json", "-o", str(out)])
     return code, out
 
 

@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ConvergenceWarning, IdentificationError, PoorConditioningWarning
+from ..errors import ConvergenceWarning, IdentificationError, PoorConditioningWarning, WindowWarning
 from ..flight.readers import group_records
 from .accuracy import CR_PERCENT_MAX
 from .cost import COHERENCE_MIN, CostData, cost_data
@@ -446,9 +446,13 @@ def _select(responses: list[FrequencyResponse], structure: ModelStructure,
     sel = select_pairs(responses, outputs=structure.outputs, inputs=structure.inputs,
                        coherence_min=options.coherence_min, omega_min=omega_min, min_octaves=options.min_octaves)
     available = {(o, i) for fr in responses for o in fr.outputs for i in fr.inputs}
-    for o, i in options.bands:
+    for (o, i), (lo, _) in options.bands.items():
         if (o, i) not in available:
             raise IdentificationError(f"a band is given for pair {o}/{i}, which no response holds")
+        if lo < omega_min:  # the user's choice, kept, but never without a word
+            warnings.warn(f"the band of {o}/{i} starts at {lo:.3g} rad/s, below the lowest trusted frequency, "
+                          f"{rule}: its points below carry the longest window's "
+                          "low-frequency bias", WindowWarning, stacklevel=2)
     if options.pairs is None:  # a band given by hand also fits its pair
         bands = {k: options.bands.get(k, b) for k, b in sel.bands.items()}
         bands.update({k: b for k, b in options.bands.items() if k not in bands})
@@ -461,11 +465,13 @@ def _select(responses: list[FrequencyResponse], structure: ModelStructure,
     bands = {}
     for key in options.pairs:
         band = options.bands.get(key) or sel.bands.get(key)
-        if band is None:  # chosen by hand although the rules exclude it: its coherent points' span
+        if band is None:  # chosen by hand although the rules exclude it: its coherent span above the floor
             fr = next(f for f in responses if key[0] in f.outputs and key[1] in f.inputs)
-            band, _ = coherent_band(fr, *key, coherence_min=options.coherence_min, omega_min=0.0, min_octaves=0.0)
+            band, why = coherent_band(fr, *key, coherence_min=options.coherence_min, omega_min=omega_min,
+                                      min_octaves=0.0)
             if band is None:
-                raise IdentificationError(f"--pairs {key[0]}/{key[1]}: {sel.excluded.get(key, 'no coherent data')}")
+                raise IdentificationError(f"--pairs {key[0]}/{key[1]}: {why} (the lowest trusted frequency, "
+                                          f"{rule}); give --band {key[0]}/{key[1]}=LO:HI or a lower --omega-min")
         bands[key] = band
     excluded = {k: why for k, why in sel.excluded.items() if k not in bands}
     excluded.update({k: "not among the pairs chosen by hand" for k in sel.bands if k not in bands})
