@@ -308,6 +308,8 @@ CASES = [
      ["--band-all", "with --responses", "--band OUT/IN=LO:HI"]),
     ("identify-max-evaluations-huge", f"identify {R} --max-evaluations 99999999999999999999 -o id.toml",
      ["--max-evaluations 99999999999999999999", "at most 1,000,000"]),
+    ("identify-starts-huge", f"identify {R} --plain-fit --starts 1000000 -o id.toml",
+     ["--starts 1000000", "from 1 to 1,000"]),
     ("identify-responses-nan", "identify --responses respnan.csv --start roll.toml --no-reduce -o id.toml",
      ["respnan.csv: data row", "pair p/lat", "H_real is 'nan'", "expected a finite number"]),
     ("tables-plot-in-proc", "tables --plot /proc/minirotor", ["'/proc/minirotor'", "cannot create a file in"]),

@@ -29,6 +29,9 @@ class FitSettings(TypedDict):
 MAX_EVALUATIONS = 10**6
 """Largest ``--max-evaluations``: a fit converges in tens to a few thousand evaluations (docs/bad-inputs.md);
 a million is hours of work, and a larger limit is a typo, not a wish."""
+MAX_STARTS = 1000
+"""Largest ``--starts`` of ``--plain-fit``: each start is a whole fit (up to ``--max-evaluations``); the
+far-start strategy needs 8, and a thousand is already hours."""
 
 
 def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
@@ -87,6 +90,8 @@ def fit_settings(args: argparse.Namespace) -> FitSettings:
     starts = getattr(args, "starts", None)
     fit = FitOptions(n_starts=1 if starts is None else starts, convention=args.hessian,
                      max_evaluations=args.max_evaluations)
+    if starts is not None and not 1 <= starts <= MAX_STARTS:
+        raise ArgumentError(f"--starts {starts}: expected a number of starts from 1 to {MAX_STARTS:,}")
     if starts is not None and not getattr(args, "plain_fit", False):
         raise ArgumentError(f"--starts {starts} applies to --plain-fit only: the default fit from a far start "
                             "(minirotor.ident.strategy.robust_fit) draws its own starts; give --plain-fit, or "
