@@ -17,6 +17,7 @@ Run: ``nice env PYTHONPATH=src python validation/independent_flight_tests.py [--
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tempfile
 import warnings
@@ -58,8 +59,6 @@ def main(argv: list[str] | None = None) -> int:
                 warnings.simplefilter("ignore")
                 sim.main(str(root), seed, n, quiet=True)
             for vdir in sorted(root.iterdir()):
-                import json
-
                 truth = json.loads((vdir / "truth.json").read_text())["truth"]
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")

@@ -231,8 +231,9 @@ def composite(
         candidates = w
         limit = np.maximum(BIAS_TOLERANCE, OUTLIER_SIGMAS * np.hypot(eps, best_eps))
         x = np.clip(np.nan_to_num(dev / limit, nan=np.inf) - 1.0, 0.0, 1.0)  # 0 within the limit, 1 at twice it
-        consistent = np.where(w > 0, admit * (1.0 - x * x * (3.0 - 2.0 * x)), 0.0)
-        w = w * (1.0 - x * x * (3.0 - 2.0 * x))  # faded out smoothly: no step where a window turns outlier
+        fade = 1.0 - x * x * (3.0 - 2.0 * x)  # faded out smoothly: no step where a window turns outlier
+        consistent = np.where(w > 0, admit * fade, 0.0)
+        w = w * fade
     w2 = w**2
     w2sum = np.sum(w2, axis=0)
     ref_xx = np.sum(w2 * gxx, axis=0) / w2sum

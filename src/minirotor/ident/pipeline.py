@@ -210,10 +210,15 @@ halves it: the demo's removal of four zero delays takes N_rfb from 20.8 % to 17.
 across a line, not precision the removal created (X-Cell-like vehicles: C_lon 46.9 % -> 19.9 %)."""
 
 
-def _made_precise(before: FitResult, after: FitResult, lower: float) -> list[str]:
-    """Free parameters of ``after`` with CR within the guideline whose CR in ``before`` exceeded ``lower``
-    and at least doubled it, while the reduction removed something in between."""
-    if not any(st.accepted for st in after.reduction[len(before.reduction):]):
+def _removed(before: FitResult, after: FitResult) -> list[str]:
+    """The parameters the reduction removed between ``before`` and ``after``."""
+    return [st.parameter for st in after.reduction[len(before.reduction):] if st.accepted]
+
+
+def _made_precise(before: FitResult, after: FitResult) -> list[str]:
+    """Free parameters of ``after`` whose CR was above the guideline in ``before`` and is within it, and at
+    most :data:`CAUTION_CR_RATIO` of it, in ``after``, while the reduction removed something in between."""
+    if not _removed(before, after):
         return []
     b, a = before.accuracy, after.accuracy
     out = []
@@ -221,13 +226,13 @@ def _made_precise(before: FitResult, after: FitResult, lower: float) -> list[str
         if n not in b.names:
             continue
         old, new = b.cramer_rao_percent[b.index(n)], a.cramer_rao_percent[a.index(n)]
-        if old > lower and new <= CR_PERCENT_MAX and new <= CAUTION_CR_RATIO * old:
+        if old > CR_PERCENT_MAX and new <= CR_PERCENT_MAX and new <= CAUTION_CR_RATIO * old:
             out.append(n)
     return out
 
 
 def _precise_note(before: FitResult, after: FitResult, names: list[str]) -> str:
-    removed = [st.parameter for st in after.reduction[len(before.reduction):] if st.accepted]
+    removed = _removed(before, after)
     b, a = before.accuracy, after.accuracy
     detail = ", ".join(f"{n} (CR {b.cramer_rao_percent[b.index(n)]:.3g} % -> {a.cramer_rao_percent[a.index(n)]:.3g} %)"
                        for n in names)
@@ -311,7 +316,7 @@ class IdentificationResult:
         most half of it (:data:`CAUTION_CR_RATIO`) only with the removed parameters fixed.  Their values
         hold for the reduced structure, not necessarily the vehicle.  (When the removal also moved them
         beyond their new bounds, that is a reason not to trust the result: :data:`SHIFT_MAX_CR`.)"""
-        names = _made_precise(self.unreduced, self.fit, CR_PERCENT_MAX)
+        names = _made_precise(self.unreduced, self.fit)
         return (_precise_note(self.unreduced, self.fit, names),) if names else ()
 
     def headline(self) -> str:
@@ -568,14 +573,13 @@ def identify(
 def _moved(unreduced: FitResult, fit: FitResult) -> list[str]:
     """Why the reduction's bounds cannot be trusted: kept parameters it moved by more than
     :data:`SHIFT_MAX_CR` of their new Cramér–Rao bounds (empty when it removed nothing)."""
-    removed = [st.parameter for st in fit.reduction[len(unreduced.reduction):] if st.accepted]
+    removed = _removed(unreduced, fit)
     if not removed:
         return []
     before, acc = unreduced.parameters, fit.accuracy
     moves = []
-    for n, cr in zip(acc.names, np.asarray(acc.cramer_rao_percent), strict=True):
+    for n, bound in zip(acc.names, np.asarray(acc.cramer_rao), strict=True):
         new, old = fit.parameters.value(n), before.value(n)
-        bound = abs(new) * cr / 100.0
         if np.isfinite(bound) and bound > 0 and abs(new - old) > SHIFT_MAX_CR * bound:
             moves.append((abs(new - old) / bound, f"{n} {old:.4g} -> {new:.4g} ({abs(new - old) / bound:.2g} CR)"))
     if not moves:
