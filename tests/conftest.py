@@ -69,3 +69,50 @@ def random_vehicles() -> ModuleType:
     sys.modules[spec.name] = module  # its dataclasses look their module up
     spec.loader.exec_module(module)
     return module
+
+
+# ------------------------------------------------------------------------------------- built reports
+# Reports that several test modules read (the browser tests render them): each is built once a session.
+def _cli(argv: list[str]) -> tuple[int, str, str]:
+    import contextlib
+    import io
+
+    from minirotor.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="session")
+def demo_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """``minirotor demo --json --report DIR``, once: (the report folder, the JSON it printed)."""
+    import json
+
+    folder = tmp_path_factory.mktemp("demo") / "report"
+    code, out, err = _cli(["demo", "--json", "--report", str(folder)])
+    assert code == 0, err
+    return folder, json.loads(out)
+
+
+@pytest.fixture(scope="session")
+def vehicle_report_compared(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """``minirotor report r50-hover --compare xcell-hover -o DIR --json``, once."""
+    import json
+
+    folder = tmp_path_factory.mktemp("report-compared")
+    code, out, err = _cli(["report", "r50-hover", "--compare", "xcell-hover", "-o", str(folder), "--json"])
+    assert code == 0, err
+    return folder, json.loads(out)
+
+
+@pytest.fixture(scope="session")
+def vehicle_report_scaled(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """``minirotor report xcell-hover --scale 2 --law froude -o DIR --json``, once."""
+    import json
+
+    folder = tmp_path_factory.mktemp("report-scaled")
+    code, out, err = _cli(["report", "xcell-hover", "--scale", "2", "--law", "froude", "-o", str(folder), "--json"])
+    assert code == 0, err
+    return folder, json.loads(out)

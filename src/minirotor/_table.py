@@ -178,10 +178,14 @@ class Table:
 
 
 def md_escape(text: str) -> str:
-    """Text from names, titles and sources for Markdown: ``<``, ``>`` (and ``&`` of an entity) escaped.
+    """Text from names, titles and sources for Markdown, inert: it reads as the text it is.
 
-    A Markdown viewer renders raw HTML, so a ``<script>`` in a model's title would run; escaped it reads
-    as the text it is.
+    ``<``, ``>`` (and ``&`` of an entity) become entities: a Markdown viewer renders raw HTML, so a
+    ``<script>`` in a model's title would run.  Backslashes, backticks and square brackets are
+    backslash-escaped: no ``[text](javascript:...)`` link, image or code span can form.  A ``#`` that
+    starts a line (after up to three spaces) is escaped: a title cannot open a heading.
     """
     text = re.sub(r"&(?=#?\w+;)", "&amp;", str(text))  # a bare '&' (Tischler & Kanade) reads as itself
-    return text.replace("<", "&lt;").replace(">", "&gt;")
+    text = text.replace("<", "&lt;").replace(">", "&gt;")
+    text = re.sub(r"([\\`\[\]])", r"\\\1", text)
+    return re.sub(r"^( {0,3})#", r"\1\\#", text, flags=re.MULTILINE)

@@ -148,11 +148,9 @@ def test_identify_tradheli_default_selection_leaves_out_the_flagged_feedback_ban
 
 
 @pytest.mark.slow
-def test_demo_recovers_table1_parameters(tmp_path, capsys):
+def test_demo_recovers_table1_parameters(demo_run):
     # Done-when: every Table 1 angular parameter within 10 % and 3 CR bounds, J_ave <= 50, VERIFY reported
-    code = main(["demo", "--json", "--report", str(tmp_path / "demo")])
-    assert code == 0
-    data = json.loads(capsys.readouterr().out)
+    folder, data = demo_run  # the demo run once a session (tests/conftest.py; the browser tests render it)
     assert data["table1_recovered"] and data["j_ave"] <= 50
     # the library's pipeline: trustworthy, the four delays freed (true 0) and removed by the reduction
     assert data["trustworthy"] and data["converged"] and data["untrustworthy_because"] == []
@@ -179,7 +177,7 @@ def test_demo_recovers_table1_parameters(tmp_path, capsys):
     assert data["excited_outputs"]["doublet_ped_1"] == ["w", "r", "az"]
     assert "w" in data["excited_outputs"]["doublet_lat_1"] and "az" in data["excited_outputs"]["3211_lon_1"]
     assert len(data["verification"]) == 8 and all(v["j_rms"] < 2 for v in data["verification"])
-    html = (tmp_path / "demo" / "index.html").read_text()
+    html = (folder / "index.html").read_text()
     assert "Identified against true parameters" in html and "Time-domain verification" in html
     assert "Angular flying qualities" in html and "Outputs each verification manoeuvre excites" in html
     # the identified model carries the preset's physical data: k_beta/(T h) = 471/(680*0.57) = 1.22 (Table 3)

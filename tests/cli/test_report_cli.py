@@ -39,13 +39,11 @@ def _run(argv: list[str]) -> tuple[int, str, str]:
     return code, out.getvalue(), err.getvalue()
 
 
-@pytest.fixture(scope="module")
-def compared(tmp_path_factory):
-    """One run of ``report r50-hover --compare xcell-hover --json`` (figures are the slow part: ~8 s)."""
-    folder = tmp_path_factory.mktemp("report")
-    code, out, err = _run(["report", "r50-hover", "--compare", "xcell-hover", "-o", str(folder), "--json"])
-    assert code == 0, err
-    return folder, json.loads(out)
+@pytest.fixture
+def compared(vehicle_report_compared):
+    """One run of ``report r50-hover --compare xcell-hover --json`` a session (tests/conftest.py; the
+    browser tests render the same page)."""
+    return vehicle_report_compared
 
 
 def _consistent(shown: str, value: float, text: str) -> bool:
@@ -206,11 +204,9 @@ def test_report_markdown_carries_no_timestamp(compared):
 
 
 @pytest.mark.slow  # draws four figures (~5 s)
-def test_scaled_report_froude_ratios_follow_table4(tmp_path):
-    code, out, err = _run(["report", "xcell-hover", "--scale", "2", "--law", "froude", "-o", str(tmp_path),
-                           "--json"])
-    assert code == 0, err
-    s = json.loads(out)["scaled"]
+def test_scaled_report_froude_ratios_follow_table4(vehicle_report_scaled):
+    tmp_path, data = vehicle_report_scaled  # built once a session (the browser tests render it too)
+    s = data["scaled"]
     assert s["law"] == "froude" and s["scale"] == 2.0
     for q in TABLE4_QUANTITIES:  # seed Table 4, Froude column
         assert s["table4"][q] == SEED_TABLE4[q][0]
@@ -225,7 +221,7 @@ def test_scaled_report_froude_ratios_follow_table4(tmp_path):
     assert s["vehicle"]["prototype"] == "MIT X-Cell"  # the preset's airframe (W = 75.6 N)
     # Froude scaling is exact similarity (g scales to itself): every frequency of the model times sqrt(N),
     # every time / sqrt(N) (Eq. 19).  Tolerance 1e-4: crossings interpolated on a 600-per-decade grid.
-    proto = {f["output"]: f["ads33"] for f in json.loads(out)["vehicle"]["frequency"]}
+    proto = {f["output"]: f["ads33"] for f in data["vehicle"]["frequency"]}
     for f in s["model"]["frequency"]:
         a, b = proto[f["output"]], f["ads33"]
         assert b["omega_bw_phase"] / a["omega_bw_phase"] == pytest.approx(2.0 ** 0.5, rel=1e-4), f["output"]

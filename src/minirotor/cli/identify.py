@@ -92,8 +92,8 @@ def run(args: argparse.Namespace) -> int:
     if args.report:
         from ..report.html import write_identification_report
 
-        path = write_identification_report(args.report, fit, verifications=result.verifications,
-                                           extra=result.report_html(), progress=progress)
+        path = write_identification_report(args.report, fit, result=result, verifications=result.verifications,
+                                           progress=progress)
         progress(f"wrote {path}")
     if args.json:
         print_json(result.to_dict())

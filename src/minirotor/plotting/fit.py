@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .. import units  # noqa: E402
 from .._typing import ComplexArray, FloatArray  # noqa: E402
@@ -24,8 +25,9 @@ _POINTS = "#e6a817"
 
 def _axes(ax: Any, n: int, figsize: tuple[float, float], heights: Sequence[float] | None = None) -> list[Any]:
     if ax is None:
-        # a Figure outside pyplot's registry: reports draw many, nothing accumulates
-        fig = Figure(figsize=figsize)
+        # a Figure outside pyplot's registry: reports draw many, nothing accumulates; the constrained
+        # layout keeps every title, label and legend inside the canvas
+        fig = Figure(figsize=figsize, layout="constrained")
         grid = fig.subplots(
             n, 1, sharex=True, squeeze=False, gridspec_kw={"height_ratios": list(heights)} if heights else None
         )
@@ -52,7 +54,8 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     matplotlib.figure.Figure
     """
     pair = fit.data.pairs[0] if output is None and input is None else fit.data.pair(output, input)
-    mag_ax, ph_ax, coh_ax = _axes(ax, 3, (7.0, 6.5), (3, 3, 1.4))
+    # 4.0 x 4.0 in: 400 px at the report's 100 dpi, three side by side on a 1280 px screen
+    mag_ax, ph_ax, coh_ax = _axes(ax, 3, (4.0, 4.0), (3, 3, 1.5))
     data: tuple[FloatArray, ComplexArray, FloatArray] | None = None  # ω, H, γ² of the pair's spectral estimate
     for fr in fit.responses:
         if pair.output in fr.outputs and pair.input in fr.inputs:
@@ -96,18 +99,23 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
         a.set_ylim(lo_v - margin, hi_v + margin)
     j = float(fit.pair_costs[fit.pair_labels.index(pair.label)])
     out_unit = CANONICAL_UNITS.get(pair.output, "SI")
-    mag_ax.set_title(f"{pair.output} / {pair.input}  [{out_unit} per full deflection]    J = {j:.3g}",
-                     fontsize=10)
-    mag_ax.set_ylabel("magnitude [dB]")
-    ph_ax.set_ylabel("phase [deg]")
-    coh_ax.set_ylabel("coherence γ²")
+    mag_ax.set_title(f"{pair.output}/{pair.input} [{out_unit} per full deflection], J = {j:.3g}", fontsize=9)
+    mag_ax.set_ylabel("magnitude [dB]", fontsize=8)
+    ph_ax.set_ylabel("phase [deg]", fontsize=8)
+    coh_ax.set_ylabel("γ²", fontsize=8)
     coh_ax.set_ylim(0, 1.05)
-    coh_ax.set_xlabel("frequency [rad/s]")
+    coh_ax.set_yticks([0.0, 0.5, 1.0])
+    coh_ax.set_xlabel("frequency [rad/s]", fontsize=8)
     for a in (mag_ax, ph_ax, coh_ax):
         a.grid(True, which="both", lw=0.4, alpha=0.5)
-    mag_ax.legend(loc="best", fontsize=8)
+        a.tick_params(labelsize=7.5)
     fig = mag_ax.figure
-    fig.tight_layout()
+    if ax is None:
+        # one row under the title, outside the axes: it hides no data and stays beside them
+        fig.legend(*mag_ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=7,
+                   frameon=False, handlelength=1.6, columnspacing=1.0)
+    else:
+        mag_ax.legend(loc="best", fontsize=7)
     return fig
 
 
@@ -129,8 +137,10 @@ def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
     """
     acc = fit.accuracy
     n = len(acc.names)
+    own = ax is None
     if ax is None:
-        ax = Figure(figsize=(7.0, 1.4 + 0.26 * n)).subplots()
+        # 5.6 in: 560 px at the report's 100 dpi; 0.17 in a parameter, two bars each
+        ax = Figure(figsize=(5.6, 1.3 + 0.17 * n), layout="constrained").subplots()
     y = np.arange(n)
     cr_all = np.asarray(acc.cramer_rao_percent, dtype=float)
     ins_all = np.asarray(acc.insensitivity_percent, dtype=float)
@@ -150,18 +160,21 @@ def accuracy_plot(fit: Any, *, ax: Any = None) -> Any:
             ax.text(hi / 1.15, y[k] + dy, text, ha="right", va="center", fontsize=7, color="white")
     ax.axvline(20.0, color="#5b8cc0", ls="--", lw=1, label="CR guideline 20 %")
     ax.axvline(10.0, color="#e39b3b", ls="--", lw=1, label="I guideline 10 %")
-    ax.set_yticks(y, acc.names)
-    ax.invert_yaxis()
+    ax.set_yticks(y, acc.names, fontsize=7.5)
+    ax.set_ylim(n - 0.5, -0.5)  # the first parameter on top, no empty rows
     ax.set_xscale("log")
     ax.set_xlim(lo, hi)
-    ax.set_xlabel("percent of the estimate")
-    ax.set_title(f"Parameter accuracy ({acc.convention} Hessian)")
+    ax.set_xlabel("percent of the estimate", fontsize=8)
+    ax.tick_params(axis="x", labelsize=7.5)
+    ax.set_title(f"Parameter accuracy ({acc.convention} Hessian)", fontsize=9)
     ax.grid(True, axis="x", which="both", lw=0.4, alpha=0.5)
-    # the legend goes below the axes, where no bar can hide under it
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.5 / (1.4 + 0.26 * n) - 0.12), ncol=4, fontsize=7,
-              frameon=False)
     fig = ax.figure
-    fig.tight_layout()
+    # the legend sits in a row of its own right under the axes, where no bar can hide under it
+    if own:
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7,
+                   frameon=False)
+    else:
+        ax.legend(loc="lower right", fontsize=7)
     return fig
 
 
@@ -185,29 +198,59 @@ def verification_plot(result: Any, *, ax: Any = None) -> Any:
     n = len(result.outputs)
     inputs = getattr(result, "input_signals", None)
     extra = 0 if inputs is None else 1
-    axs = _axes(ax, n + extra, (7.0, 1.2 + 1.7 * (n + extra)))
     t = result.time - result.time[0]
+    if ax is None:
+        # small multiples, three strips a row, 5.6 in wide (560 px at the report's 100 dpi: two
+        # manoeuvres side by side on a 1280 px screen); each strip 1.25 in tall
+        rows = -(-(n + extra) // _STRIP_COLUMNS)
+        fig = Figure(figsize=(5.6, 0.55 + 1.25 * rows), layout="constrained")
+        grid = fig.subplots(rows, _STRIP_COLUMNS, sharex=True, squeeze=False)
+        axs = list(grid.ravel())
+        for a in axs[n + extra:]:
+            a.set_visible(False)
+        axs = axs[:n + extra]
+        bottom = {k for k in range(n + extra) if k + _STRIP_COLUMNS >= n + extra}  # the last strip of a column
+    else:
+        axs = _axes(ax, n + extra, (5.6, 2.0))
+        bottom = {n + extra - 1}
+    fig = axs[0].figure
     if inputs is not None:
         a = axs[0]
         for name, u in zip(result.inputs, inputs, strict=True):
             if np.any(u != 0):
-                a.plot(t, u, lw=1.2, label=name)
-        a.set_ylabel("input [fraction]")
-        a.legend(loc="upper right", fontsize=7, ncol=4)
-        a.grid(True, lw=0.4, alpha=0.5)
+                a.plot(t, u, lw=1.0, label=name)
+        a.set_title("input [fraction]", fontsize=7.5, loc="left")
     excited = getattr(result, "excited", None) or (True,) * n
     for k, (a, name, unit) in enumerate(zip(axs[extra:], result.outputs, result.units, strict=True)):
         measured, shown = units.display(result.measured[k], unit)
         predicted, _ = units.display(result.predicted[k], unit)
-        a.plot(t, measured, color=_DATA, lw=1.2, label="measured")
-        a.plot(t, predicted, color=_MODEL, lw=1.2, ls="--", label="predicted")
-        a.set_ylabel(f"{name} [{shown}]")
-        note = f"TIC {result.tic[k]:.3f}" + ("" if excited[k] else " (not excited)")
-        a.text(0.99, 0.95, note, transform=a.transAxes, ha="right", va="top", fontsize=8)
+        a.plot(t, measured, color=_DATA, lw=1.0, label="measured")
+        a.plot(t, predicted, color=_MODEL, lw=1.0, ls="--", label="predicted")
+        note = f"TIC {result.tic[k]:.3f}" + ("" if excited[k] else ", not excited")
+        a.set_title(f"{name} [{shown}]   {note}", fontsize=7.5, loc="left")
+    for k, a in enumerate(axs):
         a.grid(True, lw=0.4, alpha=0.5)
-    axs[0].set_title(f"Verification: {result.name or 'record'}    J_rms = {result.j_rms:.3g}")
-    axs[extra].legend(loc="lower right", fontsize=8)
-    axs[-1].set_xlabel("time [s]")
-    fig = axs[0].figure
-    fig.tight_layout()
+        a.tick_params(labelsize=6.5)
+        a.yaxis.set_major_locator(MaxNLocator(4))
+        if k in bottom:
+            a.set_xlabel("time [s]", fontsize=7)
+    title = f"Verification: {result.name or 'record'}, J_rms = {result.j_rms:.3g}"
+    if ax is None:
+        fig.suptitle(title, fontsize=9)
+        # one legend row under the strips (outputs, then the inputs that move): it hides no data
+        lines, labels = axs[extra].get_legend_handles_labels()
+        if inputs is not None:
+            more = axs[0].get_legend_handles_labels()
+            lines, labels = [*lines, *more[0]], [*labels, *(f"input {x}" for x in more[1])]
+        fig.legend(lines, labels, loc="outside lower center", ncol=min(len(lines), 6), fontsize=7, frameon=False,
+                   handlelength=1.6, columnspacing=1.0)
+    else:
+        axs[0].set_title(title, fontsize=9)
+        axs[extra].legend(loc="lower right", fontsize=7)
+        if inputs is not None:
+            axs[0].legend(loc="upper right", fontsize=6, ncol=2)
     return fig
+
+
+_STRIP_COLUMNS = 3
+"""Strips a row in :func:`verification_plot`."""

@@ -35,6 +35,20 @@ def _axes_grid(ax: Sequence[Axes] | np.ndarray | None, n_columns: int) -> tuple[
     return grid[0, 0].figure, grid
 
 
+def _legend_in_band(ax: Axes, fontsize: float = 8) -> None:
+    """The legend in a band of its own at the bottom of the magnitude axes, below every curve: the
+    y-limits are widened downwards by the legend's rows, so it hides no data (autoscaled again first,
+    so curves drawn later by a comparison are taken into account)."""
+    handles, labels = ax.get_legend_handles_labels()
+    ax.relim()
+    ax.set_autoscaley_on(True)
+    ax.autoscale_view(scalex=False)
+    lo, hi = ax.get_ylim()
+    band = min(0.5, 0.06 + 0.085 * len(labels))  # of the axes height
+    ax.set_ylim(lo - band / (1.0 - band) * (hi - lo), hi)
+    ax.legend(handles, labels, loc="lower center", fontsize=fontsize, framealpha=0.9)
+
+
 def _unwrapped_deg(H: ComplexArray) -> FloatArray:
     phase = np.unwrap(np.angle(H))
     phase -= 2 * np.pi * np.round(phase[0] / (2 * np.pi))  # lowest-frequency phase in [-180, 180]
@@ -99,7 +113,7 @@ def quasi_steady_plot(full: LinearModel, reduced: LinearModel | Sequence[LinearM
         phase_ax.set_xlabel(r"frequency $\omega$ [rad/s]")
         for a in (mag_ax, phase_ax):
             a.grid(True, which="both", alpha=0.3)
-        mag_ax.legend(fontsize=8, loc="best")
+        _legend_in_band(mag_ax)
     # the seed's Figs. 8-9 are the angular responses p/lat and q/lon; other pairs are not in them
     seed = " (seed Figs. 8-9)" if all(p in (("p", "lat"), ("q", "lon")) for p in pairs) else ""
     shown = ", ".join(f"{o}/{i}" for o, i in pairs)
@@ -146,7 +160,7 @@ def rate_response_plot(omega: FloatArray, H: ComplexArray, metrics: FrequencyMet
     phase_ax.set_xlabel(r"frequency $\omega$ [rad/s]")
     for a in (mag_ax, phase_ax):
         a.grid(True, which="both", alpha=0.3)
-    mag_ax.legend(fontsize=8)
+    _legend_in_band(mag_ax)
     return fig
 
 

@@ -17,7 +17,7 @@ from ..plotting.qualities import compared_rate_responses_plot, quasi_steady_plot
 from ..qualities import DEFAULT_FAST_STATES, METRICS, quasi_steady_model, residualize
 from ..scaling import CHARACTERISTICS
 from ..scaling.laws import TABLE4_QUANTITIES
-from .document import Figure, Paragraph, Section, Table
+from .document import Details, Figure, Paragraph, Section, Table
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure as MplFigure
@@ -28,7 +28,7 @@ if TYPE_CHECKING:
 
 __all__ = ["is_derived", "report_sections"]
 
-Block = Paragraph | Table | Figure
+Block = Paragraph | Table | Figure | Details
 _FQ_HEADER = ("Metric", "Unit", "Roll", "Roll bare", "Pitch", "Pitch bare")
 _FQ_ATTRS = ("roll", "roll_bare", "pitch", "pitch_bare")
 
@@ -241,7 +241,10 @@ def _vehicle_sections(a: VehicleAnalysis, *, heading: str, slug: str, matrices: 
                        f"input delays {delays}.")]
     if p.notes:
         about.append(Paragraph(p.notes, note=True))
-    out = [Section(heading, (*about, _parameters_table(p), _physical_table(p)), anchor=f"{slug}-model"),
+    tables: tuple[Block, ...] = (_parameters_table(p), _physical_table(p))
+    if not matrices:  # the compared model: its values are looked up, not read
+        tables = (Details(f"Parameters and physical data of {p.name}", tables),)
+    out = [Section(heading, (*about, *tables), anchor=f"{slug}-model"),
            Section("Modes", (_modes_table(m),), level=3)]
     if matrices:
         st = p.structure
@@ -250,7 +253,9 @@ def _vehicle_sections(a: VehicleAnalysis, *, heading: str, slug: str, matrices: 
         blocks += [_symbolic(st, name) for name in ("M", "F", "G")]
         blocks += [_numeric("A = M⁻¹F [SI]", m.A, m.states, m.states),
                    _numeric("B = M⁻¹G [SI per full deflection]", m.B, m.states, m.inputs)]
-        out.append(Section("System matrices (seed Fig. 4)", tuple(blocks), level=3))
+        out.append(Section("System matrices (seed Fig. 4)",
+                           (Details("M, F and G with their symbols; A and B at the parameter values", tuple(blocks)),),
+                           level=3))
     out.append(Section("On-axis frequency responses", tuple(_response_figures(a, slug, rates=rates)), level=3))
     out.append(Section("Flying qualities", _qualities_blocks(a), level=3))
     caveats = tuple(Paragraph(f"Caveat: {c}", note=True) for c in getattr(p, "caveats", ()))
