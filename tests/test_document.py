@@ -30,7 +30,7 @@ def test_blocks_render_in_both_formats():
                 Section("Text", (Preformatted("J = 1.0\n  x"), Paragraph("note", note=True),
                                  Table(("a", "b"), (("x", "1"),))), level=3, anchor="text")]
     page = render_html("T", sections)
-    assert "<h2></h2>" not in page and page.count("<h2>") == 2  # Fit (its own) and Figures; none untitled
+    assert "<h2></h2>" not in page and page.count("<h2") == 2  # Fit (its own) and Figures; none untitled
     assert '<div class="grid figs">\n<img src="data:image/png;base64,' in page
     assert "<pre>J = 1.0\n  x</pre>" in page and '<p class="note">note</p>' in page
     assert '<h3 id="text">Text</h3>' in page and "<table>" in page

@@ -8,6 +8,7 @@ text tests of those commands read too.  Every kind is rendered once per width (:
 from __future__ import annotations
 
 import json
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,7 +46,10 @@ WIDTHS = (Width("desktop", 1280, 800, False), Width("phone", 390, 844, True))
 def browser():
     """One headless Chromium for the session; skips (with the install command) where there is none."""
     if executable() is None:
-        pytest.skip(f"no chromium on PATH: the browser tests need Debian's package ({INSTALL}, as root)")
+        message = f"no chromium on PATH: the browser tests need Debian's package ({INSTALL}, as root)"
+        if os.environ.get("CI"):  # .ci/run installs it: CI must run these tests, not skip them
+            pytest.fail(message)
+        pytest.skip(message)
     with Chromium() as b:
         yield b
 
@@ -83,8 +87,6 @@ def xcell_identification(tmp_path_factory) -> tuple[Path, dict]:
 def tradheli_identification(tmp_path_factory) -> tuple[Path, dict]:
     """The real-data example: examples/tradheli_x8_roll.toml on the TradHeli X8 roll-mixer chirp, as its
     header gives the command."""
-    import os
-
     # where tests/conftest.py's real_data_dir looks (that module is not importable from here by name)
     folders = [Path(os.environ["MINIROTOR_REAL_DATA"])] if os.environ.get("MINIROTOR_REAL_DATA") else []
     folders.append(PROJECT.parent / "shared" / "data" / "real")

@@ -19,7 +19,6 @@ import pytest
 from conftest import HOSTILE_TITLE, KINDS, WIDTHS
 from minirotor.report.document import READABLE_TEXT_PX
 
-pytestmark = pytest.mark.slow
 
 CASES = [pytest.param(k, w, id=f"{k}-{w.name}") for k in KINDS for w in WIDTHS]
 IDENTIFICATION = [pytest.param(k, w, id=f"{k}-{w.name}") for k in KINDS if KINDS[k].identification for w in WIDTHS]
@@ -31,6 +30,7 @@ def _rgb(css: str) -> tuple[int, ...]:
     return tuple(int(x) for x in re.findall(r"\d+", css)[:3])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("kind", "width"), CASES)
 def test_the_lead_box_opens_the_page_in_the_first_screen(rendered, kind, width):
     page = rendered(kind, width)
@@ -46,6 +46,7 @@ def test_the_lead_box_opens_the_page_in_the_first_screen(rendered, kind, width):
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", png[16:24]) == (width.width, width.height)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("kind", "width"), IDENTIFICATION)
 def test_the_verdict_box_agrees_with_the_result_and_holds_the_guidelines(rendered, kind, width):
     page = rendered(kind, width)
@@ -62,12 +63,14 @@ def test_the_verdict_box_agrees_with_the_result_and_holds_the_guidelines(rendere
         assert len(re.findall(rf"(?<![\w/]){re.escape(pair)}(?![\w/])", page["text"])) == 1, pair
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("kind", "width"), CASES)
 def test_no_sideways_scrolling(rendered, kind, width):
     page = rendered(kind, width)
     assert page["page"]["width"] <= width.width, page["wide"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("kind", "width"), CASES)
 def test_every_figure_loads_and_its_text_stays_readable(rendered, kind, width):
     images = rendered(kind, width)["images"]
@@ -82,6 +85,7 @@ def test_every_figure_loads_and_its_text_stays_readable(rendered, kind, width):
             f"{image['alt']}: smallest text {image['textPx'] * scale:.1f} px at x{scale:.2f}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("kind", "width"), CASES)
 def test_the_headings_are_the_contents(rendered, kind, width):
     page = rendered(kind, width)
@@ -96,15 +100,43 @@ def test_the_headings_are_the_contents(rendered, kind, width):
     assert tops == sorted(tops)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_page_height_within_the_budget_of_its_kind(rendered, kind):
     height = rendered(kind, WIDTHS[0])["page"]["height"]
     assert height <= KINDS[kind].budget_px, f"{kind}: {height} px at 1280 px wide"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("width", WIDTHS, ids=[w.name for w in WIDTHS])
 def test_a_hostile_title_is_shown_as_text(rendered, width):
     page = rendered("report-hostile", width)
     assert page["scripts"] == 0 and all(link.startswith("#") for link in page["links"])
     assert page["title"].endswith(HOSTILE_TITLE)  # the h1 holds the title as text, markup and all
     assert HOSTILE_TITLE.splitlines()[0] in page["text"]
+
+
+def test_a_hostile_title_is_inert_in_the_markdown(hostile_vehicle_report):
+    # no browser needed: report.md escapes what a Markdown viewer would turn into a link, a heading or HTML
+    folder, _ = hostile_vehicle_report
+    md = (folder / "report.md").read_text(encoding="utf-8")
+    assert "javascript:alert(1)" in md  # the title is there, as text
+    links = re.findall(r"(!?)(?<!\\)\[[^\]]*(?<!\\)\]\(([^)]*)\)", md)
+    assert links and all(bang == "!" and target.startswith("figures/") for bang, target in links), (
+        "a live link other than the report's own figures")
+    assert "<script" not in md and "<" not in md.replace("&lt;", "")
+    for line in md.splitlines():
+        assert not re.match(r"^ {0,3}#+ *Injected", line), line
+        if line.startswith("#"):
+            assert re.match(r"^#{1,3} (minirotor vehicle report|Model|Modes|System|On-axis|Flying|Physical)", line), line
+    html = (folder / "index.html").read_text(encoding="utf-8")
+    assert "<script" not in html and 'href="javascript' not in html
+
+
+def test_the_readme_shows_the_demo_reports_first_screen():
+    from conftest import PROJECT
+
+    readme = (PROJECT / "README.md").read_text(encoding="utf-8")
+    assert "](docs/demo-report.png)" in readme and "tests/browser/chromium.py" in readme  # and how to remake it
+    png = (PROJECT / "docs" / "demo-report.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", png[16:24]) == (1280, 800)

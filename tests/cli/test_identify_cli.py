@@ -66,7 +66,7 @@ def test_identify_writes_model_and_report(long3_files, capsys):
     html = (folder / "rep" / "index.html").read_text(encoding="utf-8")
     assert len(html) > 20_000
     # the verdict and the selection open the report, before the fit's own statistics
-    assert html.index("Verdict") < html.index("Pair selection") < html.index("Fit Statistics")
+    assert html.index('id="verdict"') < html.index("Pair selection") < html.index("Fit Statistics")
     assert "trustworthy: converged" in html
 
 

@@ -287,9 +287,10 @@ def test_identification_report_has_the_box_the_contents_and_small_figures(tmp_pa
                  "--report", str(tmp_path / "rep"), "--quiet"]) == 0
     capsys.readouterr()
     page = (tmp_path / "rep" / "index.html").read_text(encoding="utf-8")
-    # the guideline box comes before the contents, the contents before the first section
-    box = page.find('class="failures"') if 'class="failures"' in page else page.find('class="passed"')
-    assert 0 < box < page.index("<nav") < page.index("<h2", page.index("<nav"))
+    # the lead box (with the guidelines inside it) comes before the contents, the contents before the
+    # first section (tests/browser checks the rendered page)
+    box = page.find("data-lead=")
+    assert 0 < box < page.find('class="guidelines"') < page.index("<nav") < page.index("<h2", page.index("<nav"))
     anchors = re.findall(r'<a href="#([\w-]+)">', page)
     assert anchors and all(f'id="{a}"' in page for a in anchors)  # every contents entry leads somewhere
     pngs = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", page)

@@ -36,7 +36,7 @@ body { font-family: -apple-system, 'Segoe UI', Helvetica, Arial, sans-serif; mar
 h1 { border-bottom: 2px solid #1f4e79; padding-bottom: .2em; font-size: 1.7em; margin: .3em 0 .5em 0; }
 h2 { color: #1f4e79; margin-top: 1.4em; }
 h3 { color: #333; margin-bottom: .3em; }
-table { border-collapse: collapse; font-size: 0.9em; margin: .4em 0 1em 0; overflow-wrap: normal; }
+table { border-collapse: collapse; font-size: 0.9em; line-height: 1.25; margin: .4em 0 1em 0; overflow-wrap: normal; }
 th, td { border: 1px solid #ccc; padding: 2px 8px; text-align: right; }
 th { background: #eef3f8; }
 td:first-child, th:first-child { text-align: left; }
@@ -69,6 +69,7 @@ nav a { color: #1f4e79; text-decoration: none; }
 .lead ul { margin: .3em 0; padding-left: 1.2em; }
 .lead .guidelines { border-top: 1px solid #d8c9a8; margin-top: .4em; padding-top: .3em; }
 .lead .guidelines .title { font-weight: bold; margin: .2em 0; }
+.lead .guidelines ul { columns: 3 15em; column-gap: 2em; }
 .cols { display: flex; flex-wrap: wrap; gap: 0 2em; align-items: flex-start; }
 .cols > div { min-width: 0; max-width: 100%; }
 details { margin: .3em 0; }
