@@ -10,36 +10,16 @@ from __future__ import annotations
 import json
 import os
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from browser_kinds import EXAMPLES, HOSTILE_TITLE, KINDS, LAYOUT_JS, PROJECT, Width  # noqa: E402
 from chromium import INSTALL, Chromium, executable  # noqa: E402
 
 from minirotor.model import load_preset  # noqa: E402
-
-PROJECT = Path(__file__).resolve().parents[2]
-EXAMPLES = PROJECT / "examples"
-LAYOUT_JS = (Path(__file__).resolve().parent / "layout.js").read_text(encoding="utf-8")
-
-HOSTILE_TITLE = "[click me](javascript:alert(1))\n# Injected heading <script>alert(2)</script> `x`"
-"""A model title a report must show as the text it is: a live link, a heading and a script if it did not."""
-
-
-@dataclass(frozen=True)
-class Width:
-    """A screen: 1280 × 800 (a laptop) or 390 × 844 (a phone, with the phone's viewport rules)."""
-
-    name: str
-    width: int
-    height: int
-    mobile: bool
-
-
-WIDTHS = (Width("desktop", 1280, 800, False), Width("phone", 390, 844, True))
 
 
 @pytest.fixture(scope="session")
@@ -115,29 +95,6 @@ def hostile_vehicle_report(tmp_path_factory) -> tuple[Path, dict]:
     code, out, err = _cli(["report", str(path), "-o", str(folder / "report"), "--json"])
     assert code == 0, err
     return folder / "report", json.loads(out)
-
-
-@dataclass(frozen=True)
-class Kind:
-    """A report kind: the fixture that builds it and its page-height budget at 1280 px."""
-
-    fixture: str
-    budget_px: int
-    identification: bool
-
-
-KINDS = {
-    # the issue's budget for the demo (it was ~29,000 px: half of it verification strips)
-    "demo": Kind("demo_run", 12_000, True),
-    # 19 Bode plots, no verification: the demo less its verification and truth chapters
-    "identify-xcell": Kind("xcell_identification", 9_000, True),
-    # one pair, three parameters
-    "identify-tradheli": Kind("tradheli_identification", 4_000, True),
-    # two vehicles: parameters, modes, matrices (folded), figures, Table 7
-    "report-compare": Kind("vehicle_report_compared", 12_000, False),
-    "report-scale": Kind("vehicle_report_scaled", 12_000, False),
-    "report-hostile": Kind("hostile_vehicle_report", 10_000, False),
-}
 
 
 _RENDERED: dict[tuple[str, str], dict[str, Any]] = {}

@@ -15,10 +15,9 @@ import re
 import struct
 
 import pytest
+from browser_kinds import HOSTILE_TITLE, KINDS, PROJECT, WIDTHS
 
-from conftest import HOSTILE_TITLE, KINDS, WIDTHS
 from minirotor.report.document import READABLE_TEXT_PX
-
 
 CASES = [pytest.param(k, w, id=f"{k}-{w.name}") for k in KINDS for w in WIDTHS]
 IDENTIFICATION = [pytest.param(k, w, id=f"{k}-{w.name}") for k in KINDS if KINDS[k].identification for w in WIDTHS]
@@ -128,14 +127,13 @@ def test_a_hostile_title_is_inert_in_the_markdown(hostile_vehicle_report):
     for line in md.splitlines():
         assert not re.match(r"^ {0,3}#+ *Injected", line), line
         if line.startswith("#"):
-            assert re.match(r"^#{1,3} (minirotor vehicle report|Model|Modes|System|On-axis|Flying|Physical)", line), line
+            assert re.match(r"^#{1,3} (minirotor vehicle report|Model|Modes|System|On-axis|Flying|Physical)",
+                            line), line
     html = (folder / "index.html").read_text(encoding="utf-8")
     assert "<script" not in html and 'href="javascript' not in html
 
 
 def test_the_readme_shows_the_demo_reports_first_screen():
-    from conftest import PROJECT
-
     readme = (PROJECT / "README.md").read_text(encoding="utf-8")
     assert "](docs/demo-report.png)" in readme and "tests/browser/chromium.py" in readme  # and how to remake it
     png = (PROJECT / "docs" / "demo-report.png").read_bytes()

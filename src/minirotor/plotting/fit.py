@@ -21,6 +21,7 @@ __all__ = ["fit_bode_plot", "accuracy_plot", "verification_plot"]
 _DATA = "#1f4e79"
 _MODEL = "#c0392b"
 _POINTS = "#e6a817"
+_INPUT_COLOURS = ("#6a3d9a", "#33a02c", "#ff7f00", "#8c564b")
 
 
 def _axes(ax: Any, n: int, figsize: tuple[float, float], heights: Sequence[float] | None = None) -> list[Any]:
@@ -216,9 +217,9 @@ def verification_plot(result: Any, *, ax: Any = None) -> Any:
     fig = axs[0].figure
     if inputs is not None:
         a = axs[0]
-        for name, u in zip(result.inputs, inputs, strict=True):
-            if np.any(u != 0):
-                a.plot(t, u, lw=1.0, label=name)
+        for k, (name, u) in enumerate(zip(result.inputs, inputs, strict=True)):
+            if np.any(u != 0):  # colours of their own: not those of the measured and predicted outputs
+                a.plot(t, u, lw=1.0, label=name, color=_INPUT_COLOURS[k % len(_INPUT_COLOURS)])
         a.set_title("input [fraction]", fontsize=7.5, loc="left")
     excited = getattr(result, "excited", None) or (True,) * n
     for k, (a, name, unit) in enumerate(zip(axs[extra:], result.outputs, result.units, strict=True)):
