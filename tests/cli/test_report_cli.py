@@ -183,7 +183,7 @@ def test_report_shows_parameters_with_sources_modes_and_bandwidths(compared):
     # Figs. 5-6 metrics: rate sensitivity, -135 deg crossing and ADS-33 bandwidth of p/lat
     p_lat = v["frequency"][0]
     ads = p_lat["ads33"]
-    assert (f"| p/lat | {p_lat['rate_sensitivity']:.3g} | rad/s | {p_lat['phase_bandwidth']:.3g} | "
+    assert (f"| p/lat | {p_lat['gain_at_1rad_s']:.3g} | rad/s | {p_lat['phase_bandwidth']:.3g} | "
             f"{ads['omega_180']:.3g} |") in md
     assert [f["output"] for f in v["frequency"]] == ["p", "q", "r"]
     # heave sensitivity at 1 rad/s: the seed's Fig. 10 / Eq. 28 a_z,max of 11 m/s^2, within 10 %
@@ -264,7 +264,7 @@ def test_a_model_without_both_angular_axes_still_gets_its_report(tmp_path):
     v = report.vehicle
     # Table 3's roll column needs only the roll symbols; the pitch axis is named as missing
     assert v.qualities.axes == ("roll",) and v.qualities.roll.damping == pytest.approx(-47.7, rel=1e-3)
-    assert "no pitch flying qualities" in v.notes[-1] and "Ma" in v.notes[-1]
+    assert "no pitch flying qualities" in v.notes[-1] and "no q state" in v.notes[-1]
     assert [(m.output, m.input) for m in v.metrics] == [("p", "lat")] and math.isnan(v.heave_sensitivity)
     assert v.physics.row("Lb").predicted == pytest.approx((471.0 + 680.0 * 0.57) / 5.98)  # Eq. 6, Table 2
     cmp = vehicle_report(roll, compare="xcell-hover").comparisons  # the roll axis both models have

@@ -126,11 +126,19 @@ def test_metric_time_exponents_match_their_units():
         "damping": -1, "control_sensitivity": -2, "rate_sensitivity": -1, "time_constant": 1}
 
 
-def test_vehicle_without_stabilizer_bar_has_equal_with_and_bare_values(r50):
+def test_vehicle_without_stabilizer_bar_has_no_with_bar_column_and_says_why(r50):
+    # issue 18 item 1: a quantity the structure cannot give is absent with the reason, not a copy
     bare = {k: r50[k] for k in ("Lb", "Ma", "tau_f", "Blat", "Alon")}
     fq = flying_qualities(bare)
-    assert not fq.has_stabilizer and fq.roll == fq.roll_bare and math.isnan(fq.tau_ratio)
-    assert "no stabilizer bar" in fq.summary()
+    assert not fq.has_stabilizer and fq.roll is None and fq.pitch is None and math.isnan(fq.tau_ratio)
+    assert fq.roll_bare.damping == pytest.approx(-r50["Lb"] * r50["tau_f"], rel=1e-12)  # Table 3, without
+    assert "no stabilizer-bar state (d)" in fq.absent["roll"] and "(c)" in fq.absent["pitch"]
+    text = fq.summary()
+    assert "Roll with bar: absent: the model has no stabilizer-bar state (d)" in text
+    d = fq.to_dict()
+    assert d["roll"] is None and "stabilizer-bar" in d["absent"]["roll"]
+    with pytest.raises(ParameterError, match="Roll with bar qualities .* absent: the model has no stabilizer-bar"):
+        fq.axis("roll")
 
 
 def test_partial_stabilizer_bar_parameters_are_rejected(r50):

@@ -11,8 +11,8 @@ from scipy.optimize import brentq
 from minirotor.qualities.bandwidth import (
     bandwidth,
     crossing,
+    gain_at,
     phase_bandwidth,
-    rate_sensitivity,
     unwrapped_phase,
 )
 
@@ -127,12 +127,12 @@ def test_phase_bandwidth_of_a_first_order_rate_response_with_delay():
 
 def test_rate_sensitivity_is_exact_for_power_laws_and_first_order():
     w = np.array([0.5, 2.0])
-    assert rate_sensitivity(w, 3.0 / (1j * w) ** 2) == pytest.approx(3.0, rel=1e-12)  # log-log exact
+    assert gain_at(w, 3.0 / (1j * w) ** 2) == pytest.approx(3.0, rel=1e-12)  # log-log exact
     K, a = 27.53, 47.7  # R-50 quasi-steady roll (Table 7): steady-state 0.577 rad/s
     w = np.geomspace(0.1, 10.0, 100)
-    assert rate_sensitivity(w, K / (1j * w + a)) == pytest.approx(K / math.hypot(1.0, a), rel=1e-4)
+    assert gain_at(w, K / (1j * w + a)) == pytest.approx(K / math.hypot(1.0, a), rel=1e-4)
     with pytest.raises(ValueError, match="outside"):
-        rate_sensitivity(np.geomspace(2.0, 10.0, 10), np.ones(10))
+        gain_at(np.geomspace(2.0, 10.0, 10), np.ones(10))
 
 
 def test_crossing_and_unwrap_helpers():
@@ -196,7 +196,7 @@ def test_frequency_metrics_from_arrays_warn_where_coherence_is_low():
     assert len(record) == 1 and len(m.notes) == 1 and "0.40" in m.notes[0]
     clean = frequency_metrics((w, rate), "q", "lon")
     assert clean.notes == () and clean.ads33 == m.ads33
-    assert clean.rate_sensitivity == pytest.approx(1 / math.hypot(1, T1), rel=1e-4)  # |1/(0.1j+1)|
+    assert clean.gain_at_1rad_s == pytest.approx(1 / math.hypot(1, T1), rel=1e-4)  # |1/(0.1j+1)|
 
 
 def test_frequency_metrics_note_missing_1_rad_s_instead_of_failing():
@@ -204,7 +204,7 @@ def test_frequency_metrics_note_missing_1_rad_s_instead_of_failing():
 
     w = np.geomspace(2.0, 100.0, 400)  # measured data often start above 1 rad/s
     m = frequency_metrics((w, golden(w) * 1j * w), "q", "lon")
-    assert math.isnan(m.rate_sensitivity) and "1 rad/s lies outside" in m.notes[0]
+    assert math.isnan(m.gain_at_1rad_s) and "1 rad/s lies outside" in m.notes[0]
     assert m.ads33.omega_180 == pytest.approx(13.065, rel=1e-3)
     with pytest.raises(TypeError, match="LinearModel"):
         frequency_metrics([w, w], "q", "lon")

@@ -44,7 +44,7 @@ def test_missing_axis_is_named_in_summary_and_dict_and_is_an_error_to_ask_for(r5
     fq = flying_qualities({k: r50[k] for k in ROLL_SYMBOLS}, name="roll only")
     text = fq.summary()
     assert "Roll bare" in text and "Pitch" not in text.splitlines()[2]  # header row has no pitch columns
-    assert "pitch axis not computed" in text and "Ma, Alon, Ac, Clon" in text
+    assert "pitch axis not computed" in text and "Alon, Ma, Ac, Clon" in text
     d = fq.to_dict()
     assert d["pitch"] is None and "Ma" in d["missing"]["pitch"] and d["roll"]["damping"] == fq.roll.damping
     with pytest.raises(ParameterError, match="pitch axis of roll only was not computed.*Ma"):
@@ -74,7 +74,8 @@ def test_qualities_verb_on_a_roll_only_model(roll_file, capsys):
     assert "-47.7" in out and "pitch axis not computed" in out and "p/lat" in out and "q/lon" not in out
     assert main(["qualities", str(roll_file), "--json"]) == 0
     vehicle = json.loads(capsys.readouterr().out)["vehicles"][0]
-    assert vehicle["qualities"]["pitch"] is None and "Ma" in vehicle["qualities"]["missing"]["pitch"]
+    # a model file has a structure: the pitch axis is missing because the model has no q state
+    assert vehicle["qualities"]["pitch"] is None and "no q state" in vehicle["qualities"]["missing"]["pitch"]
     assert [(m["output"], m["input"]) for m in vehicle["frequency"]] == [("p", "lat")]
 
 

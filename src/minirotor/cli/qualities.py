@@ -6,7 +6,8 @@ import argparse
 
 from ..errors import ArgumentError
 
-HELP = "angular flying qualities (seed Table 3/7), rate sensitivity and ADS-33 bandwidth of a model"
+HELP = ("angular flying qualities (seed Table 3/7) from the model's matrices, ADS-33 bandwidth, and the "
+        "unstable modes named")
 
 _PAIRS = (("p", "lat"), ("q", "lon"))
 
@@ -28,14 +29,15 @@ BANDWIDTH_NOTE = (
     "ADS-33 bandwidth of the attitude response (rate/s), rate response type: the smaller of BW phase (phase "
     "-135 deg, 45 deg margin) and BW gain (gain 6 dB above the gain at omega_180); 'gain' means the 6 dB "
     "margin is reached first. A small model change can move the limit from one to the other, so the "
-    "bandwidth can jump while both frequencies change smoothly (docs/method.md §7).")
+    "bandwidth can jump while both frequencies change smoothly (docs/method.md §7). |H| at 1 rad/s is the "
+    "marker of the seed's Figs. 5-6, not the rate sensitivity above (Table 3, Eq. 15: the steady state).")
 
 
 def _frequency_rows(metrics) -> list[tuple]:
     rows = []
     for m in metrics:
         bw = m.ads33
-        rows.append((f"{m.output}/{m.input}", m.rate_sensitivity, m.phase_bandwidth, bw.omega_180,
+        rows.append((f"{m.output}/{m.input}", m.gain_at_1rad_s, m.phase_bandwidth, bw.omega_180,
                      bw.omega_bw_phase, bw.omega_bw_gain, bw.omega_bw, bw.limited_by, bw.phase_delay))
     return rows
 
@@ -104,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     written = []
     if args.plot:
         from ..plotting.qualities import compared_rate_responses_plot, quasi_steady_plot, rate_responses_plot
-        from ..qualities import quasi_steady_model, residualize
+        from ..qualities import DEFAULT_FAST_STATES, quasi_steady_model, residualize
 
         folder = Path(args.plot)
         compared = len(results) > 1
@@ -113,12 +115,15 @@ def run(args: argparse.Namespace) -> int:
         # the output transaction then renames them into place together, or none when one fails
         check_output(args.plot, "--plot", directory=True, names=_plot_names(results, common))
         folder.mkdir(parents=True, exist_ok=True)
-        for preset, model, _, _ in results:
-            fig = quasi_steady_plot(model, [residualize(model, name="residualised a,b,c,d"),
-                                            quasi_steady_model(preset, name="Eq. 12 quasi-steady")])
+        for preset, model, _, fm in results:
+            fast = [x for x in DEFAULT_FAST_STATES if x in model.states]
+            reduced = [residualize(model, fast, name=f"residualised {','.join(fast)}")] if fast else []
+            reduced.append(quasi_steady_model(model, name="Eq. 12 quasi-steady"))
+            pairs = [p for p in _PAIRS if p[0] in model.outputs and p[1] in model.inputs]
+            fig = quasi_steady_plot(model, reduced, pairs=pairs)
             figures = {"quasi-steady": fig}
             if not compared:
-                figures["rate-responses"] = rate_responses_plot(model)
+                figures["rate-responses"] = rate_responses_plot(model, pairs=[(m.output, m.input) for m in fm])
             for kind, figure in figures.items():
                 path = folder / f"{safe_name(preset.name)}-{kind}.png"
                 save_figure(figure, path, dpi=120)
@@ -145,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     for _, _, fq, fm in results:
         print(fq.summary())
         print()
-        print(table(["response", "|H(1 rad/s)| [rad/s]", "-135 deg rate [rad/s]", "omega_180 [rad/s]",
+        print(table(["response", "|H| at 1 rad/s [rad/s]", "-135 deg rate [rad/s]", "omega_180 [rad/s]",
                      "BW phase [rad/s]", "BW gain [rad/s]", "ADS-33 BW [rad/s]", "limited by", "tau_p [s]"],
                     _frequency_rows(fm)))
         print(BANDWIDTH_NOTE)

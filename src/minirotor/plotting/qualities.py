@@ -1,5 +1,6 @@
 """Flying-qualities plots: full vs quasi-steady Bode (seed Figs. 8–9) and rate responses with their
-rate sensitivity and −135° phase bandwidth marked (Figs. 5–6).
+gain at 1 rad/s and −135° phase bandwidth marked (Figs. 5–6), and the rate sensitivity of Tables 3
+and 7 (the quasi-steady steady state, Eq. 15) as a level: the same value the tables print.
 
 Degrees, dB and the figure live only here; the numbers come from :mod:`minirotor.qualities`.
 """
@@ -15,11 +16,15 @@ from matplotlib.figure import Figure
 
 from .. import units
 from .._typing import ComplexArray, FloatArray
+from ..errors import ParameterError, QualitiesError
 from ..model import LinearModel
-from ..qualities.bandwidth import RATE_SENSITIVITY_OMEGA, FrequencyMetrics, frequency_metrics
+from ..qualities.angular import flying_qualities
+from ..qualities.bandwidth import GAIN_OMEGA, FrequencyMetrics, frequency_metrics
+from ..qualities.phase import model_phase
 from ..qualities.quasisteady import departure_frequency
 
-__all__ = ["quasi_steady_plot", "rate_response_plot", "rate_responses_plot", "compared_rate_responses_plot"]
+__all__ = ["quasi_steady_plot", "rate_response_plot", "rate_responses_plot", "compared_rate_responses_plot",
+           "table_rate_sensitivity"]
 
 _LABELS = {"lat": r"\delta_{lat}", "lon": r"\delta_{lon}", "ped": r"\delta_{ped}", "col": r"\delta_{col}"}
 _STYLES = ("--", "-.", ":")
@@ -108,8 +113,9 @@ def quasi_steady_plot(full: LinearModel, reduced: LinearModel | Sequence[LinearM
 
 
 def rate_response_plot(omega: FloatArray, H: ComplexArray, metrics: FrequencyMetrics, *,
-                       label: str = "", ax: Sequence[Axes] | np.ndarray | None = None) -> Figure:
-    """A rate response with its rate sensitivity at 1 rad/s and −135° phase bandwidth marked (Figs. 5–6).
+                       label: str = "", rate_sensitivity: float | None = None, phase: FloatArray | None = None,
+                       ax: Sequence[Axes] | np.ndarray | None = None) -> Figure:
+    """A rate response with its gain at 1 rad/s and −135° phase bandwidth marked (Figs. 5–6).
 
     Parameters
     ----------
@@ -121,6 +127,12 @@ def rate_response_plot(omega: FloatArray, H: ComplexArray, metrics: FrequencyMet
         From :func:`~minirotor.qualities.frequency_metrics` for the same response.
     label : str
         Legend label of the curve.
+    rate_sensitivity : float, optional
+        The rate sensitivity of Tables 3 and 7 (Eq. 15, the quasi-steady steady state) [rad/s per
+        full deflection], drawn as a dotted level; the value the qualities table prints.
+    phase : array (n,), optional
+        The phase of ``H`` on its branch [rad] (a model's: :func:`~minirotor.qualities.model_phase`);
+        default ``H`` unwrapped from its lowest frequency.
     ax : pair of Axes, optional
         (magnitude, phase) axes; new figure when None.
 
@@ -131,11 +143,16 @@ def rate_response_plot(omega: FloatArray, H: ComplexArray, metrics: FrequencyMet
     fig, grid = _axes_grid(None if ax is None else np.asarray(ax, dtype=object).reshape(2, 1), 1)
     mag_ax, phase_ax = grid[0, 0], grid[1, 0]
     (line,) = mag_ax.semilogx(omega, units.db(H), lw=1.6, label=label or f"{metrics.output}/{metrics.input}")
-    phase_ax.semilogx(omega, _unwrapped_deg(H), lw=1.6, color=line.get_color())
-    sens = metrics.rate_sensitivity
-    mag_ax.plot([RATE_SENSITIVITY_OMEGA], [units.db(sens)], "o", color=line.get_color())
-    mag_ax.annotate(f"rate sensitivity {sens:.2g} rad/s at 1 rad/s", (RATE_SENSITIVITY_OMEGA, float(units.db(sens))),
-                    textcoords="offset points", xytext=(6, 6), fontsize=8)
+    phase_ax.semilogx(omega, _unwrapped_deg(H) if phase is None else units.deg(phase), lw=1.6,
+                      color=line.get_color())
+    gain = metrics.gain_at_1rad_s
+    if math.isfinite(gain):
+        mag_ax.plot([GAIN_OMEGA], [units.db(gain)], "o", color=line.get_color())
+        mag_ax.annotate(f"|H| {gain:.3g} rad/s at 1 rad/s", (GAIN_OMEGA, float(units.db(gain))),
+                        textcoords="offset points", xytext=(6, 6), fontsize=8)
+    if rate_sensitivity is not None and math.isfinite(rate_sensitivity) and rate_sensitivity > 0:
+        mag_ax.axhline(float(units.db(rate_sensitivity)), color=line.get_color(), ls=":", lw=1.0,
+                       label=f"rate sensitivity {rate_sensitivity:.3g} rad/s (Table 3, Eq. 15: steady state)")
     if math.isfinite(metrics.phase_bandwidth):
         phase_ax.plot([metrics.phase_bandwidth], [-135.0], "o", color=line.get_color())
         phase_ax.annotate(f"-135 deg at {metrics.phase_bandwidth:.3g} rad/s", (metrics.phase_bandwidth, -135.0),
@@ -173,13 +190,28 @@ def rate_responses_plot(model: LinearModel, *, pairs: Sequence[tuple[str, str]] 
     w = np.geomspace(0.3, 60.0, 400) if omega is None else np.asarray(omega, dtype=float)
     fig, grid = _axes_grid(ax, len(pairs))
     for column, (output, inp) in enumerate(pairs):
-        H = model.frequency_response(w, [output], [inp])[0, 0]
-        rate_response_plot(w, H, frequency_metrics(model, output, inp), ax=grid[:, column],
+        H, phase = model_phase(model, output, inp, w)
+        rate_response_plot(w, H, frequency_metrics(model, output, inp), ax=grid[:, column], phase=phase,
+                           rate_sensitivity=table_rate_sensitivity(model, output, inp),
                            label=f"{model.name or 'model'} {output}/{inp}")
         grid[0, column].set_title(f"${output}/{_LABELS.get(inp, inp)}$", fontsize=11)
-    fig.suptitle(f"{model.name or 'model'}: rate responses, rate sensitivity and -135 deg bandwidth "
-                 "(seed Figs. 5-6)", fontsize=11)
+    fig.suptitle(f"{model.name or 'model'}: rate responses, gain at 1 rad/s, rate sensitivity (Table 3) and "
+                 "-135 deg bandwidth (seed Figs. 5-6)", fontsize=11)
     return fig
+
+
+def table_rate_sensitivity(model: LinearModel, output: str, input: str) -> float | None:
+    """The Table 3 rate sensitivity of the axis of ``output``/``input`` (with the bar when the model has
+    one), as :func:`~minirotor.qualities.flying_qualities` gives it; None when absent or not an axis."""
+    axis = {("p", "lat"): "roll", ("q", "lon"): "pitch"}.get((output, input))
+    if axis is None:
+        return None
+    try:
+        fq = flying_qualities(model)
+    except (ParameterError, QualitiesError):  # neither angular axis in the model
+        return None
+    q = getattr(fq, axis) or getattr(fq, axis + "_bare")
+    return None if q is None else q.rate_sensitivity
 
 
 def compared_rate_responses_plot(first: LinearModel, second: LinearModel, *,
@@ -199,6 +231,6 @@ def compared_rate_responses_plot(first: LinearModel, second: LinearModel, *,
         for a, b in zip(texts[:n], texts[n:2 * n], strict=False):
             upper, lower = (a, b) if a.xy[1] >= b.xy[1] else (b, a)
             upper.xyann, lower.xyann = (6, 6), (6, -14)
-    fig.suptitle(title or f"{first.name or 'model'} and {second.name or 'model'}: rate responses, rate sensitivity "
-                 "at 1 rad/s and -135 deg crossing (seed Figs. 5-6)", fontsize=10)
+    fig.suptitle(title or f"{first.name or 'model'} and {second.name or 'model'}: rate responses, gain at 1 rad/s "
+                 "and -135 deg crossing (seed Figs. 5-6)", fontsize=10)
     return fig

@@ -6,10 +6,15 @@ first-order system of Eq. 12,
     ṗ = (L_p)_e p + (L_δlat)_e δ_lat,   (L_p)_e = −L_b (τ_f + B_d τ_s),
                                         (L_δlat)_e = L_b (B_lat + B_d D_lat),
 
-and its flying qualities follow in closed form (Table 3): effective damping (Eq. 13), control
-sensitivity (Eq. 14), rate sensitivity (Eq. 15) and rate-response time constant (Eq. 16).  Without the
-stabilizer bar B_d = 0.  The pitch axis is the same with M_a, A_c, A_lon, C_lon in place of L_b, B_d,
-B_lat, D_lat (seed: "longitudinal metrics obtained similarly"; the signs follow Fig. 4).
+and its flying qualities follow (Table 3): effective damping (Eq. 13), control sensitivity (Eq. 14),
+rate sensitivity (Eq. 15) and rate-response time constant (Eq. 16).  Without the stabilizer bar
+B_d = 0.  The pitch axis is the same with M_a, A_c, A_lon, C_lon in place of L_b, B_d, B_lat, D_lat
+(seed: "longitudinal metrics obtained similarly"; the signs follow Fig. 4).
+
+:func:`flying_qualities` computes them from the model's own matrices (the axis cut to its rate,
+rotor and bar states, rotor and bar residualised: :mod:`.reduced`), so any structure gets the
+values its equations have, and a quantity it cannot give is absent with the reason.  The closed
+forms above, :func:`axis_qualities`, are the cross-check on the Fig. 4 structure.
 
 Every metric of Table 3 has a unit built only from time, angle and input fraction, so under a scale
 factor N (model = prototype / N) a metric of time exponent k scales as N^(−k/2) for Froude models
@@ -26,18 +31,17 @@ from typing import Literal
 
 from .._table import Table, check_format
 from ..errors import ParameterError, QualitiesError
+from ..model import LinearModel
 from ..scaling.laws import scaling_ratio
-from ._values import ParameterSource, parameter_values, physical_values, require
+from ._values import ParameterSource, physical_values
+from .reduced import FIG4_AXES, AxisReduction, AxisSpec, model_of, own_time_constant, reduce_axis, unstable_mode_notes
 
 __all__ = [
     "AxisQualities",
     "FlyingQualities",
-    "QualitiesComparison",
-    "ComparisonRow",
     "METRICS",
     "axis_qualities",
     "flying_qualities",
-    "compare_qualities",
     "scaling_ratio",
     "stiffness_ratio",
 ]
@@ -64,33 +68,43 @@ _SYMBOLS: Mapping[str, tuple[str, str, str, str]] = {
 class AxisQualities:
     """Quasi-steady flying qualities of one axis, with or without the stabilizer bar (Table 3).
 
+    A metric the model cannot give is None, and :attr:`absent` says why (an unstable quasi-steady
+    mode has a damping and a control sensitivity but no steady-state rate and no time constant).
+
     Attributes
     ----------
     axis : {"roll", "pitch"}
     has_stabilizer : bool
-        Whether the stabilizer bar is included (B_d or A_c kept) or removed (set to zero).
+        Whether the stabilizer bar is included (its states residualised) or removed.
     damping : float
         Effective damping (L_p)_e or (M_q)_e, Eq. 13 [1/s].
     control_sensitivity : float
         (L_δlat)_e or (M_δlon)_e, Eq. 14 [rad/s² per full deflection].
-    rate_sensitivity : float
+    rate_sensitivity : float or None
         Steady-state rate per input, Eq. 15 [rad/s per full deflection].
-    time_constant : float
+    time_constant : float or None
         Rate-response time constant, Eq. 16 [s].
+    absent : Mapping[str, str]
+        Metric (a key of :data:`METRICS`) -> why it is None (read-only).
     """
 
     axis: Axis
     has_stabilizer: bool
     damping: float
     control_sensitivity: float
-    rate_sensitivity: float
-    time_constant: float
+    rate_sensitivity: float | None
+    time_constant: float | None
+    absent: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
-    def metric(self, name: str) -> float:
-        """Value of the metric ``name`` (a key of :data:`METRICS`)."""
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "absent", MappingProxyType(dict(self.absent)))
+
+    def metric(self, name: str) -> float | None:
+        """Value of the metric ``name`` (a key of :data:`METRICS`); None when absent (see :attr:`absent`)."""
         if name not in METRICS:
             raise QualitiesError(f"metric {name!r} is not one of {list(METRICS)}")
-        return float(getattr(self, name))
+        value = getattr(self, name)
+        return None if value is None else float(value)
 
 
 def axis_qualities(
@@ -153,27 +167,34 @@ def axis_qualities(
 class FlyingQualities:
     """Angular flying qualities of one vehicle (seed Table 3, Table 7, Table 2 last row).
 
-    An axis whose parameters are wholly absent (a roll-only model has no ``Ma, Alon, Ac, Clon``) is
-    not computed: its attributes are None and :attr:`missing` says why.  Eqs. 13–16 of one axis use
-    only that axis's symbols, so the other axis is unaffected.
+    Computed from the model's matrices (:mod:`minirotor.qualities.reduced`).  An axis the model
+    lacks (a roll-only model has no q state) is not computed: its attributes are None and
+    :attr:`missing` says why.  A column the model cannot give (no bar state: no "with bar" figure)
+    is None and :attr:`absent` says why.
 
     Attributes
     ----------
     name : str
         Vehicle or model name.
     roll, pitch : AxisQualities or None
-        With the stabilizer bar (equal to the bare values when the model has none); None for an
-        axis listed in :attr:`missing`.
+        With the stabilizer bar (its states residualised); None for an axis in :attr:`missing` or
+        a model without bar states (:attr:`absent`).
     roll_bare, pitch_bare : AxisQualities or None
-        Without the stabilizer bar (B_d = A_c = 0), an extrapolation for a vehicle flown with one.
+        Without the stabilizer bar (its states left out: B_d = A_c = 0 in Fig. 4), an
+        extrapolation for a vehicle flown with one.
     tau_ratio : float
-        τ_s/τ_f [1] (seed text after Eq. 8: 4.2 X-Cell, 7.4 R-50); NaN without a bar.
+        τ_s/τ_f [1] from the bar's and rotor's own lags, −1/A[x, x] (seed text after Eq. 8: 4.2
+        X-Cell, 7.4 R-50); NaN without a bar.
     stiffness_ratio : float
         k_β/(T h) [1] (Table 2); NaN when the physical data are not given.
     has_stabilizer : bool
-        Whether the parameters include a stabilizer bar.
+        Whether the model has a stabilizer bar on an axis computed.
     missing : Mapping[str, str]
         Axis not computed -> the reason (read-only; empty when both axes are computed).
+    absent : Mapping[str, str]
+        Column (``"roll"``, ``"pitch_bare"``, ...) of an axis computed but None -> the reason.
+    notes : tuple of str
+        The model's unstable modes (eigenvalue and time to double), and how the axes were cut.
     """
 
     name: str
@@ -185,9 +206,12 @@ class FlyingQualities:
     stiffness_ratio: float
     has_stabilizer: bool
     missing: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    absent: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "missing", MappingProxyType(dict(self.missing)))
+        object.__setattr__(self, "absent", MappingProxyType(dict(self.absent)))
 
     @property
     def axes(self) -> tuple[str, ...]:
@@ -200,8 +224,9 @@ class FlyingQualities:
         Raises
         ------
         ParameterError
-            When ``axis`` was not computed (see :attr:`missing`).
-        ValueError
+            When ``axis`` was not computed (see :attr:`missing`) or the column is absent
+            (:attr:`absent`, e.g. "with bar" of a model without bar states).
+        QualitiesError
             When ``axis`` is not "roll" or "pitch".
         """
         if axis not in _SYMBOLS:
@@ -209,13 +234,23 @@ class FlyingQualities:
         if axis in self.missing:
             raise ParameterError(
                 f"the {axis} axis of {self.name or 'the model'} was not computed: {self.missing[axis]}")
-        q: AxisQualities = getattr(self, axis if stabilizer else axis + "_bare")
+        column = axis if stabilizer else axis + "_bare"
+        q: AxisQualities | None = getattr(self, column)
+        if q is None:
+            raise ParameterError(f"the {_column_label(column)} qualities of {self.name or 'the model'} are "
+                                 f"absent: {self.absent.get(column, 'not computed')}")
         return q
 
     def to_dict(self) -> dict[str, object]:
-        """Plain nested mapping of every value (SI units), for JSON output; None for a missing axis."""
-        def one(q: AxisQualities | None) -> dict[str, float] | None:
-            return None if q is None else {m: q.metric(m) for m in METRICS}
+        """Plain nested mapping of every value (SI units), for JSON output.
+
+        A missing axis or absent column is None, with its reason under ``missing``/``absent``; a
+        metric that is None has its reason under the column's ``absent``.
+        """
+        def one(q: AxisQualities | None) -> dict[str, object] | None:
+            if q is None:
+                return None
+            return {**{m: q.metric(m) for m in METRICS}, "absent": dict(q.absent)}
 
         return {
             "name": self.name,
@@ -227,24 +262,43 @@ class FlyingQualities:
             "tau_ratio": self.tau_ratio,
             "stiffness_ratio": self.stiffness_ratio,
             "missing": dict(self.missing),
+            "absent": dict(self.absent),
+            "notes": list(self.notes),
         }
+
+    def columns(self) -> list[tuple[str, AxisQualities | None]]:
+        """(label, qualities or None) of every column of the computed axes: with, then without the bar."""
+        return [(f"{a.capitalize()}{suffix}", getattr(self, a + attr)) for a in self.axes
+                for suffix, attr in (("", ""), (" bare", "_bare"))]
+
+    def footnotes(self) -> list[str]:
+        """Why each absent column or metric is absent, and the notes, one line each."""
+        out = [f"{_column_label(c)}: absent: {reason}" for c, reason in self.absent.items()]
+        for label, q in self.columns():
+            if q is not None:
+                out += [f"{label} {METRICS[m][0].lower()}: absent: {r}" for m, r in q.absent.items()]
+        out += [f"{axis} axis not computed: {reason}" for axis, reason in self.missing.items()]
+        return out + list(self.notes)
 
     def summary(self, format: Literal["text", "markdown"] = "text") -> str:
         """Fixed-format report: Table 3's metrics for the axes computed, with and without the bar."""
-        columns = [(f"{a.capitalize()}{suffix}", getattr(self, a + attr)) for a in self.axes
-                   for suffix, attr in (("", ""), (" bare", "_bare"))]
+        columns = self.columns()
         header = ["Metric", "Unit"] + [label for label, _ in columns]
         rows = []
         for key, (label, unit, _) in METRICS.items():
-            rows.append([label, unit] + [_fmt(q.metric(key)) for _, q in columns])
+            rows.append([label, unit] + ["absent" if q is None else _fmt(q.metric(key)) for _, q in columns])
         title = f"Angular flying qualities: {self.name or 'model'} (seed Table 3, Eqs. 13-16)"
         foot = [f"tau_s/tau_f = {_fmt(self.tau_ratio)}", f"k_beta/(T h) = {_fmt(self.stiffness_ratio)}"]
-        if not self.has_stabilizer:
-            foot.append("no stabilizer bar in the parameters: 'with' equals 'bare'")
-        foot += [f"{axis} axis not computed: {reason}" for axis, reason in self.missing.items()]
-        foot.append("sensitivities are per full deflection (input fraction 1)")
+        foot += self.footnotes()
+        foot.append("from the model's matrices: rotor and bar states residualised, off-axis terms discarded "
+                    "(Eqs. 9-12); sensitivities per full deflection (input fraction 1)")
         check_format(format, ("text", "markdown"))
         return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
+
+
+def _column_label(column: str) -> str:
+    axis, _, bare = column.partition("_")
+    return f"{axis.capitalize()} {'bare' if bare else 'with bar'}"
 
 
 def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
@@ -270,24 +324,31 @@ def stiffness_ratio(k_beta: float, thrust: float, height: float) -> float:
     return k_beta / (thrust * height)
 
 
-def flying_qualities(parameters: ParameterSource, *, physical: Mapping[str, float] | None = None,
-                     name: str = "", axes: Iterable[Axis] | None = None) -> FlyingQualities:
-    """Angular flying qualities of a vehicle from its model parameters (Table 3, Eqs. 13–16).
+def flying_qualities(parameters: ParameterSource | LinearModel, *, physical: Mapping[str, float] | None = None,
+                     name: str = "", axes: Iterable[Axis] | None = None,
+                     specs: Mapping[str, AxisSpec] = FIG4_AXES) -> FlyingQualities:
+    """Angular flying qualities of a model, from its matrices (Table 3, Eqs. 13–16).
+
+    Each axis is cut to its rate, rotor and bar states and input, and the rotor and bar states are
+    residualised (:func:`~minirotor.qualities.reduced.reduce_axis`); "without the bar" leaves the
+    bar states out.  On the seed's Fig. 4 structure the result equals the closed forms of
+    :func:`axis_qualities` (Eqs. 13–16); on any other structure it is what its equations give.
 
     Parameters
     ----------
-    parameters : Mapping[str, float] or ParameterSet or Preset
-        Seed symbols ``tau_f`` and, per axis, ``Lb, Blat`` (roll) and ``Ma, Alon`` (pitch); for the
-        stabilizer bar ``tau_s`` and ``Bd, Dlat`` (roll), ``Ac, Clon`` (pitch).  An axis whose four
-        symbols are all absent (a roll-only model) is left out and named in ``missing``.  A Preset
-        also supplies ``physical`` and ``name``.
+    parameters : LinearModel or Preset or identified result or Mapping[str, float] or ParameterSet
+        A model, or what makes one: a Preset (its structure at its parameters, with its physical
+        data and name), a result with ``structure`` and ``parameters``, or seed symbols without a
+        structure (a mapping or ParameterSet: read as Fig. 4's ``tau_f`` and, per axis, ``Lb,
+        Blat`` / ``Ma, Alon``, with ``tau_s, Bd, Dlat`` / ``Ac, Clon`` for the bar).
     physical : Mapping[str, float], optional
         Physical data with ``k_beta`` [N·m/rad], ``T`` [N], ``h`` [m] for k_β/(T h) (Table 2).
     name : str
         Name of the vehicle in reports.
     axes : iterable of {"roll", "pitch"}, optional
-        The axes that must be computed (an error when one cannot be); default every axis whose
-        parameters are present.
+        The axes that must be computed (an error when one cannot be); default every axis the model has.
+    specs : Mapping[str, AxisSpec]
+        The states and input of each axis; default Fig. 4's names (p, b, d, lat; q, a, c, lon).
 
     Returns
     -------
@@ -296,8 +357,8 @@ def flying_qualities(parameters: ParameterSource, *, physical: Mapping[str, floa
     Raises
     ------
     ParameterError
-        When an axis has only part of its symbols (a symbol of it missing, or only part of the
-        stabilizer-bar set), when an axis in ``axes`` cannot be computed, or when neither axis can.
+        When symbols without a structure give only part of an axis, when an axis in ``axes``
+        cannot be computed, or when neither axis can.
 
     Examples
     --------
@@ -309,49 +370,45 @@ def flying_qualities(parameters: ParameterSource, *, physical: Mapping[str, floa
     >>> flying_qualities(roll_only).axes
     ('roll',)
     """
-    values, default_physical, default_name = parameter_values(parameters)
+    model, default_physical, default_name, cut_missing = model_of(parameters)
     physical = physical_values(physical if physical is not None else default_physical)
     name = name or default_name
     wanted = None if axes is None else list(axes)
     for a in wanted or ():
         if a not in _SYMBOLS:
             raise QualitiesError(f"axis {a!r} is not 'roll' or 'pitch'")
-    has_bar = any(k in values for k in ("tau_s", "Bd", "Dlat", "Ac", "Clon"))
     missing: dict[str, str] = {}
-    for axis, symbols in _SYMBOLS.items():
-        if not any(k in values for k in symbols):
-            s_spring, s_gain, s_cyclic, s_bar = symbols
-            missing[axis] = (f"the parameters have none of its symbols {s_spring}, {s_cyclic}, {s_gain}, {s_bar} "
-                             f"(a model without the {axis} axis)")
+    absent: dict[str, str] = {}
+    result: dict[str, AxisQualities | None] = {}
+    for axis in _SYMBOLS:
+        spec = specs.get(axis)
+        bare = "no states and input are given for it" if spec is None else reduce_axis(model, spec, stabilizer=False)
+        if isinstance(bare, str):
+            missing[axis] = cut_missing.get(axis, bare)
+            result[axis] = result[axis + "_bare"] = None
+            continue
+        assert spec is not None
+        result[axis + "_bare"] = _from_reduction(bare)
+        with_bar = reduce_axis(model, spec, stabilizer=True)
+        if isinstance(with_bar, str):
+            absent[axis] = with_bar
+            result[axis] = None
+        else:
+            result[axis] = _from_reduction(with_bar)
     for a in wanted or ():
         if a in missing:
             raise ParameterError(f"the {a} axis was asked for but cannot be computed: {missing[a]}")
     if len(missing) == len(_SYMBOLS):
-        raise ParameterError(
-            f"no angular axis can be computed: the parameters have none of Lb, Blat, Bd, Dlat (roll) "
-            f"or Ma, Alon, Ac, Clon (pitch); given: {sorted(values)}")
-    tau_f = require(values, ["tau_f"])[0]
-    if has_bar:
-        bar = ["tau_s"] + [k for axis, (_, g, _, b) in _SYMBOLS.items() if axis not in missing for k in (g, b)]
-        present = [k for k in bar if k in values]
-        if len(present) != len(bar):
-            absent = [k for k in bar if k not in values]
-            raise ParameterError(
-                f"stabilizer-bar parameters {absent} are missing while {present} are given; "
-                f"give all of {', '.join(bar)} or none (a vehicle without a bar)"
-            )
-    tau_s = values["tau_s"] if has_bar else 0.0
-    result: dict[str, AxisQualities | None] = {}
-    for axis, (spring_name, gain_name, cyclic_name, bar_cyclic_name) in _SYMBOLS.items():
-        if axis in missing:
-            result[axis] = result[axis + "_bare"] = None
-            continue
-        spring, cyclic = require(values, [spring_name, cyclic_name], what=f"the {axis} axis (Eqs. 13-16)")
-        gain = values[gain_name] if has_bar else 0.0
-        bar_cyclic = values[bar_cyclic_name] if has_bar else 0.0
-        result[axis] = axis_qualities(spring, tau_f, cyclic, bar_gain=gain, tau_s=tau_s,
-                                      bar_cyclic=bar_cyclic, axis=axis)  # type: ignore[arg-type]
-        result[axis + "_bare"] = axis_qualities(spring, tau_f, cyclic, axis=axis)  # type: ignore[arg-type]
+        raise ParameterError(f"no angular axis can be computed from {name or 'the model'}: "
+                             + "; ".join(f"{a}: {r}" for a, r in missing.items()))
+    tau_ratio = math.nan
+    for axis in _SYMBOLS:
+        spec = specs.get(axis)
+        if spec is not None and result.get(axis) is not None:
+            tau_f, tau_s = own_time_constant(model, spec.rotor), own_time_constant(model, spec.bar)
+            if tau_f is not None and tau_s is not None:
+                tau_ratio = tau_s / tau_f
+                break
     if physical is not None and all(k in physical for k in ("k_beta", "T", "h")):
         ratio = stiffness_ratio(physical["k_beta"], physical["T"], physical["h"])
     else:
@@ -362,133 +419,33 @@ def flying_qualities(parameters: ParameterSource, *, physical: Mapping[str, floa
         pitch=result["pitch"],
         roll_bare=result["roll_bare"],
         pitch_bare=result["pitch_bare"],
-        tau_ratio=tau_s / tau_f if has_bar else math.nan,
+        tau_ratio=tau_ratio,
         stiffness_ratio=ratio,
-        has_stabilizer=has_bar,
+        has_stabilizer=any(result[a] is not None for a in _SYMBOLS),
         missing=missing,
+        absent=absent,
+        notes=unstable_mode_notes(model),
     )
 
 
-@dataclass(frozen=True, slots=True)
-class ComparisonRow:
-    """One metric of Table 7 for a reference vehicle and a model vehicle.
-
-    Attributes
-    ----------
-    metric, label, unit : str
-        Key of :data:`METRICS`, its label and unit.
-    reference, model : float
-        With the stabilizer bar.
-    reference_bare, model_bare : float
-        Without the stabilizer bar.
-    ratio : float
-        model / reference, with the bar (Table 7's "Ratio w/ stabilizer") [1].
-    froude, mach : float
-        Ratio expected for the scale factor under Froude and Mach scaling [1].
-    """
-
-    metric: str
-    label: str
-    unit: str
-    reference: float
-    model: float
-    reference_bare: float
-    model_bare: float
-    ratio: float
-    froude: float
-    mach: float
+def _from_reduction(r: AxisReduction) -> AxisQualities:
+    """Table 3's metrics of one reduced axis; the steady-state ones absent for an unstable mode."""
+    reason = r.steady_state_reason
+    return AxisQualities(
+        axis=r.spec.axis,  # type: ignore[arg-type]
+        has_stabilizer=r.stabilizer,
+        damping=r.damping,  # Eq. 13
+        control_sensitivity=r.control,  # Eq. 14
+        rate_sensitivity=r.rate_sensitivity,  # Eq. 15
+        time_constant=r.time_constant,  # Eq. 16
+        absent={m: reason for m in ("rate_sensitivity", "time_constant")} if reason else {},
+    )
 
 
-@dataclass(frozen=True, slots=True)
-class QualitiesComparison:
-    """Two vehicles' flying qualities side by side with the scaling expectations (Table 7).
-
-    Attributes
-    ----------
-    reference, model : FlyingQualities
-        The prototype (e.g. the R-50) and the smaller vehicle (e.g. the X-Cell).
-    scale_factor : float
-        N = R_reference / R_model [1] (2 for X-Cell vs R-50, Table 5).
-    axis : {"roll", "pitch"}
-    rows : tuple of ComparisonRow
-        One row per metric of :data:`METRICS`, in Table 7's order.
-    """
-
-    reference: FlyingQualities
-    model: FlyingQualities
-    scale_factor: float
-    axis: Axis
-    rows: tuple[ComparisonRow, ...]
-
-    def row(self, metric: str) -> ComparisonRow:
-        """The row of ``metric`` (a key of :data:`METRICS`)."""
-        for r in self.rows:
-            if r.metric == metric:
-                return r
-        raise QualitiesError(f"metric {metric!r} is not one of {list(METRICS)}")
-
-    def to_dict(self) -> dict[str, object]:
-        """Plain mapping of every row, for JSON output."""
-        return {
-            "reference": self.reference.name,
-            "model": self.model.name,
-            "scale_factor": self.scale_factor,
-            "axis": self.axis,
-            "rows": [
-                {f: getattr(r, f) for f in ComparisonRow.__slots__}
-                for r in self.rows
-            ],
-        }
-
-    def summary(self, format: Literal["text", "markdown"] = "text") -> str:
-        """Table 7's layout: both vehicles with and without the bar, ratio, Froude and Mach."""
-        a, b = self.reference.name or "reference", self.model.name or "model"
-        header = ["Metric", "Unit", f"{a} w/", f"{b} w/", f"{a} w/o", f"{b} w/o", "Ratio w/",
-                  "Froude", "Mach"]
-        rows = [[r.label, r.unit, _fmt(r.reference), _fmt(r.model), _fmt(r.reference_bare),
-                 _fmt(r.model_bare), _fmt(r.ratio), _fmt(r.froude), _fmt(r.mach)] for r in self.rows]
-        title = (f"{self.axis.capitalize()} flying qualities, {b} vs {a}, scale factor N = "
-                 f"{_fmt(self.scale_factor)} (seed Table 7)")
-        foot = ["w/ = with stabilizer bar, w/o = without; Ratio = " f"{b}/{a} with the bar",
-                "Froude ~ N^(-k/2), Mach ~ N^(-k) for a unit of time exponent k (Table 3)"]
-        check_format(format, ("text", "markdown"))
-        return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
-
-
-def compare_qualities(reference: FlyingQualities, model: FlyingQualities, *, scale_factor: float,
-                      axis: Axis = "roll") -> QualitiesComparison:
-    """Compare two vehicles' angular flying qualities as Table 7 does.
-
-    Parameters
-    ----------
-    reference, model : FlyingQualities
-        Prototype and (smaller) model vehicle.
-    scale_factor : float
-        N = R_reference / R_model [1].
-    axis : {"roll", "pitch"}
-        The seed's Table 7 is the roll axis.
-
-    Returns
-    -------
-    QualitiesComparison
-    """
-    rows = []
-    for key, (label, unit, k) in METRICS.items():
-        ref = reference.axis(axis).metric(key)
-        mod = model.axis(axis).metric(key)
-        rows.append(ComparisonRow(
-            metric=key, label=label, unit=unit, reference=ref, model=mod,
-            reference_bare=reference.axis(axis, stabilizer=False).metric(key),
-            model_bare=model.axis(axis, stabilizer=False).metric(key),
-            ratio=mod / ref, froude=scaling_ratio(k, scale_factor, "froude"),
-            mach=scaling_ratio(k, scale_factor, "mach"),
-        ))
-    return QualitiesComparison(reference=reference, model=model, scale_factor=float(scale_factor),
-                               axis=axis, rows=tuple(rows))
-
-
-def _fmt(value: float) -> str:
-    """Three significant figures, the seed's precision at most."""
+def _fmt(value: float | None) -> str:
+    """Three significant figures, the seed's precision at most; "absent" for None."""
+    if value is None:
+        return "absent"
     if not math.isfinite(value):
         return "n/a"
     return format(value, ".3g")

@@ -1,10 +1,11 @@
-"""Frequency-domain handling-qualities metrics: rate sensitivity, phase bandwidth, ADS-33 bandwidth.
+"""Frequency-domain handling-qualities metrics: gain at 1 rad/s, phase bandwidth, ADS-33 bandwidth.
 
 Everything here works on a frequency response given as arrays, ``omega`` [rad/s] and complex ``H``
 (from a model or measured), so the same code serves the identified model and the flight data of the
 seed's Figs. 5–6:
 
-* rate sensitivity: |p/δ_lat| at 1 rad/s for a full-deflection input (Figs. 5–6);
+* |p/δ_lat| at 1 rad/s for a full-deflection input (the marker of Figs. 5–6; the rate sensitivity of
+  Tables 3 and 7 is the quasi-steady steady state, :mod:`.angular`);
 * phase bandwidth: the first frequency at which the phase falls through −135° (Figs. 5–6);
 * ADS-33E-PRF bandwidth of the attitude response (rate/s): ω_180, the phase-limited ω_BW,phase
   (−135°, 45° phase margin), the gain-limited ω_BW,gain (the first frequency below ω_180 at which the
@@ -34,6 +35,9 @@ from ..errors import LowCoherenceWarning, QualitiesError
 from ..ident.cost import COHERENCE_MIN
 from ..ident.response import FrequencyResponse
 from ..model import LinearModel
+from .crossings import _at, _check, crossing, unwrapped_phase
+from .phase import model_phase, modes_in_response
+from .reduced import describe_mode
 
 __all__ = [
     "Bandwidth",
@@ -42,13 +46,13 @@ __all__ = [
     "FrequencyMetrics",
     "GAIN_MARGIN_DB",
     "PHASE_MARGIN",
-    "RATE_SENSITIVITY_OMEGA",
+    "GAIN_OMEGA",
     "bandwidth",
     "crossing",
     "frequency_metrics",
     "phase_bandwidth",
     "phase_delay",
-    "rate_sensitivity",
+    "gain_at",
     "unwrapped_phase",
 ]
 
@@ -59,92 +63,17 @@ GAIN_MARGIN_DB = 6.0
 """Gain margin defining ω_BW,gain [dB] (ADS-33E-PRF; ``docs/method.md`` §7)."""
 PHASE_MARGIN = math.pi / 4.0
 """Phase margin defining ω_BW,phase [rad] (45°: the attitude phase −135°)."""
-RATE_SENSITIVITY_OMEGA = 1.0
-"""Frequency at which the seed reads the rate sensitivity off Figs. 5–6 [rad/s]."""
+GAIN_OMEGA = 1.0
+"""Frequency at which the seed reads the rate responses of Figs. 5–6 [rad/s].  That gain is not the
+rate sensitivity of Tables 3 and 7, the steady-state rate of the quasi-steady model (Eq. 15,
+:class:`~minirotor.qualities.AxisQualities`): p/δ_lat at s = 0, 0.577 rad/s for the R-50 against
+|p/δ_lat(j·1)| = 0.519 rad/s of the full model."""
 
 
-def _check(omega: FloatArray, H: ComplexArray) -> tuple[FloatArray, ComplexArray]:
-    omega = np.asarray(omega, dtype=float)
-    H = np.asarray(H, dtype=complex)
-    if omega.ndim != 1 or omega.size < 2:
-        raise QualitiesError(f"omega must be a 1-D array of at least 2 frequencies, got shape {omega.shape}")
-    if H.shape != omega.shape:
-        raise QualitiesError(f"H has shape {H.shape}; expected {omega.shape}, one value per frequency in omega")
-    if not np.all(np.isfinite(omega)) or omega[0] <= 0.0:
-        raise QualitiesError(f"omega must be positive and finite [rad/s]; got minimum {omega.min()!r}")
-    if np.any(np.diff(omega) <= 0.0):
-        i = int(np.argmax(np.diff(omega) <= 0.0))
-        raise QualitiesError(f"omega must increase strictly; omega[{i + 1}]={omega[i + 1]!r} <= {omega[i]!r}")
-    if not np.all(np.isfinite(H)) or np.any(H == 0.0):
-        i = int(np.argmax(~np.isfinite(H) | (H == 0.0)))
-        raise QualitiesError(f"H must be finite and non-zero; H[{i}]={H[i]!r} at omega={omega[i]!r} rad/s")
-    return omega, H
+def gain_at(omega: FloatArray, H: ComplexArray, *, at: float = GAIN_OMEGA) -> float:
+    """Response magnitude at ``at`` rad/s for a full-deflection input (seed Figs. 5–6, Fig. 10).
 
-
-def unwrapped_phase(H: ComplexArray, *, branch_start: float = -math.pi) -> FloatArray:
-    """Phase of ``H`` unwrapped along frequency [rad], the first value in (start − π, start + π].
-
-    Parameters
-    ----------
-    H : complex array (n_omega,)
-        Frequency response in increasing frequency order.
-    branch_start : float
-        Centre of the branch for the lowest frequency [rad] (−π/2 for an attitude response).
-    """
-    phase = np.unwrap(np.angle(np.asarray(H, dtype=complex)))
-    turns = np.ceil((phase[0] - branch_start - math.pi) / (2.0 * math.pi))
-    return phase - 2.0 * math.pi * turns
-
-
-def crossing(omega: FloatArray, values: FloatArray, level: float, *,
-             direction: Literal["down", "up"] = "down") -> float:
-    """First frequency at which ``values`` crosses ``level``, interpolated against log ω [rad/s].
-
-    Parameters
-    ----------
-    omega : array (n,)
-        Increasing frequencies [rad/s].
-    values : array (n,)
-        Phase [rad] or gain [dB] at ``omega``.
-    level : float
-        Level to cross (same unit as ``values``).
-    direction : {"down", "up"}
-        ``"down"``: values go from ≥ level to < level (phase and gain falling with frequency).
-
-    Returns
-    -------
-    float
-        The crossing frequency, or NaN when ``values`` never crosses ``level`` in that direction.
-
-    Examples
-    --------
-    >>> crossing(np.array([1.0, 10.0]), np.array([0.0, -2.0]), -1.0)  # halfway in log ω
-    3.1622776601683795
-    """
-    omega = np.asarray(omega, dtype=float)
-    v = np.asarray(values, dtype=float) - level
-    if direction == "up":
-        v = -v
-    elif direction != "down":
-        raise QualitiesError(f"direction {direction!r} is not 'down' or 'up'")
-    hits = np.flatnonzero((v[:-1] >= 0.0) & (v[1:] < 0.0))
-    if hits.size == 0:
-        return math.nan
-    i = int(hits[0])
-    lw = np.log(omega[i : i + 2])
-    fraction = v[i] / (v[i] - v[i + 1])  # v[i] >= 0 > v[i+1], so 0 <= fraction < 1
-    return float(np.exp(lw[0] + fraction * (lw[1] - lw[0])))
-
-
-def _at(omega: FloatArray, values: FloatArray, target: float) -> float:
-    """``values`` interpolated linearly against log ω at ``target``; NaN outside the data."""
-    if not omega[0] <= target <= omega[-1]:
-        return math.nan
-    return float(np.interp(math.log(target), np.log(omega), values))
-
-
-def rate_sensitivity(omega: FloatArray, H: ComplexArray, *, at: float = RATE_SENSITIVITY_OMEGA) -> float:
-    """Rate response magnitude at ``at`` rad/s for a full-deflection input (seed Figs. 5–6).
+    Not the rate sensitivity of Tables 3 and 7 (Eq. 15, a steady state): see :data:`GAIN_OMEGA`.
 
     The magnitude is interpolated as log |H| against log ω between the bracketing frequencies.
 
@@ -237,8 +166,9 @@ class Bandwidth:
         level before ω_180 the first crossing is kept (conservative) and ``notes`` gives the last.
     omega_bw : float
         The bandwidth: min(ω_BW,gain, ω_BW,phase) for rate response types, ω_BW,phase for ACAH [rad/s].
-    limited_by : {"phase", "gain"}
-        Which of the two sets ``omega_bw``.
+    limited_by : {"phase", "gain", "none"}
+        Which of the two sets ``omega_bw``; "none" when there is no bandwidth (an unstable response
+        whose phase never falls through −135°, ``notes``).
     phase_delay : float
         τ_p [s]; NaN when 2 ω_180 lies beyond the data.
     delta_phase_2w180 : float
@@ -253,7 +183,7 @@ class Bandwidth:
     omega_bw_phase: float
     omega_bw_gain: float
     omega_bw: float
-    limited_by: Literal["phase", "gain"]
+    limited_by: Literal["phase", "gain", "none"]
     phase_delay: float
     delta_phase_2w180: float
     response_type: ResponseType
@@ -265,7 +195,8 @@ class Bandwidth:
 
 
 def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "rate",
-              response_type: ResponseType = "rate") -> Bandwidth:
+              response_type: ResponseType = "rate", phase: FloatArray | None = None,
+              unstable: tuple[str, ...] = ()) -> Bandwidth:
     """ADS-33E-PRF bandwidth and phase delay from a rate or attitude frequency response.
 
     Parameters
@@ -280,6 +211,14 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
     response_type : {"rate", "acah"}
         Selection rule: min(gain, phase) bandwidth for rate response types, phase bandwidth for
         attitude-command/attitude-hold.
+    phase : array (n,), optional
+        The phase of ``H`` [rad] on its branch (a model's, from
+        :func:`~minirotor.qualities.phase.model_phase`); default ``H`` unwrapped from its lowest
+        frequency.
+    unstable : tuple of str
+        The unstable modes the response carries, one description each.  With any, a phase that
+        starts outside (−180°, 0°] or never reaches −135° is not an error: the values the response
+        defines are returned, NaN for the others, and the notes say why.
 
     Returns
     -------
@@ -287,9 +226,10 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
 
     Raises
     ------
-    ValueError
-        When the attitude phase never falls through −135° over the data (no bandwidth), or starts
-        past −180° (a response of negative sense, or data that begin above ω_180).
+    QualitiesError
+        For a response without ``unstable`` modes: when the attitude phase never falls through
+        −135° over the data (no bandwidth), or starts past −180° (a response of negative sense, or
+        data that begin above ω_180).
 
     Examples
     --------
@@ -308,27 +248,44 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
         raise QualitiesError(f"response {response!r} is not 'rate' or 'attitude'")
     if response_type not in ("rate", "acah"):
         raise QualitiesError(f"response_type {response_type!r} is not 'rate' or 'acah'")
-    phase = unwrapped_phase(H, branch_start=-math.pi / 2.0)
+    if phase is None:
+        phase = unwrapped_phase(H, branch_start=-math.pi / 2.0)
+    else:
+        phase = np.asarray(phase, dtype=float) - (math.pi / 2.0 if response == "rate" else 0.0)
+        if phase.shape != omega.shape:
+            raise QualitiesError(f"phase has shape {phase.shape}; expected {omega.shape}")
     gain_db = 20.0 * np.log10(np.abs(H))
     notes: list[str] = []
+    carried = "; ".join(unstable)
 
     if not -math.pi < phase[0] <= 0.0:  # positive sense: -90 deg +- 90 at low frequency
-        raise QualitiesError(
-            f"the attitude phase at the lowest frequency, {omega[0]:.4g} rad/s, is "
-            f"{math.degrees(phase[0]):.1f} deg, outside (-180, 0] deg: either the response has negative "
-            "sense (the output opposes the input; negate H) or the data start above omega_180"
-        )
+        if not unstable:
+            raise QualitiesError(
+                f"the attitude phase at the lowest frequency, {omega[0]:.4g} rad/s, is "
+                f"{math.degrees(phase[0]):.1f} deg, outside (-180, 0] deg: either the response has negative "
+                "sense (the output opposes the input; negate H), the data start above omega_180, or the "
+                "vehicle is unstable (a model's qualities name its unstable modes)"
+            )
+        notes.append(f"the attitude phase starts at {math.degrees(phase[0]):.1f} deg at {omega[0]:.4g} rad/s, "
+                     f"outside (-180, 0] deg, because the response carries an unstable mode ({carried}); "
+                     "the crossings are read on its phase, branch fixed at high frequency")
     w_phase = crossing(omega, phase, -math.pi + PHASE_MARGIN)
     if math.isnan(w_phase):
-        raise QualitiesError(
-            f"the attitude phase never falls through -135 deg over omega = [{omega[0]:.4g}, "
-            f"{omega[-1]:.4g}] rad/s (from {math.degrees(phase[0]):.1f} to {math.degrees(phase[-1]):.1f} "
-            "deg): no bandwidth; extend the frequency range"
-        )
+        span = (f"over omega = [{omega[0]:.4g}, {omega[-1]:.4g}] rad/s (from {math.degrees(phase[0]):.1f} to "
+                f"{math.degrees(phase[-1]):.1f} deg, at most {math.degrees(phase.max()):.1f} deg)")
+        if not unstable:
+            raise QualitiesError(f"the attitude phase never falls through -135 deg {span}: no bandwidth; "
+                                 "extend the frequency range")
+        notes.append(f"no bandwidth: the attitude phase never falls through -135 deg {span}, "
+                     f"the unstable mode's lag ({carried})")
     w180 = crossing(omega, phase, -math.pi)
     if math.isnan(w180):
-        notes.append(f"phase does not reach -180 deg below {omega[-1]:.4g} rad/s: no omega_180, "
-                     "gain bandwidth or phase delay; bandwidth is phase-limited")
+        if phase[0] <= -math.pi:
+            notes.append("the attitude phase starts below -180 deg and never falls through it from above: no "
+                         "omega_180, gain bandwidth or phase delay")
+        else:
+            notes.append(f"phase does not reach -180 deg below {omega[-1]:.4g} rad/s: no omega_180, "
+                         "gain bandwidth or phase delay; bandwidth is phase-limited")
         w_gain = tau = delta = math.nan
     else:
         level = _at(omega, gain_db, w180) + GAIN_MARGIN_DB
@@ -344,8 +301,10 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
         if math.isnan(tau):
             notes.append(f"2*omega_180 = {2 * w180:.4g} rad/s lies beyond the data "
                          f"(up to {omega[-1]:.4g} rad/s): no phase delay")
-    limited: Literal["phase", "gain"]
-    if response_type == "rate" and not math.isnan(w_gain) and w_gain < w_phase:
+    limited: Literal["phase", "gain", "none"]
+    if math.isnan(w_phase):  # an unstable response without a -135 deg crossing (noted above)
+        w_bw, limited = math.nan, "none"
+    elif response_type == "rate" and not math.isnan(w_gain) and w_gain < w_phase:
         w_bw, limited = w_gain, "gain"
     else:
         w_bw, limited = w_phase, "phase"
@@ -378,8 +337,9 @@ class FrequencyMetrics:
     ----------
     output, input : str
         The response, e.g. ``"p"`` per ``"lat"``.
-    rate_sensitivity : float
-        |H| at 1 rad/s [rad/s per full deflection]; NaN when 1 rad/s lies outside the data.
+    gain_at_1rad_s : float
+        |H| at 1 rad/s [rad/s per full deflection] (the marker of Figs. 5–6; not the rate sensitivity
+        of Tables 3 and 7, :data:`GAIN_OMEGA`); NaN when 1 rad/s lies outside the data.
     phase_bandwidth : float
         First −135° crossing of the rate response's phase [rad/s] (Figs. 5–6); NaN if not reached.
     ads33 : Bandwidth
@@ -390,14 +350,14 @@ class FrequencyMetrics:
 
     output: str
     input: str
-    rate_sensitivity: float
+    gain_at_1rad_s: float
     phase_bandwidth: float
     ads33: Bandwidth
     notes: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, object]:
         """Plain mapping of every value, for JSON output."""
-        return {"output": self.output, "input": self.input, "rate_sensitivity": self.rate_sensitivity,
+        return {"output": self.output, "input": self.input, "gain_at_1rad_s": self.gain_at_1rad_s,
                 "phase_bandwidth": self.phase_bandwidth, "ads33": self.ads33.to_dict(),
                 "notes": list(self.notes)}
 
@@ -409,7 +369,11 @@ RateResponse = LinearModel | FrequencyResponse | tuple[FloatArray, ComplexArray]
 
 def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: FloatArray | None = None,
                       response_type: ResponseType = "rate") -> FrequencyMetrics:
-    """Rate sensitivity, −135° phase bandwidth and ADS-33 bandwidth of a rate response.
+    """Gain at 1 rad/s, −135° phase bandwidth and ADS-33 bandwidth of a rate response.
+
+    A model's phase is on its high-frequency branch (:func:`~minirotor.qualities.phase.model_phase`),
+    and the unstable modes the response carries are named in the notes; the bandwidths an unstable
+    response does not define are NaN with the reason instead of an error.
 
     Parameters
     ----------
@@ -434,9 +398,12 @@ def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: F
         When a metric is read at a frequency where the coherence γ² is below 0.6.
     """
     coherence = None
+    phase: FloatArray | None = None
+    unstable: tuple[str, ...] = ()
     if isinstance(source, LinearModel):
         w = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
-        H = source.frequency_response(w, [output], [input])[0, 0]
+        H, phase = model_phase(source, output, input, w)
+        unstable = tuple(describe_mode(m) for m in modes_in_response(source, output, input))
     elif isinstance(source, tuple) and len(source) in (2, 3):
         w, H = source[0], source[1]
         coherence = None if len(source) == 2 else np.asarray(source[2], dtype=float)
@@ -447,14 +414,16 @@ def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: F
         w = source.omega
         H, coherence = source.pair(output, input)
     w, H = _check(w, H)
-    notes: list[str] = []
-    if w[0] <= RATE_SENSITIVITY_OMEGA <= w[-1]:
-        sensitivity = rate_sensitivity(w, H)
+    notes: list[str] = [f"the response carries an unstable mode: {u}" for u in unstable]
+    if w[0] <= GAIN_OMEGA <= w[-1]:
+        gain = gain_at(w, H)
     else:
-        sensitivity = math.nan
-        notes.append(f"1 rad/s lies outside the data [{w[0]:.4g}, {w[-1]:.4g}] rad/s: no rate sensitivity")
-    metrics = FrequencyMetrics(output, input, sensitivity, phase_bandwidth(w, H),
-                               bandwidth(w, H, response="rate", response_type=response_type))
+        gain = math.nan
+        notes.append(f"1 rad/s lies outside the data [{w[0]:.4g}, {w[-1]:.4g}] rad/s: no gain at 1 rad/s")
+    rate_bw = phase_bandwidth(w, H) if phase is None else crossing(w, phase, -3.0 * math.pi / 4.0)
+    metrics = FrequencyMetrics(output, input, gain, rate_bw,
+                               bandwidth(w, H, response="rate", response_type=response_type, phase=phase,
+                                         unstable=unstable))
     if coherence is not None:
         notes += _coherence_notes(w, np.asarray(coherence, dtype=float), metrics)
     return dataclasses.replace(metrics, notes=tuple(notes))
@@ -465,7 +434,7 @@ def _coherence_notes(omega: FloatArray, coherence: FloatArray, m: FrequencyMetri
     if coherence.shape != omega.shape:
         raise QualitiesError(f"coherence has shape {coherence.shape}; expected {omega.shape}")
     where = {
-        "rate sensitivity (1 rad/s)": RATE_SENSITIVITY_OMEGA,
+        "gain at 1 rad/s": GAIN_OMEGA,
         "-135 deg phase bandwidth": m.phase_bandwidth,
         "omega_BW": m.ads33.omega_bw,
         "omega_180": m.ads33.omega_180,

@@ -2,8 +2,9 @@
 
 Two reductions, both returning a :class:`~minirotor.model.LinearModel`:
 
-* :func:`quasi_steady_model`, the seed's per-axis form.  With ḃ = ḋ = 0 and every off-axis term
-  dropped (Eqs. 9–11), roll becomes the first-order Eq. 12,
+* :func:`quasi_steady_model`, the seed's per-axis form, from the model's matrices
+  (:mod:`.reduced`).  With ḃ = ḋ = 0 and every off-axis term dropped (Eqs. 9–11), roll becomes the
+  first-order Eq. 12, on Fig. 4
   ṗ = −L_b(τ_f + B_d τ_s) p + L_b(B_lat + B_d D_lat) δ_lat, and pitch likewise with M_a, A_c, A_lon,
   C_lon.  Its steady-state gain is the rate sensitivity of Table 3 (Eq. 15).
 * :func:`residualize`, the general form: any chosen fast states x_f of any LinearModel are set to
@@ -31,35 +32,34 @@ import numpy as np
 from .._typing import FloatArray
 from ..errors import ModelError, QualitiesError
 from ..model import LinearModel
-from ._values import ParameterSource, parameter_values, require
+from ._values import ParameterSource
+from .reduced import FIG4_AXES, model_of, reduce_axis
 
 __all__ = ["DEFAULT_FAST_STATES", "quasi_steady_model", "residualize", "departure_frequency"]
 
 DEFAULT_FAST_STATES = ("a", "b", "c", "d")
 """Rotor (a, b) and stabilizer-bar (c, d) flapping states of Fig. 4, residualised by default."""
 
-_AXES = {
-    # axis: (state, input, spring, tau, bar gain, cyclic, bar cyclic, delay parameter)
-    "roll": ("p", "lat", "Lb", "tau_f", "Bd", "Blat", "Dlat", "tau_lat"),
-    "pitch": ("q", "lon", "Ma", "tau_f", "Ac", "Alon", "Clon", "tau_lon"),
-}
+def quasi_steady_model(source: ParameterSource | LinearModel, *, stabilizer: bool = True,
+                       name: str = "") -> LinearModel:
+    """The seed's quasi-steady roll and pitch rate model (Eq. 12 and its pitch analogue), from the
+    model's matrices.
 
-
-def quasi_steady_model(parameters: ParameterSource, *, stabilizer: bool = True, name: str = "") -> LinearModel:
-    """The seed's quasi-steady roll and pitch rate model (Eq. 12 and its pitch analogue).
-
-    States and outputs ``p, q``; inputs ``lat, lon``; diagonal (off-axis terms dropped, Eqs. 9–10):
+    States and outputs the rates of the axes the model has (``p``, ``q``); inputs their controls;
+    diagonal (off-axis terms dropped, Eqs. 9–10).  Each rate equation is the axis reduced by
+    :func:`~minirotor.qualities.reduced.reduce_axis`; on Fig. 4
 
         ṗ = −L_b (τ_f + B_d τ_s) p + L_b (B_lat + B_d D_lat) δ_lat
         q̇ = −M_a (τ_f + A_c τ_s) q + M_a (A_lon + A_c C_lon) δ_lon
 
     Parameters
     ----------
-    parameters : Mapping[str, float] or ParameterSet or Preset
-        Seed symbols (as for :func:`~minirotor.qualities.flying_qualities`); ``tau_lat`` and
-        ``tau_lon`` [s], when present, become the input delays.
+    source : LinearModel or Preset or Mapping[str, float] or ParameterSet
+        The model (a mapping of seed symbols is read as Fig. 4, as for
+        :func:`~minirotor.qualities.flying_qualities`).  The inputs keep the model's delays.
     stabilizer : bool
-        False removes the bar (B_d = A_c = 0), Table 3's "without" column.
+        False leaves the bar states out (B_d = A_c = 0), Table 3's "without" column.  An axis
+        without bar states is the same either way.
     name : str
         Model name (default: the source's name with " quasi-steady").
 
@@ -67,23 +67,33 @@ def quasi_steady_model(parameters: ParameterSource, *, stabilizer: bool = True, 
     -------
     LinearModel
         Its DC gain is the rate sensitivity (Eq. 15), its pole the effective damping (Eq. 13).
+
+    Raises
+    ------
+    QualitiesError
+        When no angular axis of the model can be reduced (the reasons named).
     """
-    values, _, source_name = parameter_values(parameters)
-    A = np.zeros((2, 2))
-    B = np.zeros((2, 2))
-    delays = []
-    for i, (state, _inp, spring, tau, gain, cyclic, bar_cyclic, delay) in enumerate(_AXES.values()):
-        Lb, tau_f, direct = require(values, [spring, tau, cyclic], what=f"the quasi-steady {state} axis")
-        if stabilizer:
-            Bd, tau_s, Dlat = require(values, [gain, "tau_s", bar_cyclic], what="the stabilizer bar")
-        else:
-            Bd = tau_s = Dlat = 0.0
-        A[i, i] = -Lb * (tau_f + Bd * tau_s)  # Eq. 13
-        B[i, i] = Lb * (direct + Bd * Dlat)  # Eq. 14
-        delays.append(values.get(delay, 0.0))
-    label = name or f"{source_name or 'model'} quasi-steady{'' if stabilizer else ' (no bar)'}"
-    return LinearModel(A, B, np.eye(2), np.zeros((2, 2)), ("p", "q"), ("lat", "lon"), ("p", "q"),
-                       tuple(delays), label)
+    model, _, source_name, _ = model_of(source)
+    rates, inputs, poles, gains, delays, reasons = [], [], [], [], [], []
+    for spec in FIG4_AXES.values():
+        r = reduce_axis(model, spec, stabilizer=stabilizer)
+        if isinstance(r, str) and stabilizer and spec.rate in model.states and not any(
+                b in model.states for b in spec.bar):
+            r = reduce_axis(model, spec, stabilizer=False)  # no bar to keep: the axis as it is
+        if isinstance(r, str):
+            reasons.append(f"{spec.axis}: {r}")
+            continue
+        rates.append(spec.rate)
+        inputs.append(spec.input)
+        poles.append(r.damping)  # Eq. 13
+        gains.append(r.control)  # Eq. 14
+        delays.append(model.delays[model.inputs.index(spec.input)])
+    if not rates:
+        raise QualitiesError(f"no angular axis of {model.name or 'the model'} reduces: " + "; ".join(reasons))
+    label = name or f"{source_name or model.name or 'model'} quasi-steady{'' if stabilizer else ' (no bar)'}"
+    n = len(rates)
+    return LinearModel(np.diag(poles), np.diag(gains), np.eye(n), np.zeros((n, n)), tuple(rates), tuple(inputs),
+                       tuple(rates), tuple(delays), label)
 
 
 def residualize(model: LinearModel, fast: Sequence[str] = DEFAULT_FAST_STATES, *,

@@ -29,8 +29,7 @@ if TYPE_CHECKING:
 __all__ = ["is_derived", "report_sections"]
 
 Block = Paragraph | Table | Figure
-_FQ_HEADER = ("Metric", "Unit", "Roll", "Roll bare", "Pitch", "Pitch bare")
-_FQ_ATTRS = ("roll", "roll_bare", "pitch", "pitch_bare")
+_FQ_HEADER = ("Metric", "Unit")
 
 
 def _g(x: float | None, digits: int = 4) -> str:
@@ -40,9 +39,10 @@ def _g(x: float | None, digits: int = 4) -> str:
     return format(float(x), f".{digits}g")
 
 
-def _fq(x: float) -> str:
-    """Flying-quality metrics at three significant figures (the seed's precision at most)."""
-    return _g(x, 3)
+def _fq(x: float | None) -> str:
+    """Flying-quality metrics at three significant figures (the seed's precision at most); "absent" for
+    a quantity the model cannot give (the table's notes say why)."""
+    return "absent" if x is None else _g(x, 3)
 
 
 def _slug(text: str) -> str:
@@ -120,15 +120,15 @@ def _numeric(name: str, mat: np.ndarray, rows_of: tuple[str, ...], cols_of: tupl
 
 
 def _qualities_table(fq: FlyingQualities) -> Table:
-    columns = [(head, getattr(fq, attr)) for head, attr in zip(_FQ_HEADER[2:], _FQ_ATTRS, strict=True)
-               if getattr(fq, attr) is not None]  # an axis the model lacks is left out (the notes say why)
-    rows = tuple((label, unit, *(_fq(q.metric(key)) for _, q in columns))
+    columns = fq.columns()  # an axis the model lacks is left out (the notes say why)
+    rows = tuple((label, unit, *("absent" if q is None else _fq(q.metric(key)) for _, q in columns))
                  for key, (label, unit, _) in METRICS.items())
     notes = [f"tau_s/tau_f = {_fq(fq.tau_ratio)}", f"k_beta/(T h) = {_fq(fq.stiffness_ratio)} (Table 2)",
-             "bare = without the stabilizer bar (B_d = A_c = 0), an extrapolation for a vehicle flown with one",
-             "sensitivities per full deflection (input fraction 1); quasi-steady rotor and bar (Eqs. 9-12)"]
-    if not fq.has_stabilizer:
-        notes.insert(2, "no stabilizer bar in the parameters: 'with' equals 'bare'")
+             *fq.footnotes(),
+             "bare = without the stabilizer bar (its states left out: B_d = A_c = 0), an extrapolation for a "
+             "vehicle flown with one",
+             "from the model's matrices: each axis cut to its rate, rotor and bar states, rotor and bar "
+             "residualised, off-axis terms discarded (Eqs. 9-12); sensitivities per full deflection"]
     return Table((*_FQ_HEADER[:2], *(head for head, _ in columns)), rows,
                  title=f"Angular flying qualities: {fq.name} (seed Table 3, Eqs. 13-16)",
                  notes=tuple(notes))
@@ -142,7 +142,9 @@ def _comparison_table(c: QualitiesComparison, what: str) -> Table:
     return Table(header, rows, title=f"{c.axis.capitalize()} flying qualities, {b} vs {a}, N = {_fq(c.scale_factor)} "
                                      f"({what})",
                  notes=(f"w/ = with the stabilizer bar, w/o = without; Ratio = {b}/{a} with the bar",
-                        "Froude ~ N^(-k/2), Mach ~ N^(-k) for a metric of time exponent k (Table 3)"))
+                        "Froude ~ N^(-k/2), Mach ~ N^(-k) for a metric of time exponent k (Table 3)",
+                        *(f"{fq.name}: {line}" for fq in (c.reference, c.model) for line in fq.footnotes()
+                          if line.startswith(c.axis.capitalize()))))
 
 
 def _bandwidth_table(a: VehicleAnalysis) -> Table:
@@ -150,7 +152,7 @@ def _bandwidth_table(a: VehicleAnalysis) -> Table:
     notes: list[str] = []
     for m in a.metrics:
         bw = m.ads33
-        rows.append((f"{m.output}/{m.input}", _g(m.rate_sensitivity, 3), "rad/s", _g(m.phase_bandwidth, 3),
+        rows.append((f"{m.output}/{m.input}", _g(m.gain_at_1rad_s, 3), "rad/s", _g(m.phase_bandwidth, 3),
                      _g(bw.omega_180, 3), _g(bw.omega_bw_phase, 3), _g(bw.omega_bw_gain, 3), _g(bw.omega_bw, 3),
                      bw.limited_by, _g(bw.phase_delay, 3)))
         notes += [f"{m.output}/{m.input}: {n}" for n in (*bw.notes, *m.notes)]
@@ -163,6 +165,8 @@ def _bandwidth_table(a: VehicleAnalysis) -> Table:
         notes.append(note)
     notes.append("−135° (rate): first −135° crossing of the rate response's phase (Figs. 5-6); ADS-33E-PRF "
                  "bandwidths and phase delay τ_p of the attitude response (rate/s), rate response type")
+    notes.append("|H| at 1 rad/s is the marker of Figs. 5-6, not the rate sensitivity of Tables 3 and 7 (the "
+                 "steady state of the quasi-steady model, Eq. 15, in the table above)")
     return Table(("response", "|H| at 1 rad/s", "unit", "−135° (rate) [rad/s]", "ω_180 [rad/s]",
                   "ω_BW,phase [rad/s]", "ω_BW,gain [rad/s]", "ω_BW [rad/s]", "limited by", "τ_p [s]"),
                  tuple(rows), title="Rate sensitivity, bandwidth and phase delay", notes=tuple(notes))
@@ -198,8 +202,8 @@ def _response_figures(a: VehicleAnalysis, slug: str, *, quasi_steady: bool = Tru
         angular = [p for p in pairs if p in (("p", "lat"), ("q", "lon"))]
         if angular:
             reduced = [residual]
-            if a.qualities is not None and not a.qualities.missing:  # Eq. 12 needs both axes' symbols
-                reduced.append(quasi_steady_model(a.preset, name="Eq. 12 quasi-steady"))
+            if a.qualities is not None:  # Eq. 12 from the model's matrices, for the axes it has
+                reduced.append(quasi_steady_model(model, name="Eq. 12 quasi-steady"))
             out.append(_figure(quasi_steady_plot(model, reduced, pairs=angular),
                                f"{slug}-quasi-steady-roll-pitch.png",
                                "Full-order model against the residualised model (rotor and bar at steady state, "
@@ -214,8 +218,8 @@ def _response_figures(a: VehicleAnalysis, slug: str, *, quasi_steady: bool = Tru
     rate_pairs = tuple((m_.output, m_.input) for m_ in a.metrics)
     if rates and rate_pairs:
         out.append(_figure(rate_responses_plot(model, pairs=rate_pairs), f"{slug}-rate-responses.png",
-                           "Rate responses with the rate sensitivity at 1 rad/s and the −135° phase crossing "
-                           "marked (seed Figs. 5-6)."))
+                           "Rate responses with the gain at 1 rad/s and the −135° phase crossing marked (seed "
+                           "Figs. 5-6); dotted: the rate sensitivity of Table 3 (Eq. 15, the steady state)."))
     return out
 
 
@@ -225,7 +229,7 @@ def _overlay_figure(a: VehicleAnalysis, b: VehicleAnalysis, slug: str) -> Figure
     if not pairs:
         return None
     fig = compared_rate_responses_plot(a.model, b.model, pairs=pairs, title=(
-        f"{a.preset.name} and {b.preset.name}: rate responses, rate sensitivity at 1 rad/s and "
+        f"{a.preset.name} and {b.preset.name}: rate responses, gain at 1 rad/s and "
         "-135 deg crossing (seed Figs. 5-6)"))
     return _figure(fig, f"{slug}-rate-responses-compared.png",
                    f"Rate responses of {a.preset.name} and {b.preset.name} on the same axes (seed Figs. 5-6).")

@@ -27,8 +27,8 @@ from ..qualities import (
     compare_qualities,
     flying_qualities,
     frequency_metrics,
+    gain_at,
     physical_predictions,
-    rate_sensitivity,
 )
 from ..qualities.angular import Axis
 from ..qualities.bandwidth import DEFAULT_OMEGA
@@ -241,7 +241,7 @@ def analyse_vehicle(preset: Preset, *, model: LinearModel | None = None, name: s
     heave = math.nan
     if HEAVE_PAIR[0] in model.outputs and HEAVE_PAIR[1] in model.inputs:
         H = model.frequency_response(DEFAULT_OMEGA, [HEAVE_PAIR[0]], [HEAVE_PAIR[1]])[0, 0]
-        heave = rate_sensitivity(DEFAULT_OMEGA, H)
+        heave = gain_at(DEFAULT_OMEGA, H)
     qualities: FlyingQualities | None
     try:
         computed = flying_qualities(preset, name=name)
