@@ -280,8 +280,8 @@ def bandwidth(omega: FloatArray, H: ComplexArray, *, response: ResponseKind = "r
                      f"the unstable mode's lag ({carried})")
     w180 = crossing(omega, phase, -math.pi)
     if math.isnan(w180):
-        if phase[0] <= -math.pi:
-            notes.append("the attitude phase starts below -180 deg and never falls through it from above: no "
+        if phase.max() <= -math.pi:
+            notes.append("the attitude phase stays below -180 deg, so it never falls through it: no "
                          "omega_180, gain bandwidth or phase delay")
         else:
             notes.append(f"phase does not reach -180 deg below {omega[-1]:.4g} rad/s: no omega_180, "
