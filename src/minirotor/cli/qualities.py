@@ -34,11 +34,16 @@ BANDWIDTH_NOTE = (
 
 
 def _frequency_rows(metrics) -> list[tuple]:
+    import math
+
+    def cell(x: float) -> object:
+        return x if math.isfinite(x) else "n/a"  # not defined: the notes under the table say why
+
     rows = []
     for m in metrics:
         bw = m.ads33
-        rows.append((f"{m.output}/{m.input}", m.gain_at_1rad_s, m.phase_bandwidth, bw.omega_180,
-                     bw.omega_bw_phase, bw.omega_bw_gain, bw.omega_bw, bw.limited_by, bw.phase_delay))
+        rows.append((f"{m.output}/{m.input}", *(cell(x) for x in (m.gain_at_1rad_s, m.phase_bandwidth, bw.omega_180,
+                     bw.omega_bw_phase, bw.omega_bw_gain, bw.omega_bw)), bw.limited_by, cell(bw.phase_delay)))
     return rows
 
 

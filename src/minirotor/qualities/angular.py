@@ -111,7 +111,11 @@ def axis_qualities(
     spring: float, tau_f: float, cyclic: float, *, bar_gain: float = 0.0, tau_s: float = 0.0,
     bar_cyclic: float = 0.0, axis: Axis = "roll",
 ) -> AxisQualities:
-    """Flying qualities of one axis from its derivatives (Table 3, Eqs. 13–16).
+    """Flying qualities of one axis from the seed's closed forms of its derivatives (Table 3, Eqs. 13–16).
+
+    These hold for the Fig. 4 structure only; :func:`flying_qualities` computes the same metrics from
+    any model's matrices and equals these on Fig. 4 (the cross-check of
+    ``tests/qualities/test_qualities_from_matrices.py``).
 
     Parameters
     ----------
