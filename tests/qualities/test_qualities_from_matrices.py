@@ -256,3 +256,18 @@ def test_rate_sensitivity_is_one_value_in_table_and_plot():
     assert texts == ["|H| 0.519 rad/s at 1 rad/s"]  # the 1 rad/s marker is not called rate sensitivity
     assert not any("rate sensitivity" in t for t in texts)
     assert frequency_metrics(preset.model(), "p", "lat").gain_at_1rad_s == pytest.approx(0.5187, rel=1e-3)
+
+
+def test_model_phase_without_an_integer_slope_falls_back_to_the_lowest_frequency_branch():
+    # p/lat = 1e-7 + 1/(s + 1): a zero near 1e7 rad/s, where the high-frequency anchor is read (1e4 x
+    # the grid's top); no branch can be fixed there, so the metrics use the lowest frequency's and say so
+    from minirotor.errors import QualitiesError
+
+    m = LinearModel(np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.array([[1e-7]]),
+                    ("p",), ("lat",), ("p",))
+    with pytest.raises(QualitiesError, match="not an integer"):
+        model_phase(m, "p", "lat", DEFAULT_OMEGA)
+    metrics = frequency_metrics(m, "p", "lat")
+    assert any("phase branch fixed at the lowest frequency" in n for n in metrics.notes)
+    H = m.frequency_response(DEFAULT_OMEGA)[0, 0]
+    assert metrics.ads33 == bandwidth(DEFAULT_OMEGA, H)

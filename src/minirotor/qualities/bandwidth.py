@@ -400,10 +400,15 @@ def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: F
     coherence = None
     phase: FloatArray | None = None
     unstable: tuple[str, ...] = ()
+    branch_note = ""
     if isinstance(source, LinearModel):
         w = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
-        H, phase = model_phase(source, output, input, w)
         unstable = tuple(describe_mode(m) for m in modes_in_response(source, output, input))
+        try:
+            H, phase = model_phase(source, output, input, w)
+        except QualitiesError as exc:  # no high-frequency branch: the lowest frequency's, as for data
+            H = source.frequency_response(w, [output], [input])[0, 0]
+            branch_note = f"phase branch fixed at the lowest frequency: {exc}"
     elif isinstance(source, tuple) and len(source) in (2, 3):
         w, H = source[0], source[1]
         coherence = None if len(source) == 2 else np.asarray(source[2], dtype=float)
@@ -415,6 +420,7 @@ def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: F
         H, coherence = source.pair(output, input)
     w, H = _check(w, H)
     notes: list[str] = [f"the response carries an unstable mode: {u}" for u in unstable]
+    notes += [branch_note] if branch_note else []
     if w[0] <= GAIN_OMEGA <= w[-1]:
         gain = gain_at(w, H)
     else:

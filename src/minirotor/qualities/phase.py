@@ -84,13 +84,16 @@ def modes_in_response(model: LinearModel, output: str, input: str, modes: tuple[
 
     A mode is carried when its modal residue, (C v)(w B) for right and left eigenvectors v, w, is
     at least ``rtol`` of the response's magnitude scale at the mode's frequency times its distance
-    from the axis (a mode cancelled by a zero, or not excited or not seen, has a zero residue).
+    from the axis (a mode cancelled by a zero, or not excited or not seen, has a zero residue).  When
+    A has no complete set of eigenvectors every mode is taken as carried (the cautious answer).
     """
     modes = unstable_modes(model) if modes is None else modes
     if not modes:
         return ()
     o, u = model.outputs.index(output), model.inputs.index(input)
     lam, V = np.linalg.eig(model.A)
+    if np.linalg.cond(V) > 1e12:  # a defective A (a Jordan block): no modal residues; assume carried
+        return modes
     W = np.linalg.inv(V)
     carried = []
     for mode in modes:
