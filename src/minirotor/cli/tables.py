@@ -47,7 +47,7 @@ def _table7():
     for r in cmp.rows:
         computed = (r.reference, r.model, r.reference_bare, r.model_bare, r.ratio, r.froude, r.mach)
         for column, a, b in zip(TABLE7_COLUMNS, computed, SEED_TABLE7[r.metric], strict=True):
-            rows.append(Comparison(r.metric, column, float(a), b))
+            rows.append(Comparison(r.metric, column, float("nan") if a is None else float(a), b))  # None: absent
     return tuple(rows)
 
 

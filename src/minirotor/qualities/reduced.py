@@ -217,8 +217,8 @@ def _fig4_cut(values: Mapping[str, float], name: str) -> tuple[LinearModel, dict
             cut = cut.without_parameter(p)
     mats = cut.matrices({p: (0.0 if p in delays else values[p]) for p in cut.parameter_names})
     try:
-        A = np.linalg.solve(mats.M, mats.F)
-        B = np.linalg.solve(mats.M, mats.G)
+        A = np.asarray(np.linalg.solve(mats.M, mats.F), dtype=float)
+        B = np.asarray(np.linalg.solve(mats.M, mats.G), dtype=float)
     except np.linalg.LinAlgError:
         raise ParameterError("a flapping time constant (tau_f or tau_s) is zero: M is singular") from None
     n = len(cut.states)
