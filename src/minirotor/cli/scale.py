@@ -31,16 +31,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _qualities(scaled):
     """Roll flying qualities of prototype and scaled model (Table 3, Eqs. 13-16)."""
+    from ..model import LinearModel
     from ..qualities import flying_qualities
 
-    sp = scaled.parameters
-    proto, model = flying_qualities(sp.prototype), flying_qualities(sp.parameters)
+    sp, structure = scaled.parameters, scaled.preset.structure  # the model's own structure, not Fig. 4's names
+    proto, model = (flying_qualities(LinearModel.from_parameters(structure, ps))
+                    for ps in (sp.prototype, sp.parameters))
     rows = []
     for stab in (True, False):
-        a, b = proto.axis("roll", stabilizer=stab), model.axis("roll", stabilizer=stab)
+        column = "roll" if stab else "roll_bare"
+        a, b = getattr(proto, column), getattr(model, column)  # None: absent, the reason in the row
         for key in ("damping", "control_sensitivity", "rate_sensitivity", "time_constant"):
-            rows.append({"metric": key, "stabilizer": stab, "prototype": a.metric(key), "scaled": b.metric(key)})
+            row = {"metric": key, "stabilizer": stab, "prototype": None if a is None else a.metric(key),
+                   "scaled": None if b is None else b.metric(key)}
+            row["absent"] = _absent(proto, a, column, key) or _absent(model, b, column, key)
+            rows.append(row)
     return rows
+
+
+def _absent(fq, q, column: str, key: str) -> str | None:
+    """Why a flying-quality value is absent (no roll axis, no bar, an unstable mode), or None."""
+    return fq.missing.get("roll") or fq.absent.get(column) or (None if q is None else q.absent.get(key))
 
 
 def _scaled_preset(s, lw, factor: float):
@@ -137,8 +148,12 @@ def run(args: argparse.Namespace) -> int:
     if fq:
         print("\nRoll flying qualities (Table 3, Eqs. 13-16)")
         print(table(["metric", "stabilizer bar", "prototype", "scaled", "ratio"],
-                    [(r["metric"], "with" if r["stabilizer"] else "without", r["prototype"], r["scaled"],
-                      r["scaled"] / r["prototype"]) for r in fq]))
+                    [(r["metric"], "with" if r["stabilizer"] else "without",
+                      *(("absent",) * 3 if r["absent"]
+                        else (r["prototype"], r["scaled"], r["scaled"] / r["prototype"])))
+                     for r in fq]))
+        for reason in dict.fromkeys(r["absent"] for r in fq if r["absent"]):
+            print(f"  absent: {reason}")
     if figure:
         print(f"\nwrote {figure}")
     if written:
