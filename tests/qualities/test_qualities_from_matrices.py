@@ -271,3 +271,19 @@ def test_model_phase_without_an_integer_slope_falls_back_to_the_lowest_frequency
     assert any("phase branch fixed at the lowest frequency" in n for n in metrics.notes)
     H = m.frequency_response(DEFAULT_OMEGA)[0, 0]
     assert metrics.ads33 == bandwidth(DEFAULT_OMEGA, H)
+
+
+def test_scale_verb_reads_the_qualities_from_the_presets_structure(tmp_path, capsys):
+    # a flybarless roll model scaled by Mach N = 2: its (L_p)_e is L_p (x2, a 1/s), not -L_b tau_f of
+    # Fig. 4's names; the "with bar" rows are absent and say why
+    path = tmp_path / "fb.toml"
+    structure = ModelStructure(("p", "b"), ("lat",), TRADHELI, ("p",), {}, "roll")
+    params = ParameterSet([Parameter("Lp", -3.0, "1/s"), Parameter("Lb", 367.0, "1/s^2"),
+                           Parameter("tau_f", 0.0389, "s"), Parameter("Blat", 0.4, "rad")])
+    path.write_text(Preset("fb", "flybarless roll", structure, params, {}).to_toml(), encoding="utf-8")
+    assert main(["scale", "r50", "--preset", str(path), "--factor", "2", "--law", "mach", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["model"]["flying_qualities"]
+    damping = next(r for r in rows if r["metric"] == "damping" and not r["stabilizer"])
+    assert damping["prototype"] == pytest.approx(-3.0, rel=REL) and damping["scaled"] == pytest.approx(-6.0, rel=REL)
+    with_bar = [r for r in rows if r["stabilizer"]]
+    assert all(r["prototype"] is None and "no stabilizer-bar state" in r["absent"] for r in with_bar)
