@@ -419,8 +419,7 @@ def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: F
         w = source.omega
         H, coherence = source.pair(output, input)
     w, H = _check(w, H)
-    notes: list[str] = [f"the response carries an unstable mode: {u}" for u in unstable]
-    notes += [branch_note] if branch_note else []
+    notes: list[str] = [branch_note] if branch_note else []
     if w[0] <= GAIN_OMEGA <= w[-1]:
         gain = gain_at(w, H)
     else:
@@ -430,6 +429,9 @@ def frequency_metrics(source: RateResponse, output: str, input: str, *, omega: F
     metrics = FrequencyMetrics(output, input, gain, rate_bw,
                                bandwidth(w, H, response="rate", response_type=response_type, phase=phase,
                                          unstable=unstable))
+    # each unstable mode named once: here, unless the bandwidth notes already name it
+    notes[:0] = [f"the response carries an unstable mode: {u}" for u in unstable
+                 if not any(u in n for n in metrics.ads33.notes)]
     if coherence is not None:
         notes += _coherence_notes(w, np.asarray(coherence, dtype=float), metrics)
     return dataclasses.replace(metrics, notes=tuple(notes))

@@ -169,7 +169,8 @@ def _bandwidth_table(a: VehicleAnalysis) -> Table:
                  "steady state of the quasi-steady model, Eq. 15, in the table above)")
     return Table(("response", "|H| at 1 rad/s", "unit", "−135° (rate) [rad/s]", "ω_180 [rad/s]",
                   "ω_BW,phase [rad/s]", "ω_BW,gain [rad/s]", "ω_BW [rad/s]", "limited by", "τ_p [s]"),
-                 tuple(rows), title="Rate sensitivity, bandwidth and phase delay", notes=tuple(notes))
+                 tuple(rows), title="Gain at 1 rad/s, bandwidth and phase delay (seed Figs. 5-6, ADS-33)",
+                 notes=tuple(notes))
 
 
 def _qualities_blocks(a: VehicleAnalysis) -> tuple[Block, ...]:
