@@ -154,6 +154,8 @@ def test_flybarless_unstable_roll_names_the_mode_and_keeps_what_makes_sense():
     d = fq.to_dict()
     assert d["roll"] is None and d["roll_bare"]["rate_sensitivity"] is None
     assert "unstable" in d["roll_bare"]["absent"]["time_constant"]
+    assert math.isnan(d["tau_ratio"]) and "no axis has both a rotor and a bar state" in d["absent"]["tau_ratio"]
+    assert "physical data k_beta, T, h" in d["absent"]["stiffness_ratio"]
     with pytest.raises(ParameterError, match="Roll with bar qualities .* absent"):
         fq.axis("roll")
 

@@ -196,7 +196,8 @@ class FlyingQualities:
     missing : Mapping[str, str]
         Axis not computed -> the reason (read-only; empty when both axes are computed).
     absent : Mapping[str, str]
-        Column (``"roll"``, ``"pitch_bare"``, ...) of an axis computed but None -> the reason.
+        Column (``"roll"``, ``"pitch_bare"``, ...) of an axis computed but None, or ``"tau_ratio"``,
+        ``"stiffness_ratio"`` when NaN -> the reason.
     notes : tuple of str
         The model's unstable modes (eigenvalue and time to double), and how the axes were cut.
     """
@@ -275,9 +276,18 @@ class FlyingQualities:
         return [(f"{a.capitalize()}{suffix}", getattr(self, a + attr)) for a in self.axes
                 for suffix, attr in (("", ""), (" bare", "_bare"))]
 
+    def ratio_notes(self) -> list[str]:
+        """τ_s/τ_f and k_β/(T h), each with the reason when absent."""
+        out = []
+        for key, label, value, source in (("tau_ratio", "tau_s/tau_f", self.tau_ratio, ""),
+                                          ("stiffness_ratio", "k_beta/(T h)", self.stiffness_ratio, " (Table 2)")):
+            why = f" (absent: {self.absent[key]})" if key in self.absent else ""
+            out.append(f"{label} = {_fmt(value)}{source}{why}")
+        return out
+
     def footnotes(self) -> list[str]:
         """Why each absent column or metric is absent, and the notes, one line each."""
-        out = [f"{_column_label(c)}: absent: {reason}" for c, reason in self.absent.items()]
+        out = [f"{_column_label(c)}: absent: {reason}" for c, reason in self.absent.items() if c not in _RATIOS]
         for label, q in self.columns():
             if q is not None:
                 out += [f"{label} {METRICS[m][0].lower()}: absent: {r}" for m, r in q.absent.items()]
@@ -292,12 +302,14 @@ class FlyingQualities:
         for key, (label, unit, _) in METRICS.items():
             rows.append([label, unit] + ["absent" if q is None else _fmt(q.metric(key)) for _, q in columns])
         title = f"Angular flying qualities: {self.name or 'model'} (seed Table 3, Eqs. 13-16)"
-        foot = [f"tau_s/tau_f = {_fmt(self.tau_ratio)}", f"k_beta/(T h) = {_fmt(self.stiffness_ratio)}"]
-        foot += self.footnotes()
+        foot = self.ratio_notes() + self.footnotes()
         foot.append("from the model's matrices: rotor and bar states residualised, off-axis terms discarded "
                     "(Eqs. 9-12); sensitivities per full deflection (input fraction 1)")
         check_format(format, ("text", "markdown"))
         return Table(tuple(header), tuple(tuple(r) for r in rows), title=title, notes=tuple(foot)).render(format)
+
+
+_RATIOS = ("tau_ratio", "stiffness_ratio")
 
 
 def _column_label(column: str) -> str:
@@ -413,10 +425,13 @@ def flying_qualities(parameters: ParameterSource | LinearModel, *, physical: Map
             if tau_f is not None and tau_s is not None:
                 tau_ratio = tau_s / tau_f
                 break
+    if math.isnan(tau_ratio):
+        absent["tau_ratio"] = "no axis has both a rotor and a bar state with its own lag (-1/A[x, x] > 0)"
     if physical is not None and all(k in physical for k in ("k_beta", "T", "h")):
         ratio = stiffness_ratio(physical["k_beta"], physical["T"], physical["h"])
     else:
         ratio = math.nan
+        absent["stiffness_ratio"] = "the physical data k_beta, T, h are not given"
     return FlyingQualities(
         name=name,
         roll=result["roll"],

@@ -123,8 +123,7 @@ def _qualities_table(fq: FlyingQualities) -> Table:
     columns = fq.columns()  # an axis the model lacks is left out (the notes say why)
     rows = tuple((label, unit, *("absent" if q is None else _fq(q.metric(key)) for _, q in columns))
                  for key, (label, unit, _) in METRICS.items())
-    notes = [f"tau_s/tau_f = {_fq(fq.tau_ratio)}", f"k_beta/(T h) = {_fq(fq.stiffness_ratio)} (Table 2)",
-             *fq.footnotes(),
+    notes = [*fq.ratio_notes(), *fq.footnotes(),
              "bare = without the stabilizer bar (its states left out: B_d = A_c = 0), an extrapolation for a "
              "vehicle flown with one",
              "from the model's matrices: each axis cut to its rate, rotor and bar states, rotor and bar "
