@@ -289,3 +289,12 @@ def test_scale_verb_reads_the_qualities_from_the_presets_structure(tmp_path, cap
     assert damping["prototype"] == pytest.approx(-3.0, rel=REL) and damping["scaled"] == pytest.approx(-6.0, rel=REL)
     with_bar = [r for r in rows if r["stabilizer"]]
     assert all(r["prototype"] is None and "no stabilizer-bar state" in r["absent"] for r in with_bar)
+
+
+def test_unstable_flapping_block_has_no_quasi_steady_reduction():
+    # tau_f < 0 (a fit gone wrong): b does not settle, so there is no Eq. 9 steady state to insert;
+    # the axis is named missing with the reason rather than given numbers
+    v = dict(Lp=-3.0, Lb=367.0, tau_f=-0.04, Blat=0.4)
+    with pytest.raises(ParameterError, match=r"roll: the flapping states b are not stable by themselves "
+                                             r"\(eigenvalue \+25\+0j 1/s"):
+        flying_qualities(_user_model(TRADHELI, v))

@@ -127,7 +127,8 @@ def reduce_axis(model: LinearModel, spec: AxisSpec, *, stabilizer: bool = True) 
     -------
     AxisReduction or str
         The reduction, or why the model cannot give it: no rate state, no axis input, no bar state
-        (for ``stabilizer=True``), or rotor and bar states without a steady state.
+        (for ``stabilizer=True``), or rotor and bar states without a steady state (a singular or
+        unstable block of A: a negative time constant, say).
     """
     if spec.rate not in model.states:
         return f"the model has no {spec.rate} state (states {' '.join(model.states)})"
@@ -149,6 +150,12 @@ def reduce_axis(model: LinearModel, spec: AxisSpec, *, stabilizer: bool = True) 
         if np.linalg.cond(Aff) > 1e12:
             return (f"the flapping states {', '.join(fast)} have no steady state (their block of A is singular): "
                     "no quasi-steady reduction")
+        own = np.linalg.eigvals(Aff)
+        if np.any(own.real >= 0.0):
+            worst = own[np.argmax(own.real)]
+            return (f"the flapping states {', '.join(fast)} are not stable by themselves (eigenvalue "
+                    f"{worst.real:+.3g}{worst.imag:+.3g}j 1/s of their block of A): they do not settle to a "
+                    "steady state, no quasi-steady reduction")
         Arf = A[r, f]
         damping -= float(Arf @ np.linalg.solve(Aff, A[f, r]))
         control -= float(Arf @ np.linalg.solve(Aff, B[f, u]))
