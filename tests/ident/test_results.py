@@ -117,5 +117,5 @@ def test_verification_plot_returns_figure():
     res = verify(model, FlightRecord(t, {"lon": lon, "q": y[1], "theta": y[2]}, name="doublet"))
     fig = verification_plot(res)
     assert isinstance(fig, Figure) and len(fig.axes) == 3  # the input trace, then q and theta
-    assert fig.axes[0].get_title(loc="left") == "input [fraction]"  # each strip names its signal on top
+    assert fig.axes[0].get_ylabel() == "input [fraction]"
     assert isinstance(res.plot(), Figure)

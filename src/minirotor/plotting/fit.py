@@ -220,15 +220,15 @@ def verification_plot(result: Any, *, ax: Any = None) -> Any:
         for k, (name, u) in enumerate(zip(result.inputs, inputs, strict=True)):
             if np.any(u != 0):  # colours of their own: not those of the measured and predicted outputs
                 a.plot(t, u, lw=1.0, label=name, color=_INPUT_COLOURS[k % len(_INPUT_COLOURS)])
-        a.set_title("input [fraction]", fontsize=7.5, loc="left")
+        a.set_ylabel("input [fraction]", fontsize=7)
     excited = getattr(result, "excited", None) or (True,) * n
     for k, (a, name, unit) in enumerate(zip(axs[extra:], result.outputs, result.units, strict=True)):
         measured, shown = units.display(result.measured[k], unit)
         predicted, _ = units.display(result.predicted[k], unit)
         a.plot(t, measured, color=_DATA, lw=1.0, label="measured")
         a.plot(t, predicted, color=_MODEL, lw=1.0, ls="--", label="predicted")
-        note = f"TIC {result.tic[k]:.3f}" + ("" if excited[k] else ", not excited")
-        a.set_title(f"{name} [{shown}]   {note}", fontsize=7.5, loc="left")
+        a.set_ylabel(f"{name} [{shown}]", fontsize=7)
+        a.set_title(f"TIC {result.tic[k]:.3f}" + ("" if excited[k] else ", not excited"), fontsize=7, loc="left")
     for k, a in enumerate(axs):
         a.grid(True, lw=0.4, alpha=0.5)
         a.tick_params(labelsize=6.5)
