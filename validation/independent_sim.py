@@ -12,13 +12,15 @@ adds is this module's own, and different from ``minirotor.flight.simulate``:
 * its own sweeps: 120 s, 2 dwell cycles at 0.3 rad/s, then an exponential sweep to 40 rad/s, with
   low-pass random pilot noise on the three off-axis controls;
 * 2 % (of each record's rms) white noise on every recorded output;
-* optionally a first-order servo lag (not in minirotor's model) and gusts.
+* optionally a first-order servo lag on every input (``--servo TAU``: the exact ZOH discretisation of
+  τẋ = −x + u after the transport delay), gusts, more output noise (``--noise 0.05``), and a faster rotor
+  (``--fast-rotor``: L_b and M_a ×2.5, τ_f and τ_s ÷1.58 on every vehicle, issue 19).
 
 One record per axis, written as plain CSV (one header line: time lat lon ped col u v w p q r phi theta
 ax ay az, SI), read back by ``minirotor.flight.io.read_csv`` as a user's files would be.
 
 Usage: ``python validation/independent_sim.py OUTDIR [SEED=2026] [N_RANDOM=3] [--noise 0.02]
-[--servo TAU] [--gust SIGMA] [--wmax 40]`` writes OUTDIR/<vehicle>/sweep_{lat,lon,ped,col}.csv and
+[--servo TAU] [--gust SIGMA] [--wmax 40] [--fast-rotor]`` writes OUTDIR/<vehicle>/sweep_{lat,lon,ped,col}.csv and
 truth.json; ``validation/independent_flight_tests.py`` flies and identifies a set of them.
 """
 
@@ -48,6 +50,8 @@ PILOT_NOISE_RMS = 0.008   # off-axis stick noise (fraction of full deflection)
 NOISE_FRAC = 0.02         # output noise, fraction of the record's rms
 SERVO_TAU = 0.0           # optional first-order servo lag after the delay [s] (0: none; not in minirotor's model)
 GUST_SIGMA = 0.0          # optional gusts u_g v_g w_g [m/s rms], first-order 1 rad/s spectra (0: none)
+FAST_ROTOR = False        # L_b, M_a x FAST_STIFFNESS and tau_f, tau_s / FAST_LAG on every vehicle
+FAST_STIFFNESS, FAST_LAG = 2.5, 1.58
 
 # perceived signals: u v w p q r phi theta psi h  (psi, h integrated by the pilot from r and w)
 PERC = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "h")
@@ -216,10 +220,19 @@ def write_csv(rec: dict, path: Path) -> None:
     np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
 
 
+def _faster(params, factors):
+    """The vehicle with the faster rotor of ``FAST_ROTOR`` (its factors updated), or as it is."""
+    if not FAST_ROTOR:
+        return params, factors
+    change = {"Lb": FAST_STIFFNESS, "Ma": FAST_STIFFNESS, "tau_f": 1 / FAST_LAG, "tau_s": 1 / FAST_LAG}
+    vals = {n: params.value(n) * k for n, k in change.items()}
+    return params.with_values(source="faster rotor", **vals), {n: factors[n] * change.get(n, 1.0) for n in factors}
+
+
 def vehicles(seed: int = 2026, n_random: int = 3):
     preset = mr.load_preset("r50-hover")
     rng = np.random.default_rng(seed)
-    out = [("v0_r50", preset.parameters.with_values(), {n: 1.0 for n in ANGULAR}, [2, 3, 4, 3])]
+    out = [("v0_r50", *_faster(preset.parameters.with_values(), {n: 1.0 for n in ANGULAR}), [2, 3, 4, 3])]
     k = 1
     tries = 0
     while len(out) < 1 + n_random and tries < 200:
@@ -227,7 +240,7 @@ def vehicles(seed: int = 2026, n_random: int = 3):
         f = {n: float(math.exp(rng.uniform(math.log(0.5), math.log(2.0)))) for n in ANGULAR}
         d = [int(x) for x in rng.integers(2, 5, size=4)]
         vals = {n: preset.parameters.value(n) * f[n] for n in ANGULAR}
-        params = preset.parameters.with_values(source="audit_foreign random vehicle", **vals)
+        params, f = _faster(preset.parameters.with_values(source="audit_foreign random vehicle", **vals), f)
         model = mr.LinearModel.from_parameters(preset.structure, params)
         r = Loop(model, d).radius()
         if r < 0.9995:
@@ -258,7 +271,8 @@ def main(outdir: str, seed: int = 2026, n_random: int = 3, quiet: bool = False) 
         info = {"truth": truth, "factors": factors, "delay_samples": delays,
                 "delay_equivalent_zoh_s": {f"tau_{a}": (d + 0.5) * DT for a, d in zip(INPUTS, delays, strict=True)},
                 "closed_loop_radius": radius, "options": {"noise": NOISE_FRAC, "servo_tau": SERVO_TAU,
-                "gust_sigma": GUST_SIGMA, "w_max": W_MAX}, "peaks": peaks,
+                "gust_sigma": GUST_SIGMA, "w_max": W_MAX,
+                "fast_rotor": FAST_ROTOR}, "peaks": peaks,
                 "eigenvalues_open_loop": [str(complex(l)) for l in np.linalg.eigvals(model.A)]}
         (vdir / "truth.json").write_text(json.dumps(info, indent=1))
         if quiet:
@@ -277,6 +291,7 @@ if __name__ == "__main__":
     ap.add_argument("--servo", type=float, default=0.0, help="first-order servo lag [s]")
     ap.add_argument("--gust", type=float, default=0.0, help="gust rms [m/s]")
     ap.add_argument("--wmax", type=float, default=W_MAX, help="top sweep frequency [rad/s]")
+    ap.add_argument("--fast-rotor", action="store_true", help="L_b, M_a x2.5; tau_f, tau_s /1.58")
     ns = ap.parse_args()
-    NOISE_FRAC, SERVO_TAU, GUST_SIGMA, W_MAX = ns.noise, ns.servo, ns.gust, ns.wmax
+    NOISE_FRAC, SERVO_TAU, GUST_SIGMA, W_MAX, FAST_ROTOR = ns.noise, ns.servo, ns.gust, ns.wmax, ns.fast_rotor
     main(ns.outdir, ns.seed, ns.n_random)

@@ -32,6 +32,7 @@ from threadpoolctl import threadpool_limits
 
 from .._typing import ComplexArray, FloatArray
 from ..errors import ArgumentError, ConvergenceWarning, IdentificationError, ModelError
+from ..model.structure import SystemMatrices
 from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
 from .results import FitResult
@@ -98,6 +99,24 @@ _SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[ModelStructure, dict[str,
 """Nonzero sensitivity entries per (structure, parameters): fits, starts and reduction steps reuse them."""
 
 
+def _product_entries(structure: ModelStructure, names: list[str]) -> dict[str, tuple[np.ndarray, ...]]:
+    """Per matrix: rows, columns, coefficients and the two parameter indices (into ``names``) of the
+    entries that are products of two parameters."""
+    s_idx = {n: i for i, n in enumerate(structure.states)}
+    idx = {"M": (s_idx, s_idx), "F": (s_idx, s_idx), "G": (s_idx, {n: i for i, n in enumerate(structure.inputs)}),
+           "H0": ({n: i for i, n in enumerate(structure.outputs)}, s_idx)}
+    idx["H1"] = idx["H0"]
+    out = {}
+    for m in _MATRICES:
+        es = [e for e in structure.entries if e.matrix == m and e.factor is not None]
+        rows, cols = idx[m]
+        out[m] = (np.array([rows[e.row] for e in es], dtype=int), np.array([cols[e.col] for e in es], dtype=int),
+                  np.array([e.coefficient for e in es], dtype=float),
+                  np.array([names.index(str(e.parameter)) for e in es], dtype=int),
+                  np.array([names.index(str(e.factor)) for e in es], dtype=int))
+    return out
+
+
 def _sparse_sensitivities(structure: ModelStructure, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
     """Per matrix: rows, columns, coefficients and parameter index (into ``names``) of every nonzero
     entry of the constant sensitivities ∂M/∂θ, ..., ∂H1/∂θ."""
@@ -105,7 +124,9 @@ def _sparse_sensitivities(structure: ModelStructure, names: tuple[str, ...]) -> 
     hit = _SPARSE_CACHE.get(key)
     if hit is not None and hit[0] is structure:
         return hit[1]
-    sens = [structure.sensitivity(n) for n in names]
+    linear = structure.linear_part()  # the products of two parameters are ModelResponse._products
+    none = SystemMatrices(*(np.zeros((0, 0)),) * len(_MATRICES))  # a parameter only in products
+    sens = [linear.sensitivity(n) if n in linear.parameter_names else none for n in names]
     out: dict[str, tuple[np.ndarray, ...]] = {}
     for m in _MATRICES:
         parts = [np.nonzero(np.asarray(getattr(sm, m))) for sm in sens]
@@ -181,6 +202,7 @@ class ModelResponse:
         for m in _MATRICES:
             r, c, coef, k = sparse[m]
             self._entries[m] = (r, c, coef, position[k] if k.size else k)
+        self._products = _product_entries(structure, names)
         # stacked points
         self._s = 1j * np.concatenate([p.omega for p in data.pairs])
         self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
@@ -230,6 +252,8 @@ class ModelResponse:
             r, c, coef, owner = self._entries[m]
             mat = self._base[m].copy()
             np.add.at(mat, (r, c), coef * full[owner])
+            r, c, coef, p, q = self._products[m]
+            np.add.at(mat, (r, c), coef * full[p] * full[q])
             out[m] = mat
         return out
 
@@ -273,7 +297,29 @@ class ModelResponse:
                 parts.append(self._h_mask[m] * (s[:, None] * coef * x[:, cc]))
         contrib = np.concatenate(parts, axis=1)  # (N, n_entries)
         dt = (contrib @ self._to_free) * delay[:, None] - (s * t)[:, None] * self._delay_to_free
+        if any(self._products[m][0].size for m in _MATRICES):
+            dt = dt + self._product_derivatives(full, x, y) * delay[:, None]
         return t, dt
+
+    def _product_derivatives(self, full: FloatArray, x: ComplexArray, y: ComplexArray) -> ComplexArray:
+        """The part of ∂T/∂θ_free (before the delay) of the entries c·θ_p·θ_q: ∂T/∂(entry) times
+        c (θ_q ∂θ_p/∂θ + θ_p ∂θ_q/∂θ) (the second-order actuators of :mod:`minirotor.model.actuators`)."""
+        s, out = self._s, 0.0
+        for m in _MATRICES:
+            r, cc, coef, p, q = self._products[m]
+            if not r.size:
+                continue
+            if m == "M":
+                d = -s[:, None] * y[:, r] * x[:, cc]
+            elif m == "F":
+                d = y[:, r] * x[:, cc]
+            elif m == "G":
+                d = (self._inp[:, None] == cc[None, :]) * y[:, r]
+            else:
+                d = (self._out[:, None] == r[None, :]) * (x[:, cc] * (s[:, None] if m == "H1" else 1.0))
+            chain = coef[:, None] * (full[q][:, None] * self._map[p] + full[p][:, None] * self._map[q])
+            out = out + d @ chain
+        return np.asarray(out)
 
     def residuals(self, theta: FloatArray) -> FloatArray:
         """The cost's residual vector r(θ) (Σ r² = J), in the stacked layout of the cost module."""
@@ -291,7 +337,8 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
     m = evaluator.matrices(theta)["M"]
     cond = np.linalg.cond(m)
     if cond > 1e12:
-        in_m = {n: v for n, v in evaluator.values(theta).items() if evaluator.structure.sensitivity(n).M.any()}
+        vals = evaluator.values(theta)
+        in_m = {n: v for n, v in vals.items() if evaluator.structure.sensitivity(n, vals).M.any()}
         zero = [n for n, v in in_m.items() if v == 0]
         smallest = sorted(in_m, key=lambda n: abs(in_m[n]))[:3]
         raise ModelError(f"M is singular at the start values (condition number {cond:.3g}; zero M parameters: "

@@ -44,6 +44,7 @@ import numpy as np
 from ..errors import ConvergenceWarning, IdentificationError, PoorConditioningWarning, WindowWarning
 from ..flight.readers import group_records
 from .accuracy import CR_PERCENT_MAX
+from .actuator import LagDecision, decide_lag
 from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
 from .frespid import estimate_frequency_responses
@@ -133,6 +134,9 @@ class PipelineOptions:
     reduce: bool = True
     reduce_anyway: bool = False
     reduction: ReductionSettings = field(default_factory=ReductionSettings)
+    servo_lag: bool = True
+    """Decide between delay and a shared first-order servo lag when the start has no actuators
+    (:func:`~minirotor.ident.actuator.decide_lag`)."""
 
     def __post_init__(self) -> None:
         if self.omega_min is not None and not (math.isfinite(self.omega_min) and self.omega_min >= 0):
@@ -299,6 +303,8 @@ class IdentificationResult:
     verifications: tuple[VerificationResult, ...] = ()
     warnings: tuple[tuple[str, str], ...] = ()
     reasons: tuple[str, ...] = ()
+    lag: LagDecision | None = None
+    """The delay-or-lag decision (None when not made: the start has actuators, or ``servo_lag`` off)."""
 
     @property
     def trustworthy(self) -> bool:
@@ -337,6 +343,7 @@ class IdentificationResult:
         """The report, verdict first: trust, pairs and bands, the fit's report, verification."""
         trust = Section("Verdict", lines=(self.headline(), *(f"reason: {r}" for r in self.reasons),
                                           *(f"caution: {c}" for c in self.cautions),
+                                          *((f"servo lag: {self.lag.reason}",) if self.lag else ()),
                                           *((self.reduction_note,) if self.reduction_note else ())))
         fitted = tuple((f"{o}/{i}", f"{lo:.3g}", f"{hi:.3g}") for (o, i), (lo, hi) in self.selection.bands.items())
         sel = Section(
@@ -376,6 +383,7 @@ class IdentificationResult:
             "omega_min": self.omega_min,
             "omega_min_rule": self.omega_min_rule,
             "freed_delays": list(self.freed_delays),
+            "servo_lag": self.lag.to_dict() if self.lag else None,
             "reduction_note": self.reduction_note,
             **self.fit.to_dict(),
             "verification": [v.to_dict() for v in self.verifications],
@@ -542,6 +550,9 @@ def identify(
             + (f" (freed delays {', '.join(freed)})" if freed else ""))
         fit = _fit_step(structure, cdata, start, options.fit, far_start=options.far_start, executor=executor,
                         seed=options.fit.seed, progress=progress)
+        lag = None
+        if options.servo_lag and not structure.actuators and fit.converged:
+            fit, lag = _servo_lag(fit, cdata, options, say)
         fit = replace(fit, responses=tuple(responses))
         if not fit.converged:
             warnings.warn(f"least_squares stopped after {fit.n_evaluations} evaluations without meeting its "
@@ -566,8 +577,25 @@ def identify(
     return IdentificationResult(
         fit=fit, unreduced=unreduced, selection=selection, responses=tuple(responses), omega_min=omega_min,
         omega_min_rule=rule, freed_delays=freed, reduction_note=note, verifications=checks,
-        warnings=_rewarn(caught), reasons=tuple(_distrust(fit) + _moved(unreduced, fit)),
+        warnings=_rewarn(caught), reasons=tuple(_distrust(fit) + _moved(unreduced, fit) + _lag_distrust(lag)),
+        lag=lag,
     )
+
+
+def _servo_lag(fit: FitResult, cdata: CostData, options: PipelineOptions,
+               say: Progress) -> tuple[FitResult, LagDecision]:
+    """The delay-or-lag decision (ident/actuator.py): the fit it keeps, and the decision."""
+    say("deciding between delays and a shared servo lag")
+    lag = decide_lag(fit, cdata, options.fit)
+    say(f"servo lag: {lag.reason}")
+    return (lag.fit if lag.adopted and lag.fit is not None else fit), replace(lag, fit=None)
+
+
+def _lag_distrust(lag: LagDecision | None) -> list[str]:
+    """A lag the data show but the fit cannot separate from the delays: the rotor parameters may hold it."""
+    if lag is None or lag.adopted or not lag.significant:
+        return []
+    return [lag.reason]
 
 
 def _moved(unreduced: FitResult, fit: FitResult) -> list[str]:

@@ -16,6 +16,9 @@ Conventions:
   ``τ_f ȧ``), off-diagonal entries add.  Entries at one position add up.
 * An output named like a state, with no ``H0``/``H1`` entries of its own, measures that state.
 * Per-input time delays are parameters too (``delays={"lat": "tau_lat"}``).
+* A term may be the product of two parameters (``"F[act_lat_rate,act_lat] = -omega_act*omega_act"``,
+  the second-order actuators of :mod:`minirotor.model.actuators`); its sensitivity then depends on the
+  values (:meth:`ModelStructure.sensitivity` takes them).
 """
 
 from __future__ import annotations
@@ -25,76 +28,17 @@ import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Literal, TypedDict, Unpack
+from typing import TypedDict, Unpack
 
 import numpy as np
 
 from .._typing import FloatArray, readonly
 from ..errors import ModelError
+from .actuators import Actuator, actuator_from_spec, collapse, expand
+from .entries import MATRICES as _MATRICES
+from .entries import Entry, MatrixName
 
 __all__ = ["Entry", "ModelStructure", "SystemMatrices", "MatrixName"]
-
-MatrixName = Literal["M", "F", "G", "H0", "H1"]
-_MATRICES: tuple[str, ...] = ("M", "F", "G", "H0", "H1")
-_ENTRY_RE = re.compile(
-    r"^\s*(?P<m>M|F|G|H0|H1)\s*\[\s*(?P<row>\w+)\s*,\s*(?P<col>\w+)\s*\]\s*=\s*(?P<term>.+?)\s*$"
-)
-_TERM_RE = re.compile(
-    r"^(?P<sign>[+-])?\s*(?:(?P<coef>\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?)\s*(?P<star>\*)?)?\s*"
-    r"(?P<name>[A-Za-z_]\w*)?$"
-)
-
-
-@dataclass(frozen=True, slots=True)
-class Entry:
-    """One term of a system matrix: ``matrix[row, col] += coefficient * parameter``.
-
-    ``parameter=None`` makes the entry the constant ``coefficient``.
-    """
-
-    matrix: MatrixName
-    row: str
-    col: str
-    coefficient: float = 1.0
-    parameter: str | None = None
-
-    def __post_init__(self) -> None:
-        if self.matrix not in _MATRICES:
-            raise ModelError(f"entry matrix {self.matrix!r} is not one of {_MATRICES}")
-        object.__setattr__(self, "coefficient", float(self.coefficient))
-
-    @property
-    def position(self) -> tuple[str, str, str]:
-        """``(matrix, row, col)``."""
-        return (self.matrix, self.row, self.col)
-
-    @classmethod
-    def parse(cls, text: str) -> Entry:
-        """Parse ``"F[a,q] = -tau_f"`` (see the module docstring for the grammar)."""
-        m = _ENTRY_RE.match(text)
-        if m is None:
-            raise ModelError(f"cannot parse entry {text!r}; expected e.g. 'F[p,b] = Lb' or 'F[a,q] = -tau_f'")
-        t = _TERM_RE.match(m["term"])
-        if t is None or (t["coef"] is None and t["name"] is None) or (t["star"] and not t["name"]):
-            raise ModelError(
-                f"cannot parse the term {m['term']!r} of entry {text!r}; expected a number, a parameter name, "
-                "or number*name, with an optional sign"
-            )
-        coef = float(t["coef"]) if t["coef"] is not None else 1.0
-        if t["sign"] == "-":
-            coef = -coef
-        return cls(m["m"], m["row"], m["col"], coef, t["name"])  # type: ignore[arg-type]
-
-    def __str__(self) -> str:
-        if self.parameter is None:
-            term = f"{self.coefficient:g}"
-        elif self.coefficient == 1.0:
-            term = self.parameter
-        elif self.coefficient == -1.0:
-            term = f"-{self.parameter}"
-        else:
-            term = f"{self.coefficient:g}*{self.parameter}"
-        return f"{self.matrix}[{self.row},{self.col}] = {term}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,6 +61,7 @@ class _StructureChanges(TypedDict, total=False):
     outputs: tuple[str, ...]
     delays: Mapping[str, str]
     name: str
+    actuators: Mapping[str, Actuator]
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,6 +80,9 @@ class ModelStructure:
         Pure time delay [s] on each input that has one.
     name : str
         A label.
+    actuators : mapping of input name to Actuator
+        The actuators whose states and rows ``states`` and ``entries`` already hold (build them with
+        :meth:`with_actuators`; :mod:`minirotor.model.actuators`).
 
     Raises
     ------
@@ -148,6 +96,7 @@ class ModelStructure:
     outputs: tuple[str, ...] = ()
     delays: Mapping[str, str] = field(default_factory=dict)
     name: str = ""
+    actuators: Mapping[str, Actuator] = field(default_factory=dict)
     _index: Mapping[str, tuple[np.ndarray, ...]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -175,6 +124,12 @@ class ModelStructure:
                 raise ModelError(f"delay given for {u!r}, which is not an input of {inputs}")
             if not str(p).isidentifier():
                 raise ModelError(f"delay of input {u!r} must name a parameter, got {p!r}")
+        actuators = {u: actuator_from_spec(u, a) for u, a in dict(self.actuators).items()}
+        for u, act in actuators.items():
+            missing = [x for x in act.states(u) if x not in states] if u in inputs else [u]
+            if missing:
+                raise ModelError(f"actuator of input {u!r} ({act.to_spec()}): {missing} not among the states "
+                                 f"{states} and inputs {inputs}; build it with ModelStructure.with_actuators")
         for out in outputs:
             has_rows = any(e.matrix in ("H0", "H1") and e.row == out for e in entries)
             if not has_rows and out not in states:
@@ -184,6 +139,7 @@ class ModelStructure:
         object.__setattr__(self, "outputs", outputs)
         object.__setattr__(self, "entries", entries)
         object.__setattr__(self, "delays", MappingProxyType(delays))
+        object.__setattr__(self, "actuators", MappingProxyType(actuators))
         object.__setattr__(self, "_index", MappingProxyType(self._build_index()))
 
     # --------------------------------------------------------------------------------- evaluation
@@ -192,8 +148,8 @@ class ModelStructure:
         """Every parameter the entries and delays use, in order of first use."""
         seen: dict[str, None] = {}
         for e in self.entries:
-            if e.parameter is not None:
-                seen.setdefault(e.parameter, None)
+            for n in e.names:
+                seen.setdefault(n, None)
         for p in self.delays.values():
             seen.setdefault(p, None)
         return tuple(seen)
@@ -203,7 +159,7 @@ class ModelStructure:
         return {"M": (nx, nx), "F": (nx, nx), "G": (nx, nu), "H0": (ny, nx), "H1": (ny, nx)}[matrix]
 
     def _build_index(self) -> dict[str, tuple[np.ndarray, ...]]:
-        """Per matrix: row and column indices, coefficients and parameter indices (−1 = constant)."""
+        """Per matrix: row and column indices, coefficients, parameter and factor indices (−1 = 1)."""
         s_idx = {n: i for i, n in enumerate(self.states)}
         u_idx = {n: i for i, n in enumerate(self.inputs)}
         y_idx = {n: i for i, n in enumerate(self.outputs)}
@@ -218,14 +174,27 @@ class ModelStructure:
                 np.array([cols[m][e.col] for e in es], dtype=int),
                 np.array([e.coefficient for e in es], dtype=float),
                 np.array([p_idx[e.parameter] if e.parameter else -1 for e in es], dtype=int),
+                np.array([p_idx[e.factor] if e.factor else -1 for e in es], dtype=int),
             )
         return index
+
+    def linear_part(self) -> ModelStructure:
+        """The structure without its product entries (itself when it has none): the part whose
+        sensitivities are constant."""
+        if self.is_linear:
+            return self
+        return self._copy(entries=tuple(e for e in self.entries if e.factor is None))
+
+    @property
+    def is_linear(self) -> bool:
+        """True when every entry is linear in one parameter (no products): constant sensitivities."""
+        return all(e.factor is None for e in self.entries)
 
     def _base(self, matrix: str) -> np.ndarray:
         base = np.zeros(self._shape(matrix))
         if matrix == "M":
             diag = np.ones(len(self.states))
-            r, c, _, _ = self._index["M"]
+            r, c = self._index["M"][:2]
             diag[r[r == c]] = 0.0  # a diagonal M entry replaces the 1 of its row
             base[np.diag_indices_from(base)] = diag
         elif matrix == "H0":
@@ -247,24 +216,37 @@ class ModelStructure:
         theta = np.append(self._vector(values), 1.0)  # index −1 picks the constant 1
         out = {}
         for m in _MATRICES:
-            r, c, coef, p = self._index[m]
+            r, c, coef, p, q = self._index[m]
             mat = self._base(m)
-            np.add.at(mat, (r, c), coef * theta[p])
+            np.add.at(mat, (r, c), coef * theta[p] * theta[q])
             out[m] = readonly(mat)
         return SystemMatrices(**out)
 
-    def sensitivity(self, parameter: str) -> SystemMatrices:
-        """∂(M, F, G, H0, H1)/∂parameter: constant, since every entry is linear in one parameter."""
+    def sensitivity(self, parameter: str, values: Mapping[str, float] | None = None) -> SystemMatrices:
+        """∂(M, F, G, H0, H1)/∂parameter: constant where every entry is linear in one parameter; an entry
+        that is a product of two parameters contributes the other's value (``values`` needed then).
+
+        Raises
+        ------
+        ModelError
+            For a parameter the structure does not use, or a product entry of it without ``values``.
+        """
         names = self.parameter_names
         if parameter not in names:
             raise ModelError(f"parameter {parameter!r} does not appear in the structure; it uses {names}")
         k = names.index(parameter)
+        products = [e for e in self.entries if e.factor is not None and parameter in e.names]
+        if products and values is None:
+            raise ModelError(f"the sensitivity to {parameter!r} depends on the values: it enters the products "
+                             f"{[str(e) for e in products]}; give the values")
+        theta = np.append(self._vector(values), 1.0) if products and values is not None else np.ones(len(names) + 1)
         out = {}
         for m in _MATRICES:
-            r, c, coef, p = self._index[m]
+            r, c, coef, p, q = self._index[m]
             mat = np.zeros(self._shape(m))
-            sel = p == k
-            np.add.at(mat, (r[sel], c[sel]), coef[sel])
+            d = coef * ((p == k) * theta[q] + (q == k) * theta[p])  # ∂(θ_p θ_q)/∂θ_k, θ_−1 = 1
+            sel = (p == k) | (q == k)
+            np.add.at(mat, (r[sel], c[sel]), d[sel])
             out[m] = readonly(mat)
         return SystemMatrices(**out)
 
@@ -296,8 +278,44 @@ class ModelStructure:
         """Return a structure with every entry that uses ``parameter`` removed (the parameter is zero)."""
         if parameter not in self.parameter_names:
             raise ModelError(f"parameter {parameter!r} does not appear in the structure")
+        acts = {u: a for u, a in self.actuators.items() if parameter in a.parameter_names}
+        if acts:  # an actuator's parameter at zero: no actuator (τ = 0 is no lag)
+            if any(a.order == 2 for a in acts.values()):
+                raise ModelError(f"{parameter!r} is a parameter of a second-order actuator, which has no zero "
+                                 "value meaning 'no actuator'; remove the actuator with without_actuators")
+            return self.without_actuators(*acts)
         delays = {u: p for u, p in self.delays.items() if p != parameter}
-        return self._copy(entries=tuple(e for e in self.entries if e.parameter != parameter), delays=delays)
+        return self._copy(entries=tuple(e for e in self.entries if parameter not in e.names), delays=delays)
+
+    def with_actuators(self, actuators: Mapping[str, Actuator | Mapping[str, str]]) -> ModelStructure:
+        """Return the structure with an actuator in front of each named input (:mod:`minirotor.model.actuators`):
+        states ``act_<input>`` (and ``act_<input>_rate``) and their rows added, the plant's ``G[x, input]``
+        moved to ``F[x, act_<input>]``.
+
+        Raises
+        ------
+        ModelError
+            For an unknown input, an input that already has an actuator, or a malformed actuator.
+        """
+        new = {u: actuator_from_spec(u, a) for u, a in actuators.items()}
+        again = sorted(set(new) & set(self.actuators))
+        if again:
+            raise ModelError(f"inputs {again} already have actuators {[self.actuators[u].to_spec() for u in again]}")
+        states, entries = expand(self.states, self.inputs, self.entries, new)
+        return ModelStructure(states, self.inputs, entries, self.outputs, dict(self.delays), self.name,
+                              {**self.actuators, **new})  # the actuator states are not measured
+
+    def without_actuators(self, *inputs: str) -> ModelStructure:
+        """Return the structure without the actuators of ``inputs`` (default: every one): the plant driven directly."""
+        names = inputs or tuple(self.actuators)
+        unknown = [u for u in names if u not in self.actuators]
+        if unknown:
+            raise ModelError(f"inputs {unknown} have no actuator; actuated inputs: {list(self.actuators)}")
+        gone = {u: self.actuators[u] for u in names}
+        states, entries = collapse(self.states, self.entries, gone)
+        outputs = tuple(o for o in self.outputs if o in states or o not in self.states)
+        return ModelStructure(states, self.inputs, entries, outputs, dict(self.delays), self.name,
+                              {u: a for u, a in self.actuators.items() if u not in gone})
 
     def reduced(
         self, *, states: Sequence[str], inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None
@@ -307,7 +325,8 @@ class ModelStructure:
             if s not in self.states:
                 raise ModelError(f"state {s!r} is not in the structure's states {self.states}")
         inputs = tuple(inputs) if inputs is not None else self.inputs
-        keep_s, keep_u = set(states), set(inputs)
+        actuators = {u: a for u, a in self.actuators.items() if u in inputs}
+        keep_s, keep_u = set(states) | {x for u, a in actuators.items() for x in a.states(u)}, set(inputs)
         if outputs is None:
             # keep the kept states, and each derived output whose every H entry stays defined
             def defined(o: str) -> bool:
@@ -325,28 +344,33 @@ class ModelStructure:
                 entries.append(e)
         ordered = tuple(s for s in self.states if s in keep_s)
         delays = {u: p for u, p in self.delays.items() if u in keep_u}
-        return ModelStructure(ordered, inputs, tuple(entries), outputs, delays, self.name)
+        return ModelStructure(ordered, inputs, tuple(entries), outputs, delays, self.name, actuators)
 
     def _copy(self, **changes: Unpack[_StructureChanges]) -> ModelStructure:
         return dataclasses.replace(self, **({"delays": dict(self.delays)} | changes))
 
     # --------------------------------------------------------------------------------------- text
     def to_dict(self) -> dict[str, object]:
-        """Plain-data form (the ``[structure]`` table of a preset file)."""
-        return {
+        """Plain-data form (the ``[structure]`` table of a preset file; actuators as their specs, the
+        states and entries those of the plant without them, as :meth:`from_dict` reads them)."""
+        states, entries = collapse(self.states, self.entries, self.actuators)
+        out: dict[str, object] = {
             "name": self.name,
-            "states": list(self.states),
+            "states": list(states),
             "inputs": list(self.inputs),
-            "outputs": list(self.outputs),
-            "entries": [str(e) for e in self.entries],
+            "outputs": [o for o in self.outputs if o in states or o not in self.states],
+            "entries": [str(e) for e in entries],
             "delays": dict(self.delays),
         }
+        if self.actuators:
+            out["actuators"] = {u: a.to_spec() for u, a in self.actuators.items()}
+        return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, object], *, base: ModelStructure | None = None) -> ModelStructure:
         """Build a structure from plain data (see :func:`minirotor.model.presets.structure_from_table`)."""
         known = {"name", "states", "inputs", "outputs", "entries", "delays", "base", "add", "remove",
-                 "keep_states", "keep_inputs", "keep_outputs"}
+                 "keep_states", "keep_inputs", "keep_outputs", "actuators"}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ModelError(f"unknown keys in structure table: {unknown}; known keys are {sorted(known)}")
@@ -378,4 +402,9 @@ class ModelStructure:
             )
         if "add" in data or "remove" in data:
             s = s.with_entries(add=data.get("add", ()), remove=data.get("remove", ()))  # type: ignore[arg-type]
+        if "actuators" in data:  # last: the plant's G entries of the actuated inputs, added ones too, move
+            acts = data["actuators"]
+            if not isinstance(acts, Mapping):
+                raise ModelError(f"structure actuators = {acts!r}; expected a table input -> {{ tau = \"name\" }}")
+            s = s.with_actuators(acts)
         return s
