@@ -118,7 +118,8 @@ def decide_lag(delay_fit: FitResult, data: CostData, options: FitOptions) -> Lag
     The lag model is fitted by one ``least_squares`` from the delay-only optimum (it is a small step
     from there).  Without collective or pedal pairs there is no evidence and the delay-only model stays.
     """
-    inputs = tuple(dict.fromkeys(p.input for p in data.pairs))
+    fitted = {p.input for p in data.pairs}
+    inputs = tuple(u for u in delay_fit.structure.inputs if u in fitted)
     idx, labels = _evidence(delay_fit)
     if not idx:
         return LagDecision(False, False, False, math.nan, math.nan, math.nan, math.nan, (1, math.nan), math.nan, math.nan,

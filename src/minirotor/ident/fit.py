@@ -99,24 +99,6 @@ _SPARSE_CACHE: dict[tuple[int, tuple[str, ...]], tuple[ModelStructure, dict[str,
 """Nonzero sensitivity entries per (structure, parameters): fits, starts and reduction steps reuse them."""
 
 
-def _product_entries(structure: ModelStructure, names: list[str]) -> dict[str, tuple[np.ndarray, ...]]:
-    """Per matrix: rows, columns, coefficients and the two parameter indices (into ``names``) of the
-    entries that are products of two parameters."""
-    s_idx = {n: i for i, n in enumerate(structure.states)}
-    idx = {"M": (s_idx, s_idx), "F": (s_idx, s_idx), "G": (s_idx, {n: i for i, n in enumerate(structure.inputs)}),
-           "H0": ({n: i for i, n in enumerate(structure.outputs)}, s_idx)}
-    idx["H1"] = idx["H0"]
-    out = {}
-    for m in _MATRICES:
-        es = [e for e in structure.entries if e.matrix == m and e.factor is not None]
-        rows, cols = idx[m]
-        out[m] = (np.array([rows[e.row] for e in es], dtype=int), np.array([cols[e.col] for e in es], dtype=int),
-                  np.array([e.coefficient for e in es], dtype=float),
-                  np.array([names.index(str(e.parameter)) for e in es], dtype=int),
-                  np.array([names.index(str(e.factor)) for e in es], dtype=int))
-    return out
-
-
 def _sparse_sensitivities(structure: ModelStructure, names: tuple[str, ...]) -> dict[str, tuple[np.ndarray, ...]]:
     """Per matrix: rows, columns, coefficients and parameter index (into ``names``) of every nonzero
     entry of the constant sensitivities ∂M/∂θ, ..., ∂H1/∂θ."""
@@ -202,7 +184,7 @@ class ModelResponse:
         for m in _MATRICES:
             r, c, coef, k = sparse[m]
             self._entries[m] = (r, c, coef, position[k] if k.size else k)
-        self._products = _product_entries(structure, names)
+        self._products = structure.product_entries(names)
         # stacked points
         self._s = 1j * np.concatenate([p.omega for p in data.pairs])
         self._out = np.concatenate([[outputs.index(p.output)] * p.n_points for p in data.pairs])
@@ -305,14 +287,10 @@ class ModelResponse:
         """The part of ∂T/∂θ_free (before the delay) of the entries c·θ_p·θ_q: ∂T/∂(entry) times
         c (θ_q ∂θ_p/∂θ + θ_p ∂θ_q/∂θ) (the second-order actuators of :mod:`minirotor.model.actuators`)."""
         s, out = self._s, 0.0
-        for m in _MATRICES:
+        for m in (m for m in _MATRICES if self._products[m][0].size):
             r, cc, coef, p, q = self._products[m]
-            if not r.size:
-                continue
-            if m == "M":
-                d = -s[:, None] * y[:, r] * x[:, cc]
-            elif m == "F":
-                d = y[:, r] * x[:, cc]
+            if m in ("M", "F"):
+                d = y[:, r] * x[:, cc] * (-s[:, None] if m == "M" else 1.0)
             elif m == "G":
                 d = (self._inp[:, None] == cc[None, :]) * y[:, r]
             else:

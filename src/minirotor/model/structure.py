@@ -178,6 +178,23 @@ class ModelStructure:
             )
         return index
 
+    def product_entries(self, names: Sequence[str]) -> dict[str, tuple[np.ndarray, ...]]:
+        """Per matrix: rows, columns, coefficients and the indices into ``names`` of the two parameters
+        of each product entry (:attr:`is_linear` False); empty arrays for a linear structure."""
+        r_idx = {m: {n: i for i, n in enumerate(self.outputs if m.startswith("H") else self.states)}
+                 for m in _MATRICES}
+        c_idx = {m: {n: i for i, n in enumerate(self.inputs if m == "G" else self.states)} for m in _MATRICES}
+        names = list(names)
+        out = {}
+        for m in _MATRICES:
+            es = [e for e in self.entries if e.matrix == m and e.factor is not None]
+            out[m] = (np.array([r_idx[m][e.row] for e in es], dtype=int),
+                      np.array([c_idx[m][e.col] for e in es], dtype=int),
+                      np.array([e.coefficient for e in es], dtype=float),
+                      np.array([names.index(str(e.parameter)) for e in es], dtype=int),
+                      np.array([names.index(str(e.factor)) for e in es], dtype=int))
+        return out
+
     def linear_part(self) -> ModelStructure:
         """The structure without its product entries (itself when it has none): the part whose
         sensitivities are constant."""
