@@ -6,6 +6,8 @@ adopting a lag that is there and refusing one that is not.  The acceptance numbe
 tests with and without servos) are ``validation/servo_study.py``'s, not these.
 """
 
+import tomllib
+
 import numpy as np
 import pytest
 
@@ -13,7 +15,7 @@ from minirotor.ident.actuator import LAG_MIN, LAG_RULE, decide_lag, lag_start
 from minirotor.ident.cost import cost_data
 from minirotor.ident.fit import FitOptions, ModelResponse, fit_cost_data
 from minirotor.ident.response import FrequencyResponse
-from minirotor.model import LinearModel, load_preset
+from minirotor.model import LinearModel, Preset, load_preset
 from minirotor.model.actuators import Actuator, actuator_parameters, add_actuator_parameters
 
 OMEGA = np.geomspace(0.5, 40.0, 60)
@@ -73,6 +75,11 @@ def test_a_servo_lag_that_is_there_is_adopted_and_recovered():
     assert decision.evidence_pairs == ("r/ped", "az/col", "w/col")
     assert "servo lag kept" in decision.reason and decision.to_dict()["rule"] == LAG_RULE
     assert decision.fit.parameters["tau_act_lon"].tie == "tau_act_lat"  # one lag for every input
+    # the written model carries its actuators (states, entries and the tied lag) and reads back the same
+    written = decision.fit.to_preset(name="with-servos")
+    again = Preset.from_dict(tomllib.loads(written.to_toml()))
+    assert again.structure == written.structure and set(again.structure.actuators) == {"lat", "lon", "ped", "col"}
+    assert again.parameters.value("tau_act_col") == pytest.approx(decision.tau, rel=1e-12)
 
 
 def test_no_lag_where_there_is_none():

@@ -24,6 +24,7 @@ class FitSettings(TypedDict):
     coherence_min: float
     omega_min: float | None
     fit: FitOptions
+    servo_lag: bool
 
 
 MAX_EVALUATIONS = 10**6
@@ -47,6 +48,9 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"limit on cost evaluations of the fit (default 500, at most {MAX_EVALUATIONS:,})")
     parser.add_argument("--hessian", choices=["gauss-newton", "full", "residual-variance"], default="gauss-newton",
                         help="Hessian convention of the CR bounds (default gauss-newton, H = ½∂²J/∂θ²)")
+    parser.add_argument("--servo-lag", action=argparse.BooleanOptionalAction, default=True,
+                        help="decide between the delays and a shared first-order servo lag when the start has "
+                             "no actuators (default on; minirotor.ident.actuator)")
 
 
 def add_reduction_arguments(parser: argparse.ArgumentParser) -> None:
@@ -102,6 +106,7 @@ def fit_settings(args: argparse.Namespace) -> FitSettings:
         "coherence_min": args.coherence_min,
         "omega_min": args.omega_min,
         "fit": fit,
+        "servo_lag": args.servo_lag,
     }
 
 
