@@ -23,10 +23,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from minirotor.ident.accuracy import calibration_multiple  # noqa: E402
+from minirotor.ident.accuracy import CRAMER_RAO_FLOOR, calibration_multiples  # noqa: E402
 
 EXCITED = ("Lb", "Ma", "tau_f", "tau_s", "Ac", "Bd", "Alon", "Blat", "Clon", "Dlat")
 ORDER = ("baseline", "fast", "noise5", "servo20", "servo40")
+CALIBRATION_SETS = ("baseline", "fast", "noise5")
+"""The sets the factors c_i are measured on; the servo sets are held out (they check them)."""
 
 
 def load(paths: list[str]) -> list[dict]:
@@ -60,13 +62,20 @@ def main(argv: list[str]) -> int:
     for case in [c for c in ORDER if c in by_case]:
         rs = by_case[case]
         s = np.array([r["s"] for r in rs])
-        k = np.array([calibration_multiple(r["s"], r["m"], r["n"]) for r in rs])
+        k = np.array([calibration_multiples(EXCITED, r["s"]) for r in rs])
         old = np.maximum(2.9 * s, 0.12)
         cells = []
-        for n in EXCITED:
+        for j, n in enumerate(EXCITED):
             z = np.array([z_values(r)[n] for r in rs])
-            cells.append(f"{100 * np.mean(z <= 2 * k):3.0f}({100 * np.mean(z <= 2):3.0f},{100 * np.mean(z <= 2 * old):3.0f})")
+            cells.append(f"{100 * np.mean(z <= 2 * k[:, j]):3.0f}({100 * np.mean(z <= 2):3.0f},"
+                         f"{100 * np.mean(z <= 2 * old):3.0f})")
         print(f"{case:<9} {len(rs):>3} {s.min():6.3f}-{s.max():6.3f}  " + " ".join(f"{c:>11}" for c in cells))
+    pool = [r for r in records if r["case"] in CALIBRATION_SETS]
+    if pool:
+        zs = {n: np.array([z_values(r)[n] / max(r["s"], 1e-300) for r in pool]) for n in EXCITED}
+        print(f"\nc_i for 95 % coverage of ±2 c_i·s·CR over {len(pool)} fits of {', '.join(CALIBRATION_SETS)} "
+              f"(floor f = {CRAMER_RAO_FLOOR:g} apart): " + ", ".join(
+                  f"{n} {np.quantile(zs[n], 0.95) / 2:.2f}" for n in EXCITED))
     print("\ndelay or lag (per case): lag kept, τ_act [ms] (truth), τ_f within 10 %, worst |err|/CRcal, verdicts")
     for case in [c for c in ORDER if c in by_case]:
         rs = by_case[case]
@@ -77,8 +86,8 @@ def main(argv: list[str]) -> int:
         wrong = 0
         ok = 0
         for r in rs:
-            k = calibration_multiple(r["s"], r["m"], r["n"])
-            w = max(z_values(r).values()) / k
+            k = calibration_multiples(EXCITED, r["s"])
+            w = max(np.array([z_values(r)[n] for n in EXCITED]) / k)
             worst.append(w)
             servo = r["servo_truth"]
             lag_ok = (not servo) or (r["lag"] and r["lag"]["adopted"]

@@ -43,6 +43,8 @@ __all__ = [
     "SINGULAR_RCOND",
     "CRAMER_RAO_CORRELATION_FACTOR",
     "CRAMER_RAO_FLOOR",
+    "CRAMER_RAO_FACTORS",
+    "calibration_multiples",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
@@ -85,6 +87,20 @@ residual level does not see; ±2 max(c·s, f)·CR holds 94.6 % there, and 97.7 %
 of the 30 dB, 20 dB, 10 dB and gust sets.  The floor is not 1 (never tighter than the plain bound):
 that holds 100 % of the simulator's errors with bounds 5–8× wider than they are, and for J_ave ≳ 10
 c·s > 1 anyway, so it would only widen bounds the data justify tighter."""
+
+
+CRAMER_RAO_FACTORS: dict[str, float] = {}
+"""c_i of the angular parameters of the seed's Table 1 that the flight tests excite, in place of
+:data:`CRAMER_RAO_CORRELATION_FACTOR` (issue 19: one c covered 75–85 % of τ_s, C_lon, D_lat and 100 % of
+others).  Measured on flight tests minirotor's simulator did not make (docs/conventions.md "Calibrated
+Cramér–Rao bounds", ``validation/bound_coverage.py``)."""
+
+
+def calibration_multiples(names: Sequence[str], residual_std: float) -> FloatArray:
+    """max(c_i·s, f) per parameter: c_i from :data:`CRAMER_RAO_FACTORS`, else
+    :data:`CRAMER_RAO_CORRELATION_FACTOR`; f = :data:`CRAMER_RAO_FLOOR` (``nan`` for an unknown s)."""
+    c = np.array([CRAMER_RAO_FACTORS.get(n, CRAMER_RAO_CORRELATION_FACTOR) for n in names], dtype=float)
+    return np.maximum(c * residual_std, CRAMER_RAO_FLOOR)
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:
@@ -159,15 +175,21 @@ class Accuracy:
         return float(np.maximum(CRAMER_RAO_CORRELATION_FACTOR * self.residual_std, CRAMER_RAO_FLOOR))
 
     @property
+    def calibration_multiples(self) -> FloatArray:
+        """max(c_i·s, f) per parameter (:func:`calibration_multiples`): the calibrated bound over the
+        Gauss–Newton one."""
+        return calibration_multiples(self.names, self.residual_std)
+
+    @property
     def calibrated_cramer_rao(self) -> FloatArray:
-        """max(c·s, f)·CR_i [unit of θ_i] (:attr:`calibration_multiple`), CR_i being the Gauss–Newton
+        """max(c_i·s, f)·CR_i [unit of θ_i] (:attr:`calibration_multiples`), CR_i being the Gauss–Newton
         bound whatever ``convention`` (its CR is first brought back to the Gauss–Newton one).  ``nan``
         when J is unknown: nothing to scale by, so no number is guessed."""
         s = self.residual_std
         with np.errstate(divide="ignore", invalid="ignore"):
             to_gauss_newton = {"gauss-newton": 1.0, "full": np.sqrt(2.0),
                                "residual-variance": np.float64(1.0) / s}[self.convention]
-        return self.cramer_rao * (to_gauss_newton * self.calibration_multiple)
+        return self.cramer_rao * (to_gauss_newton * self.calibration_multiples)
 
     @property
     def calibrated_cramer_rao_percent(self) -> FloatArray:

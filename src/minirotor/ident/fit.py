@@ -283,7 +283,7 @@ class ModelResponse:
             dt = dt + self._product_derivatives(full, x, y) * delay[:, None]
         return t, dt
 
-    def _product_derivatives(self, full: FloatArray, x: ComplexArray, y: ComplexArray) -> ComplexArray:
+    def _product_derivatives(self, full: FloatArray, x: np.ndarray, y: np.ndarray) -> ComplexArray:
         """The part of ∂T/∂θ_free (before the delay) of the entries c·θ_p·θ_q: ∂T/∂(entry) times
         c (θ_q ∂θ_p/∂θ + θ_p ∂θ_q/∂θ) (the second-order actuators of :mod:`minirotor.model.actuators`)."""
         s, out = self._s, 0.0

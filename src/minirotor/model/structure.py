@@ -185,7 +185,7 @@ class ModelStructure:
                  for m in _MATRICES}
         c_idx = {m: {n: i for i, n in enumerate(self.inputs if m == "G" else self.states)} for m in _MATRICES}
         names = list(names)
-        out = {}
+        out: dict[str, tuple[np.ndarray, ...]] = {}
         for m in _MATRICES:
             es = [e for e in self.entries if e.matrix == m and e.factor is not None]
             out[m] = (np.array([r_idx[m][e.row] for e in es], dtype=int),
