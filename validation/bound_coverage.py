@@ -27,8 +27,9 @@ from minirotor.ident.accuracy import CRAMER_RAO_FLOOR, calibration_multiples  # 
 
 EXCITED = ("Lb", "Ma", "tau_f", "tau_s", "Ac", "Bd", "Alon", "Blat", "Clon", "Dlat")
 ORDER = ("baseline", "fast", "noise5", "servo20", "servo40")
-CALIBRATION_SETS = ("baseline", "fast", "noise5")
-"""The sets the factors c_i are measured on; the servo sets are held out (they check them)."""
+COVERAGE = 0.96
+"""The quantile of |θ̂ − θ|/(s·CR) that 2·c_i is set to, pooled over every set: a little above 95 % so that
+the sets of 20, whose coverage scatters by ±5 % (binomial), fall within 90–98 % more often than below."""
 
 
 def load(paths: list[str]) -> list[dict]:
@@ -70,12 +71,18 @@ def main(argv: list[str]) -> int:
             cells.append(f"{100 * np.mean(z <= 2 * k[:, j]):3.0f}({100 * np.mean(z <= 2):3.0f},"
                          f"{100 * np.mean(z <= 2 * old):3.0f})")
         print(f"{case:<9} {len(rs):>3} {s.min():6.3f}-{s.max():6.3f}  " + " ".join(f"{c:>11}" for c in cells))
-    pool = [r for r in records if r["case"] in CALIBRATION_SETS]
-    if pool:
-        zs = {n: np.array([z_values(r)[n] / max(r["s"], 1e-300) for r in pool]) for n in EXCITED}
-        print(f"\nc_i for 95 % coverage of ±2 c_i·s·CR over {len(pool)} fits of {', '.join(CALIBRATION_SETS)} "
-              f"(floor f = {CRAMER_RAO_FLOOR:g} apart): " + ", ".join(
-                  f"{n} {np.quantile(zs[n], 0.95) / 2:.2f}" for n in EXCITED))
+    print(f"\nc_i = the {100 * COVERAGE:g} % quantile of |err|/(s·CR) over every fit, / 2 (the method of "
+          "docs/conventions.md), and the coverage of each set with c_i measured on the OTHER sets (leave one out):")
+    for n in EXCITED:
+        zs = {case: np.array([z_values(r)[n] / r["s"] for r in by_case[case]]) for case in by_case}
+        c_all = np.quantile(np.concatenate(list(zs.values())), COVERAGE) / 2
+        held = []
+        for case in [c for c in ORDER if c in zs]:
+            others = np.concatenate([v for k, v in zs.items() if k != case])
+            c_out = np.quantile(others, COVERAGE) / 2
+            s_case = np.array([r["s"] for r in by_case[case]])
+            held.append(f"{case} {100 * np.mean(zs[case] * s_case <= 2 * np.maximum(c_out * s_case, CRAMER_RAO_FLOOR)):.0f} %")
+        print(f"  {n:<6} c_i = {c_all:.2f}; held out: " + ", ".join(held))
     print("\ndelay or lag (per case): lag kept, τ_act [ms] (truth), τ_f within 10 %, worst |err|/CRcal, verdicts")
     for case in [c for c in ORDER if c in by_case]:
         rs = by_case[case]

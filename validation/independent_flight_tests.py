@@ -46,10 +46,10 @@ def main(argv: list[str] | None = None) -> int:
 
     import minirotor as mr
     from minirotor.flight.io import read_csv
-    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR, CRAMER_RAO_FLOOR
+    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR, CRAMER_RAO_FLOOR, calibration_multiples
 
     preset = mr.load_preset("r50-hover")
-    z, s, trusted, wrong = [], [], [], 0
+    z, s, zn, trusted, wrong, lags = [], [], [], [], 0, 0
     print(f"{'set':>7} {'vehicle':<8} {'verdict':<15} {'J_ave':>7} {'worst %':>14} {'worst CRcal':>14}")
     with tempfile.TemporaryDirectory() as tmp:
         for spec in args.sets:
@@ -74,6 +74,7 @@ def main(argv: list[str] | None = None) -> int:
                     if result.trustworthy:
                         z.append(e / cr)
                         s.append(acc.residual_std)
+                        zn.append(name)
                 wp = max(pct, key=lambda k: abs(pct[k]))
                 wc = max(cal, key=cal.get)
                 bad = result.trustworthy and (abs(pct[wp]) > 10 or cal[wc] > 3)
@@ -81,11 +82,14 @@ def main(argv: list[str] | None = None) -> int:
                 trusted.append(result.trustworthy)
                 verdict = "trustworthy" if result.trustworthy else "NOT TRUSTWORTHY"
                 print(f"{seed:>7} {vdir.name:<8} {verdict:<15} {fit.average_cost:>7.3g} {wp:>6} {pct[wp]:>+7.1f} "
-                      f"{wc:>6} {cal[wc]:>7.2f}" + ("  <- trustworthy and beyond 10 % or 3 bounds" if bad else ""),
+                      f"{wc:>6} {cal[wc]:>7.2f}" + ("  <- trustworthy and beyond 10 % or 3 bounds" if bad else "")
+                      + (f"  servo lag {1000 * result.lag.tau:.3g} ms" if result.lag and result.lag.adopted else ""),
                       flush=True)
+                lags += bool(result.lag and result.lag.adopted)
     za, sa = np.abs(np.array(z)), np.array(s)
     print(f"\n{sum(trusted)} of {len(trusted)} trustworthy; {za.size} estimates of trustworthy fits "
-          f"(s {sa.min():.3f}-{sa.max():.3f}); trustworthy yet beyond 10 % or 3 calibrated bounds: {wrong} vehicles")
+          f"(s {sa.min():.3f}-{sa.max():.3f}); trustworthy yet beyond 10 % or 3 calibrated bounds: {wrong} vehicles; "
+          f"servo lag adopted on {lags}")
     factors = sorted({*FACTORS, CRAMER_RAO_CORRELATION_FACTOR})
     cov = {c: 100 * np.mean(za / np.maximum(c * sa, CRAMER_RAO_FLOOR) <= 2) for c in factors}
     needed = float(np.quantile(za / sa, 0.95)) / 2.0
@@ -93,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
           + ", ".join(f"c = {c:g}: {v:.1f} %" for c, v in cov.items())
           + f"  (library c = {CRAMER_RAO_CORRELATION_FACTOR:g}; 95 % of ±2 c·s·CR needs c = {needed:.3g})")
     print(f"coverage of +/-2 plain CR: {100 * np.mean(za <= 2):.1f} %")
+    k = np.array([calibration_multiples([n], x)[0] for n, x in zip(zn, sa, strict=True)])
+    print(f"coverage of +/-2 library calibrated CR (per-parameter c_i): {100 * np.mean(za <= 2 * k):.1f} %")
     return 0
 
 

@@ -232,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     from threadpoolctl import threadpool_limits
 
     counts = {"ok": 0, "flagged": 0, "LOOSE": 0, "WRONG": 0}
-    times = []
+    times, lags = [], 0
     print(f"{'#':>2} {'base':<11} {'delay':>5} {'slow mode':>15} {'J_ave':>8} {'worst %':>16} {'worst CR':>15} "
           f"{'t [s]':>5}  verdict (guideline failures)")
     with threadpool_limits(1), ThreadPoolExecutor(args.workers) as pool:
@@ -245,11 +245,14 @@ def main(argv: list[str] | None = None) -> int:
             fails = "; ".join(a.relevant_failures[:3]) + (" ..." if len(a.relevant_failures) > 3 else "")
             print(f"{k:>2} {vehicle.base:<11} {1000 * vehicle.delay:>3.0f}ms {vehicle.slow_mode.real:+7.3f}"
                   f"{vehicle.slow_mode.imag:+7.3f}j {a.j_ave:>8.3g} {wp[0]:>6} {wp[1]:>+8.1f} {wc[0]:>6} {wc[1]:>7.2f} "
-                  f"{dt:>5.2f}  {a.verdict}" + (f" ({fails})" if a.relevant_failures else ""), flush=True)
+                  f"{dt:>5.2f}  {a.verdict}" + (f" ({fails})" if a.relevant_failures else "")
+                  + (" [servo lag adopted]" if result.lag is not None and result.lag.adopted else ""), flush=True)
+            lags += bool(result.lag is not None and result.lag.adopted)
     print(f"\n{'plain fit' if args.plain else 'robust_fit'}: {counts['ok']} ok, {counts['flagged']} flagged, "
           f"{counts['LOOSE']} unflagged beyond 10 % but within 3 calibrated CR, {counts['WRONG']} unflagged beyond "
           f"3 calibrated CR, of {args.n}; identification {np.mean(times):.2f} s mean, "
-          f"{np.max(times):.2f} s max (BLAS 1 thread, {args.workers} workers)")
+          f"{np.max(times):.2f} s max (BLAS 1 thread, {args.workers} workers); servo lag adopted on {lags} "
+          "(the simulator has none between the recorded input and the rotor)")
     return 0 if counts["WRONG"] + counts["LOOSE"] == 0 else 1
 
 

@@ -89,11 +89,19 @@ that holds 100 % of the simulator's errors with bounds 5–8× wider than they a
 c·s > 1 anyway, so it would only widen bounds the data justify tighter."""
 
 
-CRAMER_RAO_FACTORS: dict[str, float] = {}
-"""c_i of the angular parameters of the seed's Table 1 that the flight tests excite, in place of
-:data:`CRAMER_RAO_CORRELATION_FACTOR` (issue 19: one c covered 75–85 % of τ_s, C_lon, D_lat and 100 % of
-others).  Measured on flight tests minirotor's simulator did not make (docs/conventions.md "Calibrated
-Cramér–Rao bounds", ``validation/bound_coverage.py``)."""
+CRAMER_RAO_FACTORS: dict[str, float] = {
+    "Lb": 2.65, "Ma": 3.3, "tau_f": 1.85, "tau_s": 2.55, "Ac": 3.6, "Bd": 2.7, "Alon": 1.9, "Blat": 1.6,
+    "Clon": 2.35, "Dlat": 2.05,
+}
+"""c_i of the ten angular parameters of the seed's Table 1 that the flight tests excite, in place of
+:data:`CRAMER_RAO_CORRELATION_FACTOR` (issue 19: with one c, ±2 bounds held 75–85 % of τ_s, C_lon, D_lat
+and 100 % of others, the ratio |θ̂ − θ|/(s·CR) differing by parameter: rms 1.4 for A_lon to 3.4 for A_c,
+stable across the data sets).  Measured on flight tests minirotor's simulator did not make
+(``validation/servo_study.py``: ``validation/independent_sim.py``'s R-50 and random vehicles, 20 flight
+tests each of 2 % noise, the faster rotor and 5 % noise, 10 each with 20 ms and 40 ms servos, identified
+by the default pipeline from ``r50-hover``): 2·c_i is the 96 % quantile of |θ̂ − θ|/(s·CR) over the 110
+fits, rounded to 0.05 (``validation/bound_coverage.py``; per set and parameter, with c_i measured on the
+other sets, 75–100 %; docs/conventions.md "Bounds per parameter")."""
 
 
 def calibration_multiples(names: Sequence[str], residual_std: float) -> FloatArray:
