@@ -147,3 +147,17 @@ def test_actuator_on_an_unknown_input_or_twice(preset):
         s.with_actuators({"lat": Actuator(tau="t2")})
     with pytest.raises(ModelError, match="needs tau"):
         actuator_parameters(s.actuators)
+
+
+def test_a_preset_given_the_structure_with_the_kept_lag_writes_its_actuators(preset, tmp_path):
+    # what `minirotor identify -o` writes when the pipeline kept a servo lag: the start's table plus actuators
+    acts = {u: Actuator(tau=f"tau_act_{u}") for u in preset.structure.inputs}
+    s = preset.structure.with_actuators(acts)
+    ps = add_actuator_parameters(preset.parameters, actuator_parameters(s.actuators, tau=0.02, free=True))
+    out = preset.with_parameters(ps, name="identified", structure=s)
+    assert out.structure_table["base"] == "hover" and set(out.structure_table["actuators"]) == set(acts)
+    path = tmp_path / "identified.toml"
+    out.write(path)
+    back = Preset.from_file(path)
+    assert back.structure == s and back.parameters["tau_act_ped"].tie == "tau_act_lat"
+    assert preset.with_parameters(preset.parameters).structure_table == preset.structure_table  # unchanged

@@ -87,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
         notes = identified.notes if result.trustworthy else (
             f"NOT TRUSTWORTHY ({'; '.join(result.reasons)}). {identified.notes}")
         # keep the start preset's physical data (thrust, inertias, ...) beside the identified values
-        preset.with_parameters(identified.parameters, name=identified.name, notes=notes).write(args.output)
+        preset.with_parameters(identified.parameters, name=identified.name, notes=notes,
+                               structure=fit.structure).write(args.output)
         progress(f"wrote {args.output}")
     if args.report:
         from ..report.html import write_identification_report

@@ -104,10 +104,22 @@ class Preset:
         """The LinearModel of this preset."""
         return LinearModel.from_parameters(self.structure, self.parameters, name=self.name)
 
-    def with_parameters(self, parameters: ParameterSet, *, name: str | None = None, notes: str | None = None) -> Preset:
-        """Return the preset with another parameter set (e.g. identified values)."""
-        return Preset(name or self.name, self.title, self.structure, parameters, self.physical,
-                      self.notes if notes is None else notes, self.structure_table, self.caveats)
+    def with_parameters(self, parameters: ParameterSet, *, name: str | None = None, notes: str | None = None,
+                        structure: ModelStructure | None = None) -> Preset:
+        """Return the preset with another parameter set (e.g. identified values), and ``structure`` when
+        that changed too: the structure table then stays this preset's, with the actuators the new
+        structure adds (the servo lag ``identify`` may keep), or is the new structure's own."""
+        new = self.structure if structure is None else structure
+        table: Mapping[str, Any] = self.structure_table
+        if new != self.structure:
+            added = {u: a for u, a in new.actuators.items() if u not in self.structure.actuators}
+            if added and self.structure.with_actuators(added) == new:
+                specs = {**dict(table.get("actuators", {})), **{u: a.to_spec() for u, a in added.items()}}
+                table = {**table, "actuators": specs}
+            else:
+                table = new.to_dict()
+        return Preset(name or self.name, self.title, new, parameters, self.physical,
+                      self.notes if notes is None else notes, table, self.caveats)
 
     # ---------------------------------------------------------------------------------------- TOML
     @classmethod
