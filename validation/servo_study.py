@@ -16,7 +16,7 @@ angular parameter ×0.5–×2) with the noise seeds of ``SEED``.  One JSON line 
 ten excited angular parameters the estimate, the truth, the Gauss–Newton CR bound and the calibrated one.
 ``validation/bound_coverage.py`` reads these lines.
 
-Run (background, about 15–25 s of CPU per realisation)::
+Run (background; about 8 s of CPU per realisation of two flight tests, measured)::
 
     nohup nice python validation/servo_study.py --case baseline --seeds 1:11 --out study.jsonl &
 """

@@ -102,3 +102,30 @@ def test_no_collective_or_pedal_pair_no_decision():
     delay_fit = fit_cost_data(preset.structure, start, data, options=FitOptions(), warn=False)
     decision = decide_lag(delay_fit, data, FitOptions())
     assert not decision.adopted and decision.fit is None and "no collective or pedal pair" in decision.reason
+
+
+def test_the_pipeline_reports_a_lag_it_cannot_separate_and_distrusts_the_fit():
+    # exact responses with a 30 ms servo, five pairs: the lag is significant (F ≫ F_crit) but its CR is
+    # 24 % of it (measured), above the 20 % guideline: not separable, so the delay-only model stays and the
+    # verdict says NOT TRUSTWORTHY with the reason; --json carries the decision
+    from minirotor.ident.pipeline import PipelineOptions, identify
+
+    preset = load_preset("r50-hover")
+    truth_s, truth_p = lag_start(preset.structure, preset.parameters.with_values(**DELAYS), preset.structure.inputs,
+                                 tau=0.03)
+    truth_p = truth_p.with_values(**DELAYS, tau_act_lat=0.03)
+    model = LinearModel.from_parameters(truth_s, truth_p)
+    fr = FrequencyResponse.from_model(model, OMEGA, outputs=["p", "q", "r", "az", "w"],
+                                      inputs=["lat", "lon", "ped", "col"])
+    pairs = (("p", "lat"), ("q", "lon"), ("r", "ped"), ("az", "col"), ("w", "col"))
+    options = PipelineOptions(far_start=False, reduce=False, omega_min=0.5, pairs=pairs)
+    result = identify([fr], preset.structure, preset.parameters.with_values(**DELAYS), options=options)
+    lag = result.to_dict()["servo_lag"]
+    assert lag["significant"] and not lag["separable"] and not lag["adopted"]
+    assert lag["f_statistic"] > 100 * lag["f_critical"] and lag["dof"][0] == 1
+    assert 100 * lag["tau_act_cramer_rao"] / lag["tau_act"] > 20.0
+    assert not result.trustworthy and any("NOT separable" in r for r in result.reasons)
+    assert not result.fit.structure.actuators  # the delay-only model is the one returned
+    off = identify([fr], preset.structure, preset.parameters.with_values(**DELAYS),
+                   options=PipelineOptions(far_start=False, reduce=False, omega_min=0.5, pairs=pairs, servo_lag=False))
+    assert off.lag is None and off.to_dict()["servo_lag"] is None
