@@ -11,6 +11,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from ._files import check_regular_input, note_input
 from .errors import MinirotorError
 
 __all__ = ["read_toml"]
@@ -35,6 +36,8 @@ def read_toml(path: str | Path, *, what: str, expected: str, error: type[Minirot
         When the file does not exist.
     """
     path = Path(path)
+    check_regular_input(path, what, error)  # a FIFO would wait forever
+    note_input(path, f"a {what}")  # read: never an output of the command
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:

@@ -8,6 +8,13 @@ Each verb lives in its own module ``minirotor.cli.<verb>`` that defines
 
 Verbs are found by listing the modules of this package whose names do not start with ``_``, so a new
 verb is a new file.  No algorithm lives here: only parsing, calling and formatting.
+
+Every verb gets the same rules without asking: an option that takes a value is given at most once and
+the options typed are recorded (:mod:`minirotor.cli._options`: ``refuse_unused`` refuses one the verb
+will not use); every file named on the command line must be a regular file (a FIFO or a device is
+refused before anything runs); the verb runs in an output transaction (:mod:`minirotor._files`) that
+SIGINT, SIGTERM and SIGHUP roll back; stdout is flushed inside it, so a closed or full stdout is an
+error (exit 2) and changes no file.
 """
 
 from __future__ import annotations
@@ -16,14 +23,17 @@ import argparse
 import contextlib
 import importlib
 import json
+import os
 import pkgutil
+import signal
 import sys
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import NoReturn
 
-from .._files import output_transaction
+from .._files import file_kind, output_transaction
 from ..errors import ArgumentError, MinirotorError
+from ._options import enforce_rules
 
 __all__ = ["main", "entry_point", "build_parser"]
 
@@ -77,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
         if "signal" in {a.dest for a in p._actions}:  # the verbs that resample logs
             p.add_argument("--fill-gaps", action="store_true",
                            help="interpolate across gaps longer than 25 samples (refused by default)")
+        enforce_rules(p)
         p.set_defaults(_run=module.run)
     return parser
 
@@ -99,10 +110,102 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     formatwarning = warnings.formatwarning
     warnings.formatwarning = _warning_format(args.verb)
+    stdout = sys.stdout
+    if stdout is None:  # started with stdout closed (`>&-`): any print is an error, not a silent no-op
+        _reserve_descriptor_1()
+        sys.stdout = _ClosedStdout()  # type: ignore[assignment]
+    elif stdout is sys.__stdout__:  # a real stream (not a test's capture): its errors name stdout
+        sys.stdout = _GuardedStdout(stdout)  # type: ignore[assignment]
     try:
-        return _run_verb(args)
+        with _terminations():
+            return _run_verb(args)
     finally:
         warnings.formatwarning = formatwarning
+        if isinstance(sys.stdout, _ClosedStdout | _GuardedStdout):
+            sys.stdout = stdout
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived: raised in the main thread so the output transaction rolls back."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def _terminations() -> Iterator[None]:
+    """SIGTERM and SIGHUP raise :class:`Terminated` while the verb runs (main thread only)."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    names = [n for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n)]
+    saved = {n: signal.signal(getattr(signal, n), _raise_terminated) for n in names}
+    try:
+        yield
+    finally:
+        for n, handler in saved.items():
+            signal.signal(getattr(signal, n), handler)
+
+
+def _reserve_descriptor_1() -> None:
+    """Open /dev/null on a closed descriptor 1, so no file the verb opens gets it (and stray C output)."""
+    try:
+        os.fstat(1)
+    except OSError:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        if fd != 1:
+            os.dup2(fd, 1)
+            os.close(fd)
+
+
+class _GuardedStdout:
+    """The real stdout, whose write and flush errors (a full disk, ``EIO``) are raised naming ``<stdout>``."""
+
+    def __init__(self, stream: object) -> None:
+        self._stream = stream
+
+    def _guard(self, call: Callable[..., object], *a: object) -> object:
+        try:
+            return call(*a)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise OSError(exc.errno, f"{exc.strerror}: the output could not be written to standard output",
+                          "<stdout>") from None
+
+    def write(self, text: str) -> object:
+        return self._guard(self._stream.write, text)  # type: ignore[attr-defined]
+
+    def flush(self) -> object:
+        return self._guard(self._stream.flush)  # type: ignore[attr-defined]
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._stream, name)
+
+
+class _ClosedStdout:
+    """``sys.stdout`` when file descriptor 1 was closed: writing raises ``OSError(EBADF)`` naming stdout."""
+
+    def write(self, text: str) -> int:
+        import errno
+
+        raise OSError(errno.EBADF, "standard output is closed (the command was started with >&-)", "<stdout>")
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return False
+
+    def fileno(self) -> int:
+        raise ValueError("standard output is closed")
 
 
 RESOURCE_ERRORS = (RecursionError, MemoryError, OverflowError)
@@ -119,15 +222,24 @@ def _run_verb(args: argparse.Namespace) -> int:
     """
     try:
         _check_repeats(args)
+        _check_regular_inputs(args)
         with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args):
-            return int(args._run(args))
+            code = int(args._run(args))
+            _flush_stdout()  # inside the transaction: output that cannot be delivered changes no file
+            return code
     except BrokenPipeError:
         return _broken_pipe()
     except (MinirotorError, OSError, *RESOURCE_ERRORS) as exc:
+        if isinstance(exc, OSError) and exc.filename == "<stdout>":
+            _silence_stdout()
         return _error(args, exc, _message(exc), EXIT_USAGE)
     except KeyboardInterrupt:
         print(f"minirotor {args.verb}: interrupted; no output file was changed", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except Terminated as exc:
+        name = signal.Signals(exc.signum).name
+        print(f"minirotor {args.verb}: terminated by {name}; no output file was changed", file=sys.stderr)
+        return 128 + exc.signum
     except Exception as exc:  # anything else is a bug: shown as what it is, an internal error
         message = (f"internal error: {type(exc).__name__}: {_message(exc)}; please report it with the "
                    "command line")
@@ -136,12 +248,53 @@ def _run_verb(args: argparse.Namespace) -> int:
 
 def _error(args: argparse.Namespace, exc: BaseException, message: str, code: int) -> int:
     try:
-        if getattr(args, "json", False):
+        if getattr(args, "json", False) and not (isinstance(exc, OSError) and exc.filename == "<stdout>"):
             print(json.dumps({"error": type(exc).__name__, "message": message}), flush=True)
-        print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
     except BrokenPipeError:
         return _broken_pipe()
+    except OSError:  # stdout itself fails (full, closed): the message still goes to stderr
+        _silence_stdout()
+    print(f"minirotor {args.verb}: error: {message}", file=sys.stderr)
     return code
+
+
+def _flush_stdout() -> None:
+    """Flush stdout; a failure (``/dev/full``, a closed descriptor) is raised naming ``<stdout>``."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        if exc.filename == "<stdout>":
+            raise
+        raise OSError(exc.errno, f"{exc.strerror}: the output could not be written to standard output",
+                      "<stdout>") from None
+
+
+def _silence_stdout() -> None:
+    """After a failed write to stdout: drop what is buffered and point descriptor 1 at /dev/null, so the
+    interpreter's final flush is quiet (no "Exception ignored" lines)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+        os.close(devnull)
+    except OSError:
+        pass
+    with contextlib.suppress(Exception):
+        sys.stdout.flush()  # the buffer now drains into /dev/null
+
+
+def _check_regular_inputs(args: argparse.Namespace) -> None:
+    """Refuse up front a FIFO, device or socket named as an input: reading one may wait forever."""
+    for dest, value in vars(args).items():
+        if dest.startswith("_") or dest in OUTPUT_OPTIONS:
+            continue
+        for v in value if isinstance(value, list | tuple) else (value,):
+            if isinstance(v, str) and v and (kind := file_kind(v)) is not None:
+                option = "FLIGHT" if dest == "records" else f"--{dest.replace('_', '-')}" if dest not in (
+                    "model", "vehicle") else dest.upper()
+                raise ArgumentError(f"{option} {v!r} is {kind}, not a regular file; expected a file (a device "
+                                    "or pipe is never read: it may wait forever or never end)")
 
 
 def _check_repeats(args: argparse.Namespace) -> None:

@@ -63,7 +63,9 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting.scaling import turn_radius_plot
 
         out = Path(args.plot)
-        out.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(out)
         figure = out / "turn_radius.png"
         save_figure(turn_radius_plot({v.name: lbar}, gravity=GRAVITY), figure, dpi=120)
     if args.json:

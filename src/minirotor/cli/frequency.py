@@ -108,7 +108,9 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting.bode import bode_plot
 
         folder = Path(args.plot)
-        folder.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(folder)
         units = records[0].units
         chosen = [(r["output"], r["input"]) for r in rows if args.plot_all or r["fraction_coherent"] > 0]
         skipped = len(rows) - len(chosen)

@@ -112,7 +112,9 @@ def run(args: argparse.Namespace) -> int:
         # every PNG is checked (exists without --force, a directory, an input) before the first is drawn;
         # the output transaction then renames them into place together, or none when one fails
         check_output(args.plot, "--plot", directory=True, names=_plot_names(results, common))
-        folder.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(folder)
         for preset, model, _, _ in results:
             fig = quasi_steady_plot(model, [residualize(model, name="residualised a,b,c,d"),
                                             quasi_steady_model(preset, name="Eq. 12 quasi-steady")])

@@ -97,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting.scaling import design_space_plot
 
         out = Path(args.plot)
-        out.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(out)
         figure = out / "design_space.png"
         save_figure(design_space_plot(s.prototype, args.characteristic), figure, dpi=120)
 

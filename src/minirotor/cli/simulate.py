@@ -79,7 +79,9 @@ def run(args: argparse.Namespace) -> int:
             axes = kw.pop("axes")
             records = tuple(simulate_manoeuvre(model, ax, args.manoeuvre, duration=args.duration, **kw)
                             for ax in axes)
-        out.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(out)
         paths = [write_record(r, out / f"{r.name}.csv") for r in records]
     else:
         records = (simulate_manoeuvre(model, args.axis, args.manoeuvre or "sweep", index=args.index - 1,

@@ -69,7 +69,9 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting.scaling import fig11_plot
 
         out = Path(args.plot)
-        out.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(out)
         figure = out / "fig11.png"
         save_figure(fig11_plot(), figure, dpi=120)
     if args.json:

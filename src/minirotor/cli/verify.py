@@ -63,7 +63,9 @@ def run(args: argparse.Namespace) -> int:
             from ..plotting.fit import verification_plot
 
             folder = Path(args.plot)
-            folder.mkdir(parents=True, exist_ok=True)
+            from .._files import make_directory
+
+            make_directory(folder)
             fig = verification_plot(res)
             stem = f"{Path(path).stem}_{rec.name}" if several else Path(path).stem
             save_figure(fig, folder / f"{safe_name(stem)}.png", dpi=110)

@@ -10,10 +10,10 @@ its ``FMT`` format string (AP_Logger, ``LogStructure.h``).
 
 from __future__ import annotations
 
-import os
 import struct
-import tempfile
 from pathlib import Path
+
+from .._files import write_bytes
 
 _STRUCT = {
     "b": "b",
@@ -105,14 +105,6 @@ class DataFlashWriter:
         return bytes(self._buf)
 
     def write(self, path: str | Path) -> Path:
-        """Save the log to ``path`` through a temporary file and a rename (no half-written log)."""
-        path = Path(path)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(self._buf)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return path
+        """Save the log to ``path`` atomically (:func:`minirotor._files.write_bytes`: a temporary file and a
+        rename, through a symbolic link with ``--force``, never over a device or pipe)."""
+        return write_bytes(path, bytes(self._buf))

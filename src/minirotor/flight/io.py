@@ -34,7 +34,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._files import open_atomic
+from .._files import check_regular_input, note_input, open_atomic
 from .._json import jsonable
 from ..errors import DataGapWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
@@ -117,6 +117,8 @@ class ColumnMapping:
     def from_toml(cls, path: str | Path) -> ColumnMapping:
         """Read a mapping file (see the module docstring)."""
         path = Path(path)
+        check_regular_input(path, "column mapping", RecordError)
+        note_input(path, "a column mapping")
         try:
             doc = tomllib.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:

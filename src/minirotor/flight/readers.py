@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from .._files import check_regular_input, note_input
 from ..errors import DataGapWarning, LogFormatError, RecordError
 from .record import INPUT_NAMES, FlightRecord
 from .resample import gap_policy
@@ -176,6 +177,8 @@ def read_flight_records(
         At least one record; ``metadata["input_source"]`` says where the inputs came from.
     """
     kind = log_format(path)
+    check_regular_input(path, "flight file", LogFormatError)  # a FIFO would wait forever
+    note_input(path, "a flight record")
     if kind in ("csv", "parquet"):
         _no_log_options(kind, signals, options)
         from .io import read_record

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, TypedDict
 
 from PIL import Image  # a dependency of matplotlib: the palette reduction of png_bytes
 
-from .._files import write_bytes, write_text
+from .._files import make_directory, write_bytes, write_text
 from .._table import Table, md_escape
 
 if TYPE_CHECKING:
@@ -254,9 +254,8 @@ def write_document(directory: str | Path, title: str, sections: Sequence[Section
     ReportFiles
     """
     folder = Path(directory)
-    folder.mkdir(parents=True, exist_ok=True)
-    figures = folder / "figures"
-    figures.mkdir(exist_ok=True)
+    folder = make_directory(directory)  # removed again if the command fails
+    figures = make_directory(folder / "figures")
     written = []
     for s in sections:
         for block in s.blocks:
