@@ -33,7 +33,7 @@ from .resample import find_gaps, native_rate
 from .signals import read_signals
 from .tail import DamageNotes as _Notes
 from .tail import captured_output as _captured_output
-from .tail import read_without_zero_tail
+from .tail import FillerTail, filler_text, read_without_filler_tail
 
 if TYPE_CHECKING:
     from .signals import Resampling
@@ -315,7 +315,7 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     """
     path = Path(path)
     DFReader = _pymavlink_reader()
-    data, zero_tail = _read_bounded(path)
+    data, zero_tail, filler, filler_start = _read_bounded(path)
     notes = _Notes()
 
     binary_reader: Any = DFReader.DFReader_binary  # pymavlink has no types
@@ -400,6 +400,8 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     if truncated:
         last_end = max(int(o[-1]) + formats[n].length for n, o in offsets.items() if o.size)
         tail = len(data) - last_end
+    if zero_tail:
+        notes.forget_from(filler_start)  # the kept filler bytes are no damage
     lines = notes.summary()
     damage = []
     if notes.bad:
@@ -411,8 +413,8 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     if damage:
         warnings.warn(f"{path}: {'; '.join(damage)} (garbage or a damaged tail)", DamagedLogWarning, stacklevel=2)
     if zero_tail:
-        message = (f"{path}: the log ends in {zero_tail} zero bytes (from offset {len(data)}, as after a power "
-                   f"loss); skipped without reading them")
+        message = (f"{path}: the log ends in {zero_tail} {filler_text(filler)} (from offset {len(data)}, as after "
+                   f"a power loss); skipped without reading them")
         lines = (*lines, message)
         warnings.warn(message, DamagedLogWarning, stacklevel=2)
     return DataFlashLog(
@@ -431,13 +433,14 @@ ZERO_TAIL_KEPT = 528
 (a message is at most 255 bytes; pymavlink also tolerates 528 bytes of end-of-file padding)."""
 
 
-def _read_bounded(path: Path) -> tuple[bytes, int]:
-    """The log's bytes without a zero-filled tail, and the tail's length (:func:`.tail.read_without_zero_tail`).
+def _read_bounded(path: Path) -> FillerTail:
+    """The log's bytes without a filler tail (zeros, 0xFF, any constant byte), the tail's length and the
+    filler byte (:func:`.tail.read_without_filler_tail`).
 
     The magic (``0xA3 0x95``) is checked on the first bytes before anything else is read.
     """
-    return read_without_zero_tail(path, b"\xa3\x95", "an ArduPilot DataFlash log", "the header 0xA3 0x95",
-                                  keep=ZERO_TAIL_KEPT)
+    return read_without_filler_tail(path, b"\xa3\x95", "an ArduPilot DataFlash log", "the header 0xA3 0x95",
+                                    keep=ZERO_TAIL_KEPT)
 
 
 def _apply_units(

@@ -1,9 +1,13 @@
-"""Bounded reading of a log file: the magic first, then the bytes without a zero-filled tail.
+"""Bounded reading of a log file: the magic first, then the bytes without a constant filler tail.
 
-A log cut by a power loss often ends in zeros (flash pages erased but never written), sometimes hundreds
-of MiB.  The format readers would walk them byte by byte.  :func:`read_without_zero_tail` checks the
-file's magic on its first bytes before reading anything else, finds the last non-zero byte by one
-backward scan in :data:`ZERO_SCAN_CHUNK` steps (memory bounded by the chunk) and reads only up to it.
+A log cut by a power loss often ends in filler, sometimes hundreds of MiB: zeros (a file system's
+pre-allocated or sparse blocks), 0xFF (erased NAND or NOR flash reads all ones), or another constant
+byte (0x01 from some loggers' padding).  The format readers would walk it byte by byte.
+:func:`read_without_filler_tail` checks the file's magic on its first bytes before reading anything
+else, takes the last byte of the file as the candidate filler, finds the last byte that differs from it
+by one backward scan in :data:`ZERO_SCAN_CHUNK` steps (memory bounded by the chunk) and reads only up to
+it, plus ``keep`` bytes (a last message may end in filler-valued fields).  A log that simply ends in a
+few equal bytes loses nothing: a run no longer than ``keep`` is no tail.
 
 Damage inside a DataFlash log makes pymavlink print one line per skipped byte; :class:`DamageNotes`
 counts those lines as they arrive (:func:`captured_output`) instead of keeping them.
@@ -19,19 +23,42 @@ import sys
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from ..errors import LogFormatError
 
-__all__ = ["read_without_zero_tail", "ZERO_SCAN_CHUNK", "DamageNotes", "captured_output"]
+__all__ = ["read_without_filler_tail", "FillerTail", "filler_text", "ZERO_SCAN_CHUNK", "DamageNotes",
+           "captured_output"]
 
 ZERO_SCAN_CHUNK = 1 << 20
 """Bytes read per step of the backward scan for a zero-filled tail."""
 
 
-def read_without_zero_tail(path: Path, magic: bytes, what: str, expected: str, *, keep: int) -> tuple[bytes, int]:
-    """The file's bytes up to ``keep`` bytes past its last non-zero byte, and how many zero bytes were left.
+def filler_text(filler: int) -> str:
+    """How a warning names a tail of ``filler`` bytes: ``zero bytes``, ``0xFF bytes of erased flash``."""
+    if filler == 0:
+        return "zero bytes"
+    if filler == 0xFF:
+        return "0xFF bytes of erased flash"
+    return f"bytes of the constant filler {filler:#04x}"
+
+
+class FillerTail(NamedTuple):
+    """What :func:`read_without_filler_tail` read: ``data``, the ``skipped`` filler bytes left unread, the
+    ``filler`` byte value and ``start``, the offset of the first filler byte (``len(data)`` minus the
+    filler bytes kept)."""
+
+    data: bytes
+    skipped: int
+    filler: int
+    start: int
+
+
+def read_without_filler_tail(path: Path, magic: bytes, what: str, expected: str, *, keep: int) -> FillerTail:
+    """The file's bytes up to ``keep`` bytes past its last byte that differs from its last byte, how many
+    filler bytes were left unread, the filler byte and where the filler starts.
 
     Raises
     ------
@@ -47,6 +74,8 @@ def read_without_zero_tail(path: Path, magic: bytes, what: str, expected: str, *
         if not head.startswith(magic):
             raise LogFormatError(f"{path}: not {what} (starts with {head!r}, expected {expected})")
         size = os.fstat(f.fileno()).st_size
+        f.seek(size - 1)
+        filler = f.read(1)[0]
         end = size
         buf = bytearray(ZERO_SCAN_CHUNK)  # one buffer for the whole scan
         view = memoryview(buf)
@@ -55,14 +84,16 @@ def read_without_zero_tail(path: Path, magic: bytes, what: str, expected: str, *
             f.seek(start)
             n = f.readinto(view[: end - start])
             chunk = np.frombuffer(buf, dtype=np.uint8, count=n)
-            if chunk.any():
-                end = start + int(np.flatnonzero(chunk)[-1]) + 1
+            differs = chunk != filler if filler else chunk
+            if differs.any():
+                end = start + int(np.flatnonzero(differs)[-1]) + 1
                 break
             end = start
-        end = min(size, end + keep)  # the last message may end in zero fields
+        start = end
+        end = min(size, end + keep)  # the last message may end in filler-valued fields
         f.seek(0)
         data = f.read(end)
-    return data, size - end
+    return FillerTail(data, size - end, filler, start)
 
 
 _BAD_HEADER = re.compile(r"bad header .* at (\d+)")
@@ -107,6 +138,14 @@ class DamageNotes(io.TextIOBase):
             self.stopped_at = int(u.group(1))
         if len(self.other) < self.MAX_LINES:
             self.other[line] = None
+
+    def forget_from(self, offset: int) -> None:
+        """Drop the damage found at or after ``offset`` when all of it lies there (the kept bytes of a
+        filler tail, which the reader walks as bytes without a message header)."""
+        if self.first_bad is not None and self.first_bad >= offset:
+            self.bad, self.first_bad = 0, None
+        if self.stopped_at is not None and self.stopped_at >= offset:
+            self.stopped_at = None
 
     def summary(self) -> tuple[str, ...]:
         if self._partial:

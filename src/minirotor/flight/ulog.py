@@ -31,7 +31,7 @@ from ..units import to_si
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
 from .signals import read_signals
-from .tail import read_without_zero_tail
+from .tail import filler_text, read_without_filler_tail
 
 if TYPE_CHECKING:
     from .signals import Resampling
@@ -295,8 +295,8 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     pyulog = _pyulog()
     if path.stat().st_size == 0:  # FileNotFoundError propagates
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a PX4 ULog file")
-    raw, zero_tail = read_without_zero_tail(path, b"ULog\x01\x12\x35", "a PX4 ULog file",
-                                            "b'ULog\\x01\\x125'", keep=ZERO_TAIL_KEPT)
+    raw, zero_tail, filler, _ = read_without_filler_tail(path, b"ULog\x01\x12\x35", "a PX4 ULog file",
+                                                      "b'ULog\\x01\\x125'", keep=ZERO_TAIL_KEPT)
     notes = io.StringIO()
     try:
         with contextlib.redirect_stdout(notes), contextlib.redirect_stderr(notes):
@@ -306,7 +306,7 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     del raw
     tail_note: tuple[str, ...] = ()
     if zero_tail:
-        message = (f"{path}: the log ends in {zero_tail} zero bytes (as after a power loss); skipped "
+        message = (f"{path}: the log ends in {zero_tail} {filler_text(filler)} (as after a power loss); skipped "
                    "without reading them")
         tail_note = (message,)
         warnings.warn(message, DamagedLogWarning, stacklevel=2)

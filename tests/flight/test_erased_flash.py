@@ -1,0 +1,108 @@
+"""Third catalogue, erased-flash tails (docs/bad-inputs.md row 81): any constant filler is found as fast as zeros.
+
+Erased NAND flash reads 0xFF, not 0x00; some loggers pad with 0x01.  Before, 2 MiB of 0xFF after a
+DataFlash log took 11 s (pymavlink walks it byte by byte) and 200 MiB ran past 60 s.  The time of a
+200 MiB tail is measured in ``benchmarks/bench_padded_log.py`` (no wall-clock assertion here); the memory
+is asserted in a subprocess, as for the zero tail (row 25), against the issue's 300 MB.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from minirotor.errors import DamagedLogWarning
+from minirotor.flight.dataflash import open_dataflash
+from minirotor.flight.dfwrite import DataFlashWriter
+from minirotor.flight.tail import read_without_filler_tail
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+PEAK = """def peak_mb():
+    try:
+        with open("/proc/self/status") as f:
+            return next(int(line.split()[1]) for line in f if line.startswith("VmHWM:")) // 1024
+    except (OSError, StopIteration):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024
+"""
+
+
+def _att_log(path: Path) -> Path:
+    w = DataFlashWriter()
+    w.define("ATT", 71, "Qff", "TimeUS,Roll,Pitch", "sdd", "F00")
+    for k in range(2000):  # 20 s at 100 Hz
+        w.msg("ATT", 10_000 * k, float(np.sin(0.05 * k)), 0.25)
+    return w.write(path)
+
+
+def _pad(src: Path, dst: Path, filler: int, n: int) -> Path:
+    block = bytes([filler]) * (1 << 20)
+    with dst.open("wb") as f:
+        f.write(src.read_bytes())
+        for _ in range(n >> 20):
+            f.write(block)
+        f.write(bytes([filler]) * (n & ((1 << 20) - 1)))
+    return dst
+
+
+@pytest.mark.parametrize(("filler", "words"), [(0xFF, "0xFF bytes of erased flash"),
+                                               (0x01, "bytes of the constant filler 0x01")])
+def test_row81_a_dataflash_filler_tail_is_skipped_with_a_warning_naming_it(tmp_path, filler, words):
+    clean_path = _att_log(tmp_path / "att.bin")
+    clean = open_dataflash(clean_path)
+    padded = _pad(clean_path, tmp_path / "padded.bin", filler, 3 << 20)
+    with pytest.warns(DamagedLogWarning, match=rf"ends in \d+ {words} \(from offset") as rec:
+        log = open_dataflash(padded)
+    skipped = int(str(rec[0].message).split("ends in ")[1].split()[0])
+    assert skipped == (3 << 20) - 528  # all of the tail but ZERO_TAIL_KEPT (the log's last byte is no filler)
+    assert log.count("ATT") == clean.count("ATT") == 2000  # the same messages as the unpadded log
+    assert all(np.array_equal(a, b) for a, b in zip(log.field("ATT.Roll")[:2], clean.field("ATT.Roll")[:2],
+                                                     strict=True))
+
+
+def test_row81_a_few_equal_bytes_at_the_end_are_no_tail(tmp_path):
+    """A log that ends in a short run of one byte value (fewer than ``keep``) loses nothing."""
+    path = tmp_path / "x.bin"
+    path.write_bytes(b"\xa3\x95" + bytes(range(200)) + b"\xff" * 100)
+    data, tail, filler, _ = read_without_filler_tail(path, b"\xa3\x95", "a log", "0xA3 0x95", keep=528)
+    assert data == path.read_bytes() and tail == 0 and filler == 0xFF
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("filler", [0xFF, 0x01])
+def test_row81_a_dataflash_with_64_mib_of_filler_is_read_in_bounded_memory(tmp_path, filler):
+    padded = _pad(_att_log(tmp_path / "att.bin"), tmp_path / "padded.bin", filler, 64 << 20)
+    script = "import resource, warnings\n" + PEAK + textwrap.dedent(f"""
+        from minirotor.flight.dataflash import open_dataflash, message_table
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            log = open_dataflash({str(padded)!r})
+            message_table(log)
+        print(peak_mb(), log.count("ATT"), len(w))
+    """)
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True,
+                         timeout=600)
+    peak_mb, count, n_warnings = map(int, out.stdout.split())
+    assert count == 2000 and n_warnings == 1  # the one DamagedLogWarning naming the tail
+    assert peak_mb < 300, f"peak {peak_mb} MB"
+
+
+@pytest.mark.parametrize("filler", [0xFF, 0x01])
+def test_row81_a_ulog_filler_tail_is_skipped_with_a_warning(real_data, tmp_path, filler):
+    from minirotor.flight.ulog import open_ulog
+
+    src = real_data / "px4_s250_quad_flight.ulg"
+    padded = _pad(src, tmp_path / "padded.ulg", filler, 2 << 20)
+    with pytest.warns(DamagedLogWarning, match=r"ends in \d+ (0xFF|bytes of the constant filler 0x01)"):
+        log = open_ulog(padded)
+    clean = open_ulog(src)
+    assert set(log.topics) == set(clean.topics)
+    t, q, _, _ = log.field("sensor_gyro.x")
+    t0, q0, _, _ = clean.field("sensor_gyro.x")
+    assert np.array_equal(t, t0) and np.array_equal(q, q0)  # every sample of the unpadded log
