@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from ..errors import ArgumentError
+from ._options import refuse_unused
 
 HELP = "fly a simulated flight-test manoeuvre (sweep, doublet, 3-2-1-1) on a model and write the record"
 
@@ -57,6 +58,12 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.format == "bin":
         return _run_bin(args)
+    if args.axis == "all" and args.manoeuvre in (None, "sweep"):
+        refuse_unused(args, ["duration"], "by --axis all with sweeps (each axis flies its planned sweeps, 90/100/110 "
+                                          "s); --duration sets the length of a --manoeuvre doublet or 3211, or of "
+                                          "one --axis AXIS sweep")
+    if args.axis == "all":
+        refuse_unused(args, ["index"], "by --axis all, which flies every sweep of the plan (--sweeps N)")
     check_output(args.output, "-o", directory=args.axis == "all")
     progress = Progress(args.quiet or args.json)
     model = load_preset(args.model).model()
@@ -117,6 +124,9 @@ def _run_bin(args: argparse.Namespace) -> int:
     if args.axis == "all" or args.manoeuvre not in (None, "sweep") or args.sweeps is not None:
         raise ArgumentError("--format bin flies ArduCopter's SystemID chirps on roll and pitch; it takes no "
                          "--axis all, --manoeuvre or --sweeps")
+    refuse_unused(args, ["axis", "index", "fs", "duration", "snr", "turbulence", "actuator_delay"],
+                  "by --format bin: the SystemID flight has its own rate (400 Hz), chirps, sensor noise and no "
+                  "turbulence nor actuator delay (minirotor.flight.sysid_log); --seed and the model are used")
     check_output(args.output, "-o")
     if not args.output.lower().endswith(".bin"):
         raise ArgumentError(f"-o {args.output!r}: --format bin writes an ArduPilot DataFlash log; expected a .bin name")

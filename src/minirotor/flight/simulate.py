@@ -84,6 +84,10 @@ SWEEP_PLANS: dict[str, SweepPlan] = {
 (docs/method.md §1: test from ½ ω_BW to 2 ω_180 and beyond the main rotor-body modes)."""
 
 
+TURBULENCE_SIGMA_MAX = 20.0
+"""Largest rms gust velocity [m/s] accepted (``1e308`` overflowed the Dryden filter into a LinAlgError)."""
+
+
 @dataclass(frozen=True, slots=True)
 class Turbulence:
     """Dryden turbulence (MIL-F-8785C forms) of gust velocities u_g, v_g, w_g [m/s].
@@ -104,6 +108,9 @@ class Turbulence:
                                  ("airspeed", self.airspeed, "positive")):
             if not (math.isfinite(value) and (value >= 0 if low == "non-negative" else value > 0)):
                 raise ModelError(f"turbulence {what}={value!r}; expected a {low} finite number")
+        if self.sigma > TURBULENCE_SIGMA_MAX:
+            raise ModelError(f"turbulence sigma={self.sigma:g} m/s (--turbulence); expected at most "
+                             f"{TURBULENCE_SIGMA_MAX:g} m/s rms, beyond any hover flight test (and the linear model)")
 
     def sample(self, n: int, dt: float, rng: np.random.Generator) -> FloatArray:
         """Gust velocities (3, n) [m/s] from white noise through the Dryden filters."""

@@ -159,7 +159,7 @@ def spectral_database(
     data, dt, names = _prepare(records, channels, inputs)
     durations = [d.shape[1] * dt for d in data]
     windows = choose_windows(durations, float(omega[-1])) if windows is None else tuple(float(w) for w in windows)
-    check_windows(windows, durations)
+    check_windows(windows, durations, dt=dt)
     nyquist = np.pi / dt
     if omega[-1] >= nyquist:
         raise EstimationError(

@@ -68,12 +68,17 @@ _BLOCK_VALUES = 1 << 21
 """Segment samples transformed per BLAS call (bounds peak memory to a few tens of MB)."""
 
 
+MAX_N_OMEGA = 10_000
+"""Most frequencies of one estimate (``--n-omega 100000`` took 8 GB; docs/bad-inputs.md row 85)."""
+
+
 def log_omega(omega_min: float, omega_max: float, num: int = 200) -> FloatArray:
     """Log-spaced frequency grid [rad/s] from ``omega_min`` to ``omega_max`` inclusive."""
     if not 0 < omega_min < omega_max < np.inf:
         raise EstimationError(f"band ({omega_min}, {omega_max}) rad/s must satisfy 0 < min < max < inf")
-    if num < 2:
-        raise EstimationError(f"{num=} frequency points; need at least 2")
+    if not 2 <= num <= MAX_N_OMEGA:
+        raise EstimationError(f"{num} frequency points (n_omega, --n-omega); expected 2 to {MAX_N_OMEGA:,} (CIFER "
+                              "uses a few hundred; each costs a spectral matrix per window and record)")
     return np.geomspace(omega_min, omega_max, num)
 
 

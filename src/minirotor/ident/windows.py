@@ -155,13 +155,33 @@ def choose_windows(
     return tuple(float(t) for t in np.linspace(t_min, t_max, n_windows))
 
 
-def check_windows(windows: Sequence[float], record_durations: Sequence[float]) -> None:
-    """Raise if a window is longer than a record; warn if fewer than 5 independent windows fit."""
+MAX_WINDOWS = 20
+"""Most window lengths of one estimate (CIFER's composite uses up to 5): each costs a spectral matrix over
+every frequency, so 2,000 windows took 2.2 GB (docs/bad-inputs.md row 85)."""
+
+MIN_WINDOW_SAMPLES = 8
+"""Fewest samples of a window: a shorter one resolves no frequency below the Nyquist frequency."""
+
+
+def check_windows(windows: Sequence[float], record_durations: Sequence[float], *, dt: float | None = None) -> None:
+    """Raise if there are more than :data:`MAX_WINDOWS` windows, one is given twice, is shorter than
+    :data:`MIN_WINDOW_SAMPLES` samples of ``dt`` or longer than a record; warn if fewer than 5
+    independent windows fit."""
     shortest = min(record_durations)
     total = float(sum(record_durations))
+    if len(windows) > MAX_WINDOWS:
+        raise EstimationError(f"{len(windows)} window lengths; expected at most {MAX_WINDOWS} (CIFER's composite "
+                              "uses 5): each window costs a spectral matrix over every frequency")
+    repeated = sorted({w for w in windows if list(windows).count(w) > 1})
+    if repeated:
+        raise EstimationError(f"window length {repeated[0]:g} s is given twice; expected distinct windows")
     for w in windows:
         if not w > 0 or w == np.inf:
             raise EstimationError(f"window length {w!r} s must be positive and finite")
+        if dt is not None and w < MIN_WINDOW_SAMPLES * dt:
+            raise EstimationError(f"window length {w:g} s is shorter than {MIN_WINDOW_SAMPLES} samples "
+                                  f"({MIN_WINDOW_SAMPLES * dt:g} s at dt = {dt:g} s); expected a window of "
+                                  "seconds, e.g. 5-40 s for a sweep")
         if w > shortest:
             raise EstimationError(
                 f"window {w:.6g} s is longer than the shortest record ({shortest:.6g} s); "

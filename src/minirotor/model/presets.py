@@ -46,6 +46,7 @@ import tomli_w
 from .._files import write_text
 from .._toml import read_toml
 from ..errors import ModelError, ParameterError
+from ._schema import check_bounds_and_ties, check_preset_types
 from .hover import hover_structure
 from .linear import LinearModel
 from .parameters import Parameter, ParameterSet
@@ -123,6 +124,7 @@ class Preset:
         unknown = sorted(set(data) - {"preset", "structure", "parameters", "physical"})
         if unknown:
             raise ModelError(f"unknown tables {unknown}{where}; expected preset, structure, parameters, physical")
+        check_preset_types(data, where)
         head = dict(data.get("preset", {}))
         bad_head = sorted(set(head) - _HEAD_KEYS)
         if bad_head:
@@ -181,8 +183,10 @@ class Preset:
                 raise ModelError(f"physical quantity {qname!r}{where} needs a table with a value")
             physical[qname] = PhysicalQuantity(float(spec["value"]), str(spec.get("unit", "1")),
                                                str(spec.get("source", "")))
+        parameter_set = ParameterSet(params.values())
+        check_bounds_and_ties(parameter_set, where)
         return cls(str(head.get("name", Path(origin).stem if origin else "model")), str(head.get("title", "")),
-                   structure, ParameterSet(params.values()), physical, notes, table, tuple(caveats))
+                   structure, parameter_set, physical, notes, table, tuple(caveats))
 
     def to_toml(self) -> str:
         """The preset as TOML text (readable by :meth:`from_file`)."""
