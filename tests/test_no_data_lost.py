@@ -1,4 +1,4 @@
-"""Third catalogue, writes (docs/bad-inputs.md rows 71-80): only regular files are ever created or replaced.
+"""Third catalogue, writes (docs/bad-inputs.md rows 71-79): only regular files are ever created or replaced.
 
 Each test asserts the exit code, the message naming the value, and that no file changed (the bytes, the
 file type, the link).  Devices are private clones made with ``mknod`` in the test's own folder, never the

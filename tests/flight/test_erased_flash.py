@@ -1,4 +1,4 @@
-"""Third catalogue, erased-flash tails (docs/bad-inputs.md row 81): any constant filler is found as fast as zeros.
+"""Third catalogue, erased-flash tails (docs/bad-inputs.md row 80): any constant filler is found as fast as zeros.
 
 Erased NAND flash reads 0xFF, not 0x00; some loggers pad with 0x01.  Before, 2 MiB of 0xFF after a
 DataFlash log took 11 s (pymavlink walks it byte by byte) and 200 MiB ran past 60 s.  The time of a
@@ -52,7 +52,7 @@ def _pad(src: Path, dst: Path, filler: int, n: int) -> Path:
 
 @pytest.mark.parametrize(("filler", "words"), [(0xFF, "0xFF bytes of erased flash"),
                                                (0x01, "bytes of the constant filler 0x01")])
-def test_row81_a_dataflash_filler_tail_is_skipped_with_a_warning_naming_it(tmp_path, filler, words):
+def test_row80_a_dataflash_filler_tail_is_skipped_with_a_warning_naming_it(tmp_path, filler, words):
     clean_path = _att_log(tmp_path / "att.bin")
     clean = open_dataflash(clean_path)
     padded = _pad(clean_path, tmp_path / "padded.bin", filler, 3 << 20)
@@ -65,7 +65,7 @@ def test_row81_a_dataflash_filler_tail_is_skipped_with_a_warning_naming_it(tmp_p
                                                      strict=True))
 
 
-def test_row81_a_few_equal_bytes_at_the_end_are_no_tail(tmp_path):
+def test_row80_a_few_equal_bytes_at_the_end_are_no_tail(tmp_path):
     """A log that ends in a short run of one byte value (fewer than ``keep``) loses nothing."""
     path = tmp_path / "x.bin"
     path.write_bytes(b"\xa3\x95" + bytes(range(200)) + b"\xff" * 100)
@@ -75,7 +75,7 @@ def test_row81_a_few_equal_bytes_at_the_end_are_no_tail(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("filler", [0xFF, 0x01])
-def test_row81_a_dataflash_with_64_mib_of_filler_is_read_in_bounded_memory(tmp_path, filler):
+def test_row80_a_dataflash_with_64_mib_of_filler_is_read_in_bounded_memory(tmp_path, filler):
     padded = _pad(_att_log(tmp_path / "att.bin"), tmp_path / "padded.bin", filler, 64 << 20)
     script = "import resource, warnings\n" + PEAK + textwrap.dedent(f"""
         from minirotor.flight.dataflash import open_dataflash, message_table
@@ -94,7 +94,7 @@ def test_row81_a_dataflash_with_64_mib_of_filler_is_read_in_bounded_memory(tmp_p
 
 
 @pytest.mark.parametrize("filler", [0xFF, 0x01])
-def test_row81_a_ulog_filler_tail_is_skipped_with_a_warning(real_data, tmp_path, filler):
+def test_row80_a_ulog_filler_tail_is_skipped_with_a_warning(real_data, tmp_path, filler):
     from minirotor.flight.ulog import open_ulog
 
     src = real_data / "px4_s250_quad_flight.ulg"

@@ -69,7 +69,7 @@ _BLOCK_VALUES = 1 << 21
 
 
 MAX_N_OMEGA = 10_000
-"""Most frequencies of one estimate (``--n-omega 100000`` took 8 GB; docs/bad-inputs.md row 85)."""
+"""Most frequencies of one estimate (``--n-omega 100000`` took 8 GB; docs/bad-inputs.md row 84)."""
 
 
 def log_omega(omega_min: float, omega_max: float, num: int = 200) -> FloatArray:

@@ -157,7 +157,7 @@ def choose_windows(
 
 MAX_WINDOWS = 20
 """Most window lengths of one estimate (CIFER's composite uses up to 5): each costs a spectral matrix over
-every frequency, so 2,000 windows took 2.2 GB (docs/bad-inputs.md row 85)."""
+every frequency, so 2,000 windows took 2.2 GB (docs/bad-inputs.md row 84)."""
 
 MIN_WINDOW_SAMPLES = 8
 """Fewest samples of a window: a shorter one resolves no frequency below the Nyquist frequency."""

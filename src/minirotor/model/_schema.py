@@ -1,4 +1,4 @@
-"""The TOML types of a preset file, checked before anything is built from them (docs/bad-inputs.md row 84).
+"""The TOML types of a preset file, checked before anything is built from them. (docs/bad-inputs.md rows 82-83)
 
 TOML values are dynamically typed: a list where a string belongs (``name = ["x"]``), a string where a
 table belongs (``preset = "abc"``), an array of tables (``[[parameters]]``) or ``states = "abc"`` (which
