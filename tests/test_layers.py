@@ -46,10 +46,14 @@ LAZY_PLOT = {
 LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control"}
 
 # Imports of minirotor modules inside library functions, each with its reason.
-LAZY_MODULES: dict[tuple[str, str], str] = {}
+LAZY_MODULES: dict[tuple[str, str], str] = {
+    ("flight/record.py", "flight/resample.py"): "FlightRecord.from_dataframe(resample=) puts jittered columns through "
+                                                "resample(), which builds FlightRecords (issue 21)",
+}
 
 # Known cycles left out of the cycle check, as edges (importer, imported): none.
 TEMPORARY_CYCLES: dict[tuple[str, str], str] = {
+    ("flight/record.py", "flight/resample.py"): "from_dataframe(resample=), imported when called (LAZY_MODULES)",
 }
 # Imports of minirotor modules kept inside functions on purpose, each with its reason.
 TEMPORARY_LAZY: dict[tuple[str, str], str] = {

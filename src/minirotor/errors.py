@@ -133,3 +133,9 @@ class UnstableModelWarning(MinirotorWarning):
 
 class WindowWarning(MinirotorWarning):
     """A spectral window choice breaks a guideline (too few independent windows, too short)."""
+
+
+# --- issue 21 (safety): names and plausibility of what is read -----------------------------------------
+class NameShadowWarning(MinirotorWarning):
+    """A file in the working folder has the name of a built-in preset; the built-in is used (``./NAME``
+    reads the file)."""

@@ -56,11 +56,10 @@ def add_reduction_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--reduce-anyway", action="store_true",
                         help="reduce also a fit that failed its cost guidelines or did not converge")
     parser.add_argument("--max-rise", type=float, default=None, metavar="DJ",
-                        help="largest accepted rise of J_ave per removed parameter (default "
-                             "minirotor.ident.reduction.J_AVE_RISE_MAX)")
+                        help="largest accepted rise of J_ave per removed parameter (default 1)")
     parser.add_argument("--max-f", type=float, default=None, metavar="F",
-                        help="largest accepted partial F-statistic of a removal (default "
-                             "minirotor.ident.reduction.F_REMOVE_MAX = 4; 0 or less switches the test off)")
+                        help="largest accepted partial F-statistic of a removal (default 4; 0 or less "
+                             "switches the test off)")
 
 
 def reduction_settings(args: argparse.Namespace) -> ReductionSettings:

@@ -42,17 +42,51 @@ def parse_band(text: str) -> tuple[tuple[str, str], tuple[float, float]]:
 
 
 def load_start(spec: str) -> Any:
-    """A preset from its name or TOML file."""
+    """A preset from its name, its TOML file, or the name of a shipped vehicle that names one.
+
+    Every verb that takes a model reads it here, so the names are the same everywhere: ``r50-hover``,
+    ``R-50`` or ``cmu r-50`` (the vehicle's ``preset``, as ``minirotor scale R-50`` takes it), or a file.
+    A bare built-in name is the built-in even when a file of that name is in the folder (``./NAME``
+    reads the file; :func:`minirotor.model.load_preset` warns).
+    """
     from pathlib import Path
 
-    from ..model import Preset, load_preset
+    from ..errors import ModelError
+    from ..model import load_preset
 
     path = Path(spec)
-    if path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise FileNotFoundError(f"start model file {spec!r} not found")
-        return Preset.from_file(path)
-    return load_preset(spec)
+    if path.suffix == ".toml" and not path.is_file():
+        raise FileNotFoundError(f"model file {spec!r} not found")
+    try:
+        return load_preset(spec)
+    except ModelError as exc:
+        if path.exists() or not str(exc).startswith("no preset or model file"):
+            raise
+        linked = _vehicle_preset(spec)
+        if linked is None:
+            raise ModelError(f"{exc}, or a shipped vehicle that names one (R-50, X-Cell)") from None
+        return load_preset(linked)
+
+
+def identified_title(start: Any, files: list[str], trustworthy: bool) -> str:
+    """The title of an identified model: what it was identified from, never the start preset's own title."""
+    from pathlib import Path
+
+    names = ", ".join(Path(f).name for f in files[:3]) + (f" and {len(files) - 3} more" if len(files) > 3 else "")
+    base = start.title or start.name
+    return f"identified from {names} (start: {base})" + ("" if trustworthy else ", NOT TRUSTWORTHY")
+
+
+def _vehicle_preset(name: str) -> str | None:
+    """The model preset a shipped vehicle of that name links to (``R-50`` -> ``r50-hover``), if any."""
+    from ..errors import MinirotorError
+    from ..scaling.vehicles import load_vehicle
+
+    try:
+        vehicle = load_vehicle(name)
+    except (MinirotorError, OSError):
+        return None
+    return vehicle.preset or None
 
 
 def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:

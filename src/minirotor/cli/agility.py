@@ -51,6 +51,11 @@ def run(args: argparse.Namespace) -> int:
             raise ArgumentError(f"vehicle {v.name!r} gives neither heave_acceleration_max nor blade_area and "
                              "blade_loading_max; pass --thrust-to-weight")
         lbar, source = float(tw), "T_max / W from the blade loading limit (Eq. 27)"
+    if lbar <= 1.0:  # no thrust left to bank with: every turn radius is infinite, whatever the speed
+        blame = f"--thrust-to-weight {lbar:g}" if args.thrust_to_weight is not None else (
+            f"vehicle {v.name!r}: T_max / W = {lbar:g} ({source})")
+        raise ArgumentError(f"{blame}: a vehicle with a thrust-to-weight ratio of at most 1 can hover but not bank "
+                            "in a level turn (phi_max = arccos(1 / L) = 0), so it cannot turn; expected a ratio above 1")
     with np.errstate(over="ignore"):
         a = agility(lbar, np.asarray(args.speed, dtype=float), gravity=GRAVITY)
     overflow = [s for s, r in zip(args.speed, np.atleast_1d(a.turn_radius), strict=True) if not np.isfinite(r)]

@@ -65,9 +65,9 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.plot, "--plot", directory=True)
     overlay = None
     if args.model:
-        from ..model import load_preset
+        from ._records import load_start
 
-        overlay = load_preset(args.model).model()
+        overlay = load_start(args.model).model()
     progress = Progress(args.quiet or args.json)
     pairs, several = read_windowed_records(args, progress)
     every = [r for _, r in pairs]

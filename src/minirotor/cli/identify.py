@@ -32,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_log_arguments(parser, units=True, window=True)
     parser.add_argument("--band-all", nargs=2, type=float, metavar=("MIN", "MAX"), default=None,
                         help="band [rad/s] of the frequency-response estimate from the flight records (default "
-                             "PipelineOptions.band, 0.3 40); --band OUT/IN=LO:HI sets a fitted band")
+                             "0.3 40); --band OUT/IN=LO:HI sets a fitted band")
     parser.add_argument("--inputs", nargs="+", default=None, metavar="NAME", help="inputs to fit (default all)")
     parser.add_argument("--outputs", nargs="+", default=None, metavar="NAME", help="outputs to fit (default all)")
     add_fit_arguments(parser)
@@ -87,7 +87,12 @@ def run(args: argparse.Namespace) -> int:
         notes = identified.notes if result.trustworthy else (
             f"NOT TRUSTWORTHY ({'; '.join(result.reasons)}). {identified.notes}")
         # keep the start preset's physical data (thrust, inertias, ...) beside the identified values
-        preset.with_parameters(identified.parameters, name=identified.name, notes=notes).write(args.output)
+        from dataclasses import replace
+
+        from ._records import identified_title
+
+        written = preset.with_parameters(identified.parameters, name=identified.name, notes=notes)
+        replace(written, title=identified_title(preset, args.records, result.trustworthy)).write(args.output)
         progress(f"wrote {args.output}")
     if args.report:
         from ..report.html import write_identification_report

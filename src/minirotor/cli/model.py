@@ -38,10 +38,10 @@ def modes_rows(model):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..model import load_preset
+    from ._records import load_start
     from ._output import print_json, table
 
-    preset = load_preset(args.model)
+    preset = load_start(args.model)
     model = preset.model()
     mats = model.matrices
     assert mats is not None  # a preset's model is built from its structure, so it keeps M, F, G

@@ -15,11 +15,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..model import load_preset
+    from ._records import load_start
     from ..qualities import physical_predictions
     from ._output import print_json
 
-    preset = load_preset(args.model)
+    preset = load_start(args.model)
     physical = {k: q.value for k, q in preset.physical.items()}
     if args.mixer_gain is not None:
         physical["K_c"] = args.mixer_gain

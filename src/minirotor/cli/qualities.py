@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .._files import safe_name, save_figure
-    from ..model import load_preset
+    from ._records import load_start
     from ..qualities import compare_qualities, flying_qualities, frequency_metrics
     from ._output import Progress, check_output, print_json, table
 
@@ -88,9 +88,9 @@ def run(args: argparse.Namespace) -> int:
         raise ArgumentError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet or args.json)
-    presets = [load_preset(args.model)]
+    presets = [load_start(args.model)]
     if args.compare:
-        presets.append(load_preset(args.compare))
+        presets.append(load_start(args.compare))
     results = []
     for preset in presets:
         model = preset.model()

@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..flight.io import write_record
     from ..flight.simulate import Turbulence, simulate_flight_test, simulate_manoeuvre
-    from ..model import load_preset
+    from ._records import load_start
     from ._output import Progress, check_output, print_json
 
     if args.axis != "all" and args.sweeps is not None:
@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         refuse_unused(args, ["index"], "by --axis all, which flies every sweep of the plan (--sweeps N)")
     check_output(args.output, "-o", directory=args.axis == "all")
     progress = Progress(args.quiet or args.json)
-    model = load_preset(args.model).model()
+    model = load_start(args.model).model()
     turbulence = Turbulence(sigma=args.turbulence) if args.turbulence is not None else None
     kw = dict(seed=args.seed, fs=args.fs, snr_db=args.snr, turbulence=turbulence, actuator_delay=args.actuator_delay)
     out = Path(args.output)
@@ -118,7 +118,7 @@ BIN_PARAMETERS = {"lb": "Lb", "ma": "Ma", "tau_f": "tau_f", "roll_gain": "Blat",
 def _run_bin(args: argparse.Namespace) -> int:
     """``--format bin``: the SystemID flight of the model's roll and pitch rotor-body dynamics."""
     from ..flight.sysid_log import SETTINGS, write_sysid_log
-    from ..model import load_preset
+    from ._records import load_start
     from ._output import Progress, check_output, print_json
 
     if args.axis == "all" or args.manoeuvre not in (None, "sweep") or args.sweeps is not None:
@@ -130,7 +130,7 @@ def _run_bin(args: argparse.Namespace) -> int:
     check_output(args.output, "-o")
     if not args.output.lower().endswith(".bin"):
         raise ArgumentError(f"-o {args.output!r}: --format bin writes an ArduPilot DataFlash log; expected a .bin name")
-    preset = load_preset(args.model)
+    preset = load_start(args.model)
     missing = [p for p in BIN_PARAMETERS.values() if p not in preset.parameters]
     if missing:
         raise ArgumentError(f"--format bin needs the rotor-body parameters {list(BIN_PARAMETERS.values())}; model "

@@ -218,8 +218,15 @@ def _head_lines(f: Any) -> Any:
             return
 
 
-def _check_gaps(path: Path, time: np.ndarray) -> list[tuple[str, float, float]]:
-    """A mapping's ``resample = "linear"`` bridges no gap the readers would refuse (:mod:`.resample`)."""
+def _has_gap(time: np.ndarray) -> bool:
+    """Whether a canonical table's time base is not uniform (FlightRecord's 0.1 % rule) anywhere."""
+    step = np.diff(time)
+    return step.size > 1 and bool(np.ptp(step) > 1e-3 * abs(float(np.median(step))))
+
+
+def _check_gaps(path: Path, time: np.ndarray, how: str = "resample = \"linear\"") -> list[tuple[str, float, float]]:
+    """A mapping's ``resample = "linear"`` bridges no gap the readers would refuse (:mod:`.resample`);
+    ``--fill-gaps`` on a canonical table bridges every gap, listed in a ``DataGapWarning``."""
 
 
     gaps = find_gaps(time, name="time")
@@ -233,7 +240,7 @@ def _check_gaps(path: Path, time: np.ndarray) -> list[tuple[str, float, float]]:
     if policy == "error" or (policy == "limit" and too_long):
         raise RecordError(f"{path}: {listing}; resample = \"linear\" does not interpolate across them: cut the "
                           "table around them, or give --fill-gaps (on_gap='fill') to interpolate across")
-    warnings.warn(f"{path}: {listing}; interpolated across (resample = \"linear\"; listed in metadata['gaps'])",
+    warnings.warn(f"{path}: {listing}; interpolated across ({how}; listed in metadata['gaps'])",
                   DataGapWarning, stacklevel=4)
     return [("time", x.start, x.stop) for x in gaps]
 
@@ -250,17 +257,22 @@ def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], u
             raise RecordError(
                 f"{path}: signal {key!r} is not finite at row {k} (t={time[k]:.6g} s, value {float(values[k])!r})"
             )
-    if resample == "linear":
+    if resample in ("linear", "fill"):
         step = np.diff(time)
         if np.any(step <= 0):
             k = int(np.flatnonzero(step <= 0)[0])
             raise RecordError(
-                f"{path}: time is not strictly increasing at row {k + 1} (t={time[k]!r} then {time[k + 1]!r})"
+                f"{path}: time is not strictly increasing at row {k + 1} (t={float(time[k])!r} then "
+                f"{float(time[k + 1])!r})"
             )
-        gaps = _check_gaps(path, time)
-        dt = (time[-1] - time[0]) / (time.size - 1)
+        gaps = _check_gaps(path, time, "resample = \"linear\"" if resample == "linear" else "--fill-gaps")
+        if resample == "fill":  # the table's own rate across the gaps: its median step
+            dt = float(np.median(step))
+            n = int(round((time[-1] - time[0]) / dt)) + 1
+        else:
+            dt, n = (time[-1] - time[0]) / (time.size - 1), time.size
         jitter = float(np.max(np.abs(step - dt)) / dt)
-        uniform = time[0] + dt * np.arange(time.size)
+        uniform = time[0] + dt * np.arange(n)
         signals = {k: np.interp(uniform, time, v) for k, v in signals.items()}
         meta = {**meta, "resampled": {"method": "linear", "dt": dt, "max_step_deviation": jitter}, "gaps": gaps}
         time = uniform
@@ -339,7 +351,8 @@ def read_csv(
                 signals[key], units[key] = values, si
         if time is None:
             raise RecordError(f"{path}: no 'time' column; columns are {head}")
-        resample = "none"
+        # --fill-gaps (gap policy "fill") applies to canonical tables too: a gap is bridged on the median step
+        resample = "fill" if current_gap_policy() == "fill" and _has_gap(time) else "none"
     else:
         for key, col in mapping.columns.items():
             if isinstance(col.column, int):

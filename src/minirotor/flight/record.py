@@ -8,6 +8,7 @@ specific force].  Other names are allowed; every signal carries an SI unit strin
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -101,8 +102,8 @@ class FlightRecord:
         if np.max(dev) > UNIFORM_RTOL:
             bad = int(np.argmax(dev))
             raise RecordError(
-                f"time is not uniformly sampled: step {step[bad]!r} s at sample {bad + 1} differs from the "
-                f"mean step {dt!r} s by {100 * dev[bad]:.2g} % (allowed {100 * UNIFORM_RTOL:g} %); "
+                f"time is not uniformly sampled: step {float(step[bad]):.6g} s at sample {bad + 1} differs from the "
+                f"mean step {float(dt):.6g} s by {100 * dev[bad]:.2g} % (allowed {100 * UNIFORM_RTOL:g} %); "
                 "resample the log first (minirotor.flight.resample)"
             )
         signals: dict[str, np.ndarray] = {}
@@ -117,7 +118,7 @@ class FlightRecord:
             if not np.all(np.isfinite(arr)):
                 bad = int(np.flatnonzero(~np.isfinite(arr))[0])
                 raise RecordError(
-                    f"signal {key!r} is not finite at sample {bad} (t={time[bad]:.6g} s, value {arr[bad]!r})"
+                    f"signal {key!r} is not finite at sample {bad} (t={time[bad]:.6g} s, value {float(arr[bad])!r})"
                 )
             unit = given_units.pop(key, CANONICAL_UNITS.get(key))
             if unit is None:
@@ -248,7 +249,7 @@ class FlightRecord:
     @classmethod
     def from_dataframe(cls, frame: Any, *, time: str | None = "time", time_unit: str = "s",
                        units: Mapping[str, str] | None = None, metadata: Mapping[str, Any] | None = None,
-                       name: str | None = None) -> FlightRecord:
+                       name: str | None = None, resample: bool | float = False) -> FlightRecord:
         """A record from a pandas DataFrame: one column per signal (what pyulog and pymavlink users hold).
 
         Parameters
@@ -264,6 +265,12 @@ class FlightRecord:
         units : Mapping[str, str], optional
             Column -> unit, converted to SI (:func:`minirotor.units.to_si`); canonical names default to
             their SI unit, any other column needs one.
+        resample : bool or float
+            A logger's time stamps jitter (a PX4 ULog topic's by tens of µs), which a record refuses.
+            ``True`` puts every column on a uniform base at the median rate, a number on one of that rate
+            [Hz], through :func:`minirotor.flight.resample.resample`: cubic spline, a zero-phase anti-alias
+            filter when decimating, gaps as the readers treat them (``--fill-gaps``, ``gap_policy``),
+            listed in ``metadata["gaps"]`` and ``metadata["resampled"]``.
 
         Raises
         ------
@@ -303,7 +310,10 @@ class FlightRecord:
         if given:
             raise RecordError(f"units given for columns that are not in the DataFrame: {sorted(given)}")
         meta = {**dict(attrs.get("metadata", {})), **dict(metadata or {})}
-        return cls(t, signals, si_units, meta, attrs.get("name", "") if name is None else name)
+        record_name = attrs.get("name", "") if name is None else name
+        if resample is not False:
+            return _resampled(t, signals, si_units, meta, record_name, resample)
+        return cls(t, signals, si_units, meta, record_name)
 
     def to_dataframe(self) -> Any:
         """A pandas DataFrame: a ``time`` column [s] and one column per signal, in SI.
@@ -314,6 +324,28 @@ class FlightRecord:
         frame = _pandas().DataFrame({"time": np.array(self.time), **{k: np.array(v) for k, v in self.signals.items()}})
         frame.attrs.update(units=dict(self.units), metadata=dict(self.metadata), name=self.name)
         return frame
+
+
+def _resampled(t: FloatArray, signals: dict[str, FloatArray], units: dict[str, str], meta: dict[str, Any],
+               name: str, resample: bool | float) -> FlightRecord:
+    """``from_dataframe(resample=...)``: the columns through :func:`minirotor.flight.resample.resample`."""
+    from .resample import RawSignal
+    from .resample import resample as resample_signals
+
+    if resample is True:
+        fs = None
+    elif isinstance(resample, bool) or not isinstance(resample, int | float) or not 0 < resample < math.inf:
+        raise RecordError(f"resample={resample!r}; expected True (the median rate) or a sample rate in Hz")
+    else:
+        fs = float(resample)
+    missing = [k for k in signals if k not in units and k not in CANONICAL_UNITS]
+    if missing:
+        raise RecordError(f"columns {missing} have no unit; give them with units={{...}} (canonical names default "
+                          "to their SI unit)")
+    raw = [RawSignal(k, t, v, units.get(k) or CANONICAL_UNITS[k], source=f"column {k!r}") for k, v in signals.items()]
+    out = resample_signals(raw, fs=fs, metadata=meta, name=name)
+    return out.with_metadata(resampled={"method": "minirotor.flight.resample", "fs": out.fs,
+                                        "max_step_deviation": float(np.max(np.abs(np.diff(t) - 1 / out.fs)) * out.fs)})
 
 
 def _pandas() -> Any:

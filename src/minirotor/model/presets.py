@@ -34,6 +34,7 @@ from __future__ import annotations
 import contextvars
 import math
 import re
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -45,7 +46,7 @@ import tomli_w
 
 from .._files import write_text
 from .._toml import read_toml
-from ..errors import ModelError, ParameterError
+from ..errors import ModelError, NameShadowWarning, ParameterError
 from ._schema import check_bounds_and_ties, check_preset_types
 from .hover import hover_structure
 from .linear import LinearModel
@@ -318,9 +319,13 @@ def load_preset(name_or_path: str | Path) -> Preset:
         For an unknown name that is not a file either.
     """
     path = Path(name_or_path)
+    builtin = _preset_dir() / f"{name_or_path}.toml"
+    bare = path.suffix != ".toml" and path.name == str(name_or_path) and builtin.exists()
+    if bare:  # a built-in name is the built-in: a file of that name never replaces it silently
+        if path.exists():
+            warnings.warn(f"{str(name_or_path)!r} is the built-in preset; the file {str(name_or_path)!r} in this "
+                          f"folder is not read (give ./{name_or_path} to read it)", NameShadowWarning, stacklevel=2)
+        return Preset.from_file(builtin)
     if path.suffix == ".toml" or path.exists():
         return Preset.from_file(path)
-    builtin = _preset_dir() / f"{name_or_path}.toml"
-    if builtin.exists():
-        return Preset.from_file(builtin)
     raise ModelError(f"no preset or model file {str(name_or_path)!r}; built-in presets: {list(list_presets())}")
