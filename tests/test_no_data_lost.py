@@ -150,11 +150,11 @@ def test_row75_a_column_mapping_is_an_input(tmp_path, monkeypatch, capsys):
 def test_row76_the_final_rename_is_exclusive_without_force(tmp_path):
     """A target created by someone else after the up-front check is never replaced: the command fails whole."""
     first, target = tmp_path / "first.txt", tmp_path / "t.txt"
-    with pytest.raises(OutputError, match="was created by another process while this command ran"):
-        with output_transaction():
-            write_text(first, "mine")
-            write_text(target, "mine too")
-            target.write_text("theirs")  # the concurrent writer wins the race to the name
+    with pytest.raises(OutputError, match="was created by another process while this command ran"), \
+            output_transaction():
+        write_text(first, "mine")
+        write_text(target, "mine too")
+        target.write_text("theirs")  # the concurrent writer wins the race to the name
     assert target.read_text() == "theirs" and not first.exists()  # all or nothing: first.txt taken back
     assert sorted(p.name for p in tmp_path.iterdir()) == ["t.txt"]  # no temporary file either
     with output_transaction(force=True):  # with --force the rename replaces, as asked

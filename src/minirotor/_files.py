@@ -117,7 +117,8 @@ def note_input(path: str | Path, via: str = "") -> None:
     """Record that the running command reads ``path``: it is an input, never an output.
 
     A target already planned (checked by :func:`check_target`) that is this file is refused at once,
-    before the job runs.  ``via`` says what the file is read as, for the message (``"a model file"``).  Outside an :func:`output_transaction` nothing happens.
+    before the job runs.  ``via`` says what the file is read as, for the message (``"a model file"``).
+    Outside an :func:`output_transaction` nothing happens.
     """
     policy = _POLICY.get()
     if policy is None:

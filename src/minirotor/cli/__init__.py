@@ -113,9 +113,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     stdout = sys.stdout
     if stdout is None:  # started with stdout closed (`>&-`): any print is an error, not a silent no-op
         _reserve_descriptor_1()
-        sys.stdout = _ClosedStdout()  # type: ignore[assignment]
+        sys.stdout = _ClosedStdout()
     elif stdout is sys.__stdout__:  # a real stream (not a test's capture): its errors name stdout
-        sys.stdout = _GuardedStdout(stdout)  # type: ignore[assignment]
+        sys.stdout = _GuardedStdout(stdout)
     try:
         with _terminations():
             return _run_verb(args)

@@ -30,7 +30,7 @@ def _record(action: argparse.Action, namespace: argparse.Namespace, values: Any,
             *, once: bool) -> None:
     seen: dict[str, tuple[str, Any]] = namespace.__dict__.setdefault(_GIVEN, {})
     if option_string is None:  # a positional argument: argparse fills it once
-        seen.setdefault(action.dest, (action.metavar or action.dest, values))
+        seen.setdefault(action.dest, (str(action.metavar or action.dest), values))
         return
     if once and action.dest in seen:
         first = seen[action.dest][1]
@@ -77,7 +77,7 @@ class _AppendNoted(argparse._AppendAction):
     def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
                  option_string: str | None = None) -> None:
         seen: dict[str, tuple[str, Any]] = namespace.__dict__.setdefault(_GIVEN, {})
-        previous = seen.get(self.dest, (option_string, []))[1]
+        previous: list[Any] = seen.get(self.dest, ("", []))[1]
         seen[self.dest] = (option_string or self.dest, [*previous, values])
         super().__call__(parser, namespace, values, option_string)
 

@@ -55,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
         blame = f"--thrust-to-weight {lbar:g}" if args.thrust_to_weight is not None else (
             f"vehicle {v.name!r}: T_max / W = {lbar:g} ({source})")
         raise ArgumentError(f"{blame}: a vehicle with a thrust-to-weight ratio of at most 1 can hover but not bank "
-                            "in a level turn (phi_max = arccos(1 / L) = 0), so it cannot turn; expected a ratio above 1")
+                            "in a level turn (phi_max = arccos(1 / L) = 0), so it cannot turn; expected a ratio "
+                            "above 1")
     with np.errstate(over="ignore"):
         a = agility(lbar, np.asarray(args.speed, dtype=float), gravity=GRAVITY)
     overflow = [s for s, r in zip(args.speed, np.atleast_1d(a.turn_radius), strict=True) if not np.isfinite(r)]

@@ -38,8 +38,8 @@ def modes_rows(model):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ._records import load_start
     from ._output import print_json, table
+    from ._records import load_start
 
     preset = load_start(args.model)
     model = preset.model()

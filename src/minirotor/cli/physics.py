@@ -15,9 +15,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ._records import load_start
     from ..qualities import physical_predictions
     from ._output import print_json
+    from ._records import load_start
 
     preset = load_start(args.model)
     physical = {k: q.value for k, q in preset.physical.items()}

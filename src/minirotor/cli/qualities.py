@@ -80,9 +80,9 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .._files import safe_name, save_figure
-    from ._records import load_start
     from ..qualities import compare_qualities, flying_qualities, frequency_metrics
     from ._output import Progress, check_output, print_json, table
+    from ._records import load_start
 
     if args.scale_factor is not None and not args.compare:
         raise ArgumentError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")

@@ -49,8 +49,8 @@ def run(args: argparse.Namespace) -> int:
 
     from ..flight.io import write_record
     from ..flight.simulate import Turbulence, simulate_flight_test, simulate_manoeuvre
-    from ._records import load_start
     from ._output import Progress, check_output, print_json
+    from ._records import load_start
 
     if args.axis != "all" and args.sweeps is not None:
         raise ArgumentError(
@@ -118,8 +118,8 @@ BIN_PARAMETERS = {"lb": "Lb", "ma": "Ma", "tau_f": "tau_f", "roll_gain": "Blat",
 def _run_bin(args: argparse.Namespace) -> int:
     """``--format bin``: the SystemID flight of the model's roll and pitch rotor-body dynamics."""
     from ..flight.sysid_log import SETTINGS, write_sysid_log
-    from ._records import load_start
     from ._output import Progress, check_output, print_json
+    from ._records import load_start
 
     if args.axis == "all" or args.manoeuvre not in (None, "sweep") or args.sweeps is not None:
         raise ArgumentError("--format bin flies ArduCopter's SystemID chirps on roll and pitch; it takes no "

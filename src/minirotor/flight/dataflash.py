@@ -32,8 +32,8 @@ from .record import FlightRecord
 from .resample import find_gaps, native_rate
 from .signals import read_signals
 from .tail import DamageNotes as _Notes
-from .tail import captured_output as _captured_output
 from .tail import FillerTail, filler_text, read_without_filler_tail
+from .tail import captured_output as _captured_output
 
 if TYPE_CHECKING:
     from .signals import Resampling
