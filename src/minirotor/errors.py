@@ -139,3 +139,8 @@ class WindowWarning(MinirotorWarning):
 class NameShadowWarning(MinirotorWarning):
     """A file in the working folder has the name of a built-in preset; the built-in is used (``./NAME``
     reads the file)."""
+
+
+class UnitPlausibilityWarning(MinirotorWarning):
+    """A signal's magnitude is impossible in its declared unit (degrees under rad, percent under a fraction,
+    ms under s); the warning names the likely unit and how to declare it."""

@@ -71,7 +71,7 @@ def test_off_axis_inputs_of_a_single_axis_test_warn_poor_conditioning(sweeps, tm
 def test_frequency_rejects_an_input_without_excitation(tmp_path, capsys):
     t = np.arange(3000) * 0.01
     path = tmp_path / "flat.csv"
-    path.write_text("time,lat,ped,p\n" + "\n".join(f"{a:.2f},{np.sin(3 * a):.6f},0.1,{np.cos(a):.6f}" for a in t))
+    path.write_text("time,lat,ped,p\n" + "\n".join(f"{a:.2f},{0.5 * np.sin(3 * a):.6f},0.1,{np.cos(a):.6f}" for a in t))
     assert main(["frequency", str(path), "--outputs", "p", "-o", str(tmp_path / "r.csv")]) == 2
     assert "input 'ped' has no excitation" in capsys.readouterr().err
 

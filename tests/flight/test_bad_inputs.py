@@ -261,7 +261,7 @@ def test_row19_a_fit_that_does_not_converge():
 # ---------------------------------------------------------------------------- frequency layer rows
 def _noise_record(rng, *, constant_input=False, duration=60.0):
     t = np.arange(0, duration, 0.01)
-    lat = np.full(t.size, 0.1) if constant_input else rng.standard_normal(t.size)
+    lat = np.full(t.size, 0.1) if constant_input else 0.2 * rng.standard_normal(t.size)  # |lat| < 1.5
     return FlightRecord(t, {"lat": lat, "p": rng.standard_normal(t.size)}, name="noise")
 
 

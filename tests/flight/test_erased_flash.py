@@ -106,3 +106,59 @@ def test_row80_a_ulog_filler_tail_is_skipped_with_a_warning(real_data, tmp_path,
     t, q, _, _ = log.field("sensor_gyro.x")
     t0, q0, _, _ = clean.field("sensor_gyro.x")
     assert np.array_equal(t, t0) and np.array_equal(q, q0)  # every sample of the unpadded log
+
+
+# ------------------------------------------------------------ damage inside a log (docs/bad-inputs.md 101-102)
+def test_row101_a_dataflash_fmt_redefined_half_way_reads_only_the_last_layout(tmp_path):
+    w = DataFlashWriter()
+    w.define("ATT", 71, "Qff", "TimeUS,Roll,Pitch", "sdd", "F00")
+    for k in range(500):
+        w.msg("ATT", 10_000 * k, 10.0, 20.0)
+    w._formats.pop("ATT")  # a second firmware's layout of the same type, as in two concatenated logs
+    w.define("ATT", 71, "Qfff", "TimeUS,Roll,Pitch,Yaw", "sddd", "F000")
+    for k in range(500, 1000):
+        w.msg("ATT", 10_000 * k, 30.0, 40.0, 50.0)
+    path = w.write(tmp_path / "redef.bin")
+    with pytest.warns(DamagedLogWarning, match=r"FMT of message type 71 \('ATT'\) is redefined at offset \d+ "
+                                               r"\(format 'Qff' -> 'Qfff'\); the 500 messages before it"):
+        log = open_dataflash(path)
+    t, roll, _, _ = log.field("ATT.Roll")
+    assert len(t) == 500 and np.allclose(roll, np.radians(30.0))  # only the second layout, decoded right
+    assert t[0] == pytest.approx(5.0)
+    assert any("redefined" in line for line in log.parser_notes)  # `inspect` reports it too
+
+
+def _ulog_messages(raw: bytes) -> list[tuple[int, int]]:
+    """(offset, type) of every message after the 16-byte ULog header."""
+    import struct
+
+    out, offset = [], 16
+    while offset + 3 <= len(raw):
+        size, kind = struct.unpack_from("<HB", raw, offset)
+        out.append((offset, kind))
+        offset += 3 + size
+    return out
+
+
+def test_row102_ulog_damage_is_reported_with_what_was_read(real_data, tmp_path):
+    import struct
+
+    from minirotor.flight.ulog import open_ulog
+
+    raw = (real_data / "px4_s250_quad_flight.ulg").read_bytes()
+    clean = open_ulog(real_data / "px4_s250_quad_flight.ulg")
+    two = tmp_path / "two.ulg"
+    two.write_bytes(raw + raw)  # a logger that appended a second flight to the file
+    with pytest.warns(DamagedLogWarning, match=rf"a second ULog starts at offset {len(raw)} \(two logs "
+                                               r"concatenated\); only the first"):
+        log = open_ulog(two)
+    assert np.array_equal(log.field("sensor_gyro.x")[0], clean.field("sensor_gyro.x")[0])  # the first, whole
+    data = [o for o, kind in _ulog_messages(raw) if kind == ord("D")]
+    bad = bytearray(raw)
+    struct.pack_into("<H", bad, data[len(data) // 2], 65535)  # a data message's size field of 65535
+    damaged = tmp_path / "size.ulg"
+    damaged.write_bytes(bytes(bad))
+    with pytest.warns(DamagedLogWarning, match=r"corrupt messages .* were skipped .*; read \d+ data samples of "
+                                               r"\d+ topics around them"):
+        log = open_ulog(damaged)
+    assert 0 < len(log.field("sensor_gyro.x")[0]) < len(clean.field("sensor_gyro.x")[0])  # (before: silent)

@@ -208,6 +208,9 @@ class _ClosedStdout:
         raise ValueError("standard output is closed")
 
 
+MAX_FLIGHT_FILES = 200
+"""Most FLIGHT files of one command (1,000 took 5 GB and more than a minute before the first message)."""
+
 RESOURCE_ERRORS = (RecursionError, MemoryError, OverflowError)
 """Raised by the input's size or depth (a TOML nested 200,000 deep, a factor of 1e-308): bad input, exit 2."""
 
@@ -311,6 +314,9 @@ def _check_repeats(args: argparse.Namespace) -> None:
                              "per signal")
         names[name] = item
     records = [r for r in getattr(args, "records", None) or [] if isinstance(r, str)]
+    if len(records) > MAX_FLIGHT_FILES:
+        raise ArgumentError(f"{len(records):,} FLIGHT files; expected at most {MAX_FLIGHT_FILES} (a flight test is "
+                            "tens of records, and every record is held in memory); join or select them first")
     seen: dict[tuple[int, str], str] = {}
     for path in records:
         digest = _content_key(path)

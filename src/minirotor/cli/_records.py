@@ -55,8 +55,6 @@ def load_start(spec: str) -> Any:
     from ..model import load_preset
 
     path = Path(spec)
-    if path.suffix == ".toml" and not path.is_file():
-        raise FileNotFoundError(f"model file {spec!r} not found")
     try:
         return load_preset(spec)
     except ModelError as exc:
@@ -273,7 +271,31 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
                 raise
             raise type(exc)(hinted) from exc
         out.extend((p, r) for r in records)
+    _refuse_same_samples(out)
     return out
+
+
+def _refuse_same_samples(pairs: list[tuple[str, Any]]) -> None:
+    """Refuse two records holding the same samples (the values of every signal, bit for bit), whatever
+    their files' names, formats (CSV and Parquet round-trip exactly) or time offsets: one flight counted
+    twice would weigh twice as independent data."""
+    import hashlib
+
+    import numpy as np
+
+    seen: dict[str, str] = {}
+    for path, record in pairs:
+        h = hashlib.sha256()
+        for name in sorted(record.names):
+            h.update(name.encode() + b"\0")
+            h.update(np.ascontiguousarray(record[name], dtype=np.float64).tobytes())
+        key = h.hexdigest()
+        label = f"{path} ({record.name})" if record.name else path
+        if key in seen:
+            raise ArgumentError(f"FLIGHT {label!r} holds the same samples as {seen[key]!r} (every signal equal, "
+                                "whatever the time offset or file format): one record would count twice as "
+                                "independent data; give each record once")
+        seen[key] = label
 
 
 def read_windowed_records(args: argparse.Namespace, progress: Any) -> tuple[list[tuple[str, Any]], bool]:

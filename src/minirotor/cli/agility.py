@@ -51,10 +51,10 @@ def run(args: argparse.Namespace) -> int:
             raise ArgumentError(f"vehicle {v.name!r} gives neither heave_acceleration_max nor blade_area and "
                              "blade_loading_max; pass --thrust-to-weight")
         lbar, source = float(tw), "T_max / W from the blade loading limit (Eq. 27)"
-    if lbar <= 1.0:  # no thrust left to bank with: every turn radius is infinite, whatever the speed
+    if lbar == 1.0:  # no thrust left to bank with: every turn radius is infinite (below 1: cannot hover)
         blame = f"--thrust-to-weight {lbar:g}" if args.thrust_to_weight is not None else (
             f"vehicle {v.name!r}: T_max / W = {lbar:g} ({source})")
-        raise ArgumentError(f"{blame}: a vehicle with a thrust-to-weight ratio of at most 1 can hover but not bank "
+        raise ArgumentError(f"{blame}: a vehicle with a thrust-to-weight ratio of exactly 1 can hover but not bank "
                             "in a level turn (phi_max = arccos(1 / L) = 0), so it cannot turn; expected a ratio "
                             "above 1")
     with np.errstate(over="ignore"):

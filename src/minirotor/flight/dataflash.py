@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
+from .dfformats import FMT_TYPE, redefinitions
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
 from .signals import read_signals
@@ -363,6 +364,12 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
         with contextlib.suppress(Exception):
             reader.close()
 
+    redefined = []
+    for type_id, (at, name, old, new) in redefinitions(data, offsets_by_id.get(FMT_TYPE, np.empty(0))).items():
+        offs = offsets_by_id.get(type_id, np.empty(0, np.int64))
+        offsets_by_id[type_id] = offs[offs > at]  # the messages written in the last layout only
+        redefined.append(f"FMT of message type {type_id} ({name!r}) is redefined at offset {at} (format {old!r} -> "
+                         f"{new!r}); the {int((offs < at).sum())} messages before it, in the old layout, are not read")
     formats: dict[str, MessageFormat] = {}
     offsets: dict[str, np.ndarray] = {}
     truncated = 0
@@ -412,6 +419,9 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
                       f"{len(data) - notes.stopped_at} bytes were not read")
     if damage:
         warnings.warn(f"{path}: {'; '.join(damage)} (garbage or a damaged tail)", DamagedLogWarning, stacklevel=2)
+    for message in redefined:
+        lines = (*lines, f"{path}: {message}")
+        warnings.warn(f"{path}: {message}", DamagedLogWarning, stacklevel=2)
     if zero_tail:
         message = (f"{path}: the log ends in {zero_tail} {filler_text(filler)} (from offset {len(data)}, as after "
                    f"a power loss); skipped without reading them")

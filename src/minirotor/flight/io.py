@@ -40,6 +40,7 @@ from ..errors import DataGapWarning, LogFormatError, MissingDependencyError, Rec
 from ..units import to_si
 from .record import CANONICAL_UNITS, FlightRecord
 from .resample import FILL_STEPS_MAX, GAP_FACTOR, current_gap_policy, find_gaps
+from .tail import refuse_binary, refuse_long_lines
 
 __all__ = [
     "Column",
@@ -157,7 +158,8 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     skip = 0
     if path.stat().st_size == 0:
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a CSV table with a header row")
-    _refuse_binary(path)
+    refuse_binary(path)
+    refuse_long_lines(path)
     with path.open(encoding="utf-8-sig") as f:  # a UTF-8 byte-order mark before the first line is dropped
         try:
             for line in _head_lines(f):
@@ -172,6 +174,9 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
                 if header:
                     head = [c.strip() for c in line.rstrip("\n").split(delimiter)]
                     skip += 1
+                    if len(head) > MAX_COLUMNS:
+                        raise LogFormatError(f"{path}: the header has {len(head):,} columns; expected at most "
+                                             f"{MAX_COLUMNS:,} (a flight record holds tens of signals)")
                 break
         except UnicodeDecodeError as exc:
             raise LogFormatError(f"{path}: not a text CSV table (byte {exc.object[exc.start]:#04x} at offset "
@@ -189,25 +194,8 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     return head, data, comments
 
 
-TEXT_PROBE = 1 << 16
-"""Bytes probed at each end of a CSV file for NUL bytes before it is parsed."""
-
-
-def _refuse_binary(path: Path) -> None:
-    """A NUL byte near either end (a binary file, a sparse or zero-padded file) is refused before parsing.
-
-    Checked on :data:`TEXT_PROBE` bytes at the start and at the end, so a 2 GB file of zeros is refused
-    at once instead of being parsed in full.
-    """
-    size = path.stat().st_size
-    with path.open("rb") as f:
-        for start in sorted({0, max(0, size - TEXT_PROBE)}):
-            f.seek(start)
-            block = f.read(TEXT_PROBE)
-            k = block.find(b"\0")
-            if k >= 0:
-                raise LogFormatError(f"{path}: not a text CSV table (a NUL byte at offset {start + k} of "
-                                     f"{size} bytes: a binary, sparse or zero-padded file)")
+MAX_COLUMNS = 10_000
+"""Most columns of a CSV table (a 10^7-column header took 3.2 GB)."""
 
 
 def _head_lines(f: Any) -> Any:
@@ -424,14 +412,48 @@ def read_parquet(path: str | Path) -> FlightRecord:
     except (OSError, pa.ArrowInvalid) as exc:
         raise LogFormatError(f"{path}: not a readable Parquet file: {exc}") from None
     raw = (table.schema.metadata or {}).get(b"minirotor")
-    info = json.loads(raw) if raw else {}
+    try:
+        info = json.loads(raw) if raw else {}
+    except (UnicodeDecodeError, ValueError):
+        info = None
+    if not isinstance(info, dict) or not all(isinstance(info.get(k, {}), dict) for k in ("metadata", "units")):
+        shown = raw[:80] if raw else raw
+        raise RecordError(f"{path}: the Parquet key-value metadata 'minirotor' is {shown!r}; expected a JSON object "
+                          "with 'units' and 'metadata' objects, as write_parquet writes it")
     if "time" not in table.column_names:
         raise RecordError(f"{path}: no 'time' column; columns are {table.column_names}")
+    for n in table.column_names:
+        _check_parquet_type(path, n, table.schema.field(n).type, pa)
     signals = {n: table.column(n).to_numpy().astype(float) for n in table.column_names if n != "time"}
     meta = dict(info.get("metadata", {}))
     meta.setdefault("source", str(path))
-    return _make_record(path, table.column("time").to_numpy().astype(float), signals, info.get("units", {}), meta,
-                        info.get("name") or path.stem, "none")
+    return _make_record(path, _parquet_time(table.column("time"), pa), signals, info.get("units", {}), meta,
+                        str(info.get("name") or path.stem), "none")
+
+
+def _check_parquet_type(path: Path, name: str, dtype: Any, pa: Any) -> None:
+    """A signal column is a number (integer or floating point); time may also be a timestamp or duration.
+
+    A boolean read as 0/1 or a timestamp read as nanoseconds would be numbers of another meaning.
+    """
+    types = pa.types
+    if types.is_integer(dtype) or types.is_floating(dtype):
+        return
+    if name == "time" and (types.is_timestamp(dtype) or types.is_duration(dtype)):
+        return
+    expected = "numbers (float or integer) or a timestamp/duration" if name == "time" else "numbers (float or integer)"
+    hint = "; a boolean is no input fraction (store the deflection as a number)" if types.is_boolean(dtype) else ""
+    raise RecordError(f"{path}: Parquet column {name!r} has type {dtype}; expected {expected}{hint}")
+
+
+def _parquet_time(column: Any, pa: Any) -> np.ndarray:
+    """Time [s]: a timestamp or duration column counted in seconds from its first value, else the numbers."""
+    dtype = column.type
+    if pa.types.is_timestamp(dtype) or pa.types.is_duration(dtype):
+        ticks = column.cast(pa.int64()).to_numpy().astype(np.int64)
+        scale = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}[dtype.unit]
+        return (ticks - ticks[0]).astype(float) * scale
+    return np.asarray(column.to_numpy(), dtype=float)
 
 
 def read_record(path: str | Path, *, mapping: ColumnMapping | str | Path | None = None) -> FlightRecord:

@@ -19,6 +19,7 @@ import numpy as np
 
 from .._files import check_regular_input, note_input
 from ..errors import DataGapWarning, LogFormatError, RecordError
+from .plausible import check_plausible
 from .record import INPUT_NAMES, FlightRecord
 from .resample import gap_policy
 from .signals import Resampling, default_fields, read_fields, read_signals
@@ -183,7 +184,9 @@ def read_flight_records(
         _no_log_options(kind, signals, options)
         from .io import read_record
 
-        return [read_record(path, mapping=mapping)]
+        record = read_record(path, mapping=mapping)
+        check_plausible(record, str(path), _table_remedy if mapping is None else _mapping_remedy)
+        return [record]
     _no_mapping(kind, mapping)
     if kind == "ulog":
         from .ulog import DEFAULT_SIGNALS, has_field, open_ulog
@@ -193,15 +196,34 @@ def read_flight_records(
         chosen = {**default_fields(DEFAULT_SIGNALS, present), **dict(signals or {})}
         # an empty choice means no default is present: read_signals then says what the log holds
         record = read_signals(log, chosen or None, DEFAULT_SIGNALS, present, **options)
+        check_plausible(record, str(path), partial(_log_remedy, record), saturation=False)
         return [_with_input_source(record, chosen, signals, DEFAULT_SIGNALS)]
     from .dataflash import open_dataflash
     from .systemid import find_segments, read_sysid
 
     df_log = open_dataflash(path)
-    if find_segments(df_log):
-        records = read_sysid(df_log, extra=signals, **options)
+    sysid = bool(find_segments(df_log))
+    records = list(read_sysid(df_log, extra=signals, **options)) if sysid else [
+        _dataflash_record(df_log, signals, options)]
+    for record in records:
+        check_plausible(record, str(path), partial(_log_remedy, record), saturation=False)
+    if sysid:
         return [r.with_metadata(input_source=f"SystemID test: {r.metadata['signals']}") for r in records]
-    return [_dataflash_record(df_log, signals, options)]
+    return records
+
+
+def _table_remedy(name: str, unit: str) -> str:
+    return (f"declare it in a column mapping, {name} = {{ column = \"{name}\", unit = \"{unit}\" }} (--mapping FILE; "
+            "docs/guide.md, 'CSV with a column mapping')")
+
+
+def _mapping_remedy(name: str, unit: str) -> str:
+    return f"give {name} = {{ ..., unit = \"{unit}\" }} in the column mapping"
+
+
+def _log_remedy(record: FlightRecord, name: str, unit: str) -> str:
+    field = dict(record.metadata.get("signals", {})).get(name)
+    return f"give --unit {field}={unit}" if field else f"give --unit FIELD={unit} for the field read as {name!r}"
 
 
 SERVO_FUNCTIONS: Mapping[int, str] = MappingProxyType({4: "lat", 19: "lon", 21: "ped"})

@@ -29,7 +29,8 @@ import numpy as np
 
 from ..errors import LogFormatError
 
-__all__ = ["read_without_filler_tail", "FillerTail", "filler_text", "ZERO_SCAN_CHUNK", "DamageNotes",
+__all__ = ["read_without_filler_tail", "FillerTail", "refuse_binary", "refuse_long_lines", "MAX_LINE_BYTES",
+           "TEXT_PROBE", "filler_text", "ZERO_SCAN_CHUNK", "DamageNotes",
            "captured_output"]
 
 ZERO_SCAN_CHUNK = 1 << 20
@@ -174,3 +175,47 @@ def captured_output(notes: DamageNotes) -> Iterator[None]:
             tmp.seek(0)
             for raw in tmp:  # line by line: a long damaged stretch prints one line per byte
                 notes.write(raw.decode("ascii", errors="replace"))
+
+
+# ------------------------------------------------------------------ text tables (flight.io.read_csv)
+MAX_LINE_BYTES = 1 << 20
+"""Longest line of a CSV table (1 MiB: 10,000 columns of 100 characters); one 100 MB line took 806 MB."""
+
+def refuse_long_lines(path: Path) -> None:
+    """Refuse a line longer than :data:`MAX_LINE_BYTES`, found by one pass over the bytes in 1 MiB blocks."""
+    with path.open("rb") as f:
+        offset, last_newline = 0, -1
+        while block := f.read(1 << 20):
+            newlines = np.flatnonzero(np.frombuffer(block, dtype=np.uint8) == 10) + offset
+            ends = np.concatenate([[last_newline], newlines])
+            if ends.size > 1 and np.max(np.diff(ends)) > MAX_LINE_BYTES + 1:
+                k = int(np.argmax(np.diff(ends)))
+                raise LogFormatError(f"{path}: the line starting at byte {int(ends[k]) + 1} is longer than "
+                                     f"{MAX_LINE_BYTES:,} bytes; expected a CSV table of flight-record rows")
+            if newlines.size:
+                last_newline = int(newlines[-1])
+            offset += len(block)
+            if offset - last_newline - 1 > MAX_LINE_BYTES:
+                raise LogFormatError(f"{path}: the line starting at byte {last_newline + 1} is longer than "
+                                     f"{MAX_LINE_BYTES:,} bytes; expected a CSV table of flight-record rows")
+
+
+TEXT_PROBE = 1 << 16
+"""Bytes probed at each end of a CSV file for NUL bytes before it is parsed."""
+
+
+def refuse_binary(path: Path) -> None:
+    """A NUL byte near either end (a binary file, a sparse or zero-padded file) is refused before parsing.
+
+    Checked on :data:`TEXT_PROBE` bytes at the start and at the end, so a 2 GB file of zeros is refused
+    at once instead of being parsed in full.
+    """
+    size = path.stat().st_size
+    with path.open("rb") as f:
+        for start in sorted({0, max(0, size - TEXT_PROBE)}):
+            f.seek(start)
+            block = f.read(TEXT_PROBE)
+            k = block.find(b"\0")
+            if k >= 0:
+                raise LogFormatError(f"{path}: not a text CSV table (a NUL byte at offset {start + k} of "
+                                     f"{size} bytes: a binary, sparse or zero-padded file)")

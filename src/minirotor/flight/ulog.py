@@ -279,6 +279,10 @@ ZERO_TAIL_KEPT = 4096
 """Zero bytes after the last non-zero byte still given to pyulog (the last message may end in zeros)."""
 
 
+ULOG_MAGIC = b"ULog\x01\x12\x35"
+"""The first 7 bytes of every ULog file (then the version byte)."""
+
+
 def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     """Parse a ULog file (optionally only some topics).
 
@@ -295,8 +299,14 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     pyulog = _pyulog()
     if path.stat().st_size == 0:  # FileNotFoundError propagates
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a PX4 ULog file")
-    raw, zero_tail, filler, _ = read_without_filler_tail(path, b"ULog\x01\x12\x35", "a PX4 ULog file",
+    raw, zero_tail, filler, _ = read_without_filler_tail(path, ULOG_MAGIC, "a PX4 ULog file",
                                                       "b'ULog\\x01\\x125'", keep=ZERO_TAIL_KEPT)
+    damage: list[str] = []
+    second = raw.find(ULOG_MAGIC, len(ULOG_MAGIC))
+    if second > 0:  # two logs written one after the other (a logger that appends): read the first only
+        damage.append(f"a second ULog starts at offset {second} (two logs concatenated); only the first "
+                      f"{second} bytes are read: split the file to read the second")
+        raw = raw[:second]
     notes = io.StringIO()
     try:
         with contextlib.redirect_stdout(notes), contextlib.redirect_stderr(notes):
@@ -304,11 +314,18 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     except Exception as exc:  # pyulog raises ULogException, struct.error, IndexError... on damage
         raise LogFormatError(f"{path}: not a readable ULog file ({type(exc).__name__}: {exc})") from exc
     del raw
-    tail_note: tuple[str, ...] = ()
+    if getattr(ulog, "file_corruption", False):  # a size or type field out of range: pyulog resynchronised
+        n = sum(len(d.data.get("timestamp", ())) for d in ulog.data_list)
+        damage.append(f"corrupt messages (a size or type field out of range) were skipped "
+                      f"where pyulog lost and found the message stream again; read {n} data samples of "
+                      f"{len(ulog.data_list)} topics around them: the data there are missing")
+    for message in damage:
+        warnings.warn(f"{path}: {message}", DamagedLogWarning, stacklevel=2)
+    tail_note: tuple[str, ...] = tuple(f"{path}: {m}" for m in damage)
     if zero_tail:
         message = (f"{path}: the log ends in {zero_tail} {filler_text(filler)} (as after a power loss); skipped "
                    "without reading them")
-        tail_note = (message,)
+        tail_note = (*tail_note, message)
         warnings.warn(message, DamagedLogWarning, stacklevel=2)
     data: dict[str, dict[str, np.ndarray]] = {}
     for d in ulog.data_list:
