@@ -44,6 +44,9 @@ def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
     }
     for name, text in files.items():
         (d / name).write_text(text)
+    (d / "oldplot").mkdir()
+    for png in ("bode_p_lat.png", "doublet.png"):
+        (d / "oldplot" / png).write_text("a previous figure")
     assert main(["simulate", str(d / "roll.toml"), "--axis", "lat", "--manoeuvre", "doublet", "--fs", "50",
                  "--duration", "20", "--quiet", "-o", str(d / "doublet.csv")]) == 0
     return d
@@ -96,6 +99,11 @@ CASES = [
      ["--duration 40.0 is not used by --axis all with sweeps"]),
     ("simulate-bin-fs-snr", "simulate r50-hover --format bin --fs 50 --snr 10 -o x.bin",
      ["--fs 50.0, --snr 10.0 are not used by --format bin"]),
+    # row 87: refused before the job
+    ("simulate-output-trailing-slash", "simulate roll.toml -o out.csv/", ["-o 'out.csv/' ends in a slash"]),
+    ("frequency-plot-png-exists", "frequency doublet.csv -o r.csv --plot oldplot --outputs p",
+     ["--plot 'oldplot/bode_p_lat.png' exists"]),
+    ("verify-plot-png-exists", "verify roll.toml doublet.csv --plot oldplot", ["--plot 'oldplot/doublet.png' exists"]),
     ("simulate-bin-duration-turbulence", "simulate r50-hover --format bin --duration 9 --turbulence 1 -o x.bin",
      ["--duration 9.0, --turbulence 1.0 are not used by --format bin"]),
 ]

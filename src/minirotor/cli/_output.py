@@ -58,6 +58,8 @@ def check_output(path: str | None, option: str, *, directory: bool = False, name
             check_target(p / name, option)
         _probe_writable(p if p.is_dir() else parent, path)
         return
+    if path.endswith(("/", "\\")):
+        raise ArgumentError(f"{option} {path!r} ends in a slash, which names a directory; expected a file name")
     if p.is_dir():
         raise ArgumentError(f"{option} {path!r} is a directory; expected a file name")
     if not p.parent.is_dir() and not p.is_symlink():

@@ -83,6 +83,10 @@ def run(args: argparse.Namespace) -> int:
     if not outputs:
         raise ArgumentError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
     progress(f"{len(records)} records, {sum(r.duration for r in records):.1f} s; inputs {inputs}, outputs {outputs}")
+    if args.plot:  # the PNG names a run can write are known now: refuse an existing one before the estimate
+        names = ([f"bode_{safe_name(i)}.png" for i in inputs] if args.plot_grid else
+                 [f"bode_{safe_name(o)}_{safe_name(i)}.png" for o in outputs for i in inputs])
+        check_output(args.plot, "--plot", directory=True, names=names)
     from ..flight.resample import check_array_size
 
     # the spectral matrices: n_omega x (inputs + outputs)^2 complex values per window

@@ -44,6 +44,9 @@ def run(args: argparse.Namespace) -> int:
     pairs, several = read_windowed_records(args, progress)
     kept = select_records([r for _, r in pairs], model.inputs, args.outputs or (), source=", ".join(args.records))
     wanted = (*model.inputs, *(args.outputs or ()))
+    if args.plot:  # every PNG name is known now: refuse an existing one before the first simulation
+        stems = [f"{Path(p).stem}_{r.name}" if several else Path(p).stem for p, r in pairs if any(r is k for k in kept)]
+        check_output(args.plot, "--plot", directory=True, names=[f"{safe_name(s)}.png" for s in stems])
     labels, results = [], []
     for path, rec in pairs:
         label = record_label(path, rec, several)
