@@ -10,7 +10,8 @@ import pytest
 
 from minirotor.cli import MAX_FLIGHT_FILES, main
 from minirotor.errors import LogFormatError
-from minirotor.flight.io import MAX_COLUMNS, MAX_LINE_BYTES, read_csv
+from minirotor.flight.io import MAX_COLUMNS, read_csv
+from minirotor.flight.tail import MAX_LINE_BYTES
 
 
 def test_row98_a_header_wider_than_the_limit_is_refused_naming_its_width(tmp_path):

@@ -299,8 +299,8 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     pyulog = _pyulog()
     if path.stat().st_size == 0:  # FileNotFoundError propagates
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a PX4 ULog file")
-    raw, zero_tail, filler, _ = read_without_filler_tail(path, ULOG_MAGIC, "a PX4 ULog file",
-                                                      "b'ULog\\x01\\x125'", keep=ZERO_TAIL_KEPT)
+    raw, zero_tail, filler, filler_start = read_without_filler_tail(path, ULOG_MAGIC, "a PX4 ULog file",
+                                                                   "b'ULog\\x01\\x125'", keep=ZERO_TAIL_KEPT)
     damage: list[str] = []
     second = raw.find(ULOG_MAGIC, len(ULOG_MAGIC))
     if second > 0:  # two logs written one after the other (a logger that appends): read the first only
@@ -311,6 +311,12 @@ def open_ulog(path: str | Path, *, topics: list[str] | None = None) -> ULogFile:
     try:
         with contextlib.redirect_stdout(notes), contextlib.redirect_stderr(notes):
             ulog = pyulog.ULog(io.BytesIO(raw), topics)
+            if zero_tail and getattr(ulog, "file_corruption", False) and second < 0:
+                # the filler bytes kept after the last message read as corrupt headers: without them,
+                # is the log clean?  (then only a last message ending in filler-valued fields is cut)
+                trimmed = pyulog.ULog(io.BytesIO(raw[:filler_start]), topics)
+                if not getattr(trimmed, "file_corruption", False):
+                    ulog = trimmed
     except Exception as exc:  # pyulog raises ULogException, struct.error, IndexError... on damage
         raise LogFormatError(f"{path}: not a readable ULog file ({type(exc).__name__}: {exc})") from exc
     del raw
