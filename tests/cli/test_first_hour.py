@@ -83,8 +83,8 @@ def test_row89_help_shows_defaults_not_python_names():
     assert f"(default {lo:g} {hi:g})" in identify  # the numbers the help prints are the code's
 
 
-@pytest.mark.parametrize("verb", [["model"], ["physics"], ["qualities"], ["simulate", "--quiet", "-o", "s.csv",
-                                                                         "--manoeuvre", "doublet"]])
+@pytest.mark.parametrize("verb", [["model"], ["physics"], ["qualities"], ["report", "-o", "rep", "--quiet"],
+                                  ["simulate", "--quiet", "-o", "s.csv", "--manoeuvre", "doublet"]])
 def test_row90_a_vehicle_name_works_for_every_verb_that_takes_a_model(tmp_path, monkeypatch, capsys, verb):
     monkeypatch.chdir(tmp_path)
     assert main([verb[0], "R-50", *verb[1:]]) == 0  # as `scale R-50`: the vehicle's preset, r50-hover

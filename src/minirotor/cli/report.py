@@ -29,7 +29,10 @@ def run(args: argparse.Namespace) -> int:
         raise ArgumentError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
     check_output(args.output, "-o", directory=True, names=("index.html", "report.md"))
     progress = Progress(args.quiet or args.json)
-    report = vehicle_report(args.model, compare=args.compare, scale=args.scale, law=args.law or "mach")
+    from ._records import load_start
+
+    compare = load_start(args.compare) if args.compare is not None else None  # vehicle names too, as every verb
+    report = vehicle_report(load_start(args.model), compare=compare, scale=args.scale, law=args.law or "mach")
     progress(f"analysed {args.model}" + (f" and {args.compare}" if args.compare else "")
              + (f", and at scale N = {args.scale:g}" if args.scale is not None else "")
              + ": modes, flying qualities, ADS-33 bandwidth, physical predictions")
