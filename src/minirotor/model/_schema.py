@@ -28,6 +28,8 @@ _FROM_SCRATCH = ("states", "inputs", "entries")
 _PARAMETER_TYPES: dict[str, tuple[type, ...]] = {"unit": (str,), "tie": (str,), "source": (str,), "note": (str,),
                                                  "free": (bool,)}
 _PHYSICAL_TYPES: dict[str, tuple[type, ...]] = {"unit": (str,), "source": (str,)}
+_MAY_BE_ZERO = frozenset({"k_beta", "h"})
+"""Physical quantities that may be 0: the flapping spring of a teetering rotor, a hub at the centre of gravity."""
 
 
 def _type_name(value: object) -> str:
@@ -98,9 +100,12 @@ def check_preset_types(data: Mapping[str, Any], where: str = "") -> None:
         if "value" in spec and not _number(spec["value"]):
             raise ModelError(f"physical quantity {name!r}{where}: value = {spec['value']!r} is "
                              f"{_type_name(spec['value'])}; expected a number")
-        if "value" in spec and not (math.isfinite(spec["value"]) and spec["value"] > 0):
-            raise ModelError(f"physical quantity {name!r}{where}: value = {spec['value']!r}; expected a positive "
-                             "finite number (a mass, length, inertia or rate of the vehicle)")
+        if "value" in spec:
+            value, zero_ok = spec["value"], name in _MAY_BE_ZERO
+            if not (math.isfinite(value) and (value >= 0 if zero_ok else value > 0)):
+                expected = "a non-negative" if zero_ok else "a positive"
+                raise ModelError(f"physical quantity {name!r}{where}: value = {value!r}; expected {expected} finite "
+                                 "number (a mass, length, inertia, stiffness or rate of the vehicle)")
 
 
 def check_bounds_and_ties(parameters: ParameterSet, where: str = "") -> None:
