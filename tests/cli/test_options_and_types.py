@@ -152,3 +152,11 @@ def test_a_flag_given_twice_is_harmless_and_append_options_stay_repeatable(work,
     monkeypatch.chdir(work)
     assert main(["model", "roll.toml", "--quiet", "--quiet"]) == 0
     assert os.path.exists("roll.toml")
+
+
+def test_a_teetering_rotor_may_have_no_flapping_spring(work, monkeypatch):
+    """k_beta = 0 (and a hub at the centre of gravity, h = 0) are vehicles, not bad input; R = 0 is not."""
+    monkeypatch.chdir(work)
+    (work / "teeter.toml").write_text(HEAD + '[physical]\nk_beta = { value = 0.0, unit = "N*m/rad" }\n'
+                                             'h = { value = 0.0, unit = "m" }\n')
+    assert main(["model", "teeter.toml", "--quiet"]) == 0
