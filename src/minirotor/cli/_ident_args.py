@@ -24,6 +24,7 @@ class FitSettings(TypedDict):
     coherence_min: float
     omega_min: float | None
     fit: FitOptions
+    servo_lag: bool
 
 
 MAX_EVALUATIONS = 10**6
@@ -47,6 +48,9 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"limit on cost evaluations of the fit (default 500, at most {MAX_EVALUATIONS:,})")
     parser.add_argument("--hessian", choices=["gauss-newton", "full", "residual-variance"], default="gauss-newton",
                         help="Hessian convention of the CR bounds (default gauss-newton, H = ½∂²J/∂θ²)")
+    parser.add_argument("--servo-lag", action=argparse.BooleanOptionalAction, default=True,
+                        help="decide between the delays and a shared first-order servo lag when the start has "
+                             "no actuators (default on; minirotor.ident.actuator)")
 
 
 def add_reduction_arguments(parser: argparse.ArgumentParser) -> None:
@@ -56,11 +60,10 @@ def add_reduction_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--reduce-anyway", action="store_true",
                         help="reduce also a fit that failed its cost guidelines or did not converge")
     parser.add_argument("--max-rise", type=float, default=None, metavar="DJ",
-                        help="largest accepted rise of J_ave per removed parameter (default "
-                             "minirotor.ident.reduction.J_AVE_RISE_MAX)")
+                        help="largest accepted rise of J_ave per removed parameter (default 1)")
     parser.add_argument("--max-f", type=float, default=None, metavar="F",
-                        help="largest accepted partial F-statistic of a removal (default "
-                             "minirotor.ident.reduction.F_REMOVE_MAX = 4; 0 or less switches the test off)")
+                        help="largest accepted partial F-statistic of a removal (default 4; 0 or less "
+                             "switches the test off)")
 
 
 def reduction_settings(args: argparse.Namespace) -> ReductionSettings:
@@ -102,6 +105,7 @@ def fit_settings(args: argparse.Namespace) -> FitSettings:
         "coherence_min": args.coherence_min,
         "omega_min": args.omega_min,
         "fit": fit,
+        "servo_lag": args.servo_lag,
     }
 
 

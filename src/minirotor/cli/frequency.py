@@ -65,9 +65,9 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.plot, "--plot", directory=True)
     overlay = None
     if args.model:
-        from ..model import load_preset
+        from ._records import load_start
 
-        overlay = load_preset(args.model).model()
+        overlay = load_start(args.model).model()
     progress = Progress(args.quiet or args.json)
     pairs, several = read_windowed_records(args, progress)
     every = [r for _, r in pairs]
@@ -83,6 +83,10 @@ def run(args: argparse.Namespace) -> int:
     if not outputs:
         raise ArgumentError(f"no output signal beside the inputs {inputs} in {source}; name them with --outputs")
     progress(f"{len(records)} records, {sum(r.duration for r in records):.1f} s; inputs {inputs}, outputs {outputs}")
+    if args.plot:  # the PNG names a run can write are known now: refuse an existing one before the estimate
+        names = ([f"bode_{safe_name(i)}.png" for i in inputs] if args.plot_grid else
+                 [f"bode_{safe_name(o)}_{safe_name(i)}.png" for o in outputs for i in inputs])
+        check_output(args.plot, "--plot", directory=True, names=names)
     from ..flight.resample import check_array_size
 
     # the spectral matrices: n_omega x (inputs + outputs)^2 complex values per window
@@ -108,7 +112,9 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting.bode import bode_plot
 
         folder = Path(args.plot)
-        folder.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(folder)
         units = records[0].units
         chosen = [(r["output"], r["input"]) for r in rows if args.plot_all or r["fraction_coherent"] > 0]
         skipped = len(rows) - len(chosen)
