@@ -1,0 +1,1 @@
+"""Flight-control design from an identified model (issue 20; docs/control.md)."""

@@ -1,0 +1,260 @@
+"""Per-axis constrained design of the rate and attitude gains (docs/control.md §6).
+
+For each axis in turn (roll, pitch, yaw; twice round, the other axes closed at their latest gains):
+
+1. feed-forward from the quasi-steady rate sensitivity: ``FF = 1/|G_qs|`` with ``|G_qs|`` the largest
+   |rate/input| of the model with its flapping states residualised (seed Eqs. 9–12) over 1 rad/s to
+   half the rotor frequency, in the firmware's normalised units (the mixer gain included);
+2. the integrator at a fifth of the crossover target: ``I = P ω_t/5`` (the PI zero costs about 11° at
+   the crossover);
+3. ``P``, ``D`` and the attitude gain (ANG_P / MC_ROLL_P) from a deterministic search over a log grid
+   followed by scipy's SLSQP, minimising ``(ln ω_c/ω_t)² − 0.05 K_att/K_att,max`` (reach the crossover
+   target, then the stiffest attitude loop) subject to every hard constraint of :class:`DesignSpec`
+   on the rate loop and on the loop-at-a-time with everything closed, the DRP bound, and closed-loop
+   stability; gains inside the firmware's ranges (bounds).
+
+The crossover target ``ω_t`` is ``min(ω_135/2, ω_loop/25)``: ``ω_135`` where the bare-airframe rate
+response's phase first reaches −135° (the rotor's lag and the delays show there), ``ω_loop = 2π f_loop``.
+A design that meets every constraint is ``feasible``; one that cannot lists each violated constraint and
+by how much (:attr:`AxisDesign.violations`) and is never exported.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.optimize
+
+from .._typing import FloatArray
+from ..errors import ModelError
+from ..model.linear import LinearModel
+from ..qualities.quasisteady import DEFAULT_FAST_STATES, residualize
+from .ardupilot import ACPIDGains
+from .evaluate import Evaluation, PlantResponses, design_grid, evaluate
+from .plant import AXES, DiscretePlant, with_attitudes
+from .spec import DesignSpec
+from .targets import ControllerSet, Gains, axis_named
+
+__all__ = ["AxisDesign", "constraint_values", "violations", "crossover_target", "quasi_steady_gain",
+           "design_axes", "DesignSearch"]
+
+
+def quasi_steady_gain(model: LinearModel, rate: str, input: str, omega_hi: float, mixer_gain: float) -> float:
+    """``|G_qs|``: max |rate/input| of the flapping-residualised model over [1, ω_hi] rad/s, per unit of
+    normalised output (×``mixer_gain``)."""
+    fast = [s for s in DEFAULT_FAST_STATES if s in model.states]
+    reduced = residualize(model, fast) if fast and len(fast) < len(model.states) else model
+    w = np.geomspace(1.0, max(omega_hi, 1.5), 200)
+    H = reduced.frequency_response(w, outputs=[rate] if rate in reduced.outputs else None, inputs=[input])
+    if rate not in reduced.outputs:
+        raise ModelError(f"the model has no output {rate!r} (outputs {reduced.outputs})")
+    return float(np.max(np.abs(H[0, 0]))) * abs(mixer_gain)
+
+
+def crossover_target(plant: DiscretePlant, rate: str, input: str, loop_rate_hz: float) -> tuple[float, float]:
+    """``(ω_t, ω_135)``: the default crossover target and the bare-airframe −135° frequency [rad/s]."""
+    w = design_grid(plant.dt, 800, 0.5)
+    H = plant.response(w, [rate], [input])[0, 0] * np.sign(plant.mixer_gain[plant.inputs.index(input)])
+    ph = np.unwrap(np.angle(H))
+    ph -= 2 * math.pi * np.round(ph[0] / (2 * math.pi))
+    below = np.flatnonzero(ph <= -3 * math.pi / 4)
+    w135 = float(w[below[0]]) if below.size else float(w[-1])
+    return min(w135 / 2.0, 2 * math.pi * loop_rate_hz / 25.0), w135
+
+
+def constraint_values(ev: Evaluation, axis: str, spec: DesignSpec, dt: float) -> dict[str, float]:
+    """Each hard constraint as ``value − bound`` (≥ 0 when met), in the constraint's own unit.
+
+    The margins are those of the loop broken at this axis's actuator with every loop closed (the loop
+    the vehicle flies with); the rate loop alone is reported, not constrained (in hover its own closed
+    loop keeps the unstable translational modes, so its margins alone prove nothing).
+    """
+    a = ev.axes[axis]
+    m = a.coupled
+    out: dict[str, float] = {}
+    gm = abs(m.gain_margin_db) if math.isfinite(m.gain_margin_db) else math.inf
+    out["|gain margin| [dB]"] = gm - spec.gain_margin_db
+    pm = math.degrees(m.phase_margin) if math.isfinite(m.phase_margin) else math.inf
+    out["phase margin [deg]"] = pm - spec.phase_margin_deg
+    out["disk margin"] = m.disk_margin - spec.disk_margin
+    out["delay margin [loop periods]"] = m.delay_margin / dt - spec.delay_margin_periods
+    out["sensitivity peak [dB]"] = spec.sensitivity_peak_db - m.sensitivity_peak_db
+    if math.isfinite(a.drp):
+        out["attitude DRP [dB]"] = spec.drp_db - 20 * math.log10(a.drp)
+    out["closed loop: 1 - spectral radius [1e-3]"] = (1.0 - ev.spectral_radius) * 1e3
+    return out
+
+
+def violations(values: Mapping[str, float]) -> dict[str, float]:
+    """The constraints not met and by how much (positive shortfall)."""
+    return {k: -v for k, v in values.items() if v < 0}
+
+
+_SCALE = {"dB": 1.0, "deg": 10.0, "disk": 0.1, "periods": 1.0, "1e-3": 1.0}
+
+
+def _normalised(values: Mapping[str, float]) -> FloatArray:
+    out = []
+    for k, v in values.items():
+        unit = next((u for key, u in (("[dB]", "dB"), ("[deg]", "deg"), ("periods", "periods"),
+                                      ("1e-3", "1e-3")) if key in k), "disk")
+        out.append(min(v, 1e3) / _SCALE[unit])
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class AxisDesign:
+    """The designed gains of one axis, its constraint values and what binds."""
+
+    axis: str
+    gains: Gains
+    crossover_target: float
+    omega_135: float
+    quasi_steady_gain: float
+    constraints: dict[str, float]
+    crossover: float
+    range_violations: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def violations(self) -> dict[str, float]:
+        return {**violations(self.constraints), **self.range_violations}
+
+    @property
+    def feasible(self) -> bool:
+        return not self.violations
+
+    @property
+    def binding(self) -> list[str]:
+        """The violated constraints, worst (normalised) first; or the active ones (within 2 %) when met."""
+        if self.violations:
+            keys = list(self.violations)
+            norm = _normalised({k: -v for k, v in self.violations.items()})
+            return [keys[i] for i in np.argsort(norm)]
+        return [k for k, v in self.constraints.items() if v < 0.02 * max(1.0, abs(v) + 1.0)]
+
+    def to_dict(self) -> dict[str, object]:
+        return {"gains": self.gains.to_dict(), "crossover_target_rad_s": self.crossover_target,
+                "omega_135_rad_s": self.omega_135, "quasi_steady_gain_rad_s_per_unit": self.quasi_steady_gain,
+                "crossover_rad_s": self.crossover, "constraints": self.constraints, "feasible": self.feasible,
+                "violations": self.violations, "binding": self.binding}
+
+
+class DesignSearch:
+    """The search over one axis's (P, D, attitude gain) with the other axes fixed."""
+
+    def __init__(self, plant: DiscretePlant, controller: ControllerSet, axis: str, spec: DesignSpec,
+                 omega: FloatArray, responses: PlantResponses, target: float) -> None:
+        self.plant, self.controller, self.axis, self.spec = plant, controller, axis, spec
+        self.omega, self.responses, self.target = omega, responses, target
+        self.ranges = controller.ranges
+        self.att = controller.attitude_gain_name
+
+    def gains(self, x: Sequence[float]) -> Gains:
+        P, D, K = (float(v) for v in x)
+        g = self.controller.gains[self.axis]
+        return g.with_values(P=P, D=D, I=min(P * self.target / 5.0, self.ranges["I"][1]), **{self.att: K})
+
+    def evaluate(self, x: Sequence[float], *, refine: bool = False) -> tuple[Evaluation, dict[str, float]]:
+        ctl = self.controller.with_gains(self.axis, self.gains(x))
+        ev = evaluate(self.plant, ctl, self.omega, refine=refine, responses=self.responses, axes=[self.axis])
+        return ev, constraint_values(ev, self.axis, self.spec, self.plant.dt)
+
+    def objective(self, ev: Evaluation, x: Sequence[float]) -> float:
+        wc = ev.axes[self.axis].coupled.crossover
+        miss = math.log(wc / self.target) ** 2 if math.isfinite(wc) and wc > 0 else 25.0
+        return miss - 0.05 * float(x[2]) / self.ranges[self.att][1]
+
+    def bounds(self) -> list[tuple[float, float]]:
+        (p0, p1), (d0, d1), (k0, k1) = self.ranges["P"], self.ranges["D"], self.ranges[self.att]
+        return [(max(p0, p1 * 1e-3), p1), (d0, d1), (max(k0, 0.5), k1)]
+
+    def run(self) -> tuple[list[float], Evaluation, dict[str, float]]:
+        (p0, p1), (d0, d1), (k0, k1) = self.bounds()
+        best: tuple[float, float, list[float]] | None = None  # (worst violation, objective, x)
+        for P in np.geomspace(p0, p1, 9):
+            for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 5)]:
+                for K in np.linspace(k0, k1, 4):
+                    x = [float(P), float(D), float(K)]
+                    ev, cons = self.evaluate(x)
+                    worst = float(np.min(_normalised(cons)))
+                    key = (min(worst, 0.0), self.objective(ev, x), x)
+                    if best is None or key[0] > best[0] or (key[0] == best[0] and key[1] < best[1]):
+                        best = key
+        assert best is not None
+        x0 = np.array(best[2])
+        scale = np.array([p1, max(d1, 1e-6), k1])
+
+        def fun(u: FloatArray) -> float:
+            x = u * scale
+            ev, _ = self.evaluate(x)
+            return self.objective(ev, x)
+
+        def cons(u: FloatArray) -> FloatArray:
+            return _normalised(self.evaluate(u * scale)[1])
+
+        if best[0] >= 0.0:  # feasible start: polish with SLSQP, keep the result only if still feasible
+            res = scipy.optimize.minimize(fun, x0 / scale, method="SLSQP", bounds=[(lo / s, hi / s) for (lo, hi), s in
+                                                                                   zip(self.bounds(), scale, strict=True)],
+                                          constraints=[{"type": "ineq", "fun": cons}],
+                                          options={"maxiter": 40, "ftol": 1e-6})
+            x1 = np.clip(res.x * scale, [b[0] for b in self.bounds()], [b[1] for b in self.bounds()])
+            ev1, c1 = self.evaluate(x1, refine=True)
+            if not violations(c1) and self.objective(ev1, x1) <= fun(x0 / scale):
+                return [float(v) for v in x1], ev1, c1
+        ev, c = self.evaluate(x0, refine=True)
+        return [float(v) for v in x0], ev, c
+
+
+def design_axes(model: LinearModel, plant: DiscretePlant, controller: ControllerSet, spec: DesignSpec,
+                axes: Sequence[str], *, rounds: int = 2,
+                progress: Callable[[str], None] | None = None) -> tuple[ControllerSet, dict[str, AxisDesign]]:
+    """Design every axis in ``axes`` in turn (``rounds`` times round); returns the controller and per-axis results."""
+    omega = design_grid(plant.dt, 400)
+    all_axes = [a for a in AXES if a.name in controller.gains]
+    signals = [a.rate for a in all_axes] + [a.attitude for a in all_axes]
+    responses = PlantResponses(plant, omega, signals, [a.input for a in all_axes])
+    full = with_attitudes(model)
+    info: dict[str, tuple[float, float, float]] = {}
+    for name in axes:
+        ax = axis_named(name)
+        k = plant.mixer_gain[plant.inputs.index(ax.input)]
+        target, w135 = crossover_target(plant, ax.rate, ax.input, controller.loop_rate_hz)
+        if spec.crossover_rad_s > 0:
+            target = spec.crossover_rad_s
+        gqs = quasi_steady_gain(full, ax.rate, ax.input, w135 / 2.0, k)
+        info[name] = (target, w135, gqs)
+        ff = 1.0 / gqs if gqs > 0 else 0.0
+        g = controller.gains[name]
+        if isinstance(g, ACPIDGains):
+            g = g.with_values(FF=ff)
+        else:
+            g = g.with_values(FF=ff, K=1.0)
+        controller = controller.with_gains(name, g)
+    results: dict[str, AxisDesign] = {}
+    for r in range(rounds):
+        for name in axes:
+            target, w135, gqs = info[name]
+            if progress:
+                progress(f"design: {name} axis, round {r + 1} of {rounds} (crossover target {target:.3g} rad/s)")
+            search = DesignSearch(plant, controller, name, spec, omega, responses, target)
+            x, ev, cons = search.run()
+            controller = controller.with_gains(name, search.gains(x))
+            results[name] = AxisDesign(name, controller.gains[name], target, w135, gqs, cons,
+                                       ev.axes[name].coupled.crossover, _range_violations(controller, name))
+    return controller, results
+
+
+def _range_violations(controller: ControllerSet, axis: str) -> dict[str, float]:
+    out = {}
+    for key, value in controller.gains[axis].to_dict().items():
+        if key in controller.ranges:
+            lo, hi = controller.ranges[key]
+            if value < lo - 1e-12:
+                out[f"{key} inside its range [{lo:g}, {hi:g}]"] = lo - value
+            elif value > hi + 1e-12:
+                out[f"{key} inside its range [{lo:g}, {hi:g}]"] = value - hi
+    return out
+

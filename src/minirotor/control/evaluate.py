@@ -1,0 +1,180 @@
+"""Everything one controller does on one sampled plant: per-axis margins, DRB/DRP, stability.
+
+For each axis (docs/control.md §5):
+
+* ``rate``: the rate loop alone broken at the actuator (the other blocks open), ArduPilot's and PX4's
+  rate-loop view ``L = C_fb H_g G``;
+* ``axis``: the loop broken at this actuator with every loop of every axis closed (loop-at-a-time),
+  the coupled 13-state plant between them;
+* the attitude disturbance response broken at the attitude measurement with this axis's rate loop
+  closed: ``S = 1/(1 + L_o)``, DRB the lowest frequency where |S| reaches −3 dB, DRP max |S| (the
+  DRB/DRP of CONDUIT; WebTools AnalyticTune's ``−1/(1 + A T_rate)``).
+
+The closed loop with every block is checked by its eigenvalues (in z): the margins are meaningful only
+when it is stable.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._typing import ComplexArray, FloatArray
+from .discrete import DiscreteTF, z_of
+from .loops import Block, closed_loop_eigenvalues, is_stable, loop_at_a_time
+from .margins import LoopMargins, loop_margins
+from .plant import AXES, DiscretePlant
+from .targets import ControllerSet, axis_named
+
+__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "design_grid", "PlantResponses"]
+
+DRB_LEVEL = 10.0 ** (-3.0 / 20.0)
+"""|S| = −3 dB: the disturbance-rejection bandwidth level."""
+
+
+def design_grid(dt: float, n: int = 500, omega_min: float = 0.05) -> FloatArray:
+    """A log grid from ``omega_min`` to just below the Nyquist frequency π/T [rad/s]."""
+    return np.geomspace(omega_min, 0.999 * math.pi / dt, n)
+
+
+class PlantResponses:
+    """The sampled plant's response from the controlled inputs to the measured signals, on a grid and off it."""
+
+    def __init__(self, plant: DiscretePlant, omega: FloatArray, signals: Sequence[str], inputs: Sequence[str]) -> None:
+        self.plant = plant
+        self.omega = np.asarray(omega, dtype=float)
+        self.signals = list(signals)
+        self.inputs = list(inputs)
+        self.G = plant.response(self.omega, self.signals, self.inputs)
+        self._z = z_of(self.omega, plant.dt)
+        self._tf: dict[DiscreteTF, ComplexArray] = {}
+
+    def tf_on_grid(self, tf: DiscreteTF) -> ComplexArray:
+        """``tf(e^{jωT})`` on the grid, cached (the design search re-evaluates the same blocks)."""
+        got = self._tf.get(tf)
+        if got is None:
+            if len(self._tf) > 4096:
+                self._tf.clear()
+            got = self._tf[tf] = tf(self._z)
+        return got
+
+    def at(self, omega: FloatArray) -> ComplexArray:
+        omega = np.asarray(omega, dtype=float)
+        if omega.shape == self.omega.shape and np.array_equal(omega, self.omega):
+            return self.G
+        return self.plant.response(omega, self.signals, self.inputs)
+
+
+def _controller_matrix(blocks: Sequence[Block], responses: PlantResponses, omega: FloatArray,
+                       *, only: Sequence[tuple[str, str]] | None = None) -> ComplexArray:
+    on_grid = omega.shape == responses.omega.shape and np.array_equal(omega, responses.omega)
+    z = None if on_grid else z_of(omega, responses.plant.dt)
+    K = np.zeros((len(responses.inputs), len(responses.signals), omega.size), dtype=complex)
+    for b in blocks:
+        if only is not None and (b.input, b.signal) not in only:
+            continue
+        K[responses.inputs.index(b.input), responses.signals.index(b.signal)] += (
+            responses.tf_on_grid(b.tf) if z is None else b.tf(z))
+    return K
+
+
+@dataclass(frozen=True)
+class AxisEvaluation:
+    """Margins of one axis: rate loop alone, loop-at-a-time with all closed, DRB [rad/s] and DRP (ratio)."""
+
+    axis: str
+    rate: LoopMargins
+    coupled: LoopMargins
+    drb: float
+    drp: float
+    drp_frequency: float
+
+    def to_dict(self) -> dict[str, object]:
+        return {"rate_loop": self.rate.to_dict(), "loop_at_a_time": self.coupled.to_dict(),
+                "drb_rad_s": self.drb, "drp_db": 20.0 * math.log10(self.drp), "drp_frequency_rad_s": self.drp_frequency}
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Per-axis margins and the closed loop's eigenvalues (z) and stability."""
+
+    axes: dict[str, AxisEvaluation]
+    eigenvalues: ComplexArray
+    stable: bool
+
+    @property
+    def spectral_radius(self) -> float:
+        return float(np.max(np.abs(self.eigenvalues))) if self.eigenvalues.size else 0.0
+
+
+def _drb(omega: FloatArray, S: ComplexArray) -> float:
+    mag = np.abs(S)
+    above = np.flatnonzero(mag >= DRB_LEVEL)
+    if above.size == 0:
+        return math.inf
+    i = int(above[0])
+    if i == 0:
+        return float(omega[0])
+    # log-linear interpolation between the bracketing points
+    a, b = np.log(mag[i - 1]), np.log(mag[i])
+    t = (math.log(DRB_LEVEL) - a) / (b - a)
+    return float(np.exp(np.log(omega[i - 1]) + t * (np.log(omega[i]) - np.log(omega[i - 1]))))
+
+
+def _rate_values(blocks: Sequence[Block], responses: PlantResponses, ax, j: int, r: int) -> ComplexArray:
+    K = _controller_matrix(blocks, responses, responses.omega, only=[(ax.input, ax.rate)])
+    return -K[j, r] * responses.G[r, j]
+
+
+def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray, *, refine: bool = True,
+             responses: PlantResponses | None = None, axes: Sequence[str] | None = None) -> Evaluation:
+    """Margins of every axis of ``controller`` on ``plant`` and the closed loop's eigenvalues."""
+    names = list(controller.gains) if axes is None else list(axes)
+    all_axes = [a for a in AXES if a.name in controller.gains]
+    inputs = [a.input for a in all_axes]
+    signals = [a.rate for a in all_axes] + ([a.attitude for a in all_axes] if controller.attitude else [])
+    if responses is None:
+        responses = PlantResponses(plant, omega, signals, inputs)
+
+    blocks = controller.blocks()
+
+    def full(w: FloatArray) -> ComplexArray:
+        G = responses.at(w)
+        K = _controller_matrix(blocks, responses, np.asarray(w, dtype=float))
+        return -np.einsum("isw,sjw->ijw", K, G)
+
+    K_grid = _controller_matrix(blocks, responses, omega)
+    L_grid = -np.einsum("isw,sjw->ijw", K_grid, responses.at(omega))
+    out: dict[str, AxisEvaluation] = {}
+    for name in names:
+        ax = axis_named(name)
+        j = inputs.index(ax.input)
+        r = responses.signals.index(ax.rate)
+
+        def rate_only(w: FloatArray, j: int = j, r: int = r, ax=ax) -> ComplexArray:
+            G = responses.at(w)
+            K = _controller_matrix(blocks, responses, np.asarray(w, dtype=float), only=[(ax.input, ax.rate)])
+            return -K[j, r] * G[r, j]
+
+        def coupled(w: FloatArray, j: int = j) -> ComplexArray:
+            return loop_at_a_time(full(w), j)
+
+        m_rate = loop_margins(rate_only, omega, refine=refine, values=_rate_values(blocks, responses, ax, j, r))
+        m_axis = loop_margins(coupled, omega, refine=refine, values=loop_at_a_time(L_grid, j))
+        if controller.attitude:
+            a = responses.signals.index(ax.attitude)
+            K = K_grid
+            G = responses.G
+            inner = 1.0 - K[j, r] * G[r, j]
+            Lo = -K[j, a] * G[a, j] / inner
+            S = 1.0 / (1.0 + Lo)
+            k = int(np.argmax(np.abs(S)))
+            drb, drp, drp_w = _drb(omega, S), float(np.abs(S[k])), float(omega[k])
+        else:
+            drb, drp, drp_w = math.nan, math.nan, math.nan
+        out[name] = AxisEvaluation(name, m_rate, m_axis, drb, drp, drp_w)
+    eig = closed_loop_eigenvalues(plant, controller.realised())
+    return Evaluation(out, eig, is_stable(eig))
