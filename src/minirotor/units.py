@@ -30,6 +30,10 @@ __all__ = [
     "deg",
     "DISPLAY_UNITS",
     "display",
+    "HZ",
+    "CDEG",
+    "hz_to_rad_s",
+    "rad_s_to_hz",
 ]
 
 FOOT = 0.3048
@@ -42,6 +46,10 @@ RPM = 2.0 * math.pi / 60.0
 """One revolution per minute [rad/s]."""
 KNOT = 1852.0 / 3600.0
 """One knot [m/s]."""
+HZ = 2.0 * math.pi
+"""One hertz as an angular frequency [rad/s] (a firmware's filter cut-offs are in Hz)."""
+CDEG = DEG / 100.0
+"""One centidegree [rad] (ArduPilot's H_CYC_MAX, ATC_ACCEL_*_MAX in cdeg/s²)."""
 
 SI_UNITS: frozenset[str] = frozenset(
     {"s", "1", "m", "m/s", "m/s^2", "rad", "rad/s", "rad/s^2", "N", "kg", "Hz", "Pa", "K", "V", "A"}
@@ -62,6 +70,7 @@ CONVERSIONS: dict[str, tuple[str, float, float]] = {
     "cdeg": ("rad", DEG / 100.0, 0.0),
     "deg/s": ("rad/s", DEG, 0.0),
     "cdeg/s": ("rad/s", DEG / 100.0, 0.0),
+    "cdeg/s^2": ("rad/s^2", DEG / 100.0, 0.0),
     "deg/s^2": ("rad/s^2", DEG, 0.0),
     "rpm": ("rad/s", RPM, 0.0),
     "ft": ("m", FOOT, 0.0),
@@ -106,6 +115,16 @@ def to_si(values: np.ndarray | float, unit: str) -> tuple[np.ndarray, str]:
     target = si_unit(unit)
     _, factor, offset = CONVERSIONS[unit.strip()]
     return np.asarray(values, dtype=float) * factor + offset, target
+
+
+def hz_to_rad_s(f: np.ndarray | float) -> np.ndarray:
+    """A frequency in Hz as an angular frequency [rad/s] (×2π)."""
+    return np.asarray(f, dtype=float) * HZ
+
+
+def rad_s_to_hz(omega: np.ndarray | float) -> np.ndarray:
+    """An angular frequency [rad/s] in Hz (÷2π)."""
+    return np.asarray(omega, dtype=float) / HZ
 
 
 def db(magnitude: np.ndarray | float) -> np.ndarray:

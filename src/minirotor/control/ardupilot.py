@@ -28,7 +28,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from .._typing import FloatArray
+from .._typing import ComplexArray, FloatArray
 from ..errors import ArgumentError
 from .discrete import DiscreteTF, biquad_coefficients, constant, difference, integrator, lowpass, lowpass_alpha
 
@@ -112,6 +112,23 @@ class ACPIDGains:
     def from_attitude(self, dt: float) -> DiscreteTF:
         """Output per measured attitude (attitude target 0, linear P): ``−ANG_P F_T (C_fb + C_ff)``."""
         return self.from_target(dt) * (-self.ANG_P)
+
+    def responses(self, z: ComplexArray, dt: float, gyro_hz: float) -> tuple[ComplexArray, ComplexArray]:
+        """``(from_measurement, from_attitude)`` at ``z`` in closed form (the design search's fast path;
+        equal to the transfer functions to rounding, tests/control/test_controllers.py)."""
+        zi = 1.0 / z
+        diff = (1.0 - zi) / dt
+        fb = _lp(self.FLTE, dt, zi) * (self.P + self.I * dt / (1.0 - zi) + self.D * _lp(self.FLTD, dt, zi) * diff)
+        ff = self.FF + self.D_FF * diff
+        b, a = biquad_coefficients(gyro_hz, dt)
+        gyro = (b[0] + b[1] * zi + b[2] * zi * zi) / (a[0] + a[1] * zi + a[2] * zi * zi)
+        return -fb * gyro, -self.ANG_P * _lp(self.FLTT, dt, zi) * (fb + ff)
+
+
+def _lp(cutoff_hz: float, dt: float, zi: ComplexArray) -> ComplexArray:
+    """The first-order low-pass ``α/(1 − (1 − α) z⁻¹)`` at ``z⁻¹ = zi``."""
+    alpha = lowpass_alpha(dt, cutoff_hz)
+    return alpha / (1.0 - (1.0 - alpha) * zi)
 
 
 class Biquad:

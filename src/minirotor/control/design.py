@@ -157,10 +157,15 @@ class DesignSearch:
         g = self.controller.gains[self.axis]
         return g.with_values(P=P, D=D, I=min(P * self.target / 5.0, self.ranges["I"][1]), **{self.att: K})
 
-    def evaluate(self, x: Sequence[float], *, refine: bool = False) -> tuple[Evaluation, dict[str, float]]:
+    def evaluate(self, x: Sequence[float], *, refine: bool = False,
+                 eigenvalues: bool = True) -> tuple[Evaluation, dict[str, float]]:
         ctl = self.controller.with_gains(self.axis, self.gains(x))
-        ev = evaluate(self.plant, ctl, self.omega, refine=refine, responses=self.responses, axes=[self.axis])
-        return ev, constraint_values(ev, self.axis, self.spec, self.plant.dt)
+        ev = evaluate(self.plant, ctl, self.omega, refine=refine, responses=self.responses, axes=[self.axis],
+                      eigenvalues=eigenvalues)
+        cons = constraint_values(ev, self.axis, self.spec, self.plant.dt)
+        if not eigenvalues:
+            cons.pop("closed loop: 1 - spectral radius [1e-3]")
+        return ev, cons
 
     def objective(self, ev: Evaluation, x: Sequence[float]) -> float:
         wc = ev.axes[self.axis].coupled.crossover
@@ -172,35 +177,44 @@ class DesignSearch:
         return [(max(p0, p1 * 1e-3), p1), (d0, d1), (max(k0, 0.5), k1)]
 
     def run(self) -> tuple[list[float], Evaluation, dict[str, float]]:
+        """Screen a log grid on the margins, keep the best candidate whose closed loop is stable, polish
+        it with SLSQP (kept only when it stays feasible and improves the objective)."""
         (p0, p1), (d0, d1), (k0, k1) = self.bounds()
-        best: tuple[float, float, list[float]] | None = None  # (worst violation, objective, x)
-        for P in np.geomspace(p0, p1, 9):
-            for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 5)]:
+        ranked = []
+        for P in np.geomspace(p0, p1, 7):
+            for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 4)]:
                 for K in np.linspace(k0, k1, 4):
                     x = [float(P), float(D), float(K)]
-                    ev, cons = self.evaluate(x)
-                    worst = float(np.min(_normalised(cons)))
-                    key = (min(worst, 0.0), self.objective(ev, x), x)
-                    if best is None or key[0] > best[0] or (key[0] == best[0] and key[1] < best[1]):
-                        best = key
-        assert best is not None
-        x0 = np.array(best[2])
+                    ev, cons = self.evaluate(x, eigenvalues=False)
+                    worst = min(float(np.min(_normalised(cons))), 0.0)
+                    ranked.append((-worst, self.objective(ev, x), x))
+        ranked.sort(key=lambda r: (r[0], r[1]))
+        chosen = None
+        for _, _, x in ranked[:12]:  # stability of the best screened candidates, in order
+            ev, cons = self.evaluate(x)
+            if cons["closed loop: 1 - spectral radius [1e-3]"] > 0:
+                chosen = (x, ev, cons)
+                break
+        if chosen is None:
+            x = ranked[0][2]
+            chosen = (x, *self.evaluate(x))
+        x0 = np.array(chosen[0])
         scale = np.array([p1, max(d1, 1e-6), k1])
+        lower, upper = np.array([b[0] for b in self.bounds()]), np.array([b[1] for b in self.bounds()])
 
         def fun(u: FloatArray) -> float:
             x = u * scale
-            ev, _ = self.evaluate(x)
-            return self.objective(ev, x)
+            return self.objective(self.evaluate(x, eigenvalues=False)[0], x)
 
         def cons(u: FloatArray) -> FloatArray:
             return _normalised(self.evaluate(u * scale)[1])
 
-        if best[0] >= 0.0:  # feasible start: polish with SLSQP, keep the result only if still feasible
-            res = scipy.optimize.minimize(fun, x0 / scale, method="SLSQP", bounds=[(lo / s, hi / s) for (lo, hi), s in
-                                                                                   zip(self.bounds(), scale, strict=True)],
+        if not violations(chosen[2]):
+            res = scipy.optimize.minimize(fun, x0 / scale, method="SLSQP",
+                                          bounds=list(zip(lower / scale, upper / scale, strict=True)),
                                           constraints=[{"type": "ineq", "fun": cons}],
-                                          options={"maxiter": 40, "ftol": 1e-6})
-            x1 = np.clip(res.x * scale, [b[0] for b in self.bounds()], [b[1] for b in self.bounds()])
+                                          options={"maxiter": 15, "ftol": 1e-4})
+            x1 = np.clip(res.x * scale, lower, upper)
             ev1, c1 = self.evaluate(x1, refine=True)
             if not violations(c1) and self.objective(ev1, x1) <= fun(x0 / scale):
                 return [float(v) for v in x1], ev1, c1
@@ -212,7 +226,7 @@ def design_axes(model: LinearModel, plant: DiscretePlant, controller: Controller
                 axes: Sequence[str], *, rounds: int = 2,
                 progress: Callable[[str], None] | None = None) -> tuple[ControllerSet, dict[str, AxisDesign]]:
     """Design every axis in ``axes`` in turn (``rounds`` times round); returns the controller and per-axis results."""
-    omega = design_grid(plant.dt, 400)
+    omega = design_grid(plant.dt, 300)
     all_axes = [a for a in AXES if a.name in controller.gains]
     signals = [a.rate for a in all_axes] + [a.attitude for a in all_axes]
     responses = PlantResponses(plant, omega, signals, [a.input for a in all_axes])

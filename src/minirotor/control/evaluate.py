@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._typing import ComplexArray, FloatArray
-from .discrete import DiscreteTF, z_of
-from .loops import Block, closed_loop_eigenvalues, is_stable, loop_at_a_time
+from .discrete import z_of
+from .loops import closed_loop_eigenvalues, is_stable, loop_at_a_time
 from .margins import LoopMargins, loop_margins
 from .plant import AXES, DiscretePlant
 from .targets import ControllerSet, axis_named
@@ -49,17 +49,6 @@ class PlantResponses:
         self.signals = list(signals)
         self.inputs = list(inputs)
         self.G = plant.response(self.omega, self.signals, self.inputs)
-        self._z = z_of(self.omega, plant.dt)
-        self._tf: dict[DiscreteTF, ComplexArray] = {}
-
-    def tf_on_grid(self, tf: DiscreteTF) -> ComplexArray:
-        """``tf(e^{jωT})`` on the grid, cached (the design search re-evaluates the same blocks)."""
-        got = self._tf.get(tf)
-        if got is None:
-            if len(self._tf) > 4096:
-                self._tf.clear()
-            got = self._tf[tf] = tf(self._z)
-        return got
 
     def at(self, omega: FloatArray) -> ComplexArray:
         omega = np.asarray(omega, dtype=float)
@@ -68,16 +57,20 @@ class PlantResponses:
         return self.plant.response(omega, self.signals, self.inputs)
 
 
-def _controller_matrix(blocks: Sequence[Block], responses: PlantResponses, omega: FloatArray,
-                       *, only: Sequence[tuple[str, str]] | None = None) -> ComplexArray:
-    on_grid = omega.shape == responses.omega.shape and np.array_equal(omega, responses.omega)
-    z = None if on_grid else z_of(omega, responses.plant.dt)
+def _controller_matrix(controller: ControllerSet, responses: PlantResponses, omega: FloatArray,
+                       *, only_rate: str | None = None) -> ComplexArray:
+    """``K(z)`` (n_inputs, n_signals, n_omega): ``u = K y``; ``only_rate``: that axis's rate block alone."""
+    z = z_of(omega, controller.dt)
     K = np.zeros((len(responses.inputs), len(responses.signals), omega.size), dtype=complex)
-    for b in blocks:
-        if only is not None and (b.input, b.signal) not in only:
+    for name in controller.gains:
+        if only_rate is not None and name != only_rate:
             continue
-        K[responses.inputs.index(b.input), responses.signals.index(b.signal)] += (
-            responses.tf_on_grid(b.tf) if z is None else b.tf(z))
+        ax = axis_named(name)
+        kr, ka = controller.axis_responses(name, z)
+        i = responses.inputs.index(ax.input)
+        K[i, responses.signals.index(ax.rate)] += kr
+        if only_rate is None and controller.attitude:
+            K[i, responses.signals.index(ax.attitude)] += ka
     return K
 
 
@@ -124,13 +117,14 @@ def _drb(omega: FloatArray, S: ComplexArray) -> float:
     return float(np.exp(np.log(omega[i - 1]) + t * (np.log(omega[i]) - np.log(omega[i - 1]))))
 
 
-def _rate_values(blocks: Sequence[Block], responses: PlantResponses, ax, j: int, r: int) -> ComplexArray:
-    K = _controller_matrix(blocks, responses, responses.omega, only=[(ax.input, ax.rate)])
+def _rate_values(controller: ControllerSet, responses: PlantResponses, axis: str, j: int, r: int) -> ComplexArray:
+    K = _controller_matrix(controller, responses, responses.omega, only_rate=axis)
     return -K[j, r] * responses.G[r, j]
 
 
 def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray, *, refine: bool = True,
-             responses: PlantResponses | None = None, axes: Sequence[str] | None = None) -> Evaluation:
+             responses: PlantResponses | None = None, axes: Sequence[str] | None = None,
+             eigenvalues: bool = True) -> Evaluation:
     """Margins of every axis of ``controller`` on ``plant`` and the closed loop's eigenvalues."""
     names = list(controller.gains) if axes is None else list(axes)
     all_axes = [a for a in AXES if a.name in controller.gains]
@@ -139,14 +133,12 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
     if responses is None:
         responses = PlantResponses(plant, omega, signals, inputs)
 
-    blocks = controller.blocks()
-
     def full(w: FloatArray) -> ComplexArray:
         G = responses.at(w)
-        K = _controller_matrix(blocks, responses, np.asarray(w, dtype=float))
+        K = _controller_matrix(controller, responses, np.asarray(w, dtype=float))
         return -np.einsum("isw,sjw->ijw", K, G)
 
-    K_grid = _controller_matrix(blocks, responses, omega)
+    K_grid = _controller_matrix(controller, responses, omega)
     L_grid = -np.einsum("isw,sjw->ijw", K_grid, responses.at(omega))
     out: dict[str, AxisEvaluation] = {}
     for name in names:
@@ -156,13 +148,13 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
 
         def rate_only(w: FloatArray, j: int = j, r: int = r, ax=ax) -> ComplexArray:
             G = responses.at(w)
-            K = _controller_matrix(blocks, responses, np.asarray(w, dtype=float), only=[(ax.input, ax.rate)])
+            K = _controller_matrix(controller, responses, np.asarray(w, dtype=float), only_rate=ax.name)
             return -K[j, r] * G[r, j]
 
         def coupled(w: FloatArray, j: int = j) -> ComplexArray:
             return loop_at_a_time(full(w), j)
 
-        m_rate = loop_margins(rate_only, omega, refine=refine, values=_rate_values(blocks, responses, ax, j, r))
+        m_rate = loop_margins(rate_only, omega, refine=refine, values=_rate_values(controller, responses, ax.name, j, r))
         m_axis = loop_margins(coupled, omega, refine=refine, values=loop_at_a_time(L_grid, j))
         if controller.attitude:
             a = responses.signals.index(ax.attitude)
@@ -176,5 +168,7 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
         else:
             drb, drp, drp_w = math.nan, math.nan, math.nan
         out[name] = AxisEvaluation(name, m_rate, m_axis, drb, drp, drp_w)
+    if not eigenvalues:  # screening: stability decided later on the candidates kept
+        return Evaluation(out, np.zeros(0, dtype=complex), True)
     eig = closed_loop_eigenvalues(plant, controller.realised())
     return Evaluation(out, eig, is_stable(eig))

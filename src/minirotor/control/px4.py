@@ -20,7 +20,8 @@ from dataclasses import dataclass, fields, replace
 
 from ..errors import ArgumentError
 from .ardupilot import Biquad
-from .discrete import DiscreteTF, biquad_lowpass, constant, difference, integrator
+from .._typing import ComplexArray
+from .discrete import DiscreteTF, biquad_coefficients, biquad_lowpass, constant, difference, integrator
 
 __all__ = ["PX4RateGains", "PX4RateEmulator", "PX4_RANGES", "PX4_DEFAULTS", "I_FACTOR_RATE"]
 
@@ -81,6 +82,21 @@ class PX4RateGains:
     def from_attitude(self, dt: float) -> DiscreteTF:
         """Output per measured attitude (attitude set-point 0): ``−ATT_P·from_target``."""
         return self.from_target(dt) * (-self.ATT_P)
+
+
+    def responses(self, z: ComplexArray, dt: float, gyro_hz: float,
+                  dgyro_hz: float) -> tuple[ComplexArray, ComplexArray]:
+        """``(from_measurement, from_attitude)`` at ``z`` in closed form (the design search's fast path)."""
+        zi = 1.0 / z
+        err = self.K * (self.P + self.I * dt * zi / (1.0 - zi))
+        gyro, dgyro = _biquad(gyro_hz, dt, zi), _biquad(dgyro_hz, dt, zi)
+        meas = err * gyro + self.K * self.D * dgyro * (1.0 - zi) / dt
+        return -meas, -self.ATT_P * (err + self.FF)
+
+
+def _biquad(cutoff_hz: float, dt: float, zi: ComplexArray) -> ComplexArray:
+    b, a = biquad_coefficients(cutoff_hz, dt)
+    return (b[0] + b[1] * zi + b[2] * zi * zi) / (a[0] + a[1] * zi + a[2] * zi * zi)
 
 
 class PX4RateEmulator:

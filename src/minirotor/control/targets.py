@@ -8,10 +8,13 @@ IMU_GYRO_CUTOFF and IMU_DGYRO_CUTOFF, MC_ROLL_P (:mod:`.px4`).
 from __future__ import annotations
 
 import functools
+
+import numpy as np
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal, Union
 
+from .._typing import ComplexArray
 from ..errors import ArgumentError
 from .ardupilot import HELI_DEFAULTS, HELI_RANGES, HELI_YAW_DEFAULTS, ACPIDGains
 from .discrete import biquad_lowpass
@@ -88,6 +91,15 @@ class ControllerSet:
         for name in axes if axes is not None else tuple(self.gains):
             out += self.axis_blocks(name, attitude=attitude)
         return out
+
+    def axis_responses(self, axis: str, z: ComplexArray) -> tuple[ComplexArray, ComplexArray]:
+        """``(K_rate(z), K_attitude(z))`` of one axis in closed form (K_attitude 0 without the attitude loop)."""
+        g = self.gains[axis]
+        if isinstance(g, ACPIDGains):
+            kr, ka = g.responses(z, self.dt, self.gyro_filter_hz)
+        else:
+            kr, ka = g.responses(z, self.dt, self.gyro_filter_hz, self.dgyro_filter_hz)
+        return kr, (ka if self.attitude else np.zeros_like(ka))
 
     def realised(self, *, attitude: bool | None = None) -> list[Realised]:
         """Each axis's controller as one state space (shared integrator once), for eigenvalues."""
