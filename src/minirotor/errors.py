@@ -34,6 +34,8 @@ __all__ = [
     "SaturationWarning",
     "UnstableModelWarning",
     "WindowWarning",
+    "DesignError",
+    "DesignWarning",
 ]
 
 
@@ -133,3 +135,13 @@ class UnstableModelWarning(MinirotorWarning):
 
 class WindowWarning(MinirotorWarning):
     """A spectral window choice breaks a guideline (too few independent windows, too short)."""
+
+
+# ---- control design (issue 20; minirotor.control) ----------------------------------------------
+class DesignError(MinirotorError, ValueError):
+    """A controller design is refused: it does not meet its constraints, or its closed loop is unstable."""
+
+
+class DesignWarning(MinirotorWarning):
+    """A control-design result carries a caveat: a margin extrapolated beyond the coherent band, a
+    robust worst case below its requirement, a gain at the edge of its range."""
