@@ -168,7 +168,7 @@ class DesignSearch:
         return ev, cons
 
     def objective(self, ev: Evaluation, x: Sequence[float]) -> float:
-        wc = ev.axes[self.axis].coupled.crossover
+        wc = ev.axes[self.axis].rate.crossover
         miss = math.log(wc / self.target) ** 2 if math.isfinite(wc) and wc > 0 else 25.0
         return miss - 0.05 * float(x[2]) / self.ranges[self.att][1]
 
@@ -253,12 +253,24 @@ def design_axes(model: LinearModel, plant: DiscretePlant, controller: Controller
             target, w135, gqs = info[name]
             if progress:
                 progress(f"design: {name} axis, round {r + 1} of {rounds} (crossover target {target:.3g} rad/s)")
-            search = DesignSearch(plant, controller, name, spec, omega, responses, target)
+            search = DesignSearch(plant, controller, name, _tightened(spec), omega, responses, target)
             x, ev, cons = search.run()
             controller = controller.with_gains(name, search.gains(x))
             results[name] = AxisDesign(name, controller.gains[name], target, w135, gqs, cons,
                                        ev.axes[name].coupled.crossover, _range_violations(controller, name))
     return controller, results
+
+
+DESIGN_MARGIN = {"gain_margin_db": 0.25, "phase_margin_deg": 1.0, "disk_margin": 0.02, "delay_margin_periods": 0.1,
+                 "sensitivity_peak_db": -0.25, "drp_db": -0.25}
+"""How much inside each bound the search aims (the final check uses the bounds themselves on a finer grid,
+with every axis at its final gains)."""
+
+
+def _tightened(spec: DesignSpec) -> DesignSpec:
+    from dataclasses import replace
+
+    return replace(spec, **{k: getattr(spec, k) + v for k, v in DESIGN_MARGIN.items()})
 
 
 def _range_violations(controller: ControllerSet, axis: str) -> dict[str, float]:
