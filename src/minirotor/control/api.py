@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -61,8 +61,6 @@ def controller_from_params(target: str, axes: Sequence[str], params: Mapping[str
         names = ardupilot_names(name, version) if target == "ardupilot-heli" else px4_names(name)
         given = {k: params[p] for k, p in names.items() if p in params}
         gains[name] = g.with_values(**given)
-    from dataclasses import replace
-
     if target == "ardupilot-heli":
         return replace(base, gains=gains, gyro_filter_hz=params.get("INS_GYRO_FILTER", base.gyro_filter_hz),
                        input_tc=params.get("ATC_INPUT_TC", base.input_tc))
@@ -208,14 +206,10 @@ def design_controller(model: LinearModel, *, target: str, mixer_gain: float | Ma
         gm_short = max([v for k, v in robust.violations.items() if "gain margin" in k], default=0.0)
         if not robust.violations or attempt == 2 or (pm_short == 0 and gm_short == 0):
             break
-        from dataclasses import replace as _replace
-
-        nominal = _replace(nominal, phase_margin_deg=nominal.phase_margin_deg + pm_short + 1.0,
+        nominal = replace(nominal, phase_margin_deg=nominal.phase_margin_deg + pm_short + 1.0,
                            gain_margin_db=nominal.gain_margin_db + gm_short + 0.5)
         notes.append(f"robust worst case short (phase {pm_short:.3g} deg, gain {gm_short:.3g} dB): re-designed with "
                      f"nominal bounds {nominal.phase_margin_deg:.4g} deg, {nominal.gain_margin_db:.4g} dB")
-    from dataclasses import replace
-
     return replace(design, spec=spec, robust=robust, notes=(*notes, *design.notes))
 
 
@@ -224,8 +218,6 @@ def _design_once(model: LinearModel, plant: DiscretePlant, present: ControllerSe
     controller, results = design_axes(model, plant, present, spec, axes, progress=progress)
     omega = design_grid(plant.dt, 600)
     tc, pilot = _pilot(controller, plant, omega) if target == "ardupilot-heli" else (present.input_tc, {})
-    from dataclasses import replace
-
     controller = replace(controller, input_tc=tc)
     if progress:
         progress("design: coupled check with every loop closed")

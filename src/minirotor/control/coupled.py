@@ -19,7 +19,7 @@ import numpy as np
 
 from .._typing import ComplexArray, FloatArray
 from .discrete import z_of
-from .evaluate import Evaluation, PlantResponses, evaluate
+from .evaluate import Evaluation, PlantResponses, controller_matrix, evaluate
 from .plant import AXES, DiscretePlant
 from .targets import ControllerSet
 
@@ -45,10 +45,8 @@ def structured_upper_bound(M: ComplexArray, iterations: int = 30) -> float:
 def attitude_command_response(controller: ControllerSet, responses: PlantResponses,
                               omega: FloatArray) -> ComplexArray:
     """``y/r`` (n_signals, n_axes, n_omega): each axis's attitude command to every measured signal."""
-    from .evaluate import _controller_matrix
-
     G = responses.at(omega)
-    K = _controller_matrix(controller, responses, omega)
+    K = controller_matrix(controller, responses, omega)
     z = z_of(omega, controller.dt)
     axes = [a for a in AXES if a.name in controller.gains]
     Kref = np.zeros((len(responses.inputs), len(axes), omega.size), dtype=complex)
@@ -92,14 +90,12 @@ def coupled_check(plant: DiscretePlant, controller: ControllerSet, omega: FloatA
     signals = [a.rate for a in axes] + [a.attitude for a in axes]
     responses = PlantResponses(plant, omega, signals, [a.input for a in axes])
     ev = evaluate(plant, controller, omega, responses=responses)
-    from .evaluate import _controller_matrix
-
-    K = _controller_matrix(controller, responses, omega)
+    K = controller_matrix(controller, responses, omega)
     L = -np.einsum("isw,sjw->ijw", K, responses.G)
     n = L.shape[0]
     mus = np.empty(omega.size)
     for w in range(omega.size):
-        S = np.linalg.inv(np.eye(n) + L[:, :, w])
+        S: ComplexArray = np.linalg.inv(np.eye(n) + L[:, :, w]).astype(complex)
         mus[w] = structured_upper_bound(S - 0.5 * np.eye(n))
     k = int(np.argmax(mus))
     cross: dict[str, float] = {}

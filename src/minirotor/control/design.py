@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.optimize
@@ -204,21 +204,21 @@ class DesignSearch:
 
         def fun(u: FloatArray) -> float:
             x = u * scale
-            return self.objective(self.evaluate(x, eigenvalues=False)[0], x)
+            return self.objective(self.evaluate(list(x), eigenvalues=False)[0], list(x))
 
-        def cons(u: FloatArray) -> FloatArray:
-            return _normalised(self.evaluate(u * scale)[1])
+        def constraints(u: FloatArray) -> FloatArray:
+            return _normalised(self.evaluate(list(u * scale))[1])
 
         if not violations(chosen[2]):
             res = scipy.optimize.minimize(fun, x0 / scale, method="SLSQP",
                                           bounds=list(zip(lower / scale, upper / scale, strict=True)),
-                                          constraints=[{"type": "ineq", "fun": cons}],
+                                          constraints=[{"type": "ineq", "fun": constraints}],
                                           options={"maxiter": 15, "ftol": 1e-4})
             x1 = np.clip(res.x * scale, lower, upper)
-            ev1, c1 = self.evaluate(x1, refine=True)
-            if not violations(c1) and self.objective(ev1, x1) <= fun(x0 / scale):
+            ev1, c1 = self.evaluate(list(x1), refine=True)
+            if not violations(c1) and self.objective(ev1, list(x1)) <= fun(x0 / scale):
                 return [float(v) for v in x1], ev1, c1
-        ev, c = self.evaluate(x0, refine=True)
+        ev, c = self.evaluate(list(x0), refine=True)
         return [float(v) for v in x0], ev, c
 
 
@@ -268,8 +268,6 @@ with every axis at its final gains)."""
 
 
 def _tightened(spec: DesignSpec) -> DesignSpec:
-    from dataclasses import replace
-
     return replace(spec, **{k: getattr(spec, k) + v for k, v in DESIGN_MARGIN.items()})
 
 

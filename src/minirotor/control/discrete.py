@@ -59,7 +59,8 @@ class DiscreteTF:
     def __call__(self, z: ComplexArray) -> ComplexArray:
         """Evaluate at complex ``z`` (any shape)."""
         w = 1.0 / np.asarray(z, dtype=complex)
-        return np.polyval(self.num[::-1], w) / np.polyval(self.den[::-1], w)
+        out: ComplexArray = np.asarray(np.polyval(self.num[::-1], w) / np.polyval(self.den[::-1], w), dtype=complex)
+        return out
 
     def response(self, omega: FloatArray) -> ComplexArray:
         """``H(e^{jωT})`` at ``omega`` [rad/s]."""

@@ -29,7 +29,7 @@ from .margins import LoopMargins, loop_margins
 from .plant import AXES, DiscretePlant
 from .targets import ControllerSet, axis_named
 
-__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "design_grid", "PlantResponses"]
+__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "design_grid", "PlantResponses", "controller_matrix"]
 
 DRB_LEVEL = 10.0 ** (-3.0 / 20.0)
 """|S| = −3 dB: the disturbance-rejection bandwidth level."""
@@ -57,7 +57,7 @@ class PlantResponses:
         return self.plant.response(omega, self.signals, self.inputs)
 
 
-def _controller_matrix(controller: ControllerSet, responses: PlantResponses, omega: FloatArray,
+def controller_matrix(controller: ControllerSet, responses: PlantResponses, omega: FloatArray,
                        *, only_rate: str | None = None) -> ComplexArray:
     """``K(z)`` (n_inputs, n_signals, n_omega): ``u = K y``; ``only_rate``: that axis's rate block alone."""
     z = z_of(omega, controller.dt)
@@ -118,7 +118,7 @@ def _drb(omega: FloatArray, S: ComplexArray) -> float:
 
 
 def _rate_values(controller: ControllerSet, responses: PlantResponses, axis: str, j: int, r: int) -> ComplexArray:
-    K = _controller_matrix(controller, responses, responses.omega, only_rate=axis)
+    K = controller_matrix(controller, responses, responses.omega, only_rate=axis)
     return -K[j, r] * responses.G[r, j]
 
 
@@ -135,10 +135,10 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
 
     def full(w: FloatArray) -> ComplexArray:
         G = responses.at(w)
-        K = _controller_matrix(controller, responses, np.asarray(w, dtype=float))
+        K = controller_matrix(controller, responses, np.asarray(w, dtype=float))
         return -np.einsum("isw,sjw->ijw", K, G)
 
-    K_grid = _controller_matrix(controller, responses, omega)
+    K_grid = controller_matrix(controller, responses, omega)
     L_grid = -np.einsum("isw,sjw->ijw", K_grid, responses.at(omega))
     out: dict[str, AxisEvaluation] = {}
     for name in names:
@@ -148,7 +148,7 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
 
         def rate_only(w: FloatArray, j: int = j, r: int = r, ax=ax) -> ComplexArray:
             G = responses.at(w)
-            K = _controller_matrix(controller, responses, np.asarray(w, dtype=float), only_rate=ax.name)
+            K = controller_matrix(controller, responses, np.asarray(w, dtype=float), only_rate=ax.name)
             return -K[j, r] * G[r, j]
 
         def coupled(w: FloatArray, j: int = j) -> ComplexArray:

@@ -170,7 +170,8 @@ def robust_margins(structure: ModelStructure, parameters: ParameterSet, covarian
     unstable = sum(1 for r in ok if not r["_"]["stable"])
     axes = [a for a in controller.gains]
     values = {a: {k: np.array([r[a][k] for r in ok]) for k in METRICS} for a in axes}
-    worst, p5 = {}, {}
+    worst: dict[str, dict[str, float]] = {}
+    p5: dict[str, dict[str, float]] = {}
     for a in axes:
         worst[a], p5[a] = {}, {}
         for k in METRICS:
