@@ -189,7 +189,9 @@ def design_controller(model: LinearModel, *, target: str, mixer_gain: float | Ma
         if ax.input not in model.inputs or (ax.rate not in model.outputs and ax.rate not in model.states):
             raise ArgumentError(f"axis {a!r} needs input {ax.input!r} and rate {ax.rate!r}; the model has inputs "
                                 f"{model.inputs} and outputs {model.outputs}")
-    present = controller_from_params(target, axes, params, version)
+    # every axis the model has is closed (the vehicle flies with all of them); only ``axes`` are designed
+    flown = tuple(x.name for x in AXES if x.input in model.inputs and (x.rate in model.outputs or x.rate in model.states))
+    present = controller_from_params(target, flown, params, version)
     plant = sampled_plant(model, present.loop_rate_hz, mixer_gain=mixer_gain, delay_includes_hold=delay_includes_hold)
     notes: list[str] = []
     nominal = spec
