@@ -34,7 +34,7 @@ EXIT_INTERNAL = 3  # a bug in minirotor: an exception that is not a MinirotorErr
 EXIT_INTERRUPTED = 130  # SIGINT (Ctrl-C): 128 + 2, as a shell reports it
 EXIT_BROKEN_PIPE = 141  # the reader of stdout went away: 128 + SIGPIPE, as a shell reports it
 
-OUTPUT_OPTIONS = ("output", "plot", "report")
+OUTPUT_OPTIONS = ("output", "plot", "report", "covariance_output")
 """``argparse`` destinations of the write targets; a verb with any of them gets ``--force``."""
 
 

@@ -45,6 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", metavar="model.toml", default=None,
                         help="write the identified model (preset TOML format)")
     parser.add_argument("--report", metavar="DIR", default=None, help="write an HTML report into DIR")
+    parser.add_argument("--covariance", dest="covariance_output", metavar="FILE.json", default=None,
+                        help="write the calibrated Cramér-Rao covariance of the estimates (for minirotor design "
+                             "--covariance: robust margins over the uncertainty)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_output(args.output, "-o")
     check_output(args.report, "--report", directory=True)
+    check_output(args.covariance_output, "--covariance")
     if args.output is not None and not args.output.lower().endswith(".toml"):
         raise ArgumentError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
     if args.responses and (args.mapping is not None or args.signal or args.unit or args.window is not None
@@ -89,6 +93,11 @@ def run(args: argparse.Namespace) -> int:
         # keep the start preset's physical data (thrust, inertias, ...) beside the identified values
         preset.with_parameters(identified.parameters, name=identified.name, notes=notes).write(args.output)
         progress(f"wrote {args.output}")
+    if args.covariance_output:
+        from ..control.robust import ParameterCovariance
+
+        ParameterCovariance.from_accuracy(fit.accuracy).to_json(args.covariance_output)
+        progress(f"wrote {args.covariance_output}")
     if args.report:
         from ..report.html import write_identification_report
 
