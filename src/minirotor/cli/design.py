@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ArgumentError
+from ._records import add_log_arguments
 
 HELP = ("design rate and attitude gains from a model (ArduPilot heli or PX4) with guaranteed margins, checked on "
         "the coupled loop, exported as a parameter file")
@@ -37,6 +38,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--delay-includes-hold", action="store_true",
                         help="the model's delays were identified from logged commands and include the hold's half "
                              "period (taken out before sampling)")
+    parser.add_argument("--flight", nargs="+", default=None, metavar="FLIGHT",
+                        help="flight records or logs of bare-airframe tests (e.g. a SystemID mixer chirp): the "
+                             "designed loop on the measured responses beside the model's, margins from data inside "
+                             "the coherent band, the extrapolated ones named")
+    parser.add_argument("--flight-band", nargs=2, type=float, default=(0.5, 60.0), metavar=("MIN", "MAX"),
+                        help="band [rad/s] of the frequency responses estimated from --flight (default 0.5 60)")
+    add_log_arguments(parser, units=True, window=True)
     parser.add_argument("-o", "--output", metavar="DIR", required=True,
                         help="write design.json and design.param (ArduPilot) or design.params (PX4) into DIR")
 
@@ -47,6 +55,50 @@ def _summary(d, written: list[str]) -> str:
     lines = [summary_table(d)]
     lines += [f"wrote {p}" for p in written]
     return "\n".join(lines)
+
+
+def _flight(args: argparse.Namespace, d, axes: list[str], progress) -> list:
+    from ..control.flight import flight_margins
+    from ..control.plant import AXES
+    from ..ident.frespid import estimate_frequency_responses
+    from ._records import read_windowed_records
+
+    ns = argparse.Namespace(**vars(args))
+    ns.records = list(args.flight)
+    records = [r for _, r in read_windowed_records(ns, progress)[0]]
+    names = set.intersection(*(set(r.names) for r in records))
+    chosen = [a for a in AXES if a.name in axes and a.input in names and a.rate in names]
+    if not chosen:
+        raise ArgumentError(f"--flight records have none of the pairs {[(a.input, a.rate) for a in AXES if a.name in axes]}"
+                            f" of the designed axes (signals {sorted(names)})")
+    lo, hi = args.flight_band
+    if not 0 < lo < hi:
+        raise ArgumentError(f"--flight-band {lo:g} {hi:g}; expected 0 < MIN < MAX [rad/s]")
+    out = []
+    for ax in chosen:
+        progress(f"design: measured {ax.rate}/{ax.input} response from {len(records)} records")
+        fr = estimate_frequency_responses(records, [ax.input], [ax.rate], band=(lo, hi))
+        out.append(flight_margins(d.controller, d.plant, fr, ax.name))
+    return out
+
+
+def _flight_table(f) -> str:
+    import math
+
+    from .._table import Table
+
+    def cell(m, key):
+        if m is None:
+            return "-"
+        v = m.to_dict()[key]
+        return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.3g}"
+
+    keys = [("gain_margin_db", "GM [dB]"), ("gain_margin_frequency_rad_s", "at [rad/s]"),
+            ("phase_margin_deg", "PM [deg]"), ("crossover_rad_s", "crossover [rad/s]"), ("disk_margin", "disk")]
+    rows = [[label, *(cell(m, k) for k, _ in keys)] for label, m in (("model", f.model), ("flight data", f.data))]
+    table = Table.of(["loop", *(h for _, h in keys)], rows, align="right",
+                     title=f"{f.axis} loop (this axis only) on the measured response and on the model").render()
+    return "\n".join([table, *f.statements])
 
 
 def run(args: argparse.Namespace) -> int:
@@ -85,9 +137,11 @@ def run(args: argparse.Namespace) -> int:
     d = design_controller(model, target=args.target, mixer_gain=args.mixer_gain, axes=axes, params=current,
                           spec=spec, version=args.firmware_version, delay_includes_hold=args.delay_includes_hold,
                           uncertainty=uncertainty, progress=progress)
+    flights = _flight(args, d, axes, progress) if args.flight else []
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     result = d.to_dict()
+    result["flight"] = [f.to_dict() for f in flights]
     result["model"] = {"name": preset.name, "title": preset.title, "source": args.model}
     written = []
     if d.feasible:
@@ -107,6 +161,8 @@ def run(args: argparse.Namespace) -> int:
         print_json(result)
     else:
         print(_summary(d, written))
+        for f in flights:
+            print(_flight_table(f))
     if not d.feasible:
         import sys
 

@@ -155,7 +155,7 @@ def _pilot(controller: ControllerSet, plant: DiscretePlant, omega: np.ndarray) -
             continue
         tcs.append(1.0 / bw.omega_bw)
         info[ax.name] = {"attitude_bandwidth_rad_s": bw.omega_bw}
-    tc = float(np.clip(max(tcs) if tcs else 0.15, *INPUT_TC_RANGE))
+    tc = float(np.clip(max(tcs), *INPUT_TC_RANGE)) if tcs else controller.input_tc
     for c, ax in enumerate(axes):
         if ax.name not in info:
             continue
@@ -217,14 +217,16 @@ def design_controller(model: LinearModel, *, target: str, mixer_gain: float | Ma
 
 def _design_once(model: LinearModel, plant: DiscretePlant, present: ControllerSet, spec: DesignSpec,
                  axes: tuple[str, ...], target: str, progress: Callable[[str], None] | None) -> ControllerDesign:
-    controller, results = design_axes(model, plant, present, spec, axes, progress=progress)
+    controller, results, notes = design_axes(model, plant, present, spec, axes, progress=progress)
     omega = design_grid(plant.dt, 600)
     tc, pilot = _pilot(controller, plant, omega) if target == "ardupilot-heli" else (present.input_tc, {})
     controller = replace(controller, input_tc=tc)
     if progress:
         progress("design: coupled check with every loop closed")
     check = coupled_check(plant, controller, omega)
-    notes = []
+    if target == "ardupilot-heli" and not pilot:
+        notes.append(f"ATC_INPUT_TC: the closed attitude loop has no ADS-33 bandwidth (its phase never reaches "
+                     f"-135 deg); kept at {tc:g} s")
     for name, a in results.items():
         g = controller.gains[name]
         if isinstance(g, ACPIDGains) and math.isfinite(a.crossover):

@@ -224,14 +224,17 @@ class DesignSearch:
 
 def design_axes(model: LinearModel, plant: DiscretePlant, controller: ControllerSet, spec: DesignSpec,
                 axes: Sequence[str], *, rounds: int = 2,
-                progress: Callable[[str], None] | None = None) -> tuple[ControllerSet, dict[str, AxisDesign]]:
-    """Design every axis in ``axes`` in turn (``rounds`` times round); returns the controller and per-axis results."""
+                progress: Callable[[str], None] | None = None
+                ) -> tuple[ControllerSet, dict[str, AxisDesign], list[str]]:
+    """Design every axis in ``axes`` in turn (``rounds`` times round); returns the controller, per-axis results
+    and notes."""
     omega = design_grid(plant.dt, 300)
     all_axes = [a for a in AXES if a.name in controller.gains]
     signals = [a.rate for a in all_axes] + [a.attitude for a in all_axes]
     responses = PlantResponses(plant, omega, signals, [a.input for a in all_axes])
     full = with_attitudes(model)
     info: dict[str, tuple[float, float, float]] = {}
+    notes: list[str] = []
     for name in axes:
         ax = axis_named(name)
         k = plant.mixer_gain[plant.inputs.index(ax.input)]
@@ -241,6 +244,11 @@ def design_axes(model: LinearModel, plant: DiscretePlant, controller: Controller
         gqs = quasi_steady_gain(full, ax.rate, ax.input, w135 / 2.0, k)
         info[name] = (target, w135, gqs)
         ff = 1.0 / gqs if gqs > 0 else 0.0
+        lo, hi = controller.ranges["FF"]
+        if not lo <= ff <= hi:
+            notes.append(f"{name}: FF = 1/|G_qs| = {ff:.4g} is outside its range [{lo:g}, {hi:g}]; set to "
+                         f"{min(max(ff, lo), hi):g} (the margins include it)")
+            ff = min(max(ff, lo), hi)
         g = controller.gains[name]
         if isinstance(g, ACPIDGains):
             g = g.with_values(FF=ff)
@@ -258,7 +266,7 @@ def design_axes(model: LinearModel, plant: DiscretePlant, controller: Controller
             controller = controller.with_gains(name, search.gains(x))
             results[name] = AxisDesign(name, controller.gains[name], target, w135, gqs, cons,
                                        ev.axes[name].coupled.crossover, _range_violations(controller, name))
-    return controller, results
+    return controller, results, notes
 
 
 DESIGN_MARGIN = {"gain_margin_db": 0.25, "phase_margin_deg": 1.0, "disk_margin": 0.02, "delay_margin_periods": 0.1,
