@@ -45,6 +45,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--flight-band", nargs=2, type=float, default=(0.5, 60.0), metavar=("MIN", "MAX"),
                         help="band [rad/s] of the frequency responses estimated from --flight (default 0.5 60)")
     add_log_arguments(parser, units=True, window=True)
+    parser.add_argument("--scale", type=float, default=None, metavar="N",
+                        help="design for the vehicle scaled by N (R_model = R/N) with --law, and print what the scale "
+                             "demands: crossover, loop rate, gyro filter and servo bandwidth for the margins")
+    parser.add_argument("--law", choices=("froude", "mach"), default="mach", help="scaling law of --scale (default mach)")
+    parser.add_argument("--flybarless", action="store_true",
+                        help="also give the electronic stabilizer bar: rate feedback on the model without the bar that "
+                             "reproduces the bar-equipped vehicle's Table 7 rate sensitivity and time constant")
     parser.add_argument("-o", "--output", metavar="DIR", required=True,
                         help="write design.json and design.param (ArduPilot) or design.params (PX4) into DIR")
 
@@ -117,6 +124,13 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(args.quiet or args.json)
     preset = load_start(args.model)
     model = preset.model()
+    if args.scale is not None:
+        if not args.scale > 0:
+            raise ArgumentError(f"--scale {args.scale!r}; expected N > 0")
+        from ..scaling.models import scale_preset
+
+        scaled, model = scale_preset(preset, args.law, args.scale)
+        preset = preset.with_parameters(scaled.parameters, name=f"{preset.name}-{args.law}-x{args.scale:g}")
     spec = DesignSpec.from_toml(args.spec) if args.spec else DesignSpec()
     from dataclasses import replace
 
@@ -142,6 +156,15 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     result = d.to_dict()
     result["flight"] = [f.to_dict() for f in flights]
+    from ..control.api import demands
+
+    result["demands"] = demands(d)
+    bar = None
+    if args.flybarless:
+        from ..control.flybar import electronic_bar
+
+        bar = electronic_bar(preset)
+        result["flybarless"] = bar.to_dict()
     result["model"] = {"name": preset.name, "title": preset.title, "source": args.model}
     written = []
     if d.feasible:
@@ -163,6 +186,17 @@ def run(args: argparse.Namespace) -> int:
         print(_summary(d, written))
         for f in flights:
             print(_flight_table(f))
+        for axis, dm in result["demands"].items():
+            print(f"{axis}: crossover {dm['crossover_rad_s']:.3g} rad/s demands a loop rate >= "
+                  f"{dm['loop_rate_hz_min']:.3g} Hz, a gyro filter >= {dm['gyro_filter_hz_min']:.3g} Hz and a servo "
+                  f"bandwidth >= {dm['servo_bandwidth_rad_s_min']:.3g} rad/s")
+        if bar is not None:
+            for axis, (kp, kff) in bar.gains.items():
+                w, f = bar.with_bar[axis], bar.flybarless[axis]
+                print(f"flybarless {axis}: K_p = {kp:.4g} per rad/s, K_ff = {kff:.4g} (through tau_s): rate sensitivity "
+                      f"{f['rate_sensitivity_rad_s']:.3g} (bar {w['rate_sensitivity_rad_s']:.3g}) rad/s, -135 deg "
+                      f"bandwidth {f['phase_bandwidth_rad_s']:.3g} (bar {w['phase_bandwidth_rad_s']:.3g}) rad/s, time "
+                      f"constant {f['quasi_steady_time_constant_s']:.3g} s (Table 7 {bar.table7[axis]['time_constant_s']:.3g})")
     if not d.feasible:
         import sys
 

@@ -32,7 +32,7 @@ from .robust import ParameterCovariance, RobustResult, robust_margins
 from .spec import DesignSpec
 from .targets import TARGETS, ControllerSet, default_controller
 
-__all__ = ["ControllerDesign", "design_controller", "controller_from_params", "INPUT_TC_RANGE"]
+__all__ = ["ControllerDesign", "design_controller", "controller_from_params", "INPUT_TC_RANGE", "demands"]
 
 INPUT_TC_RANGE = (0.05, 0.5)
 """ATC_INPUT_TC from "very crisp" to "very soft" (AC_AttitudeControl.cpp parameter documentation)."""
@@ -235,3 +235,22 @@ def _design_once(model: LinearModel, plant: DiscretePlant, present: ControllerSe
         if isinstance(g, PX4RateGains):
             notes.append(f"{name}: MC_*RATE_K = 1, gains absolute")
     return ControllerDesign(controller, present, results, check, spec, plant, pilot, None, tuple(notes))
+
+
+def demands(design: ControllerDesign) -> dict[str, dict[str, float]]:
+    """What each designed axis demands of the hardware to keep its margins (docs/control.md §6).
+
+    From the crossover ω_c and the phase margin PM of the loop with every loop closed: a loop rate of at
+    least 25 ω_c/2π Hz (the crossover target's cap, ω_t ≤ 2π f/25); a gyro low-pass of at least 8 ω_c
+    (the biquad then costs under 10° at ω_c); a servo bandwidth ω_s (as a first-order lag) of at least
+    ω_c/tan(PM − 45°), so that the servo's lag atan(ω_c/ω_s) fits in the margin above 45°.
+    """
+    out = {}
+    for name, ev in design.coupled.evaluation.axes.items():
+        m = ev.coupled
+        wc = m.crossover
+        spare = m.phase_margin - math.radians(design.spec.phase_margin_deg)
+        out[name] = {"crossover_rad_s": wc, "loop_rate_hz_min": 25.0 * wc / (2 * math.pi),
+                     "gyro_filter_hz_min": 8.0 * wc / (2 * math.pi),
+                     "servo_bandwidth_rad_s_min": wc / math.tan(spare) if spare > 0 else math.inf}
+    return out
