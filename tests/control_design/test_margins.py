@@ -145,3 +145,22 @@ def test_loop_with_45_deg_phase_margin_but_unstable_closed_loop_is_refused():
     assert math.log(np.max(np.abs(check.eigenvalues))) / plant.dt == pytest.approx(root, rel=1e-3)
     with pytest.raises(DesignError, match="unstable.*margins alone do not prove stability"):
         check.require()
+
+
+def test_structured_bound_is_between_spectral_radius_and_largest_singular_value():
+    """mu of a diagonal complex perturbation lies in [rho(M), sigma_max(M)]; the Osborne bound too, and for a
+    diagonal matrix (decoupled loops) it is exact."""
+    from minirotor.control.coupled import structured_upper_bound
+
+    rng = np.random.default_rng(5)
+    M = rng.standard_normal((50, 3, 3)) + 1j * rng.standard_normal((50, 3, 3))
+    b = structured_upper_bound(M)
+    rho = np.max(np.abs(np.linalg.eigvals(M)), axis=1)
+    sig = np.linalg.norm(M, 2, axis=(1, 2))
+    assert np.all(b >= rho * (1 - 1e-12)) and np.all(b <= sig * (1 + 1e-12))
+    D = np.diag([0.3, 2.0 + 1j, -1.5])
+    assert structured_upper_bound(D) == pytest.approx(np.sqrt(5.0), rel=1e-12)
+    # a nearly triangular matrix has mu near its largest diagonal entry: balancing brings the off-diagonal
+    # pair 100 and 1e-4 to sqrt(100 * 1e-4) = 0.1 each, sigma_max([[0.5, 0.1], [0.1, 0.4]]) = 0.56 (sigma_max(T) = 100)
+    T = np.array([[0.5, 100.0], [1e-4, 0.4]])
+    assert structured_upper_bound(T) == pytest.approx(np.linalg.norm([[0.5, 0.1], [0.1, 0.4]], 2), rel=1e-6)

@@ -186,7 +186,7 @@ def run(args: argparse.Namespace) -> int:
         print(_summary(d, written))
         for f in flights:
             print(_flight_table(f))
-        for axis, dm in result["demands"].items():
+        for axis, dm in demands(d).items():
             print(f"{axis}: crossover {dm['crossover_rad_s']:.3g} rad/s demands a loop rate >= "
                   f"{dm['loop_rate_hz_min']:.3g} Hz, a gyro filter >= {dm['gyro_filter_hz_min']:.3g} Hz and a servo "
                   f"bandwidth >= {dm['servo_bandwidth_rad_s_min']:.3g} rad/s")

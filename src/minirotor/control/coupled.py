@@ -26,20 +26,26 @@ from .targets import ControllerSet
 __all__ = ["CoupledCheck", "coupled_check", "structured_upper_bound", "attitude_command_response"]
 
 
-def structured_upper_bound(M: ComplexArray, iterations: int = 30) -> float:
-    """``σ̄(D M D⁻¹)`` with D from Osborne balancing of |M| (an upper bound of μ for diagonal complex Δ)."""
-    n = M.shape[0]
-    d = np.ones(n)
-    A = np.abs(M)
+def structured_upper_bound(M: ComplexArray, iterations: int = 30) -> FloatArray:
+    """``σ̄(D M D⁻¹)`` with D from Osborne balancing of |M| (an upper bound of μ for diagonal complex Δ),
+    for one matrix (n, n) or a stack (n_w, n, n); never above σ̄(M)."""
+    M = np.asarray(M, dtype=complex)
+    stack = M if M.ndim == 3 else M[None]
+    n = stack.shape[-1]
+    A = np.abs(stack)
+    off = ~np.eye(n, dtype=bool)
+    d = np.ones(stack.shape[:2])
     for _ in range(iterations):
         for i in range(n):
-            row = sum(A[i, j] * d[i] / d[j] for j in range(n) if j != i)
-            col = sum(A[j, i] * d[j] / d[i] for j in range(n) if j != i)
-            if row > 0 and col > 0:
-                d[i] *= math.sqrt(math.sqrt(col / row))
-    D = np.diag(d)
-    bound = float(np.linalg.norm(D @ M @ np.diag(1 / d), 2))
-    return min(bound, float(np.linalg.norm(M, 2)))
+            ratio_row = A[:, i, :] * d[:, i:i + 1] / d  # a_ij d_i / d_j
+            ratio_col = A[:, :, i] * d / d[:, i:i + 1]  # a_ji d_j / d_i
+            row = np.sum(np.where(off[i][None, :], ratio_row, 0.0), axis=1)
+            col = np.sum(np.where(off[i][None, :], ratio_col, 0.0), axis=1)
+            ok = (row > 0) & (col > 0)
+            d[ok, i] *= np.sqrt(np.sqrt(col[ok] / row[ok]))
+    scaled = stack * d[:, :, None] / d[:, None, :]
+    bound = np.minimum(np.linalg.norm(scaled, 2, axis=(1, 2)), np.linalg.norm(stack, 2, axis=(1, 2)))
+    return bound if M.ndim == 3 else bound[0]
 
 
 def attitude_command_response(controller: ControllerSet, responses: PlantResponses,
@@ -93,10 +99,8 @@ def coupled_check(plant: DiscretePlant, controller: ControllerSet, omega: FloatA
     K = controller_matrix(controller, responses, omega)
     L = -np.einsum("isw,sjw->ijw", K, responses.G)
     n = L.shape[0]
-    mus = np.empty(omega.size)
-    for w in range(omega.size):
-        S: ComplexArray = np.linalg.inv(np.eye(n) + L[:, :, w]).astype(complex)
-        mus[w] = structured_upper_bound(S - 0.5 * np.eye(n))
+    S = np.linalg.inv(np.eye(n)[None] + np.moveaxis(L, -1, 0)).astype(complex)
+    mus = structured_upper_bound(S - 0.5 * np.eye(n)[None])
     k = int(np.argmax(mus))
     cross: dict[str, float] = {}
     names = [a.name for a in axes]

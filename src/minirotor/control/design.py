@@ -14,7 +14,7 @@ For each axis in turn (roll, pitch, yaw; twice round, the other axes closed at t
    stability; gains inside the firmware's ranges (bounds).
 
 The crossover target ``ω_t`` is ``min(ω_135/2, ω_loop/25)``: ``ω_135`` where the bare-airframe rate
-response's phase first reaches −135° (the rotor's lag and the delays show there), ``ω_loop = 2π f_loop``.
+response's phase first reaches −135° above its peak (the rotor's lag and the delays show there), ``ω_loop = 2π f_loop``.
 A design that meets every constraint is ``feasible``; one that cannot lists each violated constraint and
 by how much (:attr:`AxisDesign.violations`) and is never exported.
 """
@@ -59,8 +59,9 @@ def crossover_target(plant: DiscretePlant, rate: str, input: str, loop_rate_hz: 
     w = design_grid(plant.dt, 800, 0.5)
     H = plant.response(w, [rate], [input])[0, 0] * np.sign(plant.mixer_gain[plant.inputs.index(input)])
     ph = np.unwrap(np.angle(H))
-    ph -= 2 * math.pi * np.round(ph[0] / (2 * math.pi))
-    below = np.flatnonzero(ph <= -3 * math.pi / 4)
+    top = int(np.argmax(ph))  # from the phase's peak: an unstable or velocity-coupled response starts near -180
+    ph -= 2 * math.pi * np.round(ph[top] / (2 * math.pi))
+    below = top + np.flatnonzero(ph[top:] <= -3 * math.pi / 4)
     w135 = float(w[below[0]]) if below.size else float(w[-1])
     return min(w135 / 2.0, 2 * math.pi * loop_rate_hz / 25.0), w135
 
@@ -176,10 +177,15 @@ class DesignSearch:
         (p0, p1), (d0, d1), (k0, k1) = self.ranges["P"], self.ranges["D"], self.ranges[self.att]
         return [(max(p0, p1 * 1e-3), p1), (d0, d1), (max(k0, 0.5), k1)]
 
-    def run(self) -> tuple[list[float], Evaluation, dict[str, float]]:
+    def run(self, start: Sequence[float] | None = None) -> tuple[list[float], Evaluation, dict[str, float]]:
         """Screen a log grid on the margins, keep the best candidate whose closed loop is stable, polish
-        it with SLSQP (kept only when it stays feasible and improves the objective)."""
+        it with SLSQP (kept only when it stays feasible and improves the objective).  A feasible ``start``
+        (the previous round's gains) replaces the screening."""
         (p0, p1), (d0, d1), (k0, k1) = self.bounds()
+        if start is not None:
+            ev, cons = self.evaluate(list(start))
+            if not violations(cons):
+                return self._polish((list(start), ev, cons))
         ranked = []
         for P in np.geomspace(p0, p1, 7):
             for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 4)]:
@@ -198,6 +204,11 @@ class DesignSearch:
         if chosen is None:
             x = ranked[0][2]
             chosen = (x, *self.evaluate(x))
+        return self._polish(chosen)
+
+    def _polish(self, chosen: tuple[list[float], Evaluation, dict[str, float]]
+                ) -> tuple[list[float], Evaluation, dict[str, float]]:
+        (p0, p1), (d0, d1), (k0, k1) = self.bounds()
         x0 = np.array(chosen[0])
         scale = np.array([p1, max(d1, 1e-6), k1])
         lower, upper = np.array([b[0] for b in self.bounds()]), np.array([b[1] for b in self.bounds()])
@@ -213,7 +224,7 @@ class DesignSearch:
             res = scipy.optimize.minimize(fun, x0 / scale, method="SLSQP",
                                           bounds=list(zip(lower / scale, upper / scale, strict=True)),
                                           constraints=[{"type": "ineq", "fun": constraints}],
-                                          options={"maxiter": 15, "ftol": 1e-4})
+                                          options={"maxiter": 8, "ftol": 1e-4})
             x1 = np.clip(res.x * scale, lower, upper)
             ev1, c1 = self.evaluate(list(x1), refine=True)
             if not violations(c1) and self.objective(ev1, list(x1)) <= fun(x0 / scale):
@@ -262,11 +273,17 @@ def design_axes(model: LinearModel, plant: DiscretePlant, controller: Controller
             if progress:
                 progress(f"design: {name} axis, round {r + 1} of {rounds} (crossover target {target:.3g} rad/s)")
             search = DesignSearch(plant, controller, name, _tightened(spec), omega, responses, target)
-            x, ev, cons = search.run()
+            previous = results.get(name)
+            x, ev, cons = search.run(None if previous is None else _vector(previous.gains, controller))
             controller = controller.with_gains(name, search.gains(x))
             results[name] = AxisDesign(name, controller.gains[name], target, w135, gqs, cons,
                                        ev.axes[name].coupled.crossover, _range_violations(controller, name))
     return controller, results, notes
+
+
+def _vector(gains: Gains, controller: ControllerSet) -> list[float]:
+    g = gains.to_dict()
+    return [g["P"], g["D"], g[controller.attitude_gain_name]]
 
 
 DESIGN_MARGIN = {"gain_margin_db": 0.25, "phase_margin_deg": 1.0, "disk_margin": 0.02, "delay_margin_periods": 0.1,

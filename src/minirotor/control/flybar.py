@@ -98,7 +98,7 @@ def electronic_bar(preset: Preset, axes: tuple[str, ...] = ("roll", "pitch")) ->
         with_bar[axis] = _metrics(full, rate, inp)
         fb[axis] = _metrics(closed, rate, inp)
         kp, _ = gains[axis]
-        cyc, tau_f = values[_SYMBOLS[axis][2]], values["tau_f"]
-        spring = values["Lb" if axis == "roll" else "Ma"]
-        fb[axis]["quasi_steady_time_constant_s"] = 1.0 / (spring * (tau_f + cyc * kp))
+        cyclic, tau_f = float(values[_SYMBOLS[axis][2]]), float(values["tau_f"])
+        spring = float(values["Lb" if axis == "roll" else "Ma"])
+        fb[axis]["quasi_steady_time_constant_s"] = 1.0 / (spring * (tau_f + cyclic * kp))
     return ElectronicBar(gains, with_bar, fb, t7)
