@@ -52,6 +52,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--flybarless", action="store_true",
                         help="also give the electronic stabilizer bar: rate feedback on the model without the bar that "
                              "reproduces the bar-equipped vehicle's Table 7 rate sensitivity and time constant")
+    parser.add_argument("--plot", metavar="DIR",
+                        help="write the figures (broken-loop Bode per axis, sensitivity, emulator responses, robust "
+                             "spread, flight loops) as PNGs into DIR")
+    parser.add_argument("--report", metavar="DIR", help="write an HTML report with the Control design chapter into DIR")
     parser.add_argument("-o", "--output", metavar="DIR", required=True,
                         help="write design.json and design.param (ArduPilot) or design.params (PX4) into DIR")
 
@@ -121,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
 
     param_name = PARAM_FILE[args.target]
     check_output(args.output, "-o", directory=True, names=("design.json", param_name))
+    check_output(args.plot, "--plot", directory=True)
+    check_output(args.report, "--report", directory=True)
     progress = Progress(args.quiet or args.json)
     preset = load_start(args.model)
     model = preset.model()
@@ -157,8 +163,17 @@ def run(args: argparse.Namespace) -> int:
     result = d.to_dict()
     result["flight"] = [f.to_dict() for f in flights]
     from ..control.api import demands
+    from ..control.simulate import closed_loop_response
 
     result["demands"] = demands(d)
+    import math
+
+    steps = []
+    for axis in d.axes:
+        steps.append(closed_loop_response(d, axis, "attitude", math.radians(10.0)))
+        steps.append(closed_loop_response(d, axis, "rate", math.radians(30.0)))
+        steps.append(closed_loop_response(d, axis, "disturbance", 0.05))
+    result["responses"] = [r.to_dict() for r in steps]
     bar = None
     if args.flybarless:
         from ..control.flybar import electronic_bar
@@ -178,6 +193,24 @@ def run(args: argparse.Namespace) -> int:
         written.append(str(path))
     else:
         result["exported"] = None
+    if args.plot or args.report:
+        from .._files import write_bytes
+        from ..report.control import control_design_section, design_figures
+        from ..report.document import write_document
+
+        figures = design_figures(d, steps, flights)
+        if args.plot:
+            folder = Path(args.plot)
+            folder.mkdir(parents=True, exist_ok=True)
+            for fig in figures:
+                write_bytes(folder / fig.filename, fig.png)
+                written.append(str(folder / fig.filename))
+            result["plots"] = [str(Path(args.plot) / f.filename) for f in figures]
+        if args.report:
+            files = write_document(args.report, f"Control design: {preset.title or preset.name}",
+                                   [control_design_section(d, steps, flights, figures)])
+            written.append(str(files["html"]))
+            result["report"] = str(files["html"])
     write_text(out / "design.json", json.dumps(to_jsonable(result), indent=1) + "\n")
     written.insert(0, str(out / "design.json"))
     if args.json:
