@@ -7,10 +7,13 @@ demo chain), written as ``ident.toml`` with its calibrated covariance ``cov.json
    through the command line's ``main`` (the design of three axes, the coupled check, 256 draws);
 2. the robust step alone (``robust_margins``: 256 draws, every loop closed, loop-at-a-time margins);
 3. the peer: the same 256 models' roll rate-loop margins by python-control in a loop (``c2d`` with
-   zero-order hold, the controller's ``to_control()``, ``stability_margins`` and ``disk_margins``),
-   beside minirotor's ``loop_margins`` on the same loops; the two must agree (phase margin to 1e-6).
+   zero-order hold times the controller's ``to_control()``, evaluated as an FRD on the same 400
+   frequencies, ``stability_margins`` and ``disk_margins``), beside minirotor's ``loop_margins`` on the
+   same loops.  python-control's polynomial method is not used: on these 19th-order discrete loops it
+   finds dozens of spurious crossings (its own warning of numerical inaccuracy); its FRD method
+   interpolates between the grid points, so the two agree to the grid's resolution, not to 1e-6.
 
-Run: ``python benchmarks/bench_design.py``.  Timings on a shared machine vary; the README quotes an
+Run: ``python benchmarks/bench_design.py [DRAWS]`` (default 256).  Timings on a shared machine vary; the README quotes an
 idle run.
 """
 
@@ -55,7 +58,7 @@ def main_bench() -> None:
     r = robust_margins(fit.structure, fit.parameters, cov, design.controller, mixer_gain=5.0, spec=design.spec)
     t_robust = time.perf_counter() - t
     # the peer: roll rate-loop margins of the same 256 models, python-control against minirotor
-    samples, _ = _draws(cov, fit.parameters, 256, 0)
+    samples, _ = _draws(cov, fit.parameters, DRAWS, 0)
     g = design.controller.gains["roll"]
     dt = design.plant.dt
     ctrl = g.feedback(dt) * biquad_lowpass(design.controller.gyro_filter_hz, dt)
@@ -72,19 +75,26 @@ def main_bench() -> None:
         m = loop_margins(siso_loop(plant, [Block("lat", "p", -ctrl)], "lat"), w)
         ours_t += time.perf_counter() - t
         t = time.perf_counter()
-        L = control.tf(control.c2d(control.ss(sub.A, sub.B, sub.C, sub.D), dt, "zoh")) * ctrl_c
+        L = control.frd(control.c2d(control.ss(sub.A, sub.B, sub.C, sub.D), dt, "zoh") * ctrl_c, w)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             gm, pm, *_ = control.stability_margins(L)
             control.disk_margins(L, w)
         peer_t += time.perf_counter() - t
-        worst = max(worst, abs(math.degrees(m.phase_margin) - pm))
+        if math.isfinite(pm) and math.isfinite(m.phase_margin):
+            worst = max(worst, abs(math.degrees(m.phase_margin) - pm))
     print(f"minirotor design (CLI, 3 axes, coupled check, 256 draws): {t_cli:.2f} s")
     print(f"  robust step alone (256 draws, every loop closed): {t_robust:.2f} s; worst roll PM "
           f"{r.worst['roll']['phase_margin_deg']:.1f} deg")
-    print(f"roll rate-loop margins of 256 draws: minirotor {ours_t:.2f} s, python-control {peer_t:.2f} s; "
+    print(f"roll rate-loop margins of {DRAWS} draws: minirotor {ours_t:.2f} s, python-control {peer_t:.2f} s; "
           f"largest phase-margin difference {worst:.2e} deg")
 
 
+DRAWS = 256
+
 if __name__ == "__main__":
+    import sys
+
+    if len(sys.argv) > 1:
+        DRAWS = int(sys.argv[1])
     main_bench()
