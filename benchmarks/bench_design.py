@@ -75,10 +75,10 @@ def main_bench() -> None:
         m = loop_margins(siso_loop(plant, [Block("lat", "p", -ctrl)], "lat"), w)
         ours_t += time.perf_counter() - t
         t = time.perf_counter()
-        L = control.frd(control.c2d(control.ss(sub.A, sub.B, sub.C, sub.D), dt, "zoh") * ctrl_c, w)
+        L = control.c2d(control.ss(sub.A, sub.B, sub.C, sub.D), dt, "zoh") * ctrl_c
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            gm, pm, *_ = control.stability_margins(L)
+            gm, pm, *_ = control.stability_margins(control.frd(L, w))
             control.disk_margins(L, w)
         peer_t += time.perf_counter() - t
         if math.isfinite(pm) and math.isfinite(m.phase_margin):

@@ -129,3 +129,22 @@ def test_robust_worst_case_over_256_draws_keeps_40_deg_and_5_db(designs):
     for axis, w in r.worst.items():
         assert w["phase_margin_deg"] >= 40.0, axis
         assert w["gain_margin_db"] >= 5.0, axis
+
+
+@pytest.mark.slow
+def test_robust_shortfall_re_designs_then_refuses():
+    """30 % uncertainty on the rotor parameters: the first robust check misses 40 deg / 5 dB, the design is
+    re-run with the nominal bounds raised by the shortfall (docs/control.md §9), and when the worst case
+    still misses (some draws are unstable) the design is refused, naming the shortfalls."""
+    preset = mr.load_preset("r50-hover")
+    names = ("Lb", "Ma", "tau_f", "Blat", "Alon")
+    vals = np.array([preset.parameters.value(n) for n in names])
+    cov = ParameterCovariance(names, vals, np.diag((0.3 * vals) ** 2))
+    d = design_controller(preset.model(), target="ardupilot-heli", mixer_gain=5.0,
+                          uncertainty=(preset.structure, preset.parameters, cov))
+    assert any(n.startswith("robust worst case short") and "re-designed" in n for n in d.notes)
+    assert not d.feasible
+    assert d.robust is not None and d.robust_violations
+    assert all(v > 0 for v in d.robust_violations.values())
+    with pytest.raises(DesignError, match="robust"):
+        d.require()
