@@ -21,10 +21,10 @@ def test_flybarless_feedback_reproduces_the_bar_within_10_percent(name):
         t7, fb, bar = e.table7[axis], e.flybarless[axis], e.with_bar[axis]
         # Table 7's time constant (quasi-steady, Eq. 16): reproduced by construction of K_p
         assert fb["quasi_steady_time_constant_s"] == pytest.approx(t7["time_constant_s"], rel=1e-12)
-        # on the full model without the bar, fed back: rate sensitivity at 1 rad/s and -135 deg bandwidth
-        assert fb["rate_sensitivity_rad_s"] == pytest.approx(bar["rate_sensitivity_rad_s"], rel=0.10)
+        # on the full model without the bar, fed back: |p/lat| at 1 rad/s and the -135 deg bandwidth
+        assert fb["gain_at_1rad_s"] == pytest.approx(bar["gain_at_1rad_s"], rel=0.10)
         assert fb["phase_bandwidth_rad_s"] == pytest.approx(bar["phase_bandwidth_rad_s"], rel=0.10)
     if name == "r50-hover":  # seed Table 7 with the bar: 0.58 rad/s, 0.021 s (roll)
         assert e.table7["roll"]["rate_sensitivity_rad_s"] == pytest.approx(0.58, abs=0.005)
         assert e.table7["roll"]["time_constant_s"] == pytest.approx(0.021, abs=0.0005)
-        assert e.flybarless["roll"]["rate_sensitivity_rad_s"] == pytest.approx(0.519, rel=0.02)
+        assert e.flybarless["roll"]["gain_at_1rad_s"] == pytest.approx(0.519, rel=0.02)

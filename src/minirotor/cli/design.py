@@ -226,8 +226,8 @@ def run(args: argparse.Namespace) -> int:
         if bar is not None:
             for axis, (kp, kff) in bar.gains.items():
                 w, f = bar.with_bar[axis], bar.flybarless[axis]
-                print(f"flybarless {axis}: K_p = {kp:.4g} per rad/s, K_ff = {kff:.4g} (through tau_s): rate sensitivity "
-                      f"{f['rate_sensitivity_rad_s']:.3g} (bar {w['rate_sensitivity_rad_s']:.3g}) rad/s, -135 deg "
+                print(f"flybarless {axis}: K_p = {kp:.4g} per rad/s, K_ff = {kff:.4g} (through tau_s): |H(1 rad/s)| "
+                      f"{f['gain_at_1rad_s']:.3g} (bar {w['gain_at_1rad_s']:.3g}) rad/s, -135 deg "
                       f"bandwidth {f['phase_bandwidth_rad_s']:.3g} (bar {w['phase_bandwidth_rad_s']:.3g}) rad/s, time "
                       f"constant {f['quasi_steady_time_constant_s']:.3g} s (Table 7 {bar.table7[axis]['time_constant_s']:.3g})")
     if not d.feasible:

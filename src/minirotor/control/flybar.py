@@ -51,7 +51,7 @@ class ElectronicBar:
 
 def _metrics(model: LinearModel, rate: str, input: str) -> dict[str, float]:
     m = frequency_metrics(model, rate, input, omega=np.geomspace(0.1, 200.0, 3000))
-    return {"rate_sensitivity_rad_s": m.rate_sensitivity, "phase_bandwidth_rad_s": m.phase_bandwidth,
+    return {"gain_at_1rad_s": m.gain_at_1rad_s, "phase_bandwidth_rad_s": m.phase_bandwidth,
             "ads33_bandwidth_rad_s": m.ads33.omega_bw}
 
 
@@ -94,7 +94,10 @@ def electronic_bar(preset: Preset, axes: tuple[str, ...] = ("roll", "pitch")) ->
     for axis in axes:
         rate, inp = _SYMBOLS[axis][:2]
         q = fq.axis(axis, stabilizer=True)  # type: ignore[arg-type]
-        t7[axis] = {"rate_sensitivity_rad_s": q.rate_sensitivity, "time_constant_s": q.time_constant}
+        if q.rate_sensitivity is None or q.time_constant is None:
+            raise ArgumentError(f"{preset.name!r}: the {axis} axis has no quasi-steady rate sensitivity or time "
+                                "constant with the bar (seed Table 3): nothing to reproduce")
+        t7[axis] = {"rate_sensitivity_rad_s": float(q.rate_sensitivity), "time_constant_s": float(q.time_constant)}
         with_bar[axis] = _metrics(full, rate, inp)
         fb[axis] = _metrics(closed, rate, inp)
         kp, _ = gains[axis]
