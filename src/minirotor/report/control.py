@@ -9,6 +9,7 @@ from ..control.api import ControllerDesign
 from ..control.flight import FlightComparison
 from ..control.report import summary_table
 from ..control.simulate import StepResponse
+from ..plotting.control import flight_loop_plot, loop_bode_plot, response_plot, robust_plot, sensitivity_plot
 from .document import Figure, Paragraph, Preformatted, Section
 
 __all__ = ["control_design_section", "design_figures"]
@@ -17,8 +18,6 @@ __all__ = ["control_design_section", "design_figures"]
 def design_figures(design: ControllerDesign, responses: Sequence[StepResponse],
                    flights: Sequence[FlightComparison] = ()) -> list[Figure]:
     """Every figure of a design as PNG blocks: one Bode per axis, sensitivity, responses, robust, flight."""
-    from ..plotting.control import flight_loop_plot, loop_bode_plot, response_plot, robust_plot, sensitivity_plot
-
     figs = [Figure.of(loop_bode_plot(design, a), f"loop_{a}.png",
                       f"{a}: loop broken at the actuator with every loop closed, and the rate loop alone")
             for a in design.axes]
