@@ -35,9 +35,11 @@ def test_x8_design_from_model_and_margins_from_data_side_by_side(real_data):
     # the crossover lies in the coherent band: measured and modelled agree within 10 %
     assert f.band[0] < f.model.crossover < f.band[1]
     assert f.data.crossover == pytest.approx(f.model.crossover, rel=0.10)
-    # the model's gain margin sits above the band: stated as extrapolated
-    assert f.model.gain_margin_frequency > f.band[1]
-    assert any("gain-margin frequency" in s and "extrapolated from the model" in s for s in f.statements)
+    # the upper gain margin's phase crossing sits above the band: stated as extrapolated
+    upper = max(f.model.phase_crossings)
+    assert upper > f.band[1]
+    assert any(f"phase crossing at {upper:.3g} rad/s" in s and "extrapolated from the model" in s
+               for s in f.statements)
     # the measured phase stays above -161 deg over the band (about -150 deg at 30-50 rad/s)
     assert math.isnan(f.omega_161_data)
     assert any("never reaches -161 deg" in s for s in f.statements)

@@ -143,6 +143,11 @@ def flight_margins(controller: ControllerSet, plant: DiscretePlant, response: Fr
         elif math.isfinite(wm):
             says.append(f"{axis}: the model's {label} {wm:.3g} rad/s lies outside the coherent band: that margin "
                         "is extrapolated from the model")
+    for w in model.phase_crossings:  # every phase crossing: the lower and the upper gain margin
+        gm = -20 * math.log10(abs(complex(from_model(np.array([w]))[0])))
+        where = ("inside the coherent band: measured" if _inside(w, band) else
+                 "outside the coherent band: extrapolated from the model")
+        says.append(f"{axis}: phase crossing at {w:.3g} rad/s (gain margin {gm:+.3g} dB) {where}")
     if math.isfinite(w161_data):
         says.append(f"{axis}: the measured phase reaches -161 deg at {w161_data:.3g} rad/s, inside the coherent band")
     elif not math.isfinite(w161_model) or w161_model > band[1]:
