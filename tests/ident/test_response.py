@@ -67,7 +67,7 @@ def test_biased_flags_default_false_and_travel_through_select_pair_data_and_csv(
     np.testing.assert_array_equal(fr.select(["q"], ["col", "lat"]).biased[0], flags[1][[2, 0]])
     np.testing.assert_array_equal(fr.pair_data("q", "col").biased, flags[1, 2])
     path = fr.to_csv(tmp_path / "fr.csv")
-    assert path.read_text().splitlines()[3].endswith(",biased")
+    assert path.read_text().splitlines()[5].endswith(",biased")  # after the magic, method, provenance, units lines
     back = FrequencyResponse.from_csv(path)
     np.testing.assert_array_equal(back.biased, flags)
     with pytest.raises(EstimationError, match="biased must be a bool array"):
@@ -83,11 +83,11 @@ def test_csv_without_the_biased_column_reads_with_no_flags_and_each_pair_omega_i
     assert not back.biased.any()
     np.testing.assert_array_equal(back.H, fr.H)
     # the second pair's omega differs from the first's: named, not silently replaced
-    rows = old[3:]
+    rows = old[5:]
     cells = rows[1 + 25].split(",")  # first row of pair p/lon
     cells[2] = repr(float(cells[2]) * 1.01)
     rows[1 + 25] = ",".join(cells)
-    (tmp_path / "bad.csv").write_text("\n".join(old[:3] + rows) + "\n")
+    (tmp_path / "bad.csv").write_text("\n".join(old[:5] + rows) + "\n")
     with pytest.raises(EstimationError, match="p/lon has its own omega grid"):
         FrequencyResponse.from_csv(tmp_path / "bad.csv")
 
@@ -108,7 +108,39 @@ def test_phase_is_anchored_at_the_most_coherent_point_of_each_run():
     ph = np.degrees(fr.phase()[0, 0])
     np.testing.assert_allclose(ph[5:], np.degrees(true[5:]), atol=1e-9)
     assert -180 < ph[8] <= 180
-    # the noisy points are a run of their own: continuous, anchored at their best (here the first) point
-    assert ph[0] == pytest.approx(170.0) and np.all(np.abs(np.diff(ph[:5])) <= 180 + 1e-9)
+    # the noisy points (steps of up to 180°) take the turn nearest the first coherent value, -120°
+    np.testing.assert_allclose(ph[:5], [-190.0, -10.0, -260.0, -170.0, -300.0], atol=1e-9)
     unwrapped_from_start = np.degrees(np.unwrap(np.angle(H[0, 0])))
     assert not np.allclose(unwrapped_from_start[5:], np.degrees(true[5:]))  # what the old phase did
+
+def test_csv_carries_column_and_signal_units_read_back_compatibly(tmp_path):
+    """Issue 21: the responses CSV states its units.  A ``# units:`` line (every column) and a
+    ``# signal units:`` JSON line above the unchanged header row: readers that skip comment lines (the
+    earlier minirotor reader, a spreadsheet) read the same columns; the signal units come back in
+    ``provenance["signal_units"]``; a file without them (written before) still reads."""
+    omega = np.geomspace(1.0, 10.0, 5)
+    H = np.exp(-1j * omega)[None, None] * 3.0
+    fr = FrequencyResponse(omega, H, np.full((1, 1, 5), 0.9), np.full((1, 1, 5), 0.05), ("p",), ("lat",))
+    path = fr.to_csv(tmp_path / "fr.csv", units={"p": "rad/s", "lat": "1", "q": "rad/s"})
+    lines = path.read_text().splitlines()
+    units_line = next(line for line in lines if line.startswith("# units:"))
+    assert "omega rad/s" in units_line and "phase_deg deg" in units_line and "magnitude_db dB" in units_line
+    assert next(line for line in lines if line.startswith("# signal units:")) == \
+        '# signal units: {"p": "rad/s", "lat": "1"}'  # only the response's own signals
+    body = [line for line in lines if not line.startswith("#")]
+    assert body[0].split(",") == ["output", "input", "omega", "H_real", "H_imag", "coherence", "random_error",
+                                  "magnitude_db", "phase_deg", "biased"]
+    back = FrequencyResponse.from_csv(path)
+    assert back.provenance["signal_units"] == {"p": "rad/s", "lat": "1"}
+    np.testing.assert_array_equal(back.H, fr.H)
+    # written again without units=: the units come from the provenance
+    again = back.to_csv(tmp_path / "again.csv")
+    assert '# signal units: {"p": "rad/s", "lat": "1"}' in again.read_text()
+    # a file of the earlier format (no units lines) reads with no signal units
+    old = "\n".join(line for line in lines if not line.startswith(("# units:", "# signal units:")))
+    (tmp_path / "old.csv").write_text(old + "\n")
+    assert "signal_units" not in FrequencyResponse.from_csv(tmp_path / "old.csv").provenance
+    bad = "\n".join(line if not line.startswith("# signal units:") else "# signal units: [1, 2]" for line in lines)
+    (tmp_path / "bad.csv").write_text(bad + "\n")
+    with pytest.raises(EstimationError, match="signal units"):
+        FrequencyResponse.from_csv(tmp_path / "bad.csv")

@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
                      f"--n-omega {args.n_omega}")
     fr = estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band), n_omega=args.n_omega,
                                       windows=args.windows, conditioning=args.conditioning)
-    path = fr.to_csv(args.output)
+    path = fr.to_csv(args.output, units=records[0].units)
     progress(f"windows {', '.join(f'{w:.3g}' for w in fr.provenance['windows'])} s; wrote {path}")
     rows: list[dict[str, Any]] = []  # JSON rows
     for j, o in enumerate(fr.outputs):

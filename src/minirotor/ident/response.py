@@ -5,10 +5,12 @@ python-control's ``frdata``; ``coherence`` is γ² (partial coherence when condi
 is the normalised random error ε_r (a fraction of |H|, and radians of phase); ``biased`` flags the
 points whose estimate is known or suspected to carry a bias larger than its random error.
 
-Phase convention (:func:`anchored_phase`): the phase of each pair is unwrapped outwards from its most
-coherent point, whose value is the wrapped one in (−180°, 180°], and only within runs of consecutive
-points that are all coherent (γ² ≥ 0.6) or all not; each run is anchored at its own most coherent point.
-So the coherent data are never shifted by 360° through a noisy stretch.
+Phase convention (:func:`anchored_phase`, docs/conventions.md): one phase per pair, continuous along
+each run of coherent points (γ² ≥ 0.6), anchored at the most coherent point (its wrapped value in
+(−180°, 180°]), each further run joined to its neighbours across the gap by the turn the end slopes
+predict; points of low coherence stay within 180° of the line through the coherent data.  The CSV,
+the Bode plots, the fit plots and the reports all draw this phase, and models drawn beside data are
+put on its branch (:func:`align_phase`).
 """
 
 from __future__ import annotations
@@ -29,56 +31,137 @@ from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
 from ..units import db, deg
 
-__all__ = ["FrequencyResponse", "ResponsePair", "anchored_phase", "PHASE_COHERENCE"]
+__all__ = ["FrequencyResponse", "ResponsePair", "anchored_phase", "align_phase", "PHASE_COHERENCE"]
 
 _CSV_MAGIC = "# minirotor FrequencyResponse"
 _CSV_BASE = ("output", "input", "omega", "H_real", "H_imag", "coherence", "random_error",
              "magnitude_db", "phase_deg")
 _CSV_COLUMNS = _CSV_BASE + ("biased",)
+_CSV_UNITS = ("# units: output -, input -, omega rad/s, H_real H_imag output unit per input unit (signal units "
+              "below), coherence 1 (gamma^2), random_error 1 (fraction of |H|; rad of phase), magnitude_db dB "
+              "(of output unit per input unit), phase_deg deg, biased 0/1")
 PHASE_COHERENCE = 0.6
 """γ² at or above which a point belongs to a coherent run of :func:`anchored_phase` (docs/method.md §5.2)."""
+PHASE_STEP_SMOOTH = np.radians(30.0)
+"""Largest step [rad] between neighbouring points for which :func:`anchored_phase` follows the data's own
+phase through a stretch of low coherence (30°: noise makes steps of up to 180°, a response sampled at
+any usable density moves by far less between neighbours except at a lightly damped resonance)."""
 
 
-def anchored_phase(H: ComplexArray, coherence: FloatArray, threshold: float = PHASE_COHERENCE) -> FloatArray:
-    """Phase [rad] of responses (..., n_ω), unwrapped outwards from each run's most coherent point.
+def _smooth(steps: FloatArray, a: int, b: int) -> bool:
+    """Whether every step from point ``a`` to point ``b`` (a ≤ b) is within :data:`PHASE_STEP_SMOOTH`."""
+    return bool(np.all(np.abs(steps[a:b]) <= PHASE_STEP_SMOOTH))
 
-    The points of each pair are split into runs of consecutive points that are all coherent
-    (γ² ≥ ``threshold``) or all not.  Within a run the phase is unwrapped (steps of less than π)
-    outwards from the run's most coherent point, where it equals the wrapped value in (−π, π].  No
-    unwrapping crosses from one run into the next, so a coherent stretch is never shifted by 2π
-    because of noise outside it.  Vectorised over pairs and points.
+
+def _turns_across(phase: FloatArray, inner: FloatArray, steps: FloatArray, i: int, k: int) -> float:
+    """Turns (continuous) that put point ``k`` of a run (unwrapped ``inner``) on from placed point ``i``.
+
+    Through the gap's own phase when it is continuous there (:func:`_smooth`), else by the smallest jump.
+    """
+    lo, hi = min(i, k), max(i, k)
+    jump = inner[k] - inner[i] if _smooth(steps, lo, hi) else 0.0
+    return float((phase[i] + jump - inner[k]) / (2 * np.pi))
+
+
+def _row_phase(wrapped: FloatArray, g2: FloatArray, x: FloatArray, threshold: float) -> FloatArray:
+    """:func:`anchored_phase` of one pair (n_ω,)."""
+    n = wrapped.size
+    steps = np.diff(wrapped)
+    steps = steps - 2 * np.pi * np.round(steps / (2 * np.pi))
+    inner = np.concatenate([[0.0], np.cumsum(steps)]) + wrapped[0]  # unwrapped along every point
+    good = g2 >= threshold
+    best = int(np.argmax(g2))  # the first of equals
+    if not good.any():
+        good = np.zeros(n, dtype=bool)
+        good[best] = True  # nothing coherent: the best point alone is placed
+    edges = np.flatnonzero(np.diff(good.astype(np.int8))) + 1
+    bounds = np.concatenate([[0], edges, [n]]).astype(int)
+    runs = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    coherent = [r for r in runs if good[r[0]]]
+    anchor = next(r for r in coherent if r[0] <= best < r[1])
+    phase = np.full(n, np.nan)
+    phase[anchor[0]:anchor[1]] = inner[anchor[0]:anchor[1]] + 2 * np.pi * np.round((wrapped[best] - inner[best])
+                                                                                     / (2 * np.pi))
+    placed = [anchor]
+    for a, b in sorted((r for r in coherent if r != anchor), key=lambda r: (r[0] - r[1], r[0])):  # longest first
+        left = max((r for r in placed if r[1] <= a), default=None)
+        right = min((r for r in placed if r[0] >= b), default=None)
+        targets = ([] if left is None else [_turns_across(phase, inner, steps, left[1] - 1, a)]) + (
+            [] if right is None else [_turns_across(phase, inner, steps, right[0], b - 1)])
+        phase[a:b] = inner[a:b] + 2 * np.pi * np.round(np.mean(targets))
+        placed.append((a, b))
+    # the points of low coherence: continuous with a placed neighbour where their phase is continuous,
+    # else the turn nearest the straight line (in ln ω) through the placed points (constant beyond them)
+    done = ~np.isnan(phase)
+    ref = np.interp(x, x[done], phase[done])
+    for a, b in (r for r in runs if not good[r[0]]):
+        i = a - 1 if a > 0 else b  # the placed neighbour (left, else right)
+        if _smooth(steps, max(a - 1, 0), min(b, n - 1)):
+            phase[a:b] = inner[a:b] + 2 * np.pi * np.round((phase[i] - inner[i]) / (2 * np.pi))
+        else:
+            phase[a:b] = wrapped[a:b] + 2 * np.pi * np.round((ref[a:b] - wrapped[a:b]) / (2 * np.pi))
+    return phase
+
+
+def anchored_phase(H: ComplexArray, coherence: FloatArray, threshold: float = PHASE_COHERENCE, *,
+                   omega: FloatArray | None = None) -> FloatArray:
+    """Phase [rad] of responses (..., n_ω): continuous along each coherent run, runs joined, one anchor.
+
+    The rule (docs/conventions.md, "Phase"):
+
+    1. The points of a pair are split into runs of consecutive coherent points (γ² ≥ ``threshold``).
+       Inside a run the phase is unwrapped (steps of less than π).
+    2. The run holding the most coherent point (the first of equals) is placed so that this point
+       takes its wrapped value in (−π, π]: the anchor.
+    3. The other coherent runs are placed, longest first, by a whole number of turns: the one that
+       continues the nearest placed run on each side across the gap, following the gap's own phase
+       when it is continuous there (every step within :data:`PHASE_STEP_SMOOTH`, 30°, even at low
+       coherence), else by the smallest jump.  Between two placed runs the mean of both decides.  A
+       gap of noise therefore never shifts the next coherent run by 2π.
+    4. A stretch of low coherence whose phase is continuous (steps within 30°, to its neighbours
+       too) continues its placed neighbour; any other point of low coherence takes the turn nearest
+       the straight line (in ln ω) between the placed points around it, or the nearest placed value
+       beyond the first or last run: noise stays within π of the coherent data instead of wandering
+       by turns.
+    5. With no coherent point at all, the most coherent point alone is placed (step 2), then step 4.
+
+    ``omega`` [rad/s] gives the abscissa ln ω of step 4's line; without it the points are taken as
+    log-spaced.  Loops over pairs and runs, vectorised over points.
 
     Examples
     --------
     >>> H = np.exp(1j * np.radians([-170.0, 170.0, 150.0, -100.0]))
     >>> np.round(np.degrees(anchored_phase(H, np.array([0.9, 0.95, 0.7, 0.1]))), 6).tolist()
-    [190.0, 170.0, 150.0, -100.0]
+    [190.0, 170.0, 150.0, 260.0]
     """
     H = np.asarray(H, dtype=complex)
     g2 = np.broadcast_to(np.asarray(coherence, dtype=float), H.shape)
+    n = H.shape[-1]
+    x = np.arange(n, dtype=float) if omega is None else np.log(np.asarray(omega, dtype=float))
+    if x.shape != (n,):
+        raise EstimationError(f"omega has shape {np.shape(omega)}; expected ({n},) to match the responses")
     wrapped = np.angle(H)
     wrapped = np.where(wrapped <= -np.pi, wrapped + 2 * np.pi, wrapped)  # (−π, π]
-    steps = np.diff(wrapped, axis=-1)
-    steps = steps - 2 * np.pi * np.round(steps / (2 * np.pi))
-    good = g2 >= threshold
-    same = good[..., 1:] == good[..., :-1]  # a step inside a run
-    # unwrapped phase continuing across every step, then re-anchored run by run
-    cont = np.concatenate([wrapped[..., :1], wrapped[..., :1] + np.cumsum(steps, axis=-1)], axis=-1)
-    run = np.concatenate([np.zeros(H.shape[:-1] + (1,), dtype=int), np.cumsum(~same, axis=-1)], axis=-1)
-    flat_run = run.reshape(-1, H.shape[-1]) + (H.shape[-1] * np.arange(int(np.prod(H.shape[:-1]))))[:, None]
-    flat_run = flat_run.reshape(-1)
-    g = g2.reshape(-1)
-    # anchor of each run: its most coherent point (first of equals)
-    order = np.lexsort((np.arange(g.size), -g, flat_run))
-    first = np.ones(order.size, dtype=bool)
-    first[1:] = flat_run[order][1:] != flat_run[order][:-1]
-    anchor_of_run = np.empty(int(flat_run.max()) + 1, dtype=int)
-    anchor_of_run[flat_run[order][first]] = order[first]
-    anchor = anchor_of_run[flat_run]
-    c = cont.reshape(-1)
-    w = wrapped.reshape(-1)
-    # a whole number of turns: the run keeps its shape and its anchor takes the wrapped value
-    return (c - 2 * np.pi * np.round((c[anchor] - w[anchor]) / (2 * np.pi))).reshape(H.shape)
+    rows_w, rows_g = wrapped.reshape(-1, n), g2.reshape(-1, n)
+    out = np.empty(rows_w.shape)
+    for r in range(rows_w.shape[0]):
+        out[r] = _row_phase(rows_w[r], rows_g[r], x, threshold)
+    return out.reshape(H.shape)
+
+
+def align_phase(H: ComplexArray, omega: FloatArray, data_phase: FloatArray, data_omega: FloatArray,
+                coherence: FloatArray) -> FloatArray:
+    """Phase [rad] of a model response ``H`` on ``omega`` (n,), continuous, on the data's branch.
+
+    The model phase is unwrapped along its own grid (a model has no noise), then shifted by the
+    whole number of turns that puts it within π of the data's :func:`anchored_phase` ``data_phase``
+    at the data's anchor, the most coherent point (the model interpolated there in ln ω).  So a model
+    drawn beside data uses the same anchor as the data.
+    """
+    phase = np.unwrap(np.angle(np.asarray(H, dtype=complex)))
+    k = int(np.argmax(np.asarray(coherence, dtype=float)))
+    at = float(np.interp(np.log(data_omega[k]), np.log(np.asarray(omega, dtype=float)), phase))
+    return phase + 2 * np.pi * np.round((float(data_phase[k]) - at) / (2 * np.pi))
 
 
 @dataclass(frozen=True, slots=True)
@@ -235,12 +318,13 @@ class FrequencyResponse:
                                  outputs, inputs, self.method, self.provenance, self._flags()[ix])
 
     def phase(self) -> FloatArray:
-        """Phase of H [rad] (n_outputs, n_inputs, n_ω), anchored where the data are good.
+        """Phase of H [rad] (n_outputs, n_inputs, n_ω): the one phase of every CSV, plot and report.
 
-        Unwrapped outwards from the most coherent point of each run of coherent (γ² ≥ 0.6) or
-        incoherent points, equal to the wrapped value in (−π, π] there (:func:`anchored_phase`).
+        Continuous along each coherent run (γ² ≥ 0.6), anchored at the most coherent point (its
+        wrapped value in (−π, π]), runs joined across gaps by their end slopes, incoherent points
+        within π of the coherent data (:func:`anchored_phase`, docs/conventions.md).
         """
-        return anchored_phase(self.H, self.coherence)
+        return anchored_phase(self.H, self.coherence, omega=self.omega)
 
     # --------------------------------------------------------------------------- constructors
     @classmethod
@@ -256,20 +340,27 @@ class FrequencyResponse:
                    {"model": getattr(model, "name", "") or type(model).__name__})
 
     # ------------------------------------------------------------------------------------ export
-    def to_csv(self, path: str | Path) -> Path:
+    def to_csv(self, path: str | Path, *, units: Mapping[str, str] | None = None) -> Path:
         """Write one row per (output, input, ω) with H, γ², ε_r, dB/deg (for reading by eye) and the bias flag.
 
-        ``phase_deg`` follows :meth:`phase` (anchored at the most coherent point); ``biased`` is 0 or 1.
+        ``phase_deg`` follows :meth:`phase` (the one anchored phase); ``biased`` is 0 or 1.  Above the
+        header row a ``# units:`` line gives every column's unit and a ``# signal units:`` line (JSON)
+        the unit of each output and input, from ``units`` (signal name -> SI unit string) or else
+        ``provenance["signal_units"]``; H is in output unit per input unit.  Both are comment lines, so
+        readers of the earlier files read these too.
         """
         path = Path(path)
         mag = db(self.H)
         ph = deg(self.phase())
         flags = self._flags()
+        known = dict(units if units is not None else self.provenance.get("signal_units", {}) or {})
+        signal_units = {name: str(known[name]) for name in self.outputs + self.inputs if name in known}
 
         with open_atomic(path, "w", newline="") as f:
             f.write(f"{_CSV_MAGIC}\n# method: {self.method}\n")
             provenance = json.dumps(jsonable(self.provenance, nonfinite="keep"))
             f.write(f"# provenance: {provenance}\n")
+            f.write(f"{_CSV_UNITS}\n# signal units: {json.dumps(signal_units, ensure_ascii=False)}\n")
             w = csv.writer(f)
             w.writerow(_CSV_COLUMNS)
             for j, o in enumerate(self.outputs):
@@ -285,7 +376,9 @@ class FrequencyResponse:
     def from_csv(cls, path: str | Path) -> FrequencyResponse:
         """Read a file written by :meth:`to_csv` (exact round trip of ω, H, γ², ε_r, bias flags, labels).
 
-        Files written before the ``biased`` column existed are read with every flag False.  Every
+        Files written before the ``biased`` column existed are read with every flag False.  The signal
+        units of a ``# signal units:`` line (files since issue 21) are kept in
+        ``provenance["signal_units"]``; earlier files have none.  Every
         pair's own ω column is read and must equal the first pair's (one grid per response).
         """
         path = Path(path)
@@ -294,9 +387,18 @@ class FrequencyResponse:
         if not lines or lines[0] != _CSV_MAGIC:
             raise EstimationError(f"{path} is not a minirotor FrequencyResponse CSV (first line {lines[:1]})")
         method, provenance, body = "", {}, []
+        signal_units: dict[str, str] = {}
         for line in lines[1:]:
             if line.startswith("# method:"):
                 method = line.split(":", 1)[1].strip()
+            elif line.startswith("# signal units:"):
+                try:
+                    signal_units = json.loads(line.split(":", 1)[1])
+                except (json.JSONDecodeError, RecursionError) as exc:
+                    raise EstimationError(f"{path}: the '# signal units:' line is not JSON ({exc})") from None
+                if not isinstance(signal_units, dict) or not all(isinstance(v, str) for v in signal_units.values()):
+                    raise EstimationError(f"{path}: the '# signal units:' line must map signal names to unit strings, "
+                                          f"got {str(signal_units)[:60]!r}")
             elif line.startswith("# provenance:"):
                 try:
                     provenance = json.loads(line.split(":", 1)[1])
@@ -343,6 +445,8 @@ class FrequencyResponse:
             j, i = np.argwhere(np.any(omega_pairs != omega, axis=-1))[0]
             raise EstimationError(f"{path}: pair {outputs[j]}/{inputs[i]} has its own omega grid, different from "
                                   f"{outputs[0]}/{inputs[0]}'s; a FrequencyResponse holds one grid")
+        if signal_units and isinstance(provenance, dict):
+            provenance = {**provenance, "signal_units": signal_units}
         return cls(omega, num[..., 1] + 1j * num[..., 2], num[..., 3], num[..., 4], outputs, inputs,
                    method, provenance, (flags == "1").reshape(len(outputs), len(inputs), n_w))
 

@@ -1,6 +1,7 @@
 """Bode plots of frequency responses with a coherence panel and an optional model overlay.
 
-Magnitude in dB, phase in degrees (anchored at the most coherent point, ``FrequencyResponse.phase``),
+Magnitude in dB, phase in degrees (``FrequencyResponse.phase``: continuous along the coherent runs,
+anchored at the most coherent point; a model overlay on the same branch, ``align_phase``),
 coherence γ² with the 0.6 guideline line, frequency in rad/s on a log axis (docs/method.md §2 step 6,
 §5.2).  Points flagged as biased (``FrequencyResponse.biased``) are marked with crosses on the
 magnitude and phase panels and shaded on the coherence panel.
@@ -15,6 +16,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from ..errors import EstimationError  # noqa: E402
+from ..ident.response import align_phase  # noqa: E402
 from ..units import db, deg  # noqa: E402
 
 __all__ = ["bode_plot", "COHERENCE_GUIDELINE"]
@@ -78,7 +80,9 @@ def bode_plot(
     # the whole estimate faint, the part with γ² ≥ 0.6 solid
     a_mag.semilogx(omega, mag, color="C0", alpha=0.3, lw=1)
     a_mag.semilogx(omega, np.where(good, mag, np.nan), color="C0", lw=1.8, label=f"estimate ({response.method})")
-    a_ph.semilogx(omega, phase, color="C0", alpha=0.3, lw=1)
+    # points of low coherence as faint dots: their phase is known only to a turn (it keeps within 180° of the
+    # coherent data, response.anchored_phase), and a line would draw those turns as jumps
+    a_ph.semilogx(omega, phase, ".", color="C0", alpha=0.3, ms=2.5)
     a_ph.semilogx(omega, np.where(good, phase, np.nan), color="C0", lw=1.8)
     if biased.any():
         a_mag.semilogx(omega[biased], mag[biased], "x", color="C1", ms=4, label="flagged biased")
@@ -90,11 +94,8 @@ def bode_plot(
                 np.log(omega), np.log(model.omega), model.pair(output, input)[0].imag)
         else:
             Hm = model.frequency_response(omega, outputs=[output], inputs=[input])[0, 0]
-        ph_m = deg(np.unwrap(np.angle(Hm)))
-        # put the model's phase on the same 360° branch as the estimate where it is good
-        if good.any():  # the most coherent point, where the estimate's phase is anchored
-            k = int(np.argmax(g2))
-            ph_m = ph_m + 360.0 * np.round((phase[k] - ph_m[k]) / 360.0)
+        # the model on the estimate's branch at its anchor, the most coherent point
+        ph_m = deg(align_phase(Hm, omega, response.phase()[j, i], omega, g2))
         a_mag.semilogx(omega, db(Hm), "--", color="C3", lw=1.5, label="model")
         a_ph.semilogx(omega, ph_m, "--", color="C3", lw=1.5)
     a_coh.semilogx(omega, g2, color="C2", lw=1.5)

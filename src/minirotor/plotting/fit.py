@@ -14,6 +14,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from .. import units  # noqa: E402
 from .._typing import ComplexArray, FloatArray  # noqa: E402
 from ..flight.record import CANONICAL_UNITS  # noqa: E402
+from ..ident.response import align_phase, anchored_phase  # noqa: E402
 
 __all__ = ["fit_bode_plot", "accuracy_plot", "verification_plot"]
 
@@ -53,11 +54,11 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     """
     pair = fit.data.pairs[0] if output is None and input is None else fit.data.pair(output, input)
     mag_ax, ph_ax, coh_ax = _axes(ax, 3, (7.0, 6.5), (3, 3, 1.4))
-    data: tuple[FloatArray, ComplexArray, FloatArray] | None = None  # ω, H, γ² of the pair's spectral estimate
+    data: tuple[FloatArray, ComplexArray, FloatArray, FloatArray] | None = None  # ω, H, γ², phase of the estimate
     for fr in fit.responses:
         if pair.output in fr.outputs and pair.input in fr.inputs:
             h, g2 = fr.pair(pair.output, pair.input)
-            data = (np.asarray(fr.omega), h, g2)
+            data = (np.asarray(fr.omega), h, g2, anchored_phase(h, g2, omega=fr.omega))
             break
     lo, hi = pair.band
     if data is not None:
@@ -65,20 +66,23 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     omega = np.geomspace(lo, hi, 400)
     model = fit.model
     t = model.frequency_response(omega, outputs=[pair.output], inputs=[pair.input])[0, 0]
-    # phase: the model's and the data's unwrapped phase are both put on the branch of the fitted points
-    # (the cost's own phase), so the plot shows what the fit compared; noisy stretches (γ² below the
-    # fit's threshold) are drawn light and do not set the axis limits
-    ph_model = units.deg(np.unwrap(np.angle(t)))
-    ref = np.interp(np.log(pair.omega[0]), np.log(omega), ph_model)
-    ph_model += 360.0 * np.round((pair.phase_deg[0] - ref) / 360.0)
+    # phase: the data's one phase (FrequencyResponse.phase: continuous along coherent runs, anchored at the
+    # most coherent point), the model and the fitted points on its branch (the cost compares them modulo
+    # 360°, so this is what the fit compared); noisy stretches are drawn light and do not set the limits
+    ph_points = np.asarray(pair.phase_deg, dtype=float)
     if data is not None:
-        omega_data, h_data, g2_data = data
-        ph_data = units.deg(np.unwrap(np.angle(h_data)))
-        ref = np.interp(np.log(pair.omega[0]), np.log(omega_data), ph_data)
-        ph_data += 360.0 * np.round((pair.phase_deg[0] - ref) / 360.0)
+        omega_data, h_data, g2_data, phase_data = data
+        ph_data = units.deg(phase_data)
+        ph_model = units.deg(align_phase(t, omega, phase_data, omega_data, g2_data))
+        ref = np.interp(np.log(pair.omega), np.log(omega_data), ph_data)
+        ph_points = ph_points + 360.0 * np.round((ref - ph_points) / 360.0)
+    else:
+        ph_model = units.deg(np.unwrap(np.angle(t)))
+        ph_model += 360.0 * np.round((ph_points[0] - np.interp(np.log(pair.omega[0]), np.log(omega), ph_model)) / 360.0)
+    if data is not None:
         good = np.asarray(g2_data) >= fit.options.coherence_min
         mag_ax.semilogx(omega_data, units.db(h_data), color=_DATA, lw=0.8, alpha=0.35)
-        ph_ax.semilogx(omega_data, ph_data, color=_DATA, lw=0.8, alpha=0.35)
+        ph_ax.semilogx(omega_data, ph_data, ".", color=_DATA, ms=2.5, alpha=0.35)
         mag_ax.semilogx(omega_data, np.where(good, units.db(h_data), np.nan), color=_DATA, lw=1.2,
                         label="flight data")
         ph_ax.semilogx(omega_data, np.where(good, ph_data, np.nan), color=_DATA, lw=1.2)
@@ -86,11 +90,11 @@ def fit_bode_plot(fit: Any, *, output: str | None = None, input: str | None = No
     mag_ax.semilogx(omega, units.db(t), color=_MODEL, lw=1.4, ls="--", label="identified model")
     ph_ax.semilogx(omega, ph_model, color=_MODEL, lw=1.4, ls="--")
     mag_ax.plot(pair.omega, pair.magnitude_db, "o", ms=4, color=_POINTS, label="fitted points")
-    ph_ax.plot(pair.omega, pair.phase_deg, "o", ms=4, color=_POINTS)
+    ph_ax.plot(pair.omega, ph_points, "o", ms=4, color=_POINTS)
     coh_ax.plot(pair.omega, pair.coherence, "o", ms=3, color=_POINTS)
     coh_ax.axhline(fit.options.coherence_min, color="0.5", lw=0.8, ls=":")
     for a, values in ((mag_ax, np.concatenate([units.db(t), pair.magnitude_db])),
-                      (ph_ax, np.concatenate([ph_model, pair.phase_deg]))):
+                      (ph_ax, np.concatenate([ph_model, ph_points]))):
         lo_v, hi_v = float(np.min(values)), float(np.max(values))
         margin = max(0.25 * (hi_v - lo_v), 10.0 if a is mag_ax else 45.0)
         a.set_ylim(lo_v - margin, hi_v + margin)
