@@ -67,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="verb", metavar="VERB")
     for name in _verbs():
         module = importlib.import_module(f"{__name__}.{name}")
-        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        p = sub.add_parser(name.replace("_", "-"), help=module.HELP, description=module.HELP)  # fit_tf: fit-tf
         p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
         p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
         module.add_arguments(p)

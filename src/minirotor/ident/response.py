@@ -339,6 +339,41 @@ class FrequencyResponse:
         return cls(omega, H, ones, np.zeros(H.shape), outputs, inputs, "model",
                    {"model": getattr(model, "name", "") or type(model).__name__})
 
+    @classmethod
+    def from_control(cls, frd: Any, *, coherence: FloatArray | float | None = None,
+                     random_error: FloatArray | float | None = None, outputs: Sequence[str] | None = None,
+                     inputs: Sequence[str] | None = None) -> FrequencyResponse:
+        """A response from a python-control ``FrequencyResponseData`` (or any system with ``frequency_response``
+        and an ``omega``): ω [rad/s], H and the signal labels.
+
+        An FRD carries no coherence or random error: without ``coherence`` the points are taken as exact
+        (γ² = 1, ε_r = 0, method ``"control-frd"``), as for a model's response; give the measured γ²
+        (scalar or shaped like H) and ε_r when the FRD is an estimate, or the fit weights every point
+        as perfectly coherent.
+
+        Raises
+        ------
+        EstimationError
+            Not an FRD-like object, or arrays of the wrong shape.
+        """
+        omega = getattr(frd, "omega", None)
+        if omega is None or not hasattr(frd, "frequency_response"):
+            raise EstimationError(f"expected a python-control FrequencyResponseData, got {type(frd).__name__}")
+        omega = np.asarray(omega, dtype=float)
+        data = getattr(frd, "frdata", None)  # python-control >= 0.10.1; "fresp" before
+        H = np.asarray(data if data is not None else getattr(frd, "fresp"), dtype=complex)
+        if H.ndim == 1:
+            H = H[None, None]
+        n_out, n_in = H.shape[:2]
+        outs = tuple(outputs) if outputs is not None else tuple(getattr(frd, "output_labels", None) or
+                                                               [f"y{k}" for k in range(n_out)])
+        ins = tuple(inputs) if inputs is not None else tuple(getattr(frd, "input_labels", None) or
+                                                           [f"u{k}" for k in range(n_in)])
+        g2 = np.broadcast_to(np.asarray(1.0 if coherence is None else coherence, dtype=float), H.shape).copy()
+        err = np.broadcast_to(np.asarray(0.0 if random_error is None else random_error, dtype=float), H.shape).copy()
+        method = "control-frd" if coherence is None else "control-frd-with-coherence"
+        return cls(omega, H, g2, err, outs, ins, method, {"source": getattr(frd, "name", "") or "python-control FRD"})
+
     # ------------------------------------------------------------------------------------ export
     def to_csv(self, path: str | Path, *, units: Mapping[str, str] | None = None) -> Path:
         """Write one row per (output, input, ω) with H, γ², ε_r, dB/deg (for reading by eye) and the bias flag.

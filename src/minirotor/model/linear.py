@@ -390,7 +390,11 @@ class LinearModel:
     def from_control(cls, system: object, *, states: Sequence[str] | None = None,
                      inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None,
                      delays: Sequence[float] = (), name: str | None = None) -> LinearModel:
-        """A LinearModel from a continuous-time python-control ``StateSpace`` (e.g. an external model).
+        """A LinearModel from a continuous-time python-control ``StateSpace`` or ``TransferFunction``.
+
+        A transfer function is converted to state space first (``control.ss``, its controllable
+        canonical realisation; states named ``x0``, ``x1`` ... unless ``states`` is given), keeping its
+        input and output labels.
 
         The signal names are the system's labels unless ``states``, ``inputs``, ``outputs`` give
         them; use the canonical names (``lat``, ``p``, ``phi`` ...) to analyse it with
@@ -406,6 +410,18 @@ class LinearModel:
         if dt not in (0, None):
             raise ModelError(f"the python-control system is discrete-time (dt={dt!r} s); expected continuous "
                              "time (dt=0): convert it first, e.g. with control.d2c")
+        if not all(hasattr(system, m) for m in "ABCD") and hasattr(system, "num") and hasattr(system, "den"):
+            import control
+
+            labels_in = list(getattr(system, "input_labels", []) or [])
+            labels_out = list(getattr(system, "output_labels", []) or [])
+            system = control.ss(system)
+            n_x = system.nstates
+            system = control.ss(system.A, system.B, system.C, system.D, inputs=labels_in or None,
+                                outputs=labels_out or None, states=[f"x{k}" for k in range(n_x)],
+                                name=getattr(system, "name", None))
+        if not all(hasattr(system, m) for m in "ABCD"):
+            raise ModelError(f"expected a python-control StateSpace or TransferFunction, got {type(system).__name__}")
         A, B, C, D = (np.atleast_2d(np.asarray(getattr(system, m), dtype=float)) for m in "ABCD")
         labels = {}
         for kind, given, attr, size in (("states", states, "state_labels", A.shape[0]),

@@ -19,7 +19,7 @@ from ..errors import EstimationError  # noqa: E402
 from ..ident.response import align_phase  # noqa: E402
 from ..units import db, deg  # noqa: E402
 
-__all__ = ["bode_plot", "COHERENCE_GUIDELINE"]
+__all__ = ["bode_plot", "tf_fit_plot", "COHERENCE_GUIDELINE"]
 
 COHERENCE_GUIDELINE = 0.6
 """γ² below which data are not used for fitting (docs/method.md §5.2, Tischler Eq. 7.54)."""
@@ -116,4 +116,38 @@ def bode_plot(
             out_unit, in_unit = (_UNIT_LABELS.get(u, u) for u in units)
             title = f"{output} [{out_unit}] / {input} [{in_unit}]"
     fig.suptitle(title)
+    return fig
+
+
+def tf_fit_plot(fit: Any, *, ax: Sequence[Any] | None = None) -> Any:
+    """A transfer-function fit (``TransferFunctionFit``) over its data: magnitude, phase, coherence.
+
+    The data as :func:`bode_plot` draws them, the fitted function (with its exact delay) dashed on the
+    data's phase branch (``align_phase``), the fitted points as dots on that branch, and the verdict
+    line as the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    response = fit.response
+    output, input = fit.data.output, fit.data.input
+    fig = bode_plot(response, output, input, ax=ax, title=f"{output} / {input}: {fit.headline()}")
+    a_mag, a_ph, a_coh = fig.axes[:3] if ax is None else list(ax)
+    omega = np.geomspace(response.omega[0], response.omega[-1], 400)
+    t = fit.frequency_response(omega)
+    j, i = response.outputs.index(output), response.inputs.index(input)
+    data_phase = response.phase()[j, i]
+    g2 = response.coherence[j, i]
+    ph = deg(align_phase(t, omega, data_phase, response.omega, g2))
+    a_mag.semilogx(omega, db(t), "--", color="C3", lw=1.5, label=f"fit {fit.expression.text}"[:60])
+    a_ph.semilogx(omega, ph, "--", color="C3", lw=1.5)
+    points = np.asarray(fit.data.phase_deg, dtype=float)
+    ref = np.interp(np.log(fit.data.omega), np.log(response.omega), deg(data_phase))
+    points = points + 360.0 * np.round((ref - points) / 360.0)
+    a_mag.plot(fit.data.omega, fit.data.magnitude_db, "o", ms=3, color="C1", label="fitted points")
+    a_ph.plot(fit.data.omega, points, "o", ms=3, color="C1")
+    for a in (a_mag, a_ph, a_coh):
+        a.axvspan(*fit.data.band, color="0.85", alpha=0.25, lw=0)
+    a_mag.legend(loc="best", fontsize=8)
     return fig
