@@ -37,6 +37,7 @@ MODULES = sorted(p for p in SRC.rglob("*.py"))
 LAZY_PLOT = {
     ("ident/response.py", "plot", "plotting/bode.py"),
     ("ident/results.py", "plot", "plotting/fit.py"),
+    ("ident/tfresult.py", "plot", "plotting/bode.py"),
     ("ident/verify.py", "plot", "plotting/fit.py"),
 }
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from minirotor.ident.response import FrequencyResponse, align_phase, anchored_phase
+from minirotor.ident.response import align_phase, anchored_phase
 
 BRANCH_TOLERANCE_DEG = 90.0
 """|data − truth| allowed at a coherent point: the composite's phase error at γ² ≥ 0.6 is a few degrees
@@ -145,13 +145,11 @@ def test_real_chirp_frequency_csv_and_identify_report_draw_one_branch(real_data,
     1-60 rad/s, 4° from the default ones; the model within 60°: its misfit on
     this record reaches 21°, J_ave 45; a wrong branch is 360° off), and no step between coherent points
     exceeds 180°."""
-    from minirotor.flight.io import read_csv
+    from minirotor.flight.io import Column, ColumnMapping, read_csv
     from minirotor.ident.frespid import estimate_frequency_responses
     from minirotor.ident.pipeline import PipelineOptions, identify
     from minirotor.model.presets import Preset
     from minirotor.plotting.fit import fit_bode_plot
-
-    from minirotor.flight.io import Column, ColumnMapping
 
     mapping = ColumnMapping({"time": Column(0, "s"), "lat": Column(1, "1"), "p": Column(2, "deg/s")},
                             header=False, resample="linear")  # as tests/ident/test_realdata_tradheli.py
@@ -171,7 +169,7 @@ def test_real_chirp_frequency_csv_and_identify_report_draw_one_branch(real_data,
     good = fr.coherence[0, 0] >= 0.6
     assert np.all(np.abs(np.diff(ph[good])) < 180.0)
     band = good & (fr.omega >= 3.8)
-    assert -200.0 < ph[band].min() and ph[band].max() < -100.0  # the branch of `frequency`: −150…−106°
+    assert ph[band].min() > -200.0 and ph[band].max() < -100.0  # the branch of `frequency`: −150…−106°
     preset = Preset.from_file(Path(__file__).parents[2] / "examples" / "tradheli_x8_roll.toml")
     result = identify([chirp], preset.structure, preset.parameters,
                       options=PipelineOptions(band=(1.0, 60.0), bands={("p", "lat"): (3.0, 50.0)}))

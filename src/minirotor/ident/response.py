@@ -139,7 +139,7 @@ def anchored_phase(H: ComplexArray, coherence: FloatArray, threshold: float = PH
     n = H.shape[-1]
     x = np.arange(n, dtype=float) if omega is None else np.log(np.asarray(omega, dtype=float))
     if x.shape != (n,):
-        raise EstimationError(f"omega has shape {np.shape(omega)}; expected ({n},) to match the responses")
+        raise EstimationError(f"omega has shape {x.shape}; expected ({n},) to match the responses")
     wrapped = np.angle(H)
     wrapped = np.where(wrapped <= -np.pi, wrapped + 2 * np.pi, wrapped)  # (−π, π]
     rows_w, rows_g = wrapped.reshape(-1, n), g2.reshape(-1, n)
@@ -361,7 +361,7 @@ class FrequencyResponse:
             raise EstimationError(f"expected a python-control FrequencyResponseData, got {type(frd).__name__}")
         omega = np.asarray(omega, dtype=float)
         data = getattr(frd, "frdata", None)  # python-control >= 0.10.1; "fresp" before
-        H = np.asarray(data if data is not None else getattr(frd, "fresp"), dtype=complex)
+        H = np.asarray(data if data is not None else frd.fresp, dtype=complex)
         if H.ndim == 1:
             H = H[None, None]
         n_out, n_in = H.shape[:2]

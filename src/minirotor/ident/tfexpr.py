@@ -24,6 +24,7 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +33,9 @@ from ..errors import ArgumentError
 
 __all__ = ["Expression", "parse_expression", "order_expression"]
 
-_TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?)|([A-Za-z_][A-Za-z_0-9]*)|(\*\*|[-+*/^()]))")
+_TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?)"  # a number
+                    r"|([A-Za-z_][A-Za-z_0-9]*)"  # a name
+                    r"|(\*\*|[-+*/^()]))")  # an operator
 MAX_LENGTH = 2000
 """Longest expression accepted [characters] (a transfer function of any practical order fits)."""
 MAX_EXPONENT = 20
@@ -57,9 +60,9 @@ class _Parser:
                 break
             m = _TOKEN.match(text, pos)
             if m is None:
-                raise ArgumentError(f"transfer function {text!r}: unexpected character {text[pos:].lstrip()[0]!r} "
-                                    f"at position {pos + len(text[pos:]) - len(text[pos:].lstrip())}; expected numbers, "
-                                    "s, parameter names, exp(...), + - * / ^ and parentheses")
+                at = pos + len(text[pos:]) - len(text[pos:].lstrip())
+                raise ArgumentError(f"transfer function {text!r}: unexpected character {text[at]!r} at position {at}; "
+                                    "expected numbers, s, parameter names, exp(...), + - * / ^ and parentheses")
             kind = "num" if m.group(1) else "name" if m.group(2) else "op"
             self.tokens.append((kind, m.group(m.lastindex or 0), m.start(m.lastindex or 0)))
             pos = m.end()
@@ -215,7 +218,7 @@ class Expression:
         return f"Expression({self.text!r})"
 
     # ------------------------------------------------------------------------------ evaluation
-    def evaluate(self, s: ComplexArray, values: Mapping[str, float],
+    def evaluate(self, s: Any, values: Mapping[str, float],
                  wrt: Sequence[str] = ()) -> tuple[ComplexArray, ComplexArray]:
         """T(s) (n,) and ∂T/∂θ (n, len(wrt)) at ``values`` (every parameter), exact.
 
@@ -332,7 +335,7 @@ def _rational(node: _Node, values: Mapping[str, float]) -> tuple[Poly, Poly, flo
         return num, den, p * t
     if k == "exp":
         n, d, _ = _rational(node.args[0], values)
-        coeff = float(np.trim_zeros(n, "f")[0] / d[-1]) if n.size == 2 else 0.0
+        coeff = float(n[-2] / d[-1]) if n.size >= 2 else 0.0  # the argument is c·s (checked at parsing)
         return np.array([1.0]), np.array([1.0]), -coeff
     (na, da, ta), (nb, db, tb) = (_rational(a, values) for a in node.args)
     if k in ("add", "sub"):

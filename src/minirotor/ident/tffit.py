@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import scipy.optimize
 
-from .._typing import ComplexArray, FloatArray
+from .._typing import FloatArray
 from ..errors import ArgumentError, IdentificationError
 from .accuracy import parameter_accuracy
 from .cost import COHERENCE_MIN, DB_PER_NEPER, N_POINTS, CostData, FitPair, coherence_weight, select_points
@@ -75,7 +75,7 @@ def _pair_of(response: FrequencyResponse, pair: str | tuple[str, str] | None) ->
     return str(o), str(i)
 
 
-def _gains(expr: Expression, s: ComplexArray, values: Mapping[str, float], free: list[str]) -> list[str]:
+def _gains(expr: Expression, s: Any, values: Mapping[str, float], free: list[str]) -> list[str]:
     """Free parameters the response is proportional to (θ ∂T/∂θ = T at every point)."""
     probe = {n: (v if v != 0 else 1.0) for n, v in values.items()}
     t, d = expr.evaluate(s, probe, free)

@@ -107,7 +107,7 @@ class TransferFunctionFit:
     def frequency_response(self, omega: FloatArray) -> ComplexArray:
         """T(jω) (n,) with the exact delay, at ``omega`` [rad/s]."""
         omega = np.asarray(omega, dtype=float)
-        return self.expression.evaluate(1j * omega, self.values)[0]
+        return self.expression.evaluate(1j * omega, self.values)[0]  # exact delay included
 
     def to_control(self, pade_order: int = 0) -> Any:
         """python-control ``TransferFunction`` N(s)/D(s) named ``output/input``.
@@ -133,12 +133,12 @@ class TransferFunctionFit:
 
     def poles(self) -> ComplexArray:
         """Roots of D(s) [rad/s]."""
-        return np.roots(self.denominator)
+        return np.asarray(np.roots(self.denominator), dtype=complex)
 
     def zeros(self) -> ComplexArray:
         """Roots of N(s) [rad/s]."""
         num = np.trim_zeros(self.numerator, "f")
-        return np.roots(num) if num.size > 1 else np.array([], dtype=complex)
+        return np.asarray(np.roots(num) if num.size > 1 else [], dtype=complex)
 
     # ------------------------------------------------------------------------------ verdict
     @property
@@ -182,7 +182,7 @@ class TransferFunctionFit:
     # ------------------------------------------------------------------------------ output
     def _rows(self) -> list[tuple[str, ...]]:
         acc = self.accuracy
-        rows = []
+        rows: list[tuple[str, ...]] = []
         for name in self.expression.parameters:
             v = self.values[name]
             if name in self.free:

@@ -10,12 +10,14 @@ import math
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.linalg
 
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import ModelError, UnstableModelWarning
+from ._tfss import tf_to_ss
 from .parameters import ParameterSet
 from .structure import ModelStructure, SystemMatrices
 
@@ -392,9 +394,9 @@ class LinearModel:
                      delays: Sequence[float] = (), name: str | None = None) -> LinearModel:
         """A LinearModel from a continuous-time python-control ``StateSpace`` or ``TransferFunction``.
 
-        A transfer function is converted to state space first (``control.ss``, its controllable
-        canonical realisation; states named ``x0``, ``x1`` ... unless ``states`` is given), keeping its
-        input and output labels.
+        A transfer function is converted to state space first (``control.ss`` of each element, stacked
+        block-diagonally for a MIMO one, which python-control cannot convert without Slycot; states
+        named ``x0``, ``x1`` ... unless ``states`` is given), keeping its input and output labels.
 
         The signal names are the system's labels unless ``states``, ``inputs``, ``outputs`` give
         them; use the canonical names (``lat``, ``p``, ``phi`` ...) to analyse it with
@@ -415,10 +417,9 @@ class LinearModel:
 
             labels_in = list(getattr(system, "input_labels", []) or [])
             labels_out = list(getattr(system, "output_labels", []) or [])
-            system = control.ss(system)
-            n_x = system.nstates
-            system = control.ss(system.A, system.B, system.C, system.D, inputs=labels_in or None,
-                                outputs=labels_out or None, states=[f"x{k}" for k in range(n_x)],
+            realised: Any = tf_to_ss(system)
+            system = control.ss(realised.A, realised.B, realised.C, realised.D, inputs=labels_in or None,
+                                outputs=labels_out or None, states=[f"x{k}" for k in range(realised.nstates)],
                                 name=getattr(system, "name", None))
         if not all(hasattr(system, m) for m in "ABCD"):
             raise ModelError(f"expected a python-control StateSpace or TransferFunction, got {type(system).__name__}")
@@ -495,3 +496,4 @@ def _delayed_at_samples(u: FloatArray, delays: tuple[float, ...], dt: float) -> 
         k = int(math.ceil(tau / dt - 1e-9))
         out[j] = _shift(u[j], k)
     return out
+
