@@ -35,6 +35,7 @@ _LAZY = {
     "FitOptions": "ident", "FitResult": "ident", "FrequencyResponse": "ident",
     "estimate_frequency_responses": "ident", "fit_parameters": "ident", "reduce_structure": "ident",
     "verify": "ident", "IdentificationResult": "ident", "PipelineOptions": "ident", "identify": "ident",
+    "fit_transfer_function": "ident", "TransferFunctionFit": "ident",
     "LinearModel": "model", "ModelStructure": "model", "Parameter": "model", "ParameterSet": "model",
     "Preset": "model", "hover_structure": "model", "list_presets": "model", "load_preset": "model",
     "bandwidth": "qualities", "flying_qualities": "qualities", "physical_predictions": "qualities",
@@ -67,8 +68,10 @@ if TYPE_CHECKING:
         FrequencyResponse,
         IdentificationResult,
         PipelineOptions,
+        TransferFunctionFit,
         estimate_frequency_responses,
         fit_parameters,
+        fit_transfer_function,
         identify,
         reduce_structure,
     )
@@ -120,6 +123,8 @@ __all__ = [
     "PipelineOptions",
     "reduce_structure",
     "verify",
+    "fit_transfer_function",
+    "TransferFunctionFit",
     # flying qualities and physics
     "flying_qualities",
     "bandwidth",

@@ -11,6 +11,8 @@ from .reduction import reduce_structure
 from .response import FrequencyResponse, ResponsePair
 from .results import FitResult, ReductionStep, Report
 from .selection import PairSelection, select_pairs
+from .tffit import fit_transfer_function
+from .tfresult import TransferFunctionFit
 from .spectra import SpectralMatrix, log_omega, random_error, spectral_matrix
 from .verify import VerificationResult, verify
 from .windows import choose_windows, overlap_error_factor
@@ -50,4 +52,6 @@ __all__ = [
     "random_error",
     "spectral_database",
     "spectral_matrix",
+    "fit_transfer_function",
+    "TransferFunctionFit",
 ]
