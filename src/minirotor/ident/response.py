@@ -90,16 +90,23 @@ def _row_phase(wrapped: FloatArray, g2: FloatArray, x: FloatArray, threshold: fl
             [] if right is None else [_turns_across(phase, inner, steps, right[0], b - 1)])
         phase[a:b] = inner[a:b] + 2 * np.pi * np.round(np.mean(targets))
         placed.append((a, b))
-    # the points of low coherence: continuous with a placed neighbour where their phase is continuous,
-    # else the turn nearest the straight line (in ln ω) through the placed points (constant beyond them)
+    # the points of low coherence: those joined to a placed neighbour by steps within 30° continue it; the
+    # rest take the turn nearest the straight line (in ln ω) through the placed points (constant beyond)
+    for a, b in (r for r in runs if not good[r[0]]):
+        k = a
+        if a > 0:
+            while k < b and abs(steps[k - 1]) <= PHASE_STEP_SMOOTH:
+                k += 1
+            phase[a:k] = inner[a:k] + 2 * np.pi * np.round((phase[a - 1] - inner[a - 1]) / (2 * np.pi))
+        m = b
+        if b < n:
+            while m > k and abs(steps[m - 1]) <= PHASE_STEP_SMOOTH:
+                m -= 1
+            phase[m:b] = inner[m:b] + 2 * np.pi * np.round((phase[b] - inner[b]) / (2 * np.pi))
     done = ~np.isnan(phase)
     ref = np.interp(x, x[done], phase[done])
-    for a, b in (r for r in runs if not good[r[0]]):
-        i = a - 1 if a > 0 else b  # the placed neighbour (left, else right)
-        if _smooth(steps, max(a - 1, 0), min(b, n - 1)):
-            phase[a:b] = inner[a:b] + 2 * np.pi * np.round((phase[i] - inner[i]) / (2 * np.pi))
-        else:
-            phase[a:b] = wrapped[a:b] + 2 * np.pi * np.round((ref[a:b] - wrapped[a:b]) / (2 * np.pi))
+    rest = ~done
+    phase[rest] = wrapped[rest] + 2 * np.pi * np.round((ref[rest] - wrapped[rest]) / (2 * np.pi))
     return phase
 
 
@@ -118,11 +125,10 @@ def anchored_phase(H: ComplexArray, coherence: FloatArray, threshold: float = PH
        when it is continuous there (every step within :data:`PHASE_STEP_SMOOTH`, 30°, even at low
        coherence), else by the smallest jump.  Between two placed runs the mean of both decides.  A
        gap of noise therefore never shifts the next coherent run by 2π.
-    4. A stretch of low coherence whose phase is continuous (steps within 30°, to its neighbours
-       too) continues its placed neighbour; any other point of low coherence takes the turn nearest
-       the straight line (in ln ω) between the placed points around it, or the nearest placed value
-       beyond the first or last run: noise stays within π of the coherent data instead of wandering
-       by turns.
+    4. Points of low coherence joined to a coherent run by steps within 30° continue it (from each
+       side of a gap); any other point of low coherence takes the turn nearest the straight line (in
+       ln ω) between the placed points around it, or the nearest placed value beyond the first or last
+       of them: noise stays within π of the data around it instead of wandering by turns.
     5. With no coherent point at all, the most coherent point alone is placed (step 2), then step 4.
 
     ``omega`` [rad/s] gives the abscissa ln ω of step 4's line; without it the points are taken as
