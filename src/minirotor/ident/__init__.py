@@ -11,9 +11,9 @@ from .reduction import reduce_structure
 from .response import FrequencyResponse, ResponsePair
 from .results import FitResult, ReductionStep, Report
 from .selection import PairSelection, select_pairs
+from .spectra import SpectralMatrix, log_omega, random_error, spectral_matrix
 from .tffit import fit_transfer_function
 from .tfresult import TransferFunctionFit
-from .spectra import SpectralMatrix, log_omega, random_error, spectral_matrix
 from .verify import VerificationResult, verify
 from .windows import choose_windows, overlap_error_factor
 
