@@ -2,7 +2,7 @@
 
 Acceptance: (1) a known transfer function flown in the time domain (a log sweep, output noise, the
 responses estimated by FRESPID as for flight data): parameters recovered and their calibrated bounds
-cover the truth; (2) the coverage over seeds of independent frequency-domain noise; (3) the 13-state
+cover the truth; (2) the coverage of those bounds over 8 seeds; (3) the 13-state
 R-50 p/δlat of a simulated flight test: the fitted complex pole pair is the model's own mode; (4) the
 real TradHeli chirp: the same function as the grey-box roll model gives the grey-box's numbers.
 """
@@ -64,24 +64,21 @@ def test_known_function_flown_with_noise_is_recovered_within_its_bounds():
 
 
 @pytest.mark.slow
-def test_bounds_cover_the_truth_over_seeds_of_independent_noise():
-    """Coverage by Monte Carlo: 20 seeds of log-normal complex noise (ε = 5 % per point, independent,
-    γ² = 0.9) on the exact response; per parameter the share of |error| ≤ 2 calibrated bounds is ≥ 80 %
-    (95 % expected for a Gaussian; the calibration's factor c = 2.9 was set for correlated neighbouring
-    points, so on independent noise it is conservative: measured 100 % for every parameter)."""
-    omega = np.geomspace(0.5, 50.0, 200)
-    exact = Expression(FORM).evaluate(1j * omega, TRUTH)[0]
-    hits = {n: 0 for n in TRUTH}
-    for seed in range(20):
-        rng = np.random.default_rng(seed)
-        H = exact * np.exp(0.05 * (rng.standard_normal(200) + 1j * rng.standard_normal(200)))
-        fr = FrequencyResponse(omega, H[None, None], np.full((1, 1, 200), 0.9), np.full((1, 1, 200), 0.05),
-                               ("p",), ("lat",))
-        fit = fit_transfer_function(fr, FORM, n_starts=8, seed=seed)
-        for n, true in TRUTH.items():
-            k = fit.accuracy.index(n)
-            hits[n] += abs(fit.values[n] - true) <= 2 * fit.accuracy.calibrated_cramer_rao[k]
-    assert all(h >= 16 for h in hits.values()), hits
+def test_bounds_cover_the_truth_over_seeds_of_flown_data():
+    """Coverage by Monte Carlo on the flown known function (8 seeds of input dither and output noise,
+    responses by FRESPID, so neighbouring points are correlated as in flight data): per parameter at
+    least 7 of 8 errors within 2 calibrated Cramér–Rao bounds (measured 8 of 8; largest 1.49 bounds,
+    τ), and the bounds are not vacuous: the largest error over all parameters is at least half a bound.
+    (On independent frequency-domain noise the calibrated bound, whose c = 2.9 accounts for correlated
+    points, is conservative: 20 of 20 within one bound, the largest 0.73.)"""
+    truth = {**TRUTH, "tau": TRUTH["tau"] + ZOH_DELAY}
+    errors = {n: [] for n in truth}
+    for seed in range(10, 18):
+        fit = fit_transfer_function(_flown(seed), FORM)
+        for n, true in truth.items():
+            errors[n].append(abs(fit.values[n] - true) / fit.accuracy.calibrated_cramer_rao[fit.accuracy.index(n)])
+    assert all(sum(e <= 2.0 for e in v) >= 7 for v in errors.values()), errors
+    assert max(max(v) for v in errors.values()) >= 0.5, errors
 
 
 def test_order_form_matches_the_expression_and_exports_to_python_control():

@@ -202,7 +202,7 @@ class TransferFunctionFit:
         notes = [f"form: {self.expression.text}",
                  f"N(s) = {np.array2string(self.numerator, precision=5)}; D(s) = "
                  f"{np.array2string(self.denominator, precision=5)}; delay {1000 * self.delay:.4g} ms",
-                 f"poles [rad/s]: {', '.join(f'{p:.4g}' for p in self.poles())}",
+                 f"poles [rad/s]: {', '.join(f'{p.real:.4g}' if p.imag == 0 else f'{p:.4g}' for p in self.poles())}",
                  f"{self.n_starts} starts, {self.n_evaluations} evaluations; J_ave guideline <= 50 excellent, <= 100"]
         notes += [f"verdict: {r}" for r in self.reasons] + [f"guideline: {g}" for g in self.guideline_failures()]
         table = Table(("parameter", "value", "CR %", "CR cal %", "I %", ""), tuple(self._rows()),
