@@ -101,6 +101,9 @@ def test_order_form_matches_the_expression_and_exports_to_python_control():
     np.testing.assert_allclose(poly.frequency_response(w), rational * np.exp(-1j * w * poly.delay), rtol=1e-12)
     pade = poly.to_control(pade_order=4)  # 4th-order Padé of a 30 ms delay: exact to 1e-6 below 20 rad/s
     np.testing.assert_allclose([complex(pade(1j * x)) for x in w], poly.frequency_response(w), rtol=1e-6)
+    model = poly.to_model()  # a LinearModel with the exact delay on its input
+    assert model.inputs == ("lat",) and model.outputs == ("p",) and model.delays == (poly.delay,)
+    np.testing.assert_allclose(model.frequency_response(w)[0, 0], poly.frequency_response(w), rtol=1e-9)
     d = poly.to_dict()
     assert d["delay_s"] == pytest.approx(poly.delay) and d["trustworthy"] == poly.trustworthy
 

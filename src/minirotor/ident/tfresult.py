@@ -3,7 +3,7 @@
 The names below are a contract (issue 20: the control design takes a fit as its plant):
 ``values``, ``free``, ``accuracy``, ``cost``, ``trustworthy``, ``reasons``, ``delay`` [s],
 ``numerator``/``denominator`` (the rational part, highest power first, denominator monic),
-``to_control(pade_order=0)`` and ``frequency_response(omega)``.
+``to_control(pade_order=0)``, ``to_model()`` and ``frequency_response(omega)``.
 """
 
 from __future__ import annotations
@@ -130,6 +130,13 @@ class TransferFunctionFit:
             tf = control.tf(np.polymul(tf.num[0][0], pn), np.polymul(tf.den[0][0], pd), inputs=[inp], outputs=[out],
                             name=f"{name}_pade{pade_order}")
         return tf
+
+    def to_model(self) -> Any:
+        """The fit as a :class:`~minirotor.model.LinearModel` (states ``x0``…, the pair's input and
+        output names) with the delay kept exactly as its input delay."""
+        from ..model import LinearModel
+
+        return LinearModel.from_control(self.to_control(), delays=(self.delay,), name=f"fit {self.pair}")
 
     def poles(self) -> ComplexArray:
         """Roots of D(s) [rad/s]."""
