@@ -18,6 +18,7 @@ import numpy as np
 from .._table import Table, check_format
 from .._typing import ComplexArray, FloatArray
 from ..errors import ArgumentError
+from ..model import LinearModel
 from .accuracy import Accuracy
 from .cost import FitPair
 from .response import FrequencyResponse
@@ -134,8 +135,6 @@ class TransferFunctionFit:
     def to_model(self) -> Any:
         """The fit as a :class:`~minirotor.model.LinearModel` (states ``x0``…, the pair's input and
         output names) with the delay kept exactly as its input delay."""
-        from ..model import LinearModel
-
         return LinearModel.from_control(self.to_control(), delays=(self.delay,), name=f"fit {self.pair}")
 
     def poles(self) -> ComplexArray:
