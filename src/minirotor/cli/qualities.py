@@ -87,17 +87,17 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .._files import safe_name, save_figure
-    from ..model import load_preset
     from ..qualities import compare_qualities, flying_qualities, frequency_metrics
     from ._output import Progress, check_output, print_json, table
+    from ._records import load_start
 
     if args.scale_factor is not None and not args.compare:
         raise ArgumentError(f"--scale-factor {args.scale_factor:g} sets N for --compare; give --compare NAME|FILE")
     check_output(args.plot, "--plot", directory=True)
     progress = Progress(args.quiet or args.json)
-    presets = [load_preset(args.model)]
+    presets = [load_start(args.model)]
     if args.compare:
-        presets.append(load_preset(args.compare))
+        presets.append(load_start(args.compare))
     results = []
     for preset in presets:
         model = preset.model()
@@ -119,7 +119,9 @@ def run(args: argparse.Namespace) -> int:
         # every PNG is checked (exists without --force, a directory, an input) before the first is drawn;
         # the output transaction then renames them into place together, or none when one fails
         check_output(args.plot, "--plot", directory=True, names=_plot_names(results, common))
-        folder.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(folder)
         for preset, model, _, fm in results:
             fast = [x for x in DEFAULT_FAST_STATES if x in model.states]
             reduced = [residualize(model, fast, name=f"residualised {','.join(fast)}")] if fast else []

@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from ..errors import ArgumentError
+from ._options import refuse_unused
 
 HELP = "fly a simulated flight-test manoeuvre (sweep, doublet, 3-2-1-1) on a model and write the record"
 
@@ -48,8 +49,8 @@ def run(args: argparse.Namespace) -> int:
 
     from ..flight.io import write_record
     from ..flight.simulate import Turbulence, simulate_flight_test, simulate_manoeuvre
-    from ..model import load_preset
     from ._output import Progress, check_output, print_json
+    from ._records import load_start
 
     if args.axis != "all" and args.sweeps is not None:
         raise ArgumentError(
@@ -57,9 +58,15 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.format == "bin":
         return _run_bin(args)
+    if args.axis == "all" and args.manoeuvre in (None, "sweep"):
+        refuse_unused(args, ["duration"], "by --axis all with sweeps (each axis flies its planned sweeps, 90/100/110 "
+                                          "s); --duration sets the length of a --manoeuvre doublet or 3211, or of "
+                                          "one --axis AXIS sweep")
+    if args.axis == "all":
+        refuse_unused(args, ["index"], "by --axis all, which flies every sweep of the plan (--sweeps N)")
     check_output(args.output, "-o", directory=args.axis == "all")
     progress = Progress(args.quiet or args.json)
-    model = load_preset(args.model).model()
+    model = load_start(args.model).model()
     turbulence = Turbulence(sigma=args.turbulence) if args.turbulence is not None else None
     kw = dict(seed=args.seed, fs=args.fs, snr_db=args.snr, turbulence=turbulence, actuator_delay=args.actuator_delay)
     out = Path(args.output)
@@ -79,7 +86,9 @@ def run(args: argparse.Namespace) -> int:
             axes = kw.pop("axes")
             records = tuple(simulate_manoeuvre(model, ax, args.manoeuvre, duration=args.duration, **kw)
                             for ax in axes)
-        out.mkdir(parents=True, exist_ok=True)
+        from .._files import make_directory
+
+        make_directory(out)
         paths = [write_record(r, out / f"{r.name}.csv") for r in records]
     else:
         records = (simulate_manoeuvre(model, args.axis, args.manoeuvre or "sweep", index=args.index - 1,
@@ -109,16 +118,19 @@ BIN_PARAMETERS = {"lb": "Lb", "ma": "Ma", "tau_f": "tau_f", "roll_gain": "Blat",
 def _run_bin(args: argparse.Namespace) -> int:
     """``--format bin``: the SystemID flight of the model's roll and pitch rotor-body dynamics."""
     from ..flight.sysid_log import SETTINGS, write_sysid_log
-    from ..model import load_preset
     from ._output import Progress, check_output, print_json
+    from ._records import load_start
 
     if args.axis == "all" or args.manoeuvre not in (None, "sweep") or args.sweeps is not None:
         raise ArgumentError("--format bin flies ArduCopter's SystemID chirps on roll and pitch; it takes no "
                          "--axis all, --manoeuvre or --sweeps")
+    refuse_unused(args, ["axis", "index", "fs", "duration", "snr", "turbulence", "actuator_delay"],
+                  "by --format bin: the SystemID flight has its own rate (400 Hz), chirps, sensor noise and no "
+                  "turbulence nor actuator delay (minirotor.flight.sysid_log); --seed and the model are used")
     check_output(args.output, "-o")
     if not args.output.lower().endswith(".bin"):
         raise ArgumentError(f"-o {args.output!r}: --format bin writes an ArduPilot DataFlash log; expected a .bin name")
-    preset = load_preset(args.model)
+    preset = load_start(args.model)
     missing = [p for p in BIN_PARAMETERS.values() if p not in preset.parameters]
     if missing:
         raise ArgumentError(f"--format bin needs the rotor-body parameters {list(BIN_PARAMETERS.values())}; model "

@@ -5,10 +5,12 @@ python-control's ``frdata``; ``coherence`` is γ² (partial coherence when condi
 is the normalised random error ε_r (a fraction of |H|, and radians of phase); ``biased`` flags the
 points whose estimate is known or suspected to carry a bias larger than its random error.
 
-Phase convention (:func:`anchored_phase`): the phase of each pair is unwrapped outwards from its most
-coherent point, whose value is the wrapped one in (−180°, 180°], and only within runs of consecutive
-points that are all coherent (γ² ≥ 0.6) or all not; each run is anchored at its own most coherent point.
-So the coherent data are never shifted by 360° through a noisy stretch.
+Phase convention (:func:`anchored_phase`, docs/conventions.md): one phase per pair, continuous along
+each run of coherent points (γ² ≥ 0.6), anchored at the most coherent point (its wrapped value in
+(−180°, 180°]), each further run joined to its neighbours across the gap by the turn the end slopes
+predict; points of low coherence stay within 180° of the line through the coherent data.  The CSV,
+the Bode plots, the fit plots and the reports all draw this phase, and models drawn beside data are
+put on its branch (:func:`align_phase`).
 """
 
 from __future__ import annotations
@@ -28,59 +30,17 @@ from .._json import jsonable
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
 from ..units import db, deg
+from .phase import PHASE_COHERENCE, align_phase, anchored_phase
 
-__all__ = ["FrequencyResponse", "ResponsePair", "anchored_phase", "PHASE_COHERENCE"]
+__all__ = ["FrequencyResponse", "ResponsePair", "anchored_phase", "align_phase", "PHASE_COHERENCE"]
 
 _CSV_MAGIC = "# minirotor FrequencyResponse"
 _CSV_BASE = ("output", "input", "omega", "H_real", "H_imag", "coherence", "random_error",
              "magnitude_db", "phase_deg")
 _CSV_COLUMNS = _CSV_BASE + ("biased",)
-PHASE_COHERENCE = 0.6
-"""γ² at or above which a point belongs to a coherent run of :func:`anchored_phase` (docs/method.md §5.2)."""
-
-
-def anchored_phase(H: ComplexArray, coherence: FloatArray, threshold: float = PHASE_COHERENCE) -> FloatArray:
-    """Phase [rad] of responses (..., n_ω), unwrapped outwards from each run's most coherent point.
-
-    The points of each pair are split into runs of consecutive points that are all coherent
-    (γ² ≥ ``threshold``) or all not.  Within a run the phase is unwrapped (steps of less than π)
-    outwards from the run's most coherent point, where it equals the wrapped value in (−π, π].  No
-    unwrapping crosses from one run into the next, so a coherent stretch is never shifted by 2π
-    because of noise outside it.  Vectorised over pairs and points.
-
-    Examples
-    --------
-    >>> H = np.exp(1j * np.radians([-170.0, 170.0, 150.0, -100.0]))
-    >>> np.round(np.degrees(anchored_phase(H, np.array([0.9, 0.95, 0.7, 0.1]))), 6).tolist()
-    [190.0, 170.0, 150.0, -100.0]
-    """
-    H = np.asarray(H, dtype=complex)
-    g2 = np.broadcast_to(np.asarray(coherence, dtype=float), H.shape)
-    wrapped = np.angle(H)
-    wrapped = np.where(wrapped <= -np.pi, wrapped + 2 * np.pi, wrapped)  # (−π, π]
-    steps = np.diff(wrapped, axis=-1)
-    steps = steps - 2 * np.pi * np.round(steps / (2 * np.pi))
-    good = g2 >= threshold
-    same = good[..., 1:] == good[..., :-1]  # a step inside a run
-    # unwrapped phase continuing across every step, then re-anchored run by run
-    cont = np.concatenate([wrapped[..., :1], wrapped[..., :1] + np.cumsum(steps, axis=-1)], axis=-1)
-    run = np.concatenate([np.zeros(H.shape[:-1] + (1,), dtype=int), np.cumsum(~same, axis=-1)], axis=-1)
-    flat_run = run.reshape(-1, H.shape[-1]) + (H.shape[-1] * np.arange(int(np.prod(H.shape[:-1]))))[:, None]
-    flat_run = flat_run.reshape(-1)
-    g = g2.reshape(-1)
-    # anchor of each run: its most coherent point (first of equals)
-    order = np.lexsort((np.arange(g.size), -g, flat_run))
-    first = np.ones(order.size, dtype=bool)
-    first[1:] = flat_run[order][1:] != flat_run[order][:-1]
-    anchor_of_run = np.empty(int(flat_run.max()) + 1, dtype=int)
-    anchor_of_run[flat_run[order][first]] = order[first]
-    anchor = anchor_of_run[flat_run]
-    c = cont.reshape(-1)
-    w = wrapped.reshape(-1)
-    # a whole number of turns: the run keeps its shape and its anchor takes the wrapped value
-    return (c - 2 * np.pi * np.round((c[anchor] - w[anchor]) / (2 * np.pi))).reshape(H.shape)
-
-
+_CSV_UNITS = ("# units: output -, input -, omega rad/s, H_real H_imag output unit per input unit (signal units "
+              "below), coherence 1 (gamma^2), random_error 1 (fraction of |H|; rad of phase), magnitude_db dB "
+              "(of output unit per input unit), phase_deg deg, biased 0/1")
 @dataclass(frozen=True, slots=True)
 class ResponsePair:
     """One output-to-input response of a :class:`FrequencyResponse`, with its accuracy (read-only views).
@@ -235,12 +195,13 @@ class FrequencyResponse:
                                  outputs, inputs, self.method, self.provenance, self._flags()[ix])
 
     def phase(self) -> FloatArray:
-        """Phase of H [rad] (n_outputs, n_inputs, n_ω), anchored where the data are good.
+        """Phase of H [rad] (n_outputs, n_inputs, n_ω): the one phase of every CSV, plot and report.
 
-        Unwrapped outwards from the most coherent point of each run of coherent (γ² ≥ 0.6) or
-        incoherent points, equal to the wrapped value in (−π, π] there (:func:`anchored_phase`).
+        Continuous along each coherent run (γ² ≥ 0.6), anchored at the most coherent point (its
+        wrapped value in (−π, π]), runs joined across gaps by their end slopes, incoherent points
+        within π of the coherent data (:func:`anchored_phase`, docs/conventions.md).
         """
-        return anchored_phase(self.H, self.coherence)
+        return anchored_phase(self.H, self.coherence, omega=self.omega)
 
     # --------------------------------------------------------------------------- constructors
     @classmethod
@@ -255,21 +216,63 @@ class FrequencyResponse:
         return cls(omega, H, ones, np.zeros(H.shape), outputs, inputs, "model",
                    {"model": getattr(model, "name", "") or type(model).__name__})
 
+    @classmethod
+    def from_control(cls, frd: Any, *, coherence: FloatArray | float | None = None,
+                     random_error: FloatArray | float | None = None, outputs: Sequence[str] | None = None,
+                     inputs: Sequence[str] | None = None) -> FrequencyResponse:
+        """A response from a python-control ``FrequencyResponseData`` (or any system with ``frequency_response``
+        and an ``omega``): ω [rad/s], H and the signal labels.
+
+        An FRD carries no coherence or random error: without ``coherence`` the points are taken as exact
+        (γ² = 1, ε_r = 0, method ``"control-frd"``), as for a model's response; give the measured γ²
+        (scalar or shaped like H) and ε_r when the FRD is an estimate, or the fit weights every point
+        as perfectly coherent.
+
+        Raises
+        ------
+        EstimationError
+            Not an FRD-like object, or arrays of the wrong shape.
+        """
+        omega = getattr(frd, "omega", None)
+        if omega is None or not hasattr(frd, "frequency_response"):
+            raise EstimationError(f"expected a python-control FrequencyResponseData, got {type(frd).__name__}")
+        omega = np.asarray(omega, dtype=float)
+        data = getattr(frd, "frdata", None)  # python-control >= 0.10.1; "fresp" before
+        H = np.asarray(data if data is not None else frd.fresp, dtype=complex)
+        if H.ndim == 1:
+            H = H[None, None]
+        n_out, n_in = H.shape[:2]
+        outs = tuple(outputs) if outputs is not None else tuple(getattr(frd, "output_labels", None) or
+                                                               [f"y{k}" for k in range(n_out)])
+        ins = tuple(inputs) if inputs is not None else tuple(getattr(frd, "input_labels", None) or
+                                                           [f"u{k}" for k in range(n_in)])
+        g2 = np.broadcast_to(np.asarray(1.0 if coherence is None else coherence, dtype=float), H.shape).copy()
+        err = np.broadcast_to(np.asarray(0.0 if random_error is None else random_error, dtype=float), H.shape).copy()
+        method = "control-frd" if coherence is None else "control-frd-with-coherence"
+        return cls(omega, H, g2, err, outs, ins, method, {"source": getattr(frd, "name", "") or "python-control FRD"})
+
     # ------------------------------------------------------------------------------------ export
-    def to_csv(self, path: str | Path) -> Path:
+    def to_csv(self, path: str | Path, *, units: Mapping[str, str] | None = None) -> Path:
         """Write one row per (output, input, ω) with H, γ², ε_r, dB/deg (for reading by eye) and the bias flag.
 
-        ``phase_deg`` follows :meth:`phase` (anchored at the most coherent point); ``biased`` is 0 or 1.
+        ``phase_deg`` follows :meth:`phase` (the one anchored phase); ``biased`` is 0 or 1.  Above the
+        header row a ``# units:`` line gives every column's unit and a ``# signal units:`` line (JSON)
+        the unit of each output and input, from ``units`` (signal name -> SI unit string) or else
+        ``provenance["signal_units"]``; H is in output unit per input unit.  Both are comment lines, so
+        readers of the earlier files read these too.
         """
         path = Path(path)
         mag = db(self.H)
         ph = deg(self.phase())
         flags = self._flags()
+        known = dict(units if units is not None else self.provenance.get("signal_units", {}) or {})
+        signal_units = {name: str(known[name]) for name in self.outputs + self.inputs if name in known}
 
         with open_atomic(path, "w", newline="") as f:
             f.write(f"{_CSV_MAGIC}\n# method: {self.method}\n")
             provenance = json.dumps(jsonable(self.provenance, nonfinite="keep"))
             f.write(f"# provenance: {provenance}\n")
+            f.write(f"{_CSV_UNITS}\n# signal units: {json.dumps(signal_units, ensure_ascii=False)}\n")
             w = csv.writer(f)
             w.writerow(_CSV_COLUMNS)
             for j, o in enumerate(self.outputs):
@@ -285,7 +288,9 @@ class FrequencyResponse:
     def from_csv(cls, path: str | Path) -> FrequencyResponse:
         """Read a file written by :meth:`to_csv` (exact round trip of ω, H, γ², ε_r, bias flags, labels).
 
-        Files written before the ``biased`` column existed are read with every flag False.  Every
+        Files written before the ``biased`` column existed are read with every flag False.  The signal
+        units of a ``# signal units:`` line (files since issue 21) are kept in
+        ``provenance["signal_units"]``; earlier files have none.  Every
         pair's own ω column is read and must equal the first pair's (one grid per response).
         """
         path = Path(path)
@@ -294,9 +299,18 @@ class FrequencyResponse:
         if not lines or lines[0] != _CSV_MAGIC:
             raise EstimationError(f"{path} is not a minirotor FrequencyResponse CSV (first line {lines[:1]})")
         method, provenance, body = "", {}, []
+        signal_units: dict[str, str] = {}
         for line in lines[1:]:
             if line.startswith("# method:"):
                 method = line.split(":", 1)[1].strip()
+            elif line.startswith("# signal units:"):
+                try:
+                    signal_units = json.loads(line.split(":", 1)[1])
+                except (json.JSONDecodeError, RecursionError) as exc:
+                    raise EstimationError(f"{path}: the '# signal units:' line is not JSON ({exc})") from None
+                if not isinstance(signal_units, dict) or not all(isinstance(v, str) for v in signal_units.values()):
+                    raise EstimationError(f"{path}: the '# signal units:' line must map signal names to unit strings, "
+                                          f"got {str(signal_units)[:60]!r}")
             elif line.startswith("# provenance:"):
                 try:
                     provenance = json.loads(line.split(":", 1)[1])
@@ -343,6 +357,8 @@ class FrequencyResponse:
             j, i = np.argwhere(np.any(omega_pairs != omega, axis=-1))[0]
             raise EstimationError(f"{path}: pair {outputs[j]}/{inputs[i]} has its own omega grid, different from "
                                   f"{outputs[0]}/{inputs[0]}'s; a FrequencyResponse holds one grid")
+        if signal_units and isinstance(provenance, dict):
+            provenance = {**provenance, "signal_units": signal_units}
         return cls(omega, num[..., 1] + 1j * num[..., 2], num[..., 3], num[..., 4], outputs, inputs,
                    method, provenance, (flags == "1").reshape(len(outputs), len(inputs), n_w))
 
