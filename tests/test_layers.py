@@ -28,7 +28,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "minirotor"
 RANK = {"errors": 0, "units": 0, "constants": 0, "_typing": 0, "_json": 0, "_table": 0, "_toml": 0, "_version": 0,
-        "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "plotting": 4, "report": 5,
+        "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "fleets": 3.5, "plotting": 4, "report": 5,
         "cli": 6, "__init__": 7, "__main__": 7}
 MODULES = sorted(p for p in SRC.rglob("*.py"))
 
@@ -41,9 +41,9 @@ LAZY_PLOT = {
 }
 
 # Third-party packages imported when first needed: optional dependencies (pyulog, pymavlink,
-# pyarrow, pandas: the ``logs`` and ``parquet`` extras) and python-control (a core dependency whose
+# pyarrow, pandas: the ``logs`` and ``parquet`` extras; distributed: the ``fleet`` extra) and python-control (a core dependency whose
 # import takes about a second, needed only by ``to_control()``-like conversions).
-LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control"}
+LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control", "distributed"}
 
 # Imports of minirotor modules inside library functions, each with its reason.
 LAZY_MODULES: dict[tuple[str, str], str] = {}

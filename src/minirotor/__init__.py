@@ -7,7 +7,7 @@ scaling (Tables 4–6, Fig. 11, Eqs. 17–30).
 
 The front door holds the names a session usually needs; everything else lives in the layer
 packages ``minirotor.model``, ``.flight``, ``.ident``, ``.qualities``, ``.scaling``, ``.plotting``
-and ``.report``.
+and ``.report``; fleets of flight tests in ``minirotor.fleets`` (``mr.fleet``).
 
 Examples
 --------
@@ -40,8 +40,10 @@ _LAZY = {
     "bandwidth": "qualities", "flying_qualities": "qualities", "physical_predictions": "qualities",
     "quasi_steady_model": "qualities", "residualize": "qualities",
     "load_vehicle": "scaling",
+    "fleet": "fleets",
 }
-_SUBPACKAGES = ("constants", "units", "model", "flight", "ident", "qualities", "scaling", "plotting", "report", "cli")
+_SUBPACKAGES = ("constants", "units", "model", "flight", "ident", "qualities", "scaling", "fleets", "plotting",
+                "report", "cli")
 
 
 def __getattr__(name: str) -> Any:
@@ -87,6 +89,7 @@ if TYPE_CHECKING:
         load_preset,
     )
     from .qualities import bandwidth, flying_qualities, physical_predictions, quasi_steady_model, residualize
+    from .fleets import fleet
     from .scaling import load_vehicle
 
 __all__ = [

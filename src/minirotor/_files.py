@@ -42,6 +42,7 @@ __all__ = [
     "check_target",
     "output_transaction",
     "safe_name",
+    "unstaged",
 ]
 
 
@@ -228,3 +229,16 @@ def safe_name(name: str, *, max_length: int = 80) -> str:
                   for c in str(name))
     out = out.lstrip(".")[:max_length]
     return out or "_"
+
+
+@contextlib.contextmanager
+def unstaged() -> Iterator[None]:
+    """Writes in the block are renamed into place when each file is complete, even inside an
+    :func:`output_transaction`: for a journal that must survive an interruption (the fleet table,
+    rewritten after every finished entry).  Each write is still atomic; the target checks of the
+    transaction are the caller's to make before the job."""
+    token = _POLICY.set(None)
+    try:
+        yield
+    finally:
+        _POLICY.reset(token)

@@ -1,0 +1,250 @@
+"""Run a fleet: every entry through the default pipeline, serially, on a process pool or on Dask.
+
+:func:`run_entry` is the unit of work: it reads the entry's own files (nothing but the small
+:class:`~minirotor.fleets.manifest.FleetEntry` travels to a worker), runs
+:func:`minirotor.ident.pipeline.identify` with one BLAS thread, and returns one row, a plain ``dict`` of
+JSON-ready scalars.  It never raises for a bad log: the error goes into the row (``status = "failed"``),
+so one corrupt file fails its own row only.
+
+:func:`run_fleet` sends the entries to an executor (anything with ``submit`` returning
+``concurrent.futures.Future``-like objects: a ``ProcessPoolExecutor``, or a ``dask.distributed.Client``
+through ``client.get_executor()``), collects the rows as they finish and puts them back in manifest
+order.  Each entry's result depends only on the entry (every fit is seeded), so a run on any executor,
+any number of workers and any machine gives the same rows as a serial run, bit for bit; only
+``elapsed_s`` and ``worker`` differ.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import os
+import time
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from .._version import __version__
+from ..errors import ArgumentError, MinirotorError
+from ..flight.readers import log_format, read_flight_records
+from ..ident.pipeline import PipelineOptions, identify
+from ..model import Preset, load_preset
+from .manifest import FleetEntry
+
+__all__ = ["run_entry", "run_fleet", "ROW_FIELDS", "TIMING_FIELDS"]
+
+ROW_FIELDS = ("key", "vehicle", "flight", "status", "error", "trustworthy", "headline", "reasons", "cautions",
+              "not_determined", "j_ave", "n_pairs", "n_free", "delay_model", "files", "checksums", "options",
+              "version", "elapsed_s", "worker")
+"""The fixed columns of a row, in table order; the parameters follow as ``value.NAME``, ``bound.NAME``
+(the calibrated ±1σ Cramér–Rao bound, absolute, in the parameter's unit) and ``determined.NAME``."""
+TIMING_FIELDS = ("elapsed_s", "worker")
+"""Columns that describe where and how fast an entry ran, not its result (left out of comparisons)."""
+
+Progress = Callable[[str], None]
+
+
+def _apply_free_fix(parameters: Any, free: Sequence[str], fix: Sequence[str]) -> Any:
+    for item in fix:
+        name, sep, value = item.partition("=")
+        if sep:
+            try:
+                number = float(value)
+            except ValueError:
+                raise ArgumentError(f"fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI") \
+                    from None
+            parameters = parameters.with_values(**{name: number})
+        parameters = parameters.fix(name)
+    for name in free:
+        parameters = parameters.free(name)
+    return parameters
+
+
+def _records(entry: FleetEntry) -> list[Any]:
+    records: list[Any] = []
+    for path in entry.files:
+        is_log = log_format(path) in ("ulog", "dataflash")
+        records.extend(read_flight_records(path) if is_log else read_flight_records(path, mapping=entry.mapping))
+    if entry.window is not None:
+        t0 = -math.inf if entry.window[0] is None else entry.window[0]
+        t1 = math.inf if entry.window[1] is None else entry.window[1]
+        records = [r.segment(t0, t1) for r in records if int(((r.time >= t0) & (r.time < t1)).sum()) >= 2]
+        if not records:
+            raise ArgumentError(f"window {entry.window} holds fewer than 2 samples of every record")
+    return records
+
+
+def _start(spec: str) -> Any:
+    if spec.endswith(".toml") or Path(spec).is_file():
+        return Preset.from_file(spec)
+    return load_preset(spec)
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _result_row(entry: FleetEntry, result: Any) -> dict[str, Any]:
+    fit = result.fit
+    acc = fit.accuracy
+    free = set(acc.names)
+    not_determined = tuple(getattr(result, "not_determined", ()))  # TODO(lead): plain attribute once verdict lands
+    row: dict[str, Any] = {
+        "status": "ok",
+        "error": None,
+        "trustworthy": bool(result.trustworthy),
+        "headline": result.headline(),
+        "reasons": json.dumps(list(result.reasons)),
+        "cautions": json.dumps(list(result.cautions)),
+        "not_determined": json.dumps(list(not_determined)),
+        "j_ave": float(fit.average_cost),
+        "n_pairs": int(fit.data.n_pairs),
+        "n_free": len(acc.names),
+        "delay_model": str(getattr(result, "delay_model", "delay")),
+    }
+    bounds = np.asarray(acc.calibrated_cramer_rao, dtype=float)
+    for name in fit.parameters.names:
+        row[f"value.{name}"] = float(fit.parameters.value(name))
+        if name in free:
+            bound = bounds[acc.index(name)]
+            row[f"bound.{name}"] = _finite(bound)
+            row[f"determined.{name}"] = bool(math.isfinite(bound) and name not in not_determined)
+        else:
+            row[f"bound.{name}"] = None
+            row[f"determined.{name}"] = None
+    return row
+
+
+def run_entry(entry: FleetEntry) -> dict[str, Any]:
+    """Identify one entry with the default pipeline; one row, never an exception for bad input.
+
+    A :class:`~minirotor.errors.MinirotorError` or an ``OSError`` (a missing, corrupt or unreadable log,
+    a bad start model) gives a row with ``status = "failed"`` and the error's message: the same inputs
+    fail the same way, so a rerun keeps that row while the inputs are unchanged.  Anything else (a bug in
+    minirotor, a worker that died) gives ``status = "error"``, retried by a rerun.  The run goes on
+    either way.
+    """
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {"key": entry.key, "vehicle": entry.vehicle, "flight": entry.flight,
+                           "files": json.dumps(list(entry.files)), "checksums": json.dumps(dict(entry.checksums)),
+                           "options": json.dumps(entry.options(), sort_keys=True), "version": __version__}
+    try:
+        with threadpool_limits(limits=1, user_api="blas"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the result keeps every warning it raised (result.warnings)
+            preset = _start(entry.start)
+            start = _apply_free_fix(preset.parameters, entry.free, entry.fix)
+            options = PipelineOptions(free_delays=not entry.fixed_delays,
+                                      pinned=tuple(i.partition("=")[0] for i in entry.fix))
+            if entry.band_all is not None:
+                options = replace(options, band=entry.band_all)
+            result = identify(_records(entry), preset.structure, start, options=options)
+        row.update(_result_row(entry, result))
+    except (MinirotorError, OSError, ValueError) as exc:
+        row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    except Exception as exc:  # a bug: still only this row
+        row.update(status="error", error=f"internal error: {type(exc).__name__}: {exc}")
+    row["elapsed_s"] = time.perf_counter() - t0
+    row["worker"] = f"{os.uname().nodename}:{os.getpid()}"
+    return row
+
+
+def _eta(done: int, total: int, started: float) -> str:
+    if not done:
+        return "?"
+    left = (time.perf_counter() - started) / done * (total - done)
+    return f"{left:.0f} s" if left < 120 else f"{left / 60:.1f} min"
+
+
+def run_fleet(entries: Sequence[FleetEntry], *, executor: Executor | None = None,
+              previous: Mapping[str, Mapping[str, Any]] | None = None, force: bool = False,
+              progress: Progress | None = None,
+              on_row: Callable[[list[dict[str, Any]]], None] | None = None) -> list[dict[str, Any]]:
+    """Rows of every entry, in the order of ``entries``.
+
+    Parameters
+    ----------
+    entries : sequence of FleetEntry
+        With their checksums (:meth:`FleetEntry.with_checksums`); entries without are checksummed here.
+    executor : concurrent.futures.Executor-like, optional
+        Where the entries run (default: in this process, one after the other).
+    previous : mapping key -> row, optional
+        Rows of an earlier run: an entry whose key (inputs' checksums and options) is there with
+        ``status`` ``"ok"`` or ``"failed"`` (bad input: it would fail again) is kept as it was, not run
+        again (unless ``force``); one with ``"error"`` (a bug or a lost worker) runs again.
+    progress : callable(str), optional
+        One line per finished entry: done/total, failures, ETA.
+    on_row : callable(rows), optional
+        Called with the rows known so far (manifest order, unfinished entries left out) after each
+        finished entry: the command line writes its table there, so an interruption keeps every row.
+    """
+    entries = [e if e.checksums else e.with_checksums() for e in entries]
+    old = dict(previous or {})
+    rows: list[dict[str, Any] | None] = [None] * len(entries)
+    todo = []
+    for k, e in enumerate(entries):
+        kept = old.get(e.key)
+        if kept is not None and kept.get("status") in ("ok", "failed") and not force:
+            rows[k] = dict(kept)
+        else:
+            todo.append(k)
+    say = progress or (lambda _m: None)
+    skipped = len(entries) - len(todo)
+    if skipped:
+        say(f"{skipped} of {len(entries)} entries unchanged since the last run: kept")
+    started = time.perf_counter()
+    failures = 0
+
+    def finished(k: int, row: dict[str, Any], n: int) -> None:
+        nonlocal failures
+        rows[k] = row
+        failures += row["status"] != "ok"
+        say(f"[{n}/{len(todo)}] {entries[k].label}: {row['status']}"
+            + (f" ({row['error']})" if row["status"] != "ok" else f", J_ave {row['j_ave']:.4g}")
+            + f"; {failures} failed; ETA {_eta(n, len(todo), started)}")
+        if on_row is not None:
+            on_row([r for r in rows if r is not None])
+
+    if executor is None:
+        for n, k in enumerate(todo, 1):
+            finished(k, run_entry(entries[k]), n)
+    else:
+        futures: dict[Future[dict[str, Any]], int] = {executor.submit(run_entry, entries[k]): k for k in todo}
+        try:
+            for n, fut in enumerate(as_completed(futures), 1):
+                k = futures[fut]
+                try:
+                    row = fut.result()
+                except Exception as exc:  # the worker itself died (killed, out of memory): this row only
+                    row = {"key": entries[k].key, "vehicle": entries[k].vehicle, "flight": entries[k].flight,
+                           "status": "error", "error": f"worker failed: {type(exc).__name__}: {exc}",
+                           "files": json.dumps(list(entries[k].files)),
+                           "checksums": json.dumps(dict(entries[k].checksums)),
+                           "options": json.dumps(entries[k].options(), sort_keys=True), "version": __version__}
+                finished(k, row, n)
+        except BaseException:
+            for fut in futures:
+                fut.cancel()
+            raise
+    return [r for r in rows if r is not None]
+
+
+def process_pool(workers: int) -> Executor:
+    """A pool of ``workers`` processes (spawned, so no BLAS thread pool is inherited half-initialised)."""
+    if not 1 <= workers <= 256:
+        raise ArgumentError(f"--workers {workers}: expected 1 to 256 worker processes")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_one_thread)
+
+
+def _one_thread() -> None:
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"
+    os.environ["OMP_NUM_THREADS"] = "1"
+    os.environ["MKL_NUM_THREADS"] = "1"
+

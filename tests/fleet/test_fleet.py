@@ -1,0 +1,163 @@
+"""``minirotor fleet`` (issue 22): one row per entry, a bad log fails its own row, serial = Dask = process
+pool bit for bit, reruns keep finished rows, and the report names the changed flight.
+
+The fleet is tests/fleet/conftest.py's: 3 vehicles × 3 flights of the R-50 roll axis, heli-B's third
+flight with a 60 ms instead of a 20 ms lat delay, heli-C's second flight a corrupt log.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from minirotor.cli import main
+from minirotor.fleets import TIMING_FIELDS, changes, fleet, open_executor, read_table, run_fleet
+from minirotor.fleets.manifest import read_manifest
+
+from .conftest import CHANGED, CORRUPT, DELAY
+
+pytestmark = pytest.mark.slow
+
+
+def _result(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows without where and how fast they ran."""
+    return [{k: v for k, v in r.items() if k not in TIMING_FIELDS} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def serial(small_fleet: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[dict[str, Any]]]:
+    out = tmp_path_factory.mktemp("serial") / "fleet.parquet"
+    fleet(small_fleet, output=out)
+    return out, read_table(out)
+
+
+def test_one_row_per_entry_and_the_corrupt_log_fails_its_own_row(serial: tuple[Path, list[dict[str, Any]]]) -> None:
+    _, rows = serial
+    assert [(r["vehicle"], r["flight"]) for r in rows] == [(v, f) for v in ("heli-A", "heli-B", "heli-C")
+                                                         for f in ("f1", "f2", "f3")]
+    bad = [r for r in rows if r["status"] != "ok"]
+    assert [(r["vehicle"], r["flight"], r["status"]) for r in bad] == [(*CORRUPT, "failed")]
+    assert "NUL byte" in bad[0]["error"] and "f2_sweep1.csv" in bad[0]["error"]
+    for r in rows:
+        if r["status"] == "ok":
+            assert r["trustworthy"] is True and r["version"]
+            truth = CHANGED[2] if (r["vehicle"], r["flight"]) == CHANGED[:2] else DELAY
+            # the delay is identified to within 3 calibrated bounds (and 1.5 ms) of the truth on every flight
+            err = abs(r["value.tau_lat"] - truth)
+            assert err <= max(3 * r["bound.tau_lat"], 0.0015), (r["vehicle"], r["flight"], r["value.tau_lat"])
+            assert len(json.loads(r["checksums"])) == 3  # the two sweeps of the flight and the start model
+
+
+def test_the_changed_flight_and_nothing_else_is_named(serial: tuple[Path, list[dict[str, Any]]]) -> None:
+    found = changes(serial[1])
+    assert {(c.vehicle, c.flight, c.parameter) for c in found} == {CHANGED[:2] + ("tau_lat",)}
+    assert {c.against for c in found} == {"f2", "fleet"}
+    assert all(c.margin > 1 for c in found)
+
+
+def test_dask_local_cluster_gives_the_serial_table_bit_for_bit(small_fleet: Path, tmp_path: Path,
+                                                              serial: tuple[Path, list[dict[str, Any]]]) -> None:
+    pytest.importorskip("distributed", reason='dask.distributed is the optional extra: pip install ".[fleet]"')
+    out = tmp_path / "fleet.parquet"
+    lines: list[str] = []
+    fleet(small_fleet, output=out, workers=2, progress=lines.append)
+    assert any("local Dask cluster of 2 worker processes" in line for line in lines)
+    rows = read_table(out)
+    assert _result(rows) == _result(serial[1])
+    assert len({r["worker"] for r in rows}) >= 2  # it really ran on more than one process
+
+
+def test_process_pool_without_dask_gives_the_same_rows(small_fleet: Path, monkeypatch: pytest.MonkeyPatch,
+                                                       serial: tuple[Path, list[dict[str, Any]]]) -> None:
+    import minirotor.fleets as fl
+
+    monkeypatch.setattr(fl, "_dask", lambda: None)
+    entries = [e.with_checksums() for e in read_manifest(small_fleet)][:3]
+    lines: list[str] = []
+    with open_executor(workers=2, progress=lines.append) as ex:
+        rows = run_fleet(entries, executor=ex)
+    assert "process pool of 2" in lines[0] and "dask.distributed is not installed" in lines[0]
+    assert _result(rows) == _result(serial[1][:3])
+
+
+def test_rerun_skips_every_entry_and_leaves_the_table_unchanged(small_fleet: Path, tmp_path: Path,
+                                                                serial: tuple[Path, list[dict[str, Any]]]) -> None:
+    out = tmp_path / serial[0].name
+    out.write_bytes(serial[0].read_bytes())
+    lines: list[str] = []
+    fleet(small_fleet, output=out, progress=lines.append)
+    assert lines == ["9 of 9 entries unchanged since the last run: kept"]
+    assert out.read_bytes() == serial[0].read_bytes()
+
+
+def test_an_interrupted_run_resumed_gives_the_uninterrupted_table(small_fleet: Path, tmp_path: Path,
+                                                                  serial: tuple[Path, list[dict[str, Any]]]) -> None:
+    out = tmp_path / "fleet.parquet"
+    seen: list[str] = []
+
+    def interrupt_at_the_fourth(line: str) -> None:
+        seen.append(line)
+        if len(seen) == 4:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        fleet(small_fleet, output=out, progress=interrupt_at_the_fourth)
+    assert len(read_table(out)) == 3  # the three finished before Ctrl-C are on disk
+    lines: list[str] = []
+    fleet(small_fleet, output=out, progress=lines.append)
+    assert lines[0] == "3 of 9 entries unchanged since the last run: kept"
+    assert _result(read_table(out)) == _result(serial[1])
+
+
+def test_a_changed_input_runs_again_and_force_recomputes_all(small_fleet: Path, tmp_path: Path,
+                                                            serial: tuple[Path, list[dict[str, Any]]]) -> None:
+    out = tmp_path / serial[0].name
+    out.write_bytes(serial[0].read_bytes())
+    text = small_fleet.read_text().replace('vehicle = "heli-A"\nflight = "f1"\nfiles = ["heli-A/f1_sweep1.csv", '
+                                           '"heli-A/f1_sweep2.csv"]',
+                                           'vehicle = "heli-A"\nflight = "f1"\nfiles = ["heli-A/f1_sweep1.csv"]')
+    edited = small_fleet.parent / "edited.toml"
+    edited.write_text(text)
+    lines: list[str] = []
+    rows = fleet(edited, output=out, progress=lines.append)
+    assert lines[0] == "8 of 9 entries unchanged since the last run: kept" and lines[1].startswith("[1/1] heli-A/f1")
+    assert len(rows) == 9 and len(json.loads(rows.iloc[0]["checksums"])) == 2
+
+
+def test_cli_writes_table_and_report_naming_the_change(small_fleet: Path, tmp_path: Path,
+                                                       serial: tuple[Path, list[dict[str, Any]]],
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "fleet.csv"
+    assert main(["fleet", str(small_fleet), "-o", str(out), "--report", str(tmp_path / "page"), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "9 entries" in printed and "8 trustworthy, 0 NOT TRUSTWORTHY, 1 failed" in printed
+    assert re.search(r"heli-B +f3 +tau_lat +f2 ", printed) and re.search(r"heli-B +f3 +tau_lat +fleet ", printed)
+    rows = read_table(out)
+    for a, b in zip(_result(rows), _result(serial[1]), strict=True):  # CSV keeps 17 significant digits
+        for k, v in a.items():
+            w = b[k]
+            if isinstance(v, float) and isinstance(w, float):
+                assert v == w or (math.isnan(v) and math.isnan(w)), k
+            else:
+                assert v == w, k
+    page = (tmp_path / "page" / "index.html").read_text()
+    changed = page.split('id="changes"')[1].split("</table>")[0]
+    assert "heli-B" in changed and "tau_lat" in changed and "heli-A" not in changed
+    assert "heli-C" in page.split('id="not-used"')[1].split("</table>")[0]
+
+
+def test_cli_refuses_a_target_that_is_not_a_fleet_table(small_fleet: Path, tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]) -> None:
+    target = tmp_path / "mine.csv"
+    target.write_text("a,b\n1,2\n")
+    assert main(["fleet", str(small_fleet), "-o", str(target)]) == 2
+    assert "is not a fleet table" in capsys.readouterr().err
+    assert target.read_text() == "a,b\n1,2\n"
+    log = next((small_fleet.parent / "heli-A").glob("*.csv"))
+    assert main(["fleet", str(log), "--start", "r50-hover", "-o", str(log)]) == 2
+    assert "input" in capsys.readouterr().err
