@@ -17,12 +17,12 @@ from typing import Any
 
 from .._files import unstaged
 from ..errors import ArgumentError
-from .engine import ROW_FIELDS, TIMING_FIELDS, process_pool, run_entry, run_fleet
+from .engine import ROW_FIELDS, TIMING_FIELDS, map_unordered, process_pool, run_entry, run_fleet
 from .manifest import FleetEntry, entries_from_logs, read_manifest
 from .table import Change, changes, read_table, to_frame, write_table
 
 __all__ = ["fleet", "open_executor", "load_entries", "FleetEntry", "Change", "changes", "read_manifest",
-           "entries_from_logs", "run_entry", "run_fleet", "read_table", "write_table", "to_frame", "ROW_FIELDS",
+           "entries_from_logs", "run_entry", "run_fleet", "map_unordered", "read_table", "write_table", "to_frame", "ROW_FIELDS",
            "TIMING_FIELDS"]
 
 

@@ -22,7 +22,7 @@ import multiprocessing
 import os
 import time
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import replace
 from pathlib import Path
@@ -38,7 +38,7 @@ from ..ident.pipeline import PipelineOptions, identify
 from ..model import Preset, load_preset
 from .manifest import FleetEntry
 
-__all__ = ["run_entry", "run_fleet", "ROW_FIELDS", "TIMING_FIELDS"]
+__all__ = ["run_entry", "run_fleet", "map_unordered", "process_pool", "ROW_FIELDS", "TIMING_FIELDS"]
 
 ROW_FIELDS = ("key", "vehicle", "flight", "status", "error", "trustworthy", "headline", "reasons", "cautions",
               "not_determined", "j_ave", "n_pairs", "n_free", "delay_model", "files", "checksums", "options",
@@ -211,28 +211,54 @@ def run_fleet(entries: Sequence[FleetEntry], *, executor: Executor | None = None
         if on_row is not None:
             on_row([r for r in rows if r is not None])
 
-    if executor is None:
-        for n, k in enumerate(todo, 1):
-            finished(k, run_entry(entries[k]), n)
-    else:
-        futures: dict[Future[dict[str, Any]], int] = {executor.submit(run_entry, entries[k]): k for k in todo}
-        try:
-            for n, fut in enumerate(as_completed(futures), 1):
-                k = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:  # the worker itself died (killed, out of memory): this row only
-                    row = {"key": entries[k].key, "vehicle": entries[k].vehicle, "flight": entries[k].flight,
-                           "status": "error", "error": f"worker failed: {type(exc).__name__}: {exc}",
-                           "files": json.dumps(list(entries[k].files)),
-                           "checksums": json.dumps(dict(entries[k].checksums)),
-                           "options": json.dumps(entries[k].options(), sort_keys=True), "version": __version__}
-                finished(k, row, n)
-        except BaseException:
-            for fut in futures:
-                fut.cancel()
-            raise
+    def lost(k: int, exc: BaseException) -> dict[str, Any]:  # the worker itself died (killed, out of memory)
+        e = entries[k]
+        return {"key": e.key, "vehicle": e.vehicle, "flight": e.flight, "status": "error",
+                "error": f"worker failed: {type(exc).__name__}: {exc}", "files": json.dumps(list(e.files)),
+                "checksums": json.dumps(dict(e.checksums)), "options": json.dumps(e.options(), sort_keys=True),
+                "version": __version__}
+
+    for n, (j, row) in enumerate(map_unordered(run_entry, [entries[k] for k in todo], executor=executor,
+                                               on_error=lambda j, exc: lost(todo[j], exc)), 1):
+        finished(todo[j], row, n)
     return [r for r in rows if r is not None]
+
+
+def map_unordered(fn: Callable[[Any], Any], items: Sequence[Any], *, executor: Executor | None = None,
+                  on_error: Callable[[int, BaseException], Any] | None = None) -> Iterator[tuple[int, Any]]:
+    """``(index, fn(item))`` for every item, as each finishes: the engine of fleets and validation studies.
+
+    In this process one after the other without ``executor``; else submitted all at once and yielded
+    in completion order (sort by index for the input order).  ``fn`` and the items must pickle for a
+    process pool or Dask (module-level functions, small items: each worker reads its own data).  An
+    exception raised by ``fn`` itself, or by a worker that died, goes to ``on_error(index, exc)``,
+    whose return value stands in for the result; without ``on_error`` it is raised.  Leaving the
+    iteration early (an exception, Ctrl-C) cancels every item not yet started.
+    """
+    if executor is None:
+        for k, item in enumerate(items):
+            try:
+                result = fn(item)
+            except Exception as exc:
+                if on_error is None:
+                    raise
+                result = on_error(k, exc)
+            yield k, result
+        return
+    futures: dict[Future[Any], int] = {executor.submit(fn, item): k for k, item in enumerate(items)}
+    try:
+        for fut in as_completed(futures):
+            k = futures[fut]
+            try:
+                result = fut.result()
+            except Exception as exc:
+                if on_error is None:
+                    raise
+                result = on_error(k, exc)
+            yield k, result
+    finally:
+        for fut in futures:
+            fut.cancel()
 
 
 def process_pool(workers: int) -> Executor:
