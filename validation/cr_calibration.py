@@ -15,15 +15,15 @@ the c that 95 % coverage asks for, and the coverage of the library's bound max(c
 ``--snr`` and ``--turbulence`` change the data quality: c must hold across them.
 
 Run: ``nice env PYTHONPATH=src python validation/cr_calibration.py [--vehicles 0 3 4 7] [--runs 13]
-[--snr 30] [--turbulence SIGMA] [--save F.npz | --load F.npz]``
-(about 3 s of CPU per realisation; two worker processes by default).
+[--snr 30] [--turbulence SIGMA] [--save F.npz | --load F.npz] [--workers N | --scheduler ADDRESS]``
+(about 3 s of CPU per realisation; two worker processes by default, through minirotor.fleets' engine:
+a study of 1,000 realisations on a Dask cluster is ``--runs 250 --scheduler tcp://HOST:8786``).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -72,6 +72,10 @@ def realisation(
     return vehicle_index, run, err, cr, fit.average_cost, acc.residual_std
 
 
+def _realisation(job: tuple[int, int, float, float | None]) -> tuple[int, int, list[float], list[float], float, float]:
+    return realisation(*job)
+
+
 def needed_factor(z: np.ndarray, coverage: float = 0.95) -> float:
     """c such that ±2 c·s·CR holds ``coverage`` of the errors, from z = (θ̂ − θ)/(s·CR)."""
     return float(np.quantile(np.abs(z).ravel(), coverage)) / 2.0
@@ -109,7 +113,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--snr", type=float, default=30.0, help="output noise SNR [dB] (default 30)")
     parser.add_argument("--turbulence", type=float, default=None,
                         help="Dryden gust sigma [m/s] in every realisation (default: TURBULENCE, every other one)")
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=2,
+                        help="worker processes (minirotor.fleets: a Dask LocalCluster, or a process pool without Dask)")
+    parser.add_argument("--scheduler", default=None, help="a running Dask scheduler instead (docs/fleet.md)")
     parser.add_argument("--factor", type=float, default=None,
                         help="c to judge (default: CRAMER_RAO_CORRELATION_FACTOR, or the measured one if unset)")
     parser.add_argument("--save", default=None, help="write the raw errors, bounds and s to this .npz")
@@ -120,9 +126,16 @@ def main(argv: list[str] | None = None) -> int:
         err, cr, veh, j_ave, s = saved["err"], saved["cr"], saved["vehicle"], saved["j_ave"], saved["s"]
         args.vehicles = sorted({int(k) for k in veh})
     else:
+        from minirotor.fleets import map_unordered, open_executor
+
         jobs = [(k, r, args.snr, args.turbulence) for k in args.vehicles for r in range(args.runs)]
-        with ProcessPoolExecutor(args.workers) as pool:
-            out = list(pool.map(realisation, *zip(*jobs, strict=True)))
+        say = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
+        results: dict[int, tuple[int, int, list[float], list[float], float, float]] = {}
+        with open_executor(args.workers, args.scheduler, say) as executor:
+            for j, o in map_unordered(_realisation, jobs, executor=executor):
+                results[j] = o
+                say(f"[{len(results)}/{len(jobs)}] vehicle {o[0]} run {o[1]}: J_ave {o[4]:.3g}")
+        out = [results[j] for j in range(len(jobs))]
         err = np.array([o[2] for o in out])
         cr = np.array([o[3] for o in out])
         veh = np.array([o[0] for o in out])

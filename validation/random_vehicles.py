@@ -11,7 +11,9 @@ most draws, as in both presets.  Every vehicle is identified from the ``r50-hove
 four input delays free (0–0.2 s), never from its truth, by :func:`minirotor.ident.pipeline.identify`
 with its defaults (trusted-frequency rule, selection, reduction) and :func:`robust_fit` as DERIVID.
 
-Run ``PYTHONPATH=src python validation/random_vehicles.py [--n 20] [--plain]`` to print the table:
+Run ``PYTHONPATH=src python validation/random_vehicles.py [--n 20] [--plain] [--workers N | --scheduler ADDRESS]``
+to print the table (``--workers``: the vehicles on N processes through minirotor.fleets' engine, the same
+rows as one after the other):
 per vehicle, J_ave, the worst angular error [%] and [calibrated CR], the guideline failures, and the
 verdict: ``ok`` (all ten excited angular parameters within 10 % and 3 calibrated CR), ``flagged``
 (not ok, and the pipeline does not trust the result, or a guideline fails on J or on one of those ten
@@ -219,37 +221,58 @@ def run_vehicle(index: int, *, plain: bool = False, seed: int = 0, executor: Any
     return vehicle, result, time.perf_counter() - t0
 
 
+def vehicle_line(job: tuple[int, bool, int]) -> tuple[str, str, float]:
+    """Draw, fly, identify and assess one vehicle (``(index, plain, seed)``): its verdict, its table line
+    and the identification's seconds.  Small results, so that a Dask worker sends back only these."""
+    import warnings
+
+    from threadpoolctl import threadpool_limits
+
+    k, plain, seed = job
+    warnings.simplefilter("ignore")
+    with threadpool_limits(1):
+        vehicle, result, dt = run_vehicle(k, plain=plain, seed=seed)
+    a = assess(result.fit, vehicle.truth, reasons=result.reasons)
+    wp, wc = a.worst_percent, a.worst_cr
+    fails = "; ".join(a.relevant_failures[:3]) + (" ..." if len(a.relevant_failures) > 3 else "")
+    line = (f"{k:>2} {vehicle.base:<11} {1000 * vehicle.delay:>3.0f}ms {vehicle.slow_mode.real:+7.3f}"
+            f"{vehicle.slow_mode.imag:+7.3f}j {a.j_ave:>8.3g} {wp[0]:>6} {wp[1]:>+8.1f} {wc[0]:>6} {wc[1]:>7.2f} "
+            f"{dt:>5.2f}  {a.verdict}" + (f" ({fails})" if a.relevant_failures else ""))
+    return a.verdict, line, dt
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=20, help="number of vehicles (default 20)")
     parser.add_argument("--first", type=int, default=0, help="index of the first vehicle")
     parser.add_argument("--plain", action="store_true", help="one plain fit from the start instead of robust_fit")
-    parser.add_argument("--workers", type=int, default=2, help="threads of robust_fit's executor (default 2)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="vehicles on N worker processes (minirotor.fleets: a Dask LocalCluster, or a process "
+                             "pool without Dask); default one after the other")
+    parser.add_argument("--scheduler", default=None, help="vehicles on a running Dask scheduler (docs/fleet.md)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
-    from concurrent.futures import ThreadPoolExecutor
-
-    from threadpoolctl import threadpool_limits
+    from minirotor.fleets import map_unordered, open_executor
 
     counts = {"ok": 0, "flagged": 0, "LOOSE": 0, "WRONG": 0}
     times = []
     print(f"{'#':>2} {'base':<11} {'delay':>5} {'slow mode':>15} {'J_ave':>8} {'worst %':>16} {'worst CR':>15} "
           f"{'t [s]':>5}  verdict (guideline failures)")
-    with threadpool_limits(1), ThreadPoolExecutor(args.workers) as pool:
-        for k in range(args.first, args.first + args.n):
-            vehicle, result, dt = run_vehicle(k, plain=args.plain, seed=args.seed, executor=pool)
-            a = assess(result.fit, vehicle.truth, reasons=result.reasons)
-            counts[a.verdict] += 1
-            times.append(dt)
-            wp, wc = a.worst_percent, a.worst_cr
-            fails = "; ".join(a.relevant_failures[:3]) + (" ..." if len(a.relevant_failures) > 3 else "")
-            print(f"{k:>2} {vehicle.base:<11} {1000 * vehicle.delay:>3.0f}ms {vehicle.slow_mode.real:+7.3f}"
-                  f"{vehicle.slow_mode.imag:+7.3f}j {a.j_ave:>8.3g} {wp[0]:>6} {wp[1]:>+8.1f} {wc[0]:>6} {wc[1]:>7.2f} "
-                  f"{dt:>5.2f}  {a.verdict}" + (f" ({fails})" if a.relevant_failures else ""), flush=True)
+    jobs = [(k, args.plain, args.seed) for k in range(args.first, args.first + args.n)]
+    say = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
+    with open_executor(args.workers, args.scheduler, say) as executor:
+        done: dict[int, tuple[str, str, float]] = {}
+        for j, out in map_unordered(vehicle_line, jobs, executor=executor):
+            done[j] = out
+            while len(done) and min(done) == len(times):  # print in vehicle order as soon as possible
+                verdict, line, dt = done.pop(len(times))
+                counts[verdict] += 1
+                times.append(dt)
+                print(line, flush=True)
     print(f"\n{'plain fit' if args.plain else 'robust_fit'}: {counts['ok']} ok, {counts['flagged']} flagged, "
           f"{counts['LOOSE']} unflagged beyond 10 % but within 3 calibrated CR, {counts['WRONG']} unflagged beyond "
           f"3 calibrated CR, of {args.n}; identification {np.mean(times):.2f} s mean, "
-          f"{np.max(times):.2f} s max (BLAS 1 thread, {args.workers} workers)")
+          f"{np.max(times):.2f} s max (BLAS 1 thread, {args.workers or 1} worker process(es))")
     return 0 if counts["WRONG"] + counts["LOOSE"] == 0 else 1
 
 
