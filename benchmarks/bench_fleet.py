@@ -33,9 +33,9 @@ from pathlib import Path
 SRC = Path(__file__).resolve().parents[1] / "src"
 sys.path.insert(0, str(SRC))
 
+from minirotor.fleets import TIMING_FIELDS, read_table  # noqa: E402
 from minirotor.flight.io import write_csv  # noqa: E402
 from minirotor.flight.simulate import SWEEP_PLANS, SweepPlan, simulate_flight_test, simulate_manoeuvre  # noqa: E402
-from minirotor.fleets import TIMING_FIELDS, read_table  # noqa: E402
 from minirotor.model import LinearModel, load_preset  # noqa: E402
 
 ROLL = Path(__file__).resolve().parents[1] / "examples" / "r50_roll.toml"

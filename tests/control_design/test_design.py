@@ -59,7 +59,7 @@ def test_unstable_presets_get_designs_meeting_every_constraint(designs, key):
 def test_feed_forward_is_the_inverse_quasi_steady_rate_gain(designs):
     d = designs[("r50-hover", "ardupilot-heli")]
     roll = d.axes["roll"]
-    assert d.controller.gains["roll"].FF == pytest.approx(1.0 / roll.quasi_steady_gain, rel=1e-12)
+    assert pytest.approx(1.0 / roll.quasi_steady_gain, rel=1e-12) == d.controller.gains["roll"].FF
     # |G_qs| per unit output = mixer gain x the residualised model's plateau (>= its 1 rad/s value 0.519)
     assert roll.quasi_steady_gain / 5.0 >= 0.519 * 0.99
 

@@ -6,8 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from minirotor.control.params import (NAME_MAX, ardupilot_names, changed, px4_names, read_params,
-                                      write_ardupilot_params, write_px4_params)
+from minirotor.control.params import (
+    NAME_MAX,
+    ardupilot_names,
+    changed,
+    px4_names,
+    read_params,
+    write_ardupilot_params,
+    write_px4_params,
+)
 from minirotor.errors import ArgumentError
 
 VALUES = {"ATC_RAT_RLL_P": 0.0123456789, "ATC_RAT_RLL_FF": 0.2806395, "ATC_ANG_RLL_P": 4.5, "ATC_INPUT_TC": 0.15,

@@ -42,7 +42,7 @@ def test_cdeg_deg_rad(x):
     assert float(units.deg(rad)) == np_approx(x / 100)
     acc, unit = units.to_si(x, "cdeg/s^2")  # ATC_ACCEL_R_MAX before PR #32192
     assert unit == "rad/s^2" and float(acc) == np_approx(math.radians(x / 100))
-    assert units.CDEG * 100 == np_approx(units.DEG)
+    assert np_approx(units.DEG) == units.CDEG * 100
 
 
 @given(positive)

@@ -117,8 +117,14 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .._files import write_text
-    from ..control import ParameterCovariance, changed, design_controller, read_params
-    from ..control import write_ardupilot_params, write_px4_params
+    from ..control import (
+        ParameterCovariance,
+        changed,
+        design_controller,
+        read_params,
+        write_ardupilot_params,
+        write_px4_params,
+    )
     from ..control.spec import DesignSpec
     from ._output import Progress, check_output, print_json, to_jsonable
     from ._records import load_start

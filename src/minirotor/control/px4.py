@@ -18,12 +18,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
+from .._typing import ComplexArray
 from ..errors import ArgumentError
 from .ardupilot import Biquad
-from .._typing import ComplexArray
 from .discrete import DiscreteTF, biquad_coefficients, biquad_lowpass, constant, difference, integrator
 
-__all__ = ["PX4RateGains", "PX4RateEmulator", "PX4_RANGES", "PX4_DEFAULTS", "I_FACTOR_RATE"]
+__all__ = ["PX4RateGains", "PX4RateEmulator", "PX4_RANGES", "I_FACTOR_RATE"]
 
 I_FACTOR_RATE = math.radians(400.0)
 """The rate error [rad/s] at which PX4's integrator gain factor ``1 − (e/400°/s)²`` reaches 0."""

@@ -8,20 +8,20 @@ IMU_GYRO_CUTOFF and IMU_DGYRO_CUTOFF, MC_ROLL_P (:mod:`.px4`).
 from __future__ import annotations
 
 import functools
-
-import numpy as np
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal, Union
+
+import numpy as np
 
 from .._typing import ComplexArray
 from ..errors import ArgumentError
 from .ardupilot import HELI_DEFAULTS, HELI_RANGES, HELI_YAW_DEFAULTS, ACPIDGains
 from .discrete import biquad_lowpass
 from .loops import Block, Realised
-from .realise import StateSpace, axis_state_space
 from .plant import AXES, Axis
 from .px4 import PX4_RANGES, PX4RateGains
+from .realise import StateSpace, axis_state_space
 
 __all__ = ["TARGETS", "TargetName", "Gains", "ControllerSet", "axis_named", "default_controller"]
 
