@@ -34,6 +34,8 @@ __all__ = [
     "SaturationWarning",
     "UnstableModelWarning",
     "WindowWarning",
+    "DesignError",
+    "DesignWarning",
 ]
 
 
@@ -144,3 +146,13 @@ class NameShadowWarning(MinirotorWarning):
 class UnitPlausibilityWarning(MinirotorWarning):
     """A signal's magnitude is impossible in its declared unit (degrees under rad, percent under a fraction,
     ms under s); the warning names the likely unit and how to declare it."""
+
+
+# ---- control design (issue 20; minirotor.control) ----------------------------------------------
+class DesignError(MinirotorError, ValueError):
+    """A controller design is refused: it does not meet its constraints, or its closed loop is unstable."""
+
+
+class DesignWarning(MinirotorWarning):
+    """A control-design result carries a caveat: a margin extrapolated beyond the coherent band, a
+    robust worst case below its requirement, a gain at the edge of its range."""

@@ -44,7 +44,7 @@ EXIT_INTERNAL = 3  # a bug in minirotor: an exception that is not a MinirotorErr
 EXIT_INTERRUPTED = 130  # SIGINT (Ctrl-C): 128 + 2, as a shell reports it
 EXIT_BROKEN_PIPE = 141  # the reader of stdout went away: 128 + SIGPIPE, as a shell reports it
 
-OUTPUT_OPTIONS = ("output", "plot", "report")
+OUTPUT_OPTIONS = ("output", "plot", "report", "covariance_output")
 """``argparse`` destinations of the write targets; a verb with any of them gets ``--force``."""
 
 
@@ -77,7 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="verb", metavar="VERB")
     for name in _verbs():
         module = importlib.import_module(f"{__name__}.{name}")
-        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        p = sub.add_parser(name.replace("_", "-"), help=module.HELP, description=module.HELP)  # fit_tf: fit-tf
         p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
         p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
         module.add_arguments(p)
