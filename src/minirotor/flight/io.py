@@ -36,7 +36,7 @@ import numpy as np
 
 from .._files import check_regular_input, note_input, open_atomic
 from .._json import jsonable
-from ..errors import DataGapWarning, LogFormatError, MissingDependencyError, RecordError
+from ..errors import ArgumentError, DataGapWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import CANONICAL_UNITS, FlightRecord
 from .resample import FILL_STEPS_MAX, GAP_FACTOR, current_gap_policy, find_gaps
@@ -326,7 +326,10 @@ def read_csv(
                 if unit is None:
                     raise RecordError(f"{path}: column {key!r} is not canonical and has no unit; write it as "
                                       f"'{key} [unit]'")
-            values, si = to_si(data[:, j], unit)
+            try:
+                values, si = to_si(data[:, j], unit)
+            except ArgumentError as exc:  # an unknown unit in the file is a property of the record
+                raise RecordError(f"{path}: column {label!r}: {exc}") from None
             if key == "time":
                 if si != "s":
                     raise RecordError(f"{path}: time column has unit {unit!r}, not a time unit")
