@@ -126,8 +126,12 @@ def prepare_logs(workdir: Path, real: Path | None) -> None:
             (logs / name).symlink_to(real / name)
 
 
-def run_guide(workdir: Path, *, real: Path | None, echo: bool = False) -> list[str]:
-    """Run every block of the guide in ``workdir``; return the notes of skipped blocks."""
+def run_guide(workdir: Path, *, real: Path | None, echo: bool = False,
+              outputs: dict[str, str] | None = None) -> list[str]:
+    """Run every block of the guide in ``workdir``; return the notes of skipped blocks.
+
+    ``outputs``, when given, receives each python and console block's captured stdout by its place.
+    """
     from minirotor.cli import main
 
     blocks = parse(GUIDE.read_text(encoding="utf-8"))
@@ -170,6 +174,8 @@ def run_guide(workdir: Path, *, real: Path | None, echo: bool = False) -> list[s
             else:
                 last_output = None
                 continue
+            if outputs is not None and last_output is not None:
+                outputs[where] = last_output
             if echo and last_output is not None:
                 print(f"===== {where} ({time.perf_counter() - t_block:.2f} s)\n{last_output}")
     finally:

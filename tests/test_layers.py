@@ -28,6 +28,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "minirotor"
 RANK = {"errors": 0, "units": 0, "constants": 0, "_typing": 0, "_json": 0, "_table": 0, "_toml": 0, "_version": 0,
+        "_threads": 0,
         "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "plotting": 4, "report": 5,
         "cli": 6, "__init__": 7, "__main__": 7}
 MODULES = sorted(p for p in SRC.rglob("*.py"))

@@ -119,7 +119,10 @@ def _run_verb(args: argparse.Namespace) -> int:
     """
     try:
         _check_repeats(args)
-        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args):
+        from .._threads import one_blas_thread  # every verb: one BLAS thread (minirotor._threads says why)
+
+        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args), \
+                one_blas_thread():
             return int(args._run(args))
     except BrokenPipeError:
         return _broken_pipe()

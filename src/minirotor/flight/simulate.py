@@ -30,6 +30,7 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
+from .._threads import single_threaded
 from .._typing import FloatArray
 from ..errors import ModelError
 from ..model import manoeuvres
@@ -209,6 +210,7 @@ def _excitation(axis: str, manoeuvre: Manoeuvre, time: FloatArray, index: int, l
     raise ModelError(f"manoeuvre={manoeuvre!r}; expected 'sweep', 'doublet' or '3211'")
 
 
+@single_threaded
 def simulate_manoeuvre(
     model: LinearModel,
     axis: str,
@@ -364,6 +366,7 @@ def simulate_manoeuvre(
     return FlightRecord(time, signals, units, meta, name)
 
 
+@single_threaded
 def simulate_flight_test(
     model: LinearModel,
     *,

@@ -28,8 +28,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.optimize
-from threadpoolctl import threadpool_limits
 
+from .._threads import one_blas_thread, single_threaded
 from .._typing import ComplexArray, FloatArray
 from ..errors import ArgumentError, ConvergenceWarning, IdentificationError, ModelError
 from .accuracy import HessianConvention, parameter_accuracy
@@ -317,8 +317,8 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
     # the kernels solve thousands of n_x × n_x systems (n_x ≈ 13): a multi-threaded BLAS only adds
     # synchronisation.  Measured on the shared 2-core machine, the demo's 33-parameter fit: 0.08–0.17 s
     # with one OpenBLAS thread, 0.27–1.97 s with the default two (the four-axis flight test:
-    # 3 s against 24 s), so the fit runs with one BLAS thread
-    with threadpool_limits(limits=1, user_api="blas"):
+    # 3 s against 24 s), so the fit runs with one BLAS thread (nested in its caller's, minirotor._threads)
+    with one_blas_thread():
         return scipy.optimize.least_squares(
             fun,
             theta0,
@@ -333,6 +333,7 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
         )
 
 
+@single_threaded
 def fit_cost_data(
     structure: ModelStructure,
     start: ParameterSet,
@@ -412,6 +413,7 @@ def fit_cost_data(
     return result
 
 
+@single_threaded
 def fit_parameters(
     structure: ModelStructure,
     responses: FrequencyResponse | Sequence[FrequencyResponse],

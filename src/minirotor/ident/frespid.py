@@ -26,6 +26,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._threads import single_threaded
 from ..errors import EstimationError, RecordError, WindowWarning
 from ..flight.record import UNIFORM_RTOL, FlightRecord
 from .composite import ADMISSION_RATIO, WEIGHT_POWER, admission, bias_flags, composite_admitted
@@ -132,6 +133,7 @@ def _prepare(records: FlightRecord | Sequence[FlightRecord], channels: Sequence[
     return data, dt, [r.name for r in recs]
 
 
+@single_threaded
 def spectral_database(
     records: FlightRecord | Sequence[FlightRecord],
     inputs: Sequence[str],
@@ -176,6 +178,7 @@ def spectral_database(
     return SpectralDatabase(spectra, conditioned, inputs, outputs, tuple(names), overlap)
 
 
+@single_threaded
 def estimate_frequency_responses(
     records: FlightRecord | Sequence[FlightRecord],
     inputs: Sequence[str],

@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._threads import single_threaded
 from ..errors import ConvergenceWarning, IdentificationError, PoorConditioningWarning, WindowWarning
 from ..flight.readers import group_records
 from .accuracy import CR_PERCENT_MAX
@@ -483,6 +484,7 @@ def _select(responses: list[FrequencyResponse], structure: ModelStructure,
     return PairSelection(bands, excluded), omega_min, rule
 
 
+@single_threaded
 def identify(
     data: Sequence[FlightRecord] | Sequence[FrequencyResponse],
     structure: ModelStructure,

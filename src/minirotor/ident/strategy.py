@@ -71,6 +71,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._threads import single_threaded
 from ..errors import IdentificationError, ModelError
 from .cost import CostData, FitPair
 from .fit import FitOptions, fit_cost_data
@@ -208,6 +209,7 @@ def _spread(start: ParameterSet, names: Sequence[str], rng: np.random.Generator,
     return start.with_values(source=None, **values)
 
 
+@single_threaded
 def robust_fit(
     structure: ModelStructure,
     data: CostData,

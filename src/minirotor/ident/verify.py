@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from .._threads import single_threaded
 from .._typing import FloatArray, readonly
 from ..errors import IdentificationError, RecordError
 from ..units import DEG, FOOT, display
@@ -299,6 +300,7 @@ class VerificationResult:
         return verification_plot(self, ax=ax)
 
 
+@single_threaded
 def verify(
     model: Any,
     record: Any,

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from .._threads import single_threaded
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import ModelError, UnstableModelWarning
 from .parameters import ParameterSet
@@ -233,6 +234,7 @@ class LinearModel:
         except np.linalg.LinAlgError:
             raise ModelError("A is singular: the model has a pure integrator, no DC gain") from None
 
+    @single_threaded
     def frequency_response(
         self,
         omega: FloatArray,
@@ -286,6 +288,7 @@ class LinearModel:
         return cache["modal"]
 
     # -------------------------------------------------------------------------------- simulation
+    @single_threaded
     def simulate(
         self,
         time: FloatArray,
