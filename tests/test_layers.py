@@ -45,6 +45,10 @@ LAZY_PLOT = {
 # pyarrow, pandas: the ``logs`` and ``parquet`` extras) and python-control (a core dependency whose
 # import takes about a second, needed only by ``to_control()``-like conversions).
 LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control"}
+# scipy.signal and scipy.interpolate (0.8 s of CPU to import, a third of a `minirotor frequency` run):
+# imported by the functions that resample, filter gusts or chirp-z transform, not by every command
+# and scipy.optimize (0.4 s), loaded by the first fit
+LAZY_SUBPACKAGES = {"scipy.signal", "scipy.interpolate", "scipy.optimize"}
 
 # Imports of minirotor modules inside library functions, each with its reason.
 LAZY_MODULES: dict[tuple[str, str], str] = {}
@@ -173,7 +177,8 @@ def test_library_imports_inside_functions_are_listed():
         if not i.lazy or _layer(i.source.split("/")) in ("cli", "__init__", "__main__"):
             continue
         if i.target[0] != "minirotor":
-            if i.target[0] in LAZY_PACKAGES or (i.target[0] == "matplotlib" and i.source.startswith("plotting/")):
+            if i.target[0] in LAZY_PACKAGES or ".".join(i.target[:2]) in LAZY_SUBPACKAGES or (
+                    i.target[0] == "matplotlib" and i.source.startswith("plotting/")):
                 continue
             unlisted.append(f"{i.source}:{i.line} imports {'.'.join(i.target)} inside {i.function}()")
             continue

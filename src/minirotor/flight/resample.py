@@ -39,8 +39,6 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-import scipy.interpolate
-import scipy.signal
 
 from .._typing import FloatArray, readonly
 from ..errors import ArgumentError, DataGapWarning, RecordError
@@ -235,6 +233,9 @@ def _check_time(sig: RawSignal, where: str = "") -> None:
 
 def _anti_alias(sig: RawSignal, native_fs: float, fs: float) -> tuple[FloatArray, FloatArray, dict[str, Any]]:
     """Low-pass a signal faster than ``fs`` on its own uniform grid; return (time, values, notes)."""
+    import scipy.interpolate  # scipy.signal and .interpolate take 0.8 s to import: only when resampling
+    import scipy.signal
+
     t = sig.time
     n = int(np.floor((t[-1] - t[0]) * native_fs)) + 1
     grid = t[0] + np.arange(n) / native_fs
@@ -295,6 +296,8 @@ def resample(
         No signals, bad time stamps, non-finite values, no common interval, or a gap with
         ``on_gap="error"``.
     """
+    import scipy.interpolate  # 0.8 s to import (with scipy.signal): only when a log is resampled
+
     if on_gap is None:
         on_gap = current_gap_policy()
     if on_gap not in ("limit", "warn", "fill", "error"):

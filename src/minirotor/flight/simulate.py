@@ -28,7 +28,6 @@ from typing import Literal
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from .._threads import single_threaded
 from .._typing import FloatArray
@@ -115,6 +114,8 @@ class Turbulence:
         k_u = self.sigma * math.sqrt(2 * self.length / (math.pi * self.airspeed))
         k_v = self.sigma * math.sqrt(self.length / (math.pi * self.airspeed))
         filters = [([k_u], [tau, 1.0]), ([k_v * math.sqrt(3) * tau, k_v], [tau**2, 2 * tau, 1.0])]
+        import scipy.signal  # 0.8 s to import: only for gusts
+
         out = np.empty((3, n))
         for i, (num, den) in enumerate((filters[0], filters[1], filters[1])):
             # the filter discretised with the noise held over each step (ZOH), run as an IIR filter

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.optimize
+import scipy  # scipy.optimize (0.4 s to import) is loaded by the first fit, not by `frequency`
 
 from .._threads import one_blas_thread, single_threaded
 from .._typing import ComplexArray, FloatArray
@@ -308,6 +308,8 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
 
 def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, upper: FloatArray,
            options: FitOptions) -> scipy.optimize.OptimizeResult:
+    import scipy.optimize
+
     def fun(theta: FloatArray) -> FloatArray:
         return evaluator.residuals(theta)
 

@@ -42,7 +42,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
 
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import EstimationError
@@ -147,9 +146,16 @@ def fourier_kernel(n_window: int, dt: float, omega: FloatArray) -> FloatArray:
 
     ``segments @ kernel`` gives ``[Re X, -Im X]`` of §2 step 3 for every segment and frequency.
     """
-    taper = hann(n_window) * dt
+    return _tapered(hann(n_window) * dt, *_cos_sin(n_window, dt, omega))
+
+
+def _cos_sin(n_window: int, dt: float, omega: FloatArray) -> tuple[FloatArray, FloatArray]:
     phase = np.outer(np.arange(n_window) * dt, omega)
-    return np.concatenate([taper[:, None] * np.cos(phase), taper[:, None] * np.sin(phase)], axis=1)
+    return np.cos(phase), np.sin(phase)
+
+
+def _tapered(taper: FloatArray, cos: FloatArray, sin: FloatArray) -> FloatArray:
+    return np.concatenate([taper[:, None] * cos, taper[:, None] * sin], axis=1)
 
 
 def leakage_name(channel: str, order: int) -> str:
@@ -189,6 +195,8 @@ def zoom_transform(segments: FloatArray, dt: float, omega_first: float, omega_la
     ComplexArray
         X (..., num), equal to ``segments @ fourier_kernel`` (as complex) at those frequencies.
     """
+    import scipy.signal  # 0.8 s to import: only for the chirp-z transform
+
     n_window = segments.shape[-1]
     fs = 1.0 / dt
     zoom = scipy.signal.ZoomFFT(
@@ -252,12 +260,11 @@ def spectral_matrix(
     leak_names = tuple(leakage_name(channels[i], k) for k in range(1, leakage_order + 1) for i in leak)
     if set(leak_names) & set(channels):
         raise EstimationError(f"channel names {sorted(set(leak_names) & set(channels))} clash with leakage regressors")
-    kernel = fourier_kernel(n_window, dt, omega)
-    kernels = []  # derivative-taper kernels of the leakage regressors
-    phase = np.outer(np.arange(n_window) * dt, omega)
-    for k in range(1, leakage_order + 1):
-        taper = derivative_taper(n_window, dt, k) * dt
-        kernels.append(np.concatenate([taper[:, None] * np.cos(phase), taper[:, None] * np.sin(phase)], axis=1))
+    cos, sin = _cos_sin(n_window, dt, omega)  # once for every taper: the trigonometry was a third of the time
+    kernel = _tapered(hann(n_window) * dt, cos, sin)  # = fourier_kernel(n_window, dt, omega)
+    # derivative-taper kernels of the leakage regressors
+    kernels = [_tapered(derivative_taper(n_window, dt, k) * dt, cos, sin) for k in range(1, leakage_order + 1)]
+    del cos, sin
     scale = 2.0 / (window_power(hann(n_window)) * n_window * dt)  # 2/(U T_win), §2 step 4
     n_data = len(channels)
     n_ch = n_data + len(leak_names)

@@ -13,7 +13,6 @@ import warnings
 from collections.abc import Sequence
 
 import numpy as np
-import scipy.signal
 
 from .._typing import FloatArray
 from ..errors import EstimationError, WindowWarning
@@ -50,7 +49,9 @@ def hann(n_window: int) -> FloatArray:
     """Symmetric Hann taper ``w[n] = 0.5 (1 - cos(2πn/(N-1)))``, n = 0..N-1 (docs/method.md §2 step 2)."""
     if n_window < 2:
         raise EstimationError(f"a spectral window needs at least 2 samples, got {n_window=}")
-    return scipy.signal.windows.hann(n_window, sym=True)
+    # scipy.signal.windows.hann(n_window, sym=True), step for step (bit-identical): importing
+    # scipy.signal takes 0.8 s of CPU, a third of a `minirotor frequency` run (measured)
+    return 0.5 + 0.5 * np.cos(np.linspace(-np.pi, np.pi, n_window))
 
 
 def window_power(taper: FloatArray) -> float:
