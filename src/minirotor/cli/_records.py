@@ -199,11 +199,11 @@ def cli_hint(message: str, *, mapping: bool = False) -> str:
 
 
 def read_records(paths: list[str], mapping: str | None, signals: list[str] | None = None,
-                 units: list[str] | None = None) -> list[tuple[str, Any]]:
+                 units: list[str] | None = None, progress: Any = None) -> list[tuple[str, Any]]:
     """(file, record) pairs: every record of each file (a SystemID log gives one per test).
 
     ``mapping`` applies to the CSV tables among ``paths``; ``signals`` (``NAME=FIELD``) and ``units``
-    (``FIELD=UNIT``) to the logs.
+    (``FIELD=UNIT``) to the logs; ``progress`` gets a line per file read (0.1-1 s each).
     """
     from ..errors import MinirotorError
     from ..flight.readers import log_format, read_flight_records
@@ -239,6 +239,9 @@ def read_records(paths: list[str], mapping: str | None, signals: list[str] | Non
                 raise
             raise type(exc)(hinted) from exc
         out.extend((p, r) for r in records)
+        if progress is not None:
+            progress(f"read {p}: {len(records)} record{'s' * (len(records) != 1)}, "
+                     f"{sum(r.duration for r in records):.1f} s")
     return out
 
 
@@ -247,7 +250,7 @@ def read_windowed_records(args: argparse.Namespace, progress: Any) -> tuple[list
     ``--window``, and whether a file held several records; a record the window misses is left out
     with a progress line naming it."""
     window = parse_window(args.window)
-    pairs = read_records(args.records, args.mapping, args.signal, args.unit)
+    pairs = read_records(args.records, args.mapping, args.signal, args.unit, progress=progress)
     several = len(pairs) > len(args.records)
     if window is not None:
         labels = [record_label(p, r, several) for p, r in pairs]

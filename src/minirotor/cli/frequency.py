@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     check_array_size((args.n_omega, (len(inputs) + len(outputs)) ** 2, 2), f"spectra at {args.n_omega} frequencies",
                      f"--n-omega {args.n_omega}")
     fr = estimate_frequency_responses(records, inputs, outputs, band=tuple(args.band), n_omega=args.n_omega,
-                                      windows=args.windows, conditioning=args.conditioning)
+                                      windows=args.windows, conditioning=args.conditioning, progress=progress)
     path = fr.to_csv(args.output)
     progress(f"windows {', '.join(f'{w:.3g}' for w in fr.provenance['windows'])} s; wrote {path}")
     rows: list[dict[str, Any]] = []  # JSON rows

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time as _time
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -306,12 +306,23 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
             )
 
 
+PROGRESS_INTERVAL = 2.0
+"""Seconds of a fit between two progress lines (a long fit is never silent for longer)."""
+
+
 def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, upper: FloatArray,
-           options: FitOptions) -> scipy.optimize.OptimizeResult:
+           options: FitOptions, progress: Callable[[str], None] | None = None) -> scipy.optimize.OptimizeResult:
     import scipy.optimize
 
+    calls = [0, _time.perf_counter()]  # evaluations, time of the last line
+
     def fun(theta: FloatArray) -> FloatArray:
-        return evaluator.residuals(theta)
+        r = evaluator.residuals(theta)
+        calls[0] += 1
+        if progress is not None and _time.perf_counter() - calls[1] >= PROGRESS_INTERVAL:
+            calls[1] = _time.perf_counter()
+            progress(f"  fitting: {calls[0]} evaluations, J_ave {float(r @ r) / evaluator.data.n_pairs:.4g}")
+        return r
 
     def jac(theta: FloatArray) -> FloatArray:
         return evaluator.jacobian(theta)[1]
@@ -344,8 +355,12 @@ def fit_cost_data(
     options: FitOptions | None = None,
     responses: Sequence[FrequencyResponse] = (),
     warn: bool = True,
+    progress: Callable[[str], None] | None = None,
 ) -> FitResult:
-    """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`."""
+    """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`.
+
+    ``progress`` gets a line every :data:`PROGRESS_INTERVAL` seconds of a long fit.
+    """
 
     options = options or FitOptions()
     t_start = _time.perf_counter()
@@ -366,7 +381,7 @@ def fit_cost_data(
     n_eval = 0
     for th in starts:
         try:
-            sol = _solve(evaluator, th, lower, upper, options)
+            sol = _solve(evaluator, th, lower, upper, options, progress)
         except ModelError:
             start_costs.append(np.inf)
             continue

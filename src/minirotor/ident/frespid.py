@@ -20,7 +20,7 @@ responses over the pooled records, and n_c n_o composites: 840/180/36 for 4 reco
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -145,6 +145,7 @@ def spectral_database(
     n_omega: int = N_OMEGA,
     overlap: float = OVERLAP,
     leakage_order: int | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> SpectralDatabase:
     """Spectra of every window and their multi-input conditioning (FRESPID + MISOSA).
 
@@ -172,10 +173,14 @@ def spectral_database(
         raise EstimationError(f"{leakage_order=}; expected None (automatic) or 0..{LEAKAGE_MAX_ORDER}")
     orders = [choose_leakage_order(total / (round(w / dt) * dt), len(inputs)) if leakage_order is None
               else leakage_order for w in sorted(windows)]
-    spectra = tuple(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap, leakage=inputs,
-                                    leakage_order=k) for w, k in zip(sorted(windows), orders, strict=True))
-    conditioned = tuple(condition(s, inputs, outputs) for s in spectra)
-    return SpectralDatabase(spectra, conditioned, inputs, outputs, tuple(names), overlap)
+    spectra, conditioned = [], []
+    for n, (w, k) in enumerate(zip(sorted(windows), orders, strict=True), 1):
+        if progress is not None:  # a line per window: 1-3 s each for 12 records on a busy machine
+            progress(f"window {n}/{len(windows)} ({w:.3g} s): spectra of {len(data)} records, {len(channels)} channels")
+        spectra.append(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap, leakage=inputs,
+                                       leakage_order=k))
+        conditioned.append(condition(spectra[-1], inputs, outputs))
+    return SpectralDatabase(tuple(spectra), tuple(conditioned), inputs, outputs, tuple(names), overlap)
 
 
 @single_threaded
@@ -190,6 +195,7 @@ def estimate_frequency_responses(
     n_omega: int = N_OMEGA,
     overlap: float = OVERLAP,
     conditioning: Conditioning = "miso",
+    progress: Callable[[str], None] | None = None,
 ) -> FrequencyResponse:
     """Composite, conditioned frequency responses of ``outputs`` to ``inputs`` from flight records.
 
@@ -214,6 +220,9 @@ def estimate_frequency_responses(
     conditioning : {"miso", "siso"}
         ``"miso"`` conditions each output on all inputs (H = G_xx⁻¹G_xy, partial coherence);
         ``"siso"`` uses ordinary single-input spectra (biased when the inputs are correlated).
+    progress : callable, optional
+        Called with a line per window and one for the composite (the command line prints them on
+        stderr, so that a long estimate is never silent for more than a window's work).
 
     Returns
     -------
@@ -239,7 +248,9 @@ def estimate_frequency_responses(
     if conditioning not in ("miso", "siso"):
         raise EstimationError(f"conditioning={conditioning!r}; expected 'miso' or 'siso'")
     db = spectral_database(records, inputs, outputs, windows=windows, band=band, omega=omega, n_omega=n_omega,
-                           overlap=overlap, leakage_order=None if conditioning == "miso" else 0)
+                           overlap=overlap, leakage_order=None if conditioning == "miso" else 0, progress=progress)
+    if progress is not None:
+        progress(f"composite of {len(db.windows)} windows, {len(db.outputs) * len(db.inputs)} pairs")
     w = db.omega
     lows = np.array([lowest_frequency(s.window) for s in db.spectra])
     admit = admission(w, lows)

@@ -171,7 +171,7 @@ def _fit_step(structure: ModelStructure, data: CostData, start: ParameterSet, op
               progress: Progress | None = None) -> FitResult:
     """DERIVID, in one place: :func:`~minirotor.ident.strategy.robust_fit`, or one plain fit."""
     if not far_start:
-        return fit_cost_data(structure, start, data, options=options, warn=False)
+        return fit_cost_data(structure, start, data, options=options, warn=False, progress=progress)
     return robust_fit(structure, data, start, options=options, executor=executor, seed=seed, progress=progress)
 
 
@@ -399,7 +399,8 @@ def _responses(data: Sequence[FlightRecord] | Sequence[FrequencyResponse], struc
         for ins, outs, group in group_records(items, inputs, outputs):  # type: ignore[arg-type]
             if progress is not None:
                 progress(f"estimating frequency responses of {list(outs)} to {list(ins)} from {len(group)} records")
-            given.append(estimate_frequency_responses(group, ins, outs, band=options.band, windows=options.windows))
+            given.append(estimate_frequency_responses(group, ins, outs, band=options.band, windows=options.windows,
+                                                      progress=progress))
     out = []
     for fr in given:
         ys = [y for y in fr.outputs if y in outputs]

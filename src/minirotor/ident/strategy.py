@@ -143,11 +143,16 @@ def _run(task: _Task) -> tuple[float, FitResult | None]:
     return (j if math.isfinite(j) else math.inf), fit
 
 
-def _map(executor: Executor | None, tasks: Sequence[_Task]) -> list[tuple[float, FitResult | None]]:
-    if executor is None:
-        return [_run(t) for t in tasks]
-    futures = [executor.submit(_run, t) for t in tasks]
-    return [f.result() for f in futures]
+def _map(executor: Executor | None, tasks: Sequence[_Task], say: Callable[[str], None],
+         what: str) -> list[tuple[float, FitResult | None]]:
+    """Run the fits (in order, or through ``executor``), a progress line as each one ends."""
+    out = []
+    futures = [] if executor is None else [executor.submit(_run, t) for t in tasks]
+    for k, t in enumerate(tasks):
+        out.append(_run(t) if executor is None else futures[k].result())
+        j = out[-1][0] / t.data.n_pairs
+        say(f"  {what} {k + 1}/{len(tasks)}: J_ave {j:.4g}")
+    return out
 
 
 def _best(results: Sequence[tuple[float, FitResult | None]], n: int, distinct: float = 0.0) -> list[int]:
@@ -278,7 +283,7 @@ def robust_fit(
         starts = [stage_start] + [_spread(stage_start, stage_names, rng, STAGE_SPREAD)
                                   for _ in range(N_STAGE_STARTS - 1)]
         stage_options = replace(single, max_evaluations=STAGE_EVALUATIONS)
-        results = _map(executor, [_Task(structure, s, stage_data, stage_options) for s in starts])
+        results = _map(executor, [_Task(structure, s, stage_data, stage_options) for s in starts], say, "start")
         n_eval += sum(f.n_evaluations for _, f in results if f is not None)
         best = _best(results, N_STAGE_CANDIDATES, distinct=DISTINCT)
         say(f"stage 1: {len(stage_pairs)} angular pairs, {len(stage_names)} parameters, {len(starts)} starts, "
@@ -293,7 +298,7 @@ def robust_fit(
             if loose:  # the same with what the first stage could not pin down back at the start values
                 candidates.append(start.with_values(source=None, **{n: x for n, x in values.items() if n not in loose}))
     probe = replace(single, max_evaluations=min(PROBE_EVALUATIONS, options.max_evaluations))
-    full = _map(executor, [_Task(structure, c, data, probe) for c in candidates])
+    full = _map(executor, [_Task(structure, c, data, probe) for c in candidates], say, "probe")
     n_eval += sum(f.n_evaluations for _, f in full if f is not None)
     best = _best(full, 1)
     if not best:
@@ -305,7 +310,8 @@ def robust_fit(
     if not fit.converged and options.max_evaluations > fit.n_evaluations:
         rest = replace(single, max_evaluations=options.max_evaluations - fit.n_evaluations)
         try:
-            fit = fit_cost_data(structure, start.with_vector(fit.parameters.vector()), data, options=rest, warn=False)
+            fit = fit_cost_data(structure, start.with_vector(fit.parameters.vector()), data, options=rest, warn=False,
+                                progress=progress)
         except (ModelError, IdentificationError) as exc:
             # the probe ended where the model breaks down (e.g. a time constant at its bound 0 makes M
             # singular): it cannot be continued, so it is returned as it is, not converged, and the
