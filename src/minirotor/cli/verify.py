@@ -72,11 +72,20 @@ def run(args: argparse.Namespace) -> int:
         return 0
     rows = [(label, r.j_rms, r.largest_excited_tic,
              ", ".join(f"{o} {t:.3f}" + ("" if e else "*")
-                       for o, t, e in zip(r.outputs, r.tic, r.excited_flags, strict=True)))
+                       for o, t, e in zip(r.outputs, r.tic, r.excited_flags, strict=True)),
+             r.largest_model_tic, "pass" if r.is_acceptable else "FAIL")
             for label, r in zip(labels, results, strict=True)]
-    print(table(("record", "J_rms", "max TIC (excited)", "TIC per output"), rows, floatfmt=".3g"))
+    print(table(("record", "J_rms", "max TIC (excited)", "TIC per output", "max TIC of the model error", "guidelines"),
+                rows, floatfmt=".3g"))
     print(f"guidelines: J_rms <= 1-{J_RMS_MAX:g} (unit weights per deg, deg/s, ft/s, ft/s^2, the book's units), "
-          f"TIC <= 0.25-{TIC_MAX:g}")
+          f"TIC <= 0.25-{TIC_MAX:g} on the model error (each output's sensor noise, from its second differences, "
+          "taken out of the residual: an output that moves no more than its noise has a TIC near 0.4 for a perfect "
+          "model)")
+    for label, r in zip(labels, results, strict=True):
+        if r.divergence is not None:
+            print(f"{label}: {r.divergence}")
+        for sentence in r.implausible:
+            print(f"{label}: implausible: {sentence}")
     if any(not all(r.excited_flags) for r in results):
         print(f"* not excited: the manoeuvre moves the output less than {EXCITATION_MIN:g} of its most-moved one; "
               "its TIC measures the fitted nuisance shifts, not the model, and is left out of the verdict")

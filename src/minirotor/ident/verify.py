@@ -39,6 +39,7 @@ from .._threads import single_threaded
 from .._typing import FloatArray, readonly
 from ..errors import IdentificationError, RecordError
 from ..units import DEG, FOOT, display
+from .offsets import DIVERGENCE_FACTOR, divergence_index, fit_offsets, model_tic, noise_floor
 
 __all__ = [
     "VERIFY_UNITS",
@@ -156,36 +157,8 @@ def estimate_offsets(
     predicted : FloatArray
         ŷ = y_sim + b + Σ_k u₀_k s_k, shape (n_o, n_t).
     """
-    y = np.atleast_2d(np.asarray(measured, dtype=float))
-    ys = np.atleast_2d(np.asarray(simulated, dtype=float))
-    if y.shape != ys.shape:
-        raise IdentificationError(f"measured shape {y.shape} and simulated shape {ys.shape} differ")
-    n_o, n_t = y.shape
-    s = np.zeros((0, n_o, n_t)) if step_responses is None else np.asarray(step_responses, dtype=float)
-    if s.shape[1:] != (n_o, n_t):
-        raise IdentificationError(f"step_responses has shape {s.shape}, expected (n_inputs, {n_o}, {n_t})")
-    n_u = s.shape[0]
-    w = np.ones(n_o) if weights is None else np.asarray(weights, dtype=float)
-    sw = np.sqrt(w)[:, None]
-    columns = []
-    if estimate_bias:
-        for j in range(n_o):
-            col = np.zeros((n_o, n_t))
-            col[j] = 1.0
-            columns.append(col)
-    columns.extend(s[k] for k in range(n_u))
-    bias = np.zeros(n_o)
-    shift = np.zeros(n_u)
-    if columns:
-        design = np.stack([(sw * c).ravel() for c in columns], axis=1)
-        target = (sw * (y - ys)).ravel()
-        coef, *_ = np.linalg.lstsq(design, target, rcond=None)
-        if estimate_bias:
-            bias, shift = coef[:n_o], coef[n_o:]
-        else:
-            shift = coef
-    predicted = ys + bias[:, None] + np.tensordot(shift, s, axes=(0, 0))
-    return bias, shift, predicted
+    fit = fit_offsets(measured, simulated, step_responses, weights=weights, estimate_bias=estimate_bias)
+    return fit.bias, fit.shift, fit.predicted
 
 
 @dataclass(frozen=True, slots=True)
@@ -219,6 +192,19 @@ class VerificationResult:
         and ``weights`` when not given.
     input_signals : FloatArray, optional
         The model inputs of the record, shape (n_u, n_t) [fraction of full deflection].
+    bias_sd, shift_sd : FloatArray, optional
+        One standard deviation of each bias and shift (:func:`~minirotor.ident.offsets.fit_offsets`).
+    implausible : tuple[str, ...]
+        A sentence per implausible bias or shift (larger than the output's range, beyond full
+        deflection): those values are named, not reported as estimates.
+    diverged_at : float, optional
+        Time [s from the record's start] where the simulation left the data
+        (:func:`~minirotor.ident.offsets.divergence_index`): the arrays stop there.
+    duration : float, optional
+        The whole record's duration [s] (when the comparison stopped early).
+    model_tic : FloatArray, optional
+        TIC of the model error alone, each output's sensor noise taken out
+        (:func:`~minirotor.ident.offsets.model_tic`): what the guideline judges.
     """
 
     name: str
@@ -235,6 +221,12 @@ class VerificationResult:
     tic: FloatArray
     excited: tuple[bool, ...] | None = None
     input_signals: FloatArray | None = None
+    bias_sd: FloatArray | None = None
+    shift_sd: FloatArray | None = None
+    implausible: tuple[str, ...] = ()
+    diverged_at: float | None = None
+    duration: float | None = None
+    model_tic: FloatArray | None = None
 
     def __post_init__(self) -> None:
         for f in ("time", "measured", "predicted", "bias", "shift", "weights", "tic"):
@@ -260,10 +252,29 @@ class VerificationResult:
         return float(max(tics)) if tics else math.nan
 
     @property
+    def largest_model_tic(self) -> float:
+        """The largest TIC of the model error alone (sensor noise out) of an excited output; the
+        plain TIC's when :attr:`model_tic` is not set."""
+        source = self.tic if self.model_tic is None else self.model_tic
+        tics = [t for t, e in zip(source, self.excited_flags, strict=True) if e]
+        return float(max(tics)) if tics else math.nan
+
+    @property
     def is_acceptable(self) -> bool:
-        """J_rms ≤ :data:`J_RMS_MAX` and the TIC of every excited output ≤ :data:`TIC_MAX`."""
-        tic = self.largest_excited_tic
-        return bool(self.j_rms <= J_RMS_MAX and (math.isnan(tic) or tic <= TIC_MAX))
+        """J_rms ≤ :data:`J_RMS_MAX` and the TIC of the model error of every excited output ≤
+        :data:`TIC_MAX` (:attr:`largest_model_tic`: the sensor noise is no model error), over a
+        simulation that did not diverge."""
+        tic = self.largest_model_tic
+        return bool(self.diverged_at is None and self.j_rms <= J_RMS_MAX and (math.isnan(tic) or tic <= TIC_MAX))
+
+    @property
+    def divergence(self) -> str | None:
+        """One line saying where the simulation diverged (None when it did not)."""
+        if self.diverged_at is None:
+            return None
+        whole = f" of {self.duration:.4g} s" if self.duration is not None else ""
+        return (f"the model diverges: its simulation leaves {DIVERGENCE_FACTOR:g}x the measured range at "
+                f"t = {self.diverged_at:.3g} s{whole}; compared up to there only (an unstable model)")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain summary (costs and nuisance estimates) for JSON output."""
@@ -276,6 +287,12 @@ class VerificationResult:
             "units": dict(zip(self.outputs, self.units, strict=True)),
             "excited": dict(zip(self.outputs, self.excited_flags, strict=True)),
             "largest_excited_tic": self.largest_excited_tic,
+            "bias_sd": None if self.bias_sd is None else dict(zip(self.outputs, self.bias_sd.tolist(), strict=True)),
+            "shift_sd": None if self.shift_sd is None else dict(zip(self.inputs, self.shift_sd.tolist(), strict=True)),
+            "implausible": list(self.implausible),
+            "diverged_at_s": self.diverged_at,
+            "model_tic": None if self.model_tic is None else dict(zip(self.outputs, self.model_tic.tolist(), strict=True)),
+            "largest_model_tic": self.largest_model_tic,
         }
 
     def summary(self) -> str:
@@ -285,12 +302,24 @@ class VerificationResult:
             f"    J_rms = {self.j_rms:.4g}   (guideline <= {J_RMS_MAX:g}; "
             "unit weights per deg, deg/s, ft/s, ft/s^2, the book's units)",
         ]
-        for o, u, t, b, e in zip(self.outputs, self.units, self.tic, self.bias, self.excited_flags, strict=True):
+        if self.divergence is not None:
+            lines.append(f"    {self.divergence}")
+        named = " ".join(self.implausible)
+        bias_sd = np.full(len(self.outputs), np.nan) if self.bias_sd is None else self.bias_sd
+        shift_sd = np.full(len(self.inputs), np.nan) if self.shift_sd is None else self.shift_sd
+        for o, u, t, b, sd, e in zip(self.outputs, self.units, self.tic, self.bias, bias_sd, self.excited_flags,
+                                     strict=True):
             value, shown = display(b, u)
             flag = "" if e else "   not excited: TIC not meaningful"
-            lines.append(f"    {o:<8s} TIC = {t:6.3f}   bias = {float(value):+.4g} {shown}{flag}")
-        for i, s in zip(self.inputs, self.shift, strict=True):
-            lines.append(f"    {i:<8s} reference shift = {s:+.4g}")
+            bound = f" (2σ {float(display(2 * sd, u)[0]):.2g})" if np.isfinite(sd) else ""
+            est = (f"bias = implausible{flag}" if f"the bias of {o} (" in named
+                   else f"bias = {float(value):+.4g} {shown}{flag}{bound}")
+            lines.append(f"    {o:<8s} TIC = {t:6.3f}   {est}")
+        for i, s, sd in zip(self.inputs, self.shift, shift_sd, strict=True):
+            bound = f" (2σ {2 * sd:.2g})" if np.isfinite(sd) else ""
+            lines.append(f"    {i:<8s} reference shift = " + ("implausible" if f"the {i} reference shift (" in named
+                                                                 else f"{s:+.4g}{bound}"))
+        lines.extend(f"    implausible: {x}" for x in self.implausible)
         return "\n".join(lines)
 
     def plot(self, ax: Any = None) -> Any:
@@ -364,10 +393,17 @@ def verify(
             [np.asarray(model.simulate(t0, np.eye(len(model.inputs))[:, [k]] * np.ones_like(t0)).outputs)[idx]
              for k in range(len(model.inputs))]
         )
-    if not np.all(np.isfinite(simulated)) or (steps is not None and not np.all(np.isfinite(steps))):
+    stop = divergence_index(measured, simulated)
+    diverged_at = None
+    if stop is not None:  # an unstable model: compare up to where its simulation leaves the data
+        stop = max(stop, 2)
+        diverged_at = float(t0[min(stop, t0.size - 1)])
+        time, u, measured, simulated = time[:stop], u[:, :stop], measured[:, :stop], simulated[:, :stop]
+        steps = None if steps is None else steps[..., :stop]
+    if steps is not None and not np.all(np.isfinite(steps)):
         raise IdentificationError(
-            f"the simulation of record {record.name!r} overflows ({record.duration:.3g} s): the model is "
-            "unstable; verify on shorter records (about 10–20 s)"
+            f"the step responses of record {record.name!r} overflow ({record.duration:.3g} s): the model is "
+            "unstable; verify on shorter records (about 10–20 s) or with --no-shift"
         )
     units = tuple(record.units[y] for y in outputs)
     w = unit_weights(units)
@@ -377,11 +413,11 @@ def verify(
                 f"a weight is given for {name!r}, which is not among the outputs {list(outputs)}"
             )
         w[outputs.index(name)] = float(value)
-    bias, shift, predicted = estimate_offsets(
-        measured, simulated, steps, weights=w, estimate_bias=estimate_bias
-    )
+    fit = fit_offsets(measured, simulated, steps, weights=w, estimate_bias=estimate_bias, outputs=outputs,
+                      inputs=tuple(model.inputs) if estimate_shift else (), units=units)
+    bias, shift, predicted, shift_sd = fit.bias, fit.shift, fit.predicted, fit.shift_sd
     if not estimate_shift:
-        shift = np.zeros(len(model.inputs))
+        shift, shift_sd = np.zeros(len(model.inputs)), np.full(len(model.inputs), np.nan)
     return VerificationResult(
         name=record.name,
         time=time,
@@ -396,4 +432,10 @@ def verify(
         j_rms=rms_cost(measured, predicted, w),
         tic=theil_inequality(measured, predicted),
         input_signals=u,
+        bias_sd=fit.bias_sd,
+        shift_sd=shift_sd,
+        implausible=fit.implausible,
+        diverged_at=diverged_at,
+        duration=float(record.duration),
+        model_tic=model_tic(measured, predicted, noise_floor(measured)),
     )
