@@ -15,13 +15,14 @@ Why (measured on the shared 2-core machine, 2026-12-22, OpenBLAS 0.3.31 pthreads
 
 :func:`one_blas_thread` limits every BLAS (and OpenMP) thread pool of the process to one thread for
 the duration of a block (numpy's and scipy's OpenBLAS are two libraries: this module imports
-``scipy.linalg`` so that both are loaded when the limit is set) and restores the previous limits when the last nested block exits, so that
-threads of an executor entering and leaving their own fits do not restore the default while another
-still runs.  Enter it in the thread that hands work to an executor (as :func:`robust_fit
-<minirotor.ident.strategy.robust_fit>` does): OpenBLAS 0.3.31 ignores a new limit set from a worker
-thread once the main thread has set and restored one (measured).  :func:`single_threaded` applies it to a whole function: every public entry point whose
-result is printed (``identify``, ``estimate_frequency_responses``, ``robust_fit``, ``verify``, and
-each verb of the command line) runs inside it.
+``scipy.linalg`` so that both are loaded when the limit is set) and restores the previous limits
+when the last nested block exits, so that threads of an executor entering and leaving their own fits
+do not restore the default while another still runs.  Enter it in the thread that hands work to an
+executor (as :func:`~minirotor.ident.strategy.robust_fit` does): OpenBLAS 0.3.31 ignores a new limit
+set from a worker thread once the main thread has set and restored one (measured).
+:func:`single_threaded` applies it to a whole function: every public entry point whose result is
+printed (``identify``, ``estimate_frequency_responses``, ``robust_fit``, ``verify``, the simulations,
+``LinearModel.simulate`` and ``frequency_response``, and each verb of the command line) runs inside it.
 """
 
 from __future__ import annotations

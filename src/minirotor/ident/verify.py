@@ -291,7 +291,8 @@ class VerificationResult:
             "shift_sd": None if self.shift_sd is None else dict(zip(self.inputs, self.shift_sd.tolist(), strict=True)),
             "implausible": list(self.implausible),
             "diverged_at_s": self.diverged_at,
-            "model_tic": None if self.model_tic is None else dict(zip(self.outputs, self.model_tic.tolist(), strict=True)),
+            "model_tic": (None if self.model_tic is None
+                          else dict(zip(self.outputs, self.model_tic.tolist(), strict=True))),
             "largest_model_tic": self.largest_model_tic,
         }
 
