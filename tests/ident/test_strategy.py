@@ -51,8 +51,12 @@ def test_reaches_the_minimum_that_the_plain_fit_misses(vehicle11):
     assert fit.n_evaluations > 8 * 10 and fit.start_costs.size >= 2
     assert fit.average_cost <= np.min(fit.start_costs) * (1 + 1e-12)  # the continuation only goes down
     n_angular = sum((p.output, p.input) in ANGULAR_PAIRS and np.sum(p.omega >= 2.0) >= 2 for p in data.pairs)
-    assert lines[0].startswith(f"stage 1: {n_angular} angular pairs, 20 parameters, 8 starts")
+    stage = [s for s in lines if s.startswith("stage 1")]
+    assert stage and stage[0].startswith(f"stage 1: {n_angular} angular pairs, 20 parameters, 8 starts")
     assert any(s.startswith("probes") for s in lines)
+    # a line as each start and each probe ends, so that the first stage is never silent for long
+    assert sum(s.startswith("  start ") for s in lines) == 8
+    assert sum(s.startswith("  probe ") for s in lines) == fit.start_costs.size
 
 
 @pytest.mark.slow
