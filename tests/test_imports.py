@@ -56,6 +56,13 @@ def test_front_door_names_still_resolve() -> None:
         mr.no_such_name  # noqa: B018
 
 
-def test_using_a_verb_does_import_scipy_signal() -> None:
-    """The check above can fail: the same parse sees scipy.signal once the flight layer is used."""
-    assert "scipy.signal" in _imported("import minirotor; minirotor.FlightRecord")
+def test_using_a_verb_does_import_scipy_linalg() -> None:
+    """The check above can fail: the same parse sees scipy.linalg once the flight layer is used."""
+    assert "scipy.linalg" in _imported("import minirotor; minirotor.FlightRecord")
+
+
+def test_the_frequency_responses_do_not_import_scipy_signal() -> None:
+    """scipy.signal (with scipy.interpolate and scipy.stats: 0.8 s of CPU, a third of a `minirotor
+    frequency` run, measured) and scipy.optimize are imported only by the functions that use them."""
+    names = _imported("import minirotor.ident.frespid, minirotor.flight.readers, minirotor.cli.frequency")
+    assert not {"scipy.signal", "scipy.interpolate", "scipy.optimize"} & names

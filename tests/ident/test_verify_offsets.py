@@ -53,11 +53,16 @@ def test_an_unstable_model_is_compared_up_to_where_it_diverges():
     assert stable.diverged_at is None and stable.divergence is None and stable.time.size == measured.time.size
 
 
-def test_divergence_index_reads_the_measured_excursion():
+def test_divergence_index_reads_the_records_largest_excursion():
     y = np.array([[0.0, 1.0, -1.0, 0.5, 0.0]])  # largest excursion from the mean 1.1
     assert divergence_index(y, np.array([[0.0, 1.0, 5.0, 10.0, 12.0]])) == 4  # 12 > 10 x 1.1 = 11
     assert divergence_index(y, np.array([[0.0, 1.0, 5.0, 10.0, 10.5]])) is None
     assert divergence_index(y, np.array([[0.0, np.inf, 0.0, 0.0, 0.0]])) == 1
+    # a second output that hardly moves (0.01) predicted at 0.5: a wrong prediction, no divergence; the
+    # scale is the record's most-moved output (in the weights), as for the excitation flags
+    y2 = np.vstack([y, 0.01 * y])
+    assert divergence_index(y2, np.vstack([np.zeros(5), np.full(5, 0.5)])) is None
+    assert divergence_index(y2, np.vstack([np.zeros(5), np.full(5, 0.5)]), np.array([1.0, 1e4])) == 0
 
 
 @pytest.mark.realdata

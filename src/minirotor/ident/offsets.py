@@ -21,7 +21,7 @@ outside what a trim mismatch can be.
 **Divergence.**  The simulation of an unstable model grows without bound (the real TradHeli example
 of issue 18, L_p = +1.74 1/s over a 107 s chirp: J_rms 1.3e+65).  :func:`divergence_index` finds the
 first sample where a simulated output (from trim, 0) leaves :data:`DIVERGENCE_FACTOR` times the
-largest excursion of the measured output from its mean; verify compares up to there and says where it stopped.
+record's largest measured excursion (in the J_rms weights); verify compares up to there and says where it stopped.
 """
 
 from __future__ import annotations
@@ -40,10 +40,9 @@ __all__ = ["DIVERGENCE_FACTOR", "SHIFT_MAX", "OffsetFit", "fit_offsets", "diverg
            "model_tic"]
 
 DIVERGENCE_FACTOR = 10.0
-"""A simulated output beyond this many times the measured output's largest excursion from its mean
-has left the data: the comparison stops there.  A model that fits predicts excursions of the size
-measured (on the R-50's doublets and 3-2-1-1s the true model's largest predicted excursion is within
-1.1× the measured one); ten times is no model error but a divergence."""
+"""A simulated output beyond this many times the record's largest measured excursion (weighted, see
+:func:`divergence_index`) has left the data: the comparison stops there.  Ten times the largest motion
+the vehicle showed is no model error but a divergence."""
 SHIFT_MAX = 1.0
 """A reference shift beyond full deflection (inputs are fractions of full deflection) is no trim mismatch."""
 
@@ -147,19 +146,26 @@ def _partner(corr: FloatArray, i: int, names: list[str]) -> str:
     return f"; it trades against {names[k]} (correlation {row[k]:+.3f})" if abs(row[k]) >= 0.5 else ""
 
 
-def divergence_index(measured: FloatArray, simulated: FloatArray) -> int | None:
+def divergence_index(measured: FloatArray, simulated: FloatArray, weights: FloatArray | None = None) -> int | None:
     """First sample where a simulated output (a perturbation from trim, starting at 0) leaves
-    :data:`DIVERGENCE_FACTOR` × the measured output's largest excursion from its mean (or is not
-    finite); None when the simulation stays near the data.
+    :data:`DIVERGENCE_FACTOR` × the largest excursion of the record (or is not finite); None when the
+    simulation stays near the data.
 
-    ``measured`` and ``simulated`` have shape (n_o, n_t).
+    ``measured`` and ``simulated`` have shape (n_o, n_t); ``weights`` (the diagonal of W, default 1)
+    makes the outputs comparable: the excursion is the largest, over the outputs, of
+    sqrt(W_jj)·max|y_j − mean y_j|, as :data:`~minirotor.ident.verify.EXCITATION_MIN` compares the
+    outputs with the most-moved one.  Per output it would call a wrong prediction of an output the
+    manoeuvre hardly moves a divergence (the guide's reduced R-50 without Z_b predicts a heave speed
+    of a few times 0.05 m/s on a longitudinal 3-2-1-1, where the measured w hardly moves).
     """
     y = np.atleast_2d(np.asarray(measured, dtype=float))
     ys = np.atleast_2d(np.asarray(simulated, dtype=float))
-    centre = y.mean(axis=1, keepdims=True)
-    reach = np.max(np.abs(y - centre), axis=1, keepdims=True)
+    root = np.sqrt(np.ones(y.shape[0]) if weights is None else np.asarray(weights, dtype=float))[:, None]
+    top = float(np.max(root * np.abs(y - y.mean(axis=1, keepdims=True)), initial=0.0))
+    if top == 0:
+        return None
     with np.errstate(invalid="ignore", over="ignore"):  # the simulation is a perturbation from trim: from 0
-        out = ~np.isfinite(ys) | (np.abs(ys) > DIVERGENCE_FACTOR * np.where(reach > 0, reach, np.inf))
+        out = ~np.isfinite(ys) | (root * np.abs(ys) > DIVERGENCE_FACTOR * top)
     hits = np.flatnonzero(np.any(out, axis=0))
     return int(hits[0]) if hits.size else None
 

@@ -394,7 +394,15 @@ def verify(
             [np.asarray(model.simulate(t0, np.eye(len(model.inputs))[:, [k]] * np.ones_like(t0)).outputs)[idx]
              for k in range(len(model.inputs))]
         )
-    stop = divergence_index(measured, simulated)
+    units = tuple(record.units[y] for y in outputs)
+    w = unit_weights(units)
+    for name, value in (weights or {}).items():
+        if name not in outputs:
+            raise IdentificationError(
+                f"a weight is given for {name!r}, which is not among the outputs {list(outputs)}"
+            )
+        w[outputs.index(name)] = float(value)
+    stop = divergence_index(measured, simulated, w)
     diverged_at = None
     if stop is not None:  # an unstable model: compare up to where its simulation leaves the data
         stop = max(stop, 2)
@@ -406,14 +414,6 @@ def verify(
             f"the step responses of record {record.name!r} overflow ({record.duration:.3g} s): the model is "
             "unstable; verify on shorter records (about 10–20 s) or with --no-shift"
         )
-    units = tuple(record.units[y] for y in outputs)
-    w = unit_weights(units)
-    for name, value in (weights or {}).items():
-        if name not in outputs:
-            raise IdentificationError(
-                f"a weight is given for {name!r}, which is not among the outputs {list(outputs)}"
-            )
-        w[outputs.index(name)] = float(value)
     fit = fit_offsets(measured, simulated, steps, weights=w, estimate_bias=estimate_bias, outputs=outputs,
                       inputs=tuple(model.inputs) if estimate_shift else (), units=units)
     bias, shift, predicted, shift_sd = fit.bias, fit.shift, fit.predicted, fit.shift_sd
