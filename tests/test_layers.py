@@ -48,7 +48,8 @@ LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control"}
 # scipy.signal and scipy.interpolate (0.8 s of CPU to import, a third of a `minirotor frequency` run):
 # imported by the functions that resample, filter gusts or chirp-z transform, not by every command
 # and scipy.optimize (0.4 s), loaded by the first fit
-LAZY_SUBPACKAGES = {"scipy.signal", "scipy.interpolate", "scipy.optimize"}
+# and scipy.stats (it imports all three)
+LAZY_SUBPACKAGES = {"scipy.signal", "scipy.interpolate", "scipy.optimize", "scipy.stats"}
 
 # Imports of minirotor modules inside library functions, each with its reason.
 LAZY_MODULES: dict[tuple[str, str], str] = {

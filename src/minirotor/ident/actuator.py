@@ -22,7 +22,6 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.stats
 
 from ..model.actuators import Actuator, actuator_parameters, add_actuator_parameters
 from .accuracy import CR_PERCENT_MAX, CRAMER_RAO_CORRELATION_FACTOR
@@ -138,6 +137,8 @@ def decide_lag(delay_fit: FitResult, data: CostData, options: FitOptions) -> Lag
     s2 = lag.cost / max(m - n, 1)
     nu = max(m - n, 1) / c2
     f = (j0_e - j1_e) / (c2 * s2) if s2 > 0 else math.inf
+    import scipy.stats  # with scipy.signal and .optimize 1 s to import: not for `frequency`
+
     f_crit = float(scipy.stats.f.ppf(1.0 - LAG_ALPHA, 1, nu))
     separable = bool(np.isfinite(cr) and tau > 0 and 100 * cr / tau <= CR_PERCENT_MAX)
     at_bound = tau <= LAG_MIN * (1 + 1e-6) or tau >= LAG_MAX * (1 - 1e-6)
