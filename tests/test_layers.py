@@ -28,6 +28,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "minirotor"
 RANK = {"errors": 0, "units": 0, "constants": 0, "_typing": 0, "_json": 0, "_table": 0, "_toml": 0, "_version": 0,
+        "_threads": 0,
         "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "control": 3.5, "fleets": 3.5,
         "plotting": 4, "report": 5,
         "cli": 6, "__init__": 7, "__main__": 7}
@@ -47,6 +48,11 @@ LAZY_PLOT = {
 # python-control (a core dependency whose import takes about a second, needed only by
 # ``to_control()``-like conversions).
 LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control", "distributed"}
+# scipy.signal and scipy.interpolate (0.8 s of CPU to import, a third of a `minirotor frequency` run):
+# imported by the functions that resample, filter gusts or chirp-z transform, not by every command
+# and scipy.optimize (0.4 s), loaded by the first fit
+# and scipy.stats (it imports all three)
+LAZY_SUBPACKAGES = {"scipy.signal", "scipy.interpolate", "scipy.optimize", "scipy.stats"}
 
 # Imports of minirotor modules inside library functions, each with its reason.
 LAZY_MODULES: dict[tuple[str, str], str] = {
@@ -179,7 +185,8 @@ def test_library_imports_inside_functions_are_listed():
         if not i.lazy or _layer(i.source.split("/")) in ("cli", "__init__", "__main__"):
             continue
         if i.target[0] != "minirotor":
-            if i.target[0] in LAZY_PACKAGES or (i.target[0] == "matplotlib" and i.source.startswith("plotting/")):
+            if i.target[0] in LAZY_PACKAGES or ".".join(i.target[:2]) in LAZY_SUBPACKAGES or (
+                    i.target[0] == "matplotlib" and i.source.startswith("plotting/")):
                 continue
             unlisted.append(f"{i.source}:{i.line} imports {'.'.join(i.target)} inside {i.function}()")
             continue

@@ -226,7 +226,10 @@ def _run_verb(args: argparse.Namespace) -> int:
     try:
         _check_repeats(args)
         _check_regular_inputs(args)
-        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args):
+        from .._threads import one_blas_thread  # every verb: one BLAS thread (minirotor._threads says why)
+
+        with output_transaction(force=getattr(args, "force", False), inputs=_input_files(args)), _gaps(args), \
+                one_blas_thread():
             code = int(args._run(args))
             _flush_stdout()  # inside the transaction: output that cannot be delivered changes no file
             return code

@@ -28,8 +28,8 @@ from typing import Literal
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
+from .._threads import single_threaded
 from .._typing import FloatArray
 from ..errors import ModelError
 from ..model import manoeuvres
@@ -121,6 +121,8 @@ class Turbulence:
         k_u = self.sigma * math.sqrt(2 * self.length / (math.pi * self.airspeed))
         k_v = self.sigma * math.sqrt(self.length / (math.pi * self.airspeed))
         filters = [([k_u], [tau, 1.0]), ([k_v * math.sqrt(3) * tau, k_v], [tau**2, 2 * tau, 1.0])]
+        import scipy.signal  # 0.8 s to import: only for gusts
+
         out = np.empty((3, n))
         for i, (num, den) in enumerate((filters[0], filters[1], filters[1])):
             # the filter discretised with the noise held over each step (ZOH), run as an IIR filter
@@ -216,6 +218,7 @@ def _excitation(axis: str, manoeuvre: Manoeuvre, time: FloatArray, index: int, l
     raise ModelError(f"manoeuvre={manoeuvre!r}; expected 'sweep', 'doublet' or '3211'")
 
 
+@single_threaded
 def simulate_manoeuvre(
     model: LinearModel,
     axis: str,
@@ -371,6 +374,7 @@ def simulate_manoeuvre(
     return FlightRecord(time, signals, units, meta, name)
 
 
+@single_threaded
 def simulate_flight_test(
     model: LinearModel,
     *,

@@ -22,14 +22,14 @@ from __future__ import annotations
 
 import time as _time
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.optimize
-from threadpoolctl import threadpool_limits
+import scipy  # scipy.optimize (0.4 s to import) is loaded by the first fit, not by `frequency`
 
+from .._threads import one_blas_thread, single_threaded
 from .._typing import ComplexArray, FloatArray
 from ..errors import ArgumentError, ConvergenceWarning, IdentificationError, ModelError
 from ..model.structure import SystemMatrices
@@ -331,10 +331,23 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
             )
 
 
+PROGRESS_INTERVAL = 2.0
+"""Seconds of a fit between two progress lines (a long fit is never silent for longer)."""
+
+
 def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, upper: FloatArray,
-           options: FitOptions) -> scipy.optimize.OptimizeResult:
+           options: FitOptions, progress: Callable[[str], None] | None = None) -> scipy.optimize.OptimizeResult:
+    import scipy.optimize
+
+    calls = [0, _time.perf_counter()]  # evaluations, time of the last line
+
     def fun(theta: FloatArray) -> FloatArray:
-        return evaluator.residuals(theta)
+        r = evaluator.residuals(theta)
+        calls[0] += 1
+        if progress is not None and _time.perf_counter() - calls[1] >= PROGRESS_INTERVAL:
+            calls[1] = _time.perf_counter()
+            progress(f"  fitting: {calls[0]} evaluations, J_ave {float(r @ r) / evaluator.data.n_pairs:.4g}")
+        return r
 
     def jac(theta: FloatArray) -> FloatArray:
         return evaluator.jacobian(theta)[1]
@@ -342,8 +355,8 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
     # the kernels solve thousands of n_x × n_x systems (n_x ≈ 13): a multi-threaded BLAS only adds
     # synchronisation.  Measured on the shared 2-core machine, the demo's 33-parameter fit: 0.08–0.17 s
     # with one OpenBLAS thread, 0.27–1.97 s with the default two (the issue's four-axis flight test:
-    # 3 s against 24 s), so the fit runs with one BLAS thread
-    with threadpool_limits(limits=1, user_api="blas"):
+    # 3 s against 24 s), so the fit runs with one BLAS thread (nested in its caller's, minirotor._threads)
+    with one_blas_thread():
         return scipy.optimize.least_squares(
             fun,
             theta0,
@@ -358,6 +371,7 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
         )
 
 
+@single_threaded
 def fit_cost_data(
     structure: ModelStructure,
     start: ParameterSet,
@@ -366,8 +380,12 @@ def fit_cost_data(
     options: FitOptions | None = None,
     responses: Sequence[FrequencyResponse] = (),
     warn: bool = True,
+    progress: Callable[[str], None] | None = None,
 ) -> FitResult:
-    """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`."""
+    """Fit ``structure`` from ``start`` to prepared cost data; see :func:`fit_parameters`.
+
+    ``progress`` gets a line every :data:`PROGRESS_INTERVAL` seconds of a long fit.
+    """
 
     options = options or FitOptions()
     t_start = _time.perf_counter()
@@ -388,7 +406,7 @@ def fit_cost_data(
     n_eval = 0
     for th in starts:
         try:
-            sol = _solve(evaluator, th, lower, upper, options)
+            sol = _solve(evaluator, th, lower, upper, options, progress)
         except ModelError:
             start_costs.append(np.inf)
             continue
@@ -437,6 +455,7 @@ def fit_cost_data(
     return result
 
 
+@single_threaded
 def fit_parameters(
     structure: ModelStructure,
     responses: FrequencyResponse | Sequence[FrequencyResponse],

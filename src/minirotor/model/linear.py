@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
+from .._threads import single_threaded
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import ModelError, UnstableModelWarning
 from ._tfss import tf_to_ss
@@ -235,6 +236,7 @@ class LinearModel:
         except np.linalg.LinAlgError:
             raise ModelError("A is singular: the model has a pure integrator, no DC gain") from None
 
+    @single_threaded
     def frequency_response(
         self,
         omega: FloatArray,
@@ -288,6 +290,7 @@ class LinearModel:
         return cache["modal"]
 
     # -------------------------------------------------------------------------------- simulation
+    @single_threaded
     def simulate(
         self,
         time: FloatArray,
