@@ -32,7 +32,6 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import scipy.optimize
 
 from .._typing import FloatArray
 from ..errors import ArgumentError, IdentificationError
@@ -204,6 +203,8 @@ def fit_transfer_function(
         return cost.jacobian(t, d)
 
     starts = _starts(expr, data, free, fix, start, lower, upper, order, n_starts, seed)
+
+    import scipy.optimize  # 0.4 s of CPU to import: only when a fit runs (tests/test_imports.py)
 
     def run(theta0: FloatArray, evaluations: int) -> Any:
         theta0 = np.clip(theta0, lower, upper)
