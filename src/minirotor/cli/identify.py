@@ -84,10 +84,9 @@ def run(args: argparse.Namespace) -> int:
     fit = result.fit
     if args.output:
         identified = fit.to_preset(name=f"{preset.name}-identified")
-        notes = identified.notes if result.trustworthy else (
-            f"NOT TRUSTWORTHY ({'; '.join(result.reasons)}). {identified.notes}")
-        # keep the start preset's physical data (thrust, inertias, ...) beside the identified values
-        preset.with_parameters(identified.parameters, name=identified.name, notes=notes).write(args.output)
+        # the verdict first (reasons, what is not determined, cautions); the start preset's physical data
+        # (thrust, inertias, ...) beside the identified values
+        preset.with_parameters(identified.parameters, name=identified.name, notes=result.notes()).write(args.output)
         progress(f"wrote {args.output}")
     if args.report:
         from ..report.html import write_identification_report

@@ -26,14 +26,18 @@ Cramér–Rao bounds").
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
 from .._typing import FloatArray, readonly
 from ..errors import IdentificationError
+
+if TYPE_CHECKING:
+    from ..model import ParameterSet
 
 __all__ = [
     "HessianConvention",
@@ -43,9 +47,15 @@ __all__ = [
     "SINGULAR_RCOND",
     "CRAMER_RAO_CORRELATION_FACTOR",
     "CRAMER_RAO_FLOOR",
+    "DELAY_CR_MAX",
+    "PERCENT_PRINT_MAX",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
+    "at_bound",
+    "meaningless_bounds",
+    "not_determined",
+    "format_percent",
 ]
 
 HessianConvention = Literal["gauss-newton", "full", "residual-variance"]
@@ -85,6 +95,89 @@ residual level does not see; ±2 max(c·s, f)·CR holds 94.6 % there, and 97.7 %
 of the 30 dB, 20 dB, 10 dB and gust sets.  The floor is not 1 (never tighter than the plain bound):
 that holds 100 % of the simulator's errors with bounds 5–8× wider than they are, and for J_ave ≳ 10
 c·s > 1 anyway, so it would only widen bounds the data justify tighter."""
+
+
+DELAY_CR_MAX = 0.005
+"""The guideline of a free equivalent delay [s]: determined when its calibrated Cramér–Rao bound is at most
+5 ms (docs/conventions.md "What the data do not determine").  A relative guideline means nothing for a
+quantity whose natural value is near zero (a 3 ms delay known to ±1.2 ms is 40 %, yet well determined):
+5 ms is half a sample of the 100 Hz logs minirotor reads, 20 % of a typical 25 ms servo-and-sensor delay,
+and 3° of phase at 10 rad/s.  I ≤ CR always, so a delay within it is also insensitive to less than 5 ms."""
+
+PERCENT_PRINT_MAX = 1e6
+"""A bound of more than 10⁶ % (10⁴ times the value) is printed as "—": such a number only says that the
+estimate is indistinguishable from zero (a delay at 0 gave "I = 6.49e+41 %"), which the parameter's
+"not determined" already says."""
+
+
+def format_percent(value: float) -> str:
+    """A percentage for a report cell: 3 significant figures, or "—" when it is not finite or above
+    :data:`PERCENT_PRINT_MAX` (a bound so much larger than the value carries no number worth printing)."""
+    v = float(value)
+    return f"{v:.3g}" if math.isfinite(v) and abs(v) <= PERCENT_PRINT_MAX else "—"
+
+
+def _over(pct: float) -> str:
+    text = format_percent(pct)
+    return f"{text} %" if text != "—" else f"above {PERCENT_PRINT_MAX:.0e} % (indistinguishable from zero)"
+
+
+def at_bound(parameters: ParameterSet, name: str) -> float | None:
+    """The bound a free parameter stopped at (within 10⁻⁹ relative), or None."""
+    p, v = parameters[name], parameters.value(name)
+    for bound in (p.lower, p.upper):
+        if math.isfinite(bound) and abs(v - bound) <= 1e-9 * max(1.0, abs(bound)):
+            return float(bound)
+    return None
+
+
+def meaningless_bounds(accuracy: Accuracy, parameters: ParameterSet) -> frozenset[str]:
+    """Free parameters whose Cramér–Rao numbers mean nothing: at one of their bounds (the curvature there
+    describes a censored estimate), or without a finite bound.  Reports print "not determined" for them
+    and ``--json`` gives ``null``."""
+    return frozenset(n for i, n in enumerate(accuracy.names) if at_bound(parameters, n) is not None
+                     or not (math.isfinite(float(accuracy.cramer_rao[i])) and float(accuracy.cramer_rao[i]) > 0))
+
+
+def not_determined(accuracy: Accuracy, parameters: ParameterSet, delays: Collection[str] = ()) -> dict[str, str]:
+    """The free parameters the data do not determine, each with the reason (docs/conventions.md).
+
+    In order: a parameter at one of its bounds (the minimum lies at or beyond it, so the estimate is
+    the bound, not a measurement); one without a finite Cramér–Rao bound; a delay (``delays``) whose
+    calibrated bound exceeds :data:`DELAY_CR_MAX`; any other whose calibrated bound
+    (:attr:`Accuracy.calibrated_cramer_rao`) exceeds the :data:`CR_PERCENT_MAX` guideline, or whose
+    insensitivity, calibrated by the same factor, exceeds :data:`INSENSITIVITY_PERCENT_MAX`.  The
+    guidelines are stated for CIFER's cost scale; the calibration brings every fit to it (on clean data
+    the plain bounds flag parameters known to a few per cent, on noisy data they pass loose ones).
+    """
+    out: dict[str, str] = {}
+    cal = np.asarray(accuracy.calibrated_cramer_rao)
+    for i, name in enumerate(accuracy.names):
+        bound = at_bound(parameters, name)
+        cr, ins, value = float(accuracy.cramer_rao[i]), float(accuracy.insensitivity[i]), float(accuracy.values[i])
+        if bound is not None:
+            out[name] = (f"at its bound {bound:g}" + (": no delay can be told from zero (fix it at 0)"
+                                                      if name in delays and bound == 0.0 else
+                                                      ": the minimum lies at or beyond it"))
+            continue
+        if not (math.isfinite(cr) and cr > 0):
+            out[name] = "no finite Cramér–Rao bound: the fitted pairs do not determine it"
+            continue
+        ratio = float(cal[i]) / cr  # the calibration factor, however the calibration is defined
+        if not math.isfinite(ratio):
+            out[name] = "no calibrated bound (the fit's cost is unknown)"
+        elif name in delays:
+            if cal[i] > DELAY_CR_MAX:
+                out[name] = f"calibrated CR {1e3 * cal[i]:.3g} ms > {1e3 * DELAY_CR_MAX:g} ms"
+        elif value == 0.0:
+            out[name] = "its estimate is 0: no relative bound"
+        else:
+            cr_pct, ins_pct = 100.0 * cal[i] / abs(value), 100.0 * ratio * ins / abs(value)
+            why = [f"calibrated {what} {_over(pct)} > {limit:g} %" for what, pct, limit in
+                   (("CR", cr_pct, CR_PERCENT_MAX), ("I", ins_pct, INSENSITIVITY_PERCENT_MAX)) if pct > limit]
+            if why:
+                out[name] = ", ".join(why)
+    return out
 
 
 def gauss_newton_hessian(jacobian: FloatArray) -> FloatArray:

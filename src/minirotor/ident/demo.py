@@ -115,7 +115,7 @@ class DemoResult:
     def report(self) -> Report:
         """The demo's report: verdict, identified against true, pairs, reduction, verification."""
         res, fit = self.result, self.result.fit
-        verdict = Section("Verdict", lines=(res.headline(), *(f"reason: {r}" for r in res.reasons)))
+        verdict = Section("Verdict", lines=res.verdict_lines())
         compare = Section(
             f"{self.preset.title}: identified against true (simulated flight test, seed {self.seed})",
             header=("parameter", "true", "identified", "error %", "CR %", "|err|/CR", "|err|/CRcal", ""),

@@ -307,9 +307,12 @@ def _check_paths(evaluator: ModelResponse, theta: FloatArray) -> None:
 
 
 def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, upper: FloatArray,
-           options: FitOptions) -> scipy.optimize.OptimizeResult:
+           options: FitOptions, trace: list[float] | None = None) -> scipy.optimize.OptimizeResult:
     def fun(theta: FloatArray) -> FloatArray:
-        return evaluator.residuals(theta)
+        r = evaluator.residuals(theta)
+        if trace is not None:  # J of every evaluation, for the verdict's advice (is the cost still falling?)
+            trace.append(float(r @ r))
+        return r
 
     def jac(theta: FloatArray) -> FloatArray:
         return evaluator.jacobian(theta)[1]
@@ -359,11 +362,13 @@ def fit_cost_data(
         trial = theta0 * (1.0 + rng.uniform(-options.start_spread, options.start_spread, theta0.size))
         starts.append(np.clip(trial, lower, upper))
     best = None
+    best_trace: list[float] = []
     start_costs = []
     n_eval = 0
     for th in starts:
+        trace: list[float] = []
         try:
-            sol = _solve(evaluator, th, lower, upper, options)
+            sol = _solve(evaluator, th, lower, upper, options, trace)
         except ModelError:
             start_costs.append(np.inf)
             continue
@@ -371,7 +376,7 @@ def fit_cost_data(
         j_ave = 2.0 * sol.cost / data.n_pairs  # least_squares' cost is ½ Σ r²
         start_costs.append(j_ave)
         if best is None or sol.cost < best.cost:
-            best = sol
+            best, best_trace = sol, trace
     if best is None:
         raise IdentificationError("every start failed: s M − F was singular at a fitted frequency")
     converged = bool(best.status > 0)  # 0: max_nfev reached; -1: failed (least_squares' status)
@@ -406,6 +411,7 @@ def fit_cost_data(
         start_costs=np.array(start_costs),
         options=options,
         converged=converged,
+        cost_trace=np.array(best_trace) / data.n_pairs,
     )
     if warn:
         result.warn_guidelines(stacklevel=3)

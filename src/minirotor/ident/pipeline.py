@@ -60,6 +60,7 @@ from .selection import (
     trusted_omega_min,
 )
 from .strategy import robust_fit
+from .verdict import UnstableMode, convergence_advice, unstable_modes
 from .verify import verify
 
 if TYPE_CHECKING:
@@ -179,7 +180,7 @@ def _cost_failures(fit: FitResult) -> list[str]:
     out = []
     if not fit.converged:
         out.append(f"the optimiser did not converge ({fit.message}; {fit.n_evaluations} evaluations in all, "
-                   f"limit {fit.options.max_evaluations} per fit: raise --max-evaluations)")
+                   f"limit {fit.options.max_evaluations} per fit): {convergence_advice(fit)}")
     costs = dict(zip(fit.pair_labels, fit.pair_costs.tolist(), strict=True))
     top = sorted(costs, key=lambda k: costs[k], reverse=True)
     share = ", ".join(f"{k} {costs[k]:.4g} ({100 * costs[k] / max(fit.cost, 1e-300):.0f} % of J)" for k in top[:3])
@@ -311,23 +312,67 @@ class IdentificationResult:
         return self.fit.converged
 
     @property
+    def not_determined(self) -> tuple[str, ...]:
+        """The free parameters of the final fit that the data do not determine (a stable attribute).
+
+        A parameter at one of its bounds or without a finite Cramér–Rao bound; a delay whose calibrated
+        bound exceeds :data:`~minirotor.ident.accuracy.DELAY_CR_MAX` (5 ms); any other whose calibrated
+        bound exceeds the 20 % guideline or whose calibrated insensitivity exceeds 10 %
+        (:func:`~minirotor.ident.accuracy.not_determined`, docs/conventions.md).  They do not count as
+        identified: a trustworthy verdict holds for the other free parameters.  The reasons are
+        :attr:`not_determined_reasons`."""
+        return tuple(self.fit.not_determined())
+
+    @property
+    def not_determined_reasons(self) -> Mapping[str, str]:
+        """Name -> why the data do not determine it, for each of :attr:`not_determined`."""
+        return self.fit.not_determined()
+
+    @property
+    def unstable_modes(self) -> tuple[UnstableMode, ...]:
+        """Right-half-plane modes of the final model outside what the data support (below the fitted band,
+        or with a real part within ±2 calibrated bounds of zero; :func:`~minirotor.ident.verdict.unstable_modes`).
+        Each is a caution (docs/conventions.md "Unstable modes in the verdict")."""
+        return unstable_modes(self.fit)
+
+    @property
     def cautions(self) -> tuple[str, ...]:
-        """Estimates the reduction made precise: CR above the guideline in the full fit, within it and at
-        most half of it (:data:`CAUTION_CR_RATIO`) only with the removed parameters fixed.  Their values
-        hold for the reduced structure, not necessarily the vehicle.  (When the removal also moved them
-        beyond their new bounds, that is a reason not to trust the result: :data:`SHIFT_MAX_CR`.)"""
+        """What the verdict does not vouch for although it does not distrust the fit:
+
+        * estimates the reduction made precise: CR above the guideline in the full fit, within it and at
+          most half of it (:data:`CAUTION_CR_RATIO`) only with the removed parameters fixed.  Their values
+          hold for the reduced structure, not necessarily the vehicle.  (When the removal also moved them
+          beyond their new bounds, that is a reason not to trust the result: :data:`SHIFT_MAX_CR`.)
+        * each of :attr:`unstable_modes`, with its eigenvalue, its bound and the fitted band."""
         names = _made_precise(self.unreduced, self.fit)
-        return (_precise_note(self.unreduced, self.fit, names),) if names else ()
+        precise = (_precise_note(self.unreduced, self.fit, names),) if names else ()
+        loose = self.not_determined
+        return precise + tuple(m.describe(loose) for m in self.unstable_modes)
 
     def headline(self) -> str:
-        """One line: the verdict, J_ave and the pairs."""
-        core = (f"J_ave = {self.fit.average_cost:.4g} over {self.fit.data.n_pairs} pairs, "
-                f"{len(self.fit.accuracy.names)} free parameters")
+        """One line: the verdict, J_ave, the pairs, and how many free parameters are not determined."""
+        n = len(self.fit.accuracy.names)
+        core = f"J_ave = {self.fit.average_cost:.4g} over {self.fit.data.n_pairs} pairs, {n} free parameters"
+        loose = self.not_determined
+        if loose:
+            core += f", {len(loose)} NOT DETERMINED ({', '.join(loose)})"
         if self.trustworthy:
-            return f"trustworthy: converged, {core}"
+            return f"trustworthy: converged, {core}" + (f": the verdict holds for the other {n - len(loose)}"
+                                                         if loose else "")
         if not self.converged:
             return f"NOT TRUSTWORTHY: did NOT converge, {core}"
         return f"NOT TRUSTWORTHY: {core} (the reasons follow)"
+
+    def verdict_lines(self) -> tuple[str, ...]:
+        """The verdict as printed: the headline, each reason, what is not determined and why, each caution."""
+        return (self.headline(), *(f"reason: {r}" for r in self.reasons),
+                *(f"not determined: {n}: {why}" for n, why in self.not_determined_reasons.items()),
+                *(f"caution: {c}" for c in self.cautions))
+
+    def notes(self) -> str:
+        """The written model's notes: the verdict (:meth:`verdict_lines`), then the fit's own notes."""
+        own = self.fit.to_preset().notes
+        return " ".join(f"{line}." if not line.endswith(".") else line for line in self.verdict_lines()) + " " + own
 
     def summary(self, format: str = "text") -> str:
         """:meth:`report` as ``"text"`` (default), ``"markdown"`` or ``"html"``, like every ``summary()``."""
@@ -335,8 +380,7 @@ class IdentificationResult:
 
     def report(self) -> Report:
         """The report, verdict first: trust, pairs and bands, the fit's report, verification."""
-        trust = Section("Verdict", lines=(self.headline(), *(f"reason: {r}" for r in self.reasons),
-                                          *(f"caution: {c}" for c in self.cautions),
+        trust = Section("Verdict", lines=(*self.verdict_lines(),
                                           *((self.reduction_note,) if self.reduction_note else ())))
         fitted = tuple((f"{o}/{i}", f"{lo:.3g}", f"{hi:.3g}") for (o, i), (lo, hi) in self.selection.bands.items())
         sel = Section(
@@ -368,8 +412,11 @@ class IdentificationResult:
         """JSON-ready form: the verdict first, then the selection and the fit."""
         return {
             "trustworthy": self.trustworthy,
+            "headline": self.headline(),
             "untrustworthy_because": list(self.reasons),
+            "not_determined": dict(self.not_determined_reasons),
             "cautions": list(self.cautions),
+            "unstable_modes": [m.to_dict() for m in self.unstable_modes],
             "converged": self.converged,
             "warnings": [{"category": c, "message": m} for c, m in self.warnings],
             "selection": self.selection.to_dict(),
@@ -545,8 +592,7 @@ def identify(
         fit = replace(fit, responses=tuple(responses))
         if not fit.converged:
             warnings.warn(f"least_squares stopped after {fit.n_evaluations} evaluations without meeting its "
-                          f"tolerance ({fit.message}); raise --max-evaluations (FitOptions.max_evaluations)",
-                          ConvergenceWarning, stacklevel=2)
+                          f"tolerance ({fit.message}); {convergence_advice(fit)}", ConvergenceWarning, stacklevel=2)
         failures = _cost_failures(fit)
         if not fit.converged:
             say(f"NOT converged: J_ave = {fit.average_cost:.4g} ({fit.n_evaluations} evaluations, {fit.elapsed:.2f} s)")

@@ -4,7 +4,9 @@ Starting from a converged fit of a fully populated structure, each step
 
 1. runs the accuracy analysis (:mod:`minirotor.ident.accuracy`);
 2. picks the single most **insensitive** free parameter (largest I %, when above the I guideline),
-   else the most **correlated** one (largest CR %, when above the CR guideline);
+   else the most **correlated** one (largest CR %, when above the CR guideline and its largest
+   correlation with another parameter is |ρ| ≥ :data:`~minirotor.ident.accuracy.HIGH_CORRELATION` = 0.9,
+   docs/method.md §5.5: a bound that is wide without a strong partner is not a correlation to remove);
 3. removes it by fixing it at 0 (which deletes its term from M, F, G, H₀, H₁ or its delay) and
    reconverges.  When a zero would break the model (a singular M, or a fitted pair losing its only
    path) the parameter is kept, and the log says why: fixing it at its estimate instead would remove
@@ -19,11 +21,18 @@ Starting from a converged fit of a fully populated structure, each step
      System Identification*, 2006, ch. 5).  Under the Gauss–Newton convention F ≈ (θ_i/CR_i)²/s²,
      i.e. the square of the parameter's distance from zero in *statistical* standard deviations.
 
+   F is never negative: a refit whose J is lower than the fit's (the optimiser's tolerance, or a fit
+   that had stopped short of its minimum) has F = 0, and the log says when J fell beyond the tolerance.
+
    The guideline bounds CR % ≤ 20 and I % ≤ 10 are stated for the cost of CIFER's scale, where
    J_ave of a good fit is 10–100; on clean data (J_ave ≈ 1) the same bounds flag parameters that the
    data determine to a few per cent, and the absolute allowance alone then removes real derivatives
    (the simulated R-50: Nv, Mu, Nr, Za, Zb); the F test keeps them;
-5. stops when every remaining candidate meets CR % ≤ 20 % and I % ≤ 10 % (or has been kept).
+5. stops when every remaining candidate meets I % ≤ 10 % and, unless no parameter is correlated with it
+   by |ρ| ≥ 0.9, CR % ≤ 20 % (or has been kept).
+
+Every fit has its own statistics: the result's ``n_evaluations`` and ``elapsed`` are those of the refit
+that produced it (``refit_of``), and :attr:`FitResult.fits` lists the full fit and every refit.
 
 Every step is logged in :attr:`FitResult.reduction` (parameter, reason, I %, CR %, J_ave before
 and after).  The book's "no significant rise in J_ave" criterion is not public (§5.5, [U]); the
@@ -40,9 +49,9 @@ from typing import TYPE_CHECKING, TypedDict
 import numpy as np
 
 from ..errors import IdentificationError, ModelError
-from .accuracy import CR_PERCENT_MAX, INSENSITIVITY_PERCENT_MAX
+from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, meaningless_bounds
 from .fit import fit_cost_data
-from .results import FitResult, ReductionStep
+from .results import FitResult, FitStatistics, ReductionStep
 
 if TYPE_CHECKING:
     from ..model import ParameterSet
@@ -69,21 +78,25 @@ class ReductionSettings(TypedDict, total=False):
 
     cr_max: float
     insensitivity_max: float
+    correlation_min: float
     j_ave_rise_max: float
     f_remove_max: float | None
     max_steps: int
 
 
 def _candidate(
-    fit: FitResult, cr_max: float, insensitivity_max: float, kept: set[str]
+    fit: FitResult, cr_max: float, insensitivity_max: float, kept: set[str], correlation_min: float = HIGH_CORRELATION
 ) -> tuple[str, str] | None:
+    """The next parameter to remove and why: the most insensitive (I % > ``insensitivity_max``), else the
+    most correlated (CR % > ``cr_max`` with a partner at |ρ| ≥ ``correlation_min``), else None."""
     acc = fit.accuracy
     allowed = np.array([n not in kept for n in acc.names])
     big = np.finfo(float).max
     ins = np.where(allowed, np.nan_to_num(np.asarray(acc.insensitivity_percent), posinf=big), -1.0)
-    cr = np.where(allowed, np.nan_to_num(np.asarray(acc.cramer_rao_percent), posinf=big), -1.0)
     if np.any(ins > insensitivity_max):
         return acc.names[int(np.argmax(ins))], "insensitive"
+    partnered = np.array([abs(acc.max_correlation(n)[1]) >= correlation_min for n in acc.names])
+    cr = np.where(allowed & partnered, np.nan_to_num(np.asarray(acc.cramer_rao_percent), posinf=big), -1.0)
     if np.any(cr > cr_max):
         return acc.names[int(np.argmax(cr))], "correlated"
     return None
@@ -117,6 +130,7 @@ def reduce_structure(
     *,
     cr_max: float = CR_PERCENT_MAX,
     insensitivity_max: float = INSENSITIVITY_PERCENT_MAX,
+    correlation_min: float = HIGH_CORRELATION,
     j_ave_rise_max: float = J_AVE_RISE_MAX,
     f_remove_max: float | None = F_REMOVE_MAX,
     max_steps: int = 50,
@@ -131,6 +145,8 @@ def reduce_structure(
         A converged fit of the full structure.
     cr_max, insensitivity_max : float
         Guidelines [%] (default 20 and 10).
+    correlation_min : float
+        Smallest |ρ| with another parameter for a removal as correlated (default 0.9, §5.5).
     j_ave_rise_max : float
         Largest accepted rise of J_ave for one removal (default :data:`J_AVE_RISE_MAX`).
     f_remove_max : float or None
@@ -154,18 +170,22 @@ def reduce_structure(
     if f_remove_max is not None and math.isnan(f_remove_max):
         raise IdentificationError(f"f_remove_max={f_remove_max!r}; expected a number (or None for no F-test)")
     log = list(fit.reduction)
+    fits = list(fit.fits) or [fit.statistics("full fit")]
     current = fit
-    elapsed = fit.elapsed
     options = replace(fit.options, n_starts=1)
     kept: set[str] = set()  # parameters whose removal was rejected: they stay in the model
     for _ in range(max_steps):
-        pick = _candidate(current, cr_max, insensitivity_max, kept)
+        pick = _candidate(current, cr_max, insensitivity_max, kept, correlation_min)
         if pick is None or len(current.accuracy.names) <= 1:
             break
         name, reason = pick
         acc = current.accuracy
         i = acc.index(name)
         partner, rho = acc.max_correlation(name)
+        detail = ""
+        if name in meaningless_bounds(acc, current.parameters):  # its I % and CR % would be numbers of nothing
+            why = current.not_determined().get(name, "")
+            detail = why.split(":")[0] + ", not determined"
         trial = None
         failure = ""
         bounds = current.parameters[name]
@@ -195,7 +215,7 @@ def reduce_structure(
                 correlated_with=partner if reason == "correlated" else "",
                 correlation=rho if reason == "correlated" else float("nan"), value=0.0,
                 j_ave_before=current.average_cost, j_ave_after=float("nan"), accepted=False,
-                rejected_because=f"unfittable: {failure}",
+                rejected_because=f"unfittable: {failure}", detail=detail,
             )
             log.append(step)
             if progress is not None:
@@ -203,11 +223,11 @@ def reduce_structure(
             kept.add(name)
             continue
         value = trial.parameters.value(name)
-        elapsed += trial.elapsed
         rise = trial.average_cost - current.average_cost
         dof = current.data.n_residuals - len(acc.names)
         s2 = current.cost / dof if dof > 0 and current.cost > 0 else float("nan")
-        f_stat = (trial.cost - current.cost) / s2 if s2 == s2 else float("nan")
+        # never negative: a lower J after the removal is the tolerance, or a minimum the fit had not reached
+        f_stat = max(trial.cost - current.cost, 0.0) / s2 if s2 == s2 else float("nan")
         if rise > j_ave_rise_max:
             because = "rise"
         elif f_remove_max is not None and f_stat == f_stat and f_stat > f_remove_max:
@@ -227,15 +247,19 @@ def reduce_structure(
             accepted=not because,
             f_statistic=f_stat,
             rejected_because=because,
+            detail=detail,
         )
         log.append(step)
+        outcome = "accepted" if step.accepted else {"rise": "rejected: J_ave rose too much",
+                                                   "significant": "rejected: significant (F)"}[because]
+        fits.append(trial.statistics(f"refit {len(log)}: fix {name} = 0", outcome))
         if progress is not None:
             progress(f"reduction step {len(log)}: {step.describe()}")
         if not step.accepted:
             kept.add(name)
             continue
-        current = trial
-    result = replace(current, start=fit.start, reduction=tuple(log), elapsed=elapsed)
+        current = replace(trial, refit_of=len(log))
+    result = replace(current, start=fit.start, reduction=tuple(log), fits=tuple(fits))
     if warn:
         result.warn_guidelines(stacklevel=2)
     return result

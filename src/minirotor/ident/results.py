@@ -19,7 +19,15 @@ from .._table import check_format
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
 from ..model import LinearModel, ParameterSet, Preset
-from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, Accuracy
+from .accuracy import (
+    CR_PERCENT_MAX,
+    HIGH_CORRELATION,
+    INSENSITIVITY_PERCENT_MAX,
+    Accuracy,
+    format_percent,
+    meaningless_bounds,
+    not_determined,
+)
 from .cost import CostData
 
 if TYPE_CHECKING:
@@ -37,6 +45,7 @@ __all__ = [
     "Section",
     "Report",
     "ReductionStep",
+    "FitStatistics",
     "FitResult",
 ]
 
@@ -52,6 +61,10 @@ _CONVENTION_TEXT = {
     "full": "full, H = 2 S'S = d2J/dtheta2",
     "residual-variance": "residual-variance, H = S'S / (J/(m-n))",
 }
+
+
+_PLAIN_NOTE = ("(these guidelines are judged on the plain Gauss–Newton bounds, CIFER's; what the data do not "
+               "determine is judged on the calibrated ones: Not determined, docs/conventions.md)")
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,6 +164,9 @@ class ReductionStep:
         Why a rejected step was undone: ``"rise"`` (J_ave rose by more than the allowance),
         ``"significant"`` (the F-statistic exceeded its limit: the data need the parameter) or
         ``"unfittable: <reason>"`` (no model could be fitted without it, e.g. M singular).
+    detail : str
+        Why its I % and CR % mean nothing, when they do not (e.g. ``"at its bound 0"``): printed
+        instead of them.
     """
 
     parameter: str
@@ -165,15 +181,17 @@ class ReductionStep:
     accepted: bool
     f_statistic: float = float("nan")
     rejected_because: str = ""
+    detail: str = ""
 
     def describe(self) -> str:
         """One line: what was removed, why, and the J_ave change."""
-        why = (
-            f"insensitive, I = {self.insensitivity_percent:.3g} %"
-            if self.reason == "insensitive"
-            else f"correlated, CR = {self.cramer_rao_percent:.3g} %, rho({self.correlated_with}) = "
-            f"{self.correlation:+.3f}"
-        )
+        if self.detail:
+            why = f"{self.reason}: {self.detail}"
+        elif self.reason == "insensitive":
+            why = f"insensitive, I = {format_percent(self.insensitivity_percent)} %"
+        else:
+            why = (f"correlated, CR = {format_percent(self.cramer_rao_percent)} %, rho({self.correlated_with}) = "
+                   f"{self.correlation:+.3f}")
         if self.accepted:
             verdict = ""
         elif self.rejected_because == "significant":
@@ -184,10 +202,58 @@ class ReductionStep:
         else:
             verdict = "  REJECTED (J_ave rose too much; step undone)"
         f_text = "" if self.f_statistic != self.f_statistic else f", F = {self.f_statistic:.3g}"
+        if self.f_statistic == 0.0 and self.j_ave_after < self.j_ave_before * (1.0 - FELL_RTOL):
+            f_text += " (J fell: the fit before had not reached its minimum)"
         return (
             f"fix {self.parameter} = {self.value:.4g} ({why}): J_ave {self.j_ave_before:.4g} -> "
             f"{self.j_ave_after:.4g}{f_text}{verdict}"
         )
+
+
+FELL_RTOL = 1e-6
+"""A refit whose J is below the previous fit's by more than this fraction found a lower minimum (the
+previous fit had stopped short of its own); a smaller fall is the optimiser's tolerance.  Either way the
+F-statistic of the removal is 0 (:func:`~minirotor.ident.reduction.reduce_structure`), never negative."""
+
+
+@dataclass(frozen=True, slots=True)
+class FitStatistics:
+    """What one optimiser run cost and reached: the full fit, or one refit of the structure reduction.
+
+    Parameters
+    ----------
+    label : str
+        Which fit (``"full fit"``, ``"refit 3: fix tau_lon = 0"``, ...).
+    n_free : int
+        Free parameters of that fit.
+    n_evaluations : int
+        Its cost evaluations (over all its starts).
+    elapsed : float
+        Its wall time [s].
+    j_ave : float
+        The J_ave it reached.
+    converged : bool
+        Whether it met its tolerance.
+    outcome : str
+        For a refit: ``"accepted"``, or why it was rejected; '' for the full fit.
+    """
+
+    label: str
+    n_free: int
+    n_evaluations: int
+    elapsed: float
+    j_ave: float
+    converged: bool
+    outcome: str = ""
+
+    def row(self) -> tuple[str, ...]:
+        """The cells of the report's "Fits" table."""
+        return (self.label, str(self.n_free), str(self.n_evaluations), f"{self.elapsed:.3g}", f"{self.j_ave:.4g}",
+                "converged" if self.converged else "NOT converged", self.outcome)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"fit": self.label, "free_parameters": self.n_free, "evaluations": self.n_evaluations,
+                "elapsed_s": self.elapsed, "j_ave": self.j_ave, "converged": self.converged, "outcome": self.outcome}
 
 
 @dataclass(frozen=True, slots=True)
@@ -225,6 +291,17 @@ class FitResult:
     converged : bool
         True only when ``least_squares`` met a tolerance (status > 0) for the best start; False when
         it ran out of evaluations (status 0) or failed.
+    cost_trace : FloatArray
+        J_ave after each cost evaluation of the run that produced these values (the best start's;
+        trial steps the optimiser rejected included), for the verdict's advice on a fit that did not
+        converge: was the cost still falling at the end?  Empty when not recorded.
+    fits : tuple of FitStatistics
+        Every optimiser run behind this result, in order: the full fit, then each refit of the
+        structure reduction, accepted or not.  Empty for a single fit (its own ``n_evaluations`` and
+        ``elapsed`` are its statistics).
+    refit_of : int
+        The reduction step whose refit produced these values (1-based), 0 for the full fit.
+        ``n_evaluations`` and ``elapsed`` are always those of that one run, never a sum.
     """
 
     structure: ModelStructure
@@ -242,9 +319,13 @@ class FitResult:
     options: FitOptions
     reduction: tuple[ReductionStep, ...] = field(default=())
     converged: bool = True
+    cost_trace: FloatArray = field(default_factory=lambda: np.zeros(0))
+    fits: tuple[FitStatistics, ...] = field(default=())
+    refit_of: int = 0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "pair_costs", readonly(np.asarray(self.pair_costs, dtype=float)))
+        object.__setattr__(self, "cost_trace", readonly(np.asarray(self.cost_trace, dtype=float)))
         object.__setattr__(self, "start_costs", readonly(np.asarray(self.start_costs, dtype=float)))
         object.__setattr__(self, "model_responses", tuple(readonly(np.asarray(t)) for t in self.model_responses))
 
@@ -263,6 +344,22 @@ class FitResult:
     def pair_labels(self) -> tuple[str, ...]:
         """``"output/input"`` of each fitted pair."""
         return tuple(p.label for p in self.data.pairs)
+
+    def statistics(self, label: str = "full fit", outcome: str = "") -> FitStatistics:
+        """This run's own :class:`FitStatistics`."""
+        return FitStatistics(label, len(self.accuracy.names), self.n_evaluations, self.elapsed, self.average_cost,
+                             self.converged, outcome)
+
+    @property
+    def total_evaluations(self) -> int:
+        """Cost evaluations of every run behind this result (:attr:`fits`), or of this one."""
+        return sum(f.n_evaluations for f in self.fits) if self.fits else self.n_evaluations
+
+    def not_determined(self) -> dict[str, str]:
+        """Free parameters the data do not determine, name -> reason
+        (:func:`~minirotor.ident.accuracy.not_determined`: at a bound, no finite bound, calibrated CR or I
+        beyond the guidelines; a delay's guideline is absolute, docs/conventions.md)."""
+        return not_determined(self.accuracy, self.parameters, set(dict(self.structure.delays).values()))
 
     # ---- models and exports -----------------------------------------------------------------
     @property
@@ -286,16 +383,22 @@ class FitResult:
 
         params = []
         acc = self.accuracy
+        loose = self.not_determined()
+        empty = meaningless_bounds(acc, self.parameters)
         for _, p in self.parameters.items():
             if p.name in acc.names:
                 i = acc.index(p.name)
-                note = f"CR {acc.cramer_rao_percent[i]:.3g} %, I {acc.insensitivity_percent[i]:.3g} %"
+                note = (f"NOT DETERMINED ({loose[p.name]})" if p.name in empty else
+                        f"CR {format_percent(acc.cramer_rao_percent[i])} %, "
+                        f"I {format_percent(acc.insensitivity_percent[i])} %"
+                        + (f"; NOT DETERMINED ({loose[p.name]})" if p.name in loose else ""))
                 params.append(replace(p, source="identified (minirotor DERIVID)", note=note))
             else:
                 params.append(p)
         notes = (
             f"identified by minirotor: J_ave = {self.average_cost:.4g} over {self.data.n_pairs} pairs "
             f"({', '.join(self.pair_labels)})"
+            + (f"; NOT DETERMINED by the data: {', '.join(loose)}" if loose else "")
         )
         return Preset(
             name=name,
@@ -353,6 +456,9 @@ class FitResult:
                 f"# pairs (n_TF)      = {self.data.n_pairs}",
                 f"# frequency points  = {self.data.n_residuals // 2}",
                 f"# free parameters   = {len(acc.names)}",
+                f"fit                 = " + (f"the refit of reduction step {self.refit_of} (each fit under Fits)"
+                                             if self.refit_of else "the full fit"
+                                             + (" (each refit of the reduction under Fits)" if self.fits else "")),
                 f"# evaluations       = {self.n_evaluations}"
                 + (f" over {self.start_costs.size} starts" if self.start_costs.size > 1 else ""),
                 f"J_ave               = {self.average_cost:.4g}  "
@@ -380,18 +486,22 @@ class FitResult:
             lines=tuple(f"excluded {o}/{i}: {why}" for o, i, why in self.data.excluded),
         )
         rows = []
+        loose = self.not_determined()
+        empty = meaningless_bounds(acc, self.parameters)
         for _, p in self.parameters.items():
             if p.name in acc.names:
                 i = acc.index(p.name)
                 cr, ins = acc.cramer_rao_percent[i], acc.insensitivity_percent[i]
                 flag = " ".join(
-                    f for f, bad in (("CR", cr > CR_PERCENT_MAX), ("I", ins > INSENSITIVITY_PERCENT_MAX)) if bad
+                    f for f, bad in (("CR", cr > CR_PERCENT_MAX), ("I", ins > INSENSITIVITY_PERCENT_MAX),
+                                     ("NOT DETERMINED", p.name in loose)) if bad
                 )
-                rows.append((
-                    p.name, f"{p.value:.5g}", f"+/- {acc.cramer_rao[i]:.3g}", f"{cr:.3g}",
-                    f"{acc.calibrated_cramer_rao_percent[i]:.3g}", f"{ins:.3g}",
-                    f"{start_values[p.name]:.4g}", p.unit, flag,
-                ))
+                if p.name in empty:
+                    cells = ("not determined", "—", "—", "—")
+                else:
+                    cells = (f"+/- {acc.cramer_rao[i]:.3g}", format_percent(cr),
+                             format_percent(acc.calibrated_cramer_rao_percent[i]), format_percent(ins))
+                rows.append((p.name, f"{p.value:.5g}", *cells, f"{start_values[p.name]:.4g}", p.unit, flag))
             else:
                 status = f"tied to {p.tie}" if p.tie else "fixed"
                 rows.append((p.name, f"{self.parameters.value(p.name):.5g}", f"({status})", "", "", "", "", p.unit,
@@ -407,6 +517,12 @@ class FitResult:
             lines=tuple(f"C({a}, {b}) = {rho:+.4f}" for a, b, rho in strong) or ("none",),
         )
         sections = [stats, costs, params, corr]
+        if self.fits:
+            sections.append(Section(
+                "Fits", header=("fit", "free", "evaluations", "time [s]", "J_ave", "optimiser", "outcome"),
+                rows=tuple(f.row() for f in self.fits)))
+        if loose:
+            sections.append(Section("Not determined", lines=tuple(f"{n}: {why}" for n, why in loose.items())))
         if self.reduction:
             sections.append(
                 Section("Structure reduction", lines=tuple(f"{k + 1}. {s.describe()}" for k, s in
@@ -415,11 +531,19 @@ class FitResult:
         fails = self.guideline_failures()
         sections.append(Section("Guidelines", lines=tuple(fails) or ("all met (CR <= 20 %, I <= 10 %, "
                                                                    "J_ave <= 100, J <= 200 per pair)",)))
+        if fails and any(f.startswith(f"{n}: ") for f in fails for n in acc.names):
+            sections[-1] = replace(sections[-1], lines=(*sections[-1].lines, _PLAIN_NOTE))
         return Report("Frequency-domain fit (DERIVID)", tuple(sections))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for JSON output."""
         acc = self.accuracy
+        loose = self.not_determined()
+        empty = meaningless_bounds(acc, self.parameters)
+
+        def number(x: float, name: str) -> float | None:
+            return None if name in empty or not np.isfinite(x) else float(x)
+
         return {
             "j_ave": self.average_cost,
             "j": self.cost,
@@ -427,11 +551,13 @@ class FitResult:
             "parameters": {
                 n: {
                     "value": float(v),
-                    "cramer_rao": float(acc.cramer_rao[i]),
-                    "cramer_rao_percent": float(acc.cramer_rao_percent[i]),
-                    "cramer_rao_calibrated": float(acc.calibrated_cramer_rao[i]),
-                    "cramer_rao_calibrated_percent": float(acc.calibrated_cramer_rao_percent[i]),
-                    "insensitivity_percent": float(acc.insensitivity_percent[i]),
+                    "cramer_rao": number(acc.cramer_rao[i], n),
+                    "cramer_rao_percent": number(acc.cramer_rao_percent[i], n),
+                    "cramer_rao_calibrated": number(acc.calibrated_cramer_rao[i], n),
+                    "cramer_rao_calibrated_percent": number(acc.calibrated_cramer_rao_percent[i], n),
+                    "insensitivity_percent": number(acc.insensitivity_percent[i], n),
+                    "determined": n not in loose,
+                    "not_determined_because": loose.get(n),
                 }
                 for i, (n, v) in enumerate(zip(acc.names, acc.values, strict=True))
             },
@@ -443,6 +569,8 @@ class FitResult:
             "converged": self.converged,
             "optimiser_message": self.message,
             "elapsed_s": self.elapsed,
+            "refit_of_reduction_step": self.refit_of,
+            "fits": [f.to_dict() for f in self.fits] or [self.statistics().to_dict()],
         }
 
     def plot(self, output: str | None = None, input: str | None = None, ax: Any = None) -> Any:
