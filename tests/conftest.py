@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import re
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -69,3 +70,27 @@ def random_vehicles() -> ModuleType:
     sys.modules[spec.name] = module  # its dataclasses look their module up
     spec.loader.exec_module(module)
     return module
+
+
+_PERCENT = re.compile(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|nan)\s*%", re.I)
+
+
+def huge_percentages(text: str, limit: float = 1e6) -> list[str]:
+    """Every printed percentage in ``text`` above ``limit`` % (or not finite): issue 18's "no meaningless
+    numbers" (a delay's "I = 6.49e+41 %").  Returns the offending snippets."""
+    out = []
+    for m in _PERCENT.finditer(text):
+        number = float(m.group(1))
+        if not np.isfinite(number) or abs(number) > limit:
+            out.append(text[max(0, m.start() - 40):m.end()])
+    return out
+
+
+@pytest.fixture
+def no_huge_percentages():
+    """A check that fails with the offending snippets when a text prints a percentage above 10⁶ %."""
+    def check(text: str, where: str) -> None:
+        bad = huge_percentages(text)
+        assert not bad, f"{where} prints percentages above 1e6 %: {bad}"
+
+    return check

@@ -126,8 +126,10 @@ def prepare_logs(workdir: Path, real: Path | None) -> None:
             (logs / name).symlink_to(real / name)
 
 
-def run_guide(workdir: Path, *, real: Path | None, echo: bool = False) -> list[str]:
-    """Run every block of the guide in ``workdir``; return the notes of skipped blocks."""
+def run_guide(workdir: Path, *, real: Path | None, echo: bool = False,
+              outputs: list[str] | None = None) -> list[str]:
+    """Run every block of the guide in ``workdir``; return the notes of skipped blocks (and append every
+    block's printed output to ``outputs`` when given)."""
     from minirotor.cli import main
 
     blocks = parse(GUIDE.read_text(encoding="utf-8"))
@@ -172,6 +174,8 @@ def run_guide(workdir: Path, *, real: Path | None, echo: bool = False) -> list[s
                 continue
             if echo and last_output is not None:
                 print(f"===== {where} ({time.perf_counter() - t_block:.2f} s)\n{last_output}")
+            if outputs is not None and last_output is not None:
+                outputs.append(f"{where}:\n{last_output}")
     finally:
         os.chdir(old)
     return skipped
@@ -201,10 +205,12 @@ def test_readme_links_the_guide():
     assert "docs/guide.md" in (ROOT / "README.md").read_text(encoding="utf-8")
 
 
-def test_guide_runs_and_prints_what_it_says(tmp_path, real_data_or_none):
+def test_guide_runs_and_prints_what_it_says(tmp_path, real_data_or_none, no_huge_percentages):
     t0 = time.process_time()
-    skipped = run_guide(tmp_path, real=real_data_or_none)
+    outputs: list[str] = []
+    skipped = run_guide(tmp_path, real=real_data_or_none, outputs=outputs)
     cpu = time.process_time() - t0
+    no_huge_percentages("\n".join(outputs), "the guide")  # issue 18: no printed number above 1e6 %
     assert cpu < CPU_BUDGET, f"the guide took {cpu:.1f} CPU s (budget {CPU_BUDGET:g} s): shorten its examples"
     if skipped:
         pytest.skip(f"ran the guide without the real flight logs; skipped {len(skipped)} blocks: {skipped}")

@@ -101,9 +101,11 @@ def test_verify_reports_j_rms_and_tic(long3_files, capsys):
 
 
 @pytest.mark.realdata
-def test_identify_tradheli_roll_example_header_command(real_data, tmp_path, capsys):
+def test_identify_tradheli_roll_example_header_command(real_data, tmp_path, capsys, no_huge_percentages):
     # Done-when (issue 13): the header command of examples/tradheli_x8_roll.toml, run verbatim, gives a
     # physically plausible model: positive time constants below 1 s, finite CR bounds, trustworthy.
+    # Issue 18's done-when: its verdict names the unstable L_p = +1.74 1/s, below the fitted 3-50 rad/s,
+    # and issue 19 item 4: L_p is NOT DETERMINED (calibrated CR 30 %, I 28 %).
     path = real_data / "tradheli_x8_roll_mixer_chirp.csv"
     if not path.exists():
         pytest.skip(f"{path} not found")
@@ -122,7 +124,29 @@ def test_identify_tradheli_roll_example_header_command(real_data, tmp_path, caps
     p = data["parameters"]
     assert 0 < p["tau_f"]["value"] < 1.0 and p["tau_f"]["value"] == pytest.approx(0.0389, rel=0.02)
     assert all(np.isfinite(v["cramer_rao"]) and v["cramer_rao_percent"] < 20 for v in p.values())
-    assert Preset.from_file(out).parameters.value("Lb") == pytest.approx(p["Lb"]["value"])
+    written = Preset.from_file(out)
+    assert written.parameters.value("Lb") == pytest.approx(p["Lb"]["value"])
+    # the unstable roll mode is named, with its eigenvalue, its bound and the band (a caution: the data
+    # do not reach 1.74 rad/s, so the fit cannot vouch for the sign the structure extrapolates)
+    (mode,) = data["unstable_modes"]
+    assert mode["eigenvalue"][0] == pytest.approx(p["Lp"]["value"], rel=1e-9) and mode["eigenvalue"][1] == 0.0
+    assert p["Lp"]["value"] == pytest.approx(1.74, rel=0.02) and mode["parameters"] == ["Lp"]
+    assert mode["below_band"] and mode["fitted_band"][0] == pytest.approx(3.0, rel=1e-3)
+    assert mode["real_part_bound_calibrated"] == pytest.approx(p["Lp"]["cramer_rao_calibrated"], rel=1e-9)
+    caution = next(c for c in data["cautions"] if c.startswith("unstable mode"))
+    assert "λ = +1.74 1/s" in caution and "below the fitted band (3-50 rad/s)" in caution
+    assert "Lp" in data["not_determined"] and p["Lp"]["determined"] is False and p["Lb"]["determined"] is True
+    assert "NOT DETERMINED (Lp" in data["headline"] and data["headline"].startswith("trustworthy: converged")
+    assert "unstable mode λ = +1.74 1/s" in written.notes and "not determined: Lp" in written.notes
+    assert "NOT DETERMINED" in written.parameters["Lp"].note
+    # the same command as a user sees it: no meaningless number anywhere in its output
+    text_out = tmp_path / "x8-text.toml"
+    assert main(["identify", str(path), "--start", str(EXAMPLES / "tradheli_x8_roll.toml"), "--mapping",
+                 str(EXAMPLES / "tradheli_x8_roll_mapping.toml"), "--band-all", "1", "60", "--band", "p/lat=3:50",
+                 "-o", str(text_out)]) == 0
+    captured = capsys.readouterr()
+    no_huge_percentages(captured.out + captured.err, "the TradHeli example's identify")
+    assert "caution: unstable mode λ = +1.74 1/s" in captured.out
 
 
 @pytest.mark.realdata
@@ -140,11 +164,27 @@ def test_identify_tradheli_default_selection_leaves_out_the_flagged_feedback_ban
     assert code == 0
     data = json.loads(capsys.readouterr().out)
     assert data["trustworthy"] and data["converged"]
+    # L_p = +0.79 1/s here, still below the band: named, and not determined (calibrated CR 49 %)
+    assert [m["parameters"] for m in data["unstable_modes"]] == [["Lp"]] and "Lp" in data["not_determined"]
     lo, hi = data["selection"]["fitted"]["p/lat"]
     assert 3.0 <= lo <= 4.5 and hi >= 40.0  # starts above the feedback band, ends near the grid's top
     assert data["j_ave"] <= 50
     tau_f = data["parameters"]["tau_f"]["value"]
     assert 0.0 < tau_f < 1.0 and tau_f == pytest.approx(0.0389, rel=0.15)
+
+
+@pytest.mark.slow
+def test_demo_prints_no_meaningless_numbers_and_the_readme_shows_its_verdict(capsys, no_huge_percentages):
+    # issue 18's done-when: no printed number above 1e6 % (the demo printed "I = 2.08e+41 %" for the
+    # delays its reduction removed, and F = -3.48e-06)
+    assert main(["demo", "--no-report"]) == 0
+    captured = capsys.readouterr()
+    no_huge_percentages(captured.out + captured.err, "minirotor demo")
+    assert ", F = -" not in captured.out
+    verdict = captured.out.split("[[Verdict]]\n")[1].split("[[")[0].splitlines()
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    for line in verdict:  # the README's excerpt of the verdict is the demo's verdict
+        assert line.strip()[:120] in readme, line
 
 
 @pytest.mark.slow
@@ -156,6 +196,14 @@ def test_demo_recovers_table1_parameters(tmp_path, capsys):
     assert data["table1_recovered"] and data["j_ave"] <= 50
     # the library's pipeline: trustworthy, the four delays freed (true 0) and removed by the reduction
     assert data["trustworthy"] and data["converged"] and data["untrustworthy_because"] == []
+    # every free parameter determined (calibrated bounds within the guidelines), and the R-50's slow
+    # unstable mode (truth 0.3069 ± 0.0939j, seed Fig. 4 model) named as a caution: below the band
+    assert data["not_determined"] == {}
+    (mode,) = data["unstable_modes"]
+    assert mode["below_band"] and mode["bound_excludes_zero"] and set(mode["states"]) == {"u", "v"}
+    assert abs(mode["eigenvalue"][0] - 0.3069) <= 3 * mode["real_part_bound_calibrated"]
+    assert mode["eigenvalue"][1] == pytest.approx(0.0939, abs=0.01)
+    assert [c.startswith("unstable mode λ = +0.3") for c in data["cautions"]] == [True]
     assert data["freed_delays"] == ["tau_lat", "tau_lon", "tau_ped", "tau_col"]
     assert {s.split(" = ")[0].removeprefix("fix ") for s in data["reduction"] if "REJECTED" not in s} == {
         "tau_lat", "tau_lon", "tau_ped", "tau_col"}

@@ -135,9 +135,15 @@ def test_another_vehicles_preset_as_start_is_flagged_not_trustworthy(r50_fit):
 
     _, _, fr, _, _ = r50_fit
     xcell = load_preset("xcell-hover")
-    with pytest.warns(ConvergenceWarning, match="raise --max-evaluations"):
+    with pytest.warns(ConvergenceWarning, match="stopped falling") as caught:
         result = identify([fr], xcell.structure, xcell.parameters.fix("Kr"))
     assert not result.trustworthy and not result.converged and result.fit.average_cost > 100
+    # issue 18 item 7: the cost had stopped falling far from an acceptable fit (measured: J_ave 1585 ->
+    # 1585 over the last 88 evaluations), so the advice is a nearer start, with the command that makes
+    # one, and not more evaluations (ten times the budget moved J_ave from 1583 to 1582)
+    advice = result.reasons[0]
+    assert "minirotor scale PRESET --factor N --law mach -o start.toml" in advice and "raise" not in advice
+    assert all("raise --max-evaluations" not in str(w.message) for w in caught)
     assert any(r.startswith("J_ave = ") and "dominate J" in r for r in result.reasons)
     assert result.fit.reduction == () and "reduction skipped" in result.reduction_note
     assert any(r.startswith("the optimiser did not converge") for r in result.reasons)

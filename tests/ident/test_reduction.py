@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from ident_synthetic import longitudinal_structure, noisy, responses_of
@@ -118,3 +120,90 @@ def test_a_removal_that_makes_m_singular_is_logged_and_kept(monkeypatch):
     assert steps and not steps[0].accepted and steps[0].rejected_because.startswith("unfittable")
     assert "M is singular" in steps[0].describe() and "parameter kept" in steps[0].describe()
     assert "tau_f" in reduced.parameters.free_names
+
+
+def _accuracy_of(covariance, values):
+    """An Accuracy whose Gauss–Newton covariance is ``covariance`` (S = chol(C⁻¹)ᵀ, so SᵀS = C⁻¹)."""
+    from minirotor.ident.accuracy import parameter_accuracy
+
+    jac = np.linalg.cholesky(np.linalg.inv(np.asarray(covariance, dtype=float))).T
+    return parameter_accuracy(jac, values, [f"p{k}" for k in range(len(values))])
+
+
+def test_each_candidate_threshold_holds_on_both_sides():
+    # docs/method.md §5.5: remove the most insensitive (I > 10 %), else the most correlated (CR > 20 %
+    # with |rho| >= 0.9); the issue found "fix M_u = 0 (correlated, rho(L_u) = +0.759)"
+    from types import SimpleNamespace
+
+    from minirotor.ident.accuracy import HIGH_CORRELATION
+    from minirotor.ident.reduction import _candidate
+
+    def pick(cov, values):
+        return _candidate(SimpleNamespace(accuracy=_accuracy_of(cov, values)), 20.0, 10.0, set())
+
+    # independent parameters (CR = I = 1): I of 10.5 % is removed as insensitive, 9.5 % is not
+    assert pick(np.eye(2), [100 / 10.5, 100.0]) == ("p0", "insensitive")
+    assert pick(np.eye(2), [100 / 9.5, 100.0]) is None
+    # CR 21 %, I = 21 % · sqrt(1 - rho²) < 10 %: correlated at rho = 0.91, not at 0.89
+    for rho, expected in ((0.91, ("p0", "correlated")), (0.89, None)):
+        acc = _accuracy_of([[1.0, rho], [rho, 1.0]], [100 / 21, 100.0])
+        assert acc.cramer_rao_percent[0] == pytest.approx(21.0) and acc.insensitivity_percent[0] < 10.0
+        assert (abs(acc.correlation[0, 1]) >= HIGH_CORRELATION) == (expected is not None)
+        assert pick([[1.0, rho], [rho, 1.0]], [100 / 21, 100.0]) == expected
+    # CR 25 % from two partners at rho = 0.7 each (multiple correlation 0.98, I = 3.5 %): no pair
+    # reaches 0.9, so it is not a correlation the reduction may remove
+    cov = [[1.0, 0.7, 0.7], [0.7, 1.0, 0.0], [0.7, 0.0, 1.0]]
+    acc = _accuracy_of(cov, [4.0, 100.0, 100.0])
+    assert acc.cramer_rao_percent[0] == pytest.approx(25.0) and acc.insensitivity_percent[0] < 10.0
+    assert pick(cov, [4.0, 100.0, 100.0]) is None
+
+
+def test_every_step_obeys_the_rise_and_f_thresholds_and_f_is_never_negative(rng):
+    # every parameter a candidate: each step is accepted exactly when J_ave rose by at most 1.0 and
+    # F <= 4 (docs/method.md §5.5), and the log says which threshold rejected it
+    from minirotor.ident.reduction import J_AVE_RISE_MAX
+
+    structure, truth = longitudinal_structure(redundant=True)
+    fr = noisy(responses_of(structure, truth, omega=OMEGA), rng)
+    fit = fit_parameters(structure, fr, truth.with_values(Xq=0.05), warn=False)
+    reduced = reduce_structure(fit, cr_max=0.0, insensitivity_max=0.0, correlation_min=0.0, warn=False)
+    assert len(reduced.reduction) == len(truth.free_names)
+    for s in reduced.reduction:
+        rise = s.j_ave_after - s.j_ave_before
+        assert s.f_statistic >= 0.0
+        assert s.accepted == (rise <= J_AVE_RISE_MAX and s.f_statistic <= F_REMOVE_MAX), s.describe()
+        if not s.accepted:
+            assert s.rejected_because == ("rise" if rise > J_AVE_RISE_MAX else "significant")
+
+
+def test_a_refit_that_lowers_j_has_f_zero_and_says_why():
+    from minirotor.ident.results import ReductionStep
+
+    step = ReductionStep("Xq", "insensitive", 12.0, 30.0, "", float("nan"), 0.0, 1.50, 1.40, True, f_statistic=0.0)
+    assert "F = 0 (J fell: the fit before had not reached its minimum)" in step.describe()
+    same = replace(step, j_ave_after=1.50 * (1 - 1e-9))  # a fall within the optimiser's tolerance
+    assert same.describe().endswith("F = 0")
+
+
+def test_fit_statistics_describe_the_fit_they_belong_to(rng):
+    # issue 18: "# evaluations = 2, time 2.91 s" described the refit's evaluations and the sum of times
+    structure, truth = longitudinal_structure(redundant=True)
+    fr = noisy(responses_of(structure, truth, omega=OMEGA), rng)
+    fit = fit_parameters(structure, fr, truth.with_values(Xq=0.05), warn=False)
+    reduced = reduce_structure(fit, warn=False)
+    assert reduced.reduction[0].parameter == "Xq" and reduced.reduction[0].accepted
+    full, refit = reduced.fits[0], reduced.fits[1]
+    assert full.label == "full fit" and full.n_evaluations == fit.n_evaluations and full.elapsed == fit.elapsed
+    assert full.n_free == len(fit.accuracy.names) and full.j_ave == fit.average_cost
+    assert refit.label == "refit 1: fix Xq = 0" and refit.outcome == "accepted" and refit.n_free == full.n_free - 1
+    assert reduced.refit_of == len(reduced.reduction) == 1
+    assert (reduced.n_evaluations, reduced.elapsed) == (refit.n_evaluations, refit.elapsed)  # its own, not a sum
+    assert reduced.total_evaluations == full.n_evaluations + refit.n_evaluations
+    text = reduced.summary()
+    assert "fit                 = the refit of reduction step 1" in text
+    assert f"# evaluations       = {refit.n_evaluations}\n" in text + "\n"
+    assert "[[Fits]]" in text and "full fit" in text
+    data = reduced.to_dict()
+    assert data["evaluations"] == refit.n_evaluations and data["refit_of_reduction_step"] == 1
+    assert [f["fit"] for f in data["fits"]] == ["full fit", "refit 1: fix Xq = 0"]
+    assert fit.summary().count("fit                 = the full fit") == 1 and fit.fits == ()

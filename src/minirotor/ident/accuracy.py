@@ -56,6 +56,7 @@ __all__ = [
     "meaningless_bounds",
     "not_determined",
     "format_percent",
+    "percent_text",
 ]
 
 HessianConvention = Literal["gauss-newton", "full", "residual-variance"]
@@ -117,9 +118,20 @@ def format_percent(value: float) -> str:
     return f"{v:.3g}" if math.isfinite(v) and abs(v) <= PERCENT_PRINT_MAX else "—"
 
 
-def _over(pct: float) -> str:
-    text = format_percent(pct)
+def percent_text(value: float) -> str:
+    """A percentage for a sentence: "12.3 %", "no finite bound" or "above 1e+06 % (indistinguishable from
+    zero)" (:data:`PERCENT_PRINT_MAX`)."""
+    v = float(value)
+    if not math.isfinite(v):
+        return "no finite bound"
+    text = format_percent(v)
     return f"{text} %" if text != "—" else f"above {PERCENT_PRINT_MAX:.0e} % (indistinguishable from zero)"
+
+
+def _equals(pct: float) -> str:
+    """ "= 12.3 %", or the words of :func:`percent_text` when there is no number to print."""
+    text = format_percent(pct)
+    return f"= {text} %" if text != "—" else percent_text(pct)
 
 
 def at_bound(parameters: ParameterSet, name: str) -> float | None:
@@ -173,7 +185,7 @@ def not_determined(accuracy: Accuracy, parameters: ParameterSet, delays: Collect
             out[name] = "its estimate is 0: no relative bound"
         else:
             cr_pct, ins_pct = 100.0 * cal[i] / abs(value), 100.0 * ratio * ins / abs(value)
-            why = [f"calibrated {what} {_over(pct)} > {limit:g} %" for what, pct, limit in
+            why = [f"calibrated {what} {percent_text(pct)} > {limit:g} %" for what, pct, limit in
                    (("CR", cr_pct, CR_PERCENT_MAX), ("I", ins_pct, INSENSITIVITY_PERCENT_MAX)) if pct > limit]
             if why:
                 out[name] = ", ".join(why)
@@ -307,9 +319,11 @@ class Accuracy:
         out = []
         for n, cr, ins in zip(self.names, self.cramer_rao_percent, self.insensitivity_percent, strict=True):
             if ins > insensitivity_max:
-                out.append(f"{n}: I = {ins:.3g} % > {insensitivity_max:g} %")
+                out.append(f"{n}: I {_equals(ins)} > {insensitivity_max:g} %" if np.isfinite(ins) else
+                           f"{n}: no finite insensitivity (J does not depend on it)")
             if cr > cr_max:
-                out.append(f"{n}: CR = {cr:.3g} % > {cr_max:g} %")
+                out.append(f"{n}: CR {_equals(cr)} > {cr_max:g} %" if np.isfinite(cr) else
+                           f"{n}: no finite CR bound")
         return out
 
 

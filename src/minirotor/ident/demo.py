@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import IdentificationError
 from ..flight.simulate import simulate_flight_test
 from ..model import load_preset
+from .accuracy import format_percent
 from .pipeline import IdentificationResult, PipelineOptions, identify
 from .results import Report, Section
 from .verify import verify
@@ -120,7 +121,7 @@ class DemoResult:
             f"{self.preset.title}: identified against true (simulated flight test, seed {self.seed})",
             header=("parameter", "true", "identified", "error %", "CR %", "|err|/CR", "|err|/CRcal", ""),
             rows=tuple((str(r["name"]), f"{r['true']:.4g}", f"{r['identified']:.4g}", f"{r['error_percent']:+.2f}",
-                        f"{r['cramer_rao_percent']:.3g}" if r["free"] else "(removed, see the reduction)",
+                        format_percent(r["cramer_rao_percent"]) if r["free"] else "(removed, see the reduction)",
                         f"{r['error_in_cr']:.2f}" if r["free"] else "",
                         f"{r['error_in_calibrated_cr']:.2f}" if r["free"] else "", "Table 1" if r["table1"] else "")
                        for r in self.rows))
@@ -166,7 +167,7 @@ class DemoResult:
                 "<th>|error|/CR</th><th>|error|/CRcal</th></tr>")
         body = "".join(
             f"<tr><td>{e(str(r['name']))}{' (Table 1)' if r['table1'] else ''}</td><td>{r['true']:.4g}</td>"
-            f"<td>{r['identified']:.4g}</td><td>{r['error_percent']:+.2f}</td><td>{r['cramer_rao_percent']:.3g}</td>"
+            f"<td>{r['identified']:.4g}</td><td>{r['error_percent']:+.2f}</td><td>{format_percent(r['cramer_rao_percent'])}</td>"
             f"<td>{r['error_in_cr']:.2f}</td><td>{r['error_in_calibrated_cr']:.2f}</td></tr>" for r in self.rows)
         rows = "".join(f"<tr><td>{e(k)}</td><td>{', '.join(v)}</td></tr>" for k, v in self.excited.items())
         return (self.result.report_html()

@@ -43,7 +43,7 @@ import numpy as np
 
 from ..errors import ConvergenceWarning, IdentificationError, PoorConditioningWarning, WindowWarning
 from ..flight.readers import group_records
-from .accuracy import CR_PERCENT_MAX
+from .accuracy import CR_PERCENT_MAX, percent_text
 from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
 from .frespid import estimate_frequency_responses
@@ -211,6 +211,10 @@ halves it: the demo's removal of four zero delays takes N_rfb from 20.8 % to 17.
 across a line, not precision the removal created (X-Cell-like vehicles: C_lon 46.9 % -> 19.9 %)."""
 
 
+HEADLINE_NAMES = 6
+"""The headline names at most this many not-determined parameters (the verdict lists every one)."""
+
+
 def _removed(before: FitResult, after: FitResult) -> list[str]:
     """The parameters the reduction removed between ``before`` and ``after``."""
     return [st.parameter for st in after.reduction[len(before.reduction):] if st.accepted]
@@ -235,7 +239,8 @@ def _made_precise(before: FitResult, after: FitResult) -> list[str]:
 def _precise_note(before: FitResult, after: FitResult, names: list[str]) -> str:
     removed = _removed(before, after)
     b, a = before.accuracy, after.accuracy
-    detail = ", ".join(f"{n} (CR {b.cramer_rao_percent[b.index(n)]:.3g} % -> {a.cramer_rao_percent[a.index(n)]:.3g} %)"
+    detail = ", ".join(f"{n} (CR {percent_text(b.cramer_rao_percent[b.index(n)])} -> "
+                       f"{percent_text(a.cramer_rao_percent[a.index(n)])})"
                        for n in names)
     return (f"{detail}: determined only with {', '.join(removed)} fixed by the reduction; the full fit did "
             "not separate them, so read them as parameters of the reduced structure, not of the vehicle")
@@ -355,7 +360,8 @@ class IdentificationResult:
         core = f"J_ave = {self.fit.average_cost:.4g} over {self.fit.data.n_pairs} pairs, {n} free parameters"
         loose = self.not_determined
         if loose:
-            core += f", {len(loose)} NOT DETERMINED ({', '.join(loose)})"
+            names = ", ".join(loose[:HEADLINE_NAMES]) + (", ..." if len(loose) > HEADLINE_NAMES else "")
+            core += f", {len(loose)} NOT DETERMINED ({names})"
         if self.trustworthy:
             return f"trustworthy: converged, {core}" + (f": the verdict holds for the other {n - len(loose)}"
                                                          if loose else "")

@@ -92,11 +92,11 @@ class UnstableMode:
         if not self.bound_excludes_zero:
             where.append(f"its ±{BOUND_MULTIPLE:g} calibrated bounds include zero, so the data cannot tell "
                          "whether it is unstable")
-        bound = ("without a finite bound" if not math.isfinite(self.real_bound)
-                 else f"{lam.real:+.3g} ± {self.real_bound:.2g} 1/s (calibrated bound)")
+        bound = ("Re λ has no finite bound" if not math.isfinite(self.real_bound)
+                 else f"Re λ = {lam.real:+.3g} ± {self.real_bound:.2g} 1/s (calibrated bound)")
         return (f"unstable mode λ = {value} 1/s (time to double {self.doubling_time:.2g} s; states "
                 f"{', '.join(self.states)}; set by {who or 'no single parameter'}): {'; and '.join(where)}; "
-                f"Re λ = {bound}. Check it against other evidence before relying on it: a simulation longer "
+                f"{bound}. Check it against other evidence before relying on it: a simulation longer "
                 "than a few doubling times diverges on it")
 
     def to_dict(self) -> dict[str, Any]:
