@@ -144,7 +144,8 @@ def test_not_determined_follows_the_calibrated_guidelines_and_an_absolute_delay_
 
 
 def test_a_parameter_at_a_bound_prints_not_determined_and_null(rng, no_huge_percentages):
-    from ident_synthetic import longitudinal_structure, noisy as noisy_
+    from ident_synthetic import longitudinal_structure
+    from ident_synthetic import noisy as noisy_
 
     structure, truth = longitudinal_structure()
     fr = noisy_(responses_of(structure, truth, omega=np.geomspace(0.3, 30, 200)), rng)
@@ -158,7 +159,8 @@ def test_a_parameter_at_a_bound_prints_not_determined_and_null(rng, no_huge_perc
     mq = data["parameters"]["Mq"]
     assert mq["cramer_rao"] is None and mq["cramer_rao_percent"] is None and mq["insensitivity_percent"] is None
     assert mq["determined"] is False and mq["not_determined_because"].startswith("at its bound")
-    assert data["parameters"]["Mlon"]["determined"] is True and data["parameters"]["Mlon"]["not_determined_because"] is None
+    mlon = data["parameters"]["Mlon"]
+    assert mlon["determined"] is True and mlon["not_determined_because"] is None
     assert "NOT DETERMINED" in fit.to_preset().parameters["Mq"].note
     no_huge_percentages(fit.summary(), "the fit's summary")
 

@@ -9,9 +9,10 @@ from .frespid import SpectralDatabase, estimate_frequency_responses, spectral_da
 from .pipeline import IdentificationResult, PipelineOptions, identify
 from .reduction import reduce_structure
 from .response import FrequencyResponse, ResponsePair
-from .results import FitResult, ReductionStep, Report
+from .results import FitResult, FitStatistics, ReductionStep, Report
 from .selection import PairSelection, select_pairs
 from .spectra import SpectralMatrix, log_omega, random_error, spectral_matrix
+from .verdict import UnstableMode, unstable_modes
 from .verify import VerificationResult, verify
 from .windows import choose_windows, overlap_error_factor
 
@@ -28,7 +29,10 @@ __all__ = [
     "FitPair",
     "FitResult",
     "ReductionStep",
+    "FitStatistics",
     "Report",
+    "UnstableMode",
+    "unstable_modes",
     "VerificationResult",
     "coherence_weight",
     "cost_data",

@@ -51,7 +51,7 @@ import numpy as np
 from ..errors import IdentificationError, ModelError
 from .accuracy import CR_PERCENT_MAX, HIGH_CORRELATION, INSENSITIVITY_PERCENT_MAX, meaningless_bounds
 from .fit import fit_cost_data
-from .results import FitResult, FitStatistics, ReductionStep
+from .results import FitResult, ReductionStep
 
 if TYPE_CHECKING:
     from ..model import ParameterSet

@@ -1,4 +1,5 @@
-"""Identification results: FitResult, the reduction log, and a fixed-format Report.
+"""Identification results: FitResult (its reduction log and per-fit statistics are :mod:`.history`'s, its
+fixed-format Report :mod:`.layout`'s).
 
 ``FitResult.summary()`` (text; ``report()`` is the structured report) reads like lmfit's ``fit_report``:
 fit statistics, the cost per pair, each estimate ± its Cramér–Rao bound with CR % and I %, the strong
@@ -7,7 +8,6 @@ correlations and the structure-reduction log, with the guideline flags of docs/m
 
 from __future__ import annotations
 
-import html
 import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._table import check_format
 from .._typing import ComplexArray, FloatArray, readonly
 from ..errors import AccuracyWarning
 from ..model import LinearModel, ParameterSet, Preset
@@ -29,6 +28,8 @@ from .accuracy import (
     not_determined,
 )
 from .cost import CostData
+from .history import FitStatistics, ReductionStep
+from .layout import Report, Section
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -65,195 +66,6 @@ _CONVENTION_TEXT = {
 
 _PLAIN_NOTE = ("(these guidelines are judged on the plain Gauss–Newton bounds, CIFER's; what the data do not "
                "determine is judged on the calibrated ones: Not determined, docs/conventions.md)")
-
-
-@dataclass(frozen=True, slots=True)
-class Section:
-    """One titled block of a report: key–value lines and/or a table."""
-
-    title: str
-    lines: tuple[str, ...] = ()
-    header: tuple[str, ...] = ()
-    rows: tuple[tuple[str, ...], ...] = ()
-
-
-def _row(cells: tuple[str, ...], widths: list[int]) -> str:
-    text = "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths, strict=True)))
-    return "    " + text.rstrip()
-
-
-@dataclass(frozen=True, slots=True)
-class Report:
-    """A fixed-layout report in text, Markdown and HTML."""
-
-    title: str
-    sections: tuple[Section, ...]
-
-    def as_text(self) -> str:
-        """Plain text in the style of lmfit's ``fit_report``."""
-        out = [f"[[{self.title}]]"]
-        for sec in self.sections:
-            out.append(f"[[{sec.title}]]")
-            out.extend(f"    {line}" for line in sec.lines)
-            if sec.rows:
-                widths = [max(len(r[i]) for r in (sec.header, *sec.rows)) for i in range(len(sec.header))]
-                out.extend(_row(r, widths) for r in (sec.header, *sec.rows))
-        return "\n".join(out)
-
-    def as_markdown(self) -> str:
-        """GitHub-flavoured Markdown."""
-        out = [f"## {self.title}"]
-        for sec in self.sections:
-            out += ["", f"### {sec.title}"]
-            out.extend(f"- {line}" for line in sec.lines)
-            if sec.rows:
-                out += ["", "| " + " | ".join(sec.header) + " |", "|" + "---|" * len(sec.header)]
-                out.extend("| " + " | ".join(r) + " |" for r in sec.rows)
-        return "\n".join(out)
-
-    def as_html(self) -> str:
-        """An HTML fragment (no page head)."""
-        e = html.escape
-        out = [f"<h2>{e(self.title)}</h2>"]
-        for sec in self.sections:
-            out.append(f"<h3>{e(sec.title)}</h3>")
-            if sec.lines:
-                out.append("<ul>" + "".join(f"<li>{e(x)}</li>" for x in sec.lines) + "</ul>")
-            if sec.rows:
-                head = "".join(f"<th>{e(h)}</th>" for h in sec.header)
-                body = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in sec.rows)
-                out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
-        return "\n".join(out)
-
-    def render(self, format: str = "text") -> str:
-        """The report as ``"text"``, ``"markdown"`` or ``"html"`` (the ``format`` of every ``summary()``)."""
-        check_format(format)
-        return {"text": self.as_text, "markdown": self.as_markdown, "html": self.as_html}[format]()
-
-    def _repr_html_(self) -> str:
-        return self.as_html()
-
-    def __str__(self) -> str:
-        return self.as_text()
-
-
-@dataclass(frozen=True, slots=True)
-class ReductionStep:
-    """One step of the structure-reduction loop (docs/method.md §5.5).
-
-    Parameters
-    ----------
-    parameter : str
-        The parameter removed (fixed at ``value``).
-    reason : str
-        ``"insensitive"`` or ``"correlated"``.
-    insensitivity_percent, cramer_rao_percent : float
-        Its I % and CR % before removal.
-    correlated_with : str
-        The parameter it was most correlated with ('' if not applicable), and ``correlation`` ρ.
-    value : float
-        The value it was fixed at (0 removes the term).
-    j_ave_before, j_ave_after : float
-        J_ave before removal and after reconvergence.
-    accepted : bool
-        False when the removal was undone (see ``rejected_because``).
-    f_statistic : float
-        Partial F-statistic of the removal, ΔJ / s² with s² = J / (m − n) of the larger model
-        (:func:`minirotor.ident.reduction.reduce_structure`); NaN when not computed.
-    rejected_because : str
-        Why a rejected step was undone: ``"rise"`` (J_ave rose by more than the allowance),
-        ``"significant"`` (the F-statistic exceeded its limit: the data need the parameter) or
-        ``"unfittable: <reason>"`` (no model could be fitted without it, e.g. M singular).
-    detail : str
-        Why its I % and CR % mean nothing, when they do not (e.g. ``"at its bound 0"``): printed
-        instead of them.
-    """
-
-    parameter: str
-    reason: str
-    insensitivity_percent: float
-    cramer_rao_percent: float
-    correlated_with: str
-    correlation: float
-    value: float
-    j_ave_before: float
-    j_ave_after: float
-    accepted: bool
-    f_statistic: float = float("nan")
-    rejected_because: str = ""
-    detail: str = ""
-
-    def describe(self) -> str:
-        """One line: what was removed, why, and the J_ave change."""
-        if self.detail:
-            why = f"{self.reason}: {self.detail}"
-        elif self.reason == "insensitive":
-            why = f"insensitive, I = {format_percent(self.insensitivity_percent)} %"
-        else:
-            why = (f"correlated, CR = {format_percent(self.cramer_rao_percent)} %, rho({self.correlated_with}) = "
-                   f"{self.correlation:+.3f}")
-        if self.accepted:
-            verdict = ""
-        elif self.rejected_because == "significant":
-            verdict = "  REJECTED (significant rise: the data need it; step undone)"
-        elif self.rejected_because.startswith("unfittable"):
-            return (f"fix {self.parameter} = 0 ({why}): REJECTED, the reduced model cannot be fitted "
-                    f"({self.rejected_because.removeprefix('unfittable: ')}); parameter kept")
-        else:
-            verdict = "  REJECTED (J_ave rose too much; step undone)"
-        f_text = "" if self.f_statistic != self.f_statistic else f", F = {self.f_statistic:.3g}"
-        if self.f_statistic == 0.0 and self.j_ave_after < self.j_ave_before * (1.0 - FELL_RTOL):
-            f_text += " (J fell: the fit before had not reached its minimum)"
-        return (
-            f"fix {self.parameter} = {self.value:.4g} ({why}): J_ave {self.j_ave_before:.4g} -> "
-            f"{self.j_ave_after:.4g}{f_text}{verdict}"
-        )
-
-
-FELL_RTOL = 1e-6
-"""A refit whose J is below the previous fit's by more than this fraction found a lower minimum (the
-previous fit had stopped short of its own); a smaller fall is the optimiser's tolerance.  Either way the
-F-statistic of the removal is 0 (:func:`~minirotor.ident.reduction.reduce_structure`), never negative."""
-
-
-@dataclass(frozen=True, slots=True)
-class FitStatistics:
-    """What one optimiser run cost and reached: the full fit, or one refit of the structure reduction.
-
-    Parameters
-    ----------
-    label : str
-        Which fit (``"full fit"``, ``"refit 3: fix tau_lon = 0"``, ...).
-    n_free : int
-        Free parameters of that fit.
-    n_evaluations : int
-        Its cost evaluations (over all its starts).
-    elapsed : float
-        Its wall time [s].
-    j_ave : float
-        The J_ave it reached.
-    converged : bool
-        Whether it met its tolerance.
-    outcome : str
-        For a refit: ``"accepted"``, or why it was rejected; '' for the full fit.
-    """
-
-    label: str
-    n_free: int
-    n_evaluations: int
-    elapsed: float
-    j_ave: float
-    converged: bool
-    outcome: str = ""
-
-    def row(self) -> tuple[str, ...]:
-        """The cells of the report's "Fits" table."""
-        return (self.label, str(self.n_free), str(self.n_evaluations), f"{self.elapsed:.3g}", f"{self.j_ave:.4g}",
-                "converged" if self.converged else "NOT converged", self.outcome)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"fit": self.label, "free_parameters": self.n_free, "evaluations": self.n_evaluations,
-                "elapsed_s": self.elapsed, "j_ave": self.j_ave, "converged": self.converged, "outcome": self.outcome}
 
 
 @dataclass(frozen=True, slots=True)
@@ -456,7 +268,7 @@ class FitResult:
                 f"# pairs (n_TF)      = {self.data.n_pairs}",
                 f"# frequency points  = {self.data.n_residuals // 2}",
                 f"# free parameters   = {len(acc.names)}",
-                f"fit                 = " + (f"the refit of reduction step {self.refit_of} (each fit under Fits)"
+                "fit                 = " + (f"the refit of reduction step {self.refit_of} (each fit under Fits)"
                                              if self.refit_of else "the full fit"
                                              + (" (each refit of the reduction under Fits)" if self.fits else "")),
                 f"# evaluations       = {self.n_evaluations}"
