@@ -43,7 +43,7 @@ import numpy as np
 
 from ..errors import ConvergenceWarning, IdentificationError, PoorConditioningWarning, WindowWarning
 from ..flight.readers import group_records
-from .accuracy import CR_PERCENT_MAX, percent_text
+from .accuracy import CR_PERCENT_MAX, at_bound, percent_text
 from .cost import COHERENCE_MIN, CostData, cost_data
 from .fit import FitOptions, fit_cost_data
 from .frespid import estimate_frequency_responses
@@ -256,11 +256,9 @@ def _distrust(fit: FitResult) -> list[str]:
     delays = set(dict(fit.structure.delays).values())
     stuck = []
     for name in acc.names:  # a free parameter held by its bound is not an estimate (a delay at 0 is: no delay)
-        p, v = fit.parameters[name], fit.parameters.value(name)
-        for bound in (p.lower, p.upper):
-            at = math.isfinite(bound) and abs(v - bound) <= 1e-9 * max(1.0, abs(bound))
-            if at and not (name in delays and bound == 0.0):
-                stuck.append(f"{name} = {v:.4g} (bound {bound:g})")
+        bound = at_bound(fit.parameters, name)
+        if bound is not None and not (name in delays and bound == 0.0):
+            stuck.append(f"{name} = {fit.parameters.value(name):.4g} (bound {bound:g})")
     if stuck:
         out.append(f"stopped at a bound: {', '.join(stuck)}; the minimum lies beyond it (widen the bound, or "
                    "start nearer)")
