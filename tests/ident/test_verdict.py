@@ -175,6 +175,9 @@ def test_a_delay_that_goes_to_zero_prints_no_meaningless_percentage(no_huge_perc
                          options=FitOptions(pairs=ROLL_PAIR), warn=False)
     assert fit.parameters.value("tau_lat") < 1e-6
     text = fit.summary()
+    row = next(line for line in text.splitlines() if line.strip().startswith("tau_lat "))
+    if fit.parameters.value("tau_lat") <= 1e-9:  # at its bound: the bound is printed, and no bound
+        assert row.split()[1] == "0" and "not determined" in row
     no_huge_percentages(text, "the fit's summary")
     no_huge_percentages(json.dumps(fit.to_dict()), "the fit's JSON")
 

@@ -123,15 +123,9 @@ def percent_text(value: float) -> str:
     zero)" (:data:`PERCENT_PRINT_MAX`)."""
     v = float(value)
     if not math.isfinite(v):
-        return "no finite bound"
+        return "not finite (no bound)"
     text = format_percent(v)
     return f"{text} %" if text != "—" else f"above {PERCENT_PRINT_MAX:.0e} % (indistinguishable from zero)"
-
-
-def _equals(pct: float) -> str:
-    """ "= 12.3 %", or the words of :func:`percent_text` when there is no number to print."""
-    text = format_percent(pct)
-    return f"= {text} %" if text != "—" else percent_text(pct)
 
 
 def at_bound(parameters: ParameterSet, name: str) -> float | None:
@@ -168,7 +162,7 @@ def not_determined(accuracy: Accuracy, parameters: ParameterSet, delays: Collect
         bound = at_bound(parameters, name)
         cr, ins, value = float(accuracy.cramer_rao[i]), float(accuracy.insensitivity[i]), float(accuracy.values[i])
         if bound is not None:
-            out[name] = (f"at its bound {bound:g}" + (": no delay can be told from zero (fix it at 0)"
+            out[name] = (f"at its bound {bound:g}" + (": the data show no delay (fix it at 0)"
                                                       if name in delays and bound == 0.0 else
                                                       ": the minimum lies at or beyond it"))
             continue
@@ -318,12 +312,10 @@ class Accuracy:
         """Human-readable list of the guideline failures (empty when every parameter passes)."""
         out = []
         for n, cr, ins in zip(self.names, self.cramer_rao_percent, self.insensitivity_percent, strict=True):
-            if ins > insensitivity_max:
-                out.append(f"{n}: I {_equals(ins)} > {insensitivity_max:g} %" if np.isfinite(ins) else
-                           f"{n}: no finite insensitivity (J does not depend on it)")
-            if cr > cr_max:
-                out.append(f"{n}: CR {_equals(cr)} > {cr_max:g} %" if np.isfinite(cr) else
-                           f"{n}: no finite CR bound")
+            for what, pct, limit in (("I", ins, insensitivity_max), ("CR", cr, cr_max)):
+                if pct > limit:
+                    out.append(f"{n}: {what} = {format_percent(pct)} % > {limit:g} %" if format_percent(pct) != "—"
+                               else f"{n}: {what} {percent_text(pct)}")
         return out
 
 

@@ -23,6 +23,7 @@ from .accuracy import (
     HIGH_CORRELATION,
     INSENSITIVITY_PERCENT_MAX,
     Accuracy,
+    at_bound,
     format_percent,
     meaningless_bounds,
     not_determined,
@@ -313,7 +314,9 @@ class FitResult:
                 else:
                     cells = (f"+/- {acc.cramer_rao[i]:.3g}", format_percent(cr),
                              format_percent(acc.calibrated_cramer_rao_percent[i]), format_percent(ins))
-                rows.append((p.name, f"{p.value:.5g}", *cells, f"{start_values[p.name]:.4g}", p.unit, flag))
+                bound = at_bound(self.parameters, p.name)  # 3.06e-47 for a delay at 0 is the bound, printed 0
+                value = f"{p.value if bound is None else bound:.5g}"
+                rows.append((p.name, value, *cells, f"{start_values[p.name]:.4g}", p.unit, flag))
             else:
                 status = f"tied to {p.tie}" if p.tie else "fixed"
                 rows.append((p.name, f"{self.parameters.value(p.name):.5g}", f"({status})", "", "", "", "", p.unit,
