@@ -154,3 +154,19 @@ def test_an_input_that_does_not_move_is_left_out_of_the_conditioning_with_a_warn
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert _moving_inputs([rec], ("lat", "lon", "col")) == ("lat", "lon", "col")
+
+
+def test_a_fit_still_falling_at_its_limit_is_told_to_raise_it(roll):
+    # issue 18 item 7: the limit advice only while the cost still falls (measured from this start with
+    # 20 evaluations of one plain fit: J_ave 4.94 -> 3.67 over the last 10, against 1.05 at the minimum);
+    # the far-start case, where it had stopped, is the X-Cell start (test_r50_identification.py)
+    preset, _, records, _ = roll
+    start = preset.parameters.with_values(Lb=80.0, tau_f=0.1, Bd=0.3)
+    options = PipelineOptions(band=BAND, far_start=False, fit=FitOptions(max_evaluations=20))
+    with pytest.warns(ConvergenceWarning, match="the cost was still falling"):
+        result = identify(records, preset.structure, start, options=options)
+    assert not result.converged and result.fit.cost_trace.size == 20
+    reason = result.reasons[0]
+    assert "the cost was still falling (J_ave " in reason and reason.endswith("raise --max-evaluations "
+                                                                              "(FitOptions.max_evaluations)")
+    assert "scale" not in reason
