@@ -218,9 +218,10 @@ def test_the_verdict_names_what_is_not_determined_and_the_unstable_mode(rng, tmp
     assert result.trustworthy and result.reasons == ()
     assert result.not_determined == ("Lp",)
     assert result.not_determined_reasons["Lp"].startswith("calibrated CR ")
-    assert result.headline() == (f"trustworthy: converged, J_ave = {result.fit.average_cost:.4g} over 1 pairs, "
-                                 "4 free parameters, 1 NOT DETERMINED (Lp): the verdict holds for the other 3")
     (mode,) = result.unstable_modes
+    assert result.headline() == (f"trustworthy: converged, J_ave = {result.fit.average_cost:.4g} over 1 pairs, "
+                                 "4 free parameters, 1 NOT DETERMINED (Lp); unstable outside the data: "
+                                 f"λ = {mode.value_text} 1/s; the verdict holds for the other 3")
     assert mode.parameters == ("Lp",) and mode.below_band and not mode.bound_excludes_zero
     lines = result.verdict_lines()
     assert lines[1] == f"not determined: Lp: {result.not_determined_reasons['Lp']}"

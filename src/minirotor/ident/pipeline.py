@@ -360,8 +360,11 @@ class IdentificationResult:
         if loose:
             names = ", ".join(loose[:HEADLINE_NAMES]) + (", ..." if len(loose) > HEADLINE_NAMES else "")
             core += f", {len(loose)} NOT DETERMINED ({names})"
+        modes = self.unstable_modes
+        if modes:  # named here too: the one line a script prints (the caution says why)
+            core += "; unstable outside the data: " + ", ".join(f"λ = {m.value_text} 1/s" for m in modes)
         if self.trustworthy:
-            return f"trustworthy: converged, {core}" + (f": the verdict holds for the other {n - len(loose)}"
+            return f"trustworthy: converged, {core}" + (f"; the verdict holds for the other {n - len(loose)}"
                                                          if loose else "")
         if not self.converged:
             return f"NOT TRUSTWORTHY: did NOT converge, {core}"

@@ -79,10 +79,16 @@ class UnstableMode:
         """ln 2 / Re λ [s]."""
         return math.log(2.0) / self.eigenvalue.real
 
+    @property
+    def value_text(self) -> str:
+        """λ as printed: ``+0.308 ± 0.0938j`` or ``+1.74``."""
+        lam = self.eigenvalue
+        return f"{lam.real:+.3g} ± {abs(lam.imag):.3g}j" if lam.imag else f"{lam.real:+.3g}"
+
     def describe(self, not_determined: tuple[str, ...] = ()) -> str:
         """One line for the verdict's cautions."""
         lam = self.eigenvalue
-        value = f"{lam.real:+.3g} ± {abs(lam.imag):.3g}j" if lam.imag else f"{lam.real:+.3g}"
+        value = self.value_text
         who = ", ".join(f"{n} (NOT DETERMINED)" if n in not_determined else n for n in self.parameters)
         where = []
         if self.below_band:
