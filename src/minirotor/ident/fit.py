@@ -36,6 +36,7 @@ from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
 from .results import FitResult
 from .selection import select_pairs, trusted_omega_min
+from .verdict import convergence_advice
 
 if TYPE_CHECKING:
     from ..model import ModelStructure, ParameterSet
@@ -380,13 +381,6 @@ def fit_cost_data(
     if best is None:
         raise IdentificationError("every start failed: s M − F was singular at a fitted frequency")
     converged = bool(best.status > 0)  # 0: max_nfev reached; -1: failed (least_squares' status)
-    if warn and not converged:
-        warnings.warn(
-            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
-            f"({best.message}); raise FitOptions.max_evaluations",
-            ConvergenceWarning,
-            stacklevel=3,
-        )
     theta = best.x
     t, dt = evaluator.evaluate(theta)
     assert dt is not None  # asked for
@@ -413,6 +407,13 @@ def fit_cost_data(
         converged=converged,
         cost_trace=np.array(best_trace) / data.n_pairs,
     )
+    if warn and not converged:  # the advice reads the cost trace: more evaluations only while J still falls
+        warnings.warn(
+            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
+            f"({best.message}); {convergence_advice(result)}",
+            ConvergenceWarning,
+            stacklevel=3,
+        )
     if warn:
         result.warn_guidelines(stacklevel=3)
     return result
