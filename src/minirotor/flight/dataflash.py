@@ -28,12 +28,13 @@ import numpy as np
 
 from ..errors import DamagedLogWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
+from .dfformats import FMT_TYPE, redefinitions
 from .record import FlightRecord
 from .resample import find_gaps, native_rate
 from .signals import read_signals
 from .tail import DamageNotes as _Notes
+from .tail import FillerTail, filler_text, read_without_filler_tail
 from .tail import captured_output as _captured_output
-from .tail import read_without_zero_tail
 
 if TYPE_CHECKING:
     from .signals import Resampling
@@ -315,7 +316,7 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     """
     path = Path(path)
     DFReader = _pymavlink_reader()
-    data, zero_tail = _read_bounded(path)
+    data, zero_tail, filler, filler_start = _read_bounded(path)
     notes = _Notes()
 
     binary_reader: Any = DFReader.DFReader_binary  # pymavlink has no types
@@ -363,6 +364,12 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
         with contextlib.suppress(Exception):
             reader.close()
 
+    redefined = []
+    for type_id, (at, name, old, new) in redefinitions(data, offsets_by_id.get(FMT_TYPE, np.empty(0))).items():
+        offs = offsets_by_id.get(type_id, np.empty(0, np.int64))
+        offsets_by_id[type_id] = offs[offs > at]  # the messages written in the last layout only
+        redefined.append(f"FMT of message type {type_id} ({name!r}) is redefined at offset {at} (format {old!r} -> "
+                         f"{new!r}); the {int((offs < at).sum())} messages before it, in the old layout, are not read")
     formats: dict[str, MessageFormat] = {}
     offsets: dict[str, np.ndarray] = {}
     truncated = 0
@@ -400,6 +407,8 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
     if truncated:
         last_end = max(int(o[-1]) + formats[n].length for n, o in offsets.items() if o.size)
         tail = len(data) - last_end
+    if zero_tail:
+        notes.forget_from(filler_start)  # the kept filler bytes are no damage
     lines = notes.summary()
     damage = []
     if notes.bad:
@@ -410,9 +419,12 @@ def open_dataflash(path: str | Path) -> DataFlashLog:
                       f"{len(data) - notes.stopped_at} bytes were not read")
     if damage:
         warnings.warn(f"{path}: {'; '.join(damage)} (garbage or a damaged tail)", DamagedLogWarning, stacklevel=2)
+    for message in redefined:
+        lines = (*lines, f"{path}: {message}")
+        warnings.warn(f"{path}: {message}", DamagedLogWarning, stacklevel=2)
     if zero_tail:
-        message = (f"{path}: the log ends in {zero_tail} zero bytes (from offset {len(data)}, as after a power "
-                   f"loss); skipped without reading them")
+        message = (f"{path}: the log ends in {zero_tail} {filler_text(filler)} (from offset {len(data)}, as after "
+                   f"a power loss); skipped without reading them")
         lines = (*lines, message)
         warnings.warn(message, DamagedLogWarning, stacklevel=2)
     return DataFlashLog(
@@ -431,13 +443,14 @@ ZERO_TAIL_KEPT = 528
 (a message is at most 255 bytes; pymavlink also tolerates 528 bytes of end-of-file padding)."""
 
 
-def _read_bounded(path: Path) -> tuple[bytes, int]:
-    """The log's bytes without a zero-filled tail, and the tail's length (:func:`.tail.read_without_zero_tail`).
+def _read_bounded(path: Path) -> FillerTail:
+    """The log's bytes without a filler tail (zeros, 0xFF, any constant byte), the tail's length and the
+    filler byte (:func:`.tail.read_without_filler_tail`).
 
     The magic (``0xA3 0x95``) is checked on the first bytes before anything else is read.
     """
-    return read_without_zero_tail(path, b"\xa3\x95", "an ArduPilot DataFlash log", "the header 0xA3 0x95",
-                                  keep=ZERO_TAIL_KEPT)
+    return read_without_filler_tail(path, b"\xa3\x95", "an ArduPilot DataFlash log", "the header 0xA3 0x95",
+                                    keep=ZERO_TAIL_KEPT)
 
 
 def _apply_units(

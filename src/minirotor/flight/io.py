@@ -34,12 +34,13 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._files import open_atomic
+from .._files import check_regular_input, note_input, open_atomic
 from .._json import jsonable
 from ..errors import DataGapWarning, LogFormatError, MissingDependencyError, RecordError
 from ..units import to_si
 from .record import CANONICAL_UNITS, FlightRecord
 from .resample import FILL_STEPS_MAX, GAP_FACTOR, current_gap_policy, find_gaps
+from .tail import refuse_binary, refuse_long_lines
 
 __all__ = [
     "Column",
@@ -117,6 +118,8 @@ class ColumnMapping:
     def from_toml(cls, path: str | Path) -> ColumnMapping:
         """Read a mapping file (see the module docstring)."""
         path = Path(path)
+        check_regular_input(path, "column mapping", RecordError)
+        note_input(path, "a column mapping")
         try:
             doc = tomllib.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
@@ -155,7 +158,8 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     skip = 0
     if path.stat().st_size == 0:
         raise LogFormatError(f"{path}: the file is empty (0 bytes); expected a CSV table with a header row")
-    _refuse_binary(path)
+    refuse_binary(path)
+    refuse_long_lines(path)
     with path.open(encoding="utf-8-sig") as f:  # a UTF-8 byte-order mark before the first line is dropped
         try:
             for line in _head_lines(f):
@@ -170,6 +174,9 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
                 if header:
                     head = [c.strip() for c in line.rstrip("\n").split(delimiter)]
                     skip += 1
+                    if len(head) > MAX_COLUMNS:
+                        raise LogFormatError(f"{path}: the header has {len(head):,} columns; expected at most "
+                                             f"{MAX_COLUMNS:,} (a flight record holds tens of signals)")
                 break
         except UnicodeDecodeError as exc:
             raise LogFormatError(f"{path}: not a text CSV table (byte {exc.object[exc.start]:#04x} at offset "
@@ -187,25 +194,8 @@ def _read_table(path: Path, delimiter: str, header: bool) -> tuple[list[str] | N
     return head, data, comments
 
 
-TEXT_PROBE = 1 << 16
-"""Bytes probed at each end of a CSV file for NUL bytes before it is parsed."""
-
-
-def _refuse_binary(path: Path) -> None:
-    """A NUL byte near either end (a binary file, a sparse or zero-padded file) is refused before parsing.
-
-    Checked on :data:`TEXT_PROBE` bytes at the start and at the end, so a 2 GB file of zeros is refused
-    at once instead of being parsed in full.
-    """
-    size = path.stat().st_size
-    with path.open("rb") as f:
-        for start in sorted({0, max(0, size - TEXT_PROBE)}):
-            f.seek(start)
-            block = f.read(TEXT_PROBE)
-            k = block.find(b"\0")
-            if k >= 0:
-                raise LogFormatError(f"{path}: not a text CSV table (a NUL byte at offset {start + k} of "
-                                     f"{size} bytes: a binary, sparse or zero-padded file)")
+MAX_COLUMNS = 10_000
+"""Most columns of a CSV table (a 10^7-column header took 3.2 GB)."""
 
 
 def _head_lines(f: Any) -> Any:
@@ -216,8 +206,15 @@ def _head_lines(f: Any) -> Any:
             return
 
 
-def _check_gaps(path: Path, time: np.ndarray) -> list[tuple[str, float, float]]:
-    """A mapping's ``resample = "linear"`` bridges no gap the readers would refuse (:mod:`.resample`)."""
+def _has_gap(time: np.ndarray) -> bool:
+    """Whether a canonical table's time base is not uniform (FlightRecord's 0.1 % rule) anywhere."""
+    step = np.diff(time)
+    return step.size > 1 and bool(np.ptp(step) > 1e-3 * abs(float(np.median(step))))
+
+
+def _check_gaps(path: Path, time: np.ndarray, how: str = "resample = \"linear\"") -> list[tuple[str, float, float]]:
+    """A mapping's ``resample = "linear"`` bridges no gap the readers would refuse (:mod:`.resample`);
+    ``--fill-gaps`` on a canonical table bridges every gap, listed in a ``DataGapWarning``."""
 
 
     gaps = find_gaps(time, name="time")
@@ -231,7 +228,7 @@ def _check_gaps(path: Path, time: np.ndarray) -> list[tuple[str, float, float]]:
     if policy == "error" or (policy == "limit" and too_long):
         raise RecordError(f"{path}: {listing}; resample = \"linear\" does not interpolate across them: cut the "
                           "table around them, or give --fill-gaps (on_gap='fill') to interpolate across")
-    warnings.warn(f"{path}: {listing}; interpolated across (resample = \"linear\"; listed in metadata['gaps'])",
+    warnings.warn(f"{path}: {listing}; interpolated across ({how}; listed in metadata['gaps'])",
                   DataGapWarning, stacklevel=4)
     return [("time", x.start, x.stop) for x in gaps]
 
@@ -248,17 +245,22 @@ def _make_record(path: Path, time: np.ndarray, signals: dict[str, np.ndarray], u
             raise RecordError(
                 f"{path}: signal {key!r} is not finite at row {k} (t={time[k]:.6g} s, value {float(values[k])!r})"
             )
-    if resample == "linear":
+    if resample in ("linear", "fill"):
         step = np.diff(time)
         if np.any(step <= 0):
             k = int(np.flatnonzero(step <= 0)[0])
             raise RecordError(
-                f"{path}: time is not strictly increasing at row {k + 1} (t={time[k]!r} then {time[k + 1]!r})"
+                f"{path}: time is not strictly increasing at row {k + 1} (t={float(time[k])!r} then "
+                f"{float(time[k + 1])!r})"
             )
-        gaps = _check_gaps(path, time)
-        dt = (time[-1] - time[0]) / (time.size - 1)
+        gaps = _check_gaps(path, time, "resample = \"linear\"" if resample == "linear" else "--fill-gaps")
+        if resample == "fill":  # the table's own rate across the gaps: its median step
+            dt = float(np.median(step))
+            n = int(round((time[-1] - time[0]) / dt)) + 1
+        else:
+            dt, n = (time[-1] - time[0]) / (time.size - 1), time.size
         jitter = float(np.max(np.abs(step - dt)) / dt)
-        uniform = time[0] + dt * np.arange(time.size)
+        uniform = time[0] + dt * np.arange(n)
         signals = {k: np.interp(uniform, time, v) for k, v in signals.items()}
         meta = {**meta, "resampled": {"method": "linear", "dt": dt, "max_step_deviation": jitter}, "gaps": gaps}
         time = uniform
@@ -337,7 +339,8 @@ def read_csv(
                 signals[key], units[key] = values, si
         if time is None:
             raise RecordError(f"{path}: no 'time' column; columns are {head}")
-        resample = "none"
+        # --fill-gaps (gap policy "fill") applies to canonical tables too: a gap is bridged on the median step
+        resample = "fill" if current_gap_policy() == "fill" and _has_gap(time) else "none"
     else:
         for key, col in mapping.columns.items():
             if isinstance(col.column, int):
@@ -409,14 +412,48 @@ def read_parquet(path: str | Path) -> FlightRecord:
     except (OSError, pa.ArrowInvalid) as exc:
         raise LogFormatError(f"{path}: not a readable Parquet file: {exc}") from None
     raw = (table.schema.metadata or {}).get(b"minirotor")
-    info = json.loads(raw) if raw else {}
+    try:
+        info = json.loads(raw) if raw else {}
+    except (UnicodeDecodeError, ValueError):
+        info = None
+    if not isinstance(info, dict) or not all(isinstance(info.get(k, {}), dict) for k in ("metadata", "units")):
+        shown = raw[:80] if raw else raw
+        raise RecordError(f"{path}: the Parquet key-value metadata 'minirotor' is {shown!r}; expected a JSON object "
+                          "with 'units' and 'metadata' objects, as write_parquet writes it")
     if "time" not in table.column_names:
         raise RecordError(f"{path}: no 'time' column; columns are {table.column_names}")
+    for n in table.column_names:
+        _check_parquet_type(path, n, table.schema.field(n).type, pa)
     signals = {n: table.column(n).to_numpy().astype(float) for n in table.column_names if n != "time"}
     meta = dict(info.get("metadata", {}))
     meta.setdefault("source", str(path))
-    return _make_record(path, table.column("time").to_numpy().astype(float), signals, info.get("units", {}), meta,
-                        info.get("name") or path.stem, "none")
+    return _make_record(path, _parquet_time(table.column("time"), pa), signals, info.get("units", {}), meta,
+                        str(info.get("name") or path.stem), "none")
+
+
+def _check_parquet_type(path: Path, name: str, dtype: Any, pa: Any) -> None:
+    """A signal column is a number (integer or floating point); time may also be a timestamp or duration.
+
+    A boolean read as 0/1 or a timestamp read as nanoseconds would be numbers of another meaning.
+    """
+    types = pa.types
+    if types.is_integer(dtype) or types.is_floating(dtype):
+        return
+    if name == "time" and (types.is_timestamp(dtype) or types.is_duration(dtype)):
+        return
+    expected = "numbers (float or integer) or a timestamp/duration" if name == "time" else "numbers (float or integer)"
+    hint = "; a boolean is no input fraction (store the deflection as a number)" if types.is_boolean(dtype) else ""
+    raise RecordError(f"{path}: Parquet column {name!r} has type {dtype}; expected {expected}{hint}")
+
+
+def _parquet_time(column: Any, pa: Any) -> np.ndarray:
+    """Time [s]: a timestamp or duration column counted in seconds from its first value, else the numbers."""
+    dtype = column.type
+    if pa.types.is_timestamp(dtype) or pa.types.is_duration(dtype):
+        ticks = column.cast(pa.int64()).to_numpy().astype(np.int64)
+        scale = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}[dtype.unit]
+        return (ticks - ticks[0]).astype(float) * scale
+    return np.asarray(column.to_numpy(), dtype=float)
 
 
 def read_record(path: str | Path, *, mapping: ColumnMapping | str | Path | None = None) -> FlightRecord:

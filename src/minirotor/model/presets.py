@@ -34,6 +34,7 @@ from __future__ import annotations
 import contextvars
 import math
 import re
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -45,7 +46,8 @@ import tomli_w
 
 from .._files import write_text
 from .._toml import read_toml
-from ..errors import ModelError, ParameterError
+from ..errors import ModelError, NameShadowWarning, ParameterError
+from ._schema import check_bounds_and_ties, check_preset_types
 from .hover import hover_structure
 from .linear import LinearModel
 from .parameters import Parameter, ParameterSet
@@ -104,10 +106,22 @@ class Preset:
         """The LinearModel of this preset."""
         return LinearModel.from_parameters(self.structure, self.parameters, name=self.name)
 
-    def with_parameters(self, parameters: ParameterSet, *, name: str | None = None, notes: str | None = None) -> Preset:
-        """Return the preset with another parameter set (e.g. identified values)."""
-        return Preset(name or self.name, self.title, self.structure, parameters, self.physical,
-                      self.notes if notes is None else notes, self.structure_table, self.caveats)
+    def with_parameters(self, parameters: ParameterSet, *, name: str | None = None, notes: str | None = None,
+                        structure: ModelStructure | None = None) -> Preset:
+        """Return the preset with another parameter set (e.g. identified values), and ``structure`` when
+        that changed too: the structure table then stays this preset's, with the actuators the new
+        structure adds (the servo lag ``identify`` may keep), or is the new structure's own."""
+        new = self.structure if structure is None else structure
+        table: Mapping[str, Any] = self.structure_table
+        if new != self.structure:
+            added = {u: a for u, a in new.actuators.items() if u not in self.structure.actuators}
+            if added and self.structure.with_actuators(added) == new:
+                specs = {**dict(table.get("actuators", {})), **{u: a.to_spec() for u, a in added.items()}}
+                table = {**table, "actuators": specs}
+            else:
+                table = new.to_dict()
+        return Preset(name or self.name, self.title, new, parameters, self.physical,
+                      self.notes if notes is None else notes, table, self.caveats)
 
     # ---------------------------------------------------------------------------------------- TOML
     @classmethod
@@ -123,6 +137,7 @@ class Preset:
         unknown = sorted(set(data) - {"preset", "structure", "parameters", "physical"})
         if unknown:
             raise ModelError(f"unknown tables {unknown}{where}; expected preset, structure, parameters, physical")
+        check_preset_types(data, where)
         head = dict(data.get("preset", {}))
         bad_head = sorted(set(head) - _HEAD_KEYS)
         if bad_head:
@@ -181,8 +196,10 @@ class Preset:
                 raise ModelError(f"physical quantity {qname!r}{where} needs a table with a value")
             physical[qname] = PhysicalQuantity(float(spec["value"]), str(spec.get("unit", "1")),
                                                str(spec.get("source", "")))
+        parameter_set = ParameterSet(params.values())
+        check_bounds_and_ties(parameter_set, where)
         return cls(str(head.get("name", Path(origin).stem if origin else "model")), str(head.get("title", "")),
-                   structure, ParameterSet(params.values()), physical, notes, table, tuple(caveats))
+                   structure, parameter_set, physical, notes, table, tuple(caveats))
 
     def to_toml(self) -> str:
         """The preset as TOML text (readable by :meth:`from_file`)."""
@@ -314,9 +331,13 @@ def load_preset(name_or_path: str | Path) -> Preset:
         For an unknown name that is not a file either.
     """
     path = Path(name_or_path)
+    builtin = _preset_dir() / f"{name_or_path}.toml"
+    bare = path.suffix != ".toml" and path.name == str(name_or_path) and builtin.exists()
+    if bare:  # a built-in name is the built-in: a file of that name never replaces it silently
+        if path.exists():
+            warnings.warn(f"{str(name_or_path)!r} is the built-in preset; the file {str(name_or_path)!r} in this "
+                          f"folder is not read (give ./{name_or_path} to read it)", NameShadowWarning, stacklevel=2)
+        return Preset.from_file(builtin)
     if path.suffix == ".toml" or path.exists():
         return Preset.from_file(path)
-    builtin = _preset_dir() / f"{name_or_path}.toml"
-    if builtin.exists():
-        return Preset.from_file(builtin)
     raise ModelError(f"no preset or model file {str(name_or_path)!r}; built-in presets: {list(list_presets())}")
