@@ -137,13 +137,14 @@ def decide_lag(delay_fit: FitResult, data: CostData, options: FitOptions) -> Lag
     c2 = CRAMER_RAO_CORRELATION_FACTOR ** 2
     s2 = lag.cost / max(m - n, 1)
     nu = max(m - n, 1) / c2
-    f = (j0_e - j1_e) / (c2 * s2) if s2 > 0 else math.inf
+    f = max(j0_e - j1_e, 0.0) / (c2 * s2) if s2 > 0 else math.inf  # never negative (issue 18; method.md §5.5)
     f_crit = float(scipy.stats.f.ppf(1.0 - LAG_ALPHA, 1, nu))
     separable = bool(np.isfinite(cr) and tau > 0 and 100 * cr / tau <= CR_PERCENT_MAX)
     at_bound = tau <= LAG_MIN * (1 + 1e-6) or tau >= LAG_MAX * (1 - 1e-6)
     significant = f > f_crit and lag.converged and not at_bound
     test = (f"F = {f:.3g} against {f_crit:.3g} (F(1, {nu:.0f}) at {100 * (1 - LAG_ALPHA):g} %; ΔJ of "
-            f"{', '.join(labels)} {j0_e - j1_e:.4g}, all pairs {delay_fit.cost - lag.cost:.4g})")
+            f"{', '.join(labels)} {j0_e - j1_e:.4g}, all pairs {delay_fit.cost - lag.cost:.4g}"
+            + ("; F = 0: the lag fit's J is higher, it lowers nothing" if j1_e > j0_e else "") + ")")
     if significant and separable:
         reason = (f"servo lag kept: τ_act = {1000 * tau:.3g} ± {1000 * cr:.2g} ms (CR) on every input; {test}")
     elif significant:
