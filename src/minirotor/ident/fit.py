@@ -387,10 +387,7 @@ def fit_cost_data(
     for _ in range(options.n_starts - 1):
         trial = theta0 * (1.0 + rng.uniform(-options.start_spread, options.start_spread, theta0.size))
         starts.append(np.clip(trial, lower, upper))
-    best = None
-    best_trace: list[float] = []
-    start_costs = []
-    n_eval = 0
+    best, best_trace, start_costs, n_eval = None, [], [], 0
     for th in starts:
         trace: list[float] = []
         try:
@@ -433,12 +430,8 @@ def fit_cost_data(
         cost_trace=np.array(best_trace) / data.n_pairs,
     )
     if warn and not converged:  # the advice reads the cost trace: more evaluations only while J still falls
-        warnings.warn(
-            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
-            f"({best.message}); {convergence_advice(result)}",
-            ConvergenceWarning,
-            stacklevel=3,
-        )
+        warnings.warn(f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
+                      f"({best.message}); {convergence_advice(result)}", ConvergenceWarning, stacklevel=3)
     if warn:
         result.warn_guidelines(stacklevel=3)
     return result
