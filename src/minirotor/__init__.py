@@ -7,7 +7,7 @@ scaling (Tables 4–6, Fig. 11, Eqs. 17–30).
 
 The front door holds the names a session usually needs; everything else lives in the layer
 packages ``minirotor.model``, ``.flight``, ``.ident``, ``.qualities``, ``.scaling``, ``.plotting``
-and ``.report``.
+and ``.report``; fleets of flight tests in ``minirotor.fleets`` (``mr.fleet``).
 
 Examples
 --------
@@ -35,13 +35,16 @@ _LAZY = {
     "FitOptions": "ident", "FitResult": "ident", "FrequencyResponse": "ident",
     "estimate_frequency_responses": "ident", "fit_parameters": "ident", "reduce_structure": "ident",
     "verify": "ident", "IdentificationResult": "ident", "PipelineOptions": "ident", "identify": "ident",
+    "fit_transfer_function": "ident", "TransferFunctionFit": "ident",
     "LinearModel": "model", "ModelStructure": "model", "Parameter": "model", "ParameterSet": "model",
     "Preset": "model", "hover_structure": "model", "list_presets": "model", "load_preset": "model",
     "bandwidth": "qualities", "flying_qualities": "qualities", "physical_predictions": "qualities",
     "quasi_steady_model": "qualities", "residualize": "qualities",
     "load_vehicle": "scaling",
+    "fleet": "fleets",
 }
-_SUBPACKAGES = ("constants", "units", "model", "flight", "ident", "qualities", "scaling", "plotting", "report", "cli")
+_SUBPACKAGES = ("constants", "units", "model", "flight", "ident", "qualities", "scaling", "fleets", "plotting",
+                "report", "cli")
 
 
 def __getattr__(name: str) -> Any:
@@ -67,8 +70,10 @@ if TYPE_CHECKING:
         FrequencyResponse,
         IdentificationResult,
         PipelineOptions,
+        TransferFunctionFit,
         estimate_frequency_responses,
         fit_parameters,
+        fit_transfer_function,
         identify,
         reduce_structure,
     )
@@ -87,6 +92,7 @@ if TYPE_CHECKING:
         load_preset,
     )
     from .qualities import bandwidth, flying_qualities, physical_predictions, quasi_steady_model, residualize
+    from .fleets import fleet
     from .scaling import load_vehicle
 
 __all__ = [
@@ -120,6 +126,8 @@ __all__ = [
     "PipelineOptions",
     "reduce_structure",
     "verify",
+    "fit_transfer_function",
+    "TransferFunctionFit",
     # flying qualities and physics
     "flying_qualities",
     "bandwidth",
