@@ -207,10 +207,12 @@ def test_readme_links_the_guide():
     assert "docs/guide.md" in (ROOT / "README.md").read_text(encoding="utf-8")
 
 
-def test_guide_runs_and_prints_what_it_says(tmp_path, real_data_or_none):
+def test_guide_runs_and_prints_what_it_says(tmp_path, real_data_or_none, no_huge_percentages):
     t0 = time.process_time()
-    skipped = run_guide(tmp_path, real=real_data_or_none)
+    outputs: dict[str, str] = {}
+    skipped = run_guide(tmp_path, real=real_data_or_none, outputs=outputs)
     cpu = time.process_time() - t0
+    no_huge_percentages("\n".join(outputs.values()), "the guide")  # issue 18: no printed number above 1e6 %
     assert cpu < CPU_BUDGET, f"the guide took {cpu:.1f} CPU s (budget {CPU_BUDGET:g} s): shorten its examples"
     if skipped:
         pytest.skip(f"ran the guide without the real flight logs; skipped {len(skipped)} blocks: {skipped}")

@@ -88,14 +88,13 @@ def run(args: argparse.Namespace) -> int:
     fit = result.fit
     if args.output:
         identified = fit.to_preset(name=f"{preset.name}-identified")
-        notes = identified.notes if result.trustworthy else (
-            f"NOT TRUSTWORTHY ({'; '.join(result.reasons)}). {identified.notes}")
-        # keep the start preset's physical data (thrust, inertias, ...) beside the identified values
+        # the verdict first (reasons, what is not determined, cautions); the start preset's physical data
+        # (thrust, inertias, ...) beside the identified values
         from dataclasses import replace
 
         from ._records import identified_title
 
-        written = preset.with_parameters(identified.parameters, name=identified.name, notes=notes,
+        written = preset.with_parameters(identified.parameters, name=identified.name, notes=result.notes(),
                                          structure=fit.structure)
         replace(written, title=identified_title(preset, args.records, result.trustworthy)).write(args.output)
         progress(f"wrote {args.output}")

@@ -95,7 +95,7 @@ def _result_row(entry: FleetEntry, result: Any) -> dict[str, Any]:
     fit = result.fit
     acc = fit.accuracy
     free = set(acc.names)
-    not_determined = tuple(getattr(result, "not_determined", ()))  # TODO(lead): plain attribute once verdict lands
+    not_determined = tuple(result.not_determined)
     row: dict[str, Any] = {
         "status": "ok",
         "error": None,
@@ -103,11 +103,11 @@ def _result_row(entry: FleetEntry, result: Any) -> dict[str, Any]:
         "headline": result.headline(),
         "reasons": json.dumps(list(result.reasons)),
         "cautions": json.dumps(list(result.cautions)),
-        "not_determined": json.dumps(list(not_determined)),
+        "not_determined": json.dumps(dict(result.not_determined_reasons)),
         "j_ave": float(fit.average_cost),
         "n_pairs": int(fit.data.n_pairs),
         "n_free": len(acc.names),
-        "delay_model": str(getattr(result, "delay_model", "delay")),
+        "delay_model": "servo lag" if result.lag is not None and result.lag.adopted else "delay",
     }
     bounds = np.asarray(acc.calibrated_cramer_rao, dtype=float)
     for name in fit.parameters.names:

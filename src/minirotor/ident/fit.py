@@ -37,6 +37,7 @@ from .accuracy import HessianConvention, parameter_accuracy
 from .cost import COHERENCE_MIN, N_POINTS, CostData, cost_data
 from .results import FitResult
 from .selection import select_pairs, trusted_omega_min
+from .verdict import convergence_advice
 
 if TYPE_CHECKING:
     from ..model import ModelStructure, ParameterSet
@@ -336,7 +337,8 @@ PROGRESS_INTERVAL = 2.0
 
 
 def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, upper: FloatArray,
-           options: FitOptions, progress: Callable[[str], None] | None = None) -> scipy.optimize.OptimizeResult:
+           options: FitOptions, progress: Callable[[str], None] | None = None,
+           trace: list[float] | None = None) -> scipy.optimize.OptimizeResult:
     import scipy.optimize
 
     calls = [0, _time.perf_counter()]  # evaluations, time of the last line
@@ -344,6 +346,8 @@ def _solve(evaluator: ModelResponse, theta0: FloatArray, lower: FloatArray, uppe
     def fun(theta: FloatArray) -> FloatArray:
         r = evaluator.residuals(theta)
         calls[0] += 1
+        if trace is not None:  # J of every evaluation, for the verdict's advice (is the cost still falling?)
+            trace.append(float(r @ r))
         if progress is not None and _time.perf_counter() - calls[1] >= PROGRESS_INTERVAL:
             calls[1] = _time.perf_counter()
             progress(f"  fitting: {calls[0]} evaluations, J_ave {float(r @ r) / evaluator.data.n_pairs:.4g}")
@@ -401,12 +405,11 @@ def fit_cost_data(
     for _ in range(options.n_starts - 1):
         trial = theta0 * (1.0 + rng.uniform(-options.start_spread, options.start_spread, theta0.size))
         starts.append(np.clip(trial, lower, upper))
-    best = None
-    start_costs = []
-    n_eval = 0
+    best, best_trace, start_costs, n_eval = None, [], [], 0
     for th in starts:
+        trace: list[float] = []
         try:
-            sol = _solve(evaluator, th, lower, upper, options, progress)
+            sol = _solve(evaluator, th, lower, upper, options, progress, trace)
         except ModelError:
             start_costs.append(np.inf)
             continue
@@ -414,17 +417,10 @@ def fit_cost_data(
         j_ave = 2.0 * sol.cost / data.n_pairs  # least_squares' cost is ½ Σ r²
         start_costs.append(j_ave)
         if best is None or sol.cost < best.cost:
-            best = sol
+            best, best_trace = sol, trace
     if best is None:
         raise IdentificationError("every start failed: s M − F was singular at a fitted frequency")
     converged = bool(best.status > 0)  # 0: max_nfev reached; -1: failed (least_squares' status)
-    if warn and not converged:
-        warnings.warn(
-            f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
-            f"({best.message}); raise FitOptions.max_evaluations",
-            ConvergenceWarning,
-            stacklevel=3,
-        )
     theta = best.x
     t, dt = evaluator.evaluate(theta)
     assert dt is not None  # asked for
@@ -449,7 +445,11 @@ def fit_cost_data(
         start_costs=np.array(start_costs),
         options=options,
         converged=converged,
+        cost_trace=np.array(best_trace) / data.n_pairs,
     )
+    if warn and not converged:  # the advice reads the cost trace: more evaluations only while J still falls
+        warnings.warn(f"least_squares stopped after {best.nfev} evaluations without meeting its tolerance "
+                      f"({best.message}); {convergence_advice(result)}", ConvergenceWarning, stacklevel=3)
     if warn:
         result.warn_guidelines(stacklevel=3)
     return result
