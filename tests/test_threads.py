@@ -49,7 +49,19 @@ _ELAPSED = re.compile(r"\b\d+(\.\d+)?\s*(s|ms)\b(?=[^\n]*\b(wall|time|elapsed|to
 
 
 def _masked(text: str) -> str:
-    return _ELAPSED.sub("<elapsed>", text)
+    """``text`` with its wall-clock figures masked: inline ones (:data:`_ELAPSED`) and the cells of a
+    table column headed ``time [s]`` (the verdict's Fits table: each fit's own seconds)."""
+    out, end = [], None
+    for line in text.splitlines(keepends=True):
+        if "time [s]" in line:
+            end = line.index("time [s]") + len("time [s]")  # numbers are right-aligned under the header
+        elif end is not None and not line.strip():
+            end = None
+        elif end is not None and not set(line.strip()) <= {"-", " "}:
+            start = line.rfind(" ", 0, end - 1) + 1
+            line = line[:start] + "<elapsed>" + line[end:]
+        out.append(line)
+    return _ELAPSED.sub("<elapsed>", "".join(out))
 
 
 def _environment(setting: str | None) -> dict[str, str]:
