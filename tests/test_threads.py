@@ -61,7 +61,7 @@ def _masked(text: str) -> str:
             start = line.rfind(" ", 0, end - 1) + 1
             line = line[:start] + "<elapsed>" + line[end:]
         out.append(line)
-    return _ELAPSED.sub("<elapsed>", "".join(out))
+    return re.sub(r" +<elapsed>", " <elapsed>", _ELAPSED.sub("<elapsed>", "".join(out)))  # widths vary too
 
 
 def _environment(setting: str | None) -> dict[str, str]:
