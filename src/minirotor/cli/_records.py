@@ -100,20 +100,9 @@ def apply_free_fix(parameters: Any, free: list[str], fix: list[str]) -> Any:
                 raise ArgumentError(f"{option} {name!r} is given twice ({seen[name]!r} and {item!r}); expected each "
                                     "parameter once")
             seen[name] = item
-    for item in fix:
-        name, sep, value = item.partition("=")
-        if sep:
-            try:
-                number = float(value)
-            except ValueError:
-                raise ArgumentError(
-                    f"--fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI"
-                ) from None
-            parameters = parameters.with_values(**{name: number})
-        parameters = parameters.fix(name)
-    for name in free:
-        parameters = parameters.free(name)
-    return parameters
+    from ..model.parameters import fix_and_free
+
+    return fix_and_free(parameters, fix, free, option="--fix")
 
 
 WINDOW_HELP = ("use only the samples with T0 <= time < T1 [s] of every record (time as the record holds it, "

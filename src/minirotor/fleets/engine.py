@@ -36,6 +36,7 @@ from ..errors import ArgumentError, MinirotorError
 from ..flight.readers import log_format, read_flight_records
 from ..ident.pipeline import PipelineOptions, identify
 from ..model import Preset, load_preset
+from ..model.parameters import fix_and_free
 from .manifest import FleetEntry
 
 __all__ = ["run_entry", "run_fleet", "map_unordered", "process_pool", "ROW_FIELDS", "TIMING_FIELDS"]
@@ -49,22 +50,6 @@ TIMING_FIELDS = ("elapsed_s", "worker")
 """Columns that describe where and how fast an entry ran, not its result (left out of comparisons)."""
 
 Progress = Callable[[str], None]
-
-
-def _apply_free_fix(parameters: Any, free: Sequence[str], fix: Sequence[str]) -> Any:
-    for item in fix:
-        name, sep, value = item.partition("=")
-        if sep:
-            try:
-                number = float(value)
-            except ValueError:
-                raise ArgumentError(f"fix {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI") \
-                    from None
-            parameters = parameters.with_values(**{name: number})
-        parameters = parameters.fix(name)
-    for name in free:
-        parameters = parameters.free(name)
-    return parameters
 
 
 def _records(entry: FleetEntry) -> list[Any]:
@@ -139,7 +124,7 @@ def run_entry(entry: FleetEntry) -> dict[str, Any]:
         with threadpool_limits(limits=1, user_api="blas"), warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the result keeps every warning it raised (result.warnings)
             preset = _start(entry.start)
-            start = _apply_free_fix(preset.parameters, entry.free, entry.fix)
+            start = fix_and_free(preset.parameters, entry.fix, entry.free, option="fix")
             options = PipelineOptions(free_delays=not entry.fixed_delays,
                                       pinned=tuple(i.partition("=")[0] for i in entry.fix))
             if entry.band_all is not None:

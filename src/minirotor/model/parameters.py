@@ -18,9 +18,9 @@ from typing import TypedDict, Unpack
 import numpy as np
 
 from .._typing import FloatArray
-from ..errors import ParameterError
+from ..errors import ArgumentError, ParameterError
 
-__all__ = ["Parameter", "ParameterSet", "PARAMETER_UNITS", "dimension"]
+__all__ = ["Parameter", "ParameterSet", "PARAMETER_UNITS", "dimension", "fix_and_free"]
 
 PARAMETER_UNITS: Mapping[str, tuple[int, int]] = MappingProxyType(
     {
@@ -283,3 +283,26 @@ class ParameterSet(Mapping[str, Parameter]):
         for n in names:
             self[n]
         return ParameterSet(p for k, p in self._params.items() if k not in names)
+
+
+def fix_and_free(parameters: ParameterSet, fix: Iterable[str] = (), free: Iterable[str] = (), *,
+                 option: str = "--fix") -> ParameterSet:
+    """``parameters`` with each ``NAME`` or ``NAME=VALUE`` (SI) of ``fix`` fixed (at VALUE) and each name
+    of ``free`` freed, as ``identify --fix/--free`` and a fleet entry's ``fix``/``free`` give them.
+
+    A VALUE that is not a number is an :class:`~minirotor.errors.ArgumentError` naming ``option``
+    and the item; an unknown name a :class:`~minirotor.errors.ParameterError`.
+    """
+    for item in fix:
+        name, sep, value = item.partition("=")
+        if sep:
+            try:
+                number = float(value)
+            except ValueError:
+                raise ArgumentError(f"{option} {item!r}: value {value!r} is not a number; expected NAME=VALUE in SI") \
+                    from None
+            parameters = parameters.with_values(None, **{name: number})
+        parameters = parameters.fix(name)
+    for name in free:
+        parameters = parameters.free(name)
+    return parameters
