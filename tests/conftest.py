@@ -87,6 +87,12 @@ def _cli(argv: list[str]) -> tuple[int, str, str]:
 
 
 @pytest.fixture(scope="session")
+def cli_run():
+    """``minirotor ARGS`` in process: ``cli_run(argv) -> (exit code, stdout, stderr)``."""
+    return _cli
+
+
+@pytest.fixture(scope="session")
 def demo_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     """``minirotor demo --json --report DIR``, once: (the report folder, the JSON it printed)."""
     import json

@@ -34,37 +34,25 @@ def browser():
         yield b
 
 
-def _cli(argv: list[str]) -> tuple[int, str, str]:
-    import contextlib
-    import io
-
-    from minirotor.cli import main
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(argv)
-    return code, out.getvalue(), err.getvalue()
-
-
 @pytest.fixture(scope="session")
-def xcell_identification(tmp_path_factory) -> tuple[Path, dict]:
+def xcell_identification(tmp_path_factory, cli_run) -> tuple[Path, dict]:
     """README's untrustworthy example: the R-50's simulated flight test identified from the X-Cell preset
     (``simulate r50-hover --axis all``; ``identify sweep_*.csv --start xcell-hover --report``)."""
     from minirotor.errors import ConvergenceWarning
 
     folder = tmp_path_factory.mktemp("xcell-start")
-    code, _, err = _cli(["simulate", "r50-hover", "--axis", "all", "-o", str(folder / "flight"), "--quiet"])
+    code, _, err = cli_run(["simulate", "r50-hover", "--axis", "all", "-o", str(folder / "flight"), "--quiet"])
     assert code == 0, err
     sweeps = sorted(str(p) for p in (folder / "flight").glob("sweep_*.csv"))
     with pytest.warns(ConvergenceWarning):
-        code, out, err = _cli(["identify", *sweeps, "--start", "xcell-hover", "--report", str(folder / "report"),
+        code, out, err = cli_run(["identify", *sweeps, "--start", "xcell-hover", "--report", str(folder / "report"),
                                "--json", "--quiet"])
     assert code == 0, err
     return folder / "report", json.loads(out)
 
 
 @pytest.fixture(scope="session")
-def tradheli_identification(tmp_path_factory) -> tuple[Path, dict]:
+def tradheli_identification(tmp_path_factory, cli_run) -> tuple[Path, dict]:
     """The real-data example: examples/tradheli_x8_roll.toml on the TradHeli X8 roll-mixer chirp, as its
     header gives the command."""
     # where tests/conftest.py's real_data_dir looks (that module is not importable from here by name)
@@ -75,7 +63,7 @@ def tradheli_identification(tmp_path_factory) -> tuple[Path, dict]:
     if chirp is None:
         pytest.skip("real flight logs not found: ../shared/data/real/tradheli_x8_roll_mixer_chirp.csv")
     folder = tmp_path_factory.mktemp("tradheli") / "report"
-    code, out, err = _cli(["identify", str(chirp), "--start", str(EXAMPLES / "tradheli_x8_roll.toml"),
+    code, out, err = cli_run(["identify", str(chirp), "--start", str(EXAMPLES / "tradheli_x8_roll.toml"),
                            "--mapping", str(EXAMPLES / "tradheli_x8_roll_mapping.toml"), "--band-all", "1", "60",
                            "--band", "p/lat=3:50", "--report", str(folder), "--json", "--quiet"])
     assert code == 0, err
@@ -83,7 +71,7 @@ def tradheli_identification(tmp_path_factory) -> tuple[Path, dict]:
 
 
 @pytest.fixture(scope="session")
-def hostile_vehicle_report(tmp_path_factory) -> tuple[Path, dict]:
+def hostile_vehicle_report(tmp_path_factory, cli_run) -> tuple[Path, dict]:
     """``minirotor report FILE`` of the R-50 preset with a title and a note made of Markdown and HTML."""
     folder = tmp_path_factory.mktemp("hostile")
     preset = load_preset("r50-hover")
@@ -92,7 +80,7 @@ def hostile_vehicle_report(tmp_path_factory) -> tuple[Path, dict]:
     path.write_text(text.replace(f"title = {json.dumps(preset.title)}", f"title = {json.dumps(HOSTILE_TITLE)}"),
                     encoding="utf-8")
     assert HOSTILE_TITLE.splitlines()[0] in path.read_text(encoding="utf-8")
-    code, out, err = _cli(["report", str(path), "-o", str(folder / "report"), "--json"])
+    code, out, err = cli_run(["report", str(path), "-o", str(folder / "report"), "--json"])
     assert code == 0, err
     return folder / "report", json.loads(out)
 
