@@ -59,12 +59,10 @@ def attitude_command_response(controller: ControllerSet, responses: PlantRespons
     for c, ax in enumerate(axes):
         _, ka = controller.axis_responses(ax.name, z)
         Kref[responses.inputs.index(ax.input), c] = -ka  # u = K_att (φ − φ_cmd)
-    GK = np.einsum("siw,ijw->sjw", G, K)
-    n = GK.shape[0]
-    out = np.empty((n, len(axes), omega.size), dtype=complex)
-    for w in range(omega.size):
-        out[:, :, w] = np.linalg.solve(np.eye(n) - GK[:, :, w], G[:, :, w] @ Kref[:, :, w])
-    return out
+    GK = np.einsum("siw,ijw->wsj", G, K)  # frequency first: one batched solve over every frequency
+    n = GK.shape[1]
+    rhs = np.einsum("siw,ijw->wsj", G, Kref)
+    return np.moveaxis(np.linalg.solve(np.eye(n)[None] - GK, rhs), 0, -1)
 
 
 @dataclass(frozen=True)
