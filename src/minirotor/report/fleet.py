@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .._files import safe_name
 from .._table import Table
 from ..fleets.table import CHANGE_BOUNDS, Change, json_list, parameter_names
 from ..plotting.fleet import fleet_parameter_plot
@@ -37,12 +38,9 @@ def _estimates(rows: Sequence[Mapping[str, Any]], name: str) -> dict[str, list[t
 
 def _figure(name: str, estimates: dict[str, list[tuple[str, float, float]]], flagged: set[tuple[str, str]]) -> Figure:
     fig = fleet_parameter_plot(name, estimates, flagged, bounds=CHANGE_BOUNDS)
-    return Figure.of(fig, f"fleet_{_file(name)}.png",
-                     f"{name}: each vehicle's flights in order, ±{CHANGE_BOUNDS:g} calibrated bounds; red rings: changed")
-
-
-def _file(name: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
+    return Figure.of(fig, f"fleet_{safe_name(name)}.png",
+                     f"{name}: each vehicle's flights in order, ±{CHANGE_BOUNDS:g} calibrated bounds; "
+                     "red rings: changed")
 
 
 def _fmt(x: Any) -> str:
