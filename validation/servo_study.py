@@ -46,10 +46,62 @@ CASES = {  # noise, servo [s], fast rotor
 }
 
 
+HAC_LAGS = (0, 1, 2, 4, 8)
+"""Bandwidths L [points] of the Newey–West estimates of the score covariance recorded per fit."""
+
+
+def _bound_variants(fit) -> dict[str, dict]:
+    """Per excited parameter, bounds other than the library's, from the fit's own residuals r and Jacobian S
+    (to compare calibrations offline): the sandwich H⁻¹ Ω H⁻¹ with Ω the Newey–West (Bartlett, bandwidth L
+    points along each pair's frequency axis) covariance of the per-point scores g_k = S_kᵀ r_k, for each L of
+    :data:`HAC_LAGS`; the correlation with τ_f and the largest correlation."""
+    import numpy as np
+
+    from minirotor.ident.fit import ModelResponse
+
+    data = fit.data
+    ev = ModelResponse(fit.structure, fit.parameters, data)
+    theta = np.asarray(fit.parameters.vector(), dtype=float)
+    t, dt = ev.evaluate(theta)
+    r, jac = data.residuals(t), data.jacobian(t, dt)
+    npts = data.n_points
+    g = jac[:npts] * r[:npts, None] + jac[npts:] * r[npts:, None]  # (points, n): each point's score
+    h = jac.T @ jac
+    hinv = np.linalg.pinv(h)
+    starts = np.cumsum([0] + [p.n_points for p in data.pairs])
+    names = list(fit.accuracy.names)
+    out: dict[str, dict] = {n: {} for n in EXCITED if n in names}
+    for lag in HAC_LAGS:
+        omega = np.zeros_like(h)
+        for a, b in zip(starts[:-1], starts[1:], strict=True):
+            gp = g[a:b]
+            omega += gp.T @ gp
+            for k in range(1, min(lag, b - a - 1) + 1):
+                w = 1.0 - k / (lag + 1.0)
+                c = gp[k:].T @ gp[:-k]
+                omega += w * (c + c.T)
+        cov = hinv @ omega @ hinv
+        for n in out:
+            i = names.index(n)
+            out[n][f"cr_hac{lag}"] = float(np.sqrt(max(cov[i, i], 0.0)))
+    corr = fit.accuracy.correlation
+    for n in out:
+        i = names.index(n)
+        row = np.where(np.isfinite(corr[i]), np.abs(corr[i]), 0.0)
+        row[i] = 0.0
+        j = int(np.argmax(row))
+        out[n]["rho_max"] = float(corr[i, j])
+        out[n]["rho_with"] = names[j]
+        out[n]["rho_tau_f"] = float(corr[i, names.index("tau_f")]) if "tau_f" in names else None
+        out[n]["insensitivity"] = float(fit.accuracy.insensitivity[i])
+    return out
+
+
 def run(case: str, seed: int, n_random: int = 1) -> list[dict]:
     """Fly and identify the vehicles of one realisation; one record per vehicle."""
     import minirotor as mr
     from minirotor.flight.io import read_csv
+    from minirotor.ident.accuracy import at_bound
 
     sim.NOISE_FRAC, sim.SERVO_TAU, sim.FAST_ROTOR = CASES[case]
     preset = mr.load_preset("r50-hover")
@@ -75,13 +127,20 @@ def run(case: str, seed: int, n_random: int = 1) -> list[dict]:
                                 "cr": float(acc.cramer_rao[i]) if i is not None else None,
                                 "cr_cal": float(acc.calibrated_cramer_rao[i]) if i is not None else None}
             lag = result.lag.to_dict() if result.lag else None
+            extra = _bound_variants(fit)
+            for name in EXCITED:
+                params[name].update(extra.get(name, {}))
             out.append({"case": case, "seed": seed, "vehicle": vdir.name, "trustworthy": result.trustworthy,
                         "reasons": list(result.reasons), "j_ave": fit.average_cost, "s": acc.residual_std,
                         "m": acc.n_residuals, "n": len(acc.names), "unreduced_s": result.unreduced.accuracy.residual_std,
                         "lag": lag, "servo_truth": CASES[case][1],
                         "delays": {d: fit.parameters.value(d) for d in ("tau_lat", "tau_lon", "tau_ped", "tau_col")
                                    if d in fit.parameters},
-                        "delay_truth": info["delay_equivalent_zoh_s"], "cpu_s": cpu, "params": params})
+                        "delay_truth": info["delay_equivalent_zoh_s"], "cpu_s": cpu, "params": params,
+                        "not_determined": list(result.not_determined),
+                        "removed": sorted(set(result.unreduced.accuracy.names) - set(acc.names)),
+                        "at_bound": [n for n in acc.names if at_bound(fit.parameters, n) is not None],
+                        "factors": info["factors"]})
     return out
 
 

@@ -68,7 +68,7 @@ def test_unstable_mode_below_the_band_is_named_with_the_bound_of_the_parameter_t
 
 
 def test_an_unstable_mode_whose_bound_includes_zero_says_so(rng):
-    fit = _roll_fit(0.05, (3.0, 50.0), rng)  # measured Lp = 0.059 ± 0.054 (calibrated)
+    fit = _roll_fit(0.02, (3.0, 50.0), rng)  # measured Lp = 0.029 ± 0.029 (calibrated: the sandwich bound, issue 19)
     (mode,) = unstable_modes(fit)
     assert mode.eigenvalue.real < BOUND_MULTIPLE * mode.real_bound and not mode.bound_excludes_zero
     assert "include zero, so the data cannot tell whether it is unstable" in mode.describe(("Lp",))
@@ -204,13 +204,13 @@ def test_advice_raises_the_limit_only_while_the_cost_falls():
 
 
 def test_the_verdict_names_what_is_not_determined_and_the_unstable_mode(rng, tmp_path):
-    # issue 19 item 4 and issue 18 item 2 through identify: L_p = +0.05 1/s seen only from 3 rad/s up
-    # (measured: L_p 0.059, calibrated CR 92 %): trustworthy for the other parameters, L_p NOT
+    # issue 19 item 4 and issue 18 item 2 through identify: L_p = +0.02 1/s seen only from 3 rad/s up
+    # (measured: L_p 0.029, calibrated CR 100 %): trustworthy for the other parameters, L_p NOT
     # DETERMINED, its unstable mode a caution (not a reason: hover models are unstable)
     from minirotor.ident.pipeline import PipelineOptions, identify
 
     ex = Preset.from_file(EXAMPLES / "tradheli_x8_roll.toml")
-    truth = ex.parameters.with_values(Lp=0.05, Lb=380.0, tau_f=0.04, tau_lat=0.01)
+    truth = ex.parameters.with_values(Lp=0.02, Lb=380.0, tau_f=0.04, tau_lat=0.01)
     fr = noisy(FrequencyResponse.from_model(LinearModel.from_parameters(ex.structure, truth),
                                             np.geomspace(0.5, 60, 200)), rng)
     result = identify([fr], ex.structure, truth.with_values(Lp=0.1, Lb=350.0),

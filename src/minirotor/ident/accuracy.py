@@ -35,6 +35,7 @@ import numpy as np
 
 from .._typing import FloatArray, readonly
 from ..errors import IdentificationError
+from .hac import newey_west_covariance, point_scores
 
 if TYPE_CHECKING:
     from ..model import ParameterSet
@@ -50,7 +51,9 @@ __all__ = [
     "DELAY_CR_MAX",
     "PERCENT_PRINT_MAX",
     "CRAMER_RAO_FACTORS",
+    "CRAMER_RAO_HAC_FACTOR",
     "calibration_multiples",
+    "hac_factors",
     "Accuracy",
     "gauss_newton_hessian",
     "parameter_accuracy",
@@ -73,24 +76,12 @@ SINGULAR_RCOND = 1e-12
 """Eigenvalues of the scaled Hessian below this fraction of the largest count as zero (unidentifiable)."""
 
 CRAMER_RAO_CORRELATION_FACTOR = 2.9
-"""c in the calibrated bound max(c·s, f)·CR (:attr:`Accuracy.calibrated_cramer_rao`), s = sqrt(J/(m − n))
-the residual standard deviation of the fit: the textbook residual-variance scaling (convention
-``"residual-variance"``) times c, which accounts for the correlation of neighbouring frequency points
-(the m residuals are not independent, so the residual-variance bound is optimistic; with 40 points per
-pair they are denser, hence more correlated, than with CIFER's 20, for which c was 2.0).  Measured
-(docs/conventions.md "Calibrated Cramér–Rao bounds") on the ten excited angular parameters, 40 points
-per pair, two sources:
-
-* minirotor's simulator, Monte Carlo (``validation/cr_calibration.py``, four random vehicles by
-  ``pipeline.identify`` from their truth): 95 % coverage of ±2 c·s·CR needs c = 2.57 at 30 dB
-  (52 realisations, s 0.043–0.061), 2.21 at 20 dB, 3.07 at 10 dB, 2.71 with gusts of 0.1 m/s;
-* flight tests the model did not generate (``validation/independent_flight_tests.py``: its own ZOH,
-  pilot, sweeps and delays; 11 vehicles, 110 estimates, s 0.069–0.195, identified from the R-50
-  preset as a user would): c = 2.6 held 87.3 %, 2.8 90.0 %, 3.0 91.8 %.
-
-c = 2.9 is the smallest that keeps every set within 90–98 % (own sets 93.8–97.8 %, independent 91.8 %).
-Below s ≈ 0.045 (40 dB: c·s alone holds 87.5 %) the errors stop shrinking with s: hence
-:data:`CRAMER_RAO_FLOOR`."""
+"""c in max(c·s, f)·CR, s = sqrt(J/(m − n)) the residual standard deviation: the residual-variance bound
+times c for the correlation of neighbouring frequency points (issue 13; measured on minirotor's simulator,
+c = 2.21–3.07 for 95 % from 10 to 30 dB, and on 11 independent flight tests, docs/conventions.md
+"Calibrated Cramér–Rao bounds").  Since issue 19 the calibrated bound uses the sandwich bound of the fit's
+own residuals (:data:`CRAMER_RAO_FACTORS`); max(c·s, f) remains the bound when only J is known, and c
+the residual correlation of the servo-lag F-test (:mod:`minirotor.ident.actuator`)."""
 CRAMER_RAO_FLOOR = 0.12
 """f, the smallest calibrated bound in Gauss–Newton bounds: with 40 dB noise (24 realisations,
 s 0.025–0.052) the errors still scatter by 0.13 CR whatever s, an error floor of the estimator that the
@@ -101,25 +92,35 @@ c·s > 1 anyway, so it would only widen bounds the data justify tighter."""
 
 
 CRAMER_RAO_FACTORS: dict[str, float] = {
-    "Lb": 2.65, "Ma": 3.3, "tau_f": 1.85, "tau_s": 2.55, "Ac": 3.6, "Bd": 2.7, "Alon": 1.9, "Blat": 1.6,
-    "Clon": 2.35, "Dlat": 2.05,
+    "Lb": 2.65, "Ma": 1.9, "tau_f": 1.55, "tau_s": 1.55, "Ac": 1.9, "Bd": 2.5, "Alon": 1.3, "Blat": 1.4,
+    "Clon": 1.4, "Dlat": 1.5,
 }
-"""c_i of the ten angular parameters of the seed's Table 1 that the flight tests excite, in place of
-:data:`CRAMER_RAO_CORRELATION_FACTOR` (issue 19: with one c, ±2 bounds held 75–85 % of τ_s, C_lon, D_lat
-and 100 % of others, the ratio |θ̂ − θ|/(s·CR) differing by parameter: rms 1.4 for A_lon to 3.4 for A_c,
-stable across the data sets).  Measured on flight tests minirotor's simulator did not make
-(``validation/servo_study.py``: ``validation/independent_sim.py``'s R-50 and random vehicles, 20 flight
-tests each of 2 % noise, the faster rotor and 5 % noise, 10 each with 20 ms and 40 ms servos, identified
-by the default pipeline from ``r50-hover``): 2·c_i is the 96 % quantile of |θ̂ − θ|/(s·CR) over the 110
-fits, rounded to 0.05 (``validation/bound_coverage.py``; per set and parameter, with c_i measured on the
-other sets, 75–100 %; docs/conventions.md "Bounds per parameter")."""
+"""c_i of the ten angular parameters of the seed's Table 1 that the flight tests excite: the calibrated bound
+is max(c_i·CR_i^HAC, f·CR_i), CR^HAC the Newey–West sandwich bound of :mod:`minirotor.ident.hac` (the fit's
+own residuals and their correlation along frequency), f = :data:`CRAMER_RAO_FLOOR`.  Measured (issue 19)
+on a calibration set of flight tests that minirotor's simulator did not make
+(``validation/servo_study.py --seeds 101:115 --n-random 2``: ``validation/independent_sim.py``'s R-50 and
+two random vehicles per seed, 42 flight tests each of 2 % noise, the faster rotor and 5 % noise, identified
+by the default pipeline from ``r50-hover``): 2·c_i is the 96 % quantile of |θ̂ − θ|/CR^HAC over the 126
+fits, rounded to 0.05, and checked on a separate set (seeds 201–214, other vehicles and noise;
+``validation/bound_coverage.py``, docs/conventions.md "Bounds per parameter")."""
+CRAMER_RAO_HAC_FACTOR = 2.0
+"""c of the parameters not in :data:`CRAMER_RAO_FACTORS`: the 96 % quantile of |θ̂ − θ|/CR^HAC over the ten
+angular parameters of the calibration set together, halved (their truth is the only one measured)."""
 
 
 def calibration_multiples(names: Sequence[str], residual_std: float) -> FloatArray:
-    """max(c_i·s, f) per parameter: c_i from :data:`CRAMER_RAO_FACTORS`, else
-    :data:`CRAMER_RAO_CORRELATION_FACTOR`; f = :data:`CRAMER_RAO_FLOOR` (``nan`` for an unknown s)."""
-    c = np.array([CRAMER_RAO_FACTORS.get(n, CRAMER_RAO_CORRELATION_FACTOR) for n in names], dtype=float)
+    """max(c·s, f) per parameter, the bound over the Gauss–Newton one when the fit's residuals are not
+    known (only its cost): c = :data:`CRAMER_RAO_CORRELATION_FACTOR`, f = :data:`CRAMER_RAO_FLOOR`
+    (``nan`` for an unknown s).  With the residuals, :attr:`Accuracy.calibrated_cramer_rao` uses the
+    sandwich bound instead."""
+    c = np.full(len(names), CRAMER_RAO_CORRELATION_FACTOR)
     return np.maximum(c * residual_std, CRAMER_RAO_FLOOR)
+
+
+def hac_factors(names: Sequence[str]) -> FloatArray:
+    """c_i of :data:`CRAMER_RAO_FACTORS`, else :data:`CRAMER_RAO_HAC_FACTOR`."""
+    return np.array([CRAMER_RAO_FACTORS.get(n, CRAMER_RAO_HAC_FACTOR) for n in names], dtype=float)
 
 
 DELAY_CR_MAX = 0.005
@@ -244,6 +245,9 @@ class Accuracy:
         J = Σ r² at the optimum (``nan`` when not given to :func:`parameter_accuracy`).
     n_residuals : int
         m, the number of residuals (rows of the Jacobian: 2 per fitted frequency point).
+    robust_cramer_rao : FloatArray, optional
+        CR_i^HAC, the Newey–West sandwich bound (:mod:`minirotor.ident.hac`) [unit of θ_i], when the
+        residuals were given to :func:`parameter_accuracy`; ``None`` otherwise.
     """
 
     names: tuple[str, ...]
@@ -256,10 +260,16 @@ class Accuracy:
     convention: HessianConvention
     cost: float = float("nan")
     n_residuals: int = 0
+    robust_cramer_rao: FloatArray | None = None
 
     def __post_init__(self) -> None:
         for name in ("values", "hessian", "covariance", "cramer_rao", "insensitivity", "correlation"):
             object.__setattr__(self, name, readonly(np.asarray(getattr(self, name), dtype=float)))
+        if self.robust_cramer_rao is not None:
+            robust = np.asarray(self.robust_cramer_rao, dtype=float)
+            if robust.shape != (len(self.names),):
+                raise IdentificationError(f"robust_cramer_rao has shape {robust.shape}, expected ({len(self.names)},)")
+            object.__setattr__(self, "robust_cramer_rao", readonly(robust))
 
     @property
     def cramer_rao_percent(self) -> FloatArray:
@@ -277,26 +287,42 @@ class Accuracy:
 
     @property
     def calibration_multiple(self) -> float:
-        """max(c·s, f): the calibrated bound over the Gauss–Newton one, with s = :attr:`residual_std`,
-        c = :data:`CRAMER_RAO_CORRELATION_FACTOR`, f = :data:`CRAMER_RAO_FLOOR` (``nan`` when J is unknown)."""
+        """max(c·s, f) with c = :data:`CRAMER_RAO_CORRELATION_FACTOR`, f = :data:`CRAMER_RAO_FLOOR`: the
+        residual-level multiple of the Gauss–Newton bound (``nan`` when J is unknown).  The calibrated bound
+        itself is per parameter (:attr:`calibration_multiples`)."""
         return float(np.maximum(CRAMER_RAO_CORRELATION_FACTOR * self.residual_std, CRAMER_RAO_FLOOR))
 
     @property
     def calibration_multiples(self) -> FloatArray:
-        """max(c_i·s, f) per parameter (:func:`calibration_multiples`): the calibrated bound over the
-        Gauss–Newton one."""
-        return calibration_multiples(self.names, self.residual_std)
+        """The calibrated bound over the Gauss–Newton one, per parameter: max(c_i·CR_i^HAC/CR_i, f) with the
+        residuals (:attr:`calibrated_cramer_rao`), else max(c·s, f) (:func:`calibration_multiples`)."""
+        if self.robust_cramer_rao is None:
+            return calibration_multiples(self.names, self.residual_std)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = hac_factors(self.names) * np.asarray(self.robust_cramer_rao) / self._gauss_newton_cramer_rao
+        return np.where(np.isfinite(ratio), np.maximum(ratio, CRAMER_RAO_FLOOR), np.nan)
 
     @property
-    def calibrated_cramer_rao(self) -> FloatArray:
-        """max(c_i·s, f)·CR_i [unit of θ_i] (:attr:`calibration_multiples`), CR_i being the Gauss–Newton
-        bound whatever ``convention`` (its CR is first brought back to the Gauss–Newton one).  ``nan``
-        when J is unknown: nothing to scale by, so no number is guessed."""
+    def _gauss_newton_cramer_rao(self) -> FloatArray:
+        """CR brought back to the Gauss–Newton convention, whatever ``convention``."""
         s = self.residual_std
         with np.errstate(divide="ignore", invalid="ignore"):
             to_gauss_newton = {"gauss-newton": 1.0, "full": np.sqrt(2.0),
                                "residual-variance": np.float64(1.0) / s}[self.convention]
-        return self.cramer_rao * (to_gauss_newton * self.calibration_multiples)
+        return np.asarray(self.cramer_rao * to_gauss_newton)
+
+    @property
+    def calibrated_cramer_rao(self) -> FloatArray:
+        """The calibrated bound [unit of θ_i]: max(c_i·CR_i^HAC, f·CR_i), CR_i the Gauss–Newton bound whatever
+        ``convention``, CR^HAC the sandwich bound from the fit's residuals (:mod:`minirotor.ident.hac`), c_i
+        :func:`hac_factors`, f = :data:`CRAMER_RAO_FLOOR` (never tighter than what the data support at low
+        J); without the residuals max(c·s, f)·CR_i.  ``inf`` for a parameter without a finite bound;
+        ``nan`` when neither the residuals nor J are known: nothing to scale by, so no number is guessed."""
+        gn = self._gauss_newton_cramer_rao
+        if self.robust_cramer_rao is None:
+            return gn * self.calibration_multiples
+        robust = hac_factors(self.names) * np.asarray(self.robust_cramer_rao)
+        return np.where(np.isfinite(gn), np.maximum(robust, CRAMER_RAO_FLOOR * gn), np.inf)
 
     @property
     def calibrated_cramer_rao_percent(self) -> FloatArray:
@@ -362,6 +388,8 @@ def parameter_accuracy(
     *,
     cost: float | None = None,
     convention: HessianConvention = "gauss-newton",
+    residuals: FloatArray | None = None,
+    pair_points: Sequence[int] | None = None,
 ) -> Accuracy:
     """Cramér–Rao bounds, insensitivities and correlations from the residual Jacobian (§5.4).
 
@@ -378,6 +406,10 @@ def parameter_accuracy(
         J at the optimum; needed for ``convention="residual-variance"``.
     convention : {"gauss-newton", "full", "residual-variance"}
         Hessian convention (module docstring).  Default ``"gauss-newton"``: H = SᵀS = ½ ∂²J/∂θ².
+    residuals : FloatArray, optional
+        r at the optimum in the layout of :meth:`minirotor.ident.cost.CostData.residuals`, with
+        ``pair_points`` (the number of points of each pair, in order): gives the sandwich bound
+        :attr:`Accuracy.robust_cramer_rao` that the calibrated bound uses.
 
     Returns
     -------
@@ -438,6 +470,15 @@ def parameter_accuracy(
     np.fill_diagonal(correlation, 1.0)
     cov_out = covariance.copy()
     cov_out[np.diag_indices(n)] = var
+    robust = None
+    if residuals is not None or pair_points is not None:
+        if residuals is None or pair_points is None:
+            raise IdentificationError("the sandwich bound needs both the residuals and the points of each pair")
+        gn_cov = inv_scaled / np.outer(d, d) * {"gauss-newton": 1.0, "full": 2.0,
+                                                 "residual-variance": (m - n) / cost if cost else np.nan}[convention]
+        omega = newey_west_covariance(point_scores(s, np.asarray(residuals, dtype=float), m // 2), pair_points)
+        robust = np.sqrt(np.maximum(np.diag(gn_cov @ omega @ gn_cov), 0.0))
+        robust[unidentified] = np.inf
     return Accuracy(
         names=names,
         values=theta,
@@ -449,4 +490,5 @@ def parameter_accuracy(
         convention=convention,
         cost=float("nan") if cost is None else float(cost),
         n_residuals=int(m),
+        robust_cramer_rao=robust,
     )

@@ -428,7 +428,8 @@ def fit_cost_data(
     parts = data.split(t)
     identified = start.with_vector(theta, source="identified (minirotor DERIVID)")
     accuracy = parameter_accuracy(
-        jac, theta, evaluator.free, cost=float(r @ r), convention=options.convention
+        jac, theta, evaluator.free, cost=float(r @ r), convention=options.convention,
+        residuals=r, pair_points=[p.n_points for p in data.pairs],
     )
     result = FitResult(
         structure=structure,

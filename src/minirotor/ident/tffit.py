@@ -236,9 +236,9 @@ def fit_transfer_function(
     assert best is not None
     values = full(best.x)
     t, d = expr.evaluate(s, values, free)
-    jac = cost.jacobian(t, d)
-    j = float(cost.pair_costs(cost.residuals(t))[0])
-    acc = parameter_accuracy(jac, best.x, free, cost=j)
+    jac, r = cost.jacobian(t, d), cost.residuals(t)
+    j = float(cost.pair_costs(r)[0])
+    acc = parameter_accuracy(jac, best.x, free, cost=j, residuals=r, pair_points=[p.n_points for p in cost.pairs])
     # at a bound: within 1e-6 of the bound's own scale (a delay bounded to [0, 0.2] s: 0.2 µs)
     scale = np.maximum.reduce([np.abs(best.x), np.where(np.isfinite(lower), np.abs(lower), 0.0),
                                np.where(np.isfinite(upper), np.abs(upper), 0.0), np.full(len(free), 1e-12)])
