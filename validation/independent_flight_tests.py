@@ -46,10 +46,10 @@ def main(argv: list[str] | None = None) -> int:
 
     import minirotor as mr
     from minirotor.flight.io import read_csv
-    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR, CRAMER_RAO_FLOOR, calibration_multiples
+    from minirotor.ident.accuracy import CRAMER_RAO_CORRELATION_FACTOR, CRAMER_RAO_FLOOR
 
     preset = mr.load_preset("r50-hover")
-    z, s, zn, trusted, wrong, lags = [], [], [], [], 0, 0
+    z, s, k, trusted, wrong, lags = [], [], [], [], 0, 0
     print(f"{'set':>7} {'vehicle':<8} {'verdict':<15} {'J_ave':>7} {'worst %':>14} {'worst CRcal':>14}")
     with tempfile.TemporaryDirectory() as tmp:
         for spec in args.sets:
@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
                     if result.trustworthy:
                         z.append(e / cr)
                         s.append(acc.residual_std)
-                        zn.append(name)
+                        k.append(float(acc.calibrated_cramer_rao[acc.index(name)]) / cr)
                 wp = max(pct, key=lambda k: abs(pct[k]))
                 wc = max(cal, key=cal.get)
                 bad = result.trustworthy and (abs(pct[wp]) > 10 or cal[wc] > 3)
@@ -97,8 +97,7 @@ def main(argv: list[str] | None = None) -> int:
           + ", ".join(f"c = {c:g}: {v:.1f} %" for c, v in cov.items())
           + f"  (library c = {CRAMER_RAO_CORRELATION_FACTOR:g}; 95 % of ±2 c·s·CR needs c = {needed:.3g})")
     print(f"coverage of +/-2 plain CR: {100 * np.mean(za <= 2):.1f} %")
-    k = np.array([calibration_multiples([n], x)[0] for n, x in zip(zn, sa, strict=True)])
-    print(f"coverage of +/-2 library calibrated CR (per-parameter c_i): {100 * np.mean(za <= 2 * k):.1f} %")
+    print(f"coverage of +/-2 library calibrated CR (c_i times the sandwich bound): {100 * np.mean(za <= 2 * np.array(k)):.1f} %")
     return 0
 
 
