@@ -97,7 +97,8 @@ def main(argv: list[str] | None = None) -> int:
           + ", ".join(f"c = {c:g}: {v:.1f} %" for c, v in cov.items())
           + f"  (library c = {CRAMER_RAO_CORRELATION_FACTOR:g}; 95 % of ±2 c·s·CR needs c = {needed:.3g})")
     print(f"coverage of +/-2 plain CR: {100 * np.mean(za <= 2):.1f} %")
-    print(f"coverage of +/-2 library calibrated CR (c_i times the sandwich bound): {100 * np.mean(za <= 2 * np.array(k)):.1f} %")
+    within = 100 * np.mean(za <= 2 * np.array(k))
+    print(f"coverage of +/-2 library calibrated CR (c_i times the sandwich bound): {within:.1f} %")
     return 0
 
 

@@ -132,7 +132,8 @@ def run(case: str, seed: int, n_random: int = 1) -> list[dict]:
                 params[name].update(extra.get(name, {}))
             out.append({"case": case, "seed": seed, "vehicle": vdir.name, "trustworthy": result.trustworthy,
                         "reasons": list(result.reasons), "j_ave": fit.average_cost, "s": acc.residual_std,
-                        "m": acc.n_residuals, "n": len(acc.names), "unreduced_s": result.unreduced.accuracy.residual_std,
+                        "m": acc.n_residuals, "n": len(acc.names),
+                        "unreduced_s": result.unreduced.accuracy.residual_std,
                         "lag": lag, "servo_truth": CASES[case][1],
                         "delays": {d: fit.parameters.value(d) for d in ("tau_lat", "tau_lon", "tau_ped", "tau_col")
                                    if d in fit.parameters},

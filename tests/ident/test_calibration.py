@@ -2,7 +2,6 @@
 and the measured factors it uses (validation/bound_coverage.py, docs/conventions.md)."""
 
 import numpy as np
-import pytest
 
 from minirotor.ident.accuracy import (
     CRAMER_RAO_CORRELATION_FACTOR,
