@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from minirotor.cli import main
-from minirotor.fleets import TIMING_FIELDS, changes, fleet, open_executor, read_table, run_fleet
+from minirotor.fleets import TIMING_FIELDS, changes, fleet, map_unordered, open_executor, read_table, run_fleet
 from minirotor.fleets.manifest import read_manifest
 
 from .conftest import CHANGED, CORRUPT, DELAY
@@ -161,3 +164,43 @@ def test_cli_refuses_a_target_that_is_not_a_fleet_table(small_fleet: Path, tmp_p
     log = next((small_fleet.parent / "heli-A").glob("*.csv"))
     assert main(["fleet", str(log), "--start", "r50-hover", "-o", str(log)]) == 2
     assert "input" in capsys.readouterr().err
+
+
+_PROBE = """
+import ctypes, ctypes.util
+import numpy as np
+from minirotor.fleets.engine import undo_malloc_trim
+class MallInfo2(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_size_t) for n in ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks",
+                                               "fsmblks", "uordblks", "fordblks", "keepcost")]
+libc = ctypes.CDLL(ctypes.util.find_library("c"))
+libc.mallinfo2.restype = MallInfo2
+def mapped():  # memory maps made while a 1 MiB array is held
+    before = libc.mallinfo2().hblks
+    a = np.ones(1 << 17)
+    during = libc.mallinfo2().hblks
+    del a
+    return during - before
+print(mapped(), mapped(), undo_malloc_trim(), mapped())
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt and mallinfo2 (Linux)")
+@pytest.mark.parametrize(("trim", "expected"), [(None, "1 0 False 0"), ("65536", "1 1 True 0")])
+def test_a_dask_nannys_malloc_trim_threshold_is_undone(trim: str | None, expected: str) -> None:
+    """With MALLOC_TRIM_THRESHOLD_ set (as a Dask nanny sets it), glibc maps every 1 MiB array anew
+    (its dynamic mmap threshold is off): `1 1`; undo_malloc_trim puts the array back on the heap (`0`).
+    Without the variable glibc raises the threshold after the first free (`1 0`) and nothing is changed."""
+    env = {k: v for k, v in os.environ.items() if k != "MALLOC_TRIM_THRESHOLD_"}
+    if trim is not None:
+        env["MALLOC_TRIM_THRESHOLD_"] = trim
+    out = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == expected
+
+
+def test_local_cluster_workers_start_without_the_nannys_trim_threshold() -> None:
+    pytest.importorskip("distributed", reason='dask.distributed is the optional extra: pip install ".[fleet]"')
+    names = ["MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"]
+    with open_executor(workers=1) as ex:
+        got = dict(sorted(map_unordered(os.getenv, names, executor=ex)))
+    assert got == {0: None, 1: "1", 2: "1"}

@@ -78,8 +78,16 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
         finally:
             pool.shutdown(cancel_futures=True)
         return
-    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       dashboard_address=None, silence_logs=50)
+    import dask
+
+    # The nanny's MALLOC_TRIM_THRESHOLD_ slows every identification 1.5x (engine.undo_malloc_trim); the
+    # local cluster's workers start without it and keep glibc's dynamic thresholds.  One BLAS thread each;
+    # no sampling profiler (it serves the dashboard, which is off).
+    environ = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
+                          "distributed.worker.profile.enabled": False}):
+        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                           host="127.0.0.1", dashboard_address=None, silence_logs=50)
     client = distributed.Client(cluster)
     say(f"running on a local Dask cluster of {workers} worker processes, one thread each")
     try:

@@ -16,6 +16,8 @@ any number of workers and any machine gives the same rows as a serial run, bit f
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import json
 import math
 import multiprocessing
@@ -39,7 +41,8 @@ from ..model import Preset, load_preset
 from ..model.parameters import fix_and_free
 from .manifest import FleetEntry
 
-__all__ = ["run_entry", "run_fleet", "map_unordered", "process_pool", "ROW_FIELDS", "TIMING_FIELDS"]
+__all__ = ["run_entry", "run_fleet", "map_unordered", "process_pool", "undo_malloc_trim", "ROW_FIELDS",
+           "TIMING_FIELDS"]
 
 ROW_FIELDS = ("key", "vehicle", "flight", "status", "error", "trustworthy", "headline", "reasons", "cautions",
               "not_determined", "j_ave", "n_pairs", "n_free", "delay_model", "files", "checksums", "options",
@@ -140,6 +143,41 @@ def run_entry(entry: FleetEntry) -> dict[str, Any]:
     return row
 
 
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters (malloc.h)
+
+
+def undo_malloc_trim() -> bool:
+    """Give this process glibc's usual allocation behaviour back when ``MALLOC_TRIM_THRESHOLD_`` is set.
+
+    A Dask nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (the default of its
+    ``distributed.nanny.pre-spawn-environ``) so that they hand freed memory back to the system.  Any such
+    setting also switches off glibc's dynamic mmap threshold, so every NumPy array above 128 KiB is
+    mapped and unmapped anew and its pages zeroed again: an identification then takes 1.5-1.7x as long
+    (measured: 0.75-0.80 s instead of 0.47 s per entry of benchmarks/bench_fleet.py, in a Dask worker or
+    in a plain process with that variable set).  This restores fixed thresholds near what the dynamic
+    rule reaches (trim above 64 MiB, mmap above 32 MiB, glibc's upper limit for the dynamic
+    threshold), which bounds a worker's retained free memory at 64 MiB.  Without the variable (a serial
+    run, a process pool, ``open_executor``'s local cluster) nothing is changed.  Linux with glibc only;
+    elsewhere a no-op.  Returns whether the thresholds were set.
+    """
+    if "MALLOC_TRIM_THRESHOLD_" not in os.environ:
+        return False
+    name = ctypes.util.find_library("c")
+    if name is None:
+        return False
+    try:
+        mallopt = ctypes.CDLL(name).mallopt
+    except (OSError, AttributeError):
+        return False
+    return bool(mallopt(_M_TRIM_THRESHOLD, 64 << 20)) and bool(mallopt(_M_MMAP_THRESHOLD, 32 << 20))
+
+
+def _on_worker(fn: Callable[[Any], Any], item: Any) -> Any:
+    """``fn(item)`` on a worker, after :func:`undo_malloc_trim` (what an executor is sent)."""
+    undo_malloc_trim()
+    return fn(item)
+
+
 def _eta(done: int, total: int, started: float) -> str:
     if not done:
         return "?"
@@ -230,7 +268,7 @@ def map_unordered(fn: Callable[[Any], Any], items: Sequence[Any], *, executor: E
                 result = on_error(k, exc)
             yield k, result
         return
-    futures: dict[Future[Any], int] = {executor.submit(fn, item): k for k, item in enumerate(items)}
+    futures: dict[Future[Any], int] = {executor.submit(_on_worker, fn, item): k for k, item in enumerate(items)}
     try:
         for fut in as_completed(futures):
             k = futures[fut]
