@@ -29,7 +29,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "minirotor"
 RANK = {"errors": 0, "units": 0, "constants": 0, "_typing": 0, "_json": 0, "_table": 0, "_toml": 0, "_version": 0,
         "_threads": 0,
-        "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "control": 3.5, "fleets": 3.5,
+        "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "control": 3.5, "fleets": 3.75,
         "plotting": 4, "report": 5,
         "cli": 6, "__init__": 7, "__main__": 7}
 MODULES = sorted(p for p in SRC.rglob("*.py"))
@@ -44,10 +44,10 @@ LAZY_PLOT = {
 }
 
 # Third-party packages imported when first needed: optional dependencies (pyulog, pymavlink,
-# pyarrow, pandas: the ``logs`` and ``parquet`` extras; distributed: the ``fleet`` extra) and
+# pyarrow, pandas: the ``logs`` and ``parquet`` extras; distributed, dask: the ``fleet`` extra) and
 # python-control (a core dependency whose import takes about a second, needed only by
 # ``to_control()``-like conversions).
-LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control", "distributed"}
+LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control", "distributed", "dask"}
 # scipy.signal and scipy.interpolate (0.8 s of CPU to import, a third of a `minirotor frequency` run):
 # imported by the functions that resample, filter gusts or chirp-z transform, not by every command
 # and scipy.optimize (0.4 s), loaded by the first fit
@@ -58,6 +58,10 @@ LAZY_SUBPACKAGES = {"scipy.signal", "scipy.interpolate", "scipy.optimize", "scip
 LAZY_MODULES: dict[tuple[str, str], str] = {
     ("flight/record.py", "flight/resample.py"): "FlightRecord.from_dataframe(resample=) puts jittered columns through "
                                                 "resample(), which builds FlightRecords (issue 21)",
+    ("fleets/engine.py", "control/__init__.py"): "an entry's design (issue 22) only when the manifest asks for one: "
+                                                 "control adds 0.2 s to every worker's start otherwise",
+    ("fleets/engine.py", "control/plant.py"): "the same design_row",
+    ("fleets/engine.py", "control/spec.py"): "the same design_row",
 }
 
 # Known cycles left out of the cycle check, as edges (importer, imported): none.

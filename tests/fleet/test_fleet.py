@@ -13,6 +13,7 @@ import os
 import re
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -204,3 +205,58 @@ def test_local_cluster_workers_start_without_the_nannys_trim_threshold() -> None
     with open_executor(workers=1) as ex:
         got = dict(sorted(map_unordered(os.getenv, names, executor=ex)))
     assert got == {0: None, 1: "1", 2: "1"}
+
+
+def test_a_design_per_entry_gives_the_design_verbs_gains_and_margins(small_fleet: Path, tmp_path: Path) -> None:
+    """Issue 22 item 1 (and the design of issue 20): with ``design``, each trustworthy entry's row carries
+    the gains and the coupled margins of minirotor.control.design_controller on its identified model,
+    the same numbers as calling it directly (the uncertainty its calibrated covariance)."""
+    from minirotor.control import ParameterCovariance, design_controller
+    from minirotor.fleets.engine import run_entry
+    from minirotor.ident.pipeline import PipelineOptions, identify
+    from minirotor.model import Preset
+
+    entries = [e.with_checksums() for e in read_manifest(small_fleet, options={"design": "ardupilot-heli",
+                                                                               "mixer_gain": 1.0})]
+    heli_b = [e for e in entries if e.vehicle == "heli-B"][::2]  # f1 (20 ms) and f3 (the 60 ms servo)
+    rows = run_fleet(heli_b)
+    assert [r["design_status"] for r in rows] == ["feasible", "feasible"]
+    for r in rows:  # the spec's hard constraints (DesignSpec defaults) on the coupled loop, robust worst case
+        assert r["margin.roll.phase_deg"] >= 45 and r["margin.roll.gain_db"] >= 6 and r["margin.roll.disk"] >= 0.5
+        assert r["robust.roll.phase_deg"] >= 40 and r["robust.roll.gain_db"] >= 5
+        assert r["margin.roll.delay_periods"] >= 2 and r["margin.roll.sensitivity_peak_db"] <= 6
+    # the slower servo costs phase margin: the fleet's design columns show it
+    assert rows[1]["margin.roll.phase_deg"] < rows[0]["margin.roll.phase_deg"] - 3
+    # the same gains as the design verb's function on the same identified model
+    e = heli_b[0]
+    preset = Preset.from_file(e.start)
+    from minirotor.fleets.engine import _records
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # run_entry keeps them in the result, as here
+        result = identify(_records(e), preset.structure, preset.parameters, options=PipelineOptions(free_delays=True))
+    fit = result.fit
+    d = design_controller(fit.model, target="ardupilot-heli", mixer_gain=1.0, axes=["roll"],
+                          uncertainty=(fit.structure, fit.parameters, ParameterCovariance.from_accuracy(fit.accuracy)))
+    assert {k.removeprefix("gain."): v for k, v in rows[0].items() if k.startswith("gain.")} == d.parameters()
+    # without a design an entry's key and columns are what they were (tables of earlier runs stay valid)
+    plain = read_manifest(small_fleet)[0]
+    assert "design" not in plain.options() and plain.key != entries[0].key
+    assert not any(k.startswith(("gain.", "margin.", "design")) for k in run_entry(plain.with_checksums()))
+
+
+def test_a_design_without_a_mixer_gain_is_refused_naming_the_entry(tmp_path: Path,
+                                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    from minirotor.errors import ArgumentError
+
+    (tmp_path / "a.csv").write_text("t\n")
+    (tmp_path / "fleet.toml").write_text('[[entry]]\nvehicle = "v"\nflight = "f"\nfiles = ["a.csv"]\n'
+                                         'start = "r50-hover"\ndesign = "ardupilot-heli"\n')
+    with pytest.raises(ArgumentError, match=r"fleet.toml entry 1: design = 'ardupilot-heli' needs mixer_gain"):
+        read_manifest(tmp_path / "fleet.toml")
+    (tmp_path / "fleet.toml").write_text('[[entry]]\nvehicle = "v"\nflight = "f"\nfiles = ["a.csv"]\n'
+                                         'start = "r50-hover"\ndesign = "betaflight"\nmixer_gain = 1\n')
+    with pytest.raises(ArgumentError, match=r"design = 'betaflight'; expected one of \['ardupilot-heli', 'px4'\]"):
+        read_manifest(tmp_path / "fleet.toml")
+    assert main(["fleet", str(tmp_path / "fleet.toml"), "-o", str(tmp_path / "t.csv"), "--mixer-gain", "1"]) == 2
+    assert "--mixer-gain and --design-spec belong to a design" in capsys.readouterr().err

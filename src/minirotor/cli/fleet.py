@@ -29,6 +29,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="run on a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (docs/fleet.md)")
     parser.add_argument("--report", metavar="DIR", default=None,
                         help="write an HTML page of the estimates and what changed into DIR")
+    parser.add_argument("--design", choices=("ardupilot-heli", "px4"), default=None,
+                        help="also design each entry's rate and attitude gains for this firmware (the design verb's "
+                             "--target; a manifest entry's own design = ... wins)")
+    parser.add_argument("--mixer-gain", type=float, default=None, metavar="K",
+                        help="with --design: the model's input per unit of the firmware's normalised output "
+                             "(1 for a model identified against RATE.ROut/POut/YOut); required, never guessed")
+    parser.add_argument("--design-spec", default=None, metavar="spec.toml",
+                        help="with --design: the design's constraints (as the design verb's --spec)")
 
 
 def _is_manifest(path: str) -> bool:
@@ -77,9 +85,19 @@ def run(args: argparse.Namespace) -> int:
     manifests = [p for p in args.inputs if _is_manifest(p)]
     if manifests and len(args.inputs) > 1:
         raise ArgumentError(f"{manifests[0]!r} is a manifest; give one manifest alone, or log files")
+    if args.design is None and (args.mixer_gain is not None or args.design_spec is not None):
+        raise ArgumentError("--mixer-gain and --design-spec belong to a design; give --design TARGET too")
+    from pathlib import Path
+
+    if args.design_spec is not None:
+        if not Path(args.design_spec).is_file():
+            raise ArgumentError(f"--design-spec {args.design_spec!r}: no such file; expected a design spec TOML")
+    spec_path = None if args.design_spec is None else str(Path(args.design_spec).resolve())
+    options = {"design": args.design, "mixer_gain": args.mixer_gain, "design_spec": spec_path}
     entries = load_entries(manifests[0] if manifests else None, [] if manifests else args.inputs,
-                           start=args.start, mapping=args.mapping)
-    inputs = [*args.inputs, *(f for e in entries for f in (*e.files, *([e.mapping] if e.mapping else [])))]
+                           start=args.start, mapping=args.mapping, options=options)
+    inputs = [*args.inputs, *(f for e in entries for f in (*e.files, *([e.mapping] if e.mapping else []),
+                                                         *([e.design_spec] if e.design_spec else [])))]
     resume = _check_table_target(args, inputs)
     check_output(args.report, "--report", directory=True)
     if args.workers is not None and not 1 <= args.workers <= 256:
@@ -88,7 +106,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         frame = fleet(manifests[0] if manifests else None, [] if manifests else args.inputs, start=args.start,
                       mapping=args.mapping, output=args.output, workers=args.workers, scheduler=args.scheduler,
-                      force=args.force, progress=progress)
+                      force=args.force, design=args.design, mixer_gain=args.mixer_gain,
+                      design_spec=args.design_spec, progress=progress)
     except KeyboardInterrupt:
         progress(f"interrupted: every finished entry is in {args.output}; run the same command again to go on")
         raise
@@ -112,6 +131,12 @@ def run(args: argparse.Namespace) -> int:
     print(table(("vehicle", "flight", "status", "J_ave", "verdict"),
                 [(r["vehicle"], r["flight"], r["status"], "" if r.get("j_ave") is None else f"{r['j_ave']:.4g}",
                   (r.get("headline") or r.get("error") or "")[:90]) for r in rows]))
+    designed = [r for r in rows if r.get("design")]
+    if designed:
+        count = {s: sum(r.get("design_status") == s for r in designed) for s in ("feasible", "infeasible", "failed")}
+        print(f"designs ({designed[0]['design']}): {count['feasible']} feasible, {count['infeasible']} infeasible "
+              f"(constraints not met: no gains to load), {count['failed']} not designed; gain.*, margin.*, robust.* "
+              f"columns of {args.output}")
     if found:
         print(f"\n{len(found)} estimates differ by more than their combined ±2 calibrated bounds:")
         print(table(("vehicle", "flight", "parameter", "against", "value", "reference", "x bounds"),

@@ -10,20 +10,20 @@ recomputing.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
 from .._files import unstaged
 from ..errors import ArgumentError
-from .engine import ROW_FIELDS, TIMING_FIELDS, map_unordered, process_pool, run_entry, run_fleet
+from .engine import DESIGN_FIELDS, ROW_FIELDS, TIMING_FIELDS, map_unordered, process_pool, run_entry, run_fleet
 from .manifest import FleetEntry, entries_from_logs, read_manifest
 from .table import Change, changes, read_table, to_frame, write_table
 
 __all__ = ["fleet", "open_executor", "load_entries", "FleetEntry", "Change", "changes", "read_manifest",
            "entries_from_logs", "run_entry", "run_fleet", "map_unordered", "read_table", "write_table", "to_frame", "ROW_FIELDS",
-           "TIMING_FIELDS"]
+           "DESIGN_FIELDS", "TIMING_FIELDS"]
 
 
 def _dask() -> Any:
@@ -98,22 +98,24 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
 
 
 def load_entries(manifest: str | Path | None = None, logs: Sequence[str | Path] = (), *, start: str | None = None,
-                 mapping: str | None = None) -> list[FleetEntry]:
-    """The entries of a manifest, or one per plain log file (never both)."""
+                 mapping: str | None = None, options: Mapping[str, Any] | None = None) -> list[FleetEntry]:
+    """The entries of a manifest, or one per plain log file (never both); ``options``: entry defaults
+    below a manifest's own (:func:`~minirotor.fleets.manifest.read_manifest`)."""
     if manifest is not None and logs:
         raise ArgumentError("give a manifest or log files, not both")
     if manifest is not None:
         if mapping is not None:
             raise ArgumentError("--mapping applies to plain log files; a manifest names its mapping per entry")
-        return read_manifest(manifest, start=start)
+        return read_manifest(manifest, start=start, options=options)
     if not logs:
         raise ArgumentError("no manifest and no log file: expected MANIFEST.toml|.csv or LOGS...")
-    return entries_from_logs(logs, start=start or "", mapping=mapping)
+    return entries_from_logs(logs, start=start or "", mapping=mapping, options=options)
 
 
 def fleet(manifest: str | Path | None = None, logs: Sequence[str | Path] = (), *, start: str | None = None,
           mapping: str | None = None, output: str | Path | None = None, workers: int | None = None,
           scheduler: str | None = None, executor: Executor | None = None, force: bool = False,
+          design: str | None = None, mixer_gain: float | None = None, design_spec: str | Path | None = None,
           progress: Callable[[str], None] | None = None) -> Any:
     """Identify every entry of a fleet and return the table as a pandas DataFrame.
 
@@ -131,6 +133,10 @@ def fleet(manifest: str | Path | None = None, logs: Sequence[str | Path] = (), *
         it is rewritten after every finished entry, so an interruption keeps every finished row.
     workers, scheduler, executor :
         Where to run (:func:`open_executor`), or an executor of your own.
+    design, mixer_gain, design_spec : optional
+        Also design each entry's rate and attitude gains (``"ardupilot-heli"`` or ``"px4"``; the mixer
+        gain is then required, never guessed): the defaults of entries that name none
+        (:func:`~minirotor.fleets.engine.design_row` gives the columns).
     progress : callable(str), optional
         A line per finished entry.
 
@@ -140,7 +146,9 @@ def fleet(manifest: str | Path | None = None, logs: Sequence[str | Path] = (), *
         One row per entry, in manifest order (:data:`~minirotor.fleets.engine.ROW_FIELDS`, then
         ``value.``, ``bound.``, ``determined.`` per parameter).
     """
-    entries = [e.with_checksums() for e in load_entries(manifest, logs, start=start, mapping=mapping)]
+    options = {"design": design, "mixer_gain": mixer_gain,
+               "design_spec": None if design_spec is None else str(Path(design_spec).resolve())}
+    entries = [e.with_checksums() for e in load_entries(manifest, logs, start=start, mapping=mapping, options=options)]
     previous = {}
     if output is not None and Path(output).exists() and not force:
         previous = {str(r["key"]): r for r in read_table(output)}

@@ -41,14 +41,22 @@ from ..model import Preset, load_preset
 from ..model.parameters import fix_and_free
 from .manifest import FleetEntry
 
-__all__ = ["run_entry", "run_fleet", "map_unordered", "process_pool", "undo_malloc_trim", "ROW_FIELDS",
-           "TIMING_FIELDS"]
+__all__ = ["run_entry", "run_fleet", "map_unordered", "process_pool", "undo_malloc_trim", "design_row",
+           "ROW_FIELDS", "DESIGN_FIELDS", "MARGINS", "TIMING_FIELDS"]
 
 ROW_FIELDS = ("key", "vehicle", "flight", "status", "error", "trustworthy", "headline", "reasons", "cautions",
               "not_determined", "j_ave", "n_pairs", "n_free", "delay_model", "files", "checksums", "options",
               "version", "elapsed_s", "worker")
 """The fixed columns of a row, in table order; the parameters follow as ``value.NAME``, ``bound.NAME``
-(the calibrated ±1σ Cramér–Rao bound, absolute, in the parameter's unit) and ``determined.NAME``."""
+(the calibrated ±1σ Cramér–Rao bound, absolute, in the parameter's unit) and ``determined.NAME``;
+an entry with a design adds :data:`DESIGN_FIELDS`, ``gain.PARAM`` per firmware parameter and
+``margin.AXIS.METRIC`` / ``robust.AXIS.METRIC`` per designed axis (:func:`design_row`)."""
+DESIGN_FIELDS = ("design", "design_status", "design_error", "design_violations")
+"""The design's target, ``feasible`` / ``infeasible`` / ``failed``, the error of a failed design and the
+constraints not met (name → shortfall, JSON)."""
+MARGINS = {"gain_db": "gain_margin_db", "phase_deg": "phase_margin_deg", "disk": "disk_margin",
+           "delay_periods": "delay_margin_periods", "sensitivity_peak_db": "sensitivity_peak_db"}
+"""Short column names of the margins (``margin.roll.phase_deg``) and the robust metric of each."""
 TIMING_FIELDS = ("elapsed_s", "worker")
 """Columns that describe where and how fast an entry ran, not its result (left out of comparisons)."""
 
@@ -110,6 +118,53 @@ def _result_row(entry: FleetEntry, result: Any) -> dict[str, Any]:
     return row
 
 
+def design_row(entry: FleetEntry, result: Any) -> dict[str, Any]:
+    """The ``design`` verb on an entry's identified model: gains, margins and robust worst case, as columns.
+
+    The plant is the identified model with its delays; the uncertainty its calibrated Cramér–Rao
+    covariance (:meth:`~minirotor.control.ParameterCovariance.from_accuracy`); every axis the model has
+    (roll, pitch, yaw: input and rate) is designed.  An untrustworthy identification is not designed
+    (``design_status = "failed"``, the reason in ``design_error``): gains from a model the verdict
+    rejects would look like gains one can load.  A design error fails the design columns only, never the
+    identification's row.  Margins are those of the loop broken at each actuator with every loop closed.
+    """
+    from ..control import ParameterCovariance, design_controller
+    from ..control.plant import AXES
+    from ..control.spec import DesignSpec
+
+    row: dict[str, Any] = {"design": entry.design, "design_status": "failed", "design_error": None,
+                           "design_violations": json.dumps({})}
+    if not result.trustworthy:
+        row["design_error"] = "not designed: the identification is NOT TRUSTWORTHY (see reasons)"
+        return row
+    model = result.fit.model
+    axes = [a.name for a in AXES if a.input in model.inputs and (a.rate in model.outputs or a.rate in model.states)]
+    try:
+        if not axes:
+            raise ArgumentError(f"the model has none of the inputs lat, lon, ped with their rates; inputs {model.inputs}")
+        spec = DesignSpec.from_toml(entry.design_spec) if entry.design_spec else DesignSpec()
+        fit = result.fit
+        uncertainty = (fit.structure, fit.parameters, ParameterCovariance.from_accuracy(fit.accuracy))
+        d = design_controller(model, target=entry.design, mixer_gain=entry.mixer_gain, axes=axes, spec=spec,
+                              uncertainty=uncertainty)
+    except (MinirotorError, ValueError, np.linalg.LinAlgError) as exc:
+        row["design_error"] = f"{type(exc).__name__}: {exc}"
+        return row
+    bad = {**d.nominal_violations, **d.robust_violations}
+    row.update(design_status="feasible" if d.feasible else "infeasible", design_violations=json.dumps(bad))
+    row.update({f"gain.{k}": float(v) for k, v in d.parameters().items()})
+    for axis in axes:
+        m = d.coupled.evaluation.axes[axis].coupled
+        nominal = {"gain_db": abs(m.gain_margin_db), "phase_deg": math.degrees(m.phase_margin),
+                   "disk": m.disk_margin, "delay_periods": m.delay_margin * d.controller.loop_rate_hz,
+                   "sensitivity_peak_db": m.sensitivity_peak_db}
+        row.update({f"margin.{axis}.{k}": _finite(v) for k, v in nominal.items()})
+        row[f"margin.{axis}.crossover_hz"] = _finite(m.crossover / (2 * math.pi))
+        worst = d.robust.worst.get(axis, {}) if d.robust is not None else {}
+        row.update({f"robust.{axis}.{k}": _finite(worst[metric]) for k, metric in MARGINS.items() if metric in worst})
+    return row
+
+
 def run_entry(entry: FleetEntry) -> dict[str, Any]:
     """Identify one entry with the default pipeline; one row, never an exception for bad input.
 
@@ -133,7 +188,9 @@ def run_entry(entry: FleetEntry) -> dict[str, Any]:
             if entry.band_all is not None:
                 options = replace(options, band=entry.band_all)
             result = identify(_records(entry), preset.structure, start, options=options)
-        row.update(_result_row(entry, result))
+            row.update(_result_row(entry, result))
+            if entry.design is not None:
+                row.update(design_row(entry, result))
     except (MinirotorError, OSError, ValueError) as exc:
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     except Exception as exc:  # a bug: still only this row

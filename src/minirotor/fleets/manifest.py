@@ -12,8 +12,13 @@ A manifest is a TOML or a CSV file.  TOML::
     files = ["sweep_lat.csv", "sweep_lon.csv"]   # the sweeps of one identification
     mapping = "columns.toml"        # optional: column layout of the CSV tables
 
+    design = "ardupilot-heli"       # optional: also design the rate/attitude gains (or "px4")
+    mixer_gain = 1.0                # required with design: model input per unit of normalised output
+    design_spec = "spec.toml"       # optional: the design's constraints (minirotor.control.DesignSpec)
+
 CSV: one row per entry with the columns ``vehicle, flight, files`` (``;`` between files) and optionally
-``start, mapping, fix, free, window, band_all, fixed_delays`` (``;`` between list items).  Relative paths
+``start, mapping, fix, free, window, band_all, fixed_delays, design, mixer_gain, design_spec`` (``;``
+between list items).  Relative paths
 are taken from the manifest's folder.  Plain log arguments make one entry per file (the vehicle is the
 file's folder name, the flight its stem).
 
@@ -27,17 +32,20 @@ import csv
 import hashlib
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from .._toml import read_toml
 from ..errors import ArgumentError
 
-__all__ = ["FleetEntry", "read_manifest", "entries_from_logs", "ENTRY_OPTIONS", "MAX_ENTRIES"]
+__all__ = ["FleetEntry", "read_manifest", "entries_from_logs", "ENTRY_OPTIONS", "DESIGN_TARGETS", "MAX_ENTRIES"]
 
-ENTRY_OPTIONS = ("start", "mapping", "fix", "free", "window", "band_all", "fixed_delays")
-"""Per-entry options (also ``[defaults]``), each the ``identify`` option of the same name."""
+ENTRY_OPTIONS = ("start", "mapping", "fix", "free", "window", "band_all", "fixed_delays", "design", "mixer_gain",
+                 "design_spec")
+"""Per-entry options (also ``[defaults]``): the ``identify`` options of the same name, and the ``design``
+verb's ``--target``, ``--mixer-gain`` and ``--spec``."""
+DESIGN_TARGETS = ("ardupilot-heli", "px4")
 MAX_ENTRIES = 100_000
 """Largest number of entries of one run (a manifest is read whole; a row per entry stays in memory)."""
 
@@ -60,6 +68,9 @@ class FleetEntry:
     window: tuple[float | None, float | None] | None = None
     band_all: tuple[float, float] | None = None
     fixed_delays: bool = False
+    design: str | None = None
+    mixer_gain: float | None = None
+    design_spec: str | None = None
     checksums: Mapping[str, str] = field(default_factory=dict)
 
     @property
@@ -70,7 +81,9 @@ class FleetEntry:
         """The identification options of this entry (JSON-ready), as the table records them."""
         return {"start": self.start, "mapping": self.mapping, "fix": list(self.fix), "free": list(self.free),
                 "window": list(self.window) if self.window else None,
-                "band_all": list(self.band_all) if self.band_all else None, "fixed_delays": self.fixed_delays}
+                "band_all": list(self.band_all) if self.band_all else None, "fixed_delays": self.fixed_delays,
+                **({"design": self.design, "mixer_gain": self.mixer_gain, "design_spec": self.design_spec}
+                   if self.design is not None else {})}
 
     def with_checksums(self) -> FleetEntry:
         """This entry with the SHA-256 of every file it reads (logs, mapping, start model file).
@@ -80,11 +93,10 @@ class FleetEntry:
         """
         sums = {}
         paths = [*self.files, *([self.mapping] if self.mapping else []),
-                 *([self.start] if _is_file_spec(self.start) else [])]
+                 *([self.start] if _is_file_spec(self.start) else []), *([self.design_spec] if self.design_spec else [])]
         for p in paths:
             sums[p] = file_sha256(p)
-        return FleetEntry(self.vehicle, self.flight, self.files, self.start, self.mapping, self.fix, self.free,
-                          self.window, self.band_all, self.fixed_delays, sums)
+        return replace(self, checksums=sums)
 
     @property
     def key(self) -> str:
@@ -195,6 +207,21 @@ def _entry(where: str, raw: Mapping[str, Any], defaults: Mapping[str, Any], base
     start = _text(where, "start", start)
     start = _resolve(base, start) if _is_file_spec(_resolve(base, start)) or start.endswith(".toml") else start
     mapping = merged.get("mapping")
+    design = merged.get("design")
+    design = None if design is None else _text(where, "design", design)
+    if design is not None and design not in DESIGN_TARGETS:
+        raise ArgumentError(f"{where}: design = {design!r}; expected one of {list(DESIGN_TARGETS)}")
+    mixer = merged.get("mixer_gain")
+    if design is not None and mixer is None:
+        raise ArgumentError(f"{where}: design = {design!r} needs mixer_gain = K (the model's input per unit of the "
+                            "firmware's normalised output: 1 for a model identified against RATE.ROut/POut/YOut); "
+                            "never guessed")
+    if design is None and (mixer is not None or merged.get("design_spec") is not None):
+        raise ArgumentError(f"{where}: mixer_gain and design_spec belong to a design; give design = TARGET too")
+    mixer_gain = None if mixer is None else _numbers(where, "mixer_gain", [mixer], 1)[0]
+    if mixer_gain is not None and not (mixer_gain != 0 and abs(mixer_gain) < 1e6):
+        raise ArgumentError(f"{where}: mixer_gain = {mixer!r}; expected a finite non-zero number")
+    spec = merged.get("design_spec")
     return FleetEntry(
         vehicle=_text(where, "vehicle", merged["vehicle"]),
         flight=_text(where, "flight", str(merged["flight"]) if isinstance(merged["flight"], int) else merged["flight"]),
@@ -206,11 +233,19 @@ def _entry(where: str, raw: Mapping[str, Any], defaults: Mapping[str, Any], base
         window=_window(where, merged["window"]) if merged.get("window") not in (None, "") else None,
         band_all=_numbers(where, "band_all", merged["band_all"], 2) if merged.get("band_all") else None,  # type: ignore[arg-type]
         fixed_delays=_flag(where, "fixed_delays", merged.get("fixed_delays", False)),
+        design=design,
+        mixer_gain=mixer_gain,
+        design_spec=_resolve(base, _text(where, "design_spec", spec)) if spec is not None else None,
     )
 
 
-def read_manifest(path: str | Path, *, start: str | None = None) -> list[FleetEntry]:
-    """The entries of a TOML or CSV manifest (module docstring); ``start`` is the default start model."""
+def read_manifest(path: str | Path, *, start: str | None = None,
+                  options: Mapping[str, Any] | None = None) -> list[FleetEntry]:
+    """The entries of a TOML or CSV manifest (module docstring); ``start`` is the default start model.
+
+    ``options``: defaults of :data:`ENTRY_OPTIONS` below the manifest's own ``[defaults]`` (the command
+    line's ``--design``, ``--mixer-gain``, ``--design-spec``).
+    """
     path = Path(path)
     base = path.resolve().parent
     if path.suffix.lower() == ".toml":
@@ -251,13 +286,24 @@ def read_manifest(path: str | Path, *, start: str | None = None) -> list[FleetEn
         raise ArgumentError(f"fleet manifest {str(path)!r} names no entry")
     if len(rows) > MAX_ENTRIES:
         raise ArgumentError(f"fleet manifest {str(path)!r}: {len(rows)} entries; at most {MAX_ENTRIES}")
-    entries = [_entry(where, raw, defaults, base, start) for where, raw in rows]
+    merged = {**_options(options), **defaults}
+    entries = [_entry(where, raw, merged, base, start) for where, raw in rows]
     _check_unique(entries)
     return entries
 
 
-def entries_from_logs(paths: Sequence[str | Path], *, start: str, mapping: str | None = None) -> list[FleetEntry]:
-    """One entry per log file: vehicle = the file's folder name, flight = its stem."""
+def _options(options: Mapping[str, Any] | None) -> dict[str, Any]:
+    given = {k: v for k, v in (options or {}).items() if v is not None}
+    bad = sorted(set(given) - set(ENTRY_OPTIONS))
+    if bad:
+        raise ArgumentError(f"unknown entry option(s) {bad}; expected some of {list(ENTRY_OPTIONS)}")
+    return given
+
+
+def entries_from_logs(paths: Sequence[str | Path], *, start: str, mapping: str | None = None,
+                      options: Mapping[str, Any] | None = None) -> list[FleetEntry]:
+    """One entry per log file: vehicle = the file's folder name, flight = its stem; ``options`` as
+    :func:`read_manifest`'s."""
     if not start:
         raise ArgumentError("plain log files need --start NAME|FILE (a manifest can name one per entry)")
     base = Path.cwd()
@@ -265,7 +311,8 @@ def entries_from_logs(paths: Sequence[str | Path], *, start: str, mapping: str |
     for p in paths:
         path = Path(p).resolve()
         out.append(_entry(str(p), {"vehicle": path.parent.name or "-", "flight": path.stem, "files": [str(path)]},
-                          {"start": start, **({"mapping": mapping} if mapping else {})}, base, None))
+                          {**_options(options), "start": start, **({"mapping": mapping} if mapping else {})}, base,
+                          None))
     _check_unique(out)
     return out
 

@@ -2,7 +2,8 @@
 
 The table is a Parquet file (``.parquet``, through pyarrow) or a CSV file (``.csv``): the fixed columns
 of :data:`~minirotor.fleets.engine.ROW_FIELDS`, then per parameter ``value.NAME``, ``bound.NAME`` and
-``determined.NAME``.  Lists (reasons, files, checksums, options) are JSON text in their cell, so the table
+``determined.NAME``, and with designs :data:`~minirotor.fleets.engine.DESIGN_FIELDS`, ``gain.PARAM``,
+``margin.AXIS.METRIC`` and ``robust.AXIS.METRIC``.  Lists (reasons, files, checksums, options) are JSON text in their cell, so the table
 reads the same in pandas, a spreadsheet or DuckDB.
 
 **What changed** (:func:`changes`).  Only rows that are ``ok``, trustworthy and whose parameter is
@@ -34,7 +35,7 @@ from typing import Any
 
 from .._files import write_bytes, write_text
 from ..errors import ArgumentError, MissingDependencyError
-from .engine import ROW_FIELDS
+from .engine import DESIGN_FIELDS, ROW_FIELDS
 
 __all__ = ["Change", "changes", "parameter_names", "read_table", "table_bytes", "to_frame", "write_table",
            "CHANGE_BOUNDS"]
@@ -58,9 +59,15 @@ def parameter_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     return list(dict.fromkeys(k.removeprefix("value.") for r in rows for k in r if k.startswith("value.")))
 
 
+_DESIGN_PREFIXES = ("gain.", "margin.", "robust.")
+
+
 def columns(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     names = parameter_names(rows)
-    return [*ROW_FIELDS, *(f"{kind}.{n}" for n in names for kind in ("value", "bound", "determined"))]
+    out = [*ROW_FIELDS, *(f"{kind}.{n}" for n in names for kind in ("value", "bound", "determined"))]
+    if any("design" in r for r in rows):  # entries with a design (engine.design_row), first-seen order
+        out += [*DESIGN_FIELDS, *dict.fromkeys(k for r in rows for k in r if k.startswith(_DESIGN_PREFIXES))]
+    return out
 
 
 def to_frame(rows: Sequence[Mapping[str, Any]]) -> Any:
@@ -144,7 +151,7 @@ def _typed(row: dict[str, Any]) -> dict[str, Any]:
             out[k] = None
         elif k == "trustworthy" or k.startswith("determined."):
             out[k] = v == "True"
-        elif k.startswith(("value.", "bound.")) or k in ("j_ave", "elapsed_s"):
+        elif k.startswith(("value.", "bound.", *_DESIGN_PREFIXES)) or k in ("j_ave", "elapsed_s"):
             out[k] = float(v)
         elif k in ("n_pairs", "n_free"):
             out[k] = int(float(v))

@@ -8,6 +8,7 @@ flights, the fleet median and its robust ±2σ spread as a band).
 
 from __future__ import annotations
 
+import json
 import math
 import statistics
 from collections.abc import Mapping, Sequence
@@ -45,6 +46,44 @@ def _figure(name: str, estimates: dict[str, list[tuple[str, float, float]]], fla
 
 def _fmt(x: Any) -> str:
     return "" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.4g}"
+
+
+def _design_section(rows: Sequence[Mapping[str, Any]]) -> Section | None:
+    """Each designed entry's status, per axis the coupled phase and gain margins (nominal and robust worst)
+    and crossover, and the gains that would be loaded."""
+    designed = [r for r in rows if r.get("design")]
+    if not designed:
+        return None
+    axes = list(dict.fromkeys(k.split(".")[1] for r in designed for k in r if k.startswith("margin.")))
+    gains = list(dict.fromkeys(k for r in designed for k in r if k.startswith("gain.")))
+    head = ("vehicle", "flight", "target", "design", *(f"{a} {m}" for a in axes for m in ("PM [deg]", "GM [dB]",
+                                                                                          "worst PM", "crossover [Hz]")))
+    body = []
+    for r in designed:
+        status = str(r.get("design_status") or "")
+        why = r.get("design_error") or ", ".join(_keys(r.get("design_violations")))
+        body.append((str(r["vehicle"]), str(r["flight"]), str(r["design"]), status + (f": {why}" if why else ""),
+                     *(_fmt(r.get(f"{p}.{a}.{m}")) for a in axes
+                       for p, m in (("margin", "phase_deg"), ("margin", "gain_db"), ("robust", "phase_deg"),
+                                    ("margin", "crossover_hz")))))
+    gain_rows = tuple((str(r["vehicle"]), str(r["flight"]), *(_fmt(r.get(g)) for g in gains))
+                      for r in designed if r.get("design_status") == "feasible")
+    items: list[Any] = [Table(head, tuple(body), notes=(
+        "margins of the loop broken at each actuator with every loop closed; worst PM: the robust worst case over "
+        "the draws from the calibrated covariance (minirotor design)",))]
+    if gains and gain_rows:
+        items.append(Table(("vehicle", "flight", *(g.removeprefix("gain.") for g in gains)), gain_rows,
+                           notes=("feasible designs only: an infeasible one is never a set of gains to load",)))
+    return Section("Control designs", tuple(items), anchor="designs")
+
+
+def _keys(text: Any) -> list[str]:
+    """The names of a JSON object cell (the constraints a design does not meet)."""
+    try:
+        value = json.loads(text) if text else {}
+    except (TypeError, ValueError):
+        return []
+    return [str(k) for k in value] if isinstance(value, dict) else []
 
 
 def fleet_sections(rows: Sequence[Mapping[str, Any]], found: Sequence[Change]) -> tuple[list[Paragraph], list[Section]]:
@@ -90,6 +129,9 @@ def fleet_sections(rows: Sequence[Mapping[str, Any]], found: Sequence[Change]) -
         summary.append((name, str(len(values)), _fmt(med), _fmt(spread), str(len(flagged.get(name, ())))))
         if len(figures) < MAX_FIGURES:
             figures.append(_figure(name, est, flagged.get(name, set())))
+    design = _design_section(rows)
+    if design is not None:
+        sections.append(design)
     sections.append(Section("Fleet median and spread", (
         Table(("parameter", "estimates", "median", "robust σ", "changed"), tuple(summary)),), anchor="spread"))
     sections.append(Section("Estimates per vehicle", tuple(figures), anchor="estimates", grid=True))
