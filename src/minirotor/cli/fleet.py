@@ -89,9 +89,8 @@ def run(args: argparse.Namespace) -> int:
         raise ArgumentError("--mixer-gain and --design-spec belong to a design; give --design TARGET too")
     from pathlib import Path
 
-    if args.design_spec is not None:
-        if not Path(args.design_spec).is_file():
-            raise ArgumentError(f"--design-spec {args.design_spec!r}: no such file; expected a design spec TOML")
+    if args.design_spec is not None and not Path(args.design_spec).is_file():
+        raise ArgumentError(f"--design-spec {args.design_spec!r}: no such file; expected a design spec TOML")
     spec_path = None if args.design_spec is None else str(Path(args.design_spec).resolve())
     options = {"design": args.design, "mixer_gain": args.mixer_gain, "design_spec": spec_path}
     entries = load_entries(manifests[0] if manifests else None, [] if manifests else args.inputs,

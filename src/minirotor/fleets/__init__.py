@@ -22,8 +22,8 @@ from .manifest import FleetEntry, entries_from_logs, read_manifest
 from .table import Change, changes, read_table, to_frame, write_table
 
 __all__ = ["fleet", "open_executor", "load_entries", "FleetEntry", "Change", "changes", "read_manifest",
-           "entries_from_logs", "run_entry", "run_fleet", "map_unordered", "read_table", "write_table", "to_frame", "ROW_FIELDS",
-           "DESIGN_FIELDS", "TIMING_FIELDS"]
+           "entries_from_logs", "run_entry", "run_fleet", "map_unordered", "read_table", "write_table", "to_frame",
+           "ROW_FIELDS", "DESIGN_FIELDS", "TIMING_FIELDS"]
 
 
 def _dask() -> Any:

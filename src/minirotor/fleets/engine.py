@@ -141,7 +141,10 @@ def design_row(entry: FleetEntry, result: Any) -> dict[str, Any]:
     axes = [a.name for a in AXES if a.input in model.inputs and (a.rate in model.outputs or a.rate in model.states)]
     try:
         if not axes:
-            raise ArgumentError(f"the model has none of the inputs lat, lon, ped with their rates; inputs {model.inputs}")
+            raise ArgumentError(f"the model has none of the inputs lat, lon, ped with their rates; inputs "
+                                f"{model.inputs}")
+        if entry.design is None or entry.mixer_gain is None:
+            raise ArgumentError(f"{entry.label}: a design needs design = TARGET and mixer_gain = K")
         spec = DesignSpec.from_toml(entry.design_spec) if entry.design_spec else DesignSpec()
         fit = result.fit
         uncertainty = (fit.structure, fit.parameters, ParameterCovariance.from_accuracy(fit.accuracy))

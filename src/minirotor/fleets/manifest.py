@@ -93,7 +93,8 @@ class FleetEntry:
         """
         sums = {}
         paths = [*self.files, *([self.mapping] if self.mapping else []),
-                 *([self.start] if _is_file_spec(self.start) else []), *([self.design_spec] if self.design_spec else [])]
+                 *([self.start] if _is_file_spec(self.start) else []),
+                 *([self.design_spec] if self.design_spec else [])]
         for p in paths:
             sums[p] = file_sha256(p)
         return replace(self, checksums=sums)

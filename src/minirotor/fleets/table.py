@@ -3,8 +3,8 @@
 The table is a Parquet file (``.parquet``, through pyarrow) or a CSV file (``.csv``): the fixed columns
 of :data:`~minirotor.fleets.engine.ROW_FIELDS`, then per parameter ``value.NAME``, ``bound.NAME`` and
 ``determined.NAME``, and with designs :data:`~minirotor.fleets.engine.DESIGN_FIELDS`, ``gain.PARAM``,
-``margin.AXIS.METRIC`` and ``robust.AXIS.METRIC``.  Lists (reasons, files, checksums, options) are JSON text in their cell, so the table
-reads the same in pandas, a spreadsheet or DuckDB.
+``margin.AXIS.METRIC`` and ``robust.AXIS.METRIC``.  Lists (reasons, files, checksums, options) are JSON
+text in their cell, so the table reads the same in pandas, a spreadsheet or DuckDB.
 
 **What changed** (:func:`changes`).  Only rows that are ``ok``, trustworthy and whose parameter is
 determined take part.  With b the calibrated ±1σ Cramér–Rao bound of each estimate:

@@ -56,8 +56,8 @@ def _design_section(rows: Sequence[Mapping[str, Any]]) -> Section | None:
         return None
     axes = list(dict.fromkeys(k.split(".")[1] for r in designed for k in r if k.startswith("margin.")))
     gains = list(dict.fromkeys(k for r in designed for k in r if k.startswith("gain.")))
-    head = ("vehicle", "flight", "target", "design", *(f"{a} {m}" for a in axes for m in ("PM [deg]", "GM [dB]",
-                                                                                          "worst PM", "crossover [Hz]")))
+    metrics = ("PM [deg]", "GM [dB]", "worst PM", "crossover [Hz]")
+    head = ("vehicle", "flight", "target", "design", *(f"{a} {m}" for a in axes for m in metrics))
     body = []
     for r in designed:
         status = str(r.get("design_status") or "")
