@@ -58,14 +58,21 @@ class ParameterCovariance:
 
     @classmethod
     def from_accuracy(cls, accuracy) -> ParameterCovariance:  # accuracy: minirotor.ident.accuracy.Accuracy
-        """From a fit's :class:`~minirotor.ident.accuracy.Accuracy`: C scaled by (calibrated CR / CR)²."""
+        """From a fit's :class:`~minirotor.ident.accuracy.Accuracy`: the calibrated covariance D·C·D.
+
+        D = diag(calibrated CR / CR) per parameter (the calibration is per parameter,
+        docs/method.md), so each draw's marginal standard deviation is that parameter's calibrated
+        bound and the correlations are the fit's.  A parameter without a finite bound of both kinds
+        takes the median ratio of the others.
+        """
         cr = np.asarray(accuracy.cramer_rao, dtype=float)
         cal = np.asarray(accuracy.calibrated_cramer_rao, dtype=float)
         finite = np.isfinite(cr) & (cr > 0) & np.isfinite(cal)
-        factor = float(np.median(cal[finite] / cr[finite])) if np.any(finite) else math.nan
-        if not math.isfinite(factor):
+        if not np.any(finite):
             raise ArgumentError("the fit has no finite calibrated Cramér–Rao bound: no covariance to draw from")
-        cov = np.asarray(accuracy.covariance, dtype=float) * factor**2
+        ratio = np.full(cr.shape, float(np.median(cal[finite] / cr[finite])))
+        ratio[finite] = cal[finite] / cr[finite]
+        cov = np.asarray(accuracy.covariance, dtype=float) * np.outer(ratio, ratio)
         return cls(tuple(accuracy.names), np.asarray(accuracy.values, dtype=float), cov)
 
     def to_json(self, path: str | Path) -> Path:
