@@ -19,9 +19,10 @@ known (§5.4 "convention risk"), so the convention is a switch:
   weighted least squares (as lmfit and ``scipy.optimize.curve_fit`` report).
 
 The guidelines (docs/method.md §5.4, [OH58D]) are CR ≤ 20 % and I ≤ 10 %; they are judged on the plain
-Gauss–Newton CR.  ``Accuracy.calibrated_cramer_rao`` = max(c·s, f)·CR scales it with the residual
-standard deviation s of the fit, c and f measured by Monte Carlo (docs/conventions.md "Calibrated
-Cramér–Rao bounds").
+Gauss–Newton CR.  ``Accuracy.calibrated_cramer_rao`` = max(c_i·CR^HAC, f·CR) scales it with the fit's
+residuals and their correlation along frequency (CR^HAC, :mod:`minirotor.ident.hac`), c_i and f measured
+on independent flight tests (docs/conventions.md "Bounds per parameter"); max(c·s, f)·CR when only J is
+known.
 """
 
 from __future__ import annotations
@@ -326,7 +327,7 @@ class Accuracy:
 
     @property
     def calibrated_cramer_rao_percent(self) -> FloatArray:
-        """c·s·CR_i% (``inf`` for a zero estimate)."""
+        """The calibrated bound in % of |θ_i| (``inf`` for a zero estimate)."""
         return _percent(self.calibrated_cramer_rao, self.values)
 
     @property

@@ -31,12 +31,11 @@ __all__ = ["HAC_BANDWIDTH", "point_scores", "newey_west_covariance"]
 
 HAC_BANDWIDTH = 2
 """L, the Newey–West bandwidth in frequency points.  With 40 log-spaced points per pair (12 % apart over
-two decades) neighbouring points lie within one Hann main lobe (±2·2π/T_w) of the window the composite
-takes there, so estimates one and two points apart share data; three and more are nearly independent.
-Measured (``validation/bound_coverage.py``, the calibration set): with L = 2 the per-parameter factors
-spread least between the cases relative to their size among L = 0, 1, 2, 4, 8 at equal tail counts, and
-a fit whose errors were 2 plain bounds on seven parameters at once (a model error) got bounds 2.5× those
-of the residual level s."""
+two decades) the main lobe of the shortest window (±ω/10 at its top frequency, 20 cycles long) reaches the
+neighbouring point: estimates one point apart share data, two apart a little, three and more hardly.
+Fixed on that ground before the calibration; measured afterwards (``validation/bound_coverage.py``, the
+check set): L = 0, 1, 2, 4, 8, each with its own c_i, all keep every case's coverage interval within
+90–98 %, with 1, 1, 1, 2 and 4 trustworthy estimates of 1260 beyond 3 bounds."""
 
 
 def point_scores(jacobian: FloatArray, residuals: FloatArray, n_points: int) -> FloatArray:
