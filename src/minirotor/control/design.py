@@ -213,12 +213,24 @@ class DesignSearch:
         scale = np.array([p1, max(d1, 1e-6), k1])
         lower, upper = np.array([b[0] for b in self.bounds()]), np.array([b[1] for b in self.bounds()])
 
+        seen: dict[bytes, tuple[Evaluation, dict[str, float]]] = {}
+
+        def at(u: FloatArray) -> tuple[list[float], Evaluation, dict[str, float]]:
+            # SLSQP asks for the objective and the constraints at the same points (and its finite
+            # differences step both alike): one evaluation each (the objective needs no eigenvalues,
+            # the constraints do; the margins are the same)
+            x = np.asarray(u, dtype=float) * scale
+            key = x.tobytes()
+            if key not in seen:
+                seen[key] = self.evaluate(list(x))
+            return list(x), *seen[key]
+
         def fun(u: FloatArray) -> float:
-            x = u * scale
-            return self.objective(self.evaluate(list(x), eigenvalues=False)[0], list(x))
+            x, ev, _ = at(u)
+            return self.objective(ev, x)
 
         def constraints(u: FloatArray) -> FloatArray:
-            return _normalised(self.evaluate(list(u * scale))[1])
+            return _normalised(at(u)[2])
 
         if not violations(chosen[2]):
             res = scipy.optimize.minimize(fun, x0 / scale, method="SLSQP",

@@ -25,11 +25,12 @@ import numpy as np
 from .._typing import ComplexArray, FloatArray
 from .discrete import z_of
 from .loops import closed_loop_eigenvalues, is_stable, loop_at_a_time
-from .margins import LoopMargins, loop_margins
+from .margins import LoopMargins, loop_margins, screening_margins
 from .plant import AXES, DiscretePlant
 from .targets import ControllerSet, axis_named
 
-__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "design_grid", "PlantResponses", "controller_matrix"]
+__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "coupled_screening", "design_grid", "PlantResponses",
+           "controller_matrix"]
 
 DRB_LEVEL = 10.0 ** (-3.0 / 20.0)
 """|S| = −3 dB: the disturbance-rejection bandwidth level."""
@@ -57,16 +58,45 @@ class PlantResponses:
         return self.plant.response(omega, self.signals, self.inputs)
 
 
+_AXIS_CACHE: dict[tuple, tuple[ComplexArray, ComplexArray]] = {}
+_AXIS_CACHE_SIZE = 4096
+
+
+def _axis_responses(controller: ControllerSet, name: str, omega: FloatArray,
+                    z: list[ComplexArray]) -> tuple[ComplexArray, ComplexArray]:
+    """``controller.axis_responses(name, z)``, remembered by (gains, filters, rate, grid): a design search
+    changes one axis at a time and the robust draws share the controller, so the other axes' responses
+    are computed once (the same arrays, read-only)."""
+    key = (name, controller.gains[name], controller.dt, controller.gyro_filter_hz, controller.dgyro_filter_hz,
+           controller.attitude, omega.tobytes())
+    small = omega.size < 16  # a crossing being refined: a point or two, not worth remembering
+    hit = None if small else _AXIS_CACHE.get(key)
+    if hit is not None:
+        return hit
+    if not z:
+        z.append(z_of(omega, controller.dt))
+    kr, ka = controller.axis_responses(name, z[0])
+    if small:
+        return kr, ka
+    kr.setflags(write=False)
+    ka.setflags(write=False)
+    if len(_AXIS_CACHE) >= _AXIS_CACHE_SIZE:
+        _AXIS_CACHE.clear()
+    _AXIS_CACHE[key] = (kr, ka)
+    return kr, ka
+
+
 def controller_matrix(controller: ControllerSet, responses: PlantResponses, omega: FloatArray,
                        *, only_rate: str | None = None) -> ComplexArray:
     """``K(z)`` (n_inputs, n_signals, n_omega): ``u = K y``; ``only_rate``: that axis's rate block alone."""
-    z = z_of(omega, controller.dt)
+    omega = np.ascontiguousarray(omega, dtype=float)
+    z: list[ComplexArray] = []
     K = np.zeros((len(responses.inputs), len(responses.signals), omega.size), dtype=complex)
     for name in controller.gains:
         if only_rate is not None and name != only_rate:
             continue
         ax = axis_named(name)
-        kr, ka = controller.axis_responses(name, z)
+        kr, ka = _axis_responses(controller, name, omega, z)
         i = responses.inputs.index(ax.input)
         K[i, responses.signals.index(ax.rate)] += kr
         if only_rate is None and controller.attitude:
@@ -172,3 +202,17 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
         return Evaluation(out, np.zeros(0, dtype=complex), True)
     eig = closed_loop_eigenvalues(plant, controller.realised())
     return Evaluation(out, eig, is_stable(eig))
+
+
+def coupled_screening(plant: DiscretePlant, controller: ControllerSet,
+                      omega: FloatArray) -> tuple[dict[str, LoopMargins], ComplexArray]:
+    """The loop-at-a-time margins of every axis on the grid (``refine=False``) and the closed-loop
+    eigenvalues: what :func:`evaluate` gives for ``coupled`` and ``eigenvalues``, without the rate loops
+    alone and the DRB (the robust draws need only these)."""
+    all_axes = [a for a in AXES if a.name in controller.gains]
+    inputs = [a.input for a in all_axes]
+    signals = [a.rate for a in all_axes] + ([a.attitude for a in all_axes] if controller.attitude else [])
+    responses = PlantResponses(plant, omega, signals, inputs)
+    L = -np.einsum("isw,sjw->ijw", controller_matrix(controller, responses, omega), responses.G)
+    out = {ax.name: screening_margins(omega, loop_at_a_time(L, j)) for j, ax in enumerate(all_axes)}
+    return out, closed_loop_eigenvalues(plant, controller.realised())

@@ -27,7 +27,7 @@ import scipy.optimize
 from .._typing import ComplexArray, FloatArray
 from ..errors import ArgumentError
 
-__all__ = ["LoopMargins", "loop_margins", "disk_gain_db", "disk_phase", "interpolated_loop"]
+__all__ = ["LoopMargins", "loop_margins", "screening_margins", "disk_gain_db", "disk_phase", "interpolated_loop"]
 
 LoopFunction = Callable[[FloatArray], ComplexArray]
 
@@ -155,7 +155,7 @@ def loop_margins(loop: LoopFunction, omega: FloatArray, *, refine: bool = True,
         raise ArgumentError("the loop function must return finite complex values, one per frequency")
 
     if not refine:
-        loop = _grid_interpolant(omega, L)
+        return screening_margins(omega, L)
 
     def one(w: float) -> complex:
         return complex(np.asarray(loop(np.array([w])))[0])
@@ -187,6 +187,39 @@ def loop_margins(loop: LoopFunction, omega: FloatArray, *, refine: bool = True,
     return LoopMargins(float(gm), float(gm_w), float(pm), float(crossover), float(dm), float(dm_w),
                        float(1.0 / d_peak), float(d_w), float(s_peak), float(s_w), tuple(wc), tuple(w180),
                        float(omega[-1]))
+
+
+def screening_margins(omega: FloatArray, L: ComplexArray) -> LoopMargins:
+    """:func:`loop_margins` with ``refine=False``, every crossing at once: the same values as evaluating the
+    grid interpolant crossing by crossing (``np.interp`` point by point), without a Python loop."""
+    f = _grid_interpolant(omega, L)
+    wc = np.array(_grid_roots(omega, np.log(np.abs(L))), dtype=float)
+    if wc.size:
+        pms = np.remainder(np.angle(f(wc)), 2 * math.pi) - math.pi
+        k = int(np.argmin(np.abs(pms)))
+        pm, crossover = float(pms[k]), float(wc[k])
+        dms = np.remainder(pms, 2 * math.pi) / wc
+        j = int(np.argmin(dms))
+        dm, dm_w = float(dms[j]), float(wc[j])
+    else:
+        pm, crossover, dm, dm_w = math.inf, math.nan, math.inf, math.nan
+    roots = np.array(_grid_roots(omega, L.imag), dtype=float)
+    at = f(roots) if roots.size else np.zeros(0, dtype=complex)
+    w180, L180 = roots[at.real < 0], at[at.real < 0]
+    if w180.size:
+        mag = np.abs(L180)
+        gms = np.where(mag > 0, 1.0 / np.where(mag > 0, mag, 1.0), math.inf)
+        k = int(np.argmin(np.abs(np.log(gms))))
+        gm, gm_w = float(gms[k]), float(w180[k])
+    else:
+        gm, gm_w = math.inf, math.nan
+    S = 1.0 / (1.0 + L)
+    s_k = int(np.argmax(np.abs(S)))
+    d = np.abs(S - 0.5)
+    d_k = int(np.argmax(d))
+    return LoopMargins(gm, gm_w, pm, crossover, dm, dm_w, float(1.0 / d[d_k]), float(omega[d_k]),
+                       float(np.abs(S[s_k])), float(omega[s_k]), tuple(float(w) for w in wc),
+                       tuple(float(w) for w in w180), float(omega[-1]))
 
 
 def interpolated_loop(omega: FloatArray, L: ComplexArray) -> LoopFunction:

@@ -106,6 +106,7 @@ class DiscretePlant:
     delay_includes_hold: bool
     mixer_gain: tuple[float, ...]
     _modal: tuple[ComplexArray, ComplexArray, ComplexArray] | None = field(repr=False, compare=False, default=None)
+    _prepared: dict = field(repr=False, compare=False, default_factory=dict)
 
     @property
     def inputs(self) -> tuple[str, ...]:
@@ -130,15 +131,14 @@ class DiscretePlant:
     def response(self, omega: FloatArray, signals: Sequence[str], inputs: Sequence[str]) -> ComplexArray:
         """``G(e^{jωT})`` from each input to each signal, shape (n_signals, n_inputs, n_omega)."""
         z = z_of(omega, self.dt)
-        C = np.array([self.signal_row(s) for s in signals])
-        idx = [self._input(u) for u in inputs]
+        C, idx, cv, drives = self._prepare(tuple(signals), tuple(inputs))
         nx = self.phi.shape[0]
         out = np.empty((len(signals), len(idx), z.size), dtype=complex)
         if self._modal is not None:
-            lam, V, Vinv = self._modal
-            cv = C @ V  # (n_sig, nx)
+            lam = self._modal[0]
             for col, j in enumerate(idx):
-                drive = (Vinv @ self.gamma0[:, j])[None, :] + (Vinv @ self.gamma1[:, j])[None, :] / z[:, None]
+                d0, d1 = drives[col]
+                drive = d0[None, :] + d1[None, :] / z[:, None]
                 res = drive / (z[:, None] - lam[None, :])  # (n_w, nx)
                 out[:, col, :] = (cv @ res.T) * z[None, :] ** (-self.shifts[j])
         else:
@@ -148,6 +148,22 @@ class DiscretePlant:
                 drive = self.gamma0[:, j][None, :] + self.gamma1[:, j][None, :] / z[:, None]
                 out[:, col, :] = np.einsum("sx,wxy,wy->sw", C, X, drive) * z[None, :] ** (-self.shifts[j])
         return out
+
+    def _prepare(self, signals: tuple[str, ...], inputs: tuple[str, ...]) -> tuple:
+        """``C``, the input columns and, in modal form, ``C V`` and ``V⁻¹ Γ₀,₁`` per input: the parts of
+        :meth:`response` that do not depend on frequency, computed once per (signals, inputs)."""
+        key = (signals, inputs)
+        hit = self._prepared.get(key)
+        if hit is None:
+            C = np.array([self.signal_row(s) for s in signals])
+            idx = [self._input(u) for u in inputs]
+            cv, drives = None, []
+            if self._modal is not None:
+                _, V, Vinv = self._modal
+                cv = C @ V  # (n_sig, nx)
+                drives = [(Vinv @ self.gamma0[:, j], Vinv @ self.gamma1[:, j]) for j in idx]
+            hit = self._prepared[key] = (C, idx, cv, drives)
+        return hit
 
     def _input(self, name: str) -> int:
         if name not in self.model.inputs:

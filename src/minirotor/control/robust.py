@@ -27,7 +27,8 @@ from ..errors import ArgumentError, ModelError
 from ..model.linear import LinearModel
 from ..model.parameters import ParameterSet
 from ..model.structure import ModelStructure
-from .evaluate import design_grid, evaluate
+from .evaluate import coupled_screening, design_grid
+from .loops import is_stable
 from .plant import sampled_plant
 from .spec import DesignSpec
 from .targets import ControllerSet
@@ -119,10 +120,9 @@ def _chunk(args) -> list[dict[str, dict[str, float]] | None]:
         except ModelError:
             results.append(None)
             continue
-        ev = evaluate(plant, controller, omega, refine=False)
-        per: dict[str, dict[str, float]] = {"_": {"stable": float(ev.stable)}}
-        for axis, a in ev.axes.items():
-            m = a.coupled
+        margins, eig = coupled_screening(plant, controller, omega)
+        per: dict[str, dict[str, float]] = {"_": {"stable": float(is_stable(eig))}}
+        for axis, m in margins.items():
             per[axis] = {"gain_margin_db": abs(m.gain_margin_db), "phase_margin_deg": math.degrees(m.phase_margin),
                          "disk_margin": m.disk_margin, "delay_margin_periods": m.delay_margin / plant.dt,
                          "sensitivity_peak_db": m.sensitivity_peak_db}
