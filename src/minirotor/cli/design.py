@@ -17,7 +17,9 @@ PARAM_FILE = {"ardupilot-heli": "design.param", "px4": "design.params"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("model", metavar="MODEL|PRESET|FILE", help="preset name (r50-hover, ...) or model TOML file")
+    parser.add_argument("model", metavar="MODEL|PRESET|FILE",
+                        help="preset name (r50-hover, ...), model TOML file, or a fit-tf result (tf.json from minirotor "
+                             "fit-tf ... -o tf.json: the one axis of its pair, e.g. p/lat roll)")
     parser.add_argument("--target", required=True, choices=("ardupilot-heli", "px4"), help="firmware")
     parser.add_argument("--mixer-gain", type=float, required=True, metavar="K",
                         help="the model's input per unit of the firmware's normalised output (1 for a model identified "
@@ -134,8 +136,20 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.plot, "--plot", directory=True)
     check_output(args.report, "--report", directory=True)
     progress = Progress(args.quiet or args.json)
-    preset = load_start(args.model)
-    model = preset.model()
+    from ..control.tfplant import is_tf_file, read_tf_plant
+
+    from_tf = is_tf_file(args.model)
+    if from_tf:  # a fit-tf result: the one axis of its pair
+        for option, given in (("--covariance", args.covariance), ("--scale", args.scale),
+                              ("--flybarless", args.flybarless)):
+            if given:
+                raise ArgumentError(f"{option} needs a model of the vehicle; {args.model!r} is a transfer-function "
+                                    "fit of one pair")
+        preset = read_tf_plant(args.model)
+        model = preset.model
+    else:
+        preset = load_start(args.model)
+        model = preset.model()
     if args.scale is not None:
         if not args.scale > 0:
             raise ArgumentError(f"--scale {args.scale!r}; expected N > 0")
@@ -163,6 +177,10 @@ def run(args: argparse.Namespace) -> int:
     d = design_controller(model, target=args.target, mixer_gain=args.mixer_gain, axes=axes, params=current,
                           spec=spec, version=args.firmware_version, delay_includes_hold=args.delay_includes_hold,
                           uncertainty=uncertainty, progress=progress)
+    if from_tf:
+        from ..control.tfplant import band_notes
+
+        d = replace(d, notes=(*d.notes, *band_notes(preset, d.coupled.evaluation)))
     flights = _flight(args, d, axes, progress) if args.flight else []
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)

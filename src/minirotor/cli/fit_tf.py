@@ -35,6 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fix", nargs="+", default=[], metavar="NAME=VALUE", help="parameters held at a value")
     parser.add_argument("--starts", type=int, default=24, help="Latin-hypercube starts, 1-1000 (default 24)")
     parser.add_argument("--plot", metavar="PNG", help="write a Bode plot of the data with the fit")
+    parser.add_argument("-o", "--output", metavar="FILE.json",
+                        help="write the fit as JSON (the --json form): a plant for minirotor design FILE.json")
 
 
 def _assignments(items: list[str], option: str) -> dict[str, float]:
@@ -61,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json
 
     check_output(args.plot, "--plot")
+    check_output(args.output, "-o")
     if args.no_delay and args.order is None:
         raise ArgumentError("--no-delay applies to --order; with --form, leave exp(...) out of the expression")
     order = None
@@ -79,8 +82,17 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         save_figure(fit.plot(), args.plot, dpi=110)
         progress(f"wrote {args.plot}")
+    result = {**fit.to_dict(), "responses": args.responses, "plot": args.plot}
+    if args.output:
+        import json
+
+        from .._files import write_text
+        from ._output import to_jsonable
+
+        write_text(args.output, json.dumps(to_jsonable(result), indent=1) + "\n")
+        progress(f"wrote {args.output}")
     if args.json:
-        print_json({**fit.to_dict(), "responses": args.responses, "plot": args.plot})
+        print_json(result)
     elif not args.quiet:
         print(fit.summary())
     return 0
