@@ -187,16 +187,10 @@ def run(args: argparse.Namespace) -> int:
     result = d.to_dict()
     result["flight"] = [f.to_dict() for f in flights]
     from ..control.api import demands
-    from ..control.simulate import closed_loop_response
+    from ..control.simulate import design_scenarios
 
     result["demands"] = demands(d)
-    import math
-
-    steps = []
-    for axis in d.axes:
-        steps.append(closed_loop_response(d, axis, "attitude", math.radians(10.0)))
-        steps.append(closed_loop_response(d, axis, "rate", math.radians(30.0)))
-        steps.append(closed_loop_response(d, axis, "disturbance", 0.05))
+    steps = design_scenarios(d)
     result["responses"] = [r.to_dict() for r in steps]
     bar = None
     if args.flybarless:

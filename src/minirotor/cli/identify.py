@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ArgumentError
+from ._design_chapter import add_design_arguments, check_design_arguments, design_chapter_for
 from ._ident_args import add_fit_arguments, add_reduction_arguments, fit_settings, reduction_settings
 from ._records import RECORDS_HELP, add_log_arguments, apply_free_fix, load_start, read_windowed_records
 
@@ -48,6 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--covariance", dest="covariance_output", metavar="FILE.json", default=None,
                         help="write the calibrated Cramér-Rao covariance of the estimates (for minirotor design "
                              "--covariance: robust margins over the uncertainty)")
+    add_design_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -58,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.output, "-o")
     check_output(args.report, "--report", directory=True)
     check_output(args.covariance_output, "--covariance")
+    check_design_arguments(args, report_option="report")
     if args.output is not None and not args.output.lower().endswith(".toml"):
         raise ArgumentError(f"-o {args.output!r}: the identified model is a preset TOML file; expected a .toml name")
     if args.responses and (args.mapping is not None or args.signal or args.unit or args.window is not None
@@ -106,11 +109,29 @@ def run(args: argparse.Namespace) -> int:
     if args.report:
         from ..report.html import write_identification_report
 
+        chapters = []
+        if args.design is not None:
+            chapters.append(_design(args, fit, result, progress))
         path = write_identification_report(args.report, fit, result=result, verifications=result.verifications,
-                                           progress=progress)
+                                           chapters=chapters, progress=progress)
         progress(f"wrote {path}")
     if args.json:
         print_json(result.to_dict())
     else:
         print(result.summary())
     return 0
+
+
+def _design(args: argparse.Namespace, fit, result, progress):
+    """The Control design chapter on the identified model, robust over its calibrated covariance."""
+    from ..control.robust import ParameterCovariance
+    from ..errors import ArgumentError as _Bad
+
+    try:
+        uncertainty = (fit.structure, fit.parameters, ParameterCovariance.from_accuracy(fit.accuracy))
+    except _Bad as exc:  # no finite calibrated bound: the nominal design only, and said
+        progress(f"design: no robust check ({exc})")
+        uncertainty = None
+    caution = "" if result.trustworthy else ("The identified model is NOT TRUSTWORTHY (its verdict above): these "
+                                             "gains are what it would give, not gains to fly.")
+    return design_chapter_for(args, fit.model, uncertainty=uncertainty, progress=progress, caution=caution)

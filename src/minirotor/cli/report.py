@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ArgumentError
+from ._design_chapter import add_design_arguments, check_design_arguments, design_chapter_for
 
 HELP = "write a self-contained HTML and Markdown report of a vehicle model (modes, flying qualities, scaling)"
 
@@ -19,6 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="scaling law of --scale (default mach)")
     parser.add_argument("-o", "--output", metavar="DIR", required=True,
                         help="directory of index.html, report.md and figures/ (created when missing)")
+    add_design_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -27,16 +29,20 @@ def run(args: argparse.Namespace) -> int:
 
     if args.law is not None and args.scale is None:
         raise ArgumentError(f"--law {args.law} is the scaling law of --scale N; give --scale N")
+    check_design_arguments(args)
     check_output(args.output, "-o", directory=True, names=("index.html", "report.md"))
     progress = Progress(args.quiet or args.json)
     from ._records import load_start
 
     compare = load_start(args.compare) if args.compare is not None else None  # vehicle names too, as every verb
-    report = vehicle_report(load_start(args.model), compare=compare, scale=args.scale, law=args.law or "mach")
+    preset = load_start(args.model)
+    report = vehicle_report(preset, compare=compare, scale=args.scale, law=args.law or "mach")
     progress(f"analysed {args.model}" + (f" and {args.compare}" if args.compare else "")
              + (f", and at scale N = {args.scale:g}" if args.scale is not None else "")
              + ": modes, flying qualities, ADS-33 bandwidth, physical predictions")
-    files = write_vehicle_report(args.output, report)
+    chapter = design_chapter_for(args, preset.model(), progress=progress)
+    files = write_vehicle_report(args.output, report,
+                                 sections=None if chapter is None else [*report.sections(), chapter])
     if args.json:
         print_json({**report.to_dict(), "files": {"html": str(files["html"]), "markdown": str(files["markdown"]),
                                                   "figures": [str(p) for p in files["figures"]]}})

@@ -24,7 +24,7 @@ from .discrete import lowpass_alpha
 from .plant import AXES
 from .px4 import PX4RateEmulator
 
-__all__ = ["StepResponse", "closed_loop_response", "HELI_ACCEL_MAX", "PX4_RATE_MAX"]
+__all__ = ["StepResponse", "closed_loop_response", "design_scenarios", "HELI_ACCEL_MAX", "PX4_RATE_MAX"]
 
 HELI_ACCEL_MAX = math.radians(1100.0)
 """ATC_ACCEL_R_MAX of the heli defaults, 110000 cdeg/s² [rad/s²] (AC_AttitudeControl_Heli.h)."""
@@ -128,3 +128,14 @@ def closed_loop_response(design, axis: str, scenario: str = "attitude", amplitud
             applied[names.index(axis)] += amplitude
         x = A @ x + B @ applied
     return StepResponse(scenario, axis, amplitude, np.arange(n) * dt, rate, att, out)
+
+
+def design_scenarios(design) -> list[StepResponse]:
+    """The design's own scenarios on every designed axis: a 10° attitude step, a 30°/s rate step and a
+    0.05 step disturbance at the actuator (what ``minirotor design`` and its report chapter show)."""
+    out = []
+    for axis in design.axes:
+        out.append(closed_loop_response(design, axis, "attitude", math.radians(10.0)))
+        out.append(closed_loop_response(design, axis, "rate", math.radians(30.0)))
+        out.append(closed_loop_response(design, axis, "disturbance", 0.05))
+    return out

@@ -12,25 +12,36 @@ from ..control.simulate import StepResponse
 from ..plotting.control import flight_loop_plot, loop_bode_plot, response_plot, robust_plot, sensitivity_plot
 from .document import Figure, Paragraph, Preformatted, Section
 
-__all__ = ["control_design_section", "design_figures"]
+__all__ = ["control_design_section", "design_figures", "design_chapter"]
 
 
 def design_figures(design: ControllerDesign, responses: Sequence[StepResponse],
-                   flights: Sequence[FlightComparison] = ()) -> list[Figure]:
-    """Every figure of a design as PNG blocks: one Bode per axis, sensitivity, responses, robust, flight."""
-    figs = [Figure.of(loop_bode_plot(design, a), f"loop_{a}.png",
+                   flights: Sequence[FlightComparison] = (), *, prefix: str = "") -> list[Figure]:
+    """Every figure of a design as PNG blocks: one Bode per axis, sensitivity, responses, robust, flight
+    (file names after ``prefix``: a chapter in another report keeps clear of its figures)."""
+    figs = [Figure.of(loop_bode_plot(design, a), f"{prefix}loop_{a}.png",
                       f"{a}: loop broken at the actuator with every loop closed, and the rate loop alone")
             for a in design.axes]
-    figs.append(Figure.of(sensitivity_plot(design), "sensitivity.png", "sensitivity |S| at each actuator"))
+    figs.append(Figure.of(sensitivity_plot(design), f"{prefix}sensitivity.png", "sensitivity |S| at each actuator"))
     if responses:
-        figs.append(Figure.of(response_plot(responses), "responses.png",
+        figs.append(Figure.of(response_plot(responses), f"{prefix}responses.png",
                               "closed-loop responses of the nonlinear emulator (limits, leak, cyclic circle)"))
     if design.robust is not None:
-        figs.append(Figure.of(robust_plot(design), "robust.png", "margins over the robust draws"))
+        figs.append(Figure.of(robust_plot(design), f"{prefix}robust.png", "margins over the robust draws"))
     for f in flights:
-        figs.append(Figure.of(flight_loop_plot(f), f"flight_{f.axis}.png",
+        figs.append(Figure.of(flight_loop_plot(f), f"{prefix}flight_{f.axis}.png",
                               f"{f.axis}: the designed loop on the measured response"))
     return figs
+
+
+def design_chapter(design: ControllerDesign) -> Section:
+    """The "Control design" chapter of another report (``minirotor report`` / ``identify --report`` with
+    ``--design``): the design's own scenarios on the emulator and every figure ``design --report`` has,
+    their files prefixed ``design-``."""
+    from ..control.simulate import design_scenarios
+
+    steps = design_scenarios(design)
+    return control_design_section(design, steps, (), design_figures(design, steps, prefix="design-"))
 
 
 def control_design_section(design: ControllerDesign, responses: Sequence[StepResponse],
