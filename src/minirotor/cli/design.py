@@ -190,6 +190,12 @@ def run(args: argparse.Namespace) -> int:
     from ..control.simulate import design_scenarios
 
     result["demands"] = demands(d)
+    autotune = []
+    if args.target == "ardupilot-heli":
+        from ..control.autotune import autotune_limits
+
+        autotune = [autotune_limits(d.plant, d.controller, axis) for axis in d.axes]
+        result["autotune"] = [a.to_dict() for a in autotune]
     steps = design_scenarios(d)
     result["responses"] = [r.to_dict() for r in steps]
     bar = None
@@ -241,6 +247,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"{axis}: crossover {dm['crossover_rad_s']:.3g} rad/s demands a loop rate >= "
                   f"{dm['loop_rate_hz_min']:.3g} Hz, a gyro filter >= {dm['gyro_filter_hz_min']:.3g} Hz and a servo "
                   f"bandwidth >= {dm['servo_bandwidth_rad_s_min']:.3g} rad/s")
+        for a in autotune:
+            for line in a.statements():
+                print(f"AutoTune parity: {line}")
         if bar is not None:
             for axis, (kp, kff) in bar.gains.items():
                 w, f = bar.with_bar[axis], bar.flybarless[axis]
