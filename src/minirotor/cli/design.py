@@ -6,6 +6,7 @@ The verb parses, runs :func:`minirotor.control.design_controller` and writes; do
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..errors import ArgumentError
 from ._records import add_log_arguments
@@ -18,8 +19,8 @@ PARAM_FILE = {"ardupilot-heli": "design.param", "px4": "design.params"}
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", metavar="MODEL|PRESET|FILE",
-                        help="preset name (r50-hover, ...), model TOML file, or a fit-tf result (tf.json from minirotor "
-                             "fit-tf ... -o tf.json: the one axis of its pair, e.g. p/lat roll)")
+                        help="preset name (r50-hover, ...), model TOML file, or a fit-tf result (tf.json from "
+                             "minirotor fit-tf ... -o tf.json: the one axis of its pair, e.g. p/lat roll)")
     parser.add_argument("--target", required=True, choices=("ardupilot-heli", "px4"), help="firmware")
     parser.add_argument("--mixer-gain", type=float, required=True, metavar="K",
                         help="the model's input per unit of the firmware's normalised output (1 for a model identified "
@@ -139,6 +140,7 @@ def run(args: argparse.Namespace) -> int:
     from ..control.tfplant import is_tf_file, read_tf_plant
 
     from_tf = is_tf_file(args.model)
+    preset: Any  # a Preset, or a TransferFunctionPlant (name and title only: the options that need more are refused)
     if from_tf:  # a fit-tf result: the one axis of its pair
         for option, given in (("--covariance", args.covariance), ("--scale", args.scale),
                               ("--flybarless", args.flybarless)):

@@ -46,6 +46,11 @@ class AutoTuneLimits:
     max_d: float
     designed_p: float
     designed_d: float
+    gyro_filter: bool = True
+
+    @property
+    def seen(self) -> str:
+        return " (through the gyro filter, as AutoTune reads it)" if self.gyro_filter else " (bare airframe)"
 
     @property
     def cap_p(self) -> float:
@@ -63,10 +68,11 @@ class AutoTuneLimits:
                 out.append(f"{self.axis}: the phase lag never reaches {lag} deg between {FRQ_MIN:g} rad/s and the "
                            f"Nyquist frequency: AutoTune would find no max {name}")
                 continue
-            where = "" if w <= FRQ_MAX else f" (beyond AUTOTUNE_FRQ_MAX {FRQ_MAX:g} rad/s: AutoTune would not dwell there)"
+            where = "" if w <= FRQ_MAX else \
+                f" (beyond AUTOTUNE_FRQ_MAX {FRQ_MAX:g} rad/s: AutoTune would not dwell there)"
             verdict = "within" if designed <= cap * (1 + 1e-12) else "ABOVE"
-            out.append(f"{self.axis}: {lag} deg lag at {w:.3g} rad/s{where}: AutoTune max {name} {cap / CAP:.4g}, cap "
-                       f"{CAP:g} x max = {cap:.4g}; designed {name} {designed:.4g} is {verdict} it")
+            out.append(f"{self.axis}: {lag} deg lag{self.seen} at {w:.3g} rad/s{where}: AutoTune max {name} "
+                       f"{cap / CAP:.4g}, cap {CAP:g} x max = {cap:.4g}; designed {name} {designed:.4g} is {verdict} it")
         return out
 
     def to_dict(self) -> dict[str, object]:
@@ -108,4 +114,4 @@ def autotune_limits(plant: DiscretePlant, controller: ControllerSet, axis: str, 
     max_p = 1.0 / (at(w161) * factor) if math.isfinite(w161) else math.nan
     max_d = 1.0 / (w251 * at(w251) * factor) if math.isfinite(w251) else math.nan
     g = controller.gains[axis].to_dict()
-    return AutoTuneLimits(axis, w161, w251, max_p, max_d, float(g["P"]), float(g["D"]))
+    return AutoTuneLimits(axis, w161, w251, max_p, max_d, float(g["P"]), float(g["D"]), gyro_filter)

@@ -203,9 +203,9 @@ def fit_slope(x: FloatArray, y: FloatArray) -> SlopeFit:
         raise QualitiesError("test data contain non-finite values")
     if np.ptp(x) == 0.0:
         raise QualitiesError(f"x does not vary (all {x[0]!r}): no slope can be fitted")
-    from scipy import stats  # 0.7 s to import: not at the import of minirotor.qualities (minirotor design)
+    import scipy.stats  # 0.7 s to import: not at the import of minirotor.qualities (minirotor design)
 
-    fit = stats.linregress(x, y)
+    fit = scipy.stats.linregress(x, y)
     return SlopeFit(float(fit.slope), float(fit.intercept), float(fit.stderr), int(x.size))
 
 

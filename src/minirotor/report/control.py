@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from ..control.api import ControllerDesign
 from ..control.flight import FlightComparison
 from ..control.report import summary_table
-from ..control.simulate import StepResponse
+from ..control.simulate import StepResponse, design_scenarios
 from ..plotting.control import flight_loop_plot, loop_bode_plot, response_plot, robust_plot, sensitivity_plot
 from .document import Figure, Paragraph, Preformatted, Section
 
@@ -38,8 +38,6 @@ def design_chapter(design: ControllerDesign) -> Section:
     """The "Control design" chapter of another report (``minirotor report`` / ``identify --report`` with
     ``--design``): the design's own scenarios on the emulator and every figure ``design --report`` has,
     their files prefixed ``design-``."""
-    from ..control.simulate import design_scenarios
-
     steps = design_scenarios(design)
     return control_design_section(design, steps, (), design_figures(design, steps, prefix="design-"))
 
