@@ -33,7 +33,7 @@ from ..errors import ModelError
 from ..model.linear import LinearModel
 from ..qualities.quasisteady import DEFAULT_FAST_STATES, residualize
 from .ardupilot import ACPIDGains
-from .evaluate import Evaluation, PlantResponses, design_grid, evaluate
+from .evaluate import Evaluation, PlantResponses, axis_screening, design_grid, evaluate
 from .plant import AXES, DiscretePlant, with_attitudes
 from .spec import DesignSpec
 from .targets import ControllerSet, Gains, axis_named
@@ -186,14 +186,16 @@ class DesignSearch:
             ev, cons = self.evaluate(list(start))
             if not violations(cons):
                 return self._polish((list(start), ev, cons))
+        grid = [[float(P), float(D), float(K)] for P in np.geomspace(p0, p1, 7)
+                for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 4)] for K in np.linspace(k0, k1, 4)]
         ranked = []
-        for P in np.geomspace(p0, p1, 7):
-            for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 4)]:
-                for K in np.linspace(k0, k1, 4):
-                    x = [float(P), float(D), float(K)]
-                    ev, cons = self.evaluate(x, eigenvalues=False)
-                    worst = min(float(np.min(_normalised(cons))), 0.0)
-                    ranked.append((-worst, self.objective(ev, x), x))
+        for x, a in zip(grid, axis_screening(self.controller, self.responses, self.axis,
+                                             [self.gains(x) for x in grid]), strict=True):
+            ev = Evaluation({self.axis: a}, np.zeros(0, dtype=complex), True)
+            cons = constraint_values(ev, self.axis, self.spec, self.plant.dt)
+            cons.pop("closed loop: 1 - spectral radius [1e-3]")
+            worst = min(float(np.min(_normalised(cons))), 0.0)
+            ranked.append((-worst, self.objective(ev, x), x))
         ranked.sort(key=lambda r: (r[0], r[1]))
         chosen = None
         for _, _, x in ranked[:12]:  # stability of the best screened candidates, in order

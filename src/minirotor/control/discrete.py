@@ -18,6 +18,7 @@ every other frequency is in rad/s.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -85,7 +86,7 @@ class DiscreteTF:
         left = np.convolve(self.num, other.den)
         right = np.convolve(other.num, self.den)
         n = max(left.size, right.size)
-        num = np.pad(left, (0, n - left.size)) + np.pad(right, (0, n - right.size))
+        num = _padded(left, n) + _padded(right, n)
         return DiscreteTF(tuple(num), tuple(np.convolve(self.den, other.den)), self.dt)
 
     __radd__ = __add__
@@ -99,8 +100,7 @@ class DiscreteTF:
     def z_polynomials(self) -> tuple[FloatArray, FloatArray]:
         """Numerator and denominator in descending powers of z, of equal length (proper form)."""
         n = max(len(self.num), len(self.den))
-        return (np.pad(np.asarray(self.num), (0, n - len(self.num))),
-                np.pad(np.asarray(self.den), (0, n - len(self.den))))
+        return _padded(np.asarray(self.num, dtype=float), n), _padded(np.asarray(self.den, dtype=float), n)
 
     def state_space(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """A controllable-canonical realisation ``(A, B, C, D)``: ``x⁺ = A x + B e``, ``y = C x + D e``."""
@@ -149,6 +149,11 @@ def difference(dt: float) -> DiscreteTF:
     return DiscreteTF((1.0 / dt, -1.0 / dt), (1.0,), dt)
 
 
+def _padded(x: FloatArray, n: int) -> FloatArray:
+    """``x`` followed by zeros to length ``n`` (``np.pad`` costs 20 µs a call; the design search calls it often)."""
+    return x if x.size >= n else np.concatenate([x, np.zeros(n - x.size)])
+
+
 def lowpass_alpha(dt: float, cutoff_hz: float) -> float:
     """ArduPilot's ``calc_lowpass_alpha_dt``: ``T/(T + 1/(2π f))``; 1 (no filter) for ``f ≤ 0``."""
     if cutoff_hz < 0 or not math.isfinite(cutoff_hz):
@@ -158,12 +163,14 @@ def lowpass_alpha(dt: float, cutoff_hz: float) -> float:
     return dt / (dt + 1.0 / (2.0 * math.pi * cutoff_hz))
 
 
+@functools.lru_cache(maxsize=256)
 def lowpass(cutoff_hz: float, dt: float) -> DiscreteTF:
     """The first-order low-pass ``α/(1 − (1 − α) z⁻¹)`` (identity for a cut-off of 0)."""
     alpha = lowpass_alpha(dt, cutoff_hz)
     return DiscreteTF((alpha,), (1.0, alpha - 1.0), dt)
 
 
+@functools.lru_cache(maxsize=256)
 def biquad_coefficients(cutoff_hz: float, dt: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """``(b, a)`` of the LowPassFilter2p Butterworth biquad; ``((1, 0, 0), (1, 0, 0))`` for no filter.
 
@@ -180,6 +187,7 @@ def biquad_coefficients(cutoff_hz: float, dt: float) -> tuple[tuple[float, float
     return (b0, 2.0 * b0, b0), (1.0, 2.0 * (ohm * ohm - 1.0) / c, (1.0 - q * ohm + ohm * ohm) / c)
 
 
+@functools.lru_cache(maxsize=256)
 def biquad_lowpass(cutoff_hz: float, dt: float) -> DiscreteTF:
     """The LowPassFilter2p biquad as a transfer function."""
     b, a = biquad_coefficients(cutoff_hz, dt)

@@ -29,8 +29,8 @@ from .margins import LoopMargins, loop_margins, screening_margins
 from .plant import AXES, DiscretePlant
 from .targets import ControllerSet, axis_named
 
-__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "coupled_screening", "design_grid", "PlantResponses",
-           "controller_matrix"]
+__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "coupled_screening", "axis_screening", "design_grid",
+           "PlantResponses", "controller_matrix"]
 
 DRB_LEVEL = 10.0 ** (-3.0 / 20.0)
 """|S| = −3 dB: the disturbance-rejection bandwidth level."""
@@ -216,3 +216,40 @@ def coupled_screening(plant: DiscretePlant, controller: ControllerSet,
     L = -np.einsum("isw,sjw->ijw", controller_matrix(controller, responses, omega), responses.G)
     out = {ax.name: screening_margins(omega, loop_at_a_time(L, j)) for j, ax in enumerate(all_axes)}
     return out, closed_loop_eigenvalues(plant, controller.realised())
+
+
+def axis_screening(controller: ControllerSet, responses: PlantResponses, axis: str,
+                   candidates: Sequence[object]) -> list[AxisEvaluation]:
+    """``evaluate(..., refine=False, eigenvalues=False).axes[axis]`` for each of ``candidates`` (gains of
+    ``axis``, the other axes as in ``controller``): the same arithmetic on the grid, the other axes'
+    controller responses taken once (the design search's screening of its grid of gains)."""
+    omega = responses.omega
+    all_axes = [a for a in AXES if a.name in controller.gains]
+    inputs = [a.input for a in all_axes]
+    ax = axis_named(axis)
+    j, r = inputs.index(ax.input), responses.signals.index(ax.rate)
+    a_i = responses.signals.index(ax.attitude) if controller.attitude else -1
+    K = controller_matrix(controller, responses, omega)
+    K[j] = 0.0  # this axis's row is each candidate's
+    G = responses.G
+    z = z_of(omega, controller.dt)
+    out = []
+    for gains in candidates:
+        c = controller.with_gains(axis, gains)  # type: ignore[arg-type]
+        kr, ka = c.axis_responses(axis, z)
+        Kc = K.copy()
+        Kc[j, r] += kr
+        if a_i >= 0:
+            Kc[j, a_i] += ka
+        L = -np.einsum("isw,sjw->ijw", Kc, G)
+        m_rate = screening_margins(omega, -kr * G[r, j])
+        m_axis = screening_margins(omega, loop_at_a_time(L, j))
+        if a_i >= 0:
+            inner = 1.0 - Kc[j, r] * G[r, j]
+            S = 1.0 / (1.0 + (-Kc[j, a_i] * G[a_i, j] / inner))
+            k = int(np.argmax(np.abs(S)))
+            drb, drp, drp_w = _drb(omega, S), float(np.abs(S[k])), float(omega[k])
+        else:
+            drb, drp, drp_w = math.nan, math.nan, math.nan
+        out.append(AxisEvaluation(axis, m_rate, m_axis, drb, drp, drp_w))
+    return out

@@ -88,6 +88,16 @@ def loop_at_a_time(L: ComplexArray, j: int) -> ComplexArray:
     others = [i for i in range(n) if i != j]
     if not others:
         return L[j, j]
+    if len(others) == 1:  # 1 + L_oo is a number per frequency
+        o = others[0]
+        return L[j, j] - L[j, o] * L[o, j] / (1.0 + L[o, o])
+    if len(others) == 2:  # (I + L_oo)⁻¹ in closed form: a batched LAPACK solve of 2x2 systems costs 10x more
+        a, b = others
+        m11, m12, m21, m22 = 1.0 + L[a, a], L[a, b], L[b, a], 1.0 + L[b, b]
+        det = m11 * m22 - m12 * m21
+        x1 = (m22 * L[a, j] - m12 * L[b, j]) / det
+        x2 = (m11 * L[b, j] - m21 * L[a, j]) / det
+        return L[j, j] - (L[j, a] * x1 + L[j, b] * x2)
     Loo = np.moveaxis(L[np.ix_(others, others)], -1, 0)
     Ljo = np.moveaxis(L[j, others], -1, 0)  # (n_w, n-1)
     Loj = np.moveaxis(L[others, j], -1, 0)
