@@ -4,7 +4,8 @@ Setup (not timed): a simulated R-50 flight test identified by ``minirotor.identi
 demo chain), written as ``ident.toml`` with its calibrated covariance ``cov.json``.  Timed:
 
 1. ``minirotor design ident.toml --target ardupilot-heli --mixer-gain 5 --covariance cov.json -o DIR``
-   through the command line's ``main`` (the design of three axes, the coupled check, 256 draws);
+   through the command line's ``main`` (the design of three axes, the coupled check, 256 draws), and the
+   same command from a shell (a new interpreter: its start and imports counted);
 2. the robust step alone (``robust_margins``: 256 draws, every loop closed, loop-at-a-time margins);
 3. the peer: the same 256 models' roll rate-loop margins by python-control in a loop (``c2d`` with
    zero-order hold times the controller's ``to_control()``, evaluated as an FRD on the same 400
@@ -49,10 +50,23 @@ def main_bench() -> None:
         fit.to_toml(d / "ident.toml")
         cov.to_json(d / "cov.json")
         t = time.perf_counter()
-        code = main(["design", str(d / "ident.toml"), "--target", "ardupilot-heli", "--mixer-gain", "5",
-                     "--covariance", str(d / "cov.json"), "-o", str(d / "out"), "--quiet"])
+        import contextlib
+        import io
+
+        with contextlib.redirect_stdout(io.StringIO()):  # the summary it prints is not the benchmark's
+            code = main(["design", str(d / "ident.toml"), "--target", "ardupilot-heli", "--mixer-gain", "5",
+                         "--covariance", str(d / "cov.json"), "-o", str(d / "out"), "--quiet"])
         t_cli = time.perf_counter() - t
         assert code == 0
+        # the same from a shell: a new interpreter, its imports included
+        import subprocess
+        import sys
+
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "minirotor", "design", str(d / "ident.toml"), "--target", "ardupilot-heli",
+                        "--mixer-gain", "5", "--covariance", str(d / "cov.json"), "-o", str(d / "out2"), "--quiet"],
+                       check=True, stdout=subprocess.DEVNULL)
+        t_shell = time.perf_counter() - t
     design = design_controller(fit.model, target="ardupilot-heli", mixer_gain=5.0)
     t = time.perf_counter()
     r = robust_margins(fit.structure, fit.parameters, cov, design.controller, mixer_gain=5.0, spec=design.spec)
@@ -83,7 +97,8 @@ def main_bench() -> None:
         peer_t += time.perf_counter() - t
         if math.isfinite(pm) and math.isfinite(m.phase_margin):
             worst = max(worst, abs(math.degrees(m.phase_margin) - pm))
-    print(f"minirotor design (CLI, 3 axes, coupled check, 256 draws): {t_cli:.2f} s")
+    print(f"minirotor design (CLI, 3 axes, coupled check, 256 draws): {t_cli:.2f} s in process, {t_shell:.2f} s from "
+          "a shell (interpreter start and imports included)")
     print(f"  robust step alone (256 draws, every loop closed): {t_robust:.2f} s; worst roll PM "
           f"{r.worst['roll']['phase_margin_deg']:.1f} deg")
     print(f"roll rate-loop margins of {DRAWS} draws: minirotor {ours_t:.2f} s, python-control {peer_t:.2f} s; "
