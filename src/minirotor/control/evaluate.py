@@ -24,12 +24,13 @@ import numpy as np
 
 from .._typing import ComplexArray, FloatArray
 from .discrete import z_of
-from .loops import closed_loop_eigenvalues, is_stable, loop_at_a_time
+from .loops import closed_loop_eigenvalues, closed_loop_matrix, is_stable, loop_at_a_time
 from .margins import LoopMargins, loop_margins, screening_margins
 from .plant import AXES, DiscretePlant
 from .targets import ControllerSet, axis_named
 
-__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "coupled_screening", "axis_screening", "design_grid",
+__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "coupled_screenings", "axis_screening",
+           "design_grid",
            "PlantResponses", "controller_matrix"]
 
 DRB_LEVEL = 10.0 ** (-3.0 / 20.0)
@@ -59,7 +60,7 @@ class PlantResponses:
 
 
 _AXIS_CACHE: dict[tuple, tuple[ComplexArray, ComplexArray]] = {}
-_AXIS_CACHE_SIZE = 4096
+_AXIS_CACHE_SIZE = 512  # entries of two (n_omega,) complex arrays: 512 x 2 x 400 x 16 B = 6.6 MB at most
 
 
 def _axis_responses(controller: ControllerSet, name: str, omega: FloatArray,
@@ -86,7 +87,7 @@ def _axis_responses(controller: ControllerSet, name: str, omega: FloatArray,
     return kr, ka
 
 
-def controller_matrix(controller: ControllerSet, responses: PlantResponses, omega: FloatArray,
+def controller_matrix(controller: ControllerSet, responses: PlantResponses | _Shape, omega: FloatArray,
                        *, only_rate: str | None = None) -> ComplexArray:
     """``K(z)`` (n_inputs, n_signals, n_omega): ``u = K y``; ``only_rate``: that axis's rate block alone."""
     omega = np.ascontiguousarray(omega, dtype=float)
@@ -204,20 +205,6 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
     return Evaluation(out, eig, is_stable(eig))
 
 
-def coupled_screening(plant: DiscretePlant, controller: ControllerSet,
-                      omega: FloatArray) -> tuple[dict[str, LoopMargins], ComplexArray]:
-    """The loop-at-a-time margins of every axis on the grid (``refine=False``) and the closed-loop
-    eigenvalues: what :func:`evaluate` gives for ``coupled`` and ``eigenvalues``, without the rate loops
-    alone and the DRB (the robust draws need only these)."""
-    all_axes = [a for a in AXES if a.name in controller.gains]
-    inputs = [a.input for a in all_axes]
-    signals = [a.rate for a in all_axes] + ([a.attitude for a in all_axes] if controller.attitude else [])
-    responses = PlantResponses(plant, omega, signals, inputs)
-    L = -np.einsum("isw,sjw->ijw", controller_matrix(controller, responses, omega), responses.G)
-    out = {ax.name: screening_margins(omega, loop_at_a_time(L, j)) for j, ax in enumerate(all_axes)}
-    return out, closed_loop_eigenvalues(plant, controller.realised())
-
-
 def axis_screening(controller: ControllerSet, responses: PlantResponses, axis: str,
                    candidates: Sequence[object]) -> list[AxisEvaluation]:
     """``evaluate(..., refine=False, eigenvalues=False).axes[axis]`` for each of ``candidates`` (gains of
@@ -253,3 +240,40 @@ def axis_screening(controller: ControllerSet, responses: PlantResponses, axis: s
             drb, drp, drp_w = math.nan, math.nan, math.nan
         out.append(AxisEvaluation(axis, m_rate, m_axis, drb, drp, drp_w))
     return out
+
+
+def coupled_screenings(plants: Sequence[DiscretePlant], controller: ControllerSet,
+                       omega: FloatArray) -> list[tuple[dict[str, LoopMargins], ComplexArray]]:
+    """The loop-at-a-time margins of every axis on the grid (``refine=False``) and the closed-loop
+    eigenvalues (largest |z| first) of one controller on each of many plants (the robust draws): what
+    :func:`evaluate` gives for ``coupled`` and ``eigenvalues``, without the rate loops alone and the DRB.
+    The loops of every plant in one product, loop-at-a-time over all of them together, the eigenvalues of
+    the stack in one call; the margins of each plant on its own."""
+    if not plants:
+        return []
+    all_axes = [a for a in AXES if a.name in controller.gains]
+    inputs = [a.input for a in all_axes]
+    signals = [a.rate for a in all_axes] + ([a.attitude for a in all_axes] if controller.attitude else [])
+    G = np.stack([p.response(omega, signals, inputs) for p in plants], axis=2)  # (n_sig, n_in, n_plants, n_w)
+    K = controller_matrix(controller, _Shape(signals, inputs), omega)
+    L = -np.einsum("isw,sjdw->ijdw", K, G)
+    coupled = [loop_at_a_time(L, j) for j in range(len(all_axes))]  # each (n_plants, n_w)
+    realised = controller.realised()
+    matrices = [closed_loop_matrix(p, realised) for p in plants]
+    if len({m.shape for m in matrices}) == 1:  # one LAPACK call per matrix, one Python call for all
+        eigs = list(np.linalg.eigvals(np.stack(matrices)).astype(complex))
+    else:
+        eigs = [np.linalg.eigvals(m).astype(complex) for m in matrices]
+    out = []
+    for d in range(len(plants)):
+        lam = eigs[d]
+        lam = lam[np.argsort(-np.abs(lam), kind="stable")]
+        out.append(({ax.name: screening_margins(omega, coupled[j][d]) for j, ax in enumerate(all_axes)}, lam))
+    return out
+
+
+class _Shape:
+    """The signal and input names :func:`controller_matrix` lays K out by (no plant needed)."""
+
+    def __init__(self, signals: Sequence[str], inputs: Sequence[str]) -> None:
+        self.signals, self.inputs = list(signals), list(inputs)

@@ -27,9 +27,9 @@ from ..errors import ArgumentError, ModelError
 from ..model.linear import LinearModel
 from ..model.parameters import ParameterSet
 from ..model.structure import ModelStructure
-from .evaluate import coupled_screening, design_grid
+from .evaluate import coupled_screenings, design_grid
 from .loops import is_stable
-from .plant import sampled_plant
+from .plant import DiscretePlant, sampled_plant
 from .spec import DesignSpec
 from .targets import ControllerSet
 
@@ -112,15 +112,20 @@ def _draws(cov: ParameterCovariance, parameters: ParameterSet, n: int, seed: int
 
 def _chunk(args) -> list[dict[str, dict[str, float]] | None]:
     structure, parameters, names, rows, controller, mixer, hold, omega = args
-    results: list[dict[str, dict[str, float]] | None] = []
+    plants: list[DiscretePlant | None] = []
     for row in rows:
         try:
             model = LinearModel.from_parameters(structure, parameters.with_values(**dict(zip(names, row, strict=True))))
-            plant = sampled_plant(model, controller.loop_rate_hz, mixer_gain=mixer, delay_includes_hold=hold)
+            plants.append(sampled_plant(model, controller.loop_rate_hz, mixer_gain=mixer, delay_includes_hold=hold))
         except ModelError:
+            plants.append(None)
+    screened = iter(coupled_screenings([p for p in plants if p is not None], controller, omega))
+    results: list[dict[str, dict[str, float]] | None] = []
+    for plant in plants:
+        if plant is None:
             results.append(None)
             continue
-        margins, eig = coupled_screening(plant, controller, omega)
+        margins, eig = next(screened)
         per: dict[str, dict[str, float]] = {"_": {"stable": float(is_stable(eig))}}
         for axis, m in margins.items():
             per[axis] = {"gain_margin_db": abs(m.gain_margin_db), "phase_margin_deg": math.degrees(m.phase_margin),
