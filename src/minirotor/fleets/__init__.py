@@ -86,8 +86,10 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
     environ = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
     with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
                           "distributed.worker.profile.enabled": False}):
+        # no dashboard; the scheduler's own HTTP endpoint on a free loopback port, not 8787 (which may be taken)
         cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                           host="127.0.0.1", dashboard_address=None, silence_logs=50)
+                                           host="127.0.0.1", dashboard_address=None, silence_logs=50,
+                                           scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
     client = distributed.Client(cluster)
     say(f"running on a local Dask cluster of {workers} worker processes, one thread each")
     try:
