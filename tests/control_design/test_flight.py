@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pytest
 
 from minirotor.control import design_controller
+from minirotor.control.autotune import autotune_limits
 from minirotor.control.flight import flight_margins
 from minirotor.flight import read_record
 from minirotor.ident.frespid import estimate_frequency_responses
@@ -27,7 +27,8 @@ def test_x8_design_from_model_and_margins_from_data_side_by_side(real_data):
     d = design_controller(model, target="ardupilot-heli", mixer_gain=1.0, axes=("roll",))
     assert d.feasible, d.nominal_violations
     assert any("FF = 1/|G_qs|" in n for n in d.notes)  # 0.0137 < 0.05: set to the range's end, said so
-    rec = read_record(real_data / "tradheli_x8_roll_mixer_chirp.csv", mapping=EXAMPLES / "tradheli_x8_roll_mapping.toml")
+    rec = read_record(real_data / "tradheli_x8_roll_mixer_chirp.csv",
+                      mapping=EXAMPLES / "tradheli_x8_roll_mapping.toml")
     fr = estimate_frequency_responses([rec], ["lat"], ["p"], band=(1.0, 60.0))
     f = flight_margins(d.controller, d.plant, fr, "roll")
     assert f.band[0] == pytest.approx(1.0, rel=0.05) and f.band[1] > 50.0
@@ -40,6 +41,10 @@ def test_x8_design_from_model_and_margins_from_data_side_by_side(real_data):
     assert upper > f.band[1]
     assert any(f"phase crossing at {upper:.3g} rad/s" in s and "extrapolated from the model" in s
                for s in f.statements)
-    # the measured phase stays above -161 deg over the band (about -150 deg at 30-50 rad/s)
-    assert math.isnan(f.omega_161_data)
-    assert any("never reaches -161 deg" in s for s in f.statements)
+    # AutoTune's max-P point, seen through the 20 Hz gyro filter as AutoTune reads the gyro (SIDD.Gx is
+    # logged before it): measured inside the band at 29.4 rad/s, the model's 27.9 rad/s within 10 %, and
+    # the model's value is the one the AutoTune parity line reports (same view, to 0.1 %)
+    assert f.band[0] < f.omega_161_data < f.band[1]
+    assert f.omega_161_model == pytest.approx(f.omega_161_data, rel=0.10)
+    assert autotune_limits(d.plant, d.controller, "roll").omega_161 == pytest.approx(f.omega_161_model, rel=1e-3)
+    assert any("through the 20 Hz gyro filter" in s and "max-P point is measured" in s for s in f.statements)

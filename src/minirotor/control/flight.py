@@ -7,8 +7,11 @@ attitude as the integral of the measured rate; ``k`` the mixer gain); the data c
 delays, so none is added.  The model's loop is the same single-axis loop on the sampled model.  Margins
 from the data are computed only inside the widest run of coherence ≥ 0.6; each margin's frequency is
 then said to lie inside that band (measured) or outside it (the model's value, extrapolated).  The
-frequency where the bare-airframe phase reaches −161° (ArduPilot heli AutoTune's max-P rule,
-libraries/AC_AutoTune/AC_AutoTune_Heli.cpp) is located on data and model and placed against the band.
+frequency where the phase reaches −161° (ArduPilot heli AutoTune's max-P rule,
+libraries/AC_AutoTune/AC_AutoTune_Heli.cpp) is located on data and model and placed against the band,
+both seen as AutoTune sees them: through the INS_GYRO_FILTER low-pass (AutoTune reads the filtered gyro;
+SIDD.Gx is logged before that filter, so the measured response lacks it and the filter, known exactly,
+is applied to it), the same view as :func:`minirotor.control.autotune.autotune_limits`.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import numpy as np
 from .._typing import FloatArray
 from ..errors import ArgumentError
 from ..ident.response import FrequencyResponse
-from .discrete import z_of
+from .discrete import biquad_lowpass, z_of
 from .margins import LoopMargins, loop_margins
 from .plant import DiscretePlant
 from .targets import ControllerSet, axis_named
@@ -31,7 +34,7 @@ __all__ = ["FlightComparison", "flight_margins", "COHERENCE_MIN", "AUTOTUNE_PHAS
 COHERENCE_MIN = 0.6
 """γ² from which a measured point counts (the selection guideline of minirotor.ident.selection)."""
 AUTOTUNE_PHASE = -161.0
-"""Degrees of bare-airframe phase lag where ArduPilot's heli AutoTune takes its max P."""
+"""Degrees of phase lag (plant through the gyro filter) where ArduPilot's heli AutoTune takes its max P."""
 
 
 def _coherent_run(omega: FloatArray, g2: FloatArray, level: float) -> tuple[int, int] | None:
@@ -129,9 +132,11 @@ def flight_margins(controller: ControllerSet, plant: DiscretePlant, response: Fr
 
     grid = np.geomspace(min(omega[0], 0.1), 0.999 * math.pi / controller.dt, 600)
     model = loop_margins(from_model, grid)
-    G_model = plant.response(grid, [ax.rate], [ax.input])[0, 0]
+    gyro = biquad_lowpass(controller.gyro_filter_hz, controller.dt)  # AutoTune reads the filtered gyro
+    G_model = plant.response(grid, [ax.rate], [ax.input])[0, 0] * gyro(z_of(grid, controller.dt))
     w161_model = _phase_crossing(grid, G_model, AUTOTUNE_PHASE)
-    w161_data = _phase_crossing(omega[sub], H[sub], AUTOTUNE_PHASE)
+    w161_data = _phase_crossing(omega[sub], H[sub] * gyro(z[sub]), AUTOTUNE_PHASE)
+    seen = f"through the {controller.gyro_filter_hz:g} Hz gyro filter, as AutoTune reads it"
     says = [f"{axis}: coherent band (γ² >= {coherence_min:g}) {band[0]:.3g}-{band[1]:.3g} rad/s"]
     for label, wm, wd in (("crossover", model.crossover, None if data is None else data.crossover),
                           ("gain-margin frequency", model.gain_margin_frequency,
@@ -149,12 +154,13 @@ def flight_margins(controller: ControllerSet, plant: DiscretePlant, response: Fr
                  "outside the coherent band: extrapolated from the model")
         says.append(f"{axis}: phase crossing at {w:.3g} rad/s (gain margin {gm:+.3g} dB) {where}")
     if math.isfinite(w161_data):
-        says.append(f"{axis}: the measured phase reaches -161 deg at {w161_data:.3g} rad/s, inside the coherent band")
+        says.append(f"{axis}: the measured phase ({seen}) reaches -161 deg at {w161_data:.3g} rad/s, inside the "
+                    f"coherent band (model: {w161_model:.3g} rad/s): AutoTune's max-P point is measured")
     elif not math.isfinite(w161_model) or w161_model > band[1]:
-        says.append(f"{axis}: neither the data nor the model reach -161 deg in the coherent band (model: "
+        says.append(f"{axis}: neither the data nor the model ({seen}) reach -161 deg in the coherent band (model: "
                     f"{w161_model:.3g} rad/s, above it): AutoTune's max-P point is extrapolated from the model")
     else:
-        says.append(f"{axis}: the measured phase never reaches -161 deg in the coherent band (it ends at "
+        says.append(f"{axis}: the measured phase ({seen}) never reaches -161 deg in the coherent band (it ends at "
                     f"{band[1]:.3g} rad/s); the model reaches it at {w161_model:.3g} rad/s: AutoTune's max-P point "
                     "is the model's, not measured")
     return FlightComparison(axis, band, data, model, w161_data, w161_model, tuple(says), omega, L_data,
