@@ -6,6 +6,7 @@ The verb parses, runs :func:`minirotor.control.design_controller` and writes; do
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..errors import ArgumentError
 from ._records import add_log_arguments
@@ -17,7 +18,9 @@ PARAM_FILE = {"ardupilot-heli": "design.param", "px4": "design.params"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("model", metavar="MODEL|PRESET|FILE", help="preset name (r50-hover, ...) or model TOML file")
+    parser.add_argument("model", metavar="MODEL|PRESET|FILE",
+                        help="preset name (r50-hover, ...), model TOML file, or a fit-tf result (tf.json from "
+                             "minirotor fit-tf ... -o tf.json: the one axis of its pair, e.g. p/lat roll)")
     parser.add_argument("--target", required=True, choices=("ardupilot-heli", "px4"), help="firmware")
     parser.add_argument("--mixer-gain", type=float, required=True, metavar="K",
                         help="the model's input per unit of the firmware's normalised output (1 for a model identified "
@@ -134,8 +137,21 @@ def run(args: argparse.Namespace) -> int:
     check_output(args.plot, "--plot", directory=True)
     check_output(args.report, "--report", directory=True)
     progress = Progress(args.quiet or args.json)
-    preset = load_start(args.model)
-    model = preset.model()
+    from ..control.tfplant import is_tf_file, read_tf_plant
+
+    from_tf = is_tf_file(args.model)
+    preset: Any  # a Preset, or a TransferFunctionPlant (name and title only: the options that need more are refused)
+    if from_tf:  # a fit-tf result: the one axis of its pair
+        for option, given in (("--covariance", args.covariance), ("--scale", args.scale),
+                              ("--flybarless", args.flybarless)):
+            if given:
+                raise ArgumentError(f"{option} needs a model of the vehicle; {args.model!r} is a transfer-function "
+                                    "fit of one pair")
+        preset = read_tf_plant(args.model)
+        model = preset.model
+    else:
+        preset = load_start(args.model)
+        model = preset.model()
     if args.scale is not None:
         if not args.scale > 0:
             raise ArgumentError(f"--scale {args.scale!r}; expected N > 0")
@@ -163,22 +179,26 @@ def run(args: argparse.Namespace) -> int:
     d = design_controller(model, target=args.target, mixer_gain=args.mixer_gain, axes=axes, params=current,
                           spec=spec, version=args.firmware_version, delay_includes_hold=args.delay_includes_hold,
                           uncertainty=uncertainty, progress=progress)
+    if from_tf:
+        from ..control.tfplant import band_notes
+
+        d = replace(d, notes=(*d.notes, *band_notes(preset, d.coupled.evaluation)))
     flights = _flight(args, d, axes, progress) if args.flight else []
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     result = d.to_dict()
     result["flight"] = [f.to_dict() for f in flights]
     from ..control.api import demands
-    from ..control.simulate import closed_loop_response
+    from ..control.simulate import design_scenarios
 
     result["demands"] = demands(d)
-    import math
+    autotune = []
+    if args.target == "ardupilot-heli":
+        from ..control.autotune import autotune_limits
 
-    steps = []
-    for axis in d.axes:
-        steps.append(closed_loop_response(d, axis, "attitude", math.radians(10.0)))
-        steps.append(closed_loop_response(d, axis, "rate", math.radians(30.0)))
-        steps.append(closed_loop_response(d, axis, "disturbance", 0.05))
+        autotune = [autotune_limits(d.plant, d.controller, axis) for axis in d.axes]
+        result["autotune"] = [a.to_dict() for a in autotune]
+    steps = design_scenarios(d)
     result["responses"] = [r.to_dict() for r in steps]
     bar = None
     if args.flybarless:
@@ -229,6 +249,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"{axis}: crossover {dm['crossover_rad_s']:.3g} rad/s demands a loop rate >= "
                   f"{dm['loop_rate_hz_min']:.3g} Hz, a gyro filter >= {dm['gyro_filter_hz_min']:.3g} Hz and a servo "
                   f"bandwidth >= {dm['servo_bandwidth_rad_s_min']:.3g} rad/s")
+        for a in autotune:
+            for line in a.statements():
+                print(f"AutoTune parity: {line}")
         if bar is not None:
             for axis, (kp, kff) in bar.gains.items():
                 w, f = bar.with_bar[axis], bar.flybarless[axis]

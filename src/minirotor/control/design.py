@@ -33,7 +33,7 @@ from ..errors import ModelError
 from ..model.linear import LinearModel
 from ..qualities.quasisteady import DEFAULT_FAST_STATES, residualize
 from .ardupilot import ACPIDGains
-from .evaluate import Evaluation, PlantResponses, design_grid, evaluate
+from .evaluate import Evaluation, PlantResponses, axis_screening, design_grid, evaluate
 from .plant import AXES, DiscretePlant, with_attitudes
 from .spec import DesignSpec
 from .targets import ControllerSet, Gains, axis_named
@@ -186,14 +186,16 @@ class DesignSearch:
             ev, cons = self.evaluate(list(start))
             if not violations(cons):
                 return self._polish((list(start), ev, cons))
+        grid = [[float(P), float(D), float(K)] for P in np.geomspace(p0, p1, 7)
+                for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 4)] for K in np.linspace(k0, k1, 4)]
         ranked = []
-        for P in np.geomspace(p0, p1, 7):
-            for D in [d0, *np.geomspace(max(d1 * 3e-3, d0 + 1e-9), d1, 4)]:
-                for K in np.linspace(k0, k1, 4):
-                    x = [float(P), float(D), float(K)]
-                    ev, cons = self.evaluate(x, eigenvalues=False)
-                    worst = min(float(np.min(_normalised(cons))), 0.0)
-                    ranked.append((-worst, self.objective(ev, x), x))
+        for x, a in zip(grid, axis_screening(self.controller, self.responses, self.axis,
+                                             [self.gains(x) for x in grid]), strict=True):
+            ev = Evaluation({self.axis: a}, np.zeros(0, dtype=complex), True)
+            cons = constraint_values(ev, self.axis, self.spec, self.plant.dt)
+            cons.pop("closed loop: 1 - spectral radius [1e-3]")
+            worst = min(float(np.min(_normalised(cons))), 0.0)
+            ranked.append((-worst, self.objective(ev, x), x))
         ranked.sort(key=lambda r: (r[0], r[1]))
         chosen = None
         for _, _, x in ranked[:12]:  # stability of the best screened candidates, in order
@@ -213,12 +215,24 @@ class DesignSearch:
         scale = np.array([p1, max(d1, 1e-6), k1])
         lower, upper = np.array([b[0] for b in self.bounds()]), np.array([b[1] for b in self.bounds()])
 
+        seen: dict[bytes, tuple[Evaluation, dict[str, float]]] = {}
+
+        def at(u: FloatArray) -> tuple[list[float], Evaluation, dict[str, float]]:
+            # SLSQP asks for the objective and the constraints at the same points (and its finite
+            # differences step both alike): one evaluation each (the objective needs no eigenvalues,
+            # the constraints do; the margins are the same)
+            x = np.asarray(u, dtype=float) * scale
+            key = x.tobytes()
+            if key not in seen:
+                seen[key] = self.evaluate(list(x))
+            return list(x), *seen[key]
+
         def fun(u: FloatArray) -> float:
-            x = u * scale
-            return self.objective(self.evaluate(list(x), eigenvalues=False)[0], list(x))
+            x, ev, _ = at(u)
+            return self.objective(ev, x)
 
         def constraints(u: FloatArray) -> FloatArray:
-            return _normalised(self.evaluate(list(u * scale))[1])
+            return _normalised(at(u)[2])
 
         if not violations(chosen[2]):
             res = scipy.optimize.minimize(fun, x0 / scale, method="SLSQP",

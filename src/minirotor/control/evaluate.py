@@ -24,12 +24,14 @@ import numpy as np
 
 from .._typing import ComplexArray, FloatArray
 from .discrete import z_of
-from .loops import closed_loop_eigenvalues, is_stable, loop_at_a_time
-from .margins import LoopMargins, loop_margins
+from .loops import closed_loop_eigenvalues, closed_loop_matrix, is_stable, loop_at_a_time
+from .margins import LoopMargins, loop_margins, screening_margins
 from .plant import AXES, DiscretePlant
 from .targets import ControllerSet, axis_named
 
-__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "design_grid", "PlantResponses", "controller_matrix"]
+__all__ = ["AxisEvaluation", "Evaluation", "evaluate", "coupled_screenings", "axis_screening",
+           "design_grid",
+           "PlantResponses", "controller_matrix"]
 
 DRB_LEVEL = 10.0 ** (-3.0 / 20.0)
 """|S| = −3 dB: the disturbance-rejection bandwidth level."""
@@ -57,16 +59,45 @@ class PlantResponses:
         return self.plant.response(omega, self.signals, self.inputs)
 
 
-def controller_matrix(controller: ControllerSet, responses: PlantResponses, omega: FloatArray,
+_AXIS_CACHE: dict[tuple, tuple[ComplexArray, ComplexArray]] = {}
+_AXIS_CACHE_SIZE = 512  # entries of two (n_omega,) complex arrays: 512 x 2 x 400 x 16 B = 6.6 MB at most
+
+
+def _axis_responses(controller: ControllerSet, name: str, omega: FloatArray,
+                    z: list[ComplexArray]) -> tuple[ComplexArray, ComplexArray]:
+    """``controller.axis_responses(name, z)``, remembered by (gains, filters, rate, grid): a design search
+    changes one axis at a time and the robust draws share the controller, so the other axes' responses
+    are computed once (the same arrays, read-only)."""
+    key = (name, controller.gains[name], controller.dt, controller.gyro_filter_hz, controller.dgyro_filter_hz,
+           controller.attitude, omega.tobytes())
+    small = omega.size < 16  # a crossing being refined: a point or two, not worth remembering
+    hit = None if small else _AXIS_CACHE.get(key)
+    if hit is not None:
+        return hit
+    if not z:
+        z.append(z_of(omega, controller.dt))
+    kr, ka = controller.axis_responses(name, z[0])
+    if small:
+        return kr, ka
+    kr.setflags(write=False)
+    ka.setflags(write=False)
+    if len(_AXIS_CACHE) >= _AXIS_CACHE_SIZE:
+        _AXIS_CACHE.clear()
+    _AXIS_CACHE[key] = (kr, ka)
+    return kr, ka
+
+
+def controller_matrix(controller: ControllerSet, responses: PlantResponses | _Shape, omega: FloatArray,
                        *, only_rate: str | None = None) -> ComplexArray:
     """``K(z)`` (n_inputs, n_signals, n_omega): ``u = K y``; ``only_rate``: that axis's rate block alone."""
-    z = z_of(omega, controller.dt)
+    omega = np.ascontiguousarray(omega, dtype=float)
+    z: list[ComplexArray] = []
     K = np.zeros((len(responses.inputs), len(responses.signals), omega.size), dtype=complex)
     for name in controller.gains:
         if only_rate is not None and name != only_rate:
             continue
         ax = axis_named(name)
-        kr, ka = controller.axis_responses(name, z)
+        kr, ka = _axis_responses(controller, name, omega, z)
         i = responses.inputs.index(ax.input)
         K[i, responses.signals.index(ax.rate)] += kr
         if only_rate is None and controller.attitude:
@@ -172,3 +203,77 @@ def evaluate(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray,
         return Evaluation(out, np.zeros(0, dtype=complex), True)
     eig = closed_loop_eigenvalues(plant, controller.realised())
     return Evaluation(out, eig, is_stable(eig))
+
+
+def axis_screening(controller: ControllerSet, responses: PlantResponses, axis: str,
+                   candidates: Sequence[object]) -> list[AxisEvaluation]:
+    """``evaluate(..., refine=False, eigenvalues=False).axes[axis]`` for each of ``candidates`` (gains of
+    ``axis``, the other axes as in ``controller``): the same arithmetic on the grid, the other axes'
+    controller responses taken once (the design search's screening of its grid of gains)."""
+    omega = responses.omega
+    all_axes = [a for a in AXES if a.name in controller.gains]
+    inputs = [a.input for a in all_axes]
+    ax = axis_named(axis)
+    j, r = inputs.index(ax.input), responses.signals.index(ax.rate)
+    a_i = responses.signals.index(ax.attitude) if controller.attitude else -1
+    K = controller_matrix(controller, responses, omega)
+    K[j] = 0.0  # this axis's row is each candidate's
+    G = responses.G
+    z = z_of(omega, controller.dt)
+    out = []
+    for gains in candidates:
+        c = controller.with_gains(axis, gains)  # type: ignore[arg-type]
+        kr, ka = c.axis_responses(axis, z)
+        Kc = K.copy()
+        Kc[j, r] += kr
+        if a_i >= 0:
+            Kc[j, a_i] += ka
+        L = -np.einsum("isw,sjw->ijw", Kc, G)
+        m_rate = screening_margins(omega, -kr * G[r, j])
+        m_axis = screening_margins(omega, loop_at_a_time(L, j))
+        if a_i >= 0:
+            inner = 1.0 - Kc[j, r] * G[r, j]
+            S = 1.0 / (1.0 + (-Kc[j, a_i] * G[a_i, j] / inner))
+            k = int(np.argmax(np.abs(S)))
+            drb, drp, drp_w = _drb(omega, S), float(np.abs(S[k])), float(omega[k])
+        else:
+            drb, drp, drp_w = math.nan, math.nan, math.nan
+        out.append(AxisEvaluation(axis, m_rate, m_axis, drb, drp, drp_w))
+    return out
+
+
+def coupled_screenings(plants: Sequence[DiscretePlant], controller: ControllerSet,
+                       omega: FloatArray) -> list[tuple[dict[str, LoopMargins], ComplexArray]]:
+    """The loop-at-a-time margins of every axis on the grid (``refine=False``) and the closed-loop
+    eigenvalues (largest |z| first) of one controller on each of many plants (the robust draws): what
+    :func:`evaluate` gives for ``coupled`` and ``eigenvalues``, without the rate loops alone and the DRB.
+    The loops of every plant in one product, loop-at-a-time over all of them together, the eigenvalues of
+    the stack in one call; the margins of each plant on its own."""
+    if not plants:
+        return []
+    all_axes = [a for a in AXES if a.name in controller.gains]
+    inputs = [a.input for a in all_axes]
+    signals = [a.rate for a in all_axes] + ([a.attitude for a in all_axes] if controller.attitude else [])
+    G = np.stack([p.response(omega, signals, inputs) for p in plants], axis=2)  # (n_sig, n_in, n_plants, n_w)
+    K = controller_matrix(controller, _Shape(signals, inputs), omega)
+    L = -np.einsum("isw,sjdw->ijdw", K, G)
+    coupled = [loop_at_a_time(L, j) for j in range(len(all_axes))]  # each (n_plants, n_w)
+    realised = controller.realised()
+    matrices = [closed_loop_matrix(p, realised) for p in plants]
+    if len({m.shape for m in matrices}) == 1:  # one LAPACK call per matrix, one Python call for all
+        eigs = list(np.linalg.eigvals(np.stack(matrices)).astype(complex))
+    else:
+        eigs = [np.linalg.eigvals(m).astype(complex) for m in matrices]
+    out = []
+    for d in range(len(plants)):
+        lam = eigs[d]
+        lam = lam[np.argsort(-np.abs(lam), kind="stable")]
+        out.append(({ax.name: screening_margins(omega, coupled[j][d]) for j, ax in enumerate(all_axes)}, lam))
+    return out
+
+
+class _Shape:
+    """The signal and input names :func:`controller_matrix` lays K out by (no plant needed)."""
+
+    def __init__(self, signals: Sequence[str], inputs: Sequence[str]) -> None:
+        self.signals, self.inputs = list(signals), list(inputs)
