@@ -15,7 +15,11 @@ coverage of 95 % gives 36–39 hits only 73 % of the time, so the interval, not 
 Then every trustworthy estimate beyond 3 calibrated bounds, and, for comparison, the same table for the
 previous max(c_i·s, f)·CR with c_i measured the same way on the calibration files and for other bandwidths.
 
-Run: ``python validation/bound_coverage.py --calibration cal.jsonl --check chk.jsonl``.
+Last, for the files of ``--servo`` (the servo cases), the pipeline's decision between delay and lag per case:
+how often the lag was kept, τ_act, τ_f within 10 %, the largest error in calibrated bounds, and how many
+results are right or NOT TRUSTWORTHY (never trustworthy and wrong).
+
+Run: ``python validation/bound_coverage.py --calibration cal.jsonl --check chk.jsonl [--servo servo.jsonl]``.
 """
 
 from __future__ import annotations
@@ -119,10 +123,29 @@ def library(recs: list[dict]) -> np.ndarray:
     return err / np.maximum(c[None] * ratio, CRAMER_RAO_FLOOR)
 
 
+def lag_summary(recs: list[dict]) -> None:
+    """Per case: the delay-or-lag decision and whether a trustworthy result is right (module docstring)."""
+    print("\ndelay or lag (per case): lag kept, τ_act [ms] (truth), τ_f within 10 %, worst |err|/CRcal, verdicts")
+    for case in [c for c in ORDER if any(r["case"] == c for r in recs)]:
+        rs = [r for r in recs if r["case"] == case]
+        worst = library(rs).max(axis=1)
+        kept = [1000 * r["lag"]["tau_act"] for r in rs if r["lag"] and r["lag"]["adopted"]]
+        tau_f = [abs(r["params"]["tau_f"]["estimate"] / r["params"]["tau_f"]["truth"] - 1) <= 0.10 for r in rs]
+        right = [((not r["servo_truth"]) or (r["lag"] and r["lag"]["adopted"]
+                                            and abs(r["lag"]["tau_act"] / r["servo_truth"] - 1) <= 0.25))
+                 and w <= 3 and t for r, w, t in zip(rs, worst, tau_f, strict=True)]
+        wrong = sum(bool(r["trustworthy"] and not ok) for r, ok in zip(rs, right, strict=True))
+        fine = sum(bool(ok or not r["trustworthy"]) for r, ok in zip(rs, right, strict=True))
+        print(f"{case:<9} kept {len(kept)}/{len(rs)} τ_act {min(kept, default=0):.1f}-{max(kept, default=0):.1f} "
+              f"(truth {1000 * rs[0]['servo_truth']:g}); τ_f ±10 % {sum(tau_f)}/{len(rs)}; worst CRcal "
+              f"{worst.max():.2f}; right or NOT TRUSTWORTHY {fine}/{len(rs)}, trustworthy and wrong {wrong}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calibration", nargs="+", required=True, help="JSON lines the factors are measured on")
     parser.add_argument("--check", nargs="+", required=True, help="JSON lines they are checked on (other seeds)")
+    parser.add_argument("--servo", nargs="*", default=[], help="JSON lines of the servo cases (the lag decision)")
     args = parser.parse_args(argv)
     cal, chk = load(args.calibration), load(args.check)
     overlap = {(r["case"], r["seed"]) for r in cal} & {(r["case"], r["seed"]) for r in chk}
@@ -156,6 +179,8 @@ def main(argv: list[str] | None = None) -> int:
               lambda rs, k=k, c_l=c_l: errors(rs, "cr") / np.maximum(
                   c_l[None] * np.array([[r["params"][n][k] / r["params"][n]["cr"] for n in EXCITED] for r in rs]),
                   CRAMER_RAO_FLOOR))
+    if args.servo:
+        lag_summary(load(args.servo))
     return 0
 
 
