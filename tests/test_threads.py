@@ -189,3 +189,28 @@ def test_public_entry_points_run_with_one_thread():
     probe = single_threaded(lambda: calls.append(_blas_threads()))
     probe()
     assert calls == [{1}]
+
+
+_LATE_SCIPY = """
+import json, sys
+from threadpoolctl import threadpool_info
+from minirotor._threads import one_blas_thread
+def blas(): return sorted((i["filepath"], i["num_threads"]) for i in threadpool_info() if i["user_api"] == "blas")
+assert "scipy.linalg" not in sys.modules
+with one_blas_thread():
+    import scipy.linalg  # scipy's extension modules load inside the block
+    inside = blas()
+print(json.dumps({"inside": inside, "after": blas()}))
+"""
+
+
+def test_scipy_imported_inside_a_block_runs_with_one_thread():
+    # _threads loads scipy's BLAS library at the first block instead of importing scipy.linalg (0.3 s
+    # of `minirotor frequency`, which does not use it): scipy.linalg, imported later, must link to
+    # that library (not a second copy with every thread) -- in a fresh interpreter, two BLAS threads
+    out = subprocess.run([sys.executable, "-c", _LATE_SCIPY], env=_environment("2"), capture_output=True, text=True,
+                         check=True)
+    seen = json.loads(out.stdout)
+    assert len(seen["inside"]) >= 2, seen  # numpy's and scipy's
+    assert {n for _, n in seen["inside"]} == {1}, seen  # every BLAS library at one thread
+    assert [f for f, _ in seen["after"]] == [f for f, _ in seen["inside"]], seen  # no second copy appeared

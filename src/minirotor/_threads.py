@@ -14,8 +14,10 @@ Why (measured on the shared 2-core machine, 2026-12-22, OpenBLAS 0.3.31 pthreads
   21 s against 4.1 s (issue 18).
 
 :func:`one_blas_thread` limits every BLAS (and OpenMP) thread pool of the process to one thread for
-the duration of a block (numpy's and scipy's OpenBLAS are two libraries: this module imports
-``scipy.linalg`` so that both are loaded when the limit is set) and restores the previous limits
+the duration of a block (numpy's and scipy's OpenBLAS are two libraries: the first block loads
+scipy's, so that both are there when the limit is set, and later ``import scipy.linalg`` uses that
+very library; without importing ``scipy.linalg``, 0.3 s of a 1.5 s ``minirotor frequency``, which
+does not use it) and restores the previous limits
 when the last nested block exits, so that threads of an executor entering and leaving their own fits
 do not restore the default while another still runs.  Enter it in the thread that hands work to an
 executor (as :func:`~minirotor.ident.strategy.robust_fit` does): OpenBLAS 0.3.31 ignores a new limit
@@ -27,13 +29,16 @@ printed (``identify``, ``estimate_frequency_responses``, ``robust_fit``, ``verif
 
 from __future__ import annotations
 
+import ctypes
 import functools
+import importlib.util
+import sys
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, TypeVar
 
-import scipy.linalg  # noqa: F401 - loads scipy's own OpenBLAS, so that the limit reaches it too
 from threadpoolctl import ThreadpoolController
 
 __all__ = ["one_blas_thread", "single_threaded", "active"]
@@ -57,6 +62,7 @@ def one_blas_thread() -> Iterator[None]:
     with _lock:
         if _depth == 0:
             if _controller is None:
+                _load_scipy_blas()
                 _controller = ThreadpoolController()
             _limits = _controller.limit(limits=1)
         _depth += 1
@@ -68,6 +74,30 @@ def one_blas_thread() -> Iterator[None]:
             if _depth == 0:
                 limits, _limits = _limits, None
                 limits.restore_original_limits()
+
+
+def _load_scipy_blas() -> None:
+    """Load numpy, and scipy's OpenBLAS library (the one its wheels ship) unless scipy.linalg has loaded it.
+
+    The dynamic loader keeps one copy of a library: scipy's extension modules, imported later, link
+    to this one, so the limit set now holds for them.  Any other layout (a conda scipy on a system
+    BLAS, a library that does not load) imports ``scipy.linalg`` instead.
+    """
+    import numpy  # noqa: F401 - numpy's own BLAS (every job uses it)
+
+    if "scipy.linalg" in sys.modules:
+        return
+    spec = importlib.util.find_spec("scipy")
+    for folder in (spec.submodule_search_locations or []) if spec is not None else []:
+        root = Path(folder)
+        for library in sorted([*root.parent.glob("scipy.libs/libscipy_openblas*"),
+                               *root.glob(".dylibs/libscipy_openblas*")]):
+            try:
+                ctypes.CDLL(str(library))
+                return
+            except OSError:
+                continue
+    import scipy.linalg  # noqa: F401 - loads scipy's own BLAS, so that the limit reaches it too
 
 
 def active() -> bool:

@@ -141,16 +141,19 @@ def _gauss_newton(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray
         step = -np.linalg.solve(normal, grad.T[:, :, None])[:, :, 0].T
         alpha = np.ones(active.size)
         done = np.zeros(active.size, dtype=bool)
-        for _ in range(_MAX_HALVINGS):  # step halving where the cost does not fall
-            trial = th + alpha * step
+        todo = np.arange(active.size)  # the points whose step is not accepted yet
+        for _ in range(_MAX_HALVINGS):  # step halving where the cost does not fall, at those points only
+            base = th[:, todo]
+            trial = base + alpha[todo] * step[:, todo]
             ok = (trial[0] > 0) & (trial[1] > 0)
-            t_cost, _ = _cost(np.where(ok, trial, th), dat, wa)
-            good = ok & (t_cost <= cost) & ~done
-            th = np.where(good, trial, th)
-            done |= good
-            if np.all(done):
+            t_cost, _ = _cost(np.where(ok, trial, base), tuple(x[..., todo] for x in dat), wa[:, todo])
+            good = ok & (t_cost <= cost[todo])
+            th[:, todo[good]] = trial[:, good]
+            done[todo[good]] = True
+            todo = todo[~good]
+            if todo.size == 0:
                 break
-            alpha = np.where(done, alpha, alpha / 2)
+            alpha[todo] /= 2
         change = np.max(np.abs(alpha * step) / scales, axis=0)
         theta[:, active] = th
         active = active[done & (change > _TOL)]  # points whose step failed or is tiny have converged
