@@ -57,8 +57,8 @@ def test_front_door_names_still_resolve() -> None:
 
 
 def test_using_a_verb_does_import_scipy_linalg() -> None:
-    """The check above can fail: the same parse sees scipy.linalg once the flight layer is used."""
-    assert "scipy.linalg" in _imported("import minirotor; minirotor.FlightRecord")
+    """The check above can fail: the same parse sees scipy.linalg once the model layer is used."""
+    assert "scipy.linalg" in _imported("import minirotor; minirotor.LinearModel")
 
 
 def test_the_frequency_responses_do_not_import_scipy_signal() -> None:
@@ -66,3 +66,28 @@ def test_the_frequency_responses_do_not_import_scipy_signal() -> None:
     frequency` run, measured) and scipy.optimize are imported only by the functions that use them."""
     names = _imported("import minirotor.ident.frespid, minirotor.flight.readers, minirotor.cli.frequency")
     assert not {"scipy.signal", "scipy.interpolate", "scipy.optimize"} & names
+
+
+def test_a_frequency_run_imports_no_scipy_at_all(tmp_path: Path) -> None:
+    """``minirotor frequency`` uses numpy alone: scipy (0.3 s of imports through scipy.linalg, pulled in
+    by the simulator and the model when the layer packages imported every module; 2.56 s for four
+    120 s sweeps against a 1.5 s target, issue 18) is not imported by any module the run touches, and
+    minirotor._threads limits scipy's BLAS without importing it."""
+    import numpy as np
+
+    t = np.arange(3000) * 0.02
+    rng = np.random.default_rng(0)
+    lat = rng.standard_normal(t.size)
+    rows = np.column_stack([t, lat, np.convolve(lat, [0.5, 0.3, 0.1])[:t.size] + 0.1 * rng.standard_normal(t.size)])
+    csv = tmp_path / "sweep.csv"
+    np.savetxt(csv, rows, delimiter=",", header="time,lat,p", comments="", fmt="%.17g")
+    env = dict(os.environ, PYTHONPATH=str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    done = subprocess.run([sys.executable, "-X", "importtime", "-m", "minirotor", "frequency", str(csv), "-o",
+                           str(tmp_path / "out.csv"), "--quiet", "--band", "1", "20"], env=env, capture_output=True,
+                          text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (tmp_path / "out.csv").exists()
+    names = {line.rsplit("|", 1)[1].strip() for line in done.stderr.splitlines()
+             if line.startswith("import time:") and "|" in line}
+    assert "minirotor.ident.frespid" in names  # the parse saw the run's imports
+    assert sorted(n for n in names if n == "scipy" or n.startswith("scipy.")) == []

@@ -28,7 +28,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "minirotor"
 RANK = {"errors": 0, "units": 0, "constants": 0, "_typing": 0, "_json": 0, "_table": 0, "_toml": 0, "_version": 0,
-        "_threads": 0,
+        "_threads": 0, "_lazy": 0,
         "_files": 0, "model": 1, "flight": 2, "ident": 3, "qualities": 3, "scaling": 3, "control": 3.5, "fleets": 3.5,
         "plotting": 4, "report": 5,
         "cli": 6, "__init__": 7, "__main__": 7}
@@ -52,7 +52,8 @@ LAZY_PACKAGES = {"pyulog", "pymavlink", "pyarrow", "pandas", "control", "distrib
 # imported by the functions that resample, filter gusts or chirp-z transform, not by every command
 # and scipy.optimize (0.4 s), loaded by the first fit
 # and scipy.stats (it imports all three)
-LAZY_SUBPACKAGES = {"scipy.signal", "scipy.interpolate", "scipy.optimize", "scipy.stats"}
+# and scipy.linalg where minirotor._threads cannot find scipy's BLAS library to load it alone
+LAZY_SUBPACKAGES = {"scipy.signal", "scipy.interpolate", "scipy.optimize", "scipy.stats", "scipy.linalg"}
 
 # Imports of minirotor modules inside library functions, each with its reason.
 LAZY_MODULES: dict[tuple[str, str], str] = {

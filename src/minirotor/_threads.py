@@ -39,6 +39,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy  # noqa: F401 - numpy's own BLAS, there when the first block sets the limit
 from threadpoolctl import ThreadpoolController
 
 __all__ = ["one_blas_thread", "single_threaded", "active"]
@@ -77,14 +78,12 @@ def one_blas_thread() -> Iterator[None]:
 
 
 def _load_scipy_blas() -> None:
-    """Load numpy, and scipy's OpenBLAS library (the one its wheels ship) unless scipy.linalg has loaded it.
+    """Load scipy's OpenBLAS library (the one its wheels ship) unless scipy.linalg has loaded it.
 
     The dynamic loader keeps one copy of a library: scipy's extension modules, imported later, link
     to this one, so the limit set now holds for them.  Any other layout (a conda scipy on a system
     BLAS, a library that does not load) imports ``scipy.linalg`` instead.
     """
-    import numpy  # noqa: F401 - numpy's own BLAS (every job uses it)
-
     if "scipy.linalg" in sys.modules:
         return
     spec = importlib.util.find_spec("scipy")
