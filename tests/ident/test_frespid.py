@@ -230,3 +230,20 @@ def test_lightly_damped_mode_and_unstable_slow_mode_on_the_simulator():
     off = low & ((dmag > 1.0) | (dph > 5.0))
     assert off.sum() > 0  # the check has something to catch
     assert not np.any(off & ~fr.biased)
+
+
+def test_the_database_is_the_same_with_one_thread_or_several(sweep_record, monkeypatch):
+    """The records' segment passes run in threads, one per core (frespid._record_threads): each record
+    whole in one thread, so the database is bit for bit the one a single thread computes (two records,
+    leakage regressors of order 2 in the short windows)."""
+    import minirotor.ident.frespid as frespid
+
+    records = [sweep_record, sweep_record.segment(0.0, 0.8 * sweep_record.duration)]
+    several = spectral_database(records, ("x",), ("y",), windows=(4.0, 9.0, 20.0), n_omega=60)
+    monkeypatch.setattr(frespid.os, "cpu_count", lambda: 1)
+    one = spectral_database(records, ("x",), ("y",), windows=(4.0, 9.0, 20.0), n_omega=60)
+    assert [s.leakage_order for s in one.spectra][0] > 0
+    for a, b in zip(one.spectra, several.spectra, strict=True):
+        assert np.array_equal(a.record_G, b.record_G) and np.array_equal(a.G, b.G)
+    for a, b in zip(one.conditioned, several.conditioned, strict=True):
+        assert np.array_equal(a.H, b.H, equal_nan=True)

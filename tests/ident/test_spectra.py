@@ -185,3 +185,27 @@ def test_leakage_regressors_are_the_derivative_taper_transforms_of_the_inputs(rn
         np.testing.assert_allclose(s.G[0, i], scale * np.mean(np.conj(X[0]) * X[k], axis=0), rtol=1e-10)
     with pytest.raises(EstimationError, match="leakage channels"):
         spectral_matrix([x], dt, n * dt, omega, channels=("x", "y"), leakage=("z",), leakage_order=1)
+
+
+def test_shared_basis_and_record_threads_give_the_same_numbers(rng):
+    """A database's windows share the Fourier basis of the longest (its first rows are a shorter
+    window's), and the records' passes may run in threads: the spectra are the same numbers, bit for
+    bit, as one window and one record at a time (issue 18: speed without another answer)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from minirotor.ident.spectra import FourierBasis
+
+    records = [_two_channels(rng, 3000), _two_channels(rng, 2500), _two_channels(rng, 2800)]
+    omega = np.geomspace(0.5, 40.0, 37)
+    basis = FourierBasis.of(1200, DT, omega)
+    kw = dict(channels=("x", "y"), leakage=("x",), leakage_order=2)
+    for window in (3.0, 7.77, 12.0):
+        alone = spectral_matrix(records, DT, window, omega, **kw)
+        with ThreadPoolExecutor(2) as executor:
+            shared = spectral_matrix(records, DT, window, omega, basis=basis, executor=executor, **kw)
+        assert np.array_equal(alone.G, shared.G) and np.array_equal(alone.record_G, shared.record_G)
+        assert alone.n_segments == shared.n_segments
+    with pytest.raises(EstimationError, match="Fourier basis of dt=0.01 s, 37 frequencies and 1200 samples"):
+        spectral_matrix(records, DT, 13.0, omega, basis=basis, **kw)  # 1300 samples
+    with pytest.raises(EstimationError, match="asked for dt=0.02 s"):
+        spectral_matrix(records, 2 * DT, 4.0, omega, basis=basis, **kw)

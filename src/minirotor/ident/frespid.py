@@ -19,8 +19,11 @@ responses over the pooled records, and n_c n_o composites: 840/180/36 for 4 reco
 
 from __future__ import annotations
 
+import os
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Executor, ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal
 
@@ -32,7 +35,15 @@ from ..flight.record import UNIFORM_RTOL, FlightRecord
 from .composite import ADMISSION_RATIO, WEIGHT_POWER, admission, bias_flags, composite_admitted
 from .conditioning import ConditionedSpectra, condition
 from .response import FrequencyResponse
-from .spectra import LEAKAGE_MAX_ORDER, SpectralMatrix, coherence_of, log_omega, random_error, spectral_matrix
+from .spectra import (
+    LEAKAGE_MAX_ORDER,
+    FourierBasis,
+    SpectralMatrix,
+    coherence_of,
+    log_omega,
+    random_error,
+    spectral_matrix,
+)
 from .windows import MIN_INDEPENDENT_WINDOWS, OVERLAP, check_windows, choose_windows, lowest_frequency
 
 __all__ = ["SpectralDatabase", "spectral_database", "estimate_frequency_responses", "DEFAULT_BAND", "N_OMEGA"]
@@ -174,13 +185,33 @@ def spectral_database(
     orders = [choose_leakage_order(total / (round(w / dt) * dt), len(inputs)) if leakage_order is None
               else leakage_order for w in sorted(windows)]
     spectra, conditioned = [], []
-    for n, (w, k) in enumerate(zip(sorted(windows), orders, strict=True), 1):
-        if progress is not None:  # a line per window: 1-3 s each for 12 records on a busy machine
-            progress(f"window {n}/{len(windows)} ({w:.3g} s): spectra of {len(data)} records, {len(channels)} channels")
-        spectra.append(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap, leakage=inputs,
-                                       leakage_order=k))
-        conditioned.append(condition(spectra[-1], inputs, outputs))
+    basis = FourierBasis.of(max(round(w / dt) for w in windows), dt, omega)  # shared by every window
+    with _record_threads(len(data)) as executor:
+        for n, (w, k) in enumerate(zip(sorted(windows), orders, strict=True), 1):
+            if progress is not None:  # a line per window: 1-3 s each for 12 records on a busy machine
+                progress(f"window {n}/{len(windows)} ({w:.3g} s): spectra of {len(data)} records, "
+                         f"{len(channels)} channels")
+            spectra.append(spectral_matrix(data, dt, w, omega, channels=channels, overlap=overlap, leakage=inputs,
+                                           leakage_order=k, basis=basis, executor=executor))
+            conditioned.append(condition(spectra[-1], inputs, outputs))
     return SpectralDatabase(tuple(spectra), tuple(conditioned), inputs, outputs, tuple(names), overlap)
+
+
+@contextmanager
+def _record_threads(n_records: int) -> Iterator[Executor | None]:
+    """Threads for the records' segment passes: one per core, at most one per record (none for one).
+
+    Each record's sums are computed whole in one thread (its BLAS products at one thread, the limit of
+    :func:`~minirotor._threads.one_blas_thread` set by the caller), so the spectra are the same numbers
+    however many threads run and whatever else runs on the machine; on an idle 2-core machine the
+    spectra of four 120 s sweeps take half the time (issue 18: ``minirotor frequency`` ≤ 1.5 s).
+    """
+    workers = min(n_records, os.cpu_count() or 1)
+    if workers < 2:
+        yield None
+        return
+    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="minirotor-spectra") as executor:
+        yield executor
 
 
 @single_threaded

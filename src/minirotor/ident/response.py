@@ -275,13 +275,17 @@ class FrequencyResponse:
             f.write(f"{_CSV_UNITS}\n# signal units: {json.dumps(signal_units, ensure_ascii=False)}\n")
             w = csv.writer(f)
             w.writerow(_CSV_COLUMNS)
-            for j, o in enumerate(self.outputs):
-                for i, name in enumerate(self.inputs):
-                    for k, om in enumerate(self.omega):
-                        h = self.H[j, i, k]
-                        w.writerow([o, name, repr(float(om)), repr(float(h.real)), repr(float(h.imag)),
-                                    repr(float(self.coherence[j, i, k])), repr(float(self.random_error[j, i, k])),
-                                    f"{mag[j, i, k]:.6g}", f"{ph[j, i, k]:.6g}", int(flags[j, i, k])])
+            # one row per (output, input, ω) in that order; the columns as Python floats, formatted as
+            # a row at a time did (repr: exact round trip), without indexing numpy per value
+            n_pairs, n_w = len(self.outputs) * len(self.inputs), self.omega.size
+            pairs = [(o, name) for o in self.outputs for name in self.inputs]
+            columns = [np.asarray(x, dtype=float).ravel().tolist()
+                       for x in (self.H.real, self.H.imag, self.coherence, self.random_error, mag, ph)]
+            re, im, g2, err, mag_db, ph_deg = columns
+            w.writerows(zip([o for o, _ in pairs for _ in range(n_w)], [i for _, i in pairs for _ in range(n_w)],
+                            map(repr, self.omega.tolist() * n_pairs), map(repr, re), map(repr, im), map(repr, g2),
+                            map(repr, err), (format(x, ".6g") for x in mag_db), (format(x, ".6g") for x in ph_deg),
+                            np.asarray(flags, dtype=int).ravel().tolist(), strict=True))
         return path
 
     @classmethod

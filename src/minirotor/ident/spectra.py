@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +50,7 @@ from .windows import OVERLAP, hann, overlap_error_factor, segment_starts, window
 
 __all__ = [
     "SpectralMatrix",
+    "FourierBasis",
     "log_omega",
     "fourier_kernel",
     "zoom_transform",
@@ -159,6 +161,35 @@ def _cos_sin(n_window: int, dt: float, omega: FloatArray) -> tuple[FloatArray, F
     return np.cos(phase), np.sin(phase)
 
 
+@dataclass(frozen=True, slots=True)
+class FourierBasis:
+    """``cos(ω_k nΔt)`` and ``sin(ω_k nΔt)``, n = 0..N-1, of one sample interval and grid.
+
+    The windows of a database share the basis of the longest: a shorter window's rows are its first
+    rows, the same numbers (``arange(N)·Δt`` and the products with ω_k do not depend on N), so the
+    trigonometry (a third of the spectra's time when each window made its own) is done once.
+    """
+
+    dt: float
+    omega: FloatArray
+    cos: FloatArray
+    sin: FloatArray
+
+    @classmethod
+    def of(cls, n_samples: int, dt: float, omega: FloatArray) -> FourierBasis:
+        """The basis for windows of up to ``n_samples`` samples."""
+        omega = np.asarray(omega, dtype=float)
+        return cls(float(dt), omega, *_cos_sin(n_samples, dt, omega))
+
+    def rows(self, n_window: int, dt: float, omega: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The first ``n_window`` rows (views), checking that the basis is the one of ``dt`` and ``omega``."""
+        if dt != self.dt or not np.array_equal(omega, self.omega) or n_window > self.cos.shape[0]:
+            raise EstimationError(f"Fourier basis of dt={self.dt!r} s, {self.omega.size} frequencies and "
+                                  f"{self.cos.shape[0]} samples; asked for dt={dt!r} s, {np.size(omega)} "
+                                  f"frequencies and {n_window} samples")
+        return self.cos[:n_window], self.sin[:n_window]
+
+
 def _tapered(taper: FloatArray, cos: FloatArray, sin: FloatArray) -> FloatArray:
     return np.concatenate([taper[:, None] * cos, taper[:, None] * sin], axis=1)
 
@@ -220,6 +251,8 @@ def spectral_matrix(
     overlap: float = OVERLAP,
     leakage: Sequence[str] = (),
     leakage_order: int = 0,
+    basis: FourierBasis | None = None,
+    executor: Executor | None = None,
 ) -> SpectralMatrix:
     """Auto and cross spectra of all channels for one window length, from one segmentation pass.
 
@@ -243,6 +276,12 @@ def spectral_matrix(
         regressors (module docstring).
     leakage_order : int
         Number of derivative tapers (0 to :data:`LEAKAGE_MAX_ORDER`).
+    basis : FourierBasis, optional
+        ``cos(ω_k nΔt)`` and ``sin(ω_k nΔt)`` of this ``dt`` and ``omega`` for at least N samples,
+        shared by the windows of a database (the first N rows are this window's: the same numbers).
+    executor : concurrent.futures.Executor, optional
+        Runs the records' segment passes (each a whole record, so the result does not depend on how
+        many run at once).
 
     Returns
     -------
@@ -265,7 +304,9 @@ def spectral_matrix(
     leak_names = tuple(leakage_name(channels[i], k) for k in range(1, leakage_order + 1) for i in leak)
     if set(leak_names) & set(channels):
         raise EstimationError(f"channel names {sorted(set(leak_names) & set(channels))} clash with leakage regressors")
-    cos, sin = _cos_sin(n_window, dt, omega)  # once for every taper: the trigonometry was a third of the time
+    if basis is None:
+        basis = FourierBasis.of(n_window, dt, omega)
+    cos, sin = basis.rows(n_window, dt, omega)  # once for every taper: the trigonometry was a third of the time
     kernel = _tapered(hann(n_window) * dt, cos, sin)  # = fourier_kernel(n_window, dt, omega)
     # derivative-taper kernels of the leakage regressors
     kernels = [_tapered(derivative_taper(n_window, dt, k) * dt, cos, sin) for k in range(1, leakage_order + 1)]
@@ -273,11 +314,7 @@ def spectral_matrix(
     scale = 2.0 / (window_power(hann(n_window)) * n_window * dt)  # 2/(U T_win), §2 step 4
     n_data = len(channels)
     n_ch = n_data + len(leak_names)
-    n_w = omega.size
-    record_G = np.empty((len(records), n_ch, n_ch, n_w), dtype=complex)
-    counts: list[int] = []
-    lengths: list[int] = []
-    total = 0
+    arrays = []
     for r, data in enumerate(records):
         data = np.ascontiguousarray(data, dtype=float)
         if data.ndim != 2 or data.shape[0] != n_data:
@@ -287,23 +324,18 @@ def spectral_matrix(
                 f"window {window:.6g} s ({n_window} samples) is longer than record {r} "
                 f"({data.shape[1] * dt:.6g} s, {data.shape[1]} samples)"
             )
-        starts = segment_starts(data.shape[1], n_window, overlap)
-        view = np.lib.stride_tricks.sliding_window_view(data, n_window, axis=1)  # (n_ch, n_pos, N)
-        acc = np.zeros((n_w, n_ch, n_ch), dtype=complex)
-        block = max(1, _BLOCK_VALUES // (n_window * n_ch))
-        for b in range(0, starts.size, block):
-            seg = view[:, starts[b:b + block], :]  # (n_data, n_seg, N), a copy
-            prod = seg.reshape(-1, n_window) @ kernel  # one BLAS call for all channels and segments
-            if kernels:
-                sub = seg[leak].reshape(-1, n_window)
-                prod = np.concatenate([prod] + [sub @ kk for kk in kernels], axis=0)
-            x = (prod[:, :n_w] - 1j * prod[:, n_w:]).reshape(n_ch, -1, n_w)
-            xk = np.transpose(x, (2, 0, 1))  # (n_w, n_ch, n_seg)
-            acc += np.conj(xk) @ np.transpose(xk, (0, 2, 1))  # Σ_s X_i* X_j
-        record_G[r] = np.transpose(acc, (1, 2, 0)) * (scale / starts.size)
-        counts.append(int(starts.size))
-        lengths.append(data.shape[1])
-        total += data.shape[1]
+        arrays.append(data)
+
+    def one(data: FloatArray) -> tuple[ComplexArray, int]:
+        return _record_sums(data, n_window, overlap, kernel, kernels, leak, n_ch)
+
+    sums = list(executor.map(one, arrays) if executor is not None else map(one, arrays))
+    counts = [n for _, n in sums]
+    lengths = [data.shape[1] for data in arrays]
+    total = sum(lengths)
+    record_G = np.empty((len(arrays), n_ch, n_ch, omega.size), dtype=complex)
+    for r, (acc, n_seg) in enumerate(sums):
+        record_G[r] = np.transpose(acc, (1, 2, 0)) * (scale / n_seg)
     weights = np.asarray(counts, dtype=float) / sum(counts)
     G = np.tensordot(weights, record_G, axes=1)
     t_win = n_window * dt
@@ -321,6 +353,26 @@ def spectral_matrix(
         leakage_order=int(leakage_order) if leak else 0,
         leakage_channels=leak_names,
     )
+
+
+def _record_sums(data: FloatArray, n_window: int, overlap: float, kernel: FloatArray, kernels: list[FloatArray],
+                 leak: list[int], n_ch: int) -> tuple[ComplexArray, int]:
+    """Σ over one record's segments of X_i* X_j (n_ω, n_ch, n_ch), and the number of segments."""
+    n_w = kernel.shape[1] // 2
+    starts = segment_starts(data.shape[1], n_window, overlap)
+    view = np.lib.stride_tricks.sliding_window_view(data, n_window, axis=1)  # (n_ch, n_pos, N)
+    acc = np.zeros((n_w, n_ch, n_ch), dtype=complex)
+    block = max(1, _BLOCK_VALUES // (n_window * n_ch))
+    for b in range(0, starts.size, block):
+        seg = view[:, starts[b:b + block], :]  # (n_data, n_seg, N), a copy
+        prod = seg.reshape(-1, n_window) @ kernel  # one BLAS call for all channels and segments
+        if kernels:
+            sub = seg[leak].reshape(-1, n_window)
+            prod = np.concatenate([prod] + [sub @ kk for kk in kernels], axis=0)
+        x = (prod[:, :n_w] - 1j * prod[:, n_w:]).reshape(n_ch, -1, n_w)
+        xk = np.transpose(x, (2, 0, 1))  # (n_w, n_ch, n_seg)
+        acc += np.conj(xk) @ np.transpose(xk, (0, 2, 1))  # Σ_s X_i* X_j
+    return acc, int(starts.size)
 
 
 def random_error(
