@@ -106,8 +106,11 @@ class CompositeSpectra:
     """The fitted normalised spectra (G_xx,c, G_yy,c, Re G_xy,c, Im G_xy,c)/Ḡ_xx, shape (4, ..., n_ω)."""
 
 
-def _cost(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    gxx, gyy, re, im, g2, sx, sy, sr, sg = data
+def _cost(theta: np.ndarray, spectra: np.ndarray, refs: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """J and γ²_c at every point (column): ``spectra`` (G_xx, G_yy, Re G_xy, Im G_xy, γ²) per window,
+    ``refs`` the scales (Ḡ_xx, Ḡ_yy, |Ḡ_xy|, γ̄²)."""
+    gxx, gyy, re, im, g2 = spectra
+    sx, sy, sr, sg = refs
     a, b, c, d = theta
     g2c = (c * c + d * d) / (a * b)
     r = (
@@ -117,18 +120,27 @@ def _cost(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray) -> tup
     return np.sum(w * r, axis=0), g2c
 
 
-def _gauss_newton(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray) -> tuple[np.ndarray, int]:
-    """Minimise J at every point (columns) at once; only points not yet converged are iterated."""
+def _gauss_newton(theta: np.ndarray, spectra: np.ndarray, refs: np.ndarray,
+                  w: np.ndarray) -> tuple[np.ndarray, int]:
+    """Minimise J at every point (columns) at once; only points not yet converged are iterated.
+
+    The cost of a point at the start of an iteration is the one of the step it accepted in the last
+    (the same numbers: the same function of the same θ), so J is evaluated once per halving only.
+    """
     theta = theta.copy()
     active = np.arange(theta.shape[1])
+    cost: np.ndarray | None = None  # J at the active points
     iterations = 0
     for iterations in range(1, _MAX_ITER + 1):  # noqa: B007 - a loop over iterations, not frequencies
         th = theta[:, active]
-        dat = tuple(x[..., active] for x in data)
-        wa = w[:, active]
-        gxx, gyy, re, im, g2, sx, sy, sr, sg = dat
-        cost, g2c = _cost(th, dat, wa)
+        spec, ref, wa = spectra[..., active], refs[:, active], w[:, active]
+        gxx, gyy, re, im, g2 = spec
+        sx, sy, sr, sg = ref
         a, b, c, d = th
+        if cost is None:
+            cost, g2c = _cost(th, spec, ref, wa)
+        else:
+            g2c = (c * c + d * d) / (a * b)  # as _cost has it
         scales = np.stack([sx, sy, sr, sr])
         wsum = np.sum(wa, axis=0)
         grad_g = np.stack([-g2c / a, -g2c / b, 2 * c / (a * b), 2 * d / (a * b)])  # ∂γ²_c/∂θ
@@ -141,22 +153,25 @@ def _gauss_newton(theta: np.ndarray, data: tuple[np.ndarray, ...], w: np.ndarray
         step = -np.linalg.solve(normal, grad.T[:, :, None])[:, :, 0].T
         alpha = np.ones(active.size)
         done = np.zeros(active.size, dtype=bool)
+        accepted = cost.copy()  # J after the accepted steps
         todo = np.arange(active.size)  # the points whose step is not accepted yet
         for _ in range(_MAX_HALVINGS):  # step halving where the cost does not fall, at those points only
             base = th[:, todo]
             trial = base + alpha[todo] * step[:, todo]
             ok = (trial[0] > 0) & (trial[1] > 0)
-            t_cost, _ = _cost(np.where(ok, trial, base), tuple(x[..., todo] for x in dat), wa[:, todo])
+            t_cost, _ = _cost(np.where(ok, trial, base), spec[..., todo], ref[:, todo], wa[:, todo])
             good = ok & (t_cost <= cost[todo])
             th[:, todo[good]] = trial[:, good]
             done[todo[good]] = True
+            accepted[todo[good]] = t_cost[good]
             todo = todo[~good]
             if todo.size == 0:
                 break
             alpha[todo] /= 2
         change = np.max(np.abs(alpha * step) / scales, axis=0)
         theta[:, active] = th
-        active = active[done & (change > _TOL)]  # points whose step failed or is tiny have converged
+        going = done & (change > _TOL)  # points whose step failed or is tiny have converged
+        active, cost = active[going], accepted[going]
         if active.size == 0:
             break
     return theta, iterations
@@ -253,11 +268,11 @@ def composite(
         x = np.broadcast_to(x, (n_win, *shape) if per_window else shape)
         return x.reshape(n_win, -1) if per_window else x.reshape(-1)
 
-    data = tuple(flat(x, True) for x in (gxx, gyy, gxy.real, gxy.imag, g2)) + tuple(
-        flat(x, False) for x in (ref_xx, ref_yy, sr, sg))
+    spectra = np.stack([flat(x, True) for x in (gxx, gyy, gxy.real, gxy.imag, g2)])
+    refs = np.stack([flat(x, False) for x in (ref_xx, ref_yy, sr, sg)])
     wf = flat(w, True)
     theta = np.stack([ref_xx.reshape(-1), ref_yy.reshape(-1), ref_xy.real.reshape(-1), ref_xy.imag.reshape(-1)])
-    theta, iterations = _gauss_newton(theta, data, wf)
+    theta, iterations = _gauss_newton(theta, spectra, refs, wf)
     theta = theta.reshape(4, *shape)
     fitted = theta
     g2c = (theta[2] ** 2 + theta[3] ** 2) / (theta[0] * theta[1])
