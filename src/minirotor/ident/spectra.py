@@ -365,12 +365,18 @@ def _record_sums(data: FloatArray, n_window: int, overlap: float, kernel: FloatA
     block = max(1, _BLOCK_VALUES // (n_window * n_ch))
     for b in range(0, starts.size, block):
         seg = view[:, starts[b:b + block], :]  # (n_data, n_seg, N), a copy
-        prod = seg.reshape(-1, n_window) @ kernel  # one BLAS call for all channels and segments
+        n_seg = seg.shape[1]
+        rows = seg.shape[0] * n_seg
+        prod = np.empty((n_ch * n_seg, 2 * n_w))  # [Re X, -Im X] of every channel and segment
+        np.matmul(seg.reshape(-1, n_window), kernel, out=prod[:rows])  # one BLAS call for all channels
         if kernels:
             sub = seg[leak].reshape(-1, n_window)
-            prod = np.concatenate([prod] + [sub @ kk for kk in kernels], axis=0)
-        x = (prod[:, :n_w] - 1j * prod[:, n_w:]).reshape(n_ch, -1, n_w)
-        xk = np.transpose(x, (2, 0, 1))  # (n_w, n_ch, n_seg)
+            for k, kk in enumerate(kernels):
+                np.matmul(sub, kk, out=prod[rows + k * sub.shape[0]:rows + (k + 1) * sub.shape[0]])
+        x = np.empty((n_ch * n_seg, n_w), dtype=complex)  # Re X - j(-Im X), without complex temporaries
+        x.real = prod[:, :n_w]
+        np.subtract(0.0, prod[:, n_w:], out=x.imag)
+        xk = np.transpose(x.reshape(n_ch, n_seg, n_w), (2, 0, 1))  # (n_w, n_ch, n_seg)
         acc += np.conj(xk) @ np.transpose(xk, (0, 2, 1))  # Σ_s X_i* X_j
     return acc, int(starts.size)
 
