@@ -321,7 +321,10 @@ def _check_repeats(args: argparse.Namespace) -> None:
         raise ArgumentError(f"{len(records):,} FLIGHT files; expected at most {MAX_FLIGHT_FILES} (a flight test is "
                             "tens of records, and every record is held in memory); join or select them first")
     seen: dict[tuple[int, str], str] = {}
-    for path in records:
+    sizes = [_size(path) for path in records]
+    for path, size in zip(records, sizes, strict=True):
+        if size is None or sizes.count(size) == 1:
+            continue  # missing (the reader names it), or no other file of its size: not a repeat, not hashed
         digest = _content_key(path)
         if digest is None:
             continue  # a missing file or a directory: the reader names it
@@ -330,6 +333,16 @@ def _check_repeats(args: argparse.Namespace) -> None:
             raise ArgumentError(f"FLIGHT {path!r} is {same} {seen[digest]!r}: one record would count twice as "
                              "independent data; give each record once")
         seen[digest] = path
+
+
+def _size(path: str) -> int | None:
+    """Size of a regular file, None when it is not one (a repeat has the size of the file it repeats)."""
+    import os
+
+    try:
+        return os.path.getsize(path) if os.path.isfile(path) else None
+    except OSError:
+        return None
 
 
 def _content_key(path: str) -> tuple[int, str] | None:
