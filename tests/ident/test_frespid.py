@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
 
@@ -247,3 +248,23 @@ def test_the_database_is_the_same_with_one_thread_or_several(sweep_record, monke
         assert np.array_equal(a.record_G, b.record_G) and np.array_equal(a.G, b.G)
     for a, b in zip(one.conditioned, several.conditioned, strict=True):
         assert np.array_equal(a.H, b.H, equal_nan=True)
+
+
+def test_record_threads_only_from_the_main_thread():
+    """A caller that runs estimates side by side (a fleet worker, an executor thread) gets no more threads."""
+    import threading
+
+    from minirotor.ident.frespid import _record_threads
+
+    seen = []
+
+    def probe():
+        with _record_threads(4) as executor:
+            seen.append(executor)
+
+    worker = threading.Thread(target=probe)
+    worker.start()
+    worker.join(10)
+    probe()
+    assert seen[0] is None
+    assert (seen[1] is not None) == ((os.cpu_count() or 1) >= 2)

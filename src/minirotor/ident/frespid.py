@@ -20,6 +20,7 @@ responses over the pooled records, and n_c n_o composites: 840/180/36 for 4 reco
 from __future__ import annotations
 
 import os
+import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, ThreadPoolExecutor
@@ -204,10 +205,12 @@ def _record_threads(n_records: int) -> Iterator[Executor | None]:
     Each record's sums are computed whole in one thread (its BLAS products at one thread, the limit of
     :func:`~minirotor._threads.one_blas_thread` set by the caller), so the spectra are the same numbers
     however many threads run and whatever else runs on the machine; on an idle 2-core machine the
-    spectra of four 120 s sweeps take half the time (issue 18: ``minirotor frequency`` ≤ 1.5 s).
+    spectra of four 120 s sweeps take half the time (issue 18: ``minirotor frequency`` ≤ 1.5 s).  Only
+    from the main thread: a caller that already runs estimates side by side (a fleet's workers, an
+    executor) has the cores busy, and more threads would only wait for them.
     """
     workers = min(n_records, os.cpu_count() or 1)
-    if workers < 2:
+    if workers < 2 or threading.current_thread() is not threading.main_thread():
         yield None
         return
     with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="minirotor-spectra") as executor:
