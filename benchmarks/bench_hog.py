@@ -5,8 +5,11 @@ process busy on the second core.  A *hog* is a plain Python busy loop in its own
 (``while True: pass``), one per ``--hogs`` (default 1), pinned to the last core with ``--pin`` (so it
 competes with whatever the scheduler puts there) or left to the scheduler.  Each command runs as a
 user runs it: a fresh interpreter (``python -m minirotor ...``), with the environment as it is but
-``OPENBLAS_NUM_THREADS`` unset (OpenBLAS then takes every core, the default a user has), wall time
-of the whole command, best of ``--repeat``.
+``OPENBLAS_NUM_THREADS`` unset (OpenBLAS then takes every core, the default a user has) and
+``PYTHONDONTWRITEBYTECODE`` unset (a sandbox setting: an installed package has its bytecode, an
+editable one writes it at its first run; with it set every run compiled minirotor's modules again,
+0.2 s of ``frequency``), after one untimed run that writes that bytecode; wall time of the whole
+command, best of ``--repeat``.
 
 The commands (their flight tests are written first, into a temporary folder):
 
@@ -64,10 +67,17 @@ def commands(folder: Path) -> dict[str, list[str]]:
     }
 
 
+_WARM: set[tuple[str, Path]] = set()
+
+
 def run(argv: list[str], src: Path, folder: Path, repeat: int) -> float:
-    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "PYTHONDONTWRITEBYTECODE")}
     env["PYTHONPATH"] = str(src)
     best = float("inf")
+    if (argv[0], src) not in _WARM:  # the first run of a command from a tree writes its bytecode: untimed
+        subprocess.run([sys.executable, "-m", "minirotor", *argv], env=env, cwd=folder, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        _WARM.add((argv[0], src))
     for _ in range(repeat):
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "minirotor", *argv], env=env, cwd=folder, check=True,
