@@ -10,9 +10,12 @@ for the 0.3–40 rad/s band), Hann, 80 % overlap.
   responses and coherences pooled over the records — less than minirotor computes (no conditioning,
   no composite).
 
-Both run single-threaded (OPENBLAS_NUM_THREADS=1 unless set; scipy's FFT is single-threaded), so the
-ratio does not depend on the machine's other load.  Prints the minirotor time, the ratio, and the
-peak memory (tracemalloc) at 1×, 2× and 4× the record length.
+Both run with one BLAS thread (OPENBLAS_NUM_THREADS=1 unless set; scipy's FFT is single-threaded).
+minirotor runs the records' segment passes one per core when called from the main thread, as the
+command line does (``frespid._record_threads``), and in the calling thread alone from any other
+thread: both are timed, the ratio is against the single-threaded one, so it does not depend on the
+machine's other load.  Prints the minirotor times, the ratio, and the peak memory (tracemalloc) at
+1×, 2× and 4× the record length.
 
 Run: ``PYTHONPATH=src python benchmarks/bench_frequency.py``
 """
@@ -26,6 +29,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import time  # noqa: E402
 import tracemalloc  # noqa: E402
+from concurrent.futures import ThreadPoolExecutor  # noqa: E402
 
 import numpy as np  # noqa: E402
 import scipy.signal  # noqa: E402
@@ -112,13 +116,16 @@ def main() -> None:
     mine = db.siso(0)
     worst = max(float(np.max(np.abs(mine.pair(o, i)[0] / ref[(o, i)][0][1:80] - 1))) for i in INPUTS for o in OUTPUTS)
 
-    t_mine = best_of(lambda: estimate_frequency_responses(records, INPUTS, OUTPUTS))
+    t_cores = best_of(lambda: estimate_frequency_responses(records, INPUTS, OUTPUTS))
+    with ThreadPoolExecutor(1) as one:  # from another thread than the main one: no record threads
+        t_mine = one.submit(best_of, lambda: estimate_frequency_responses(records, INPUTS, OUTPUTS)).result()
     t_peer = best_of(lambda: scipy_loop(records, windows), repeat=1)
     mem = {s: peak_memory(s) for s in (120.0, 240.0, 480.0)}
     print("frequency-response database: 4 inputs x 11 outputs, 4 records x 120 s at 100 Hz, "
           f"windows {', '.join(f'{w:.3g}' for w in windows)} s, 200 log-spaced points")
     print(f"  agreement with scipy.signal.csd/welch on FFT bins: max relative difference {worst:.1e}")
-    print(f"  minirotor (spectra + conditioning + composite): {t_mine:8.3f} s")
+    print(f"  minirotor (spectra + conditioning + composite): {t_mine:8.3f} s one thread, {t_cores:.3f} s with "
+          f"the records' passes on {min(len(records), os.cpu_count() or 1)} cores")
     print(f"  scipy per-pair loop (SISO spectra only):        {t_peer:8.3f} s")
     print(f"  ratio scipy / minirotor:                        {t_peer / t_mine:8.1f} x")
     print("  peak memory (tracemalloc) vs record length: " +
