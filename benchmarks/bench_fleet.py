@@ -8,15 +8,22 @@ environment as it is:
 * **serial**: ``minirotor fleet fleet.toml -o serial.parquet``;
 * **2 workers**: ``minirotor fleet fleet.toml -o dask.parquet --workers 2`` (a Dask LocalCluster, or
   a process pool without Dask);
-* **cluster start**: a LocalCluster of 2 workers started and closed alone (the fixed cost of a run).
+* **fixed cost**: the 2-worker command again on the finished table (every entry skipped: interpreter,
+  imports, checksums, cluster start and close, the table).
 
 Printed: wall times, the speed-up, the work per entry (the table's ``elapsed_s``), the scheduling
-overhead per entry = (2·(wall₂ − cluster start) − Σ elapsed) / N, as a share of an entry's time, the
+overhead per entry = (2·(wall₂ − fixed cost) − Σ elapsed) / N, as a share of an entry's time, the
 peak resident memory of the largest process of each run (``ru_maxrss`` of the children: one worker or
 the serial process) and whether the two tables agree bit for bit (but for elapsed_s and worker).
-Goals (issue 22): overhead ≤ 5 % of an entry, speed-up ≥ 1.8× on 2 cores.
+Goals (issue 22): overhead ≤ 5 % of an entry, speed-up ≥ 1.8× on 2 cores.  Note that the serial run is
+not confined to one core: its frequency responses run their records' segment passes on both
+(minirotor.ident.frespid), which a worker's entries do not (the other worker has the other core).
 
-Run: ``python benchmarks/bench_fleet.py [--n 100] [--model roll|hover]`` (needs ``pip install ".[fleet]"``).
+The serial and the 2-worker runs alternate ``--repeat`` times (default 3) and the medians are compared:
+this VM's speed drifts by up to 20 % between identical runs minutes apart.
+
+Run: ``python benchmarks/bench_fleet.py [--n 100] [--model roll|hover] [--repeat 3]``
+(needs ``pip install ".[fleet]"``).
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -78,21 +86,12 @@ def timed(cmd: list[str]) -> tuple[float, float]:
     return wall, max(peak, before) / 1024
 
 
-def cluster_start() -> float:
-    code = ("import time; t=time.perf_counter(); from distributed import LocalCluster, Client; "
-            "c=LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1', dashboard_address=None,"
-            " silence_logs=50); cl=Client(c); cl.close(); c.close(); print(time.perf_counter()-t)")
-    try:
-        out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
-    except subprocess.CalledProcessError:
-        return float("nan")
-    return float(out.strip().splitlines()[-1])
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--model", choices=("roll", "hover"), default="roll")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="serial and 2-worker runs alternated this many times (medians; this VM's speed drifts)")
     args = ap.parse_args()
     exe = [sys.executable, "-m", "minirotor", "fleet"]
     with tempfile.TemporaryDirectory() as tmp:
@@ -100,23 +99,37 @@ def main() -> int:
         t0 = time.perf_counter()
         manifest = make_fleet(folder, args.n, args.model)
         print(f"made {args.n} simulated flight tests ({args.model}) in {time.perf_counter() - t0:.1f} s", flush=True)
-        serial_wall, serial_mb = timed([*exe, str(manifest), "-o", str(folder / "serial.parquet"), "--quiet"])
-        dask_wall, dask_mb = timed([*exe, str(manifest), "-o", str(folder / "dask.parquet"), "--workers", "2",
-                                    "--quiet"])
-        start = cluster_start()
-        serial, dask = read_table(folder / "serial.parquet"), read_table(folder / "dask.parquet")
-    work = sum(r["elapsed_s"] for r in dask)
+        serial_walls, dask_walls, peaks, works, starts = [], [], [], [], []
+        same = True
+        for k in range(args.repeat):
+            sw, smb = timed([*exe, str(manifest), "-o", str(folder / f"serial{k}.parquet"), "--quiet"])
+            dw, dmb = timed([*exe, str(manifest), "-o", str(folder / f"dask{k}.parquet"), "--workers", "2", "--quiet"])
+            # the same command again: every entry skipped, so what is left is its fixed cost (interpreter,
+            # imports, checksums, cluster start and close, the table)
+            start, _ = timed([*exe, str(manifest), "-o", str(folder / f"dask{k}.parquet"), "--workers", "2", "--quiet"])
+            serial, dask = read_table(folder / f"serial{k}.parquet"), read_table(folder / f"dask{k}.parquet")
+            work = sum(r["elapsed_s"] for r in dask)
+            same &= [{c: v for c, v in r.items() if c not in TIMING_FIELDS} for r in serial] == \
+                [{c: v for c, v in r.items() if c not in TIMING_FIELDS} for r in dask]
+            serial_walls.append(sw)
+            dask_walls.append(dw)
+            peaks.append(max(smb, dmb))
+            works.append(work)
+            starts.append(start)
+            print(f"run {k + 1}: serial {sw:6.1f} s, 2 workers {dw:6.1f} s ({sw / dw:.2f}x), work per entry "
+                  f"{work / args.n:.3f} s, fixed cost {start:.1f} s", flush=True)
+    med = statistics.median
+    serial_wall, dask_wall, work, start = med(serial_walls), med(dask_walls), med(works), med(starts)
     per_entry = work / args.n
     overhead = (2 * (dask_wall - start) - work) / args.n
-    same = [{k: v for k, v in r.items() if k not in TIMING_FIELDS} for r in serial] == \
-        [{k: v for k, v in r.items() if k not in TIMING_FIELDS} for r in dask]
-    print(f"serial:    {serial_wall:7.1f} s wall, peak {serial_mb:.0f} MB")
-    print(f"2 workers: {dask_wall:7.1f} s wall, peak {dask_mb:.0f} MB per process; speed-up {serial_wall / dask_wall:.2f}x "
-          "(goal >= 1.8x)")
-    print(f"cluster start and close: {start:.1f} s; work per entry {per_entry:.3f} s; scheduling overhead per entry "
-          f"{overhead * 1000:.0f} ms = {100 * overhead / per_entry:.1f} % of an entry (goal <= 5 %)")
-    print(f"tables identical but for {', '.join(TIMING_FIELDS)}: {same}; {sum(r['status'] == 'ok' for r in dask)} of "
-          f"{args.n} ok; OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
+    print(f"serial:    {serial_wall:7.1f} s wall (median of {args.repeat}), peak {max(peaks):.0f} MB")
+    print(f"2 workers: {dask_wall:7.1f} s wall (median of {args.repeat}); speed-up {serial_wall / dask_wall:.2f}x "
+          f"(goal >= 1.8x; per run {', '.join(f'{a / b:.2f}' for a, b in zip(serial_walls, dask_walls, strict=True))})")
+    print(f"fixed cost (the rerun, every entry skipped): {start:.1f} s; work per entry {per_entry:.3f} s; "
+          f"scheduling overhead per entry {overhead * 1000:.0f} ms = {100 * overhead / per_entry:.1f} % of an entry "
+          "(goal <= 5 %)")
+    print(f"tables identical but for {', '.join(TIMING_FIELDS)}: {same}; OPENBLAS_NUM_THREADS="
+          f"{os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
     return 0 if same else 1
 
 

@@ -268,3 +268,18 @@ def test_record_threads_only_from_the_main_thread():
     probe()
     assert seen[0] is None
     assert (seen[1] is not None) == ((os.cpu_count() or 1) >= 2)
+
+
+def test_no_record_threads_inside_a_process_pool_worker_entry():
+    """A fleet's process-pool worker runs its entries in its main thread: engine._on_worker turns the
+    record threads off there (no_record_threads), and they come back after it."""
+    from minirotor.fleets.engine import _on_worker
+    from minirotor.ident.frespid import _record_threads
+
+    def probe(_):
+        with _record_threads(4) as executor:
+            return executor
+
+    assert _on_worker(probe, None) is None
+    with _record_threads(4) as executor:
+        assert (executor is not None) == ((os.cpu_count() or 1) >= 2)

@@ -10,6 +10,8 @@ recomputing.
 from __future__ import annotations
 
 import contextlib
+import math
+import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from pathlib import Path
@@ -24,6 +26,30 @@ from .table import Change, changes, read_table, to_frame, write_table
 __all__ = ["fleet", "open_executor", "load_entries", "FleetEntry", "Change", "changes", "read_manifest",
            "entries_from_logs", "run_entry", "run_fleet", "map_unordered", "read_table", "write_table", "to_frame",
            "ROW_FIELDS", "DESIGN_FIELDS", "TIMING_FIELDS"]
+
+
+SAVE_INTERVAL = 2.0
+"""Seconds between rewrites of the table while entries finish (each rewrite is about 20 ms of the main
+process, which shares the cores with the workers).  An interruption (Ctrl-C, an error) writes every
+finished row before it ends the run; only a killed process (SIGKILL, power) loses the rows of at most
+the last interval."""
+
+
+LOCAL_CLUSTER_CONFIG = {
+    # the nanny's MALLOC_TRIM_THRESHOLD_ slows every identification 1.5x (engine.undo_malloc_trim): the
+    # workers start without it, with glibc's dynamic thresholds; one BLAS thread each
+    "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1},
+    # the dashboard's instruments, off or slow: the sampling profiler, the event-loop tick check (20 ms),
+    # the system monitor (0.5 s), the nanny's memory poll (0.1 s; its memory limit still applies).  On two
+    # cores they took 1.5-2 s of the main process's CPU per 100 entries, beside the workers
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    # equal entries queued on the scheduler: nothing to steal
+    "distributed.scheduler.work-stealing": False,
+}
+"""The Dask settings of ``open_executor``'s local cluster (a running cluster keeps its own)."""
 
 
 def _dask() -> Any:
@@ -80,12 +106,7 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
         return
     import dask
 
-    # The nanny's MALLOC_TRIM_THRESHOLD_ slows every identification 1.5x (engine.undo_malloc_trim); the
-    # local cluster's workers start without it and keep glibc's dynamic thresholds.  One BLAS thread each;
-    # no sampling profiler (it serves the dashboard, which is off).
-    environ = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
-                          "distributed.worker.profile.enabled": False}):
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
         # no dashboard; the scheduler's own HTTP endpoint on a free loopback port, not 8787 (which may be taken)
         cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                            host="127.0.0.1", dashboard_address=None, silence_logs=50,
@@ -132,7 +153,8 @@ def fleet(manifest: str | Path | None = None, logs: Sequence[str | Path] = (), *
     output : path, optional
         The table (``.parquet`` or ``.csv``).  When it exists and is a fleet table, entries whose inputs
         and options are unchanged keep their row and only the others run (``force`` recomputes all);
-        it is rewritten after every finished entry, so an interruption keeps every finished row.
+        it is rewritten as entries finish (at most every :data:`SAVE_INTERVAL` s) and when the run is
+        interrupted, so Ctrl-C keeps every finished row.
     workers, scheduler, executor :
         Where to run (:func:`open_executor`), or an executor of your own.
     design, mixer_gain, design_spec : optional
@@ -163,10 +185,26 @@ def fleet(manifest: str | Path | None = None, logs: Sequence[str | Path] = (), *
             with unstaged():
                 write_table(output, [*rows, *kept])
 
-    if executor is not None:
-        rows = run_fleet(entries, executor=executor, previous=previous, force=force, progress=progress, on_row=save)
-    else:
-        with open_executor(workers, scheduler, progress) as ex:
-            rows = run_fleet(entries, executor=ex, previous=previous, force=force, progress=progress, on_row=save)
+    known: list[list[dict[str, Any]]] = []
+    last = [-math.inf]
+
+    def finished(rows: list[dict[str, Any]]) -> None:  # at most every SAVE_INTERVAL s while entries finish
+        known[:] = [rows]
+        if time.monotonic() - last[0] >= SAVE_INTERVAL:
+            save(rows)
+            last[0] = time.monotonic()
+
+    try:
+        if executor is not None:
+            rows = run_fleet(entries, executor=executor, previous=previous, force=force, progress=progress,
+                             on_row=finished)
+        else:
+            with open_executor(workers, scheduler, progress) as ex:
+                rows = run_fleet(entries, executor=ex, previous=previous, force=force, progress=progress,
+                                 on_row=finished)
+    except BaseException:  # Ctrl-C, a lost scheduler: every finished row goes to disk first
+        if known:
+            save(known[0])
+        raise
     save(rows)
     return to_frame([*rows, *kept])

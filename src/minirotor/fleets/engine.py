@@ -36,6 +36,7 @@ from threadpoolctl import threadpool_limits
 from .._version import __version__
 from ..errors import ArgumentError, MinirotorError
 from ..flight.readers import log_format, read_flight_records
+from ..ident.frespid import no_record_threads
 from ..ident.pipeline import PipelineOptions, identify
 from ..model import Preset, load_preset
 from ..model.parameters import fix_and_free
@@ -233,9 +234,12 @@ def undo_malloc_trim() -> bool:
 
 
 def _on_worker(fn: Callable[[Any], Any], item: Any) -> Any:
-    """``fn(item)`` on a worker, after :func:`undo_malloc_trim` (what an executor is sent)."""
+    """``fn(item)`` on a worker (what an executor is sent): after :func:`undo_malloc_trim`, and without
+    the frequency responses' record threads (the workers already keep the cores busy; a process pool
+    runs its tasks in the worker's main thread, where they would start)."""
     undo_malloc_trim()
-    return fn(item)
+    with no_record_threads():
+        return fn(item)
 
 
 def _eta(done: int, total: int, started: float) -> str:

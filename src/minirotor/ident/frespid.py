@@ -198,6 +198,21 @@ def spectral_database(
     return SpectralDatabase(tuple(spectra), tuple(conditioned), inputs, outputs, tuple(names), overlap)
 
 
+_RECORD_THREADS = [True]
+
+
+@contextmanager
+def no_record_threads() -> Iterator[None]:
+    """No record threads inside: for a process that already runs estimates side by side (a fleet's
+    process-pool worker runs its entries in its main thread; minirotor.fleets.engine)."""
+    before = _RECORD_THREADS[0]
+    _RECORD_THREADS[0] = False
+    try:
+        yield
+    finally:
+        _RECORD_THREADS[0] = before
+
+
 @contextmanager
 def _record_threads(n_records: int) -> Iterator[Executor | None]:
     """Threads for the records' segment passes: one per core, at most one per record (none for one).
@@ -207,10 +222,11 @@ def _record_threads(n_records: int) -> Iterator[Executor | None]:
     however many threads run and whatever else runs on the machine; on an idle 2-core machine the
     spectra of four 120 s sweeps take half the time (issue 18: ``minirotor frequency`` ≤ 1.5 s).  Only
     from the main thread: a caller that already runs estimates side by side (a fleet's workers, an
-    executor) has the cores busy, and more threads would only wait for them.
+    executor) has the cores busy, and more threads would only wait for them; nor inside
+    :func:`no_record_threads`.
     """
     workers = min(n_records, os.cpu_count() or 1)
-    if workers < 2 or threading.current_thread() is not threading.main_thread():
+    if workers < 2 or threading.current_thread() is not threading.main_thread() or not _RECORD_THREADS[0]:
         yield None
         return
     with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="minirotor-spectra") as executor:
