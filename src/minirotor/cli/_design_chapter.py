@@ -17,10 +17,12 @@ from ..errors import ArgumentError
 __all__ = ["add_design_arguments", "check_design_arguments", "design_chapter_for"]
 
 
-def add_design_arguments(parser: argparse.ArgumentParser) -> None:
+def add_design_arguments(parser: argparse.ArgumentParser, design_help: str | None = None) -> None:
+    """``--design TARGET --mixer-gain K`` (``design_help``: what ``--design`` does in this verb)."""
     parser.add_argument("--design", choices=("ardupilot-heli", "px4"), default=None,
-                        help="add a Control design chapter: rate and attitude gains for this firmware designed on the "
-                             "model with their margins (as minirotor design --report); needs --mixer-gain")
+                        help=design_help or "add a Control design chapter: rate and attitude gains for this firmware "
+                             "designed on the model with their margins (as minirotor design --report); needs "
+                             "--mixer-gain")
     parser.add_argument("--mixer-gain", type=float, default=None, metavar="K",
                         help="with --design: the model's input per unit of the firmware's normalised output (1 for a "
                              "model identified against RATE.ROut/POut/YOut); never guessed")

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ArgumentError
+from ._design_chapter import add_design_arguments
 
 HELP = "identify a fleet of flight tests (a manifest, or one entry per log) into one table; --report shows changes"
 
@@ -29,12 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="run on a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (docs/fleet.md)")
     parser.add_argument("--report", metavar="DIR", default=None,
                         help="write an HTML page of the estimates and what changed into DIR")
-    parser.add_argument("--design", choices=("ardupilot-heli", "px4"), default=None,
-                        help="also design each entry's rate and attitude gains for this firmware (the design verb's "
-                             "--target; a manifest entry's own design = ... wins)")
-    parser.add_argument("--mixer-gain", type=float, default=None, metavar="K",
-                        help="with --design: the model's input per unit of the firmware's normalised output "
-                             "(1 for a model identified against RATE.ROut/POut/YOut); required, never guessed")
+    add_design_arguments(parser, "also design each entry's rate and attitude gains for this firmware (the design "
+                                 "verb's --target; a manifest entry's own design = ... wins); needs --mixer-gain")
     parser.add_argument("--design-spec", default=None, metavar="spec.toml",
                         help="with --design: the design's constraints (as the design verb's --spec)")
 
