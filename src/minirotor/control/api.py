@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._threads import single_threaded
 from ..errors import ArgumentError, DesignError
 from ..model.linear import LinearModel
 from ..model.parameters import ParameterSet
@@ -168,6 +169,7 @@ def _pilot(controller: ControllerSet, plant: DiscretePlant, omega: np.ndarray) -
     return tc, info
 
 
+@single_threaded
 def design_controller(model: LinearModel, *, target: str, mixer_gain: float | Mapping[str, float],
                       axes: Sequence[str] = ("roll", "pitch", "yaw"), params: Mapping[str, float] | None = None,
                       spec: DesignSpec | None = None, version: str = "4.6", delay_includes_hold: bool = False,

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._threads import single_threaded
 from .._typing import ComplexArray, FloatArray
 from ..errors import DesignError
 from .loops import Block, Realised, closed_loop_eigenvalues, is_stable, siso_loop
@@ -65,6 +66,7 @@ class LoopCheck:
             raise DesignError(f"the loop misses its specification: {worst}; refused")
 
 
+@single_threaded
 def check_loop(plant: DiscretePlant, blocks: Sequence[Block], input: str, omega: FloatArray,
                spec: DesignSpec | None = None) -> LoopCheck:
     """Check the loop of ``blocks`` broken at ``input``: margins, closed-loop eigenvalues, violations."""

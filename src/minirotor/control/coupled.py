@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._threads import single_threaded
 from .._typing import ComplexArray, FloatArray
 from .discrete import z_of
 from .evaluate import Evaluation, PlantResponses, controller_matrix, evaluate
@@ -88,6 +89,7 @@ class CoupledCheck:
                 "cross_coupling": self.cross_coupling}
 
 
+@single_threaded
 def coupled_check(plant: DiscretePlant, controller: ControllerSet, omega: FloatArray) -> CoupledCheck:
     """Close every loop of ``controller`` on ``plant`` and check the whole (refined margins)."""
     axes = [a for a in AXES if a.name in controller.gains]

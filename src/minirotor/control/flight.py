@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._threads import single_threaded
 from .._typing import FloatArray
 from ..errors import ArgumentError
 from ..ident.response import FrequencyResponse
@@ -92,6 +93,7 @@ def _inside(w: float, band: tuple[float, float]) -> bool:
     return math.isfinite(w) and band[0] <= w <= band[1]
 
 
+@single_threaded
 def flight_margins(controller: ControllerSet, plant: DiscretePlant, response: FrequencyResponse, axis: str, *,
                    coherence_min: float = COHERENCE_MIN) -> FlightComparison:
     """Compare the designed loop of ``axis`` on the measured response with the same loop on the model."""

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .._files import write_text
+from .._threads import single_threaded
 from .._typing import FloatArray
 from ..errors import ArgumentError, ModelError
 from ..model.linear import LinearModel
@@ -162,6 +163,7 @@ class RobustResult:
                 "violations": self.violations}
 
 
+@single_threaded
 def robust_margins(structure: ModelStructure, parameters: ParameterSet, covariance: ParameterCovariance,
                    controller: ControllerSet, *, mixer_gain: float | Mapping[str, float], spec: DesignSpec,
                    delay_includes_hold: bool = False, executor: Executor | None = None,

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from .._threads import single_threaded
 from .._typing import FloatArray
 from ..errors import ArgumentError, IdentificationError
 from .accuracy import parameter_accuracy
@@ -108,6 +109,7 @@ def _sk_start(data: FitPair, n_num: int, n_den: int, delay: float) -> dict[str, 
     return start
 
 
+@single_threaded
 def fit_transfer_function(
     response: FrequencyResponse,
     form: str | None = None,
