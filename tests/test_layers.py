@@ -63,6 +63,9 @@ LAZY_MODULES: dict[tuple[str, str], str] = {
                                                  "control adds 0.2 s to every worker's start otherwise",
     ("fleets/engine.py", "control/plant.py"): "the same design_row",
     ("fleets/engine.py", "control/spec.py"): "the same design_row",
+    ("fleets/manifest.py", "control/plant.py"): "a manifest's mixer gain checked by the design's own rule, only when "
+                                                "an entry asks for a design",
+    ("fleets/manifest.py", "control/spec.py"): "a manifest's design spec read before any work, only when given",
 }
 
 # Known cycles left out of the cycle check, as edges (importer, imported): none.

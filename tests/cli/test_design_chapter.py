@@ -122,3 +122,19 @@ def test_incomplete_design_options_exit_2_by_name(tmp_path, capsys, argv, words)
         assert w in err, (w, err)
     assert not (tmp_path / "out").exists()
 
+
+
+@pytest.mark.parametrize("k", ["-2", "0", "1e-300", "nan", "inf"])
+@pytest.mark.parametrize("verb", [["design", "r50-hover", "--target", "px4", "-o", "{tmp}/d"],
+                                  ["report", "r50-hover", "--design", "px4", "-o", "{tmp}/r"],
+                                  ["fleet", "{tmp}/x.csv", "--start", "r50-hover", "-o", "{tmp}/t.csv",
+                                   "--design", "px4"]])
+def test_a_mixer_gain_that_is_not_positive_and_finite_exits_2_before_any_work(tmp_path, capsys, verb, k):
+    """A negative gain designed a loop the coupled check found unstable while its margins looked fine, and
+    1e-300 crashed after the fit: every verb refuses them first (control.plant.mixer_gain_error)."""
+    (tmp_path / "x.csv").write_text("time,lat,p\n0,0,0\n")
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in verb] + ["--mixer-gain", k]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "mixer gain" in err and ("positive" in err or "finite" in err or "expected 1e-06" in err)
+    assert not any(tmp_path.glob("[drt]*"))  # nothing written

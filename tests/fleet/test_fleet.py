@@ -259,4 +259,4 @@ def test_a_design_without_a_mixer_gain_is_refused_naming_the_entry(tmp_path: Pat
     with pytest.raises(ArgumentError, match=r"design = 'betaflight'; expected one of \['ardupilot-heli', 'px4'\]"):
         read_manifest(tmp_path / "fleet.toml")
     assert main(["fleet", str(tmp_path / "fleet.toml"), "-o", str(tmp_path / "t.csv"), "--mixer-gain", "1"]) == 2
-    assert "--mixer-gain and --design-spec belong to a design" in capsys.readouterr().err
+    assert "--mixer-gain 1 is the mixer gain of --design TARGET" in capsys.readouterr().err

@@ -62,3 +62,39 @@ def test_plain_logs_need_a_start_and_give_one_entry_each(tmp_path: Path) -> None
     assert [(e.vehicle, e.flight) for e in entries] == [("heli-7", "flight1"), ("heli-7", "flight2")]
     with pytest.raises(ArgumentError, match="not both"):
         load_entries(tmp_path / "m.toml", logs, start="r50-hover")
+
+
+_E = '[[entry]]\nvehicle = "h"\nflight = "f"\nfiles = ["x"]\nstart = "r50-hover"\ndesign = "px4"\n'
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    ("mixer_gain = 0\n", "mixer gain 0; expected a positive number"),
+    ("mixer_gain = -2\n", "mixer gain -2; expected a positive number"),
+    ("mixer_gain = 1e-300\n", "expected 1e-06 to 1e+06"),
+    ("mixer_gain = nan\n", "mixer gain nan; expected a finite number"),
+    ("mixer_gain = true\n", "mixer_gain = True; expected a number"),
+    ('mixer_gain = 1\ndesign_spec = "nope.toml"\n', "design_spec = "),
+    ('mixer_gain = 1\ndesign_spec = "bad.toml"\n', "has no [spec] table"),
+    ('mixer_gain = 1\ndesign_spec = "zero.toml"\n', "spec draws = 0; expected at least 1"),
+])
+def test_a_bad_design_is_refused_before_any_work(tmp_path: Path, extra: str, message: str) -> None:
+    """Issue 22 with issue 20's design: the mixer gain (positive, finite, within 1e-6..1e6) and the design
+    spec (read whole) are checked with the manifest, naming the entry; never after the identification."""
+    (tmp_path / "bad.toml").write_text("draws = 3\n")
+    (tmp_path / "zero.toml").write_text("[spec]\ndraws = 0\n")
+    m = tmp_path / "fleet.toml"
+    m.write_text(_E + extra)
+    with pytest.raises(ArgumentError) as info:
+        read_manifest(m)
+    assert "fleet.toml entry 1" in str(info.value) and message in str(info.value)
+
+
+def test_the_command_lines_design_applies_whole_to_entries_that_name_none(tmp_path: Path) -> None:
+    m = tmp_path / "fleet.toml"
+    m.write_text(_E + "mixer_gain = 2\n" + _E.replace('"f"', '"g"').replace('design = "px4"\n', ""))
+    own, plain = read_manifest(m, options={"design": "ardupilot-heli", "mixer_gain": 3.0})
+    assert (own.design, own.mixer_gain) == ("px4", 2.0)
+    assert (plain.design, plain.mixer_gain) == ("ardupilot-heli", 3.0)
+    m.write_text(_E)  # an entry's own design without its mixer gain does not borrow the command line's
+    with pytest.raises(ArgumentError, match="needs mixer_gain"):
+        read_manifest(m, options={"design": "ardupilot-heli", "mixer_gain": 3.0})

@@ -38,6 +38,11 @@ def check_design_arguments(args: argparse.Namespace, *, report_option: str | Non
     if args.mixer_gain is None:
         raise ArgumentError(f"--design {args.design} needs --mixer-gain K: the model's input per unit of the "
                             "firmware's normalised output (1 for a model identified against RATE.ROut/POut/YOut)")
+    from ..control.plant import mixer_gain_error
+
+    why = mixer_gain_error(args.mixer_gain)
+    if why is not None:
+        raise ArgumentError(f"--mixer-gain: {why}")
     if report_option is not None and getattr(args, report_option) is None:
         raise ArgumentError(f"--design {args.design} adds a chapter to the HTML report; give --{report_option} DIR")
 

@@ -132,6 +132,11 @@ def run(args: argparse.Namespace) -> int:
     from ._output import Progress, check_output, print_json, to_jsonable
     from ._records import load_start
 
+    from ..control.plant import mixer_gain_error
+
+    why = mixer_gain_error(args.mixer_gain)
+    if why is not None:
+        raise ArgumentError(f"--mixer-gain: {why}")
     param_name = PARAM_FILE[args.target]
     check_output(args.output, "-o", directory=True, names=("design.json", param_name))
     check_output(args.plot, "--plot", directory=True)

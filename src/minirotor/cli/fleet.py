@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ArgumentError
-from ._design_chapter import add_design_arguments
+from ._design_chapter import add_design_arguments, check_design_arguments
 
 HELP = "identify a fleet of flight tests (a manifest, or one entry per log) into one table; --report shows changes"
 
@@ -82,12 +82,15 @@ def run(args: argparse.Namespace) -> int:
     manifests = [p for p in args.inputs if _is_manifest(p)]
     if manifests and len(args.inputs) > 1:
         raise ArgumentError(f"{manifests[0]!r} is a manifest; give one manifest alone, or log files")
-    if args.design is None and (args.mixer_gain is not None or args.design_spec is not None):
-        raise ArgumentError("--mixer-gain and --design-spec belong to a design; give --design TARGET too")
+    if args.design is None and args.design_spec is not None:
+        raise ArgumentError("--design-spec belongs to a design; give --design TARGET --mixer-gain K too")
+    check_design_arguments(args)
     from pathlib import Path
 
-    if args.design_spec is not None and not Path(args.design_spec).is_file():
-        raise ArgumentError(f"--design-spec {args.design_spec!r}: no such file; expected a design spec TOML")
+    if args.design_spec is not None:
+        from ..fleets.manifest import _check_spec
+
+        _check_spec("--design-spec", args.design_spec)
     spec_path = None if args.design_spec is None else str(Path(args.design_spec).resolve())
     options = {"design": args.design, "mixer_gain": args.mixer_gain, "design_spec": spec_path}
     entries = load_entries(manifests[0] if manifests else None, [] if manifests else args.inputs,
@@ -104,9 +107,14 @@ def run(args: argparse.Namespace) -> int:
                       mapping=args.mapping, output=args.output, workers=args.workers, scheduler=args.scheduler,
                       force=args.force, design=args.design, mixer_gain=args.mixer_gain,
                       design_spec=args.design_spec, progress=progress)
-    except KeyboardInterrupt:
-        progress(f"interrupted: every finished entry is in {args.output}; run the same command again to go on")
-        raise
+    except KeyboardInterrupt:  # said here, not by the command line's "no output file was changed": the table was
+        import sys
+
+        from . import EXIT_INTERRUPTED
+
+        print(f"minirotor fleet: interrupted; every finished entry is in {args.output}: run the same command again "
+              "to go on", file=sys.stderr)
+        return EXIT_INTERRUPTED
     rows = read_table(args.output)
     found = changes(rows)
     if args.report:

@@ -249,6 +249,25 @@ def sampled_plant(model: LinearModel, loop_rate_hz: float, *, mixer_gain: float 
     return DiscretePlant(scaled, dt, delays, phi, g0, g1, tuple(shifts), delay_includes_hold, tuple(gains), modal)
 
 
+MIXER_GAIN_RANGE = (1e-6, 1e6)
+"""Mixer gains accepted [model input per unit of normalised output]: positive (the firmware's gains are
+positive, so a model input that responds against the output needs its servo or its sign reversed
+first, not a negative gain), and within six decades of 1 (beyond, a unit was mistaken)."""
+
+
+def mixer_gain_error(value: float) -> str | None:
+    """Why ``value`` is not a mixer gain (None when it is one): the one check of every verb and manifest."""
+    lo, hi = MIXER_GAIN_RANGE
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return f"mixer gain {value!r}; expected a finite number between {lo:g} and {hi:g}"
+    if value <= 0:
+        return (f"mixer gain {value:g}; expected a positive number: the firmware's gains are positive, so a model "
+                "input that moves against the normalised output needs its servo (or the model input's sign) reversed")
+    if not lo <= value <= hi:
+        return f"mixer gain {value:g}; expected {lo:g} to {hi:g} (model input per unit of the normalised output)"
+    return None
+
+
 def _mixer_gains(model: LinearModel, mixer_gain: float | Mapping[str, float]) -> list[float]:
     if isinstance(mixer_gain, Mapping):
         missing = [u for u in model.inputs if u not in mixer_gain]
@@ -258,8 +277,8 @@ def _mixer_gains(model: LinearModel, mixer_gain: float | Mapping[str, float]) ->
         values = [float(mixer_gain[u]) for u in model.inputs]
     else:
         values = [float(mixer_gain)] * len(model.inputs)
-    bad = [v for v in values if not (math.isfinite(v) and v != 0.0)]
-    if bad:
-        raise ArgumentError(f"mixer gain {bad[0]!r}; expected a finite non-zero number (model input per unit of "
-                            "the normalised output)")
+    for v in values:
+        why = mixer_gain_error(v)
+        if why is not None:
+            raise ArgumentError(why)
     return values

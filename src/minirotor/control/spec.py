@@ -45,6 +45,8 @@ class DesignSpec:
             raise ArgumentError(f"spec disk_margin = {self.disk_margin}; expected < 2 (alpha of a symmetric disk)")
         if int(self.draws) != self.draws or int(self.seed) != self.seed:
             raise ArgumentError(f"spec draws = {self.draws!r}, seed = {self.seed!r}; expected integers")
+        if self.draws < 1:
+            raise ArgumentError(f"spec draws = {self.draws!r}; expected at least 1 robust draw")
 
     @classmethod
     def from_toml(cls, path: str | Path) -> DesignSpec:

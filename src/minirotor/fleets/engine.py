@@ -151,12 +151,13 @@ def design_row(entry: FleetEntry, result: Any) -> dict[str, Any]:
         uncertainty = (fit.structure, fit.parameters, ParameterCovariance.from_accuracy(fit.accuracy))
         d = design_controller(model, target=entry.design, mixer_gain=entry.mixer_gain, axes=axes, spec=spec,
                               uncertainty=uncertainty)
-    except (MinirotorError, ValueError, np.linalg.LinAlgError) as exc:
+    except (MinirotorError, ValueError, OSError, np.linalg.LinAlgError) as exc:  # the design's columns only
         row["design_error"] = f"{type(exc).__name__}: {exc}"
         return row
     bad = {**d.nominal_violations, **d.robust_violations}
     row.update(design_status="feasible" if d.feasible else "infeasible", design_violations=json.dumps(bad))
-    row.update({f"gain.{k}": float(v) for k, v in d.parameters().items()})
+    if d.feasible:  # an infeasible design has no gains to load: its margins say what binds
+        row.update({f"gain.{k}": float(v) for k, v in d.parameters().items()})
     for axis in axes:
         m = d.coupled.evaluation.axes[axis].coupled
         nominal = {"gain_db": abs(m.gain_margin_db), "phase_deg": math.degrees(m.phase_margin),

@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from .._toml import read_toml
-from ..errors import ArgumentError
+from ..errors import ArgumentError, MinirotorError
 
 __all__ = ["FleetEntry", "read_manifest", "entries_from_logs", "ENTRY_OPTIONS", "DESIGN_TARGETS", "MAX_ENTRIES"]
 
@@ -190,12 +190,14 @@ def _flag(where: str, key: str, value: Any) -> bool:
 
 
 def _entry(where: str, raw: Mapping[str, Any], defaults: Mapping[str, Any], base: Path,
-           default_start: str | None) -> FleetEntry:
+           default_start: str | None, design: Mapping[str, Any] | None = None) -> FleetEntry:
     known = {"vehicle", "flight", "files", *ENTRY_OPTIONS}
     unknown = sorted(set(raw) - known)
     if unknown:
         raise ArgumentError(f"{where}: unknown key(s) {unknown}; expected {sorted(known)}")
     merged = {**defaults, **{k: v for k, v in raw.items() if v not in ("", None)}}
+    if "design" not in merged and design:  # the command line's design, whole, for entries that name none
+        merged.update(design)
     for key in ("vehicle", "flight", "files"):
         if key not in merged:
             raise ArgumentError(f"{where}: {key} is missing; every entry names vehicle, flight and files")
@@ -208,21 +210,34 @@ def _entry(where: str, raw: Mapping[str, Any], defaults: Mapping[str, Any], base
     start = _text(where, "start", start)
     start = _resolve(base, start) if _is_file_spec(_resolve(base, start)) or start.endswith(".toml") else start
     mapping = merged.get("mapping")
-    design = merged.get("design")
-    design = None if design is None else _text(where, "design", design)
-    if design is not None and design not in DESIGN_TARGETS:
-        raise ArgumentError(f"{where}: design = {design!r}; expected one of {list(DESIGN_TARGETS)}")
+    target = merged.get("design")
+    target = None if target is None else _text(where, "design", target)
+    if target is not None and target not in DESIGN_TARGETS:
+        raise ArgumentError(f"{where}: design = {target!r}; expected one of {list(DESIGN_TARGETS)}")
     mixer = merged.get("mixer_gain")
-    if design is not None and mixer is None:
-        raise ArgumentError(f"{where}: design = {design!r} needs mixer_gain = K (the model's input per unit of the "
+    if target is not None and mixer is None:
+        raise ArgumentError(f"{where}: design = {target!r} needs mixer_gain = K (the model's input per unit of the "
                             "firmware's normalised output: 1 for a model identified against RATE.ROut/POut/YOut); "
                             "never guessed")
-    if design is None and (mixer is not None or merged.get("design_spec") is not None):
+    if target is None and (mixer is not None or merged.get("design_spec") is not None):
         raise ArgumentError(f"{where}: mixer_gain and design_spec belong to a design; give design = TARGET too")
-    mixer_gain = None if mixer is None else _numbers(where, "mixer_gain", [mixer], 1)[0]
-    if mixer_gain is not None and not (mixer_gain != 0 and abs(mixer_gain) < 1e6):
-        raise ArgumentError(f"{where}: mixer_gain = {mixer!r}; expected a finite non-zero number")
+    mixer_gain = None
+    if mixer is not None:
+        try:
+            if isinstance(mixer, bool) or not isinstance(mixer, (int, float, str)):
+                raise ValueError
+            mixer_gain = float(mixer)  # a CSV cell is text
+        except ValueError:
+            raise ArgumentError(f"{where}: mixer_gain = {mixer!r}; expected a number") from None
+        from ..control.plant import mixer_gain_error
+
+        why = mixer_gain_error(mixer_gain)
+        if why is not None:
+            raise ArgumentError(f"{where}: {why}")
     spec = merged.get("design_spec")
+    if spec is not None:
+        spec = _resolve(base, _text(where, "design_spec", spec))
+        _check_spec(where, spec)
     return FleetEntry(
         vehicle=_text(where, "vehicle", merged["vehicle"]),
         flight=_text(where, "flight", str(merged["flight"]) if isinstance(merged["flight"], int) else merged["flight"]),
@@ -234,18 +249,30 @@ def _entry(where: str, raw: Mapping[str, Any], defaults: Mapping[str, Any], base
         window=_window(where, merged["window"]) if merged.get("window") not in (None, "") else None,
         band_all=_numbers(where, "band_all", merged["band_all"], 2) if merged.get("band_all") else None,  # type: ignore[arg-type]
         fixed_delays=_flag(where, "fixed_delays", merged.get("fixed_delays", False)),
-        design=design,
+        design=target,
         mixer_gain=mixer_gain,
-        design_spec=_resolve(base, _text(where, "design_spec", spec)) if spec is not None else None,
+        design_spec=spec,
     )
+
+
+def _check_spec(where: str, path: str) -> None:
+    """A design spec is read before any work starts: a missing or bad one is refused naming the entry."""
+    from ..control.spec import DesignSpec
+
+    if not Path(path).is_file():
+        raise ArgumentError(f"{where}: design_spec = {path!r}: no such file; expected a design spec TOML")
+    try:
+        DesignSpec.from_toml(path)
+    except (MinirotorError, ValueError, OSError) as exc:
+        raise ArgumentError(f"{where}: design_spec = {path!r}: {exc}") from None
 
 
 def read_manifest(path: str | Path, *, start: str | None = None,
                   options: Mapping[str, Any] | None = None) -> list[FleetEntry]:
     """The entries of a TOML or CSV manifest (module docstring); ``start`` is the default start model.
 
-    ``options``: defaults of :data:`ENTRY_OPTIONS` below the manifest's own ``[defaults]`` (the command
-    line's ``--design``, ``--mixer-gain``, ``--design-spec``).
+    ``options``: the command line's ``design``, ``mixer_gain``, ``design_spec``, applied together to the
+    entries that name no design (neither they nor ``[defaults]``).
     """
     path = Path(path)
     base = path.resolve().parent
@@ -287,15 +314,14 @@ def read_manifest(path: str | Path, *, start: str | None = None,
         raise ArgumentError(f"fleet manifest {str(path)!r} names no entry")
     if len(rows) > MAX_ENTRIES:
         raise ArgumentError(f"fleet manifest {str(path)!r}: {len(rows)} entries; at most {MAX_ENTRIES}")
-    merged = {**_options(options), **defaults}
-    entries = [_entry(where, raw, merged, base, start) for where, raw in rows]
+    entries = [_entry(where, raw, defaults, base, start, _options(options)) for where, raw in rows]
     _check_unique(entries)
     return entries
 
 
 def _options(options: Mapping[str, Any] | None) -> dict[str, Any]:
     given = {k: v for k, v in (options or {}).items() if v is not None}
-    bad = sorted(set(given) - set(ENTRY_OPTIONS))
+    bad = sorted(set(given) - {"design", "mixer_gain", "design_spec"})
     if bad:
         raise ArgumentError(f"unknown entry option(s) {bad}; expected some of {list(ENTRY_OPTIONS)}")
     return given
@@ -312,8 +338,8 @@ def entries_from_logs(paths: Sequence[str | Path], *, start: str, mapping: str |
     for p in paths:
         path = Path(p).resolve()
         out.append(_entry(str(p), {"vehicle": path.parent.name or "-", "flight": path.stem, "files": [str(path)]},
-                          {**_options(options), "start": start, **({"mapping": mapping} if mapping else {})}, base,
-                          None))
+                          {"start": start, **({"mapping": mapping} if mapping else {})}, base, None,
+                          _options(options)))
     _check_unique(out)
     return out
 
