@@ -308,6 +308,18 @@ def write_bytes(path: str | Path, data: bytes) -> Path:
     return Path(path)
 
 
+FIGURE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
+"""Figure file suffixes :func:`save_figure` writes (matplotlib's formats; none means PNG)."""
+
+
+def check_figure_name(path: str | Path, option: str) -> None:
+    """Refuse, before any work, a figure name whose suffix is no figure format."""
+    fmt = Path(path).suffix.lstrip(".").lower()
+    if fmt and fmt not in FIGURE_FORMATS:
+        raise ArgumentError(f"{option} {str(path)!r}: .{fmt} is no figure format; expected one of "
+                            f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
+
+
 def save_figure(fig: Any, path: str | Path, **kwargs: Any) -> Path:
     """``fig.savefig`` into ``path`` atomically; the format comes from the suffix (default PNG)."""
     path = Path(path)

@@ -138,3 +138,14 @@ def test_a_mixer_gain_that_is_not_positive_and_finite_exits_2_before_any_work(tm
     err = capsys.readouterr().err
     assert "mixer gain" in err and ("positive" in err or "finite" in err or "expected 1e-06" in err)
     assert not any(tmp_path.glob("[drt]*"))  # nothing written
+
+
+def test_fit_tf_refuses_a_plot_name_that_is_no_figure_or_the_json_before_fitting(tmp_path, capsys):
+    resp = tmp_path / "r.csv"
+    resp.write_text("x\n")  # never read: the names are refused first
+    assert main(["fit-tf", str(resp), "--pair", "p/lat", "--order", "1/3", "--plot", str(tmp_path / "f.txt")]) == 2
+    assert ".txt is no figure format" in capsys.readouterr().err
+    same = str(tmp_path / "same.png")
+    assert main(["fit-tf", str(resp), "--pair", "p/lat", "--order", "1/3", "--plot", same, "-o", same]) == 2
+    assert "name one file" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import re
+from pathlib import Path
 
 from ..errors import ArgumentError
 
@@ -64,6 +65,12 @@ def run(args: argparse.Namespace) -> int:
 
     check_output(args.plot, "--plot")
     check_output(args.output, "-o")
+    if args.plot:
+        from .._files import check_figure_name
+
+        check_figure_name(args.plot, "--plot")
+        if args.output and Path(args.plot).resolve() == Path(args.output).resolve():
+            raise ArgumentError(f"--plot {args.plot!r} and -o {args.output!r} name one file; expected two")
     if args.no_delay and args.order is None:
         raise ArgumentError("--no-delay applies to --order; with --form, leave exp(...) out of the expression")
     order = None
