@@ -197,7 +197,7 @@ def test_fit_statistics_describe_the_fit_they_belong_to(rng):
     assert full.n_free == len(fit.accuracy.names) and full.j_ave == fit.average_cost
     assert refit.label == "refit 1: fix Xq = 0" and refit.outcome == "accepted" and refit.n_free == full.n_free - 1
     assert reduced.refit_of == len(reduced.reduction) == 1
-    assert reduced.n_evaluations == refit.n_evaluations  # its own, not a sum (the times are wall-clock: not asserted)
+    assert reduced.n_evaluations == refit.n_evaluations  # its own count, not a sum (elapsed times are left out)
     assert reduced.total_evaluations == full.n_evaluations + refit.n_evaluations
     text = reduced.summary()
     assert "fit                 = the refit of reduction step 1" in text
